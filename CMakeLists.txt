@@ -1,0 +1,106 @@
+cmake_minimum_required(VERSION 3.25)
+project(lumped VERSION 0.1.0 DESCRIPTION "The lumped particle model for dense particle-laden flow"
+        LANGUAGES C CXX)
+
+option(LPM_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
+option(LPM_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
+option(LPM_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+set(LPM_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_C_STANDARD 99)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+# Warnings for our own targets only.
+add_library(lpm_warnings INTERFACE)
+target_compile_options(lpm_warnings INTERFACE
+  $<$<COMPILE_LANG_AND_ID:CXX,GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>
+  $<$<COMPILE_LANG_AND_ID:C,GNU,Clang>:-Wall -Wextra -Wpedantic -Wstrict-prototypes>
+  $<$<BOOL:${LPM_WARNINGS_AS_ERRORS}>:-Werror>)
+if(LPM_SANITIZE)
+  add_compile_options(-fsanitize=${LPM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${LPM_SANITIZE})
+endif()
+
+# ---- the library ---------------------------------------------------------------------------
+set(LPM_SOURCES
+  src/capi.cpp
+  src/config.cpp
+  src/scene.cpp
+  src/simulation.cpp)
+
+# One set of objects for both libraries (and for the internal unit tests).
+add_library(lpm_objects OBJECT ${LPM_SOURCES})
+set_target_properties(lpm_objects PROPERTIES
+  POSITION_INDEPENDENT_CODE ON
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(lpm_objects PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
+target_compile_definitions(lpm_objects PRIVATE
+  LPM_BUILDING_LIBRARY
+  LPM_VERSION_STRING="${PROJECT_VERSION}"
+  EIGEN_MPL2_ONLY)
+target_link_libraries(lpm_objects PUBLIC Eigen3::Eigen PRIVATE lpm_warnings)
+
+set(LPM_EXPORT_MAP ${PROJECT_SOURCE_DIR}/src/lpm.map)
+add_library(lpm SHARED $<TARGET_OBJECTS:lpm_objects>)
+target_link_options(lpm PRIVATE "LINKER:--version-script=${LPM_EXPORT_MAP}" "LINKER:--no-undefined")
+set_target_properties(lpm PROPERTIES
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}
+  LINK_DEPENDS ${LPM_EXPORT_MAP})
+
+add_library(lpm_static STATIC $<TARGET_OBJECTS:lpm_objects>)
+set_target_properties(lpm_static PROPERTIES OUTPUT_NAME lpm)
+
+foreach(target lpm lpm_static)
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${target} PRIVATE Threads::Threads)
+endforeach()
+target_link_libraries(lpm_static INTERFACE m stdc++)
+add_library(lpm::lpm ALIAS lpm)
+add_library(lpm::lpm_static ALIAS lpm_static)
+
+# ---- install: header, libraries, pkg-config, CMake package --------------------------------
+install(FILES include/lpm/lpm.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lpm)
+install(TARGETS lpm lpm_static EXPORT lpmTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT lpmTargets NAMESPACE lpm:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lpm)
+configure_package_config_file(cmake/lpmConfig.cmake.in ${PROJECT_BINARY_DIR}/lpmConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lpm)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/lpmConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/lpmConfig.cmake ${PROJECT_BINARY_DIR}/lpmConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lpm)
+# pkg-config paths relative to the prefix, so the installed tree can be moved
+set(LPM_PC_LIBDIR "\${prefix}/${CMAKE_INSTALL_LIBDIR}")
+set(LPM_PC_INCLUDEDIR "\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}")
+configure_file(cmake/lpm.pc.in ${PROJECT_BINARY_DIR}/lpm.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/lpm.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+# ---- tests and examples --------------------------------------------------------------------
+if(LPM_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(LPM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

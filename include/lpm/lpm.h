@@ -1,0 +1,191 @@
+/*
+ * lumped — the lumped particle model for dense particle-laden flow, with its collision
+ * procedure, behind a stable C ABI.
+ *
+ * This header is the whole contract. Read it top to bottom:
+ *
+ *   1. A *scene* (lpm_scene) describes what to simulate: lattice, time step, particles, fluid,
+ *      which effects are on. Parameters are set by name (lpm_scene_set / _set_real) or read
+ *      from a text file (lpm_scene_load). The names and their defaults are listed in
+ *      docs/parameters.md and in the project's API reference; by default a scene is ballistic
+ *      transport only.
+ *   2. A *simulation* (lpm_sim) is created from a scene (which is copied: the scene may be
+ *      destroyed or changed afterwards) and holds the whole state: per cell the number of real
+ *      particles N, the centroid offset and the quasi-particles for the next step.
+ *   3. The host adds particles (binned into lumps), hands its fluid velocity per cell, steps the
+ *      simulation and reads fields (one value per cell) and scalars back.
+ *
+ * Rules that hold for every function:
+ *   - Every function that can fail returns an lpm_status; LPM_OK is 0. Nothing aborts, exits,
+ *     prints or throws across this boundary.
+ *   - A call that fails changes nothing: the scene or simulation is exactly as before the call.
+ *     lpm_last_error() then returns a human-readable message naming what was wrong.
+ *   - Arrays are owned by the caller; the library copies what it keeps and never holds on to a
+ *     caller's pointer after the call returns.
+ *   - Cell (i, j), 0 <= i < nx, 0 <= j < ny, is array element i + nx*j (x fastest), so a
+ *     Fortran array u(nx, ny) passes as it is. Vector fields are one array per component.
+ *   - Distinct simulations (and scenes) may be used from different threads at the same time;
+ *     one object must not be used by two threads at once. Error messages are per thread.
+ *   - Units are SI throughout.
+ *
+ * Model equations are documented in docs/ and cited in the sources by the paper's numbers.
+ */
+#ifndef LPM_LPM_H
+#define LPM_LPM_H
+
+#include <stddef.h>
+
+#if defined(_WIN32) && !defined(LPM_STATIC)
+#  if defined(LPM_BUILDING_LIBRARY)
+#    define LPM_API __declspec(dllexport)
+#  else
+#    define LPM_API __declspec(dllimport)
+#  endif
+#elif defined(__GNUC__) || defined(__clang__)
+#  define LPM_API __attribute__((visibility("default")))
+#else
+#  define LPM_API
+#endif
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---------------------------------------------------------------------------------------------
+ * Version
+ * ------------------------------------------------------------------------------------------- */
+
+#define LPM_VERSION_MAJOR 0
+#define LPM_VERSION_MINOR 1
+#define LPM_VERSION_PATCH 0
+/* Compile-time check: LPM_VERSION_GE(0, 1, 0) is true when this header is 0.1.0 or newer. */
+#define LPM_VERSION_GE(major, minor, patch)                                                     \
+    ((LPM_VERSION_MAJOR > (major)) ||                                                           \
+     (LPM_VERSION_MAJOR == (major) && LPM_VERSION_MINOR > (minor)) ||                           \
+     (LPM_VERSION_MAJOR == (major) && LPM_VERSION_MINOR == (minor) &&                           \
+      LPM_VERSION_PATCH >= (patch)))
+
+/* The version of the library linked at run time, e.g. "0.1.0". Never NULL. */
+LPM_API const char *lpm_version_string(void);
+
+/* ---------------------------------------------------------------------------------------------
+ * Status codes. Values are fixed forever; new codes are only ever appended.
+ * After every failing call the object passed in is unchanged.
+ * ------------------------------------------------------------------------------------------- */
+
+typedef enum lpm_status {
+    LPM_OK = 0,
+    LPM_ERROR_NULL_ARGUMENT = 1,     /* a handle, name, value or array pointer was NULL */
+    LPM_ERROR_INVALID_VALUE = 2,     /* NaN/Inf, out of range, not an allowed choice, not integral */
+    LPM_ERROR_UNKNOWN_NAME = 3,      /* no parameter, field or scalar of that name */
+    LPM_ERROR_PARSE = 4,             /* a scene file or value text that does not parse */
+    LPM_ERROR_MISSING_PARAMETER = 5, /* a required scene parameter was never set */
+    LPM_ERROR_INCOMPATIBLE = 6,      /* a combination of parameters that the model rules out */
+    LPM_ERROR_UNSTABLE = 7,          /* the time step is beyond the integrator's stability limit */
+    LPM_ERROR_SIZE_MISMATCH = 8,     /* an array length (ncells) that is not the lattice's */
+    LPM_ERROR_OUTSIDE_LATTICE = 9,   /* a particle position outside the lattice or in a solid cell */
+    LPM_ERROR_NUMERICAL = 10,        /* a NaN or Inf arose inside a step (the step was rolled back) */
+    LPM_ERROR_IO = 11,               /* a file could not be opened, read or written */
+    LPM_ERROR_OUT_OF_MEMORY = 12,    /* an allocation failed */
+    LPM_ERROR_CORRUPT = 13,          /* a checkpoint buffer that is truncated or fails its checksum */
+    LPM_ERROR_VERSION = 14,          /* a checkpoint written by an incompatible format version */
+    LPM_ERROR_UNSUPPORTED = 15,      /* a valid request this build does not implement (yet) */
+    LPM_ERROR_INTERNAL = 16          /* a bug in the library: please report it */
+} lpm_status;
+
+/* The enumerator's name without the prefix, e.g. "ERROR_UNSTABLE"; "UNKNOWN_STATUS" otherwise. */
+LPM_API const char *lpm_status_name(lpm_status status);
+
+/* The message of the last failing call on the calling thread ("" if none failed yet). The text
+ * stays valid until the next failing call on the same thread. Never NULL. */
+LPM_API const char *lpm_last_error(void);
+
+/* ---------------------------------------------------------------------------------------------
+ * Scenes
+ * ------------------------------------------------------------------------------------------- */
+
+typedef struct lpm_scene lpm_scene;
+
+/* Creates an empty scene (every parameter at its default, required ones unset). */
+LPM_API lpm_status lpm_scene_create(lpm_scene **scene);
+
+/* Destroys a scene. NULL is fine. */
+LPM_API void lpm_scene_destroy(lpm_scene *scene);
+
+/* Sets one parameter from text, e.g. ("drag", "stokes") or ("time.dt", "0.5"). Numbers are
+ * parsed in the C locale; an integer parameter takes only an integral value. Refused: NULL
+ * arguments, unknown names, text that does not parse, values out of range or not finite. */
+LPM_API lpm_status lpm_scene_set(lpm_scene *scene, const char *name, const char *value);
+
+/* Sets one numeric parameter. A choice parameter (e.g. "drag") is refused here. */
+LPM_API lpm_status lpm_scene_set_real(lpm_scene *scene, const char *name, double value);
+
+/* Reads one parameter as text into a caller buffer of the given capacity (NUL included); *length
+ * (if not NULL) receives the text's length. A parameter that was never set and has no default
+ * reads as "". LPM_ERROR_SIZE_MISMATCH when the buffer is too small (nothing written). */
+LPM_API lpm_status lpm_scene_get(const lpm_scene *scene, const char *name, char *buffer,
+                                 size_t capacity, size_t *length);
+
+/* Reads "name = value" lines from a text file; '#' starts a comment, blank lines are ignored.
+ * Either every line is applied or none is: on any error (with its line number in the message)
+ * the scene is unchanged. */
+LPM_API lpm_status lpm_scene_load(lpm_scene *scene, const char *path);
+
+/* ---------------------------------------------------------------------------------------------
+ * Simulations
+ * ------------------------------------------------------------------------------------------- */
+
+typedef struct lpm_sim lpm_sim;
+
+/* Creates a simulation from a scene (copied). Refuses a scene with a required parameter unset
+ * (LPM_ERROR_MISSING_PARAMETER), a combination the model rules out (LPM_ERROR_INCOMPATIBLE),
+ * and `euler` with constant tau_p and dt > 2 tau_p (LPM_ERROR_UNSTABLE). */
+LPM_API lpm_status lpm_sim_create(const lpm_scene *scene, lpm_sim **sim);
+
+/* Destroys a simulation. NULL is fine. */
+LPM_API void lpm_sim_destroy(lpm_sim *sim);
+
+/* Bins `count` discrete particles into lumps: particle p at (x[p], y[p]) with velocity
+ * (vx[p], vy[p]) becomes one piece of N = 1 in the cell that contains it, and every cell that
+ * receives particles is recombined with what it already holds (in input order). z, vz are for
+ * 3-D lattices (to come) and must be NULL on a 2-D lattice. A position outside the lattice or in a
+ * solid cell, or any non-finite value, fails the whole call: nothing is added. count == 0 is a
+ * no-op (the arrays may then be NULL). */
+LPM_API lpm_status lpm_sim_add_particles(lpm_sim *sim, size_t count, const double *x,
+                                         const double *y, const double *z, const double *vx,
+                                         const double *vy, const double *vz);
+
+/* Sets the fluid velocity of every cell (ncells = nx*ny; uz NULL on a 2-D lattice). Kept until
+ * changed. Starts at 0 everywhere. */
+LPM_API lpm_status lpm_sim_set_fluid_velocity(lpm_sim *sim, size_t ncells, const double *ux,
+                                              const double *uy, const double *uz);
+
+/* Sets a host-given field: "solid" (1 = solid cell, 0 = fluid; a cell that holds particles
+ * cannot be made solid), "fluid_velocity_x", "fluid_velocity_y". */
+LPM_API lpm_status lpm_sim_set_field(lpm_sim *sim, const char *field, size_t ncells,
+                                     const double *values);
+
+/* Advances nsteps >= 0 steps. If any step fails, the state is rolled back to before the call. */
+LPM_API lpm_status lpm_sim_step(lpm_sim *sim, int nsteps);
+
+/* Copies one field (ncells = nx*ny values) into out. Empty cells read 0 in every field.
+ * Fields: count, volume_fraction, velocity_x, velocity_y, mean_velocity_x, mean_velocity_y,
+ * offset_x, offset_y, sigma_x, sigma_y, granular_temperature, drag_work, collision_work,
+ * fluid_force_x, fluid_force_y, kinetic_energy, solid, fluid_velocity_x, fluid_velocity_y. */
+LPM_API lpm_status lpm_sim_get_field(const lpm_sim *sim, const char *field, size_t ncells,
+                                     double *out);
+
+/* Reads one scalar: time, steps, particles, particles_added, particles_out (and per side
+ * particles_out_xlo, _xhi, _ylo, _yhi), kinetic_energy, momentum_x, momentum_y,
+ * collision_work_total, drag_work_total, nx, ny, ncells. */
+LPM_API lpm_status lpm_sim_get_real(const lpm_sim *sim, const char *name, double *value);
+
+/* Checkpoint: the scene and the whole state. buffer == NULL asks for the size (in *size). */
+LPM_API lpm_status lpm_sim_save(const lpm_sim *sim, void *buffer, size_t capacity, size_t *size);
+LPM_API lpm_status lpm_sim_load(const void *buffer, size_t size, lpm_sim **sim);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* LPM_LPM_H */

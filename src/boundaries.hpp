@@ -1,0 +1,217 @@
+// Boundaries [MODEL §6]: where a displaced piece ends up when its path meets a side of the
+// lattice (open, wall, periodic) or a host-masked solid cell.
+//
+// Without solid cells the axes are independent: a wall mirrors only the normal component of the
+// path (times the restitution) and a periodic side only shifts it, so each axis is resolved on
+// its own and the result is the same as following the straight path face by face. With solid
+// cells the path is walked cell by cell (cost proportional to the cells it crosses).
+#pragma once
+
+#include "displacement.hpp"
+#include "lattice.hpp"
+#include "vec.hpp"
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace lpm {
+
+template <int D>
+struct Landing {
+    bool inside = true;
+    long cell = 0;
+    Vec<D> offset = Vec<D>::Zero();
+    Vec<D> velocity = Vec<D>::Zero();
+    int exit_axis = -1;  // when !inside: the open side the path left through
+    int exit_end = 0;    // 0 lower, 1 upper
+};
+
+// A wall or solid face mirrors the normal component of what remains of the path and of the
+// velocity, both times the restitution r (once per crossing).
+inline void reflect(double& remaining, double& velocity, double restitution) {
+    remaining = -restitution * remaining;
+    velocity = -restitution * velocity;
+}
+
+inline double below(double x) { return std::nextafter(x, -INFINITY); }
+
+struct AxisResult {
+    bool inside = true;
+    long index = 0;
+    double offset = 0;
+    double velocity = 0;
+    int exit_end = 0;
+    double exit_fraction = 0;  // fraction of the step at which it left
+};
+
+// One axis without solid cells: source index j, offset ds, displacement s, velocity v.
+inline AxisResult land_axis(long j, double ds, double s, double v, long n, double h,
+                            const std::array<Side, 2>& side, double restitution) {
+    AxisResult result;
+    result.velocity = v;
+    const AxisLanding moved = displace_axis(ds, s, h);  // [2.10]
+    double target = static_cast<double>(j) + moved.shift;
+    result.offset = moved.offset;
+    const double cells = static_cast<double>(n);
+    if (target >= 0 && target < cells) {
+        result.index = static_cast<long>(target);
+        return result;
+    }
+    if (side[0] == Side::Periodic) {  // both sides periodic (checked at creation)
+        target = std::fmod(target, cells);
+        if (target < 0) target += cells;
+        result.index = static_cast<long>(target);
+        if (result.index >= n) result.index = n - 1;  // fmod round-off guard
+        return result;
+    }
+    // Follow the path in lattice coordinates Q in [0, L): Q(t) = Q0 + rate t, t in [0, 1].
+    const double length = cells * h;
+    double q = (static_cast<double>(j) + 0.5) * h + ds;
+    double rate = s;
+    double t = 0;
+    if (side[0] == Side::Wall && side[1] == Side::Wall && restitution == 1.0) {
+        // elastic box: fold the end point into [0, 2L), one velocity reversal per wall hit
+        double folded = std::fmod(q + s, 2.0 * length);
+        if (folded < 0) folded += 2.0 * length;
+        const bool odd = folded >= length;
+        q = odd ? 2.0 * length - folded : folded;
+        if (odd) result.velocity = -v;
+        if (q >= length) q = below(length);
+    } else {
+        for (;;) {
+            const double end = q + rate * (1.0 - t);
+            if (end >= 0 && end < length) {
+                q = end;
+                break;
+            }
+            const int face = end >= length ? 1 : 0;
+            const double face_position = face ? length : 0.0;
+            const double hit = t + (face_position - q) / rate;
+            if (side[face] == Side::Open) {
+                result.inside = false;
+                result.exit_end = face;
+                result.exit_fraction = hit;
+                return result;
+            }
+            q = face_position;
+            t = hit;
+            reflect(rate, result.velocity, restitution);
+            if (rate == 0) {  // restitution 0: stops at the wall
+                if (q >= length) q = below(length);
+                break;
+            }
+        }
+    }
+    double index = std::floor(q / h);
+    if (index > cells - 1) index = cells - 1;
+    if (index < 0) index = 0;
+    result.index = static_cast<long>(index);
+    result.offset = q - (index + 0.5) * h;
+    if (result.offset >= 0.5 * h) result.offset = below(0.5 * h);
+    if (result.offset < -0.5 * h) result.offset = -0.5 * h;
+    return result;
+}
+
+template <int D>
+class Boundaries {
+public:
+    Boundaries(const Lattice<D>& lattice, const std::vector<std::uint8_t>& solid, const long& solid_cells)
+        : lattice_(lattice), solid_(solid), solid_cells_(solid_cells) {}
+
+    // Where a piece that starts in `source` at `offset` and moves by `s` with velocity `v` lands.
+    Landing<D> land(const std::array<long, D>& source, const Vec<D>& offset, const Vec<D>& s,
+                    const Vec<D>& v) const {
+        if (solid_cells_ > 0) return walk(source, offset, s, v);
+        Landing<D> landing;
+        std::array<long, D> target{};
+        double first_exit = INFINITY;
+        for (int a = 0; a < D; ++a) {
+            const AxisResult axis = land_axis(source[a], offset[a], s[a], v[a], lattice_.cells[a],
+                                              lattice_.spacing[a], lattice_.side[a],
+                                              lattice_.wall_restitution);
+            target[a] = axis.index;
+            landing.offset[a] = axis.offset;
+            landing.velocity[a] = axis.velocity;
+            if (!axis.inside && axis.exit_fraction < first_exit) {
+                // leaving through two open sides: it is the side the path meets first
+                first_exit = axis.exit_fraction;
+                landing.inside = false;
+                landing.exit_axis = a;
+                landing.exit_end = axis.exit_end;
+            }
+        }
+        if (landing.inside) landing.cell = lattice_.index(target);
+        return landing;
+    }
+
+private:
+    // Face by face along the straight path, reflecting off lattice walls and solid cells.
+    Landing<D> walk(std::array<long, D> cell, Vec<D> offset, Vec<D> remaining, Vec<D> velocity) const {
+        Landing<D> landing;
+        const Vec<D> half = 0.5 * lattice_.spacing;
+        double budget = 16;  // faces the path may cross: its length in cells, plus reflections
+        for (int a = 0; a < D; ++a) budget += 4.0 * std::fabs(remaining[a]) / lattice_.spacing[a];
+        for (double crossing = 0; crossing < budget; crossing += 1) {
+            int axis = -1;
+            double fraction = INFINITY;
+            for (int a = 0; a < D; ++a) {
+                const double end = offset[a] + remaining[a];
+                double f = INFINITY;
+                if (remaining[a] > 0 && end >= half[a]) f = (half[a] - offset[a]) / remaining[a];
+                else if (remaining[a] < 0 && end < -half[a]) f = (-half[a] - offset[a]) / remaining[a];
+                if (f < fraction) {
+                    fraction = f;
+                    axis = a;
+                }
+            }
+            if (axis < 0) {
+                offset += remaining;
+                break;
+            }
+            fraction = std::min(std::max(fraction, 0.0), 1.0);
+            const int end = remaining[axis] > 0 ? 1 : 0;
+            offset += fraction * remaining;
+            remaining *= 1.0 - fraction;
+            offset[axis] = end ? half[axis] : -half[axis];
+            std::array<long, D> next = cell;
+            next[axis] += end ? 1 : -1;
+            bool blocked = false;
+            if (next[axis] < 0 || next[axis] >= lattice_.cells[axis]) {
+                const Side side = lattice_.side[axis][end];
+                if (side == Side::Open) {
+                    landing.inside = false;
+                    landing.exit_axis = axis;
+                    landing.exit_end = end;
+                    return landing;
+                }
+                if (side == Side::Periodic) next[axis] = end ? 0 : lattice_.cells[axis] - 1;
+                else blocked = true;
+            }
+            if (!blocked && solid_[lattice_.index(next)]) blocked = true;
+            if (blocked) {
+                reflect(remaining[axis], velocity[axis], lattice_.wall_restitution);
+            } else {
+                cell = next;
+                offset[axis] = end ? -half[axis] : half[axis];
+            }
+        }
+        // the end point may sit exactly on an upper face it could not cross: keep it inside
+        for (int a = 0; a < D; ++a) {
+            if (offset[a] >= half[a]) offset[a] = below(half[a]);
+            if (offset[a] < -half[a]) offset[a] = -half[a];
+        }
+        landing.cell = lattice_.index(cell);
+        landing.offset = offset;
+        landing.velocity = velocity;
+        return landing;
+    }
+
+    const Lattice<D>& lattice_;
+    const std::vector<std::uint8_t>& solid_;
+    const long& solid_cells_;
+};
+
+}  // namespace lpm

@@ -1,0 +1,253 @@
+// The C boundary: the only place where C meets C++. Every entry point is wrapped so that no
+// exception crosses it; each failure becomes a status and a thread-local message.
+#include "lpm/lpm.h"
+
+#include "error.hpp"
+#include "scene.hpp"
+#include "simulation.hpp"
+
+#include <cstring>
+#include <new>
+#include <string>
+
+struct lpm_scene {
+    lpm::Scene scene;
+};
+
+struct lpm_sim {
+    std::unique_ptr<lpm::SimulationBase> impl;
+};
+
+namespace {
+
+thread_local std::string last_error_message;
+
+template <class Body>
+lpm_status guarded(const char* function, Body&& body) noexcept {
+    try {
+        body();
+        return LPM_OK;
+    } catch (const lpm::Error& error) {
+        try {
+            last_error_message = std::string(function) + ": " + error.what();
+        } catch (...) {
+        }
+        return error.status();
+    } catch (const std::bad_alloc&) {
+        try {
+            last_error_message = std::string(function) + ": out of memory";
+        } catch (...) {
+        }
+        return LPM_ERROR_OUT_OF_MEMORY;
+    } catch (const std::exception& error) {
+        try {
+            last_error_message = std::string(function) + ": internal error: " + error.what();
+        } catch (...) {
+        }
+        return LPM_ERROR_INTERNAL;
+    } catch (...) {
+        try {
+            last_error_message = std::string(function) + ": internal error";
+        } catch (...) {
+        }
+        return LPM_ERROR_INTERNAL;
+    }
+}
+
+void require(const void* pointer, const char* what) {
+    if (!pointer) lpm::fail(LPM_ERROR_NULL_ARGUMENT, what, " is NULL");
+}
+
+void require_cells(const lpm_sim* sim, std::size_t ncells) {
+    const long cells = sim->impl->cell_count();
+    if (ncells != static_cast<std::size_t>(cells))
+        lpm::fail(LPM_ERROR_SIZE_MISMATCH, "ncells = ", ncells, " but the lattice has ", cells, " cells");
+}
+
+}  // namespace
+
+extern "C" {
+
+const char* lpm_version_string(void) { return LPM_VERSION_STRING; }
+
+const char* lpm_status_name(lpm_status status) {
+    switch (status) {
+        case LPM_OK: return "OK";
+        case LPM_ERROR_NULL_ARGUMENT: return "ERROR_NULL_ARGUMENT";
+        case LPM_ERROR_INVALID_VALUE: return "ERROR_INVALID_VALUE";
+        case LPM_ERROR_UNKNOWN_NAME: return "ERROR_UNKNOWN_NAME";
+        case LPM_ERROR_PARSE: return "ERROR_PARSE";
+        case LPM_ERROR_MISSING_PARAMETER: return "ERROR_MISSING_PARAMETER";
+        case LPM_ERROR_INCOMPATIBLE: return "ERROR_INCOMPATIBLE";
+        case LPM_ERROR_UNSTABLE: return "ERROR_UNSTABLE";
+        case LPM_ERROR_SIZE_MISMATCH: return "ERROR_SIZE_MISMATCH";
+        case LPM_ERROR_OUTSIDE_LATTICE: return "ERROR_OUTSIDE_LATTICE";
+        case LPM_ERROR_NUMERICAL: return "ERROR_NUMERICAL";
+        case LPM_ERROR_IO: return "ERROR_IO";
+        case LPM_ERROR_OUT_OF_MEMORY: return "ERROR_OUT_OF_MEMORY";
+        case LPM_ERROR_CORRUPT: return "ERROR_CORRUPT";
+        case LPM_ERROR_VERSION: return "ERROR_VERSION";
+        case LPM_ERROR_UNSUPPORTED: return "ERROR_UNSUPPORTED";
+        case LPM_ERROR_INTERNAL: return "ERROR_INTERNAL";
+    }
+    return "UNKNOWN_STATUS";
+}
+
+const char* lpm_last_error(void) { return last_error_message.c_str(); }
+
+lpm_status lpm_scene_create(lpm_scene** scene) {
+    return guarded("lpm_scene_create", [&] {
+        require(scene, "scene (output pointer)");
+        *scene = new lpm_scene();
+    });
+}
+
+void lpm_scene_destroy(lpm_scene* scene) { delete scene; }
+
+lpm_status lpm_scene_set(lpm_scene* scene, const char* name, const char* value) {
+    return guarded("lpm_scene_set", [&] {
+        require(scene, "scene");
+        require(name, "name");
+        require(value, "value");
+        scene->scene.set(name, value);
+    });
+}
+
+lpm_status lpm_scene_set_real(lpm_scene* scene, const char* name, double value) {
+    return guarded("lpm_scene_set_real", [&] {
+        require(scene, "scene");
+        require(name, "name");
+        scene->scene.set_real(name, value);
+    });
+}
+
+lpm_status lpm_scene_get(const lpm_scene* scene, const char* name, char* buffer, size_t capacity,
+                         size_t* length) {
+    return guarded("lpm_scene_get", [&] {
+        require(scene, "scene");
+        require(name, "name");
+        require(buffer, "buffer");
+        const std::string text = scene->scene.text(name);
+        if (text.size() + 1 > capacity)
+            lpm::fail(LPM_ERROR_SIZE_MISMATCH, "buffer of ", capacity, " bytes is too small for '",
+                      text, "' (", text.size() + 1, " needed)");
+        std::memcpy(buffer, text.c_str(), text.size() + 1);
+        if (length) *length = text.size();
+    });
+}
+
+lpm_status lpm_scene_load(lpm_scene* scene, const char* path) {
+    return guarded("lpm_scene_load", [&] {
+        require(scene, "scene");
+        require(path, "path");
+        scene->scene.load_file(path);
+    });
+}
+
+lpm_status lpm_sim_create(const lpm_scene* scene, lpm_sim** sim) {
+    return guarded("lpm_sim_create", [&] {
+        require(scene, "scene");
+        require(sim, "sim (output pointer)");
+        auto created = std::make_unique<lpm_sim>();
+        created->impl = lpm::make_simulation(scene->scene);
+        *sim = created.release();
+    });
+}
+
+void lpm_sim_destroy(lpm_sim* sim) { delete sim; }
+
+lpm_status lpm_sim_add_particles(lpm_sim* sim, size_t count, const double* x, const double* y,
+                                 const double* z, const double* vx, const double* vy,
+                                 const double* vz) {
+    return guarded("lpm_sim_add_particles", [&] {
+        require(sim, "sim");
+        if (sim->impl->dimension() == 2 && (z || vz))
+            lpm::fail(LPM_ERROR_INVALID_VALUE, "z and vz must be NULL on a 2-D lattice");
+        if (count == 0) return;
+        require(x, "x");
+        require(y, "y");
+        require(vx, "vx");
+        require(vy, "vy");
+        const double* position[] = {x, y, z};
+        const double* velocity[] = {vx, vy, vz};
+        sim->impl->add_particles(count, position, velocity);
+    });
+}
+
+lpm_status lpm_sim_set_fluid_velocity(lpm_sim* sim, size_t ncells, const double* ux,
+                                      const double* uy, const double* uz) {
+    return guarded("lpm_sim_set_fluid_velocity", [&] {
+        require(sim, "sim");
+        require(ux, "ux");
+        require(uy, "uy");
+        if (sim->impl->dimension() == 2 && uz)
+            lpm::fail(LPM_ERROR_INVALID_VALUE, "uz must be NULL on a 2-D lattice");
+        require_cells(sim, ncells);
+        // check both before changing either, so a bad uy leaves ux as it was
+        const long cells = sim->impl->cell_count();
+        for (const double* u : {ux, uy})
+            for (long c = 0; c < cells; ++c)
+                if (!std::isfinite(u[c]))
+                    lpm::fail(LPM_ERROR_INVALID_VALUE, "fluid velocity ", u == ux ? "ux" : "uy", "[", c,
+                              "] = ", u[c], " is not finite");
+        sim->impl->set_field("fluid_velocity_x", ux);
+        sim->impl->set_field("fluid_velocity_y", uy);
+    });
+}
+
+lpm_status lpm_sim_set_field(lpm_sim* sim, const char* field, size_t ncells, const double* values) {
+    return guarded("lpm_sim_set_field", [&] {
+        require(sim, "sim");
+        require(field, "field");
+        require(values, "values");
+        require_cells(sim, ncells);
+        sim->impl->set_field(field, values);
+    });
+}
+
+lpm_status lpm_sim_step(lpm_sim* sim, int nsteps) {
+    return guarded("lpm_sim_step", [&] {
+        require(sim, "sim");
+        sim->impl->step(nsteps);
+    });
+}
+
+lpm_status lpm_sim_get_field(const lpm_sim* sim, const char* field, size_t ncells, double* out) {
+    return guarded("lpm_sim_get_field", [&] {
+        require(sim, "sim");
+        require(field, "field");
+        require(out, "out");
+        require_cells(sim, ncells);
+        sim->impl->get_field(field, out);
+    });
+}
+
+lpm_status lpm_sim_get_real(const lpm_sim* sim, const char* name, double* value) {
+    return guarded("lpm_sim_get_real", [&] {
+        require(sim, "sim");
+        require(name, "name");
+        require(value, "value");
+        *value = sim->impl->get_real(name);
+    });
+}
+
+lpm_status lpm_sim_save(const lpm_sim* sim, void* buffer, size_t capacity, size_t* size) {
+    return guarded("lpm_sim_save", [&] {
+        require(sim, "sim");
+        require(size, "size");
+        (void)buffer;
+        (void)capacity;
+        lpm::fail(LPM_ERROR_UNSUPPORTED, "checkpoints are not implemented in this version yet");
+    });
+}
+
+lpm_status lpm_sim_load(const void* buffer, size_t size, lpm_sim** sim) {
+    return guarded("lpm_sim_load", [&] {
+        require(buffer, "buffer");
+        require(sim, "sim (output pointer)");
+        (void)size;
+        lpm::fail(LPM_ERROR_UNSUPPORTED, "checkpoints are not implemented in this version yet");
+    });
+}
+
+}  // extern "C"

@@ -1,0 +1,118 @@
+#include "config.hpp"
+
+#include "error.hpp"
+
+#include <cmath>
+
+namespace lpm {
+namespace {
+
+template <class Enum>
+Enum pick(const Scene& scene, const char* name) {
+    const ParamSpec* spec = find_parameter(name);
+    const std::string value = scene.choice(name);
+    for (std::size_t i = 0; i < spec->choices.size(); ++i)
+        if (value == spec->choices[i]) return static_cast<Enum>(i);
+    fail(LPM_ERROR_INTERNAL, "choice '", value, "' of '", name, "' has no meaning");
+}
+
+bool on(const Scene& scene, const char* name) { return scene.choice(name) == "on"; }
+
+}  // namespace
+
+Config make_config(const Scene& scene) {
+    Config config;
+    config.dim = 2;
+    const char* cell_names[] = {"lattice.nx", "lattice.ny"};
+    const char* spacing_names[] = {"lattice.dx", "lattice.dy"};
+    const char* origin_names[] = {"lattice.x0", "lattice.y0"};
+    const char* side_names[][2] = {{"boundary.xlo", "boundary.xhi"}, {"boundary.ylo", "boundary.yhi"}};
+    const char* gravity_names[] = {"gravity.x", "gravity.y"};
+    for (int axis = 0; axis < config.dim; ++axis) {
+        config.cells[axis] = static_cast<long>(scene.number(cell_names[axis]));
+        config.spacing[axis] = scene.number(spacing_names[axis]);
+        config.origin[axis] = scene.number(origin_names[axis]);
+        for (int end = 0; end < 2; ++end) config.side[axis][end] = pick<Side>(scene, side_names[axis][end]);
+        if ((config.side[axis][0] == Side::Periodic) != (config.side[axis][1] == Side::Periodic))
+            fail(LPM_ERROR_INCOMPATIBLE, side_names[axis][0], " and ", side_names[axis][1],
+                 " must both be periodic or neither");
+    }
+    constexpr long kMaxCells = 1L << 31;
+    if (config.cells[0] > kMaxCells / config.cells[1])
+        fail(LPM_ERROR_INVALID_VALUE, "lattice of ", config.cells[0], " x ", config.cells[1],
+             " cells is larger than the supported 2^31 cells");
+    config.wall_restitution = scene.number("boundary.restitution");
+    config.dt = scene.number("time.dt");
+
+    config.diameter = scene.number("particle.diameter");
+    config.particle_density = scene.number("particle.density");
+    config.particle_mass = config.particle_density * M_PI * std::pow(config.diameter, 3) / 6.0;
+    config.fluid_density = scene.number("fluid.density");
+    config.viscosity = scene.number("fluid.viscosity");
+
+    config.gravity = on(scene, "gravity");
+    if (config.gravity) {
+        const double buoyancy = 1.0 - config.fluid_density / config.particle_density;  // [2.1]
+        for (int axis = 0; axis < config.dim; ++axis)
+            config.acceleration[axis] = buoyancy * scene.number(gravity_names[axis]);
+    }
+
+    config.drag = pick<Drag>(scene, "drag");
+    config.drag_basis = pick<DragBasis>(scene, "drag.basis");
+    config.tau_given = scene.is_set("drag.tau");
+    config.tau_stokes = config.tau_given
+                            ? scene.number("drag.tau")
+                            : config.particle_density * config.diameter * config.diameter /
+                                  (18.0 * config.viscosity);  // [2.3]
+    if (config.tau_given && config.drag == Drag::SchillerNaumann)
+        fail(LPM_ERROR_INCOMPATIBLE,
+             "drag.tau cannot be combined with drag = schiller-naumann (tau_p depends on the slip "
+             "velocity there)");
+    if (config.drag == Drag::SchillerNaumann && config.fluid_density == 0)
+        fail(LPM_ERROR_INCOMPATIBLE, "drag = schiller-naumann needs fluid.density > 0");
+    config.hindered_exponent = scene.number("drag.exponent");
+    config.integrator = pick<Integrator>(scene, "integrator");
+    config.dispersion = pick<Dispersion>(scene, "dispersion");
+
+    config.collisions = on(scene, "collisions");
+    config.collision_model = pick<CollisionModel>(scene, "collision.model");
+    config.restitution = scene.number("collision.restitution");
+    config.tangential_restitution = scene.number("collision.tangential_restitution");
+    config.friction = scene.number("collision.friction");
+    config.radial = pick<Radial>(scene, "collision.radial");
+    config.max_packing = scene.number("collision.max_packing");
+    config.collision_rate = pick<CollisionRate>(scene, "collision.rate");
+    config.impact_normal = pick<ImpactNormal>(scene, "collision.normal");
+    config.drag_work_displacement = pick<DragWorkDisplacement>(scene, "drag_work.displacement");
+
+    config.diffusion = on(scene, "diffusion");
+    if (config.diffusion && !scene.is_set("diffusion.coefficient"))
+        fail(LPM_ERROR_MISSING_PARAMETER, "diffusion = on needs diffusion.coefficient");
+    config.diffusion_coefficient = config.diffusion ? scene.number("diffusion.coefficient") : 0.0;
+
+    config.threads = static_cast<int>(scene.number("threads"));
+    config.seed = static_cast<std::uint64_t>(scene.number("seed"));
+
+    if (config.collisions && config.collision_model == CollisionModel::Paper &&
+        config.dispersion == Dispersion::Conservative)
+        fail(LPM_ERROR_INCOMPATIBLE,
+             "collision.model = paper needs dispersion = paper (it splits the quasi-particles "
+             "c1 = V + sigma and c2 = V - sigma, which conservative dispersion does not have); use "
+             "collision.model = kinetic");
+    if (config.integrator == Integrator::Euler && config.drag != Drag::Off && !config.tau_varies() &&
+        config.dt > 2.0 * config.tau_stokes)
+        fail(LPM_ERROR_UNSTABLE, "integrator = euler is unstable for time.dt > 2 tau_p: time.dt = ",
+             config.dt, " s, tau_p = ", config.tau_stokes,
+             " s (use integrator = exponential, or a step <= ", 2.0 * config.tau_stokes, " s)");
+
+    // Parts of the model that later releases bring; refused clearly rather than ignored.
+    if (config.collisions)
+        fail(LPM_ERROR_UNSUPPORTED, "collisions = on is not implemented in this version yet");
+    if (config.diffusion)
+        fail(LPM_ERROR_UNSUPPORTED, "diffusion = on is not implemented in this version yet");
+    if (config.integrator == Integrator::Verlet)
+        fail(LPM_ERROR_UNSUPPORTED, "integrator = verlet is not implemented in this version yet");
+    return config;
+}
+
+}  // namespace lpm

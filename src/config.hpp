@@ -1,0 +1,87 @@
+// The typed, checked form of a scene that a simulation runs from. Built once, at
+// lpm_sim_create; every combination the model rules out is refused here.
+#pragma once
+
+#include "scene.hpp"
+
+#include <array>
+#include <cstdint>
+
+namespace lpm {
+
+enum class Drag { Off, Stokes, SchillerNaumann, Hindered };
+enum class DragBasis { Lump, Quasi };
+enum class Integrator { Exponential, Euler, Verlet };
+enum class Dispersion { Paper, Conservative };
+enum class Side { Open, Wall, Periodic };
+enum class CollisionModel { Paper, Kinetic };
+enum class Radial { A, B, C, H };
+enum class CollisionRate { Paper, Kinetic };
+enum class ImpactNormal { Paper, Averaged };
+enum class DragWorkDisplacement { Full, Drag };
+
+constexpr int kMaxDim = 3;
+
+struct Config {
+    int dim = 2;
+    std::array<long, kMaxDim> cells{1, 1, 1};
+    std::array<double, kMaxDim> spacing{1, 1, 1};
+    std::array<double, kMaxDim> origin{0, 0, 0};
+    // side[axis][0] lower, side[axis][1] upper
+    std::array<std::array<Side, 2>, kMaxDim> side{};
+    double wall_restitution = 1;
+
+    double dt = 0;
+
+    double diameter = 0;
+    double particle_density = 0;
+    double particle_mass = 0;  // m_p = rho_p pi d^3 / 6
+    double fluid_density = 1000;
+    double viscosity = 1e-3;
+
+    bool gravity = false;
+    std::array<double, kMaxDim> acceleration{0, 0, 0};  // (1 - rho_f/rho_p) g [2.1], or 0
+
+    Drag drag = Drag::Off;
+    DragBasis drag_basis = DragBasis::Lump;
+    double tau_stokes = 0;  // [2.3], or drag.tau when given
+    bool tau_given = false;
+    double hindered_exponent = 4.65;
+    Integrator integrator = Integrator::Exponential;
+    Dispersion dispersion = Dispersion::Paper;
+
+    bool collisions = false;
+    CollisionModel collision_model = CollisionModel::Paper;
+    double restitution = 0.8;
+    double tangential_restitution = 0.1;
+    double friction = 0.1;
+    Radial radial = Radial::A;
+    double max_packing = 0.64;
+    CollisionRate collision_rate = CollisionRate::Paper;
+    ImpactNormal impact_normal = ImpactNormal::Paper;
+    DragWorkDisplacement drag_work_displacement = DragWorkDisplacement::Full;
+
+    bool diffusion = false;
+    double diffusion_coefficient = 0;
+
+    int threads = 0;
+    std::uint64_t seed = 0;
+
+    long cell_count() const {
+        long count = 1;
+        for (int axis = 0; axis < dim; ++axis) count *= cells[axis];
+        return count;
+    }
+    double cell_volume() const {  // cell area in 2-D
+        double volume = 1;
+        for (int axis = 0; axis < dim; ++axis) volume *= spacing[axis];
+        return volume;
+    }
+    // tau_p depends on the velocity (Schiller-Naumann) or on the cell (hindered).
+    bool tau_varies() const { return drag == Drag::SchillerNaumann || drag == Drag::Hindered; }
+};
+
+// Throws lpm::Error (missing, incompatible, unstable, unsupported) on a scene that cannot run.
+Config make_config(const Scene& scene);
+
+}  // namespace lpm

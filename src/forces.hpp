@@ -1,0 +1,94 @@
+// Forces on the quasi-particles over one step: drag and gravity with buoyancy [2.1-2.9],
+// integrated by `euler` (the paper's [2.8]/[2.9]) or `exponential` (exact for frozen tau_p).
+#pragma once
+
+#include "config.hpp"
+#include "vec.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace lpm {
+
+// (1 - e^-x) and (x - 1 + e^-x) for x = dt / tau_p >= 0, without cancellation.
+struct RelaxationFactors {
+    double decay;     // 1 - e^-x
+    double lag;       // x - 1 + e^-x, = x^2/2 - x^3/6 + ...
+};
+
+inline RelaxationFactors relaxation_factors(double x) {
+    RelaxationFactors f;
+    f.decay = -std::expm1(-x);
+    if (x < 0.5) {
+        // sum_{n>=2} (-x)^n / n!; terms fall by x/n <= 1/4, 25 terms reach round-off
+        double term = x * x / 2.0, sum = 0.0;
+        for (int n = 3; n < 28 && term != 0.0; ++n) {
+            sum += term;
+            term *= -x / n;
+        }
+        f.lag = sum;
+    } else {
+        f.lag = x - f.decay;
+    }
+    return f;
+}
+
+// Drag relaxation time tau_p for a quasi-particle (or lump) slipping at `slip_speed` through
+// fluid, in a cell of volume fraction `phi` [2.3-2.6], [MODEL §2.1].
+inline double relaxation_time(const Config& config, double slip_speed, double phi) {
+    switch (config.drag) {
+        case Drag::Off:
+            return INFINITY;
+        case Drag::Stokes:
+            return config.tau_stokes;
+        case Drag::SchillerNaumann: {
+            // tau_p = tau_Stokes * 24 / (C_D Re_p) [2.6]; Newton's C_D = 0.44 beyond Re_p = 1000,
+            // where Schiller-Naumann itself reaches it (continuous, defined for any speed).
+            const double reynolds = config.fluid_density * slip_speed * config.diameter / config.viscosity;  // [2.5]
+            if (reynolds < 1000.0)
+                return config.tau_stokes / (1.0 + 0.15 * std::pow(reynolds, 0.687));
+            return config.tau_stokes * 24.0 / (0.44 * reynolds);
+        }
+        case Drag::Hindered: {
+            // C_D = C_D,single eps^-n with eps = eps_3D [4.7], phi clamped at Phi
+            const double clamped = std::min(std::max(phi, 0.0), config.max_packing);
+            const double voidage = 1.0 - (2.0 / 3.0) * clamped;
+            return config.tau_stokes * std::pow(voidage, config.hindered_exponent);
+        }
+    }
+    return config.tau_stokes;
+}
+
+template <int D>
+struct Kick {
+    Vec<D> velocity_change;  // Delta v over the step
+    Vec<D> displacement;     // s_k
+    Vec<D> drag_impulse;     // Delta v minus the gravity part: the drag's share, per particle mass
+};
+
+// One quasi-particle of velocity c over a step, the force driven by `drive` (V for the lump
+// basis, c itself for the quasi basis), relaxing with tau towards fluid velocity u.
+template <int D>
+Kick<D> kick(Integrator integrator, const Vec<D>& c, const Vec<D>& drive, const Vec<D>& u,
+             const Vec<D>& acceleration, double tau, double dt) {
+    Kick<D> out;
+    if (!std::isfinite(tau)) {  // no drag: constant acceleration, exact in both integrators
+        out.velocity_change = acceleration * dt;
+        out.displacement = c * dt + 0.5 * dt * dt * acceleration;
+        out.drag_impulse.setZero();
+        return out;
+    }
+    if (integrator == Integrator::Euler) {
+        out.velocity_change = dt * (-(drive - u) / tau + acceleration);  // [2.8]
+        out.displacement = (c + 0.5 * out.velocity_change) * dt;          // [2.9]
+    } else {
+        const RelaxationFactors f = relaxation_factors(dt / tau);
+        const Vec<D> terminal_gap = u + tau * acceleration - drive;  // V_inf - V
+        out.velocity_change = terminal_gap * f.decay;
+        out.displacement = c * dt + terminal_gap * (tau * f.lag);
+    }
+    out.drag_impulse = out.velocity_change - acceleration * dt;
+    return out;
+}
+
+}  // namespace lpm

@@ -1,0 +1,55 @@
+// Geometry of a regular lattice block: cell indexing (x fastest), centres, sides [MODEL §1].
+#pragma once
+
+#include "config.hpp"
+#include "vec.hpp"
+
+#include <array>
+
+namespace lpm {
+
+template <int D>
+struct Lattice {
+    std::array<long, D> cells{};
+    Vec<D> spacing = Vec<D>::Ones();
+    Vec<D> origin = Vec<D>::Zero();
+    std::array<std::array<Side, 2>, D> side{};
+    double wall_restitution = 1;
+
+    explicit Lattice(const Config& config) {
+        for (int axis = 0; axis < D; ++axis) {
+            cells[axis] = config.cells[axis];
+            spacing[axis] = config.spacing[axis];
+            origin[axis] = config.origin[axis];
+            side[axis] = config.side[axis];
+        }
+        wall_restitution = config.wall_restitution;
+    }
+
+    long size() const {
+        long count = 1;
+        for (int axis = 0; axis < D; ++axis) count *= cells[axis];
+        return count;
+    }
+    // Cell (i, j, ...) is element i + nx*(j + ny*k).
+    long index(const std::array<long, D>& cell) const {
+        long index = 0;
+        for (int axis = D - 1; axis >= 0; --axis) index = index * cells[axis] + cell[axis];
+        return index;
+    }
+    std::array<long, D> coordinates(long index) const {
+        std::array<long, D> cell{};
+        for (int axis = 0; axis < D; ++axis) {
+            cell[axis] = index % cells[axis];
+            index /= cells[axis];
+        }
+        return cell;
+    }
+    // x_p = x0 + (i + 1/2) dx
+    double centre(int axis, long i) const {
+        return origin[axis] + (static_cast<double>(i) + 0.5) * spacing[axis];
+    }
+    double cell_volume() const { return spacing.prod(); }
+};
+
+}  // namespace lpm

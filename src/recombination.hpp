@@ -1,0 +1,74 @@
+// Recombination [2.11-2.15]: the moments of the pieces that enter one cell. Sums are taken about
+// a reference (the first piece's velocity and offset), so identical pieces give sigma = 0 and
+// v-bar = v exactly, and no large moment cancels against another [MODEL §3].
+#pragma once
+
+#include "vec.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace lpm {
+
+template <int D>
+struct PieceSums {
+    double count = 0;           // N = sum N^i
+    Vec<D> reference_velocity = Vec<D>::Zero();
+    Vec<D> reference_offset = Vec<D>::Zero();
+    Vec<D> velocity = Vec<D>::Zero();   // sum N^i (v_i - v_ref)
+    Vec<D> offset = Vec<D>::Zero();     // sum N^i (ds_i - ds_ref)
+    Mat<D> velocity_square = Mat<D>::Zero();  // sum N^i (v_i - v_ref)(v_i - v_ref)^T
+
+    // Pieces must arrive in the canonical order (source cell, then quasi-particle; binning:
+    // input order). A piece with no particles is no piece: it sets no reference.
+    void add(double n, const Vec<D>& v, const Vec<D>& ds) {
+        if (!(n > 0)) return;
+        if (count == 0) {
+            reference_velocity = v;
+            reference_offset = ds;
+        }
+        const Vec<D> dv = v - reference_velocity;
+        count += n;
+        velocity += n * dv;
+        offset += n * (ds - reference_offset);
+        velocity_square.noalias() += n * dv * dv.transpose();
+    }
+};
+
+template <int D>
+struct LumpMoments {
+    double count = 0;
+    Vec<D> mean = Vec<D>::Zero();      // v-bar [2.12]
+    double rms_speed = 0;              // |V| [2.11]
+    Mat<D> covariance = Mat<D>::Zero();  // Sigma; its diagonal is sigma^2 of [2.15]
+    Vec<D> offset = Vec<D>::Zero();    // ds [2.14]
+};
+
+// The lump that the pieces make; `half_spacing` keeps the offset inside [-dx/2, dx/2).
+template <int D>
+LumpMoments<D> finish(const PieceSums<D>& sums, const Vec<D>& half_spacing) {
+    LumpMoments<D> lump;
+    if (!(sums.count > 0)) return lump;  // N = 0: empty cell, every field 0
+    const double n = sums.count;
+    const Vec<D> mean_shift = sums.velocity / n;
+    lump.count = n;
+    lump.mean = sums.reference_velocity + mean_shift;
+    // Sigma = <dv dv^T> - <dv><dv>^T, clamped where differences of variances go negative.
+    lump.covariance = sums.velocity_square / n - mean_shift * mean_shift.transpose();
+    for (int a = 0; a < D; ++a) lump.covariance(a, a) = std::max(lump.covariance(a, a), 0.0);
+    // [2.11] |V|^2 = sum N^i |v_i|^2 / N = |v_ref|^2 + 2 v_ref . <dv> + <|dv|^2>
+    const double mean_square = sums.reference_velocity.squaredNorm() +
+                               2.0 * sums.reference_velocity.dot(mean_shift) +
+                               sums.velocity_square.trace() / n;
+    lump.rms_speed = std::sqrt(std::max(mean_square, lump.mean.squaredNorm()));
+    if (sums.velocity_square.trace() == 0) lump.rms_speed = sums.reference_velocity.norm();
+    lump.offset = sums.reference_offset + sums.offset / n;
+    for (int a = 0; a < D; ++a) {
+        // a convex combination of offsets in range; only round-off can push it out
+        if (lump.offset[a] >= half_spacing[a]) lump.offset[a] = std::nextafter(half_spacing[a], 0.0);
+        if (lump.offset[a] < -half_spacing[a]) lump.offset[a] = -half_spacing[a];
+    }
+    return lump;
+}
+
+}  // namespace lpm

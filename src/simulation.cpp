@@ -1,0 +1,384 @@
+#include "simulation.hpp"
+
+#include "error.hpp"
+#include "forces.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace lpm {
+namespace {
+
+template <int D>
+bool finite(const Vec<D>& v) {
+    return v.allFinite();
+}
+
+int slots_for(const Config& config, int dim) {
+    return config.dispersion == Dispersion::Conservative ? 2 * dim + 1 : 3;
+}
+
+}  // namespace
+
+std::unique_ptr<SimulationBase> make_simulation(const Scene& scene) {
+    const Config config = make_config(scene);
+    if (config.dim == 2) return std::make_unique<Simulation<2>>(scene, config);
+    fail(LPM_ERROR_UNSUPPORTED, "only 2-D lattices are supported in this version");
+}
+
+template <int D>
+Simulation<D>::Simulation(const Scene& scene, const Config& config)
+    : scene_(scene), config_(config), lattice_(config), boundaries_(lattice_, host_.solid, host_.solid_cells) {
+    const long cells = lattice_.size();
+    const int slots = slots_for(config_, D);
+    host_.resize(cells);
+    now_.lumps.resize(cells, slots);
+    now_.diagnostics.resize(cells);
+    next_.resize(cells, slots);
+    next_diagnostics_.resize(cells);
+    sums_.assign(cells, PieceSums<D>{});
+}
+
+template <int D>
+double Simulation<D>::volume_fraction(double count) const {
+    // 2-D area fraction phi = N pi d^2 / (4 dx dy) [MODEL §1, A8]; in 3-D N V_p / volume
+    if (D == 2) return count * M_PI * config_.diameter * config_.diameter / (4.0 * lattice_.cell_volume());
+    return count * M_PI * std::pow(config_.diameter, 3) / (6.0 * lattice_.cell_volume());
+}
+
+template <int D>
+QuasiParticles<D> Simulation<D>::disperse(const LumpMoments<D>& lump) const {
+    return config_.dispersion == Dispersion::Conservative ? conservative_dispersion(lump)
+                                                          : paper_dispersion(lump);
+}
+
+template <int D>
+void Simulation<D>::store(LumpState<D>& lumps, long cell, const LumpMoments<D>& lump,
+                          const QuasiParticles<D>& quasi) const {
+    lumps.count[cell] = lump.count;
+    LumpState<D>::put(lumps.offset, cell, lump.offset);
+    LumpState<D>::put(lumps.mean_velocity, cell, lump.mean);
+    LumpState<D>::put(lumps.velocity, cell, quasi.lump_velocity);
+    for (int a = 0; a < D; ++a)
+        for (int b = a; b < D; ++b) lumps.covariance[packed_index<D>(a, b)][cell] = lump.covariance(a, b);
+    for (int k = 0; k < lumps.slots; ++k) {
+        const bool used = k < quasi.size;
+        lumps.fraction[lumps.slot(cell, k)] = used ? quasi.fraction[k] : 0.0;
+        for (int a = 0; a < D; ++a)
+            lumps.quasi_velocity[a][lumps.slot(cell, k)] = used ? quasi.velocity[k][a] : 0.0;
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sources: binning discrete particles [MODEL §1]
+
+template <int D>
+void Simulation<D>::add_particles(std::size_t count, const double* const* position,
+                                  const double* const* velocity) {
+    if (count == 0) return;
+    struct Placed {
+        long cell;
+        Vec<D> offset;
+        Vec<D> velocity;
+    };
+    std::vector<Placed> placed(count);
+    const char* axis_name = "xyz";
+    for (std::size_t p = 0; p < count; ++p) {
+        std::array<long, D> cell{};
+        for (int a = 0; a < D; ++a) {
+            const double x = position[a][p];
+            const double v = velocity[a][p];
+            if (!std::isfinite(x) || !std::isfinite(v))
+                fail(LPM_ERROR_INVALID_VALUE, "particle ", p, ": ", axis_name[a], " = ", x, ", v",
+                     axis_name[a], " = ", v, " (positions and velocities must be finite)");
+            const double low = lattice_.origin[a];
+            const double high = low + static_cast<double>(lattice_.cells[a]) * lattice_.spacing[a];
+            if (!(x >= low && x < high))
+                fail(LPM_ERROR_OUTSIDE_LATTICE, "particle ", p, " at ", axis_name[a], " = ", x,
+                     " is outside the lattice [", low, ", ", high, ")");
+            double index = std::floor((x - low) / lattice_.spacing[a]);
+            index = std::min(std::max(index, 0.0), static_cast<double>(lattice_.cells[a] - 1));
+            cell[a] = static_cast<long>(index);
+            double offset = x - lattice_.centre(a, cell[a]);
+            const double half = 0.5 * lattice_.spacing[a];
+            if (offset >= half) offset = below(half);  // rounding on the wrong side of a face
+            if (offset < -half) offset = -half;
+            placed[p].offset[a] = offset;
+            placed[p].velocity[a] = v;
+        }
+        placed[p].cell = lattice_.index(cell);
+        if (host_.solid[placed[p].cell])
+            fail(LPM_ERROR_OUTSIDE_LATTICE, "particle ", p, " is in solid cell ", placed[p].cell);
+    }
+    // group by cell, keeping input order within a cell
+    std::vector<std::size_t> order(count);
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return placed[a].cell < placed[b].cell; });
+
+    struct Result {
+        long cell;
+        LumpMoments<D> lump;
+        QuasiParticles<D> quasi;
+    };
+    std::vector<Result> results;
+    const Vec<D> half = 0.5 * lattice_.spacing;
+    const LumpState<D>& lumps = now_.lumps;
+    for (std::size_t first = 0; first < count;) {
+        const long cell = placed[order[first]].cell;
+        PieceSums<D> sums;
+        // what the cell holds comes first: its quasi-particles, at its offset
+        const Vec<D> held_offset = lumps.get(lumps.offset, cell);
+        for (int k = 0; k < lumps.slots; ++k)
+            sums.add(lumps.count[cell] * lumps.fraction[lumps.slot(cell, k)], lumps.quasi(cell, k), held_offset);
+        std::size_t last = first;
+        for (; last < count && placed[order[last]].cell == cell; ++last)
+            sums.add(1.0, placed[order[last]].velocity, placed[order[last]].offset);
+        const LumpMoments<D> lump = finish(sums, half);
+        if (!std::isfinite(lump.rms_speed) || !lump.covariance.allFinite() || !std::isfinite(lump.count))
+            fail(LPM_ERROR_NUMERICAL, "binning the particles of cell ", cell,
+                 " overflows (velocities too large to square)");
+        results.push_back({cell, lump, disperse(lump)});
+        first = last;
+    }
+    // nothing can fail from here on
+    for (const Result& result : results) store(now_.lumps, result.cell, result.lump, result.quasi);
+    now_.totals.particles_added += static_cast<double>(count);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Host fields
+
+template <int D>
+void Simulation<D>::set_field(const std::string& name, const double* values) {
+    const long cells = lattice_.size();
+    for (long c = 0; c < cells; ++c)
+        if (!std::isfinite(values[c]))
+            fail(LPM_ERROR_INVALID_VALUE, "field '", name, "': value ", values[c], " at cell ", c,
+                 " is not finite");
+    if (name == "solid") {
+        long solid_cells = 0;
+        for (long c = 0; c < cells; ++c) {
+            if (values[c] != 0 && values[c] != 1)
+                fail(LPM_ERROR_INVALID_VALUE, "field 'solid' takes 0 or 1, got ", values[c], " at cell ", c);
+            if (values[c] == 1 && now_.lumps.count[c] > 0)
+                fail(LPM_ERROR_INVALID_VALUE, "cell ", c, " holds ", now_.lumps.count[c],
+                     " particles and cannot be made solid");
+            solid_cells += values[c] == 1;
+        }
+        for (long c = 0; c < cells; ++c) host_.solid[c] = values[c] == 1 ? 1 : 0;
+        host_.solid_cells = solid_cells;
+        return;
+    }
+    const char* velocity_names[] = {"fluid_velocity_x", "fluid_velocity_y", "fluid_velocity_z"};
+    for (int a = 0; a < D; ++a) {
+        if (name == velocity_names[a]) {
+            std::copy(values, values + cells, host_.fluid_velocity[a].begin());
+            return;
+        }
+    }
+    fail(LPM_ERROR_UNKNOWN_NAME, "unknown host field '", name,
+         "' (settable: solid, fluid_velocity_x, fluid_velocity_y)");
+}
+
+// ---------------------------------------------------------------------------------------------
+// The step
+
+template <int D>
+void Simulation<D>::step(int steps) {
+    if (steps < 0) fail(LPM_ERROR_INVALID_VALUE, "lpm_sim_step: nsteps must be >= 0, got ", steps);
+    if (steps == 0) return;
+    if (steps == 1) {
+        step_once();  // transactional by itself: writes scratch, swaps at the end
+        return;
+    }
+    Everything before = now_;
+    try {
+        for (int s = 0; s < steps; ++s) step_once();
+    } catch (...) {
+        now_ = std::move(before);
+        throw;
+    }
+}
+
+template <int D>
+void Simulation<D>::step_once() {
+    const Config& config = config_;
+    const long cells = lattice_.size();
+    const double dt = config.dt;
+    const double mass = config.particle_mass;
+    const bool drag_on = config.drag != Drag::Off;
+    const bool quasi_basis = config.drag_basis == DragBasis::Quasi;
+    const bool check_stability = config.integrator == Integrator::Euler && config.tau_varies();
+    const bool force_displacement_only = config.drag_work_displacement == DragWorkDisplacement::Drag;
+    Vec<D> acceleration;
+    for (int a = 0; a < D; ++a) acceleration[a] = config.acceleration[a];
+
+    std::fill(sums_.begin(), sums_.end(), PieceSums<D>{});
+    StepDiagnostics<D>& diagnostics = next_diagnostics_;
+    std::fill(diagnostics.drag_work.begin(), diagnostics.drag_work.end(), 0.0);
+    std::fill(diagnostics.collision_work.begin(), diagnostics.collision_work.end(), 0.0);
+    for (auto& f : diagnostics.fluid_force) std::fill(f.begin(), f.end(), 0.0);
+    Totals totals = now_.totals;
+
+    const LumpState<D>& from = now_.lumps;
+    for (long cell = 0; cell < cells; ++cell) {
+        const double count = from.count[cell];
+        if (!(count > 0)) continue;
+        const std::array<long, D> source = lattice_.coordinates(cell);
+        const Vec<D> offset = from.get(from.offset, cell);
+        const Vec<D> lump_velocity = from.get(from.velocity, cell);
+        const Vec<D> fluid = from.get(host_.fluid_velocity, cell);
+        const double phi = config.drag == Drag::Hindered ? volume_fraction(count) : 0.0;
+        const double lump_tau = drag_on ? relaxation_time(config, (lump_velocity - fluid).norm(), phi) : INFINITY;
+        double drag_work = 0;
+        Vec<D> fluid_force = Vec<D>::Zero();
+        // 1. collisions: not in this version (refused at creation)
+        for (int k = 0; k < from.slots; ++k) {
+            const double particles = count * from.fraction[from.slot(cell, k)];
+            if (!(particles > 0)) continue;
+            const Vec<D> c = from.quasi(cell, k);
+            // 2. forces [2.8, 2.9]
+            const double tau = drag_on && quasi_basis ? relaxation_time(config, (c - fluid).norm(), phi) : lump_tau;
+            if (check_stability && dt > 2.0 * tau)
+                fail(LPM_ERROR_UNSTABLE, "integrator = euler is unstable here: time.dt = ", dt,
+                     " s > 2 tau_p = ", 2.0 * tau, " s in cell ", cell,
+                     " (tau_p depends on the slip velocity); use integrator = exponential or a smaller step");
+            const Kick<D> kicked = kick<D>(config.integrator, c, quasi_basis ? c : lump_velocity,
+                                           fluid, acceleration, tau, dt);
+            if (drag_on) {
+                // [4.3] W = -(m_p M / tau_p) (c - u) . s, with s full or its force-driven part (A6)
+                const Vec<D> s = force_displacement_only ? Vec<D>(kicked.displacement - c * dt)
+                                                         : kicked.displacement;
+                drag_work += -(mass * particles / tau) * (c - fluid).dot(s);
+                fluid_force -= mass * particles * kicked.drag_impulse / dt;
+            }
+            // 3. displacement and boundaries [2.10], [MODEL §6]
+            const Landing<D> landing = boundaries_.land(source, offset, kicked.displacement,
+                                                        c + kicked.velocity_change);
+            if (!landing.inside) {
+                totals.particles_out[landing.exit_axis][landing.exit_end] += particles;
+                continue;
+            }
+            // 4. diffusion: not in this version (refused at creation)
+            sums_[landing.cell].add(particles, landing.velocity, landing.offset);
+        }
+        diagnostics.drag_work[cell] = drag_work;
+        LumpState<D>::put(diagnostics.fluid_force, cell, fluid_force);
+        totals.drag_work += drag_work;
+    }
+    // 5. recombination [2.11-2.18]
+    const Vec<D> half = 0.5 * lattice_.spacing;
+    for (long cell = 0; cell < cells; ++cell) {
+        const PieceSums<D>& sums = sums_[cell];
+        if (sums.count == 0) {
+            if (next_.count[cell] != 0) next_.clear_cell(cell);  // count 0 implies all 0
+            continue;
+        }
+        const LumpMoments<D> lump = finish(sums, half);
+        if (!std::isfinite(lump.count) || !std::isfinite(lump.rms_speed) || !finite(lump.mean) ||
+            !lump.covariance.allFinite() || !finite(lump.offset))
+            fail(LPM_ERROR_NUMERICAL, "a non-finite value arose in cell ", cell,
+                 " during step ", totals.steps + 1, " (the step was rolled back)");
+        store(next_, cell, lump, disperse(lump));
+    }
+    if (!std::isfinite(totals.drag_work))
+        fail(LPM_ERROR_NUMERICAL, "the drag work became non-finite during step ", totals.steps + 1);
+    totals.steps += 1;
+    totals.time = totals.steps * dt;
+    // commit
+    std::swap(now_.lumps, next_);
+    std::swap(now_.diagnostics, next_diagnostics_);
+    now_.totals = totals;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading
+
+template <int D>
+void Simulation<D>::get_field(const std::string& name, double* out) const {
+    const long cells = lattice_.size();
+    const LumpState<D>& lumps = now_.lumps;
+    auto each = [&](auto value) {
+        for (long c = 0; c < cells; ++c) out[c] = lumps.count[c] > 0 ? value(c) : 0.0;
+    };
+    auto copy = [&](const std::vector<double>& field) { std::copy(field.begin(), field.end(), out); };
+    const char* axes = "xyz";
+    if (name == "count") return copy(lumps.count);
+    if (name == "volume_fraction") return each([&](long c) { return volume_fraction(lumps.count[c]); });
+    if (name == "granular_temperature")
+        return each([&](long c) { return lumps.covariance_matrix(c).trace() / D; });  // tr Sigma / D
+    if (name == "kinetic_energy")
+        return each([&](long c) {
+            double sum = 0;
+            for (int k = 0; k < lumps.slots; ++k)
+                sum += lumps.fraction[lumps.slot(c, k)] * lumps.quasi(c, k).squaredNorm();
+            return 0.5 * config_.particle_mass * lumps.count[c] * sum;
+        });
+    if (name == "drag_work") return copy(now_.diagnostics.drag_work);
+    if (name == "collision_work") return copy(now_.diagnostics.collision_work);
+    if (name == "solid") {
+        for (long c = 0; c < cells; ++c) out[c] = host_.solid[c];
+        return;
+    }
+    for (int a = 0; a < D; ++a) {
+        const std::string axis(1, axes[a]);
+        if (name == "velocity_" + axis) return each([&](long c) { return lumps.velocity[a][c]; });
+        if (name == "mean_velocity_" + axis) return each([&](long c) { return lumps.mean_velocity[a][c]; });
+        if (name == "offset_" + axis) return each([&](long c) { return lumps.offset[a][c]; });
+        if (name == "sigma_" + axis)
+            return each([&](long c) { return std::sqrt(lumps.covariance[packed_index<D>(a, a)][c]); });
+        if (name == "fluid_force_" + axis) return copy(now_.diagnostics.fluid_force[a]);
+        if (name == "fluid_velocity_" + axis) return copy(host_.fluid_velocity[a]);
+    }
+    fail(LPM_ERROR_UNKNOWN_NAME, "unknown field '", name, "'");
+}
+
+template <int D>
+double Simulation<D>::get_real(const std::string& name) const {
+    const LumpState<D>& lumps = now_.lumps;
+    const Totals& totals = now_.totals;
+    const long cells = lattice_.size();
+    if (name == "time") return totals.time;
+    if (name == "steps") return totals.steps;
+    if (name == "particles") {
+        double sum = 0;
+        for (long c = 0; c < cells; ++c) sum += lumps.count[c];
+        return sum;
+    }
+    if (name == "particles_added") return totals.particles_added;
+    if (name == "particles_out") return totals.particles_out_total();
+    if (name == "drag_work_total") return totals.drag_work;
+    if (name == "collision_work_total") return totals.collision_work;
+    if (name == "ncells") return static_cast<double>(cells);
+    const char* axes = "xyz";
+    const char* ends[] = {"lo", "hi"};
+    for (int a = 0; a < D; ++a) {
+        const std::string axis(1, axes[a]);
+        if (name == "n" + axis) return static_cast<double>(lattice_.cells[a]);
+        for (int e = 0; e < 2; ++e)
+            if (name == "particles_out_" + axis + ends[e]) return totals.particles_out[a][e];
+    }
+    if (name == "kinetic_energy" || name.rfind("momentum_", 0) == 0) {
+        double energy = 0;
+        Vec<D> momentum = Vec<D>::Zero();
+        for (long c = 0; c < cells; ++c) {
+            if (!(lumps.count[c] > 0)) continue;
+            for (int k = 0; k < lumps.slots; ++k) {
+                const double particles = lumps.count[c] * lumps.fraction[lumps.slot(c, k)];
+                const Vec<D> v = lumps.quasi(c, k);
+                energy += particles * v.squaredNorm();
+                momentum += particles * v;
+            }
+        }
+        if (name == "kinetic_energy") return 0.5 * config_.particle_mass * energy;
+        for (int a = 0; a < D; ++a)
+            if (name == std::string("momentum_") + axes[a]) return config_.particle_mass * momentum[a];
+    }
+    fail(LPM_ERROR_UNKNOWN_NAME, "unknown scalar '", name, "'");
+}
+
+template class Simulation<2>;
+
+}  // namespace lpm

@@ -1,0 +1,78 @@
+// A simulation: the lattice state and the step pipeline [MODEL §2]. The dimension-generic core
+// is Simulation<D>; the C boundary talks to it through SimulationBase, so a 3-D lattice is a
+// new instantiation, not a redesign.
+#pragma once
+
+#include "boundaries.hpp"
+#include "config.hpp"
+#include "dispersion.hpp"
+#include "lattice.hpp"
+#include "recombination.hpp"
+#include "scene.hpp"
+#include "state.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace lpm {
+
+class SimulationBase {
+public:
+    virtual ~SimulationBase() = default;
+    virtual int dimension() const = 0;
+    virtual long cell_count() const = 0;
+    // Pointers are per component (D of them); every function checks and throws lpm::Error,
+    // and changes nothing when it throws.
+    virtual void add_particles(std::size_t count, const double* const* position,
+                               const double* const* velocity) = 0;
+    virtual void set_field(const std::string& name, const double* values) = 0;
+    virtual void step(int steps) = 0;
+    virtual void get_field(const std::string& name, double* out) const = 0;
+    virtual double get_real(const std::string& name) const = 0;
+    virtual const Scene& scene() const = 0;
+};
+
+std::unique_ptr<SimulationBase> make_simulation(const Scene& scene);
+
+template <int D>
+class Simulation final : public SimulationBase {
+public:
+    Simulation(const Scene& scene, const Config& config);
+
+    int dimension() const override { return D; }
+    long cell_count() const override { return lattice_.size(); }
+    void add_particles(std::size_t count, const double* const* position,
+                       const double* const* velocity) override;
+    void set_field(const std::string& name, const double* values) override;
+    void step(int steps) override;
+    void get_field(const std::string& name, double* out) const override;
+    double get_real(const std::string& name) const override;
+    const Scene& scene() const override { return scene_; }
+
+private:
+    struct Everything {  // what a failed call must restore
+        LumpState<D> lumps;
+        StepDiagnostics<D> diagnostics;
+        Totals totals;
+    };
+
+    void step_once();
+    QuasiParticles<D> disperse(const LumpMoments<D>& lump) const;
+    void store(LumpState<D>& lumps, long cell, const LumpMoments<D>& lump,
+               const QuasiParticles<D>& quasi) const;
+    double volume_fraction(double count) const;
+
+    Scene scene_;
+    Config config_;
+    Lattice<D> lattice_;
+    HostFields<D> host_;
+    Boundaries<D> boundaries_;
+    Everything now_;
+    // scratch, reused by every step: no allocation in the steady state
+    LumpState<D> next_;
+    StepDiagnostics<D> next_diagnostics_;
+    std::vector<PieceSums<D>> sums_;
+};
+
+}  // namespace lpm

@@ -1,0 +1,114 @@
+// Per-cell state of the lattice, as structure-of-arrays: every quantity is one contiguous array
+// over cells (quasi-particle slot k of cell c at k*cells + c), so the loops over cells can later
+// run unchanged on a GPU and a checkpoint is a list of arrays [MODEL §1].
+#pragma once
+
+#include "vec.hpp"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace lpm {
+
+template <int D>
+struct LumpState {
+    long cells = 0;
+    int slots = 0;  // quasi-particle slots per cell
+
+    std::vector<double> count;                                   // N
+    std::array<std::vector<double>, D> offset;                   // ds [2.14]
+    std::array<std::vector<double>, D> mean_velocity;            // v-bar [2.12]
+    std::array<std::vector<double>, D> velocity;                 // V [2.13] (paper), v-bar (conservative)
+    std::array<std::vector<double>, kSymmetricEntries<D>> covariance;  // Sigma [2.15], packed
+    std::vector<double> fraction;                                // q_k
+    std::array<std::vector<double>, D> quasi_velocity;           // c_k
+
+    void resize(long cell_count, int slot_count) {
+        cells = cell_count;
+        slots = slot_count;
+        count.assign(cells, 0.0);
+        for (auto& a : offset) a.assign(cells, 0.0);
+        for (auto& a : mean_velocity) a.assign(cells, 0.0);
+        for (auto& a : velocity) a.assign(cells, 0.0);
+        for (auto& a : covariance) a.assign(cells, 0.0);
+        fraction.assign(static_cast<std::size_t>(cells) * slots, 0.0);
+        for (auto& a : quasi_velocity) a.assign(static_cast<std::size_t>(cells) * slots, 0.0);
+    }
+    std::size_t slot(long cell, int k) const { return static_cast<std::size_t>(k) * cells + cell; }
+
+    Vec<D> quasi(long cell, int k) const {
+        Vec<D> c;
+        for (int a = 0; a < D; ++a) c[a] = quasi_velocity[a][slot(cell, k)];
+        return c;
+    }
+    Vec<D> get(const std::array<std::vector<double>, D>& field, long cell) const {
+        Vec<D> v;
+        for (int a = 0; a < D; ++a) v[a] = field[a][cell];
+        return v;
+    }
+    static void put(std::array<std::vector<double>, D>& field, long cell, const Vec<D>& v) {
+        for (int a = 0; a < D; ++a) field[a][cell] = v[a];
+    }
+    Mat<D> covariance_matrix(long cell) const {
+        Mat<D> sigma;
+        for (int a = 0; a < D; ++a)
+            for (int b = 0; b < D; ++b) sigma(a, b) = covariance[packed_index<D>(a, b)][cell];
+        return sigma;
+    }
+    void clear_cell(long cell) {
+        count[cell] = 0;
+        for (int a = 0; a < D; ++a) {
+            offset[a][cell] = mean_velocity[a][cell] = velocity[a][cell] = 0;
+            for (int k = 0; k < slots; ++k) quasi_velocity[a][slot(cell, k)] = 0;
+        }
+        for (auto& entry : covariance) entry[cell] = 0;
+        for (int k = 0; k < slots; ++k) fraction[slot(cell, k)] = 0;
+    }
+};
+
+// Per-cell results of the last step, attributed to the cell where the lump started it.
+template <int D>
+struct StepDiagnostics {
+    std::vector<double> drag_work;       // [4.3], J
+    std::vector<double> collision_work;  // <= 0, J
+    std::array<std::vector<double>, D> fluid_force;  // N, on the fluid, averaged over the step
+
+    void resize(long cells) {
+        drag_work.assign(cells, 0.0);
+        collision_work.assign(cells, 0.0);
+        for (auto& a : fluid_force) a.assign(cells, 0.0);
+    }
+};
+
+// Fields the host gives.
+template <int D>
+struct HostFields {
+    std::array<std::vector<double>, D> fluid_velocity;
+    std::vector<std::uint8_t> solid;
+    long solid_cells = 0;
+
+    void resize(long cells) {
+        for (auto& a : fluid_velocity) a.assign(cells, 0.0);
+        solid.assign(cells, 0);
+        solid_cells = 0;
+    }
+};
+
+// Cumulative totals of the conservation audit [MODEL §6].
+struct Totals {
+    double time = 0;
+    double steps = 0;
+    double particles_added = 0;
+    std::array<std::array<double, 2>, 3> particles_out{};  // [axis][lower/upper]
+    double drag_work = 0;
+    double collision_work = 0;
+
+    double particles_out_total() const {
+        double total = 0;
+        for (const auto& axis : particles_out) total += axis[0] + axis[1];
+        return total;
+    }
+};
+
+}  // namespace lpm

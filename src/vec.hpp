@@ -1,0 +1,27 @@
+// Small fixed-size vectors of the dimension-generic core.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace lpm {
+
+template <int D>
+using Vec = Eigen::Matrix<double, D, 1>;
+template <int D>
+using Mat = Eigen::Matrix<double, D, D>;
+
+// Entries of a symmetric D x D matrix stored packed: the diagonal first, then (a, b), a < b.
+template <int D>
+constexpr int kSymmetricEntries = D * (D + 1) / 2;
+
+template <int D>
+constexpr int packed_index(int a, int b) {
+    if (a == b) return a;
+    if (a > b) { const int t = a; a = b; b = t; }
+    // off-diagonal pairs in order (0,1), (0,2), ..., (1,2), ...
+    int index = D;
+    for (int row = 0; row < a; ++row) index += D - 1 - row;
+    return index + (b - a - 1);
+}
+
+}  // namespace lpm

@@ -1,0 +1,19 @@
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+
+# C API tests: CMocka, linked against the shared library exactly as a host would.
+set(LPM_API_TESTS
+  translation)
+foreach(name ${LPM_API_TESTS})
+  add_executable(test_${name} test_${name}.c)
+  target_link_libraries(test_${name} PRIVATE lpm PkgConfig::CMOCKA m lpm_warnings)
+  add_test(NAME ${name} COMMAND test_${name})
+endforeach()
+
+# The public header compiles alone, as strict C99 and as C++.
+add_test(NAME header_c99
+  COMMAND ${CMAKE_C_COMPILER} -std=c99 -Wall -Wextra -pedantic -Werror -Wstrict-prototypes
+          -fsyntax-only -I${PROJECT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/header_alone.c)
+add_test(NAME header_cxx
+  COMMAND ${CMAKE_CXX_COMPILER} -std=c++11 -Wall -Wextra -pedantic -Werror -fsyntax-only
+          -x c++ -I${PROJECT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/header_alone.c)
