@@ -147,8 +147,9 @@ public:
         return landing;
     }
 
-private:
-    // Face by face along the straight path, reflecting off lattice walls and solid cells.
+    // Face by face along the straight path, reflecting off lattice walls and solid cells. Used
+    // where the lattice has solid cells; public so the tests can check it against the per-axis
+    // rule on lattices without them.
     Landing<D> walk(std::array<long, D> cell, Vec<D> offset, Vec<D> remaining, Vec<D> velocity) const {
         Landing<D> landing;
         const Vec<D> half = 0.5 * lattice_.spacing;
@@ -209,6 +210,7 @@ private:
         return landing;
     }
 
+private:
     const Lattice<D>& lattice_;
     const std::vector<std::uint8_t>& solid_;
     const long& solid_cells_;

@@ -17,8 +17,12 @@ struct QuasiParticles {
     static constexpr int kMax = 2 * D + 3;
     int size = 0;
     std::array<double, kMax> fraction{};  // q_k, sum 1
-    std::array<Vec<D>, kMax> velocity{};  // c_k
+    std::array<Vec<D>, kMax> velocity;    // c_k
     Vec<D> lump_velocity = Vec<D>::Zero();  // V [2.13] (paper) or v-bar (conservative)
+
+    QuasiParticles() {
+        for (auto& c : velocity) c.setZero();  // Eigen leaves its vectors uninitialised
+    }
 };
 
 // `paper`: c0 = V, c1 = V + sigma, c2 = V - sigma [2.16], fractions q_k = |c_k|^2 / sum |c_j|^2

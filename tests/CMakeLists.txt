@@ -3,7 +3,11 @@ pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 
 # C API tests: CMocka, linked against the shared library exactly as a host would.
 set(LPM_API_TESTS
-  translation)
+  translation
+  settling
+  recombination
+  conservation
+  misuse)
 foreach(name ${LPM_API_TESTS})
   add_executable(test_${name} test_${name}.c)
   target_link_libraries(test_${name} PRIVATE lpm PkgConfig::CMOCKA m lpm_warnings)
@@ -17,3 +21,8 @@ add_test(NAME header_c99
 add_test(NAME header_cxx
   COMMAND ${CMAKE_CXX_COMPILER} -std=c++11 -Wall -Wextra -pedantic -Werror -fsyntax-only
           -x c++ -I${PROJECT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/header_alone.c)
+
+# Unit tests of the internals (C++, CMocka), built from the library's own objects.
+add_executable(unit_core unit_core.cpp)
+target_link_libraries(unit_core PRIVATE lpm_objects PkgConfig::CMOCKA lpm_warnings)
+add_test(NAME unit_core COMMAND unit_core)

@@ -118,7 +118,14 @@ static inline void assert_unchanged(const lpm_sim *sim, double *before, size_t l
     if (memcmp(now, before, length * sizeof *now) != 0) {
         for (size_t i = 0; i < length; ++i)
             if (memcmp(&now[i], &before[i], sizeof *now) != 0)
-                fail_msg("state changed at value %zu: %.17g -> %.17g", i, before[i], now[i]);
+            {
+                size_t n = cell_count(sim), field = i / n;
+                if (field < ALL_FIELDS_COUNT)
+                    fail_msg("state changed: field %s, cell %zu: %.17g -> %.17g", all_fields[field],
+                             i % n, before[i], now[i]);
+                fail_msg("state changed: scalar %s: %.17g -> %.17g",
+                         all_scalars[i - n * ALL_FIELDS_COUNT], before[i], now[i]);
+            }
     }
     free(now);
     free(before);

@@ -1,0 +1,287 @@
+// Unit tests of the physics internals, stage by stage: displacement [2.10], boundaries,
+// recombination [2.11-2.15] and dispersion [2.16-2.18], forces [2.8-2.9].
+#include "boundaries.hpp"
+#include "dispersion.hpp"
+#include "forces.hpp"
+#include "recombination.hpp"
+
+#include <cmath>
+#include <random>
+
+// cmocka.h last: its macros (fail, ...) would clash with the C++ headers
+#include <csetjmp>
+#include <cstdarg>
+#include <cstddef>
+#include <cstdint>
+extern "C" {
+#include <cmocka.h>  // Debian's cmocka 1.1 header has no extern "C" of its own
+}
+
+using namespace lpm;
+using V2 = Vec<2>;
+
+static V2 v2(double x, double y) { return V2(x, y); }
+
+// ---- displacement [2.10] --------------------------------------------------------------------
+
+static void test_displacement_matches_nearest_centre(void**) {
+    std::mt19937_64 random(1);
+    std::uniform_real_distribution<double> offset(-0.5, 0.5), jump(-40, 40);
+    const double h = 0.37;
+    for (int i = 0; i < 200000; ++i) {
+        double ds = offset(random) * h;
+        if (ds >= 0.5 * h) ds = -0.5 * h;
+        const double s = jump(random) * h;
+        const AxisLanding landing = displace_axis(ds, s, h);
+        // the offset is in [-h/2, h/2) and the landing point is where the centroid went
+        assert_true(landing.offset >= -0.5 * h && landing.offset < 0.5 * h);
+        assert_true(landing.shift == std::floor(landing.shift));
+        const double moved = landing.shift * h + landing.offset;
+        assert_true(std::fabs(moved - (ds + s)) <= 1e-13 * (1 + std::fabs(s)));
+    }
+    // ties go upward: from the centre, exactly half a cell lands at the lower face of the next cell
+    const AxisLanding half = displace_axis(0.0, 0.5, 1.0);
+    assert_true(half.shift == 1 && half.offset == -0.5);
+    const AxisLanding back = displace_axis(0.0, -0.5, 1.0);
+    assert_true(back.shift == 0 && back.offset == -0.5);
+    const AxisLanding none = displace_axis(0.25, 0.0, 1.0);
+    assert_true(none.shift == 0 && none.offset == 0.25);
+}
+
+// ---- boundaries ----------------------------------------------------------------------------
+
+static Config lattice_config(Side xlo, Side xhi, Side ylo, Side yhi, double restitution) {
+    Config config;
+    config.cells = {9, 7, 1};
+    config.spacing = {0.5, 0.25, 1};
+    config.origin = {-1, 2, 0};
+    config.side[0] = {xlo, xhi};
+    config.side[1] = {ylo, yhi};
+    config.wall_restitution = restitution;
+    return config;
+}
+
+static void test_wall_reflects_with_restitution(void**) {
+    // n = 4 cells of 1 m, wall above: from the centre of cell 3 (at 3.5) move +1.5: 1 m past the
+    // wall at 4, mirrored back to 4 - r*1
+    const std::array<Side, 2> sides{Side::Open, Side::Wall};
+    AxisResult r = land_axis(3, 0.0, 1.5, 2.0, 4, 1.0, sides, 0.5);
+    assert_true(r.inside && r.index == 3 && std::fabs(r.offset - 0.0) < 1e-15 && r.velocity == -1.0);
+    // two walls, elastic: fold; 10 m up from 0.5 in a 4 m box: 10.5 -> 2L - ... = 2.5, one hit
+    const std::array<Side, 2> walls{Side::Wall, Side::Wall};
+    r = land_axis(0, 0.0, 10.0, 1.0, 4, 1.0, walls, 1.0);
+    assert_true(r.inside && r.index == 2 && std::fabs(r.offset) < 1e-14 && r.velocity == 1.0);
+    // the same with restitution < 1 follows the bounces one by one
+    r = land_axis(0, 0.0, 10.0, 1.0, 4, 1.0, walls, 0.5);
+    // 0.5 -> wall at 4 after 3.5 (6.5 left), back at 0.5 speed: 3.25 down -> 0.75
+    assert_true(r.inside && r.index == 0 && std::fabs(r.offset - 0.25) < 1e-14 && r.velocity == -0.5);
+    // restitution 0 sticks at the wall, inside the last cell
+    r = land_axis(3, 0.0, 1.5, 2.0, 4, 1.0, sides, 0.0);
+    assert_true(r.inside && r.index == 3 && r.offset < 0.5 && r.offset > 0.4999 && r.velocity == 0.0);
+    // open below: leaves, at the fraction of the step where it crosses
+    r = land_axis(0, 0.0, -2.0, -1.0, 4, 1.0, sides, 1.0);
+    assert_true(!r.inside && r.exit_end == 0 && std::fabs(r.exit_fraction - 0.25) < 1e-15);
+}
+
+// With no solid cells, walking the path face by face must give what the per-axis rule gives.
+static void test_walk_agrees_with_axis_rule(void**) {
+    const Side kinds[] = {Side::Open, Side::Wall, Side::Periodic};
+    std::mt19937_64 random(2);
+    std::uniform_real_distribution<double> unit(0, 1);
+    std::vector<std::uint8_t> solid(9 * 7, 0);
+    const long no_solids = 0;
+    long compared = 0, left = 0;
+    for (Side xs : kinds)
+        for (Side ys : kinds)
+            for (double restitution : {1.0, 0.7}) {
+                const Config config = lattice_config(xs, xs, ys, ys == Side::Periodic ? ys : Side::Wall, restitution);
+                const Lattice<2> lattice(config);
+                const Boundaries<2> boundaries(lattice, solid, no_solids);
+                for (int i = 0; i < 4000; ++i) {
+                    const std::array<long, 2> cell{static_cast<long>(unit(random) * 9),
+                                                   static_cast<long>(unit(random) * 7)};
+                    const V2 offset = v2((unit(random) - 0.5) * 0.5, (unit(random) - 0.5) * 0.25);
+                    const V2 s = v2((unit(random) - 0.5) * 30, (unit(random) - 0.5) * 12);
+                    const V2 v = s * 3;
+                    const Landing<2> a = boundaries.land(cell, offset, s, v);
+                    const Landing<2> b = boundaries.walk(cell, offset, s, v);
+                    assert_int_equal(a.inside, b.inside);
+                    if (!a.inside) {
+                        assert_int_equal(a.exit_axis, b.exit_axis);
+                        assert_int_equal(a.exit_end, b.exit_end);
+                        ++left;
+                        continue;
+                    }
+                    assert_int_equal(a.cell, b.cell);
+                    assert_true((a.offset - b.offset).norm() < 1e-12);
+                    assert_true((a.velocity - b.velocity).norm() < 1e-12 * v.norm());
+                    ++compared;
+                }
+            }
+    print_message("walk = axis rule for %ld landings, %ld exits\n", compared, left);
+}
+
+static void test_solid_cell_reflects(void**) {
+    const Config config = lattice_config(Side::Wall, Side::Wall, Side::Wall, Side::Wall, 1.0);
+    const Lattice<2> lattice(config);
+    std::vector<std::uint8_t> solid(9 * 7, 0);
+    solid[lattice.index({5, 3})] = 1;
+    const long solid_cells = 1;
+    const Boundaries<2> boundaries(lattice, solid, solid_cells);
+    // from the centre of (3, 3) move 1.5 m in x: 0.75 m to the face of (5, 3), mirrored back
+    const Landing<2> hit = boundaries.land({3, 3}, v2(0, 0), v2(1.5, 0), v2(1, 0.0));
+    assert_true(hit.inside);
+    assert_int_equal(hit.cell, lattice.index({3, 3}));
+    assert_true(std::fabs(hit.offset[0] - 0.0) < 1e-15 && hit.velocity[0] == -1.0);
+    // passing beside it is not affected
+    const Landing<2> beside = boundaries.land({3, 4}, v2(0, 0), v2(1.5, 0), v2(1, 0));
+    assert_int_equal(beside.cell, lattice.index({6, 4}));
+    assert_true(beside.velocity[0] == 1.0);
+}
+
+// ---- recombination and dispersion [2.11-2.18] ------------------------------------------------
+
+static const V2 kHalf = v2(0.5, 0.5);
+
+static void test_identical_pieces_exact(void**) {
+    PieceSums<2> sums;
+    const V2 v = v2(0.1234567, -7.654321);
+    for (double n : {0.3, 1.7, 1e-9, 4e6}) sums.add(n, v, v2(0.1, -0.2));
+    const LumpMoments<2> lump = finish(sums, kHalf);
+    assert_true(lump.mean == v && lump.covariance.isZero(0) && lump.rms_speed == v.norm());
+    const QuasiParticles<2> quasi = paper_dispersion(lump);
+    for (int k = 0; k < 3; ++k) assert_true(quasi.velocity[k] == v);
+    assert_true(quasi.lump_velocity == v);
+    assert_true(lump.offset == v2(0.1, -0.2));
+}
+
+static void test_empty_and_zero_pieces(void**) {
+    PieceSums<2> sums;
+    sums.add(0.0, v2(5, 5), v2(0.3, 0.3));  // a piece without particles sets no reference
+    LumpMoments<2> lump = finish(sums, kHalf);
+    assert_true(lump.count == 0 && lump.mean.isZero(0) && lump.offset.isZero(0));
+    QuasiParticles<2> quasi = paper_dispersion(lump);
+    for (int k = 0; k < 3; ++k) assert_true(quasi.fraction[k] == 0 && quasi.velocity[k].isZero(0));
+    sums.add(2.0, v2(0, 0), v2(0.1, 0));
+    sums.add(1.0, v2(0, 0), v2(-0.2, 0));
+    lump = finish(sums, kHalf);
+    quasi = paper_dispersion(lump);
+    for (int k = 0; k < 3; ++k) assert_true(quasi.fraction[k] == 1.0 / 3 && quasi.velocity[k].isZero(0));
+    assert_true(std::fabs(lump.offset[0]) < 1e-16);
+}
+
+static void test_zero_mean_velocity_exact(void**) {
+    PieceSums<2> sums;
+    sums.add(1.0, v2(3, 4), v2(0, 0));
+    sums.add(1.0, v2(-3, -4), v2(0, 0));
+    const LumpMoments<2> lump = finish(sums, kHalf);
+    assert_true(lump.mean.isZero(0) && lump.rms_speed == 5.0);
+    const QuasiParticles<2> quasi = paper_dispersion(lump);
+    assert_true(quasi.fraction[0] == 0 && quasi.fraction[1] == 0.5 && quasi.fraction[2] == 0.5);
+    assert_true(quasi.lump_velocity.isZero(0));
+    // c1,2 = +-|V| sigma/|sigma|, sigma = (3, 4)
+    assert_true((quasi.velocity[1] - v2(3, 4)).norm() < 1e-15 && (quasi.velocity[2] + v2(3, 4)).norm() < 1e-15);
+}
+
+// A direction with |c_k| = 0 gets q_k = 0 and the others are renormalised.
+static void test_vanishing_direction(void**) {
+    LumpMoments<2> lump;
+    lump.count = 3;
+    lump.mean = v2(0.6, 0.8);  // |v-bar| = 1
+    lump.rms_speed = 1.25;     // V = (0.75, 1.0)
+    lump.covariance.setZero();
+    lump.covariance(0, 0) = 0.75 * 0.75;
+    lump.covariance(1, 1) = 1.0;  // sigma = V exactly, so c2 = V - sigma = 0
+    const QuasiParticles<2> quasi = paper_dispersion(lump);
+    assert_true(quasi.fraction[2] == 0.0 && quasi.velocity[2].isZero(0));
+    // |c0|^2 = 1.5625, |c1|^2 = 4 * 1.5625: q = (1/5, 4/5, 0)
+    assert_true(std::fabs(quasi.fraction[0] - 0.2) < 1e-16 && std::fabs(quasi.fraction[1] - 0.8) < 1e-16);
+    for (int k = 0; k < 2; ++k) assert_true(std::fabs(quasi.velocity[k].norm() - 1.25) < 1e-15);
+}
+
+static void test_paper_dispersion_keeps_energy(void**) {
+    std::mt19937_64 random(3);
+    std::normal_distribution<double> normal(0, 1);
+    for (int trial = 0; trial < 2000; ++trial) {
+        PieceSums<2> sums;
+        double n = 0, energy = 0;
+        for (int i = 0; i < 1 + trial % 17; ++i) {
+            const double m = std::exp(normal(random));
+            const V2 v = v2(normal(random), normal(random)) + v2(0.3, -0.1);
+            sums.add(m, v, v2(0, 0));
+            n += m;
+            energy += m * v.squaredNorm();
+        }
+        const LumpMoments<2> lump = finish(sums, kHalf);
+        const QuasiParticles<2> quasi = paper_dispersion(lump);
+        double kept = 0, total = 0;
+        for (int k = 0; k < quasi.size; ++k) {
+            kept += quasi.fraction[k] * quasi.velocity[k].squaredNorm();
+            total += quasi.fraction[k];
+        }
+        assert_true(std::fabs(total - 1) < 1e-15);
+        assert_true(std::fabs(lump.count * kept - energy) <= 1e-13 * energy);
+        // [2.16]: c1 - V = sigma lies in the +x,+y quadrant (before rescaling)
+        assert_true(lump.covariance(0, 0) >= 0 && lump.covariance(1, 1) >= 0);
+    }
+}
+
+static void test_conservative_dispersion_moments(void**) {
+    std::mt19937_64 random(4);
+    std::normal_distribution<double> normal(0, 1);
+    for (int trial = 0; trial < 2000; ++trial) {
+        PieceSums<2> sums;
+        for (int i = 0; i < 2 + trial % 9; ++i)
+            sums.add(std::exp(normal(random)), v2(normal(random), 0.5 * normal(random) + normal(random)), v2(0, 0));
+        const LumpMoments<2> lump = finish(sums, kHalf);
+        const QuasiParticles<2> quasi = conservative_dispersion(lump);
+        assert_int_equal(quasi.size, 5);
+        V2 mean = V2::Zero();
+        Mat<2> covariance = Mat<2>::Zero();
+        for (int k = 0; k < 5; ++k) mean += quasi.fraction[k] * quasi.velocity[k];
+        for (int k = 0; k < 5; ++k) {
+            const V2 d = quasi.velocity[k] - lump.mean;
+            covariance += quasi.fraction[k] * d * d.transpose();
+        }
+        const double scale = 1 + lump.mean.squaredNorm() + lump.covariance.trace();
+        assert_true((mean - lump.mean).norm() < 1e-14 * std::sqrt(scale));
+        assert_true((covariance - lump.covariance).norm() < 1e-13 * scale);
+    }
+}
+
+// ---- forces [2.8, 2.9] ------------------------------------------------------------------------
+
+static void test_relaxation_factors(void**) {
+    for (double x : {1e-12, 1e-6, 1e-3, 0.1, 0.49, 0.5, 1.0, 30.0, 1e4}) {
+        const RelaxationFactors f = relaxation_factors(x);
+        // reference: the series sum_{n>=2} (-x)^n/n! in long double where it converges fast,
+        // the closed form in long double beyond
+        long double series = 0, term = static_cast<long double>(x) * x / 2;
+        for (int n = 3; n < 80; ++n) {
+            series += term;
+            term *= -static_cast<long double>(x) / n;
+        }
+        const long double xl = x;
+        const double reference = static_cast<double>(x < 2 ? series : xl - 1 + std::exp(-xl));
+        if (!(std::fabs(f.lag - reference) <= 2e-15 * reference))
+            fail_msg("x = %g: lag %.17g, reference %.17g", x, f.lag, reference);
+        assert_true(std::fabs(f.decay - static_cast<double>(-std::expm1(-xl))) <= 1e-16);
+    }
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_displacement_matches_nearest_centre),
+        cmocka_unit_test(test_wall_reflects_with_restitution),
+        cmocka_unit_test(test_walk_agrees_with_axis_rule),
+        cmocka_unit_test(test_solid_cell_reflects),
+        cmocka_unit_test(test_identical_pieces_exact),
+        cmocka_unit_test(test_empty_and_zero_pieces),
+        cmocka_unit_test(test_zero_mean_velocity_exact),
+        cmocka_unit_test(test_vanishing_direction),
+        cmocka_unit_test(test_paper_dispersion_keeps_energy),
+        cmocka_unit_test(test_conservative_dispersion_moments),
+        cmocka_unit_test(test_relaxation_factors),
+    };
+    return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
