@@ -31,6 +31,8 @@ target_compile_options(lpm_warnings INTERFACE
 if(LPM_SANITIZE)
   add_compile_options(-fsanitize=${LPM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${LPM_SANITIZE})
+  # Eigen's vectors start as NaN here, so a read of one never set shows up in the tests
+  add_compile_definitions(EIGEN_INITIALIZE_MATRICES_BY_NAN)
 endif()
 
 # ---- the library ---------------------------------------------------------------------------
