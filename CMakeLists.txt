@@ -38,6 +38,7 @@ endif()
 # ---- the library ---------------------------------------------------------------------------
 set(LPM_SOURCES
   src/capi.cpp
+  src/checkpoint.cpp
   src/config.cpp
   src/scene.cpp
   src/simulation.cpp)
@@ -92,7 +93,11 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/lpmConfigVersion.cmake
   COMPATIBILITY SameMajorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/lpmConfig.cmake ${PROJECT_BINARY_DIR}/lpmConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lpm)
-# pkg-config paths relative to the prefix, so the installed tree can be moved
+# pkg-config paths relative to the .pc file itself, so the installed tree can be moved (and
+# `cmake --install --prefix` elsewhere works): prefix = pcfiledir/../.. for libdir "lib".
+file(RELATIVE_PATH LPM_PC_TO_PREFIX "/root/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/root")
+string(REGEX REPLACE "/$" "" LPM_PC_TO_PREFIX "${LPM_PC_TO_PREFIX}")
+set(LPM_PC_PREFIX "\${pcfiledir}/${LPM_PC_TO_PREFIX}")
 set(LPM_PC_LIBDIR "\${prefix}/${CMAKE_INSTALL_LIBDIR}")
 set(LPM_PC_INCLUDEDIR "\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}")
 configure_file(cmake/lpm.pc.in ${PROJECT_BINARY_DIR}/lpm.pc @ONLY)

@@ -235,9 +235,16 @@ lpm_status lpm_sim_save(const lpm_sim* sim, void* buffer, size_t capacity, size_
     return guarded("lpm_sim_save", [&] {
         require(sim, "sim");
         require(size, "size");
-        (void)buffer;
-        (void)capacity;
-        lpm::fail(LPM_ERROR_UNSUPPORTED, "checkpoints are not implemented in this version yet");
+        const std::vector<std::uint8_t> bytes = lpm::save_checkpoint(*sim->impl);
+        if (!buffer) {
+            *size = bytes.size();
+            return;
+        }
+        if (capacity < bytes.size())
+            lpm::fail(LPM_ERROR_SIZE_MISMATCH, "buffer of ", capacity, " bytes is too small: the checkpoint needs ",
+                      bytes.size(), " (ask with buffer = NULL)");
+        std::memcpy(buffer, bytes.data(), bytes.size());
+        *size = bytes.size();
     });
 }
 
@@ -245,8 +252,28 @@ lpm_status lpm_sim_load(const void* buffer, size_t size, lpm_sim** sim) {
     return guarded("lpm_sim_load", [&] {
         require(buffer, "buffer");
         require(sim, "sim (output pointer)");
-        (void)size;
-        lpm::fail(LPM_ERROR_UNSUPPORTED, "checkpoints are not implemented in this version yet");
+        auto loaded = std::make_unique<lpm_sim>();
+        loaded->impl = lpm::load_checkpoint(buffer, size);
+        *sim = loaded.release();
+    });
+}
+
+lpm_status lpm_sim_save_file(const lpm_sim* sim, const char* path) {
+    return guarded("lpm_sim_save_file", [&] {
+        require(sim, "sim");
+        require(path, "path");
+        lpm::write_file_atomically(path, lpm::save_checkpoint(*sim->impl));
+    });
+}
+
+lpm_status lpm_sim_load_file(const char* path, lpm_sim** sim) {
+    return guarded("lpm_sim_load_file", [&] {
+        require(path, "path");
+        require(sim, "sim (output pointer)");
+        const std::vector<std::uint8_t> bytes = lpm::read_file(path);
+        auto loaded = std::make_unique<lpm_sim>();
+        loaded->impl = lpm::load_checkpoint(bytes.data(), bytes.size());
+        *sim = loaded.release();
     });
 }
 

@@ -379,6 +379,85 @@ double Simulation<D>::get_real(const std::string& name) const {
     fail(LPM_ERROR_UNKNOWN_NAME, "unknown scalar '", name, "'");
 }
 
+// ---------------------------------------------------------------------------------------------
+// Checkpoints
+
+std::vector<std::uint8_t> save_checkpoint(const SimulationBase& simulation) {
+    ByteWriter out;
+    out.put_text(simulation.scene().to_text());
+    simulation.write_state(out);
+    return frame_checkpoint(out.bytes());
+}
+
+std::unique_ptr<SimulationBase> load_checkpoint(const void* buffer, std::size_t size) {
+    ByteReader in = open_checkpoint(buffer, size);
+    Scene scene;
+    try {
+        scene.apply_text(in.get_text(), "checkpoint scene");
+    } catch (const Error& error) {
+        fail(LPM_ERROR_CORRUPT, "checkpoint holds an unreadable scene: ", error.what());
+    }
+    std::unique_ptr<SimulationBase> simulation = make_simulation(scene);
+    simulation->read_state(in);
+    if (in.left() != 0) fail(LPM_ERROR_CORRUPT, "checkpoint has ", in.left(), " unexpected bytes at its end");
+    return simulation;
+}
+
+template <int D>
+void Simulation<D>::write_state(ByteWriter& out) const {
+    const LumpState<D>& lumps = now_.lumps;
+    out.put<std::uint32_t>(D);
+    out.put<std::uint64_t>(static_cast<std::uint64_t>(lumps.cells));
+    out.put<std::uint32_t>(static_cast<std::uint32_t>(lumps.slots));
+    out.put_array(lumps.count);
+    for (const auto& a : lumps.offset) out.put_array(a);
+    for (const auto& a : lumps.mean_velocity) out.put_array(a);
+    for (const auto& a : lumps.velocity) out.put_array(a);
+    for (const auto& a : lumps.covariance) out.put_array(a);
+    out.put_array(lumps.fraction);
+    for (const auto& a : lumps.quasi_velocity) out.put_array(a);
+    out.put_array(now_.diagnostics.drag_work);
+    out.put_array(now_.diagnostics.collision_work);
+    for (const auto& a : now_.diagnostics.fluid_force) out.put_array(a);
+    for (const auto& a : host_.fluid_velocity) out.put_array(a);
+    out.put_array(host_.solid);
+    out.put(now_.totals);
+}
+
+template <int D>
+void Simulation<D>::read_state(ByteReader& in) {
+    Everything state = now_;  // sized for this scene; filled, checked, then taken
+    HostFields<D> host = host_;
+    if (in.get<std::uint32_t>() != static_cast<std::uint32_t>(D) ||
+        in.get<std::uint64_t>() != static_cast<std::uint64_t>(state.lumps.cells) ||
+        in.get<std::uint32_t>() != static_cast<std::uint32_t>(state.lumps.slots))
+        fail(LPM_ERROR_CORRUPT, "checkpoint state does not match its scene's lattice");
+    LumpState<D>& lumps = state.lumps;
+    in.get_array(lumps.count, "count");
+    for (auto& a : lumps.offset) in.get_array(a, "offset");
+    for (auto& a : lumps.mean_velocity) in.get_array(a, "mean_velocity");
+    for (auto& a : lumps.velocity) in.get_array(a, "velocity");
+    for (auto& a : lumps.covariance) in.get_array(a, "covariance");
+    in.get_array(lumps.fraction, "fraction");
+    for (auto& a : lumps.quasi_velocity) in.get_array(a, "quasi_velocity");
+    in.get_array(state.diagnostics.drag_work, "drag_work");
+    in.get_array(state.diagnostics.collision_work, "collision_work");
+    for (auto& a : state.diagnostics.fluid_force) in.get_array(a, "fluid_force");
+    for (auto& a : host.fluid_velocity) in.get_array(a, "fluid_velocity");
+    in.get_array(host.solid, "solid");
+    state.totals = in.get<Totals>();
+    long solid_cells = 0;
+    for (std::uint8_t flag : host.solid) {
+        if (flag > 1) fail(LPM_ERROR_CORRUPT, "checkpoint solid flag ", int(flag), " is not 0 or 1");
+        solid_cells += flag;
+    }
+    host.solid_cells = solid_cells;
+    now_ = std::move(state);
+    host_.fluid_velocity = std::move(host.fluid_velocity);
+    host_.solid = std::move(host.solid);  // the boundaries hold references to these members
+    host_.solid_cells = host.solid_cells;
+}
+
 template class Simulation<2>;
 
 }  // namespace lpm

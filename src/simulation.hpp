@@ -4,6 +4,7 @@
 #pragma once
 
 #include "boundaries.hpp"
+#include "checkpoint.hpp"
 #include "config.hpp"
 #include "dispersion.hpp"
 #include "lattice.hpp"
@@ -31,9 +32,14 @@ public:
     virtual void get_field(const std::string& name, double* out) const = 0;
     virtual double get_real(const std::string& name) const = 0;
     virtual const Scene& scene() const = 0;
+    // The whole state (the scene is written by the caller, see save_checkpoint).
+    virtual void write_state(ByteWriter& out) const = 0;
+    virtual void read_state(ByteReader& in) = 0;
 };
 
 std::unique_ptr<SimulationBase> make_simulation(const Scene& scene);
+std::vector<std::uint8_t> save_checkpoint(const SimulationBase& simulation);
+std::unique_ptr<SimulationBase> load_checkpoint(const void* buffer, std::size_t size);
 
 template <int D>
 class Simulation final : public SimulationBase {
@@ -49,6 +55,8 @@ public:
     void get_field(const std::string& name, double* out) const override;
     double get_real(const std::string& name) const override;
     const Scene& scene() const override { return scene_; }
+    void write_state(ByteWriter& out) const override;
+    void read_state(ByteReader& in) override;
 
 private:
     struct Everything {  // what a failed call must restore

@@ -7,7 +7,8 @@ set(LPM_API_TESTS
   settling
   recombination
   conservation
-  misuse)
+  misuse
+  checkpoint)
 foreach(name ${LPM_API_TESTS})
   add_executable(test_${name} test_${name}.c)
   target_link_libraries(test_${name} PRIVATE lpm PkgConfig::CMOCKA m lpm_warnings)
@@ -26,3 +27,12 @@ add_test(NAME header_cxx
 add_executable(unit_core unit_core.cpp)
 target_link_libraries(unit_core PRIVATE lpm_objects PkgConfig::CMOCKA lpm_warnings)
 add_test(NAME unit_core COMMAND unit_core)
+
+# The installed library: header, shared (SONAME, only lpm_* exported) and static libraries,
+# pkg-config file and CMake package, used by an out-of-tree host. Skipped under sanitizers (the
+# consumer would need the sanitizer runtime too).
+if(NOT LPM_SANITIZE)
+  add_test(NAME install_consumer
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+            ${CMAKE_C_COMPILER})
+endif()

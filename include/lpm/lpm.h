@@ -180,9 +180,25 @@ LPM_API lpm_status lpm_sim_get_field(const lpm_sim *sim, const char *field, size
  * collision_work_total, drag_work_total, nx, ny, ncells. */
 LPM_API lpm_status lpm_sim_get_real(const lpm_sim *sim, const char *name, double *value);
 
-/* Checkpoint: the scene and the whole state. buffer == NULL asks for the size (in *size). */
+/* ---------------------------------------------------------------------------------------------
+ * Checkpoints: the scene and the whole state, in a versioned, self-describing format with a
+ * checksum. A simulation loaded from a checkpoint continues exactly as the saved one would.
+ * ------------------------------------------------------------------------------------------- */
+
+/* Writes the checkpoint into buffer (capacity bytes) and its length into *size. buffer == NULL
+ * asks for the size only. LPM_ERROR_SIZE_MISMATCH when capacity is too small. */
 LPM_API lpm_status lpm_sim_save(const lpm_sim *sim, void *buffer, size_t capacity, size_t *size);
+
+/* Creates a new simulation from a checkpoint. Truncated or damaged data (LPM_ERROR_CORRUPT) and
+ * another format version or byte order (LPM_ERROR_VERSION) are refused; *sim is set only on
+ * success. */
 LPM_API lpm_status lpm_sim_load(const void *buffer, size_t size, lpm_sim **sim);
+
+/* The same through a file. Saving is atomic: the checkpoint is written to a temporary file in
+ * the same directory, flushed to disk and renamed over `path`, so a crash never leaves a partial
+ * file where the previous checkpoint was. */
+LPM_API lpm_status lpm_sim_save_file(const lpm_sim *sim, const char *path);
+LPM_API lpm_status lpm_sim_load_file(const char *path, lpm_sim **sim);
 
 #ifdef __cplusplus
 }

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.25)
+project(lpm_consumer LANGUAGES C)
+find_package(lpm 0.1 REQUIRED)
+add_executable(consumer consumer.c)
+target_link_libraries(consumer PRIVATE lpm::lpm)
