@@ -8,7 +8,8 @@ set(LPM_API_TESTS
   recombination
   conservation
   misuse
-  checkpoint)
+  checkpoint
+  boundaries)
 foreach(name ${LPM_API_TESTS})
   add_executable(test_${name} test_${name}.c)
   target_link_libraries(test_${name} PRIVATE lpm PkgConfig::CMOCKA m lpm_warnings)
