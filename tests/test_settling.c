@@ -202,6 +202,61 @@ static void test_schiller_naumann_terminal(void **state) {
     lpm_sim_destroy(sim);
 }
 
+/* Quasi basis: every quasi-particle relaxes on its own, so the velocity spread decays as
+ * e^(-t/tau_p) and theta as e^(-2t/tau_p); `conservative` dispersion keeps the covariance. One big
+ * cell keeps every piece in the same lump. */
+static void test_quasi_basis_spread_decays(void **state) {
+    (void)state;
+    const double dt = 0.3 * tau;
+    lpm_scene *scene = make_scene(1, 1, 1000, 1000, dt);
+    set_text(scene, "drag", "stokes");
+    set_real(scene, "drag.tau", tau);
+    set_text(scene, "drag.basis", "quasi");
+    set_text(scene, "dispersion", "conservative");
+    set_real(scene, "lattice.x0", -500);
+    set_real(scene, "lattice.y0", -500);
+    lpm_sim *sim = make_sim(scene);
+    lpm_scene_destroy(scene);
+    double x[3] = {0, 1, 2}, y[3] = {0, -1, 3}, vx[3] = {1, -0.5, 0.2}, vy[3] = {0.3, 0.9, -0.6};
+    OK(lpm_sim_add_particles(sim, 3, x, y, NULL, vx, vy, NULL));
+    double theta0, theta, px0 = get_real(sim, "momentum_x");
+    OK(lpm_sim_get_field(sim, "granular_temperature", 1, &theta0));
+    for (int step = 1; step <= 20; ++step) {
+        OK(lpm_sim_step(sim, 1));
+        OK(lpm_sim_get_field(sim, "granular_temperature", 1, &theta));
+        ASSERT_NEAR(theta, theta0 * exp(-2 * step * dt / tau), 1e-13 * theta0);
+        ASSERT_NEAR(get_real(sim, "momentum_x"), px0 * exp(-step * dt / tau), 1e-13 * fabs(px0));
+    }
+    lpm_sim_destroy(sim);
+}
+
+/* Hindered drag: a uniform suspension settles at v_t eps^n with eps = eps_3D [4.7]. */
+static void test_hindered_settling(void **state) {
+    (void)state;
+    lpm_scene *scene = make_scene(1, 1, 0.2, 0.2, 0.1); /* phi = 0.314 */
+    set_text(scene, "gravity", "on");
+    set_text(scene, "drag", "hindered");
+    set_real(scene, "drag.exponent", 4.65);
+    set_text(scene, "boundary.ylo", "periodic");
+    set_text(scene, "boundary.yhi", "periodic");
+    lpm_sim *sim = make_sim(scene);
+    lpm_scene_destroy(scene);
+    enum { COUNT = 1000 };
+    static double x[COUNT], y[COUNT], v[COUNT];
+    for (int p = 0; p < COUNT; ++p) { x[p] = 0.1; y[p] = 0.1; }
+    OK(lpm_sim_add_particles(sim, COUNT, x, y, NULL, v, v, NULL));
+    double phi, vy;
+    OK(lpm_sim_get_field(sim, "volume_fraction", 1, &phi));
+    OK(lpm_sim_step(sim, 500));
+    OK(lpm_sim_get_field(sim, "velocity_y", 1, &vy));
+    const double tau_st = 2630 * 0.004 * 0.004 / (18 * 1e-3);
+    const double eps = 1 - 2.0 / 3.0 * phi;
+    const double v_single = (1 - 1000.0 / 2630) * -9.81 * tau_st;
+    print_message("hindered: phi = %.4f, v = %.6f m/s = %.4f v_t\n", phi, vy, vy / v_single);
+    ASSERT_NEAR(vy, v_single * pow(eps, 4.65), 1e-12 * fabs(v_single));
+    lpm_sim_destroy(sim);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exponential_exact_small_step),
@@ -212,6 +267,8 @@ int main(void) {
         cmocka_unit_test(test_euler_refused_beyond_two_tau),
         cmocka_unit_test(test_euler_unstable_step_rolls_back),
         cmocka_unit_test(test_schiller_naumann_terminal),
+        cmocka_unit_test(test_quasi_basis_spread_decays),
+        cmocka_unit_test(test_hindered_settling),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
