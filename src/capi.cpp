@@ -22,34 +22,31 @@ namespace {
 
 thread_local std::string last_error_message;
 
+// Keeps the message of a failure for lpm_last_error(); never throws (if even this allocation
+// fails, the previous message stays).
+void remember(const char* function, const char* kind, const char* what) noexcept {
+    try {
+        last_error_message = std::string(function) + ": " + kind + what;
+    } catch (...) {
+    }
+}
+
 template <class Body>
 lpm_status guarded(const char* function, Body&& body) noexcept {
     try {
         body();
         return LPM_OK;
     } catch (const lpm::Error& error) {
-        try {
-            last_error_message = std::string(function) + ": " + error.what();
-        } catch (...) {
-        }
+        remember(function, "", error.what());
         return error.status();
     } catch (const std::bad_alloc&) {
-        try {
-            last_error_message = std::string(function) + ": out of memory";
-        } catch (...) {
-        }
+        remember(function, "", "out of memory");
         return LPM_ERROR_OUT_OF_MEMORY;
     } catch (const std::exception& error) {
-        try {
-            last_error_message = std::string(function) + ": internal error: " + error.what();
-        } catch (...) {
-        }
+        remember(function, "internal error: ", error.what());
         return LPM_ERROR_INTERNAL;
     } catch (...) {
-        try {
-            last_error_message = std::string(function) + ": internal error";
-        } catch (...) {
-        }
+        remember(function, "internal error", "");
         return LPM_ERROR_INTERNAL;
     }
 }
