@@ -106,8 +106,6 @@ Config make_config(const Scene& scene) {
              " s (use integrator = exponential, or a step <= ", 2.0 * config.tau_stokes, " s)");
 
     // Parts of the model that later releases bring; refused clearly rather than ignored.
-    if (config.collisions)
-        fail(LPM_ERROR_UNSUPPORTED, "collisions = on is not implemented in this version yet");
     if (config.diffusion)
         fail(LPM_ERROR_UNSUPPORTED, "diffusion = on is not implemented in this version yet");
     if (config.integrator == Integrator::Verlet)

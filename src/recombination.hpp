@@ -35,6 +35,32 @@ struct PieceSums {
     }
 };
 
+// The data of the paper's impact normal [3.19]: the incoming piece with the largest N (the first
+// of equals in canonical order wins) and its offset. Kept only where collision.normal = paper.
+template <int D>
+struct NormalSums {
+    double largest = 0;
+    Vec<D> largest_offset = Vec<D>::Zero();
+
+    void add(double n, const Vec<D>& ds) {
+        if (n > largest) {
+            largest = n;
+            largest_offset = ds;
+        }
+    }
+    // n ~ N^1 ds_1 - N^2 ds_2 - ... - N^m ds_m = 2 N^1 ds_1 - sum_i N^i ds_i, normalised; zero
+    // when it vanishes (the collision then falls back to head-on).
+    Vec<D> normal(const PieceSums<D>& sums) const {
+        const Vec<D> total = sums.count * sums.reference_offset + sums.offset;
+        const Vec<D> direction = 2.0 * largest * largest_offset - total;
+        const double length = direction.norm();
+        const double scale = largest * largest_offset.norm() + sums.count * sums.reference_offset.norm() +
+                             sums.offset.norm();
+        if (!(length > 1e-12 * scale)) return Vec<D>::Zero();
+        return direction / length;
+    }
+};
+
 template <int D>
 struct LumpMoments {
     double count = 0;

@@ -15,8 +15,11 @@ bool finite(const Vec<D>& v) {
     return v.allFinite();
 }
 
+// Quasi-particle slots per cell: 3 of [2.16], plus c6, c7 of the paper's collision split; or the
+// 2D+1 sigma points of the conservative dispersion.
 int slots_for(const Config& config, int dim) {
-    return config.dispersion == Dispersion::Conservative ? 2 * dim + 1 : 3;
+    if (config.dispersion == Dispersion::Conservative) return 2 * dim + 1;
+    return config.collisions && config.collision_model == CollisionModel::Paper ? 5 : 3;
 }
 
 }  // namespace
@@ -29,15 +32,19 @@ std::unique_ptr<SimulationBase> make_simulation(const Scene& scene) {
 
 template <int D>
 Simulation<D>::Simulation(const Scene& scene, const Config& config)
-    : scene_(scene), config_(config), lattice_(config), boundaries_(lattice_, host_.solid, host_.solid_cells) {
+    : scene_(scene), config_(config), lattice_(config), boundaries_(lattice_, host_.solid, host_.solid_cells),
+      law_(config.restitution, config.tangential_restitution, config.friction) {
     const long cells = lattice_.size();
     const int slots = slots_for(config_, D);
+    track_normal_ = config.collisions && config.collision_model == CollisionModel::Paper &&
+                    config.impact_normal == ImpactNormal::Paper;
     host_.resize(cells);
-    now_.lumps.resize(cells, slots);
+    now_.lumps.resize(cells, slots, track_normal_);
     now_.diagnostics.resize(cells);
-    next_.resize(cells, slots);
+    next_.resize(cells, slots, track_normal_);
     next_diagnostics_.resize(cells);
     sums_.assign(cells, PieceSums<D>{});
+    if (track_normal_) normal_sums_.assign(cells, NormalSums<D>{});
 }
 
 template <int D>
@@ -55,8 +62,9 @@ QuasiParticles<D> Simulation<D>::disperse(const LumpMoments<D>& lump) const {
 
 template <int D>
 void Simulation<D>::store(LumpState<D>& lumps, long cell, const LumpMoments<D>& lump,
-                          const QuasiParticles<D>& quasi) const {
+                          const QuasiParticles<D>& quasi, const Vec<D>& normal) const {
     lumps.count[cell] = lump.count;
+    if (lumps.has_normal()) LumpState<D>::put(lumps.impact_normal, cell, normal);
     LumpState<D>::put(lumps.offset, cell, lump.offset);
     LumpState<D>::put(lumps.mean_velocity, cell, lump.mean);
     LumpState<D>::put(lumps.velocity, cell, quasi.lump_velocity);
@@ -121,6 +129,7 @@ void Simulation<D>::add_particles(std::size_t count, const double* const* positi
         long cell;
         LumpMoments<D> lump;
         QuasiParticles<D> quasi;
+        Vec<D> normal;
     };
     std::vector<Result> results;
     const Vec<D> half = 0.5 * lattice_.spacing;
@@ -128,22 +137,28 @@ void Simulation<D>::add_particles(std::size_t count, const double* const* positi
     for (std::size_t first = 0; first < count;) {
         const long cell = placed[order[first]].cell;
         PieceSums<D> sums;
+        NormalSums<D> normal;
         // what the cell holds comes first: its quasi-particles, at its offset
         const Vec<D> held_offset = lumps.get(lumps.offset, cell);
-        for (int k = 0; k < lumps.slots; ++k)
-            sums.add(lumps.count[cell] * lumps.fraction[lumps.slot(cell, k)], lumps.quasi(cell, k), held_offset);
+        for (int k = 0; k < lumps.slots; ++k) {
+            const double particles = lumps.count[cell] * lumps.fraction[lumps.slot(cell, k)];
+            sums.add(particles, lumps.quasi(cell, k), held_offset);
+            if (track_normal_) normal.add(particles, held_offset);
+        }
         std::size_t last = first;
-        for (; last < count && placed[order[last]].cell == cell; ++last)
+        for (; last < count && placed[order[last]].cell == cell; ++last) {
             sums.add(1.0, placed[order[last]].velocity, placed[order[last]].offset);
+            if (track_normal_) normal.add(1.0, placed[order[last]].offset);
+        }
         const LumpMoments<D> lump = finish(sums, half);
         if (!std::isfinite(lump.rms_speed) || !lump.covariance.allFinite() || !std::isfinite(lump.count))
             fail(LPM_ERROR_NUMERICAL, "binning the particles of cell ", cell,
                  " overflows (velocities too large to square)");
-        results.push_back({cell, lump, disperse(lump)});
+        results.push_back({cell, lump, disperse(lump), track_normal_ ? normal.normal(sums) : Vec<D>::Zero()});
         first = last;
     }
     // nothing can fail from here on
-    for (const Result& result : results) store(now_.lumps, result.cell, result.lump, result.quasi);
+    for (const Result& result : results) store(now_.lumps, result.cell, result.lump, result.quasi, result.normal);
     now_.totals.particles_added += static_cast<double>(count);
 }
 
@@ -218,7 +233,11 @@ void Simulation<D>::step_once() {
     std::fill(sums_.begin(), sums_.end(), PieceSums<D>{});
     StepDiagnostics<D>& diagnostics = next_diagnostics_;
     std::fill(diagnostics.drag_work.begin(), diagnostics.drag_work.end(), 0.0);
-    std::fill(diagnostics.collision_work.begin(), diagnostics.collision_work.end(), 0.0);
+    if (config.collisions) {
+        std::fill(diagnostics.collision_work.begin(), diagnostics.collision_work.end(), 0.0);
+        std::fill(diagnostics.collision_count.begin(), diagnostics.collision_count.end(), 0.0);
+    }
+    if (track_normal_) std::fill(normal_sums_.begin(), normal_sums_.end(), NormalSums<D>{});
     for (auto& f : diagnostics.fluid_force) std::fill(f.begin(), f.end(), 0.0);
     Totals totals = now_.totals;
 
@@ -234,11 +253,23 @@ void Simulation<D>::step_once() {
         const double lump_tau = drag_on ? relaxation_time(config, (lump_velocity - fluid).norm(), phi) : INFINITY;
         double drag_work = 0;
         Vec<D> fluid_force = Vec<D>::Zero();
-        // 1. collisions: not in this version (refused at creation)
+        QuasiParticles<D> quasi;
+        quasi.size = from.slots;
         for (int k = 0; k < from.slots; ++k) {
-            const double particles = count * from.fraction[from.slot(cell, k)];
+            quasi.fraction[k] = from.fraction[from.slot(cell, k)];
+            quasi.velocity[k] = from.quasi(cell, k);
+        }
+        // 1. collisions [MODEL §4]: rewrite the cell's quasi-particles
+        if (config.collisions) {
+            const CollisionOutcome outcome = collide(quasi, cell);
+            diagnostics.collision_work[cell] = outcome.work;
+            diagnostics.collision_count[cell] = outcome.colliding;
+            totals.collision_work += outcome.work;
+        }
+        for (int k = 0; k < quasi.size; ++k) {
+            const double particles = count * quasi.fraction[k];
             if (!(particles > 0)) continue;
-            const Vec<D> c = from.quasi(cell, k);
+            const Vec<D> c = quasi.velocity[k];
             // 2. forces [2.8, 2.9]
             const double tau = drag_on && quasi_basis ? relaxation_time(config, (c - fluid).norm(), phi) : lump_tau;
             if (check_stability && dt > 2.0 * tau)
@@ -263,6 +294,7 @@ void Simulation<D>::step_once() {
             }
             // 4. diffusion: not in this version (refused at creation)
             sums_[landing.cell].add(particles, landing.velocity, landing.offset);
+            if (track_normal_) normal_sums_[landing.cell].add(particles, landing.offset);
         }
         diagnostics.drag_work[cell] = drag_work;
         LumpState<D>::put(diagnostics.fluid_force, cell, fluid_force);
@@ -281,16 +313,29 @@ void Simulation<D>::step_once() {
             !lump.covariance.allFinite() || !finite(lump.offset))
             fail(LPM_ERROR_NUMERICAL, "a non-finite value arose in cell ", cell,
                  " during step ", totals.steps + 1, " (the step was rolled back)");
-        store(next_, cell, lump, disperse(lump));
+        store(next_, cell, lump, disperse(lump), track_normal_ ? normal_sums_[cell].normal(sums) : Vec<D>::Zero());
     }
-    if (!std::isfinite(totals.drag_work))
-        fail(LPM_ERROR_NUMERICAL, "the drag work became non-finite during step ", totals.steps + 1);
+    if (!std::isfinite(totals.drag_work) || !std::isfinite(totals.collision_work))
+        fail(LPM_ERROR_NUMERICAL, "the drag or collision work became non-finite during step ", totals.steps + 1);
     totals.steps += 1;
     totals.time = totals.steps * dt;
     // commit
     std::swap(now_.lumps, next_);
     std::swap(now_.diagnostics, next_diagnostics_);
     now_.totals = totals;
+}
+
+template <int D>
+CollisionOutcome Simulation<D>::collide(QuasiParticles<D>& quasi, long cell) const {
+    const LumpState<D>& lumps = now_.lumps;
+    const double count = lumps.count[cell];
+    const Mat<D> covariance = lumps.covariance_matrix(cell);
+    CollisionCell<D> input{count, count / lattice_.cell_volume(),
+                           radial_distribution(config_.radial, volume_fraction(count), config_.max_packing),
+                           lumps.has_normal() ? lumps.get(lumps.impact_normal, cell) : Vec<D>::Zero(), &covariance};
+    if (config_.collision_model == CollisionModel::Paper)
+        return paper_collisions<D>(quasi, input, config_, law_, lattice_.cell_volume());
+    return kinetic_collisions<D>(quasi, input, config_, law_);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -318,6 +363,7 @@ void Simulation<D>::get_field(const std::string& name, double* out) const {
         });
     if (name == "drag_work") return copy(now_.diagnostics.drag_work);
     if (name == "collision_work") return copy(now_.diagnostics.collision_work);
+    if (name == "collision_count") return copy(now_.diagnostics.collision_count);
     if (name == "solid") {
         for (long c = 0; c < cells; ++c) out[c] = host_.solid[c];
         return;
@@ -418,6 +464,8 @@ void Simulation<D>::write_state(ByteWriter& out) const {
     for (const auto& a : lumps.quasi_velocity) out.put_array(a);
     out.put_array(now_.diagnostics.drag_work);
     out.put_array(now_.diagnostics.collision_work);
+    out.put_array(now_.diagnostics.collision_count);
+    for (const auto& a : lumps.impact_normal) out.put_array(a);
     for (const auto& a : now_.diagnostics.fluid_force) out.put_array(a);
     for (const auto& a : host_.fluid_velocity) out.put_array(a);
     out.put_array(host_.solid);
@@ -442,6 +490,8 @@ void Simulation<D>::read_state(ByteReader& in) {
     for (auto& a : lumps.quasi_velocity) in.get_array(a, "quasi_velocity");
     in.get_array(state.diagnostics.drag_work, "drag_work");
     in.get_array(state.diagnostics.collision_work, "collision_work");
+    in.get_array(state.diagnostics.collision_count, "collision_count");
+    for (auto& a : lumps.impact_normal) in.get_array(a, "impact_normal");
     for (auto& a : state.diagnostics.fluid_force) in.get_array(a, "fluid_force");
     for (auto& a : host.fluid_velocity) in.get_array(a, "fluid_velocity");
     in.get_array(host.solid, "solid");

@@ -5,6 +5,7 @@
 
 #include "boundaries.hpp"
 #include "checkpoint.hpp"
+#include "collisions.hpp"
 #include "config.hpp"
 #include "dispersion.hpp"
 #include "lattice.hpp"
@@ -68,7 +69,8 @@ private:
     void step_once();
     QuasiParticles<D> disperse(const LumpMoments<D>& lump) const;
     void store(LumpState<D>& lumps, long cell, const LumpMoments<D>& lump,
-               const QuasiParticles<D>& quasi) const;
+               const QuasiParticles<D>& quasi, const Vec<D>& normal) const;
+    CollisionOutcome collide(QuasiParticles<D>& quasi, long cell) const;
     double volume_fraction(double count) const;
 
     Scene scene_;
@@ -81,6 +83,9 @@ private:
     LumpState<D> next_;
     StepDiagnostics<D> next_diagnostics_;
     std::vector<PieceSums<D>> sums_;
+    std::vector<NormalSums<D>> normal_sums_;  // only for collision.normal = paper
+    CollisionLaw law_;
+    bool track_normal_ = false;
 };
 
 }  // namespace lpm

@@ -23,8 +23,10 @@ struct LumpState {
     std::array<std::vector<double>, kSymmetricEntries<D>> covariance;  // Sigma [2.15], packed
     std::vector<double> fraction;                                // q_k
     std::array<std::vector<double>, D> quasi_velocity;           // c_k
+    // unit impact normal of [3.19] (zero: none); only for collision.normal = paper, else empty
+    std::array<std::vector<double>, D> impact_normal;
 
-    void resize(long cell_count, int slot_count) {
+    void resize(long cell_count, int slot_count, bool with_normal) {
         cells = cell_count;
         slots = slot_count;
         count.assign(cells, 0.0);
@@ -34,7 +36,9 @@ struct LumpState {
         for (auto& a : covariance) a.assign(cells, 0.0);
         fraction.assign(static_cast<std::size_t>(cells) * slots, 0.0);
         for (auto& a : quasi_velocity) a.assign(static_cast<std::size_t>(cells) * slots, 0.0);
+        for (auto& a : impact_normal) a.assign(with_normal ? cells : 0, 0.0);
     }
+    bool has_normal() const { return !impact_normal[0].empty(); }
     std::size_t slot(long cell, int k) const { return static_cast<std::size_t>(k) * cells + cell; }
 
     Vec<D> quasi(long cell, int k) const {
@@ -60,6 +64,7 @@ struct LumpState {
         count[cell] = 0;
         for (int a = 0; a < D; ++a) {
             offset[a][cell] = mean_velocity[a][cell] = velocity[a][cell] = 0;
+            if (has_normal()) impact_normal[a][cell] = 0;
             for (int k = 0; k < slots; ++k) quasi_velocity[a][slot(cell, k)] = 0;
         }
         for (auto& entry : covariance) entry[cell] = 0;
@@ -72,11 +77,13 @@ template <int D>
 struct StepDiagnostics {
     std::vector<double> drag_work;       // [4.3], J
     std::vector<double> collision_work;  // <= 0, J
+    std::vector<double> collision_count;  // N_c: colliding particles during the step
     std::array<std::vector<double>, D> fluid_force;  // N, on the fluid, averaged over the step
 
     void resize(long cells) {
         drag_work.assign(cells, 0.0);
         collision_work.assign(cells, 0.0);
+        collision_count.assign(cells, 0.0);
         for (auto& a : fluid_force) a.assign(cells, 0.0);
     }
 };

@@ -37,3 +37,7 @@ if(NOT LPM_SANITIZE)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
             ${CMAKE_C_COMPILER})
 endif()
+
+add_executable(unit_collisions unit_collisions.cpp)
+target_link_libraries(unit_collisions PRIVATE lpm_objects PkgConfig::CMOCKA lpm_warnings)
+add_test(NAME unit_collisions COMMAND unit_collisions)

@@ -90,7 +90,7 @@ static inline double *get_field(const lpm_sim *sim, const char *name) {
 static const char *const all_fields[] = {
     "count", "volume_fraction", "velocity_x", "velocity_y", "mean_velocity_x", "mean_velocity_y",
     "offset_x", "offset_y", "sigma_x", "sigma_y", "granular_temperature", "drag_work",
-    "collision_work", "fluid_force_x", "fluid_force_y", "kinetic_energy", "solid",
+    "collision_work", "collision_count", "fluid_force_x", "fluid_force_y", "kinetic_energy", "solid",
     "fluid_velocity_x", "fluid_velocity_y"};
 #define ALL_FIELDS_COUNT (sizeof all_fields / sizeof all_fields[0])
 static const char *const all_scalars[] = {
