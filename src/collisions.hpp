@@ -177,8 +177,14 @@ CollisionOutcome kinetic_collisions(QuasiParticles<D>& quasi, const CollisionCel
     static_assert(D == 2, "the 3-D Enskog frequency and mean loss are not written yet");
     CollisionOutcome outcome;
     if (!(cell.count > 0)) return outcome;
-    Vec<D> mean = Vec<D>::Zero();
-    for (int k = 0; k < quasi.size; ++k) mean += quasi.fraction[k] * quasi.velocity[k];
+    // c-bar = sum q_k c_k, summed about the first quasi-particle so that identical ones give
+    // theta = 0 exactly (and a collision-free cell stays bit-identical)
+    int first = 0;
+    while (first < quasi.size && !(quasi.fraction[first] > 0)) ++first;
+    if (first == quasi.size) return outcome;
+    const Vec<D> reference = quasi.velocity[first];
+    Vec<D> mean = reference;
+    for (int k = 0; k < quasi.size; ++k) mean += quasi.fraction[k] * (quasi.velocity[k] - reference);
     double theta = 0;
     for (int k = 0; k < quasi.size; ++k) theta += quasi.fraction[k] * (quasi.velocity[k] - mean).squaredNorm();
     theta /= D;

@@ -9,7 +9,8 @@ set(LPM_API_TESTS
   conservation
   misuse
   checkpoint
-  boundaries)
+  boundaries
+  collisions)
 foreach(name ${LPM_API_TESTS})
   add_executable(test_${name} test_${name}.c)
   target_link_libraries(test_${name} PRIVATE lpm PkgConfig::CMOCKA m lpm_warnings)
