@@ -1,0 +1,141 @@
+#include "experiment.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { CELLS = 151, PARTICLES = 28900 };
+static const double L = 5.0, tau = 2.34, dt = 1.0, radius = 0.002, density = 2630, v0 = 0.1;
+
+hs_settings hs_default_settings(void) {
+    hs_settings s = {0.8, 0.1, 0.1, "g0_a", "paper", "paper", "paper", "full"};
+    return s;
+}
+
+static double uniform(uint64_t *state) { /* splitmix64 in [0, 1) */
+    uint64_t z = (*state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return (double)(z >> 11) * 0x1.0p-53;
+}
+
+#define TRY(call)                            \
+    do {                                     \
+        status = (call);                     \
+        if (status != LPM_OK) goto done;     \
+    } while (0)
+
+static lpm_status make_scene(const hs_settings *s, lpm_scene **out) {
+    lpm_scene *scene = NULL;
+    lpm_status status = lpm_scene_create(&scene);
+    if (status != LPM_OK) return status;
+    const struct { const char *name; double value; } reals[] = {
+        {"lattice.nx", CELLS}, {"lattice.ny", CELLS}, {"lattice.dx", L / CELLS}, {"lattice.dy", L / CELLS},
+        {"time.dt", dt}, {"particle.diameter", 2 * radius}, {"particle.density", density},
+        {"drag.tau", tau}, {"collision.max_packing", 0.64},
+        {"collision.restitution", s->restitution}, {"collision.tangential_restitution", s->tangential_restitution},
+        {"collision.friction", s->friction}};
+    const struct { const char *name, *value; } texts[] = {
+        {"drag", "stokes"}, {"integrator", "euler"}, {"drag.basis", "lump"}, {"gravity", "off"},
+        {"collisions", "on"}, {"collision.radial", s->radial}, {"collision.model", s->model},
+        {"collision.rate", s->rate}, {"collision.normal", s->normal}, {"drag_work.displacement", s->drag_work}};
+    for (size_t i = 0; i < sizeof reals / sizeof *reals; ++i) TRY(lpm_scene_set_real(scene, reals[i].name, reals[i].value));
+    for (size_t i = 0; i < sizeof texts / sizeof *texts; ++i) TRY(lpm_scene_set(scene, texts[i].name, texts[i].value));
+done:
+    if (status != LPM_OK) lpm_scene_destroy(scene);
+    else *out = scene;
+    return status;
+}
+
+/* Least-squares line y = a + b x and the correlation coefficient. */
+static void fit_line(const double *x, const double *y, int n, double *a, double *b, double *r) {
+    double mx = 0, my = 0;
+    for (int i = 0; i < n; ++i) { mx += x[i]; my += y[i]; }
+    mx /= n;
+    my /= n;
+    double sxx = 0, syy = 0, sxy = 0;
+    for (int i = 0; i < n; ++i) {
+        sxx += (x[i] - mx) * (x[i] - mx);
+        syy += (y[i] - my) * (y[i] - my);
+        sxy += (x[i] - mx) * (y[i] - my);
+    }
+    *b = sxx > 0 ? sxy / sxx : 0;
+    *a = my - *b * mx;
+    *r = sxx > 0 && syy > 0 ? sxy / sqrt(sxx * syy) : 0;
+}
+
+lpm_status hs_realisation(const hs_settings *settings, uint64_t seed, hs_result *result) {
+    enum { N = CELLS * CELLS };
+    lpm_scene *scene = NULL;
+    lpm_sim *sim = NULL;
+    double *x = malloc(PARTICLES * sizeof *x), *y = malloc(PARTICLES * sizeof *y);
+    double *vx = malloc(PARTICLES * sizeof *vx), *vy = malloc(PARTICLES * sizeof *vy);
+    double *phi = malloc(N * sizeof *phi), *colliding = malloc(N * sizeof *colliding);
+    double *wc = malloc(N * sizeof *wc), *w = malloc(N * sizeof *w);
+    lpm_status status = LPM_ERROR_OUT_OF_MEMORY;
+    if (!x || !y || !vx || !vy || !phi || !colliding || !wc || !w) goto done;
+    TRY(make_scene(settings, &scene));
+    TRY(lpm_sim_create(scene, &sim));
+    /* 28 900 particles uniform in [1, 2]^2, v = v0 (cos psi, sin psi), psi uniform in [-pi/3, pi/3] */
+    for (int p = 0; p < PARTICLES; ++p) {
+        x[p] = 1.0 + uniform(&seed);
+        y[p] = 1.0 + uniform(&seed);
+        const double psi = (2.0 * uniform(&seed) - 1.0) * M_PI / 3.0;
+        vx[p] = v0 * cos(psi);
+        vy[p] = v0 * sin(psi);
+    }
+    TRY(lpm_sim_add_particles(sim, PARTICLES, x, y, NULL, vx, vy, NULL));
+    TRY(lpm_sim_get_field(sim, "volume_fraction", N, phi)); /* at the start of the step */
+    TRY(lpm_sim_step(sim, 1));
+    TRY(lpm_sim_get_field(sim, "collision_count", N, colliding));
+    TRY(lpm_sim_get_field(sim, "collision_work", N, wc));
+    TRY(lpm_sim_get_field(sim, "drag_work", N, w));
+
+    memset(result, 0, sizeof *result);
+    double lo = INFINITY, hi = -INFINITY;
+    for (int c = 0; c < N; ++c) {
+        if (!(colliding[c] > 0 && w[c] != 0)) continue;
+        if (phi[c] < lo) lo = phi[c];
+        if (phi[c] > hi) hi = phi[c];
+        result->cells++;
+    }
+    result->phi_min = lo;
+    result->phi_max = hi;
+    double sum[HS_CLASSES] = {0};
+    const double width = (hi - lo) / HS_CLASSES;
+    for (int c = 0; c < N; ++c) {
+        if (!(colliding[c] > 0 && w[c] != 0)) continue;
+        int k = width > 0 ? (int)((phi[c] - lo) / width) : 0;
+        if (k >= HS_CLASSES) k = HS_CLASSES - 1; /* the top class is closed */
+        sum[k] += 1.0 + fabs(wc[c]) / fabs(w[c]); /* C_D/C'_D = 1 + |W_c|/|W| [4.6] */
+        result->members[k]++;
+    }
+    double lx[HS_CLASSES], ly[HS_CLASSES];
+    int used = 0;
+    for (int k = 0; k < HS_CLASSES; ++k) {
+        result->phi_mid[k] = lo + (k + 0.5) * width;
+        result->eps3d[k] = 1.0 - (2.0 / 3.0) * result->phi_mid[k]; /* [4.7] */
+        result->ratio[k] = result->members[k] ? sum[k] / result->members[k] : NAN;
+        if (!result->members[k]) continue;
+        lx[used] = log(result->eps3d[k]);
+        ly[used] = log(result->ratio[k]);
+        ++used;
+    }
+    result->classes_used = used;
+    if (used < 2) {
+        status = LPM_ERROR_NUMERICAL; /* nothing to fit: no collisions, or one class */
+        goto done;
+    }
+    double a, b, r;
+    fit_line(lx, ly, used, &a, &b, &r); /* log(C_D/C'_D) = log C - n log eps_3D [4.9] */
+    result->n = -b;
+    result->C = exp(a);
+    result->r = r;
+    status = LPM_OK;
+done:
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+    free(x); free(y); free(vx); free(vy); free(phi); free(colliding); free(wc); free(w);
+    return status;
+}
