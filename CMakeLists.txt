@@ -106,6 +106,7 @@ install(FILES ${PROJECT_BINARY_DIR}/lpm.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/p
 # ---- tests and examples --------------------------------------------------------------------
 if(LPM_BUILD_EXAMPLES)
   add_subdirectory(examples)
+  add_subdirectory(bench)
 endif()
 if(LPM_BUILD_TESTS)
   enable_testing()

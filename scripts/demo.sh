@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# The main job: set up, build (Release) and run the reference scene demo.
+# The main job: set up, build (Release) and run the paper's hindered-settling experiment
+# (MODEL.md §7): 50 realisations, e = 0.8, beta = mu_c = 0.1; prints n, C, r and writes
+# hindered-out/classes.csv and hindered-out/fit.png. Arguments go to the program
+# (e.g. --e 0.5 --radial g0_h, or --sweep to regenerate docs/hindered-settling.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup-debian.sh
+bash scripts/setup-debian.sh gnuplot-nox
 cmake --preset default >/dev/null
 cmake --build --preset default
-./build/default/examples/settling_cloud "$@"
+./build/default/examples/hindered_settling "$@"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what lumped needs on Debian 12 (as root), skipping what is already there.
+# Extra package names may be given as arguments (the demo adds gnuplot-nox for its plots).
 set -euo pipefail
-packages=(cmake make g++ gcc pkg-config libeigen3-dev libcmocka-dev)
+packages=(cmake make g++ gcc pkg-config libeigen3-dev libcmocka-dev "$@")
 missing=()
 for package in "${packages[@]}"; do
   dpkg -s "$package" >/dev/null 2>&1 || missing+=("$package")

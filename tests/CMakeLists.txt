@@ -42,3 +42,10 @@ endif()
 add_executable(unit_collisions unit_collisions.cpp)
 target_link_libraries(unit_collisions PRIVATE lpm_objects PkgConfig::CMOCKA lpm_warnings)
 add_test(NAME unit_collisions COMMAND unit_collisions)
+
+# The reference scenes of the collision issue (needs the example and study code they share).
+if(LPM_BUILD_EXAMPLES)
+  add_executable(test_reference_scenes test_reference_scenes.c)
+  target_link_libraries(test_reference_scenes PRIVATE hindered_experiment haff_gas PkgConfig::CMOCKA m lpm_warnings)
+  add_test(NAME reference_scenes COMMAND test_reference_scenes)
+endif()

@@ -1,0 +1,157 @@
+#include "haff_gas.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const double cell_size = 0.01;  /* m */
+static const double speed = 0.1;       /* velocity standard deviation per axis, m/s */
+
+static double uniform(uint64_t *state) {
+    uint64_t z = (*state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return (double)(z >> 11) * 0x1.0p-53;
+}
+
+static double gaussian(uint64_t *state) {
+    const double u = uniform(state), v = uniform(state);
+    return sqrt(-2.0 * log(1.0 - u)) * cos(2.0 * M_PI * v);
+}
+
+static double radial_function(const char *radial, double phi, double packing) {
+    if (!strcmp(radial, "g0_h")) {
+        const double p = fmin(phi, 1 - 1e-6);
+        return (1 - 7 * p / 16) / ((1 - p) * (1 - p));
+    }
+    const double p = fmin(phi, (1 - 1e-6) * packing);
+    if (!strcmp(radial, "g0_c")) {
+        const double r = p / packing;
+        return 1 + 4 * p * (1 + 2.5 * p + 4.5904 * p * p + 4.515439 * p * p * p) / pow(1 - r * r * r, 0.67802);
+    }
+    const double g = 1 / (1 - cbrt(p / packing));
+    return !strcmp(radial, "g0_b") ? 0.6 * g : g;
+}
+
+double haff_theory_t0(const char *radial, double phi, double max_packing, double diameter, double density,
+                      double theta, double restitution) {
+    const double omega = 2 * sqrt(M_PI) * density * diameter * radial_function(radial, phi, max_packing) * sqrt(theta);
+    const double mean_loss = (2.0 / 3.0) * (1 - restitution * restitution); /* frictionless */
+    return 2 / (0.75 * mean_loss * omega);
+}
+
+#define TRY(call)                        \
+    do {                                 \
+        status = (call);                 \
+        if (status != LPM_OK) goto done; \
+    } while (0)
+
+/* Count-weighted granular temperature: sum N theta / sum N. */
+static lpm_status temperature(const lpm_sim *sim, size_t n, double *count, double *theta, double *out) {
+    lpm_status status = lpm_sim_get_field(sim, "count", n, count);
+    if (status == LPM_OK) status = lpm_sim_get_field(sim, "granular_temperature", n, theta);
+    if (status != LPM_OK) return status;
+    double weighted = 0, total = 0;
+    for (size_t c = 0; c < n; ++c) {
+        weighted += count[c] * theta[c];
+        total += count[c];
+    }
+    *out = weighted / total;
+    return LPM_OK;
+}
+
+lpm_status haff_run(const haff_case *hc, haff_result *result, FILE *trace) {
+    const int per_cell = hc->phi > 0.2 ? 48 : 16; /* particles per cell, even: pairs (v, -v) */
+    const double area = cell_size * cell_size;
+    const double diameter = sqrt(hc->phi * 4 * area / (M_PI * per_cell)); /* phi = N pi d^2 / (4 A) */
+    const size_t n = (size_t)hc->cells * (size_t)hc->cells, count = n * (size_t)per_cell;
+    lpm_scene *scene = NULL;
+    lpm_sim *sim = NULL;
+    double *x = malloc(count * sizeof *x), *y = malloc(count * sizeof *y);
+    double *vx = malloc(count * sizeof *vx), *vy = malloc(count * sizeof *vy);
+    double *cnt = malloc(n * sizeof *cnt), *theta = malloc(n * sizeof *theta);
+    lpm_status status = LPM_ERROR_OUT_OF_MEMORY;
+    memset(result, 0, sizeof *result);
+    if (!x || !y || !vx || !vy || !cnt || !theta) goto done;
+    /* the gas: in every cell per_cell/2 pairs with opposite velocities (mean exactly zero) */
+    uint64_t seed = hc->seed;
+    double pattern_x[48], pattern_y[48], pattern_vx[48], pattern_vy[48];
+    size_t p = 0;
+    for (size_t cell = 0; cell < n; ++cell) {
+        if (cell == 0 || !hc->identical_cells) {
+            for (int k = 0; k < per_cell; k += 2) {
+                for (int m = 0; m < 2; ++m) {
+                    pattern_x[k + m] = (0.02 + 0.96 * uniform(&seed)) * cell_size;
+                    pattern_y[k + m] = (0.02 + 0.96 * uniform(&seed)) * cell_size;
+                }
+                pattern_vx[k] = speed * gaussian(&seed);
+                pattern_vy[k] = speed * gaussian(&seed);
+                pattern_vx[k + 1] = -pattern_vx[k];
+                pattern_vy[k + 1] = -pattern_vy[k];
+            }
+        }
+        const double cx = (double)(cell % (size_t)hc->cells) * cell_size, cy = (double)(cell / (size_t)hc->cells) * cell_size;
+        for (int k = 0; k < per_cell; ++k, ++p) {
+            x[p] = cx + pattern_x[k];
+            y[p] = cy + pattern_y[k];
+            vx[p] = pattern_vx[k];
+            vy[p] = pattern_vy[k];
+        }
+    }
+    TRY(lpm_scene_create(&scene));
+    const struct { const char *name; double value; } reals[] = {
+        {"lattice.nx", hc->cells}, {"lattice.ny", hc->cells}, {"lattice.dx", cell_size}, {"lattice.dy", cell_size},
+        {"time.dt", 1.0}, {"particle.diameter", diameter}, {"particle.density", 2500},
+        {"collision.restitution", hc->restitution}, {"collision.friction", 0.0}};
+    for (size_t i = 0; i < sizeof reals / sizeof *reals; ++i) TRY(lpm_scene_set_real(scene, reals[i].name, reals[i].value));
+    const char *texts[][2] = {{"collisions", "on"}, {"collision.model", hc->model}, {"collision.radial", hc->radial},
+                              {"collision.rate", hc->rate}, {"collision.normal", "averaged"},
+                              {"dispersion", hc->dispersion}, {"boundary.xlo", "periodic"},
+                              {"boundary.xhi", "periodic"}, {"boundary.ylo", "periodic"}, {"boundary.yhi", "periodic"}};
+    for (size_t i = 0; i < sizeof texts / sizeof *texts; ++i) TRY(lpm_scene_set(scene, texts[i][0], texts[i][1]));
+    /* the step is a fraction of the theory's t0, which needs theta0 of the binned gas: bin once in
+     * a probe simulation, then build the real one with the step set */
+    TRY(lpm_sim_create(scene, &sim));
+    TRY(lpm_sim_add_particles(sim, count, x, y, NULL, vx, vy, NULL));
+    TRY(temperature(sim, n, cnt, theta, &result->theta0));
+    lpm_sim_destroy(sim);
+    sim = NULL;
+    const double density = per_cell / area;
+    result->t0_theory = haff_theory_t0(hc->radial, hc->phi, 0.64, diameter, density, result->theta0, hc->restitution);
+    const double dt = hc->dt_over_t0 * result->t0_theory;
+    TRY(lpm_scene_set_real(scene, "time.dt", dt));
+    TRY(lpm_sim_create(scene, &sim));
+    TRY(lpm_sim_add_particles(sim, count, x, y, NULL, vx, vy, NULL));
+    int steps = (int)ceil(hc->duration / hc->dt_over_t0);
+    if (steps < 5) steps = 5;
+    double sxy = 0, sxx = 0;
+    result->finite = 1;
+    if (trace) fprintf(trace, "0 1 1\n");
+    for (int s = 1; s <= steps; ++s) {
+        TRY(lpm_sim_step(sim, 1));
+        double T;
+        TRY(temperature(sim, n, cnt, theta, &T));
+        const double t = s * dt;
+        if (!(isfinite(T) && T > 0)) {
+            result->finite = 0;
+            break;
+        }
+        const double haff = 1 / pow(1 + t / result->t0_theory, 2);
+        const double deviation = fabs(T / result->theta0 / haff - 1);
+        if (deviation > result->worst_deviation) result->worst_deviation = deviation;
+        /* sqrt(T0/T) - 1 = t / t0: least squares through the origin */
+        const double yv = sqrt(result->theta0 / T) - 1;
+        sxy += t * yv;
+        sxx += t * t;
+        if (trace) fprintf(trace, "%.6g %.9g %.9g\n", t / result->t0_theory, T / result->theta0, haff);
+    }
+    result->steps = steps;
+    result->t0_measured = sxy > 0 ? sxx / sxy : INFINITY;
+    status = LPM_OK;
+done:
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+    free(x); free(y); free(vx); free(vy); free(cnt); free(theta);
+    return status;
+}

@@ -1,0 +1,41 @@
+/* Homogeneous cooling of a granular gas (Haff's law) in a periodic box: no fluid, no gravity,
+ * every cell at rest on average. Shared by the study (bench/haff_cooling.c) and the tests. */
+#ifndef LPM_HAFF_GAS_H
+#define LPM_HAFF_GAS_H
+
+#include <lpm/lpm.h>
+
+#include <stdint.h>
+#include <stdio.h>
+
+typedef struct haff_case {
+    const char *radial;      /* g0_a, g0_b, g0_c, g0_h */
+    const char *model;       /* kinetic, paper */
+    const char *rate;        /* paper model only: paper, kinetic */
+    const char *dispersion;  /* conservative (kinetic model), paper */
+    double restitution;      /* e; frictionless (mu_c = 0) */
+    double phi;              /* 0.1 or 0.3 */
+    double dt_over_t0;       /* time step in units of the Enskog t0 */
+    int identical_cells;     /* 1: every cell holds the same particles; 0: random gas */
+    int cells;               /* n x n lattice */
+    double duration;         /* in units of t0 */
+    uint64_t seed;
+} haff_case;
+
+typedef struct haff_result {
+    double theta0;           /* count-weighted granular temperature at t = 0, m^2/s^2 */
+    double t0_theory;        /* 2 / zeta(theta0), 2-D Enskog with the scene's g0 */
+    double t0_measured;      /* fitted to T(t) = T0 / (1 + t/t0)^2 */
+    double worst_deviation;  /* max |T/T_Haff - 1| over the run, T_Haff with the theory's t0 */
+    int steps;
+    int finite;              /* every T finite and positive */
+} haff_result;
+
+/* The 2-D Enskog cooling time of MODEL.md §4.2, with its own g0 formulas. */
+double haff_theory_t0(const char *radial, double phi, double max_packing, double diameter, double density,
+                      double theta, double restitution);
+
+/* Runs one case; writes "t/t0 T/T0 T_Haff/T0" lines to trace when it is not NULL. */
+lpm_status haff_run(const haff_case *c, haff_result *result, FILE *trace);
+
+#endif

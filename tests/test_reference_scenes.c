@@ -1,0 +1,94 @@
+/* The collision issue's reference scenes, through the C API:
+ * - the paper's hindered-settling experiment (MODEL.md §7): the fitted n for one fixed seed is
+ *   reproduced exactly, and the mean n over realisations agrees with a long reference run within
+ *   a tolerance that follows from the measured spread;
+ * - homogeneous cooling (Haff's law), coarse: with the kinetic model the count-weighted granular
+ *   temperature of a uniform gas follows T0/(1 + t/t0)^2 with Enskog's t0, for every radial
+ *   function, e in {0.8, 0.9}, phi in {0.1, 0.3} and dt from 0.01 t0 to 10 t0. */
+#include "support.h"
+
+#include "experiment.h"
+#include "haff_gas.h"
+
+static void test_hindered_regression_value(void **state) {
+    (void)state;
+    hs_settings settings = hs_default_settings();
+    hs_result result;
+    OK(hs_realisation(&settings, 1, &result));
+    /* recorded from this code; any change to the step's arithmetic shows up here */
+    print_message("seed 1: n = %.17g, C = %.17g, r = %.17g, %d cells\n", result.n, result.C, result.r, result.cells);
+    assert_true(result.n == 0.28332538522042161);
+    assert_int_equal(result.cells, 961);
+    assert_int_equal(result.classes_used, 15);
+}
+
+static void test_hindered_mean_over_realisations(void **state) {
+    (void)state;
+    /* reference: 1000 realisations, seeds 100000..100999: mean n = 0.262284, standard deviation
+     * 0.034663 (hindered_settling --realisations 1000 --seed 100000 --no-plot) */
+    const double reference_mean = 0.262284, reference_sd = 0.034663;
+    enum { R = 30 };
+    hs_settings settings = hs_default_settings();
+    double sum = 0, sum2 = 0;
+    for (int i = 0; i < R; ++i) {
+        hs_result result;
+        OK(hs_realisation(&settings, 500 + (uint64_t)i, &result));
+        sum += result.n;
+        sum2 += result.n * result.n;
+    }
+    const double mean = sum / R, sd = sqrt((sum2 - sum * sum / R) / (R - 1));
+    /* four standard errors of the difference of the two means */
+    const double tolerance = 4 * sqrt(sd * sd / R + reference_sd * reference_sd / 1000);
+    print_message("%d realisations: n = %.4f +- %.4f (sd), reference %.4f, tolerance %.4f\n", R, mean, sd,
+                  reference_mean, tolerance);
+    ASSERT_NEAR(mean, reference_mean, tolerance);
+    /* the spread itself is what the reference run measured (ratio of sds within sampling error) */
+    assert_true(sd > 0.5 * reference_sd && sd < 1.5 * reference_sd);
+}
+
+static void test_haff_uniform_gas(void **state) {
+    (void)state;
+    const char *radials[] = {"g0_a", "g0_b", "g0_c", "g0_h"};
+    const double es[] = {0.8, 0.9}, phis[] = {0.1, 0.3}, steps[] = {0.01, 1, 10};
+    double worst = 0;
+    for (int g = 0; g < 4; ++g)
+        for (int i = 0; i < 2; ++i)
+            for (int j = 0; j < 2; ++j)
+                for (int k = 0; k < 3; ++k) {
+                    haff_case c = {radials[g], "kinetic", "paper", "conservative", es[i], phis[j], steps[k], 1, 3, 20, 3};
+                    haff_result r;
+                    OK(haff_run(&c, &r, NULL));
+                    assert_true(r.finite);
+                    const double error = fabs(r.t0_measured / r.t0_theory - 1);
+                    if (error > worst) worst = error;
+                    if (!(error < 0.1 && r.worst_deviation < 1e-9))
+                        fail_msg("%s e=%g phi=%g dt/t0=%g: t0/t0_theory = %.6f, worst deviation %.3g", radials[g],
+                                 es[i], phis[j], steps[k], r.t0_measured / r.t0_theory, r.worst_deviation);
+                }
+    print_message("Haff, uniform gas: largest |t0/t0_theory - 1| = %.3g\n", worst);
+}
+
+/* The paper's procedure on the same gas cools too, stays finite and never heats it. */
+static void test_haff_paper_procedure_cools(void **state) {
+    (void)state;
+    const char *rates[] = {"paper", "kinetic"};
+    for (int q = 0; q < 2; ++q)
+        for (int k = 0; k < 2; ++k) {
+            haff_case c = {"g0_a", "paper", rates[q], "paper", 0.8, 0.3, k ? 10 : 0.1, 0, 4, 20, 3};
+            haff_result r;
+            OK(haff_run(&c, &r, NULL));
+            assert_true(r.finite && r.t0_measured > 0);
+            print_message("paper procedure, rate %s, dt/t0 = %g: t0/t0_theory = %.3f\n", rates[q], c.dt_over_t0,
+                          r.t0_measured / r.t0_theory);
+        }
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_hindered_regression_value),
+        cmocka_unit_test(test_hindered_mean_over_realisations),
+        cmocka_unit_test(test_haff_uniform_gas),
+        cmocka_unit_test(test_haff_paper_procedure_cools),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
