@@ -103,6 +103,36 @@ set(LPM_PC_INCLUDEDIR "\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}")
 configure_file(cmake/lpm.pc.in ${PROJECT_BINARY_DIR}/lpm.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/lpm.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
+# ---- Fortran module (when a Fortran compiler is found) --------------------------------------
+include(CheckLanguage)
+check_language(Fortran)
+if(CMAKE_Fortran_COMPILER)
+  enable_language(Fortran)
+  add_library(lpm_fortran SHARED bindings/fortran/lpm.f90)
+  set_target_properties(lpm_fortran PROPERTIES
+    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+    Fortran_MODULE_DIRECTORY ${PROJECT_BINARY_DIR}/fortran)
+  target_compile_options(lpm_fortran PRIVATE
+    $<$<COMPILE_LANG_AND_ID:Fortran,GNU>:-std=f2008 -Wall -Wextra -pedantic>
+    $<$<AND:$<COMPILE_LANG_AND_ID:Fortran,GNU>,$<BOOL:${LPM_WARNINGS_AS_ERRORS}>>:-Werror>)
+  target_include_directories(lpm_fortran PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/fortran>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/lpm/fortran>)
+  target_link_libraries(lpm_fortran PUBLIC lpm)
+  add_library(lpm::lpm_fortran ALIAS lpm_fortran)
+  install(TARGETS lpm_fortran EXPORT lpmTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(FILES ${PROJECT_BINARY_DIR}/fortran/lpm.mod DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lpm/fortran)
+  set(LPM_HAVE_FORTRAN ON)
+endif()
+
+# ---- Python package (installed as plain files; ctypes finds the library) ------------------
+set(LPM_PYTHON_DIR "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages" CACHE STRING "Where the Python package goes")
+install(DIRECTORY bindings/python/lpm DESTINATION ${LPM_PYTHON_DIR} FILES_MATCHING PATTERN "*.py")
+if(EXISTS /usr/bin/python3 AND NOT Python3_EXECUTABLE)
+  set(Python3_EXECUTABLE /usr/bin/python3)  # Debian's, where python3-numpy goes
+endif()
+find_package(Python3 COMPONENTS Interpreter)
+
 # ---- tests and examples --------------------------------------------------------------------
 if(LPM_BUILD_EXAMPLES)
   add_subdirectory(examples)

@@ -3,7 +3,7 @@
 # tests built with AddressSanitizer and UndefinedBehaviorSanitizer.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup-debian.sh
+bash scripts/setup-debian.sh gfortran python3 python3-numpy abigail-tools
 echo "== release build, warnings as errors"
 cmake --preset ci >/dev/null
 cmake --build --preset ci

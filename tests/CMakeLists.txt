@@ -10,10 +10,11 @@ set(LPM_API_TESTS
   misuse
   checkpoint
   boundaries
-  collisions)
+  collisions
+  threads)
 foreach(name ${LPM_API_TESTS})
   add_executable(test_${name} test_${name}.c)
-  target_link_libraries(test_${name} PRIVATE lpm PkgConfig::CMOCKA m lpm_warnings)
+  target_link_libraries(test_${name} PRIVATE lpm PkgConfig::CMOCKA m Threads::Threads lpm_warnings)
   add_test(NAME ${name} COMMAND test_${name})
 endforeach()
 
@@ -48,4 +49,49 @@ if(LPM_BUILD_EXAMPLES)
   add_executable(test_reference_scenes test_reference_scenes.c)
   target_link_libraries(test_reference_scenes PRIVATE hindered_experiment haff_gas PkgConfig::CMOCKA m lpm_warnings)
   add_test(NAME reference_scenes COMMAND test_reference_scenes)
+endif()
+
+# Python bindings: the standard unittest runner, against the library just built.
+if(Python3_Interpreter_FOUND AND NOT LPM_SANITIZE)  # an ASan library cannot load into a plain python3
+  add_test(NAME python_bindings
+    COMMAND ${Python3_EXECUTABLE} -m unittest discover -v -s ${PROJECT_SOURCE_DIR}/bindings/python/tests)
+  set_tests_properties(python_bindings PROPERTIES ENVIRONMENT
+    "LPM_LIBRARY=$<TARGET_FILE:lpm>;PYTHONPATH=${PROJECT_SOURCE_DIR}/bindings/python;PYTHONDONTWRITEBYTECODE=1")
+endif()
+
+# The same scene from C, Fortran and Python: identical fields.
+if(LPM_BUILD_EXAMPLES AND Python3_Interpreter_FOUND AND NOT LPM_SANITIZE)
+  if(LPM_HAVE_FORTRAN)
+    set(fortran_host $<TARGET_FILE:rotating_flow_f>)
+  else()
+    set(fortran_host -)
+  endif()
+  add_test(NAME hosts_agree
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compare_hosts.sh $<TARGET_FILE:rotating_flow> ${fortran_host}
+            ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/rotating_flow.py $<TARGET_FILE:lpm>
+            ${PROJECT_SOURCE_DIR}/bindings/python)
+  set_tests_properties(hosts_agree PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+endif()
+
+# The examples run as smoke tests.
+if(LPM_BUILD_EXAMPLES)
+  add_test(NAME example_minimal COMMAND minimal)
+  add_test(NAME example_settling_cloud COMMAND settling_cloud --steps 300)
+  add_test(NAME example_coupling_vtk COMMAND coupling_vtk --steps 60 --every 20 --out ${CMAKE_CURRENT_BINARY_DIR}/coupling-out)
+  add_test(NAME example_hindered_settling COMMAND hindered_settling --realisations 3 --no-plot --out ${CMAKE_CURRENT_BINARY_DIR}/hindered-out)
+endif()
+
+# The ABI against the committed baseline (skipped without abigail-tools or debug info).
+find_program(LPM_ABIDW abidw)
+if(LPM_ABIDW AND NOT LPM_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "RelWithDebInfo")
+  add_test(NAME abi_baseline COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/abi_check.sh $<TARGET_FILE:lpm> ${PROJECT_SOURCE_DIR})
+endif()
+
+# The Python notebook-style example reproduces the C experiment's n for the same seed.
+if(Python3_Interpreter_FOUND AND NOT LPM_SANITIZE)
+  add_test(NAME python_reference_scene
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/reference_scene.py --seed 1 --realisations 1)
+  set_tests_properties(python_reference_scene PROPERTIES
+    ENVIRONMENT "LPM_LIBRARY=$<TARGET_FILE:lpm>;PYTHONPATH=${PROJECT_SOURCE_DIR}/bindings/python;PYTHONDONTWRITEBYTECODE=1"
+    PASS_REGULAR_EXPRESSION "seed 1: n = 0.28332538522042161")
 endif()

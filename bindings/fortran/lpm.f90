@@ -1,0 +1,345 @@
+!> Fortran 2008 bindings of the lumped particle model library (include/lpm/lpm.h).
+!>
+!> Handles are derived types wrapping the C pointers; strings are passed to C NUL-terminated
+!> (trailing blanks trimmed); every function returns the C status as a default integer (LPM_OK = 0,
+!> lpm_last_error() tells why a call failed). Field access COPIES into a caller array: fields are
+!> computed from the library's internal state and a caller array can be any contiguous
+!> real(c_double) array of nx*ny elements, e.g. count(nx, ny) (element (i, j) is cell i-1, j-1).
+module lpm
+  use, intrinsic :: iso_c_binding, only: c_ptr, c_null_ptr, c_associated, c_int, c_size_t, c_double, &
+                                         c_char, c_null_char, c_f_pointer
+  implicit none
+  private
+
+  integer, parameter, public :: LPM_OK = 0, LPM_ERROR_NULL_ARGUMENT = 1, LPM_ERROR_INVALID_VALUE = 2, &
+       LPM_ERROR_UNKNOWN_NAME = 3, LPM_ERROR_PARSE = 4, LPM_ERROR_MISSING_PARAMETER = 5, &
+       LPM_ERROR_INCOMPATIBLE = 6, LPM_ERROR_UNSTABLE = 7, LPM_ERROR_SIZE_MISMATCH = 8, &
+       LPM_ERROR_OUTSIDE_LATTICE = 9, LPM_ERROR_NUMERICAL = 10, LPM_ERROR_IO = 11, &
+       LPM_ERROR_OUT_OF_MEMORY = 12, LPM_ERROR_CORRUPT = 13, LPM_ERROR_VERSION = 14, &
+       LPM_ERROR_UNSUPPORTED = 15, LPM_ERROR_INTERNAL = 16
+
+  !> A scene: what to simulate (parameters by name).
+  type, public :: lpm_scene_t
+     type(c_ptr) :: handle = c_null_ptr
+  end type lpm_scene_t
+
+  !> A simulation: the state of one lattice.
+  type, public :: lpm_sim_t
+     type(c_ptr) :: handle = c_null_ptr
+  end type lpm_sim_t
+
+  public :: lpm_version_string, lpm_status_name, lpm_last_error
+  public :: lpm_scene_create, lpm_scene_destroy, lpm_scene_set, lpm_scene_load
+  public :: lpm_sim_create, lpm_sim_destroy, lpm_sim_add_particles, lpm_sim_set_fluid_velocity, &
+            lpm_sim_set_field, lpm_sim_step, lpm_sim_get_field, lpm_sim_get_real, lpm_sim_save_file, &
+            lpm_sim_load_file
+
+  !> lpm_scene_set(scene, name, value): value as text, or as a real / integer number.
+  interface lpm_scene_set
+     module procedure scene_set_text, scene_set_real, scene_set_integer
+  end interface lpm_scene_set
+
+  !> Host fields and readable fields, for rank-1 and rank-2 arrays.
+  interface lpm_sim_set_fluid_velocity
+     module procedure set_fluid_velocity_1, set_fluid_velocity_2
+  end interface lpm_sim_set_fluid_velocity
+  interface lpm_sim_set_field
+     module procedure set_field_1, set_field_2
+  end interface lpm_sim_set_field
+  interface lpm_sim_get_field
+     module procedure get_field_1, get_field_2
+  end interface lpm_sim_get_field
+
+  interface
+     function c_version_string() bind(C, name="lpm_version_string") result(text)
+       import :: c_ptr
+       type(c_ptr) :: text
+     end function c_version_string
+     function c_status_name(status) bind(C, name="lpm_status_name") result(text)
+       import :: c_ptr, c_int
+       integer(c_int), value :: status
+       type(c_ptr) :: text
+     end function c_status_name
+     function c_last_error() bind(C, name="lpm_last_error") result(text)
+       import :: c_ptr
+       type(c_ptr) :: text
+     end function c_last_error
+     function c_scene_create(scene) bind(C, name="lpm_scene_create") result(status)
+       import :: c_ptr, c_int
+       type(c_ptr), intent(out) :: scene
+       integer(c_int) :: status
+     end function c_scene_create
+     subroutine c_scene_destroy(scene) bind(C, name="lpm_scene_destroy")
+       import :: c_ptr
+       type(c_ptr), value :: scene
+     end subroutine c_scene_destroy
+     function c_scene_set(scene, name, value) bind(C, name="lpm_scene_set") result(status)
+       import :: c_ptr, c_int, c_char
+       type(c_ptr), value :: scene
+       character(kind=c_char), intent(in) :: name(*), value(*)
+       integer(c_int) :: status
+     end function c_scene_set
+     function c_scene_set_real(scene, name, value) bind(C, name="lpm_scene_set_real") result(status)
+       import :: c_ptr, c_int, c_char, c_double
+       type(c_ptr), value :: scene
+       character(kind=c_char), intent(in) :: name(*)
+       real(c_double), value :: value
+       integer(c_int) :: status
+     end function c_scene_set_real
+     function c_scene_load(scene, path) bind(C, name="lpm_scene_load") result(status)
+       import :: c_ptr, c_int, c_char
+       type(c_ptr), value :: scene
+       character(kind=c_char), intent(in) :: path(*)
+       integer(c_int) :: status
+     end function c_scene_load
+     function c_sim_create(scene, sim) bind(C, name="lpm_sim_create") result(status)
+       import :: c_ptr, c_int
+       type(c_ptr), value :: scene
+       type(c_ptr), intent(out) :: sim
+       integer(c_int) :: status
+     end function c_sim_create
+     subroutine c_sim_destroy(sim) bind(C, name="lpm_sim_destroy")
+       import :: c_ptr
+       type(c_ptr), value :: sim
+     end subroutine c_sim_destroy
+     function c_sim_add_particles(sim, count, x, y, z, vx, vy, vz) bind(C, name="lpm_sim_add_particles") &
+          result(status)
+       import :: c_ptr, c_int, c_size_t, c_double
+       type(c_ptr), value :: sim
+       integer(c_size_t), value :: count
+       real(c_double), intent(in) :: x(*), y(*), vx(*), vy(*)
+       type(c_ptr), value :: z, vz
+       integer(c_int) :: status
+     end function c_sim_add_particles
+     function c_sim_set_fluid_velocity(sim, ncells, ux, uy, uz) bind(C, name="lpm_sim_set_fluid_velocity") &
+          result(status)
+       import :: c_ptr, c_int, c_size_t, c_double
+       type(c_ptr), value :: sim
+       integer(c_size_t), value :: ncells
+       real(c_double), intent(in) :: ux(*), uy(*)
+       type(c_ptr), value :: uz
+       integer(c_int) :: status
+     end function c_sim_set_fluid_velocity
+     function c_sim_set_field(sim, field, ncells, values) bind(C, name="lpm_sim_set_field") result(status)
+       import :: c_ptr, c_int, c_size_t, c_double, c_char
+       type(c_ptr), value :: sim
+       character(kind=c_char), intent(in) :: field(*)
+       integer(c_size_t), value :: ncells
+       real(c_double), intent(in) :: values(*)
+       integer(c_int) :: status
+     end function c_sim_set_field
+     function c_sim_step(sim, nsteps) bind(C, name="lpm_sim_step") result(status)
+       import :: c_ptr, c_int
+       type(c_ptr), value :: sim
+       integer(c_int), value :: nsteps
+       integer(c_int) :: status
+     end function c_sim_step
+     function c_sim_get_field(sim, field, ncells, out) bind(C, name="lpm_sim_get_field") result(status)
+       import :: c_ptr, c_int, c_size_t, c_double, c_char
+       type(c_ptr), value :: sim
+       character(kind=c_char), intent(in) :: field(*)
+       integer(c_size_t), value :: ncells
+       real(c_double), intent(out) :: out(*)
+       integer(c_int) :: status
+     end function c_sim_get_field
+     function c_sim_get_real(sim, name, value) bind(C, name="lpm_sim_get_real") result(status)
+       import :: c_ptr, c_int, c_double, c_char
+       type(c_ptr), value :: sim
+       character(kind=c_char), intent(in) :: name(*)
+       real(c_double), intent(out) :: value
+       integer(c_int) :: status
+     end function c_sim_get_real
+     function c_sim_save_file(sim, path) bind(C, name="lpm_sim_save_file") result(status)
+       import :: c_ptr, c_int, c_char
+       type(c_ptr), value :: sim
+       character(kind=c_char), intent(in) :: path(*)
+       integer(c_int) :: status
+     end function c_sim_save_file
+     function c_sim_load_file(path, sim) bind(C, name="lpm_sim_load_file") result(status)
+       import :: c_ptr, c_int, c_char
+       character(kind=c_char), intent(in) :: path(*)
+       type(c_ptr), intent(out) :: sim
+       integer(c_int) :: status
+     end function c_sim_load_file
+  end interface
+
+contains
+
+  !> A NUL-terminated copy of a Fortran string, trailing blanks removed.
+  pure function c_string(text) result(terminated)
+    character(len=*), intent(in) :: text
+    character(kind=c_char, len=len_trim(text) + 1) :: terminated
+    terminated = trim(text) // c_null_char
+  end function c_string
+
+  !> A Fortran copy of a NUL-terminated C string owned by the library.
+  function f_string(pointer) result(text)
+    type(c_ptr), intent(in) :: pointer
+    character(len=:), allocatable :: text
+    character(kind=c_char), pointer :: chars(:)
+    integer :: length
+    if (.not. c_associated(pointer)) then
+       text = ""
+       return
+    end if
+    call c_f_pointer(pointer, chars, [huge(0)])
+    length = 0
+    do while (chars(length + 1) /= c_null_char)
+       length = length + 1
+    end do
+    allocate(character(len=length) :: text)
+    text = transfer(chars(1:length), text)
+  end function f_string
+
+  function lpm_version_string() result(text)
+    character(len=:), allocatable :: text
+    text = f_string(c_version_string())
+  end function lpm_version_string
+
+  function lpm_status_name(status) result(text)
+    integer, intent(in) :: status
+    character(len=:), allocatable :: text
+    text = f_string(c_status_name(int(status, c_int)))
+  end function lpm_status_name
+
+  !> The message of the last failing call on this thread.
+  function lpm_last_error() result(text)
+    character(len=:), allocatable :: text
+    text = f_string(c_last_error())
+  end function lpm_last_error
+
+  integer function lpm_scene_create(scene) result(status)
+    type(lpm_scene_t), intent(out) :: scene
+    status = c_scene_create(scene%handle)
+  end function lpm_scene_create
+
+  subroutine lpm_scene_destroy(scene)
+    type(lpm_scene_t), intent(inout) :: scene
+    call c_scene_destroy(scene%handle)
+    scene%handle = c_null_ptr
+  end subroutine lpm_scene_destroy
+
+  integer function scene_set_text(scene, name, value) result(status)
+    type(lpm_scene_t), intent(in) :: scene
+    character(len=*), intent(in) :: name, value
+    status = c_scene_set(scene%handle, c_string(name), c_string(value))
+  end function scene_set_text
+
+  integer function scene_set_real(scene, name, value) result(status)
+    type(lpm_scene_t), intent(in) :: scene
+    character(len=*), intent(in) :: name
+    real(c_double), intent(in) :: value
+    status = c_scene_set_real(scene%handle, c_string(name), value)
+  end function scene_set_real
+
+  integer function scene_set_integer(scene, name, value) result(status)
+    type(lpm_scene_t), intent(in) :: scene
+    character(len=*), intent(in) :: name
+    integer, intent(in) :: value
+    status = c_scene_set_real(scene%handle, c_string(name), real(value, c_double))
+  end function scene_set_integer
+
+  integer function lpm_scene_load(scene, path) result(status)
+    type(lpm_scene_t), intent(in) :: scene
+    character(len=*), intent(in) :: path
+    status = c_scene_load(scene%handle, c_string(path))
+  end function lpm_scene_load
+
+  integer function lpm_sim_create(scene, sim) result(status)
+    type(lpm_scene_t), intent(in) :: scene
+    type(lpm_sim_t), intent(out) :: sim
+    status = c_sim_create(scene%handle, sim%handle)
+  end function lpm_sim_create
+
+  subroutine lpm_sim_destroy(sim)
+    type(lpm_sim_t), intent(inout) :: sim
+    call c_sim_destroy(sim%handle)
+    sim%handle = c_null_ptr
+  end subroutine lpm_sim_destroy
+
+  !> Bins particles (x(p), y(p)) with velocities (vx(p), vy(p)) into lumps (2-D lattice).
+  integer function lpm_sim_add_particles(sim, x, y, vx, vy) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    real(c_double), intent(in), contiguous :: x(:), y(:), vx(:), vy(:)
+    if (size(y) /= size(x) .or. size(vx) /= size(x) .or. size(vy) /= size(x)) then
+       status = LPM_ERROR_SIZE_MISMATCH
+       return
+    end if
+    status = c_sim_add_particles(sim%handle, int(size(x), c_size_t), x, y, c_null_ptr, vx, vy, c_null_ptr)
+  end function lpm_sim_add_particles
+
+  integer function set_fluid_velocity_1(sim, ux, uy) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    real(c_double), intent(in), contiguous :: ux(:), uy(:)
+    if (size(uy) /= size(ux)) then
+       status = LPM_ERROR_SIZE_MISMATCH
+       return
+    end if
+    status = c_sim_set_fluid_velocity(sim%handle, int(size(ux), c_size_t), ux, uy, c_null_ptr)
+  end function set_fluid_velocity_1
+
+  integer function set_fluid_velocity_2(sim, ux, uy) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    real(c_double), intent(in), contiguous :: ux(:, :), uy(:, :)
+    if (size(uy) /= size(ux)) then
+       status = LPM_ERROR_SIZE_MISMATCH
+       return
+    end if
+    status = c_sim_set_fluid_velocity(sim%handle, int(size(ux), c_size_t), ux, uy, c_null_ptr)
+  end function set_fluid_velocity_2
+
+  integer function set_field_1(sim, field, values) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    character(len=*), intent(in) :: field
+    real(c_double), intent(in), contiguous :: values(:)
+    status = c_sim_set_field(sim%handle, c_string(field), int(size(values), c_size_t), values)
+  end function set_field_1
+
+  integer function set_field_2(sim, field, values) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    character(len=*), intent(in) :: field
+    real(c_double), intent(in), contiguous :: values(:, :)
+    status = c_sim_set_field(sim%handle, c_string(field), int(size(values), c_size_t), values)
+  end function set_field_2
+
+  integer function lpm_sim_step(sim, nsteps) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    integer, intent(in) :: nsteps
+    status = c_sim_step(sim%handle, int(nsteps, c_int))
+  end function lpm_sim_step
+
+  !> Copies a field into values (nx*ny elements); values is unchanged when the call fails.
+  integer function get_field_1(sim, field, values) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    character(len=*), intent(in) :: field
+    real(c_double), intent(inout), contiguous :: values(:)
+    status = c_sim_get_field(sim%handle, c_string(field), int(size(values), c_size_t), values)
+  end function get_field_1
+
+  integer function get_field_2(sim, field, values) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    character(len=*), intent(in) :: field
+    real(c_double), intent(inout), contiguous :: values(:, :)
+    status = c_sim_get_field(sim%handle, c_string(field), int(size(values), c_size_t), values)
+  end function get_field_2
+
+  integer function lpm_sim_get_real(sim, name, value) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    character(len=*), intent(in) :: name
+    real(c_double), intent(out) :: value
+    status = c_sim_get_real(sim%handle, c_string(name), value)
+  end function lpm_sim_get_real
+
+  integer function lpm_sim_save_file(sim, path) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    character(len=*), intent(in) :: path
+    status = c_sim_save_file(sim%handle, c_string(path))
+  end function lpm_sim_save_file
+
+  integer function lpm_sim_load_file(path, sim) result(status)
+    character(len=*), intent(in) :: path
+    type(lpm_sim_t), intent(out) :: sim
+    status = c_sim_load_file(c_string(path), sim%handle)
+  end function lpm_sim_load_file
+
+end module lpm

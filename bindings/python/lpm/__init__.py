@@ -1,0 +1,324 @@
+"""Python bindings of the lumped particle model library (ctypes, standard library only).
+
+    import lpm
+    with lpm.Scene({"lattice.nx": 64, "lattice.ny": 64, "lattice.dx": 0.01, "lattice.dy": 0.01,
+                    "time.dt": 0.01, "particle.diameter": 1e-3, "particle.density": 2500,
+                    "drag": "stokes"}) as scene, lpm.Simulation(scene) as sim:
+        sim.add_particles(x, y, vx, vy)
+        sim.step(10)
+        count = sim.field("count")        # numpy array of shape (ny, nx) when NumPy is present
+
+Every failing call raises lpm.LpmError carrying the status and lpm_last_error()'s message; the
+simulation or scene is unchanged after a failed call. With NumPy, float64 C-contiguous arrays
+are passed to the library without a copy, and fields are written straight into the returned
+array (or into `out=`). The shared library is found through the LPM_LIBRARY environment variable
+(a path), else as liblpm.so.0 by the system's loader.
+"""
+
+import array
+import ctypes
+import enum
+import os
+
+try:  # NumPy is optional
+    import numpy as _np
+except ImportError:  # pragma: no cover - exercised where NumPy is absent
+    _np = None
+
+__all__ = ["Scene", "Simulation", "LpmError", "Status", "version", "HAVE_NUMPY"]
+HAVE_NUMPY = _np is not None
+
+
+class Status(enum.IntEnum):
+    OK = 0
+    ERROR_NULL_ARGUMENT = 1
+    ERROR_INVALID_VALUE = 2
+    ERROR_UNKNOWN_NAME = 3
+    ERROR_PARSE = 4
+    ERROR_MISSING_PARAMETER = 5
+    ERROR_INCOMPATIBLE = 6
+    ERROR_UNSTABLE = 7
+    ERROR_SIZE_MISMATCH = 8
+    ERROR_OUTSIDE_LATTICE = 9
+    ERROR_NUMERICAL = 10
+    ERROR_IO = 11
+    ERROR_OUT_OF_MEMORY = 12
+    ERROR_CORRUPT = 13
+    ERROR_VERSION = 14
+    ERROR_UNSUPPORTED = 15
+    ERROR_INTERNAL = 16
+
+
+class LpmError(Exception):
+    """A failed library call: `status` (a Status) and the library's `message`."""
+
+    def __init__(self, status, message):
+        try:
+            self.status = Status(status)
+        except ValueError:
+            self.status = status
+        self.message = message
+        super().__init__("%s: %s" % (getattr(self.status, "name", status), message))
+
+
+def _load_library():
+    path = os.environ.get("LPM_LIBRARY")
+    return ctypes.CDLL(path if path else "liblpm.so.0")
+
+
+_lib = _load_library()
+_double_p = ctypes.POINTER(ctypes.c_double)
+_handle = ctypes.c_void_p
+_size = ctypes.c_size_t
+
+
+def _declare(name, restype, *argtypes):
+    function = getattr(_lib, name)
+    function.restype = restype
+    function.argtypes = list(argtypes)
+    return function
+
+
+_version_string = _declare("lpm_version_string", ctypes.c_char_p)
+_last_error = _declare("lpm_last_error", ctypes.c_char_p)
+_scene_create = _declare("lpm_scene_create", ctypes.c_int, ctypes.POINTER(_handle))
+_scene_destroy = _declare("lpm_scene_destroy", None, _handle)
+_scene_set = _declare("lpm_scene_set", ctypes.c_int, _handle, ctypes.c_char_p, ctypes.c_char_p)
+_scene_set_real = _declare("lpm_scene_set_real", ctypes.c_int, _handle, ctypes.c_char_p, ctypes.c_double)
+_scene_get = _declare("lpm_scene_get", ctypes.c_int, _handle, ctypes.c_char_p, ctypes.c_char_p, _size,
+                      ctypes.POINTER(_size))
+_scene_load = _declare("lpm_scene_load", ctypes.c_int, _handle, ctypes.c_char_p)
+_sim_create = _declare("lpm_sim_create", ctypes.c_int, _handle, ctypes.POINTER(_handle))
+_sim_destroy = _declare("lpm_sim_destroy", None, _handle)
+_sim_add_particles = _declare("lpm_sim_add_particles", ctypes.c_int, _handle, _size, _double_p, _double_p,
+                              _double_p, _double_p, _double_p, _double_p)
+_sim_set_fluid_velocity = _declare("lpm_sim_set_fluid_velocity", ctypes.c_int, _handle, _size, _double_p,
+                                   _double_p, _double_p)
+_sim_set_field = _declare("lpm_sim_set_field", ctypes.c_int, _handle, ctypes.c_char_p, _size, _double_p)
+_sim_step = _declare("lpm_sim_step", ctypes.c_int, _handle, ctypes.c_int)
+_sim_get_field = _declare("lpm_sim_get_field", ctypes.c_int, _handle, ctypes.c_char_p, _size, _double_p)
+_sim_get_real = _declare("lpm_sim_get_real", ctypes.c_int, _handle, ctypes.c_char_p, _double_p)
+_sim_save = _declare("lpm_sim_save", ctypes.c_int, _handle, ctypes.c_void_p, _size, ctypes.POINTER(_size))
+_sim_load = _declare("lpm_sim_load", ctypes.c_int, ctypes.c_void_p, _size, ctypes.POINTER(_handle))
+_sim_save_file = _declare("lpm_sim_save_file", ctypes.c_int, _handle, ctypes.c_char_p)
+_sim_load_file = _declare("lpm_sim_load_file", ctypes.c_int, ctypes.c_char_p, ctypes.POINTER(_handle))
+
+
+def _check(status):
+    if status != 0:
+        raise LpmError(status, _last_error().decode("utf-8", "replace"))
+
+
+def _text(value):
+    if not isinstance(value, str):
+        raise TypeError("expected a str, got %r" % (value,))
+    return value.encode("utf-8")
+
+
+def version():
+    """The version of the linked library, e.g. '0.1.0'."""
+    return _version_string().decode()
+
+
+class _Doubles:
+    """A read-only view of a sequence as a C double array: zero-copy for float64 C-contiguous
+    NumPy arrays (and array('d')), a copy otherwise. Keeps what it points to alive."""
+
+    def __init__(self, values, name):
+        self.keep = None
+        if _np is not None and isinstance(values, _np.ndarray):
+            if values.dtype == _np.float64 and values.flags["C_CONTIGUOUS"]:
+                self.keep = values  # zero-copy
+            else:
+                self.keep = _np.ascontiguousarray(values, dtype=_np.float64)
+            self.length = self.keep.size
+            self.pointer = self.keep.ctypes.data_as(_double_p)
+            return
+        if isinstance(values, array.array) and values.typecode == "d":
+            self.keep = values
+        else:
+            try:
+                self.keep = array.array("d", values)
+            except TypeError:
+                raise TypeError("%s must be a sequence of numbers" % name) from None
+        self.length = len(self.keep)
+        address, _ = self.keep.buffer_info()
+        self.pointer = ctypes.cast(address, _double_p) if self.length else _double_p()
+
+
+class Scene:
+    """What to simulate: parameters by name (see docs/parameters.md)."""
+
+    def __init__(self, parameters=None, **more):
+        handle = _handle()
+        _check(_scene_create(ctypes.byref(handle)))
+        self._handle = handle
+        try:
+            for name, value in dict(parameters or {}, **more).items():
+                self.set(name, value)
+        except BaseException:
+            self.close()
+            raise
+
+    def set(self, name, value):
+        """Sets one parameter: text (e.g. 'stokes') or a number."""
+        self._require()
+        if isinstance(value, str):
+            _check(_scene_set(self._handle, _text(name), _text(value)))
+        elif isinstance(value, bool):
+            _check(_scene_set(self._handle, _text(name), b"on" if value else b"off"))
+        elif isinstance(value, (int, float)):
+            _check(_scene_set_real(self._handle, _text(name), float(value)))
+        else:
+            raise TypeError("parameter %r: expected a str or a number, got %r" % (name, value))
+        return self
+
+    def get(self, name):
+        """The parameter's value as text ('' for an unset parameter without a default)."""
+        self._require()
+        buffer = ctypes.create_string_buffer(256)
+        _check(_scene_get(self._handle, _text(name), buffer, len(buffer), None))
+        return buffer.value.decode()
+
+    def load(self, path):
+        """Applies a file of 'name = value' lines (all of them, or none)."""
+        self._require()
+        _check(_scene_load(self._handle, os.fsencode(path)))
+        return self
+
+    def close(self):
+        if getattr(self, "_handle", None):
+            _scene_destroy(self._handle)
+            self._handle = None
+
+    def _require(self):
+        if not self._handle:
+            raise ValueError("the scene is closed")
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __del__(self):
+        self.close()
+
+
+class Simulation:
+    """The state of one lattice, created from a Scene (which is copied)."""
+
+    def __init__(self, scene=None, *, _handle_from=None):
+        if _handle_from is not None:
+            self._handle = _handle_from
+        else:
+            if not isinstance(scene, Scene):
+                raise TypeError("Simulation needs a Scene")
+            scene._require()
+            handle = _handle()
+            _check(_sim_create(scene._handle, ctypes.byref(handle)))
+            self._handle = handle
+        self.nx = int(self.get("nx"))
+        self.ny = int(self.get("ny"))
+        self.ncells = self.nx * self.ny
+
+    # --- input ---------------------------------------------------------------------------
+    def add_particles(self, x, y, vx, vy):
+        """Bins particles at (x, y) with velocities (vx, vy) into lumps."""
+        self._require()
+        arrays = [_Doubles(v, n) for v, n in ((x, "x"), (y, "y"), (vx, "vx"), (vy, "vy"))]
+        count = arrays[0].length
+        if any(a.length != count for a in arrays):
+            raise LpmError(Status.ERROR_SIZE_MISMATCH, "x, y, vx and vy must have the same length")
+        _check(_sim_add_particles(self._handle, count, arrays[0].pointer, arrays[1].pointer, None,
+                                  arrays[2].pointer, arrays[3].pointer, None))
+
+    def set_fluid_velocity(self, ux, uy):
+        """The fluid velocity per cell (nx*ny values each, element i + nx*j; (ny, nx) arrays)."""
+        self._require()
+        u, w = _Doubles(ux, "ux"), _Doubles(uy, "uy")
+        if u.length != w.length:
+            raise LpmError(Status.ERROR_SIZE_MISMATCH, "ux has %d values, uy %d" % (u.length, w.length))
+        _check(_sim_set_fluid_velocity(self._handle, u.length, u.pointer, w.pointer, None))
+
+    def set_field(self, name, values):
+        """A host-given field: 'solid', 'fluid_velocity_x', 'fluid_velocity_y'."""
+        self._require()
+        v = _Doubles(values, name)
+        _check(_sim_set_field(self._handle, _text(name), v.length, v.pointer))
+
+    # --- stepping ------------------------------------------------------------------------
+    def step(self, nsteps=1):
+        """Advances nsteps; on failure the state is as before the call."""
+        self._require()
+        _check(_sim_step(self._handle, int(nsteps)))
+
+    # --- output --------------------------------------------------------------------------
+    def field(self, name, out=None):
+        """A field: with NumPy an (ny, nx) float64 array written by the library in place (or
+        into `out`, any float64 C-contiguous array of nx*ny elements); else an array('d')."""
+        self._require()
+        if out is None:
+            out = _np.empty((self.ny, self.nx)) if _np is not None else array.array("d", bytes(8 * self.ncells))
+        if _np is not None and isinstance(out, _np.ndarray):
+            if out.dtype != _np.float64 or not out.flags["C_CONTIGUOUS"] or not out.flags["WRITEABLE"]:
+                raise TypeError("out must be a writeable, C-contiguous float64 array")
+            _check(_sim_get_field(self._handle, _text(name), out.size, out.ctypes.data_as(_double_p)))
+            return out
+        address, length = out.buffer_info()
+        _check(_sim_get_field(self._handle, _text(name), length, ctypes.cast(address, _double_p)))
+        return out
+
+    def get(self, name):
+        """A scalar: time, steps, particles, particles_out, kinetic_energy, ..."""
+        self._require()
+        value = ctypes.c_double()
+        _check(_sim_get_real(self._handle, _text(name), ctypes.byref(value)))
+        return value.value
+
+    # --- checkpoints ---------------------------------------------------------------------
+    def save(self):
+        """The checkpoint (scene and whole state) as bytes."""
+        self._require()
+        size = _size()
+        _check(_sim_save(self._handle, None, 0, ctypes.byref(size)))
+        buffer = ctypes.create_string_buffer(size.value)
+        _check(_sim_save(self._handle, buffer, size.value, ctypes.byref(size)))
+        return buffer.raw[: size.value]
+
+    @classmethod
+    def load(cls, data):
+        """A new simulation from checkpoint bytes."""
+        data = bytes(data)
+        handle = _handle()
+        _check(_sim_load(data, len(data), ctypes.byref(handle)))
+        return cls(_handle_from=handle)
+
+    def save_file(self, path):
+        self._require()
+        _check(_sim_save_file(self._handle, os.fsencode(path)))
+
+    @classmethod
+    def load_file(cls, path):
+        handle = _handle()
+        _check(_sim_load_file(os.fsencode(path), ctypes.byref(handle)))
+        return cls(_handle_from=handle)
+
+    # --- lifetime ------------------------------------------------------------------------
+    def close(self):
+        if getattr(self, "_handle", None):
+            _sim_destroy(self._handle)
+            self._handle = None
+
+    def _require(self):
+        if not self._handle:
+            raise ValueError("the simulation is closed")
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __del__(self):
+        self.close()

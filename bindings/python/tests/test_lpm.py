@@ -1,0 +1,149 @@
+"""Tests of the Python bindings (standard unittest; run by ctest with LPM_LIBRARY set)."""
+import array
+import math
+import os
+import tempfile
+import unittest
+
+import lpm
+
+try:
+    import numpy as np
+except ImportError:  # the bindings work without NumPy; some tests need it
+    np = None
+
+BASE = {"lattice.nx": 12, "lattice.ny": 8, "lattice.dx": 0.1, "lattice.dy": 0.1, "time.dt": 0.05,
+        "particle.diameter": 1e-3, "particle.density": 2500}
+
+
+def cloud(count=200):
+    x = [0.05 + 1.1 * ((p * 0.6180339887498949) % 1.0) for p in range(count)]
+    y = [0.05 + 0.7 * ((p * 0.7548776662466927) % 1.0) for p in range(count)]
+    vx = [0.2 * (((p * 0.5698402909980532) % 1.0) - 0.5) for p in range(count)]
+    vy = [0.2 * (((p * 0.3819660112501051) % 1.0) - 0.5) for p in range(count)]
+    return x, y, vx, vy
+
+
+class SceneTest(unittest.TestCase):
+    def test_version(self):
+        self.assertRegex(lpm.version(), r"^\d+\.\d+\.\d+$")
+
+    def test_set_and_get(self):
+        with lpm.Scene(BASE, drag="stokes") as scene:
+            self.assertEqual(scene.get("drag"), "stokes")
+            self.assertEqual(scene.get("lattice.nx"), "12")
+            self.assertEqual(scene.get("fluid.density"), "1000")
+            scene.set("gravity", True)
+            self.assertEqual(scene.get("gravity"), "on")
+
+    def test_refusals_carry_status_and_message(self):
+        with lpm.Scene(BASE) as scene:
+            with self.assertRaises(lpm.LpmError) as caught:
+                scene.set("time.dt", -1.0)
+            self.assertEqual(caught.exception.status, lpm.Status.ERROR_INVALID_VALUE)
+            self.assertIn("time.dt", caught.exception.message)
+            with self.assertRaises(lpm.LpmError) as caught:
+                scene.set("lattice.nz", 3)
+            self.assertEqual(caught.exception.status, lpm.Status.ERROR_UNKNOWN_NAME)
+            self.assertEqual(scene.get("time.dt"), "0.050000000000000003")  # unchanged
+            with self.assertRaises(TypeError):
+                scene.set("time.dt", [1])
+
+    def test_load_file(self):
+        with tempfile.NamedTemporaryFile("w", suffix=".scene", delete=False) as f:
+            f.write("# a scene\ndrag = schiller-naumann\n")
+        try:
+            with lpm.Scene(BASE) as scene:
+                scene.load(f.name)
+                self.assertEqual(scene.get("drag"), "schiller-naumann")
+        finally:
+            os.unlink(f.name)
+
+    def test_closed_scene(self):
+        scene = lpm.Scene(BASE)
+        scene.close()
+        with self.assertRaises(ValueError):
+            scene.set("drag", "stokes")
+
+
+class SimulationTest(unittest.TestCase):
+    def make(self, **more):
+        with lpm.Scene(dict(BASE, **more)) as scene:
+            return lpm.Simulation(scene)
+
+    def test_step_and_read(self):
+        with self.make(drag="stokes", gravity="on") as sim:
+            self.assertEqual((sim.nx, sim.ny, sim.ncells), (12, 8, 96))
+            sim.add_particles(*cloud())
+            self.assertAlmostEqual(sim.get("particles"), 200, places=9)
+            sim.step(5)
+            self.assertEqual(sim.get("steps"), 5)
+            count = sim.field("count")
+            self.assertAlmostEqual(sum(count.ravel() if np is not None else count), sim.get("particles"), places=9)
+
+    def test_failed_call_changes_nothing(self):
+        with self.make() as sim:
+            sim.add_particles(*cloud())
+            before = bytes(sim.field("count"))
+            x, y, vx, vy = cloud(10)
+            x[9] = 99.0  # outside: the whole call fails
+            with self.assertRaises(lpm.LpmError) as caught:
+                sim.add_particles(x, y, vx, vy)
+            self.assertEqual(caught.exception.status, lpm.Status.ERROR_OUTSIDE_LATTICE)
+            self.assertEqual(bytes(sim.field("count")), before)
+            with self.assertRaises(lpm.LpmError) as caught:
+                sim.field("no_such_field")
+            self.assertIn("no_such_field", str(caught.exception))
+            with self.assertRaises(lpm.LpmError):
+                sim.add_particles([0.1], [0.1, 0.2], [0.0], [0.0])
+
+    def test_without_numpy_types(self):
+        with self.make() as sim:
+            x, y, vx, vy = (array.array("d", v) for v in cloud())
+            sim.add_particles(x, y, vx, vy)
+            out = array.array("d", bytes(8 * sim.ncells))
+            self.assertIs(sim.field("count", out=out), out)
+            self.assertAlmostEqual(sum(out), 200, places=9)
+
+    @unittest.skipIf(np is None, "NumPy is not installed")
+    def test_numpy_zero_copy(self):
+        with self.make(drag="stokes") as sim:
+            x, y, vx, vy = (np.array(v) for v in cloud())
+            sim.add_particles(x, y, vx, vy)
+            u = np.full((sim.ny, sim.nx), 0.1)
+            sim.set_fluid_velocity(u, np.zeros_like(u))
+            sim.step(3)
+            out = np.zeros((sim.ny, sim.nx))
+            result = sim.field("velocity_x", out=out)
+            self.assertIs(result, out)  # written in place
+            self.assertTrue(np.any(out != 0))
+            self.assertEqual(sim.field("fluid_velocity_x")[3, 5], 0.1)
+            # a strided input is copied, not refused
+            wide = np.zeros((sim.ny, 2 * sim.nx))
+            sim.set_field("fluid_velocity_y", wide[:, ::2])
+            with self.assertRaises(TypeError):
+                sim.field("count", out=np.zeros((sim.ny, sim.nx), dtype=np.float32))
+
+    def test_checkpoint_round_trip(self):
+        with self.make(collisions="on") as sim:
+            sim.add_particles(*cloud())
+            sim.step(2)
+            data = sim.save()
+            with lpm.Simulation.load(data) as copy:
+                sim.step(3)
+                copy.step(3)
+                self.assertEqual(bytes(copy.field("count")), bytes(sim.field("count")))
+            with self.assertRaises(lpm.LpmError) as caught:
+                lpm.Simulation.load(data[:-1])
+            self.assertEqual(caught.exception.status, lpm.Status.ERROR_CORRUPT)
+
+    def test_unstable_scene_refused(self):
+        with lpm.Scene(dict(BASE, drag="stokes", integrator="euler", **{"time.dt": 100.0})) as scene:
+            with self.assertRaises(lpm.LpmError) as caught:
+                lpm.Simulation(scene)
+            self.assertEqual(caught.exception.status, lpm.Status.ERROR_UNSTABLE)
+            self.assertIn("unstable", caught.exception.message)
+
+
+if __name__ == "__main__":
+    unittest.main()
