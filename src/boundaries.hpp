@@ -11,6 +11,7 @@
 #include "lattice.hpp"
 #include "vec.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -37,6 +38,10 @@ inline void reflect(double& remaining, double& velocity, double restitution) {
 }
 
 inline double below(double x) { return std::nextafter(x, -INFINITY); }
+
+// Bounds on the work of one piece's path (documented in docs/hard-cases.md).
+constexpr int kMaxBounces = 100000;           // wall hits along one axis in one step
+constexpr double kMaxWalkedFaces = 4.0e6;     // faces crossed by one walked path (solid cells)
 
 struct AxisResult {
     bool inside = true;
@@ -81,7 +86,10 @@ inline AxisResult land_axis(long j, double ds, double s, double v, long n, doubl
         if (odd) result.velocity = -v;
         if (q >= length) q = below(length);
     } else {
-        for (;;) {
+        // inelastic walls: each bounce shortens what is left of the path by the restitution; a
+        // path that still bounces after kMaxBounces (restitution within 1e-3 of 1 and a jump of
+        // thousands of lattice lengths) stops where that bounce leaves it
+        for (int bounce = 0;; ++bounce) {
             const double end = q + rate * (1.0 - t);
             if (end >= 0 && end < length) {
                 q = end;
@@ -99,7 +107,7 @@ inline AxisResult land_axis(long j, double ds, double s, double v, long n, doubl
             q = face_position;
             t = hit;
             reflect(rate, result.velocity, restitution);
-            if (rate == 0) {  // restitution 0: stops at the wall
+            if (rate == 0 || bounce == kMaxBounces) {  // restitution 0: stops at the wall
                 if (q >= length) q = below(length);
                 break;
             }
@@ -155,6 +163,7 @@ public:
         const Vec<D> half = 0.5 * lattice_.spacing;
         double budget = 16;  // faces the path may cross: its length in cells, plus reflections
         for (int a = 0; a < D; ++a) budget += 4.0 * std::fabs(remaining[a]) / lattice_.spacing[a];
+        budget = std::min(budget, kMaxWalkedFaces);  // then it stops where it has got to
         for (double crossing = 0; crossing < budget; crossing += 1) {
             int axis = -1;
             double fraction = INFINITY;

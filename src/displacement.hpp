@@ -31,6 +31,9 @@ inline AxisLanding displace_axis(double ds, double s, double h) {
         landing.offset += h;
         landing.shift -= 1;
     }
+    // a jump of more than ~2^52 cells has no offset left to resolve: keep it in the cell
+    if (!(landing.offset < half)) landing.offset = std::nextafter(half, 0.0);
+    if (!(landing.offset >= -half)) landing.offset = -half;
     return landing;
 }
 

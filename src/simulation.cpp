@@ -83,16 +83,22 @@ void Simulation<D>::store(LumpState<D>& lumps, long cell, const LumpMoments<D>& 
 
 template <int D>
 void Simulation<D>::add_particles(std::size_t count, const double* const* position,
-                                  const double* const* velocity) {
+                                  const double* const* velocity, const double* weight) {
     if (count == 0) return;
     struct Placed {
         long cell;
+        double weight;
         Vec<D> offset;
         Vec<D> velocity;
     };
     std::vector<Placed> placed(count);
     const char* axis_name = "xyz";
+    double added = 0;
     for (std::size_t p = 0; p < count; ++p) {
+        placed[p].weight = weight ? weight[p] : 1.0;
+        if (!(std::isfinite(placed[p].weight) && placed[p].weight > 0))
+            fail(LPM_ERROR_INVALID_VALUE, "parcel ", p, ": weight ", placed[p].weight, " must be finite and > 0");
+        added += placed[p].weight;
         std::array<long, D> cell{};
         for (int a = 0; a < D; ++a) {
             const double x = position[a][p];
@@ -147,8 +153,9 @@ void Simulation<D>::add_particles(std::size_t count, const double* const* positi
         }
         std::size_t last = first;
         for (; last < count && placed[order[last]].cell == cell; ++last) {
-            sums.add(1.0, placed[order[last]].velocity, placed[order[last]].offset);
-            if (track_normal_) normal.add(1.0, placed[order[last]].offset);
+            const Placed& piece = placed[order[last]];
+            sums.add(piece.weight, piece.velocity, piece.offset);
+            if (track_normal_) normal.add(piece.weight, piece.offset);
         }
         const LumpMoments<D> lump = finish(sums, half);
         if (!std::isfinite(lump.rms_speed) || !lump.covariance.allFinite() || !std::isfinite(lump.count))
@@ -159,7 +166,7 @@ void Simulation<D>::add_particles(std::size_t count, const double* const* positi
     }
     // nothing can fail from here on
     for (const Result& result : results) store(now_.lumps, result.cell, result.lump, result.quasi, result.normal);
-    now_.totals.particles_added += static_cast<double>(count);
+    now_.totals.particles_added += added;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -285,6 +292,9 @@ void Simulation<D>::step_once() {
                 drag_work += -(mass * particles / tau) * (c - fluid).dot(s);
                 fluid_force -= mass * particles * kicked.drag_impulse / dt;
             }
+            if (!kicked.displacement.allFinite() || !kicked.velocity_change.allFinite())
+                fail(LPM_ERROR_NUMERICAL, "a non-finite velocity or displacement arose in cell ", cell,
+                     " during step ", totals.steps + 1, " (the step was rolled back)");
             // 3. displacement and boundaries [2.10], [MODEL §6]
             const Landing<D> landing = boundaries_.land(source, offset, kicked.displacement,
                                                         c + kicked.velocity_change);

@@ -26,8 +26,9 @@ public:
     virtual long cell_count() const = 0;
     // Pointers are per component (D of them); every function checks and throws lpm::Error,
     // and changes nothing when it throws.
+    // weight == nullptr: one real particle each
     virtual void add_particles(std::size_t count, const double* const* position,
-                               const double* const* velocity) = 0;
+                               const double* const* velocity, const double* weight) = 0;
     virtual void set_field(const std::string& name, const double* values) = 0;
     virtual void step(int steps) = 0;
     virtual void get_field(const std::string& name, double* out) const = 0;
@@ -50,7 +51,7 @@ public:
     int dimension() const override { return D; }
     long cell_count() const override { return lattice_.size(); }
     void add_particles(std::size_t count, const double* const* position,
-                       const double* const* velocity) override;
+                       const double* const* velocity, const double* weight) override;
     void set_field(const std::string& name, const double* values) override;
     void step(int steps) override;
     void get_field(const std::string& name, double* out) const override;

@@ -11,7 +11,8 @@ set(LPM_API_TESTS
   checkpoint
   boundaries
   collisions
-  threads)
+  threads
+  hard_cases)
 foreach(name ${LPM_API_TESTS})
   add_executable(test_${name} test_${name}.c)
   target_link_libraries(test_${name} PRIVATE lpm PkgConfig::CMOCKA m Threads::Threads lpm_warnings)

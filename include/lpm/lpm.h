@@ -155,6 +155,13 @@ LPM_API lpm_status lpm_sim_add_particles(lpm_sim *sim, size_t count, const doubl
                                          const double *y, const double *z, const double *vx,
                                          const double *vy, const double *vz);
 
+/* The same with statistical weights: parcel p stands for weight[p] > 0 real particles (any
+ * finite positive number, e.g. 1e-12 or 1e12), so N per cell is the sum of its parcels' weights.
+ * weight == NULL means 1 each. */
+LPM_API lpm_status lpm_sim_add_parcels(lpm_sim *sim, size_t count, const double *x, const double *y,
+                                       const double *z, const double *vx, const double *vy,
+                                       const double *vz, const double *weight);
+
 /* Sets the fluid velocity of every cell (ncells = nx*ny; uz NULL on a 2-D lattice). Kept until
  * changed. Starts at 0 everywhere. */
 LPM_API lpm_status lpm_sim_set_fluid_velocity(lpm_sim *sim, size_t ncells, const double *ux,

@@ -1,0 +1,408 @@
+/* Hard cases stay numerically stable (docs/hard-cases.md): stiff and nonlinear drag, dense and
+ * overpacked cells, degenerate and huge velocities, long displacements, extreme scales and tiny
+ * lattices, long dissipative runs; a NaN/Inf arising inside a step fails the call and rolls it
+ * back. Set LPM_TEST_QUICK=1 to shorten the long run (used under valgrind). */
+#include "support.h"
+
+static void periodic(lpm_scene *scene) {
+    set_text(scene, "boundary.xlo", "periodic");
+    set_text(scene, "boundary.xhi", "periodic");
+    set_text(scene, "boundary.ylo", "periodic");
+    set_text(scene, "boundary.yhi", "periodic");
+}
+
+static void walls(lpm_scene *scene, double restitution) {
+    set_text(scene, "boundary.xlo", "wall");
+    set_text(scene, "boundary.xhi", "wall");
+    set_text(scene, "boundary.ylo", "wall");
+    set_text(scene, "boundary.yhi", "wall");
+    set_real(scene, "boundary.restitution", restitution);
+}
+
+/* Every field finite, counts >= 0, collision work <= 0. */
+static void assert_sane(const lpm_sim *sim, const char *what) {
+    const size_t n = cell_count(sim);
+    for (size_t f = 0; f < ALL_FIELDS_COUNT; ++f) {
+        double *values = get_field(sim, all_fields[f]);
+        for (size_t c = 0; c < n; ++c) {
+            if (!isfinite(values[c])) fail_msg("%s: %s[%zu] = %g", what, all_fields[f], c, values[c]);
+            if (!strcmp(all_fields[f], "count") && values[c] < 0) fail_msg("%s: negative count", what);
+            if (!strcmp(all_fields[f], "collision_work") && values[c] > 0) fail_msg("%s: W_c > 0", what);
+        }
+        free(values);
+    }
+    for (size_t s = 0; s < ALL_SCALARS_COUNT; ++s)
+        if (!isfinite(get_real(sim, all_scalars[s]))) fail_msg("%s: scalar %s not finite", what, all_scalars[s]);
+}
+
+static void assert_audit(const lpm_sim *sim, const char *what) {
+    const double in = get_real(sim, "particles"), out = get_real(sim, "particles_out"),
+                 added = get_real(sim, "particles_added");
+    if (!(fabs(in + out - added) <= 1e-12 * added))
+        fail_msg("%s: in %.17g + out %.17g != added %.17g", what, in, out, added);
+}
+
+/* ---- stiff and nonlinear drag ---------------------------------------------------------------- */
+
+static void test_stiff_drag(void **state) {
+    (void)state;
+    for (double ratio = 1e2; ratio <= 1e4; ratio *= 10) {
+        const double tau = 0.01;
+        lpm_scene *scene = make_scene(16, 16, 1, 1, ratio * tau);
+        periodic(scene);
+        set_text(scene, "drag", "stokes");
+        set_real(scene, "drag.tau", tau);
+        set_text(scene, "gravity", "on");
+        set_text(scene, "collisions", "on");
+        lpm_sim *sim = make_sim(scene);
+        size_t n = cell_count(sim);
+        double *u = calloc(n, sizeof *u), *w = calloc(n, sizeof *w);
+        for (size_t c = 0; c < n; ++c) u[c] = 0.02;
+        OK(lpm_sim_set_fluid_velocity(sim, n, u, w, NULL));
+        double x[3] = {3.2, 3.4, 8.1}, y[3] = {3.3, 3.3, 2.2}, vx[3] = {5, -4, 1}, vy[3] = {-2, 7, 0};
+        OK(lpm_sim_add_particles(sim, 3, x, y, NULL, vx, vy, NULL));
+        OK(lpm_sim_step(sim, 5));
+        assert_sane(sim, "stiff drag");
+        /* after one step of 100 tau or more the lump moves at V_inf = u + tau g_b exactly */
+        double *count = get_field(sim, "count"), *v = get_field(sim, "velocity_x"), *vy2 = get_field(sim, "velocity_y");
+        const double vinf_y = (1 - 1000.0 / 2630) * -9.81 * tau;
+        for (size_t c = 0; c < n; ++c) {
+            if (count[c] == 0) continue;
+            ASSERT_NEAR(v[c], 0.02, 1e-12);
+            ASSERT_NEAR(vy2[c], vinf_y, 1e-12);
+        }
+        free(count); free(v); free(vy2); free(u); free(w);
+        lpm_sim_destroy(sim);
+        lpm_scene_destroy(scene);
+    }
+}
+
+static void test_drag_beyond_schiller_naumann(void **state) {
+    (void)state;
+    lpm_scene *scene = make_scene(8, 8, 10, 10, 0.01);
+    periodic(scene);
+    set_text(scene, "drag", "schiller-naumann");
+    set_text(scene, "drag.basis", "quasi");
+    lpm_sim *sim = make_sim(scene);
+    /* slip of 500 m/s: Re_p = 2e6, far beyond the correlation's 1000 */
+    double x[2] = {5, 6}, y[2] = {5, 5}, vx[2] = {500, 480}, vy[2] = {0, 10};
+    OK(lpm_sim_add_particles(sim, 2, x, y, NULL, vx, vy, NULL));
+    const double initial = get_real(sim, "kinetic_energy");
+    double previous = initial;
+    for (int step = 0; step < 200; ++step) {
+        OK(lpm_sim_step(sim, 1));
+        const double energy = get_real(sim, "kinetic_energy");
+        assert_true(energy <= previous); /* drag only takes energy away, never overshoots */
+        previous = energy;
+    }
+    assert_true(previous < 1e-6 * initial);
+    assert_sane(sim, "Re_p > 1000");
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+}
+
+/* ---- dense cells --------------------------------------------------------------------------- */
+
+static void test_dense_cells(void **state) {
+    (void)state;
+    const char *radials[] = {"g0_a", "g0_b", "g0_c", "g0_h"}, *models[] = {"paper", "kinetic"};
+    /* N for phi = Phi (1 - 1e-9), Phi, 1.5 Phi, 50 Phi in a 1 cm cell of 1 mm particles */
+    const double phi_of_one = M_PI * 1e-6 / (4 * 1e-4);
+    const double phis[] = {0.64 * (1 - 1e-9), 0.64, 0.96, 32};
+    for (int r = 0; r < 4; ++r)
+        for (int m = 0; m < 2; ++m) {
+            lpm_scene *scene = make_scene(4, 1, 0.01, 0.01, 1.0); /* long step: N_c >> N */
+            walls(scene, 0.5);
+            set_real(scene, "particle.diameter", 1e-3);
+            set_text(scene, "collisions", "on");
+            set_text(scene, "collision.radial", radials[r]);
+            set_text(scene, "collision.model", models[m]);
+            set_text(scene, "collision.rate", "kinetic");
+            set_text(scene, "drag", "stokes");
+            lpm_sim *sim = make_sim(scene);
+            for (int k = 0; k < 4; ++k) {
+                double x[2] = {0.005 + 0.01 * k, 0.0051 + 0.01 * k}, y[2] = {0.005, 0.005};
+                double vx[2] = {0.1, -0.1}, vy[2] = {0.05, -0.07}, weight[2];
+                weight[0] = weight[1] = 0.5 * phis[k] / phi_of_one;
+                OK(lpm_sim_add_parcels(sim, 2, x, y, NULL, vx, vy, NULL, weight));
+            }
+            double *phi = get_field(sim, "volume_fraction");
+            ASSERT_NEAR(phi[1], 0.64, 1e-12);
+            assert_true(phi[3] > 30);
+            free(phi);
+            for (int step = 0; step < 20; ++step) {
+                OK(lpm_sim_step(sim, 1));
+                assert_sane(sim, radials[r]);
+                assert_audit(sim, radials[r]);
+            }
+            lpm_sim_destroy(sim);
+            lpm_scene_destroy(scene);
+        }
+}
+
+static void test_all_particles_in_one_cell(void **state) {
+    (void)state;
+    const char *models[] = {"paper", "kinetic"};
+    for (int m = 0; m < 2; ++m) {
+        lpm_scene *scene = make_scene(10, 10, 0.01, 0.01, 0.01);
+        walls(scene, 1.0);
+        set_text(scene, "collisions", "on");
+        set_text(scene, "collision.model", models[m]);
+        lpm_sim *sim = make_sim(scene);
+        enum { COUNT = 20000 };
+        static double x[COUNT], y[COUNT], vx[COUNT], vy[COUNT];
+        uint64_t seed = 9;
+        for (int p = 0; p < COUNT; ++p) {
+            x[p] = 0.05 + 0.0099 * test_random(&seed);
+            y[p] = 0.05 + 0.0099 * test_random(&seed);
+            vx[p] = test_random(&seed) - 0.5;
+            vy[p] = test_random(&seed) - 0.5;
+        }
+        OK(lpm_sim_add_particles(sim, COUNT, x, y, NULL, vx, vy, NULL));
+        double *count = get_field(sim, "count");
+        assert_true(count[5 + 10 * 5] == COUNT);
+        free(count);
+        double previous = get_real(sim, "kinetic_energy");
+        for (int step = 0; step < 30; ++step) {
+            OK(lpm_sim_step(sim, 1));
+            assert_sane(sim, "one cell");
+            assert_audit(sim, "one cell");
+            const double energy = get_real(sim, "kinetic_energy");
+            assert_true(energy <= previous * (1 + 1e-12));
+            previous = energy;
+        }
+        lpm_sim_destroy(sim);
+        lpm_scene_destroy(scene);
+    }
+}
+
+/* ---- degenerate and huge velocities --------------------------------------------------------- */
+
+static void test_degenerate_velocities(void **state) {
+    (void)state;
+    const char *models[] = {"paper", "kinetic"};
+    for (int m = 0; m < 2; ++m) {
+        lpm_scene *scene = make_scene(12, 12, 0.1, 0.1, 0.01);
+        periodic(scene);
+        set_text(scene, "collisions", "on");
+        set_text(scene, "collision.model", models[m]);
+        set_text(scene, "drag", "stokes");
+        lpm_sim *sim = make_sim(scene);
+        /* v-bar = 0 with |V| > 0; sigma = 0 (identical); all at rest */
+        double x[7] = {0.25, 0.25, 0.55, 0.56, 0.57, 0.85, 0.86}, y[7] = {0.25, 0.25, 0.55, 0.55, 0.55, 0.85, 0.85};
+        double vx[7] = {1, -1, 0.3, 0.3, 0.3, 0, 0}, vy[7] = {0.5, -0.5, -0.2, -0.2, -0.2, 0, 0};
+        OK(lpm_sim_add_particles(sim, 7, x, y, NULL, vx, vy, NULL));
+        for (int step = 0; step < 50; ++step) {
+            OK(lpm_sim_step(sim, 1));
+            assert_sane(sim, "degenerate");
+        }
+        assert_audit(sim, "degenerate");
+        lpm_sim_destroy(sim);
+        lpm_scene_destroy(scene);
+    }
+}
+
+static void test_huge_velocities(void **state) {
+    (void)state;
+    const char *sides[] = {"periodic", "wall", "open"};
+    for (int s = 0; s < 3; ++s) {
+        lpm_scene *scene = make_scene(20, 20, 0.01, 0.01, 0.01);
+        set_text(scene, "boundary.xlo", sides[s]);
+        set_text(scene, "boundary.xhi", sides[s]);
+        set_text(scene, "boundary.ylo", sides[s]);
+        set_text(scene, "boundary.yhi", sides[s]);
+        set_real(scene, "boundary.restitution", s == 1 ? 0.999 : 1.0);
+        set_text(scene, "collisions", "on");
+        set_text(scene, "drag", "stokes");
+        lpm_sim *sim = make_sim(scene);
+        /* 1e6 m/s: 1e6 cells per step */
+        double x[4] = {0.05, 0.05, 0.15, 0.1}, y[4] = {0.05, 0.05, 0.12, 0.1};
+        double vx[4] = {1e6, -3e5, 7e5, 0}, vy[4] = {2e5, 1e6, -1e6, 1e-310}; /* and a denormal */
+        OK(lpm_sim_add_particles(sim, 4, x, y, NULL, vx, vy, NULL));
+        for (int step = 0; step < 5; ++step) {
+            OK(lpm_sim_step(sim, 1));
+            assert_sane(sim, sides[s]);
+            assert_audit(sim, sides[s]);
+        }
+        lpm_sim_destroy(sim);
+        lpm_scene_destroy(scene);
+    }
+}
+
+/* ---- long displacements into corners --------------------------------------------------------- */
+
+static void test_corner_bounces(void **state) {
+    (void)state;
+    /* elastic walls, 100 cells per step along both diagonals out of each corner cell: after an
+     * even number of lattice lengths the lump is back where it started, velocity unchanged */
+    lpm_scene *scene = make_scene(10, 10, 0.1, 0.1, 1.0);
+    walls(scene, 1.0);
+    lpm_sim *sim = make_sim(scene);
+    const double corner_x[4] = {0.05, 0.95, 0.05, 0.95}, corner_y[4] = {0.05, 0.05, 0.95, 0.95};
+    for (int k = 0; k < 4; ++k) {
+        double x = corner_x[k], y = corner_y[k], vx = k % 2 ? -20.0 : 20.0, vy = k < 2 ? 20.0 : -20.0;
+        OK(lpm_sim_add_particles(sim, 1, &x, &y, NULL, &vx, &vy, NULL));
+    }
+    OK(lpm_sim_step(sim, 1)); /* 20 m = 20 lattice lengths on both axes */
+    double *count = get_field(sim, "count"), *v = get_field(sim, "velocity_x");
+    assert_true(count[0] == 1 && count[9] == 1 && count[90] == 1 && count[99] == 1);
+    assert_true(v[0] == 20.0 && v[9] == -20.0);
+    free(count); free(v);
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+}
+
+/* ---- scale ----------------------------------------------------------------------------------- */
+
+static void test_extreme_counts_in_one_lattice(void **state) {
+    (void)state;
+    lpm_scene *scene = make_scene(25, 1, 0.1, 0.1, 0.01);
+    periodic(scene);
+    set_text(scene, "collisions", "on");
+    set_text(scene, "collision.model", "kinetic");
+    set_text(scene, "drag", "stokes");
+    set_text(scene, "gravity", "on");
+    lpm_sim *sim = make_sim(scene);
+    double x[25], y[25], vx[25], vy[25], weight[25];
+    for (int k = 0; k < 25; ++k) { /* N from 1e-12 to 1e12, one decade per cell */
+        x[k] = 0.1 * k + 0.05;
+        y[k] = 0.05;
+        vx[k] = 0.01 * (k % 3 - 1);
+        vy[k] = 4.9e-324 * k; /* denormal velocities */
+        weight[k] = pow(10.0, k - 12);
+    }
+    OK(lpm_sim_add_parcels(sim, 25, x, y, NULL, vx, vy, NULL, weight));
+    OK(lpm_sim_add_parcels(sim, 25, x, y, NULL, vy, vx, NULL, weight)); /* a second, crossing parcel */
+    double *before = get_field(sim, "count");
+    OK(lpm_sim_step(sim, 20));
+    assert_sane(sim, "1e-12..1e12");
+    double *after = get_field(sim, "count");
+    double total_before = 0, total_after = 0;
+    for (int c = 0; c < 25; ++c) { total_before += before[c]; total_after += after[c]; }
+    ASSERT_NEAR(total_after, total_before, 1e-12 * total_before);
+    free(before); free(after);
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+}
+
+static void test_tiny_lattices(void **state) {
+    (void)state;
+    const int shapes[][2] = {{1, 1}, {1, 17}, {17, 1}};
+    const char *kinds[] = {"periodic", "wall", "open"};
+    for (int s = 0; s < 3; ++s)
+        for (int k = 0; k < 3; ++k) {
+            lpm_scene *scene = make_scene(shapes[s][0], shapes[s][1], 0.1, 0.1, 0.05);
+            set_text(scene, "boundary.xlo", kinds[k]);
+            set_text(scene, "boundary.xhi", kinds[k]);
+            set_text(scene, "boundary.ylo", kinds[(k + 1) % 3]);
+            set_text(scene, "boundary.yhi", kinds[(k + 1) % 3]);
+            set_text(scene, "collisions", "on");
+            set_text(scene, "drag", "stokes");
+            set_text(scene, "gravity", "on");
+            lpm_sim *sim = make_sim(scene);
+            double x[3] = {0.01, 0.05, 0.09}, y[3] = {0.02, 0.05, 0.08}, vx[3] = {1, -2, 0.5}, vy[3] = {3, -1, 0};
+            OK(lpm_sim_add_particles(sim, 3, x, y, NULL, vx, vy, NULL));
+            for (int step = 0; step < 40; ++step) OK(lpm_sim_step(sim, 1));
+            assert_sane(sim, "tiny lattice");
+            assert_audit(sim, "tiny lattice");
+            lpm_sim_destroy(sim);
+            lpm_scene_destroy(scene);
+        }
+}
+
+/* ---- long run -------------------------------------------------------------------------------- */
+
+static void long_run(const char *model, const char *dispersion, const char *basis, int steps) {
+    lpm_scene *scene = make_scene(6, 6, 0.01, 0.01, 0.002);
+    walls(scene, 0.9);
+    set_text(scene, "collisions", "on");
+    set_text(scene, "collision.model", model);
+    set_text(scene, "dispersion", dispersion);
+    set_text(scene, "drag", "stokes");
+    set_real(scene, "drag.tau", 50.0); /* weak drag: the energy lasts the whole run */
+    set_text(scene, "drag.basis", basis);
+    set_real(scene, "particle.diameter", 5e-4);
+    lpm_sim *sim = make_sim(scene);
+    enum { COUNT = 3000 };
+    static double x[COUNT], y[COUNT], vx[COUNT], vy[COUNT];
+    uint64_t seed = 12;
+    for (int p = 0; p < COUNT; ++p) {
+        x[p] = 0.06 * test_random(&seed);
+        y[p] = 0.06 * test_random(&seed);
+        vx[p] = 2 * (test_random(&seed) - 0.5);
+        vy[p] = 2 * (test_random(&seed) - 0.5);
+    }
+    OK(lpm_sim_add_particles(sim, COUNT, x, y, NULL, vx, vy, NULL));
+    double previous = get_real(sim, "kinetic_energy"), worst_rise = 0;
+    for (int step = 1; step <= steps; ++step) {
+        OK(lpm_sim_step(sim, 1));
+        const double energy = get_real(sim, "kinetic_energy");
+        if (!isfinite(energy)) fail_msg("step %d: kinetic energy %g", step, energy);
+        if (energy > previous) worst_rise = fmax(worst_rise, energy / previous - 1);
+        if (!(energy <= previous * (1 + 1e-13) + 1e-300))
+            fail_msg("%s/%s/%s step %d: kinetic energy rose by %.3g", model, dispersion, basis, step, energy / previous - 1);
+        previous = energy;
+        if (step % 5000 == 0 || step == steps) {
+            assert_sane(sim, "long run");
+            ASSERT_NEAR(get_real(sim, "particles"), COUNT, 1e-12 * COUNT);
+            double *count = get_field(sim, "count");
+            for (int c = 0; c < 36; ++c) assert_true(count[c] <= COUNT * (1 + 1e-12));
+            free(count);
+        }
+    }
+    print_message("%s/%s/%s: %d steps, E/E0 = %.3g, largest round-off rise %.2g\n", model, dispersion, basis, steps,
+                  previous / (0.5 * 2630 * M_PI * pow(5e-4, 3) / 6 * COUNT * (2.0 / 3.0)), worst_rise);
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+}
+
+static void test_long_dissipative_run(void **state) {
+    (void)state;
+    const int steps = getenv("LPM_TEST_QUICK") ? 2000 : 100000;
+    long_run("kinetic", "conservative", "quasi", steps);
+    long_run("paper", "paper", "lump", steps);
+}
+
+/* ---- NaN/Inf inside a step ------------------------------------------------------------------- */
+
+static void test_overflow_rolls_back(void **state) {
+    (void)state;
+    lpm_scene *scene = make_scene(8, 8, 0.1, 0.1, 1.0);
+    periodic(scene);
+    set_text(scene, "drag", "stokes");
+    set_real(scene, "drag.tau", 1e-3);
+    lpm_sim *sim = make_sim(scene);
+    double x = 0.35, y = 0.45, vx = 0.1, vy = 0;
+    OK(lpm_sim_add_particles(sim, 1, &x, &y, NULL, &vx, &vy, NULL));
+    OK(lpm_sim_step(sim, 2));
+    size_t n = cell_count(sim), length = 0;
+    double *u = calloc(n, sizeof *u), *w = calloc(n, sizeof *w);
+    for (size_t c = 0; c < n; ++c) { u[c] = 1.7e308; w[c] = -1.7e308; } /* finite, but u dt overflows on the way */
+    OK(lpm_sim_set_fluid_velocity(sim, n, u, w, NULL));
+    double *before = snapshot(sim, &length);
+    REFUSED(LPM_ERROR_NUMERICAL, "rolled back", lpm_sim_step(sim, 1));
+    assert_unchanged(sim, before, length);
+    before = snapshot(sim, &length);
+    REFUSED(LPM_ERROR_NUMERICAL, "rolled back", lpm_sim_step(sim, 4));
+    assert_unchanged(sim, before, length);
+    free(u); free(w);
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_stiff_drag),
+        cmocka_unit_test(test_drag_beyond_schiller_naumann),
+        cmocka_unit_test(test_dense_cells),
+        cmocka_unit_test(test_all_particles_in_one_cell),
+        cmocka_unit_test(test_degenerate_velocities),
+        cmocka_unit_test(test_huge_velocities),
+        cmocka_unit_test(test_corner_bounces),
+        cmocka_unit_test(test_extreme_counts_in_one_lattice),
+        cmocka_unit_test(test_tiny_lattices),
+        cmocka_unit_test(test_long_dissipative_run),
+        cmocka_unit_test(test_overflow_rolls_back),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
