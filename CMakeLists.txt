@@ -6,6 +6,7 @@ option(LPM_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 option(LPM_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
 option(LPM_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 set(LPM_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
+option(LPM_FUZZ "Build the libFuzzer targets (clang)" OFF)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -28,6 +29,9 @@ target_compile_options(lpm_warnings INTERFACE
   $<$<COMPILE_LANG_AND_ID:CXX,GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>
   $<$<COMPILE_LANG_AND_ID:C,GNU,Clang>:-Wall -Wextra -Wpedantic -Wstrict-prototypes>
   $<$<BOOL:${LPM_WARNINGS_AS_ERRORS}>:-Werror>)
+if(LPM_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 if(LPM_SANITIZE)
   add_compile_options(-fsanitize=${LPM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${LPM_SANITIZE})
@@ -60,7 +64,10 @@ target_link_libraries(lpm_objects PUBLIC Eigen3::Eigen PRIVATE lpm_warnings)
 
 set(LPM_EXPORT_MAP ${PROJECT_SOURCE_DIR}/src/lpm.map)
 add_library(lpm SHARED $<TARGET_OBJECTS:lpm_objects>)
-target_link_options(lpm PRIVATE "LINKER:--version-script=${LPM_EXPORT_MAP}" "LINKER:--no-undefined")
+target_link_options(lpm PRIVATE "LINKER:--version-script=${LPM_EXPORT_MAP}")
+if(NOT LPM_SANITIZE AND NOT LPM_FUZZ)  # clang's sanitizer runtimes come with the executable
+  target_link_options(lpm PRIVATE "LINKER:--no-undefined")
+endif()
 set_target_properties(lpm PROPERTIES
   VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR}
@@ -141,4 +148,7 @@ endif()
 if(LPM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(LPM_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -1,14 +1,30 @@
 #!/usr/bin/env bash
-# The whole test suite: set up, build with warnings as errors, run every test; then the same
-# tests built with AddressSanitizer and UndefinedBehaviorSanitizer.
+# The whole test suite, on Debian 12 (as root: installs what is missing):
+#   1. optimised build with debug info, warnings as errors: every test (ctest), including the
+#      Fortran and Python bindings, the installed-library consumers and the ABI check;
+#   2. the C API tests under valgrind memcheck;
+#   3. the same tests built with AddressSanitizer + UndefinedBehaviorSanitizer;
+#   4. a short libFuzzer run of each fuzz target (FUZZ_SECONDS, default 60) from fuzz/corpus.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup-debian.sh gfortran python3 python3-numpy abigail-tools
-echo "== release build, warnings as errors"
+bash scripts/setup-debian.sh gfortran python3 python3-numpy abigail-tools valgrind clang libclang-rt-14-dev
+echo "== build (RelWithDebInfo, warnings as errors) and ctest"
 cmake --preset ci >/dev/null
 cmake --build --preset ci
 ctest --preset ci
-echo "== sanitizer build (ASan + UBSan)"
+echo "== C API tests under valgrind memcheck"
+for test in build/ci/tests/test_*; do
+  if ! LPM_TEST_QUICK=1 valgrind --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite -q \
+      "$test" > "build/ci/$(basename "$test").valgrind.log" 2>&1; then
+    cat "build/ci/$(basename "$test").valgrind.log"
+    echo "valgrind: $(basename "$test") FAILED"
+    exit 1
+  fi
+  echo "valgrind: $(basename "$test") clean"
+done
+echo "== sanitizer build (ASan + UBSan) and ctest"
 cmake --preset sanitize >/dev/null
 cmake --build --preset sanitize
 ctest --preset sanitize
+echo "== fuzzing"
+bash scripts/fuzz.sh "${FUZZ_SECONDS:-60}"

@@ -3,20 +3,11 @@
 #include "lpm/lpm.h"
 
 #include "error.hpp"
-#include "scene.hpp"
-#include "simulation.hpp"
+#include "handles.hpp"
 
 #include <cstring>
 #include <new>
 #include <string>
-
-struct lpm_scene {
-    lpm::Scene scene;
-};
-
-struct lpm_sim {
-    std::unique_ptr<lpm::SimulationBase> impl;
-};
 
 namespace {
 

@@ -453,6 +453,12 @@ std::unique_ptr<SimulationBase> load_checkpoint(const void* buffer, std::size_t 
     } catch (const Error& error) {
         fail(LPM_ERROR_CORRUPT, "checkpoint holds an unreadable scene: ", error.what());
     }
+    // the state holds well over 12 doubles per cell: refuse a short buffer before allocating a
+    // lattice that a damaged scene text may make enormous
+    const Config config = make_config(scene);
+    if (static_cast<double>(in.left()) < 12.0 * 8.0 * static_cast<double>(config.cell_count()))
+        fail(LPM_ERROR_CORRUPT, "checkpoint holds ", in.left(), " bytes of state, too few for its ",
+             config.cell_count(), "-cell lattice");
     std::unique_ptr<SimulationBase> simulation = make_simulation(scene);
     simulation->read_state(in);
     if (in.left() != 0) fail(LPM_ERROR_CORRUPT, "checkpoint has ", in.left(), " unexpected bytes at its end");

@@ -1,0 +1,17 @@
+// What the C API's opaque handles hold. Only the C boundary (and the fuzz targets, which drive
+// internals next to it) see this.
+#pragma once
+
+#include "lpm/lpm.h"
+#include "scene.hpp"
+#include "simulation.hpp"
+
+#include <memory>
+
+struct lpm_scene {
+    lpm::Scene scene;
+};
+
+struct lpm_sim {
+    std::unique_ptr<lpm::SimulationBase> impl;
+};
