@@ -51,7 +51,7 @@ static void crc_init(void) {
     }
 }
 static uint32_t crc(uint32_t c, const unsigned char *data, size_t n) {
-    for (size_t i = 0; i < n; ++i) c = crc_table[(c ^ data[i]) & 0xff] ^ (c >> 8);
+    for (size_t i = 0; data && i < n; ++i) c = crc_table[(c ^ data[i]) & 0xff] ^ (c >> 8);
     return c;
 }
 static void put32(unsigned char *p, uint32_t v) { p[0] = v >> 24; p[1] = v >> 16; p[2] = v >> 8; p[3] = (unsigned char)v; }
@@ -60,7 +60,7 @@ static void chunk(FILE *f, const char *type, const unsigned char *data, size_t n
     put32(head, (uint32_t)n);
     memcpy(head + 4, type, 4);
     fwrite(head, 1, 8, f);
-    fwrite(data, 1, n, f);
+    if (n) fwrite(data, 1, n, f);
     uint32_t c = crc(crc(0xffffffffu, head + 4, 4), data, n) ^ 0xffffffffu;
     unsigned char tail[4];
     put32(tail, c);

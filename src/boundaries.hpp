@@ -42,6 +42,7 @@ inline double below(double x) { return std::nextafter(x, -INFINITY); }
 // Bounds on the work of one piece's path (documented in docs/hard-cases.md).
 constexpr int kMaxBounces = 100000;           // wall hits along one axis in one step
 constexpr double kMaxWalkedFaces = 4.0e6;     // faces crossed by one walked path (solid cells)
+constexpr double kMaxJumpCells = 4503599627370496.0;  // 2^52: a longer jump fails the step
 
 struct AxisResult {
     bool inside = true;

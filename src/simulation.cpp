@@ -295,6 +295,10 @@ void Simulation<D>::step_once() {
             if (!kicked.displacement.allFinite() || !kicked.velocity_change.allFinite())
                 fail(LPM_ERROR_NUMERICAL, "a non-finite velocity or displacement arose in cell ", cell,
                      " during step ", totals.steps + 1, " (the step was rolled back)");
+            for (int a = 0; a < D; ++a)  // cell counts beyond 2^52 are not representable
+                if (!(std::fabs(kicked.displacement[a]) < kMaxJumpCells * lattice_.spacing[a]))
+                    fail(LPM_ERROR_NUMERICAL, "a displacement of ", kicked.displacement[a], " m (more than 2^52 cells) arose in cell ",
+                         cell, " during step ", totals.steps + 1, " (the step was rolled back)");
             // 3. displacement and boundaries [2.10], [MODEL §6]
             const Landing<D> landing = boundaries_.land(source, offset, kicked.displacement,
                                                         c + kicked.velocity_change);
