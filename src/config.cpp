@@ -105,11 +105,6 @@ Config make_config(const Scene& scene) {
              config.dt, " s, tau_p = ", config.tau_stokes,
              " s (use integrator = exponential, or a step <= ", 2.0 * config.tau_stokes, " s)");
 
-    // Parts of the model that later releases bring; refused clearly rather than ignored.
-    if (config.diffusion)
-        fail(LPM_ERROR_UNSUPPORTED, "diffusion = on is not implemented in this version yet");
-    if (config.integrator == Integrator::Verlet)
-        fail(LPM_ERROR_UNSUPPORTED, "integrator = verlet is not implemented in this version yet");
     return config;
 }
 

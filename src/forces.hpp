@@ -1,5 +1,6 @@
 // Forces on the quasi-particles over one step: drag and gravity with buoyancy [2.1-2.9],
-// integrated by `euler` (the paper's [2.8]/[2.9]) or `exponential` (exact for frozen tau_p).
+// integrated by `euler` (the paper's [2.8]/[2.9]), `verlet` (trapezoidal, second order) or
+// `exponential` (exact for frozen tau_p).
 #pragma once
 
 #include "config.hpp"
@@ -81,6 +82,11 @@ Kick<D> kick(Integrator integrator, const Vec<D>& c, const Vec<D>& drive, const 
     if (integrator == Integrator::Euler) {
         out.velocity_change = dt * (-(drive - u) / tau + acceleration);  // [2.8]
         out.displacement = (c + 0.5 * out.velocity_change) * dt;          // [2.9]
+    } else if (integrator == Integrator::Verlet) {
+        // trapezoidal (velocity-Verlet for a velocity-dependent force): Delta v = dt/2 (f(V) +
+        // f(V + Delta v)), solved exactly for the linear drag; second order, A-stable
+        out.velocity_change = dt * ((u - drive) / tau + acceleration) / (1.0 + 0.5 * dt / tau);
+        out.displacement = (c + 0.5 * out.velocity_change) * dt;
     } else {
         const RelaxationFactors f = relaxation_factors(dt / tau);
         const Vec<D> terminal_gap = u + tau * acceleration - drive;  // V_inf - V

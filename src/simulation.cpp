@@ -45,6 +45,9 @@ Simulation<D>::Simulation(const Scene& scene, const Config& config)
     next_diagnostics_.resize(cells);
     sums_.assign(cells, PieceSums<D>{});
     if (track_normal_) normal_sums_.assign(cells, NormalSums<D>{});
+    for (int a = 0; a < D; ++a)  // [MODEL §5] variance 2 D_B dt per axis, in cells^2
+        stencil_[a] = diffusion_stencil(2.0 * config.diffusion_coefficient * config.dt /
+                                        (lattice_.spacing[a] * lattice_.spacing[a]));
 }
 
 template <int D>
@@ -306,9 +309,36 @@ void Simulation<D>::step_once() {
                 totals.particles_out[landing.exit_axis][landing.exit_end] += particles;
                 continue;
             }
-            // 4. diffusion: not in this version (refused at creation)
-            sums_[landing.cell].add(particles, landing.velocity, landing.offset);
-            if (track_normal_) normal_sums_[landing.cell].add(particles, landing.offset);
+            if (!config.diffusion) {
+                deposit(landing, particles);
+                continue;
+            }
+            // 4. diffusion [MODEL §5]: the landed piece spread over whole-cell shifts, each shift
+            // moved like any displacement (walls, open sides, solid cells)
+            const std::array<long, D> landed = lattice_.coordinates(landing.cell);
+            std::array<int, D> shift;
+            shift.fill(0);
+            for (int a = 0; a < D; ++a) shift[a] = -stencil_[a].reach;
+            for (;;) {
+                double weight = 1;
+                Vec<D> jump;
+                for (int a = 0; a < D; ++a) {
+                    weight *= stencil_[a].at(shift[a]);
+                    jump[a] = shift[a] * lattice_.spacing[a];
+                }
+                if (weight > 0) {
+                    const Landing<D> spread = jump.isZero(0) ? landing
+                                                             : boundaries_.land(landed, landing.offset, jump, landing.velocity);
+                    if (spread.inside) deposit(spread, particles * weight);
+                    else totals.particles_out[spread.exit_axis][spread.exit_end] += particles * weight;
+                }
+                int a = 0;  // next shift, x fastest
+                while (a < D && ++shift[a] > stencil_[a].reach) {
+                    shift[a] = -stencil_[a].reach;
+                    ++a;
+                }
+                if (a == D) break;
+            }
         }
         diagnostics.drag_work[cell] = drag_work;
         LumpState<D>::put(diagnostics.fluid_force, cell, fluid_force);
@@ -337,6 +367,12 @@ void Simulation<D>::step_once() {
     std::swap(now_.lumps, next_);
     std::swap(now_.diagnostics, next_diagnostics_);
     now_.totals = totals;
+}
+
+template <int D>
+void Simulation<D>::deposit(const Landing<D>& landing, double particles) {
+    sums_[landing.cell].add(particles, landing.velocity, landing.offset);
+    if (track_normal_) normal_sums_[landing.cell].add(particles, landing.offset);
 }
 
 template <int D>

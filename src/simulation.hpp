@@ -7,6 +7,7 @@
 #include "checkpoint.hpp"
 #include "collisions.hpp"
 #include "config.hpp"
+#include "diffusion.hpp"
 #include "dispersion.hpp"
 #include "lattice.hpp"
 #include "recombination.hpp"
@@ -72,6 +73,8 @@ private:
     void store(LumpState<D>& lumps, long cell, const LumpMoments<D>& lump,
                const QuasiParticles<D>& quasi, const Vec<D>& normal) const;
     CollisionOutcome collide(QuasiParticles<D>& quasi, long cell) const;
+    // 5. recombination: a piece enters the sums of the cell it landed in
+    void deposit(const Landing<D>& landing, double particles);
     double volume_fraction(double count) const;
 
     Scene scene_;
@@ -87,6 +90,7 @@ private:
     std::vector<NormalSums<D>> normal_sums_;  // only for collision.normal = paper
     CollisionLaw law_;
     bool track_normal_ = false;
+    std::array<DiffusionStencil, D> stencil_;  // per axis, when diffusion is on
 };
 
 }  // namespace lpm

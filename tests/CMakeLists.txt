@@ -12,7 +12,8 @@ set(LPM_API_TESTS
   boundaries
   collisions
   threads
-  hard_cases)
+  hard_cases
+  accuracy)
 foreach(name ${LPM_API_TESTS})
   add_executable(test_${name} test_${name}.c)
   target_link_libraries(test_${name} PRIVATE lpm PkgConfig::CMOCKA m Threads::Threads lpm_warnings)

@@ -1,0 +1,220 @@
+/* Accuracy against exact answers (issue: what accuracy costs): diffusion adds exactly 2 D_B dt of
+ * variance per axis and step to a point release, conserving mass and keeping counts positive,
+ * for any D_B dt / dx^2; `verlet` converges at second order; `conservative` dispersion keeps
+ * momentum and energy; steps far beyond tau_p stay bounded in every integrator that accepts them. */
+#include "support.h"
+
+static void periodic(lpm_scene *scene) {
+    set_text(scene, "boundary.xlo", "periodic");
+    set_text(scene, "boundary.xhi", "periodic");
+    set_text(scene, "boundary.ylo", "periodic");
+    set_text(scene, "boundary.yhi", "periodic");
+}
+
+/* Variance per axis of the count field about the release point (cell centres, offsets 0). */
+static void field_variance(const lpm_sim *sim, int nx, int ny, double dx, double x0, double y0, double *vx,
+                           double *vy, double *mass, double *lowest) {
+    double *count = get_field(sim, "count"), *ox = get_field(sim, "offset_x"), *oy = get_field(sim, "offset_y");
+    double m = 0, sx = 0, sy = 0;
+    *lowest = INFINITY;
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+            const double n = count[i + nx * j];
+            if (n < *lowest) *lowest = n;
+            const double x = (i + 0.5) * dx + ox[i + nx * j] - x0, y = (j + 0.5) * dx + oy[i + nx * j] - y0;
+            m += n;
+            sx += n * x * x;
+            sy += n * y * y;
+        }
+    *vx = sx / m;
+    *vy = sy / m;
+    *mass = m;
+    free(count); free(ox); free(oy);
+}
+
+static void point_release(double number, int steps) { /* number = D_B dt / dx^2 */
+    const int n = 121;
+    const double dx = 0.01, dt = 0.1, diffusivity = number * dx * dx / dt;
+    lpm_scene *scene = make_scene(n, n, dx, dx, dt);
+    periodic(scene);
+    set_text(scene, "diffusion", "on");
+    set_real(scene, "diffusion.coefficient", diffusivity);
+    lpm_sim *sim = make_sim(scene);
+    const double x0 = 60.5 * dx, y0 = 60.5 * dx, zero = 0; /* the centre of cell (60, 60) */
+    double x = x0, y = y0, weight = 1e6;
+    OK(lpm_sim_add_parcels(sim, 1, &x, &y, NULL, &zero, &zero, NULL, &weight));
+    double worst = 0;
+    for (int step = 1; step <= steps; ++step) {
+        OK(lpm_sim_step(sim, 1));
+        double vx, vy, mass, lowest;
+        field_variance(sim, n, n, dx, x0, y0, &vx, &vy, &mass, &lowest);
+        const double exact = 2 * diffusivity * step * dt;
+        const double error = fmax(fabs(vx - exact), fabs(vy - exact)) / exact;
+        if (error > worst) worst = error;
+        if (!(error < 1e-12)) fail_msg("D dt/dx^2 = %g, step %d: variance %.17g / %.17g, exact %.17g", number, step, vx, vy, exact);
+        ASSERT_NEAR(mass, 1e6, 1e-13 * 1e6);
+        assert_true(lowest >= 0);
+    }
+    print_message("D dt/dx^2 = %g: variance exact to %.2g over %d steps\n", number, worst, steps);
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+}
+
+static void test_diffusion_three_point(void **state) { (void)state; point_release(0.2, 40); }
+static void test_diffusion_half(void **state) { (void)state; point_release(0.5, 20); }
+static void test_diffusion_wide_stencil(void **state) { (void)state; point_release(3.0, 8); point_release(20.0, 2); }
+
+/* The spread profile approaches the Gaussian: L1 distance of the x-marginal shrinks. */
+static void test_diffusion_is_gaussian(void **state) {
+    (void)state;
+    const int n = 201, steps = 200;
+    const double dx = 0.01, dt = 0.1, diffusivity = 0.25 * dx * dx / dt;
+    lpm_scene *scene = make_scene(n, 1, dx, dx, dt);
+    periodic(scene);
+    set_text(scene, "diffusion", "on");
+    set_real(scene, "diffusion.coefficient", diffusivity);
+    lpm_sim *sim = make_sim(scene);
+    double x = 100.5 * dx, y = 0.5 * dx, zero = 0;
+    OK(lpm_sim_add_particles(sim, 1, &x, &y, NULL, &zero, &zero, NULL));
+    OK(lpm_sim_step(sim, steps));
+    double *count = get_field(sim, "count"), l1 = 0;
+    const double variance = 2 * diffusivity * steps * dt;
+    for (int i = 0; i < n; ++i) {
+        const double xi = (i - 100) * dx;
+        const double gauss = dx * exp(-xi * xi / (2 * variance)) / sqrt(2 * M_PI * variance);
+        l1 += fabs(count[i] - gauss);
+    }
+    print_message("after %d steps: L1 distance to the Gaussian %.3g\n", steps, l1);
+    assert_true(l1 < 0.01);
+    free(count);
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+}
+
+/* Walls reflect the spread pieces: nothing is lost, mass stays in the box. */
+static void test_diffusion_against_walls(void **state) {
+    (void)state;
+    lpm_scene *scene = make_scene(9, 5, 0.01, 0.01, 0.1);
+    set_text(scene, "boundary.xlo", "wall");
+    set_text(scene, "boundary.xhi", "open");
+    set_text(scene, "boundary.ylo", "wall");
+    set_text(scene, "boundary.yhi", "wall");
+    set_text(scene, "diffusion", "on");
+    set_real(scene, "diffusion.coefficient", 2.0 * 1e-4 / 0.1);
+    lpm_sim *sim = make_sim(scene);
+    double x = 0.005, y = 0.005, zero = 0;
+    OK(lpm_sim_add_particles(sim, 1, &x, &y, NULL, &zero, &zero, NULL));
+    for (int step = 0; step < 30; ++step) {
+        OK(lpm_sim_step(sim, 1));
+        ASSERT_NEAR(get_real(sim, "particles") + get_real(sim, "particles_out"), 1.0, 1e-13);
+    }
+    assert_true(get_real(sim, "particles_out_xhi") > 0 && get_real(sim, "particles_out_xlo") == 0);
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+}
+
+/* Settling from (v0x, v0y) towards V_inf; error of V at t = tau for a given step. */
+static double settling_error(const char *integrator, double dt) {
+    const double tau = 0.5, g_b = (1 - 1000.0 / 2630) * -9.81;
+    lpm_scene *scene = make_scene(4, 4, 100, 100, dt);
+    periodic(scene);
+    set_text(scene, "gravity", "on");
+    set_text(scene, "drag", "stokes");
+    set_real(scene, "drag.tau", tau);
+    set_text(scene, "integrator", integrator);
+    lpm_sim *sim = make_sim(scene);
+    double x = 150, y = 150, vx = 0.3, vy = 0.2;
+    OK(lpm_sim_add_particles(sim, 1, &x, &y, NULL, &vx, &vy, NULL));
+    OK(lpm_sim_step(sim, (int)lround(tau / dt)));
+    double *count = get_field(sim, "count"), *u = get_field(sim, "velocity_x"), *w = get_field(sim, "velocity_y");
+    double error = -1;
+    for (int c = 0; c < 16; ++c)
+        if (count[c] > 0) error = hypot(u[c] - 0.3 * exp(-1.0), w[c] - (g_b * tau + (0.2 - g_b * tau) * exp(-1.0)));
+    free(count); free(u); free(w);
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+    return error;
+}
+
+static void test_convergence_orders(void **state) {
+    (void)state;
+    const char *integrators[] = {"euler", "verlet"};
+    const double orders[] = {1, 2};
+    for (int k = 0; k < 2; ++k) {
+        double previous = settling_error(integrators[k], 0.05);
+        for (int level = 1; level <= 3; ++level) {
+            const double error = settling_error(integrators[k], 0.05 / (1 << level));
+            const double order = log2(previous / error);
+            print_message("%s, dt = 0.05/%d: error %.4g, order %.3f\n", integrators[k], 1 << level, error, order);
+            assert_true(fabs(order - orders[k]) < 0.1);
+            previous = error;
+        }
+    }
+    /* exponential: exact in uniform flow at any step */
+    assert_true(settling_error("exponential", 0.05) < 1e-14 && settling_error("exponential", 0.5) < 1e-14);
+}
+
+static void test_conservative_dispersion_keeps_moments(void **state) {
+    (void)state;
+    lpm_scene *scene = make_scene(24, 24, 0.05, 0.05, 0.02);
+    periodic(scene);
+    set_text(scene, "dispersion", "conservative");
+    lpm_sim *sim = make_sim(scene);
+    enum { COUNT = 5000 };
+    static double x[COUNT], y[COUNT], vx[COUNT], vy[COUNT];
+    uint64_t seed = 21;
+    for (int p = 0; p < COUNT; ++p) {
+        x[p] = 1.2 * test_random(&seed);
+        y[p] = 1.2 * test_random(&seed);
+        vx[p] = 0.3 + test_random(&seed) - 0.5;
+        vy[p] = -0.1 + 0.5 * (test_random(&seed) - 0.5) + 0.3 * (vx[p] - 0.3); /* correlated */
+    }
+    OK(lpm_sim_add_particles(sim, COUNT, x, y, NULL, vx, vy, NULL));
+    const double px = get_real(sim, "momentum_x"), py = get_real(sim, "momentum_y"), e = get_real(sim, "kinetic_energy");
+    for (int step = 0; step < 100; ++step) {
+        OK(lpm_sim_step(sim, 1));
+        ASSERT_NEAR(get_real(sim, "momentum_x"), px, 1e-13 * fabs(px));
+        ASSERT_NEAR(get_real(sim, "momentum_y"), py, 1e-12 * fabs(px));
+        ASSERT_NEAR(get_real(sim, "kinetic_energy"), e, 1e-13 * e);
+    }
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+}
+
+static void test_huge_steps_bounded(void **state) {
+    (void)state;
+    const char *integrators[] = {"exponential", "verlet"};
+    for (int k = 0; k < 2; ++k) {
+        lpm_scene *scene = make_scene(8, 8, 1000, 1000, 1e3 * 0.01);
+        periodic(scene);
+        set_text(scene, "drag", "stokes");
+        set_real(scene, "drag.tau", 0.01);
+        set_text(scene, "gravity", "on");
+        set_text(scene, "drag.basis", k ? "lump" : "quasi");
+        set_text(scene, "integrator", integrators[k]);
+        lpm_sim *sim = make_sim(scene);
+        double x[2] = {10, 20}, y[2] = {10, 10}, vx[2] = {50, -30}, vy[2] = {5, 0};
+        OK(lpm_sim_add_particles(sim, 2, x, y, NULL, vx, vy, NULL));
+        for (int step = 0; step < 200; ++step) {
+            OK(lpm_sim_step(sim, 1));
+            const double e = get_real(sim, "kinetic_energy");
+            assert_true(isfinite(e) && e <= 0.5 * 2630 * M_PI * 6.4e-8 / 6 * 2 * (50 * 50 + 25));
+        }
+        lpm_sim_destroy(sim);
+        lpm_scene_destroy(scene);
+    }
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_diffusion_three_point),
+        cmocka_unit_test(test_diffusion_half),
+        cmocka_unit_test(test_diffusion_wide_stencil),
+        cmocka_unit_test(test_diffusion_is_gaussian),
+        cmocka_unit_test(test_diffusion_against_walls),
+        cmocka_unit_test(test_convergence_orders),
+        cmocka_unit_test(test_conservative_dispersion_keeps_moments),
+        cmocka_unit_test(test_huge_steps_bounded),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
