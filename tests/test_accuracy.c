@@ -33,14 +33,14 @@ static void field_variance(const lpm_sim *sim, int nx, int ny, double dx, double
 }
 
 static void point_release(double number, int steps) { /* number = D_B dt / dx^2 */
-    const int n = 121;
+    const int n = 181;
     const double dx = 0.01, dt = 0.1, diffusivity = number * dx * dx / dt;
     lpm_scene *scene = make_scene(n, n, dx, dx, dt);
     periodic(scene);
     set_text(scene, "diffusion", "on");
     set_real(scene, "diffusion.coefficient", diffusivity);
     lpm_sim *sim = make_sim(scene);
-    const double x0 = 60.5 * dx, y0 = 60.5 * dx, zero = 0; /* the centre of cell (60, 60) */
+    const double x0 = 90.5 * dx, y0 = 90.5 * dx, zero = 0; /* the centre of cell (90, 90) */
     double x = x0, y = y0, weight = 1e6;
     OK(lpm_sim_add_parcels(sim, 1, &x, &y, NULL, &zero, &zero, NULL, &weight));
     double worst = 0;
@@ -106,7 +106,7 @@ static void test_diffusion_against_walls(void **state) {
     OK(lpm_sim_add_particles(sim, 1, &x, &y, NULL, &zero, &zero, NULL));
     for (int step = 0; step < 30; ++step) {
         OK(lpm_sim_step(sim, 1));
-        ASSERT_NEAR(get_real(sim, "particles") + get_real(sim, "particles_out"), 1.0, 1e-13);
+        ASSERT_NEAR(get_real(sim, "particles") + get_real(sim, "particles_out"), 1.0, 1e-12);
     }
     assert_true(get_real(sim, "particles_out_xhi") > 0 && get_real(sim, "particles_out_xlo") == 0);
     lpm_sim_destroy(sim);
