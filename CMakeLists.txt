@@ -22,6 +22,7 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
+find_package(OpenMP COMPONENTS CXX)
 
 # Warnings for our own targets only.
 add_library(lpm_warnings INTERFACE)
@@ -61,6 +62,9 @@ target_compile_definitions(lpm_objects PRIVATE
   LPM_VERSION_STRING="${PROJECT_VERSION}"
   EIGEN_MPL2_ONLY)
 target_link_libraries(lpm_objects PUBLIC Eigen3::Eigen PRIVATE lpm_warnings)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(lpm_objects PUBLIC OpenMP::OpenMP_CXX)
+endif()
 
 set(LPM_EXPORT_MAP ${PROJECT_SOURCE_DIR}/src/lpm.map)
 add_library(lpm SHARED $<TARGET_OBJECTS:lpm_objects>)
@@ -80,7 +84,7 @@ foreach(target lpm lpm_static)
   target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(${target} PRIVATE Threads::Threads)
+  target_link_libraries(${target} PRIVATE Threads::Threads $<$<BOOL:${OpenMP_CXX_FOUND}>:OpenMP::OpenMP_CXX>)
 endforeach()
 target_link_libraries(lpm_static INTERFACE m stdc++)
 add_library(lpm::lpm ALIAS lpm)

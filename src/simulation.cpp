@@ -7,8 +7,30 @@
 #include <cmath>
 #include <numeric>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace lpm {
 namespace {
+
+int thread_index() {
+#ifdef _OPENMP
+    return omp_get_thread_num();
+#else
+    return 0;
+#endif
+}
+
+// threads = 0: every core OpenMP offers; without OpenMP always one.
+int resolve_threads(int requested) {
+#ifdef _OPENMP
+    return requested > 0 ? requested : std::max(1, omp_get_num_procs());
+#else
+    (void)requested;
+    return 1;
+#endif
+}
 
 template <int D>
 bool finite(const Vec<D>& v) {
@@ -45,6 +67,7 @@ Simulation<D>::Simulation(const Scene& scene, const Config& config)
     next_diagnostics_.resize(cells);
     sums_.assign(cells, PieceSums<D>{});
     if (track_normal_) normal_sums_.assign(cells, NormalSums<D>{});
+    threads_ = resolve_threads(config.threads);
     for (int a = 0; a < D; ++a)  // [MODEL §5] variance 2 D_B dt per axis, in cells^2
         stencil_[a] = diffusion_stencil(2.0 * config.diffusion_coefficient * config.dt /
                                         (lattice_.spacing[a] * lattice_.spacing[a]));
@@ -227,10 +250,15 @@ void Simulation<D>::step(int steps) {
     }
 }
 
+// Stages 1-4 of the step for one source cell [MODEL §2]: collisions, forces, displacement and
+// boundaries, diffusion. Every piece that lands is handed to emit(landing, particles) in the
+// canonical order (quasi-particle, then diffusion shift); the cell's diagnostics are written, its
+// contributions to the totals returned. Reads only the state at the start of the step.
 template <int D>
-void Simulation<D>::step_once() {
+template <class Emit>
+CellTotals<D> Simulation<D>::advance_cell(long cell, StepDiagnostics<D>& diagnostics, Emit&& emit) const {
     const Config& config = config_;
-    const long cells = lattice_.size();
+    const LumpState<D>& from = now_.lumps;
     const double dt = config.dt;
     const double mass = config.particle_mass;
     const bool drag_on = config.drag != Drag::Off;
@@ -240,140 +268,233 @@ void Simulation<D>::step_once() {
     Vec<D> acceleration;
     for (int a = 0; a < D; ++a) acceleration[a] = config.acceleration[a];
 
-    std::fill(sums_.begin(), sums_.end(), PieceSums<D>{});
+    CellTotals<D> totals;
+    const double count = from.count[cell];
+    const std::array<long, D> source = lattice_.coordinates(cell);
+    const Vec<D> offset = from.get(from.offset, cell);
+    const Vec<D> lump_velocity = from.get(from.velocity, cell);
+    const Vec<D> fluid = from.get(host_.fluid_velocity, cell);
+    const double phi = config.drag == Drag::Hindered ? volume_fraction(count) : 0.0;
+    const double lump_tau = drag_on ? relaxation_time(config, (lump_velocity - fluid).norm(), phi) : INFINITY;
+    Vec<D> fluid_force = Vec<D>::Zero();
+    QuasiParticles<D> quasi;
+    quasi.size = from.slots;
+    for (int k = 0; k < from.slots; ++k) {
+        quasi.fraction[k] = from.fraction[from.slot(cell, k)];
+        quasi.velocity[k] = from.quasi(cell, k);
+    }
+    // 1. collisions [MODEL §4]: rewrite the cell's quasi-particles
+    if (config.collisions) {
+        const CollisionOutcome outcome = collide(quasi, cell);
+        diagnostics.collision_work[cell] = outcome.work;
+        diagnostics.collision_count[cell] = outcome.colliding;
+        totals.collision_work = outcome.work;
+    }
+    const long step_number = static_cast<long>(now_.totals.steps) + 1;
+    for (int k = 0; k < quasi.size; ++k) {
+        const double particles = count * quasi.fraction[k];
+        if (!(particles > 0)) continue;
+        const Vec<D> c = quasi.velocity[k];
+        // 2. forces [2.8, 2.9]
+        const double tau = drag_on && quasi_basis ? relaxation_time(config, (c - fluid).norm(), phi) : lump_tau;
+        if (check_stability && dt > 2.0 * tau)
+            fail(LPM_ERROR_UNSTABLE, "integrator = euler is unstable here: time.dt = ", dt,
+                 " s > 2 tau_p = ", 2.0 * tau, " s in cell ", cell,
+                 " (tau_p depends on the slip velocity); use integrator = exponential or a smaller step");
+        const Kick<D> kicked = kick<D>(config.integrator, c, quasi_basis ? c : lump_velocity, fluid, acceleration, tau, dt);
+        if (drag_on) {
+            // [4.3] W = -(m_p M / tau_p) (c - u) . s, with s full or its force-driven part (A6)
+            const Vec<D> s = force_displacement_only ? Vec<D>(kicked.displacement - c * dt) : kicked.displacement;
+            totals.drag_work += -(mass * particles / tau) * (c - fluid).dot(s);
+            fluid_force -= mass * particles * kicked.drag_impulse / dt;
+        }
+        if (!kicked.displacement.allFinite() || !kicked.velocity_change.allFinite())
+            fail(LPM_ERROR_NUMERICAL, "a non-finite velocity or displacement arose in cell ", cell,
+                 " during step ", step_number, " (the step was rolled back)");
+        for (int a = 0; a < D; ++a)  // cell counts beyond 2^52 are not representable
+            if (!(std::fabs(kicked.displacement[a]) < kMaxJumpCells * lattice_.spacing[a]))
+                fail(LPM_ERROR_NUMERICAL, "a displacement of ", kicked.displacement[a],
+                     " m (more than 2^52 cells) arose in cell ", cell, " during step ", step_number,
+                     " (the step was rolled back)");
+        // 3. displacement and boundaries [2.10], [MODEL §6]
+        const Landing<D> landing = boundaries_.land(source, offset, kicked.displacement, c + kicked.velocity_change);
+        if (!landing.inside) {
+            totals.out[landing.exit_axis][landing.exit_end] += particles;
+            continue;
+        }
+        if (!config.diffusion) {
+            emit(landing, particles);
+            continue;
+        }
+        // 4. diffusion [MODEL §5]: the landed piece spread over whole-cell shifts, each shift moved
+        // like any displacement (walls, open sides, solid cells)
+        const std::array<long, D> landed = lattice_.coordinates(landing.cell);
+        std::array<int, D> shift;
+        for (int a = 0; a < D; ++a) shift[a] = -stencil_[a].reach;
+        for (;;) {
+            double weight = 1;
+            Vec<D> jump;
+            for (int a = 0; a < D; ++a) {
+                weight *= stencil_[a].at(shift[a]);
+                jump[a] = shift[a] * lattice_.spacing[a];
+            }
+            if (weight > 0) {
+                const Landing<D> spread =
+                    jump.isZero(0) ? landing : boundaries_.land(landed, landing.offset, jump, landing.velocity);
+                if (spread.inside) emit(spread, particles * weight);
+                else totals.out[spread.exit_axis][spread.exit_end] += particles * weight;
+            }
+            int a = 0;  // next shift, x fastest
+            while (a < D && ++shift[a] > stencil_[a].reach) {
+                shift[a] = -stencil_[a].reach;
+                ++a;
+            }
+            if (a == D) break;
+        }
+    }
+    diagnostics.drag_work[cell] = totals.drag_work;
+    LumpState<D>::put(diagnostics.fluid_force, cell, fluid_force);
+    return totals;
+}
+
+// Cell totals enter the run's totals in cell order, whatever the thread count.
+template <int D>
+static void accumulate(Totals& totals, const CellTotals<D>& cell) {
+    totals.drag_work += cell.drag_work;
+    totals.collision_work += cell.collision_work;
+    for (int a = 0; a < D; ++a)
+        for (int e = 0; e < 2; ++e) totals.particles_out[a][e] += cell.out[a][e];
+}
+
+template <int D>
+void Simulation<D>::recombine_cell(long cell, const PieceSums<D>& sums, const NormalSums<D>* normal) {
+    if (sums.count == 0) {
+        if (next_.count[cell] != 0) next_.clear_cell(cell);  // count 0 implies all 0
+        return;
+    }
+    const LumpMoments<D> lump = finish(sums, Vec<D>(0.5 * lattice_.spacing));
+    if (!std::isfinite(lump.count) || !std::isfinite(lump.rms_speed) || !finite(lump.mean) ||
+        !lump.covariance.allFinite() || !finite(lump.offset))
+        fail(LPM_ERROR_NUMERICAL, "a non-finite value arose in cell ", cell, " during step ",
+             static_cast<long>(now_.totals.steps) + 1, " (the step was rolled back)");
+    store(next_, cell, lump, disperse(lump), normal ? normal->normal(sums) : Vec<D>::Zero());
+}
+
+template <int D>
+void Simulation<D>::step_once() {
+    const long cells = lattice_.size();
     StepDiagnostics<D>& diagnostics = next_diagnostics_;
     std::fill(diagnostics.drag_work.begin(), diagnostics.drag_work.end(), 0.0);
-    if (config.collisions) {
+    if (config_.collisions) {
         std::fill(diagnostics.collision_work.begin(), diagnostics.collision_work.end(), 0.0);
         std::fill(diagnostics.collision_count.begin(), diagnostics.collision_count.end(), 0.0);
     }
-    if (track_normal_) std::fill(normal_sums_.begin(), normal_sums_.end(), NormalSums<D>{});
     for (auto& f : diagnostics.fluid_force) std::fill(f.begin(), f.end(), 0.0);
     Totals totals = now_.totals;
-
     const LumpState<D>& from = now_.lumps;
-    for (long cell = 0; cell < cells; ++cell) {
-        const double count = from.count[cell];
-        if (!(count > 0)) continue;
-        const std::array<long, D> source = lattice_.coordinates(cell);
-        const Vec<D> offset = from.get(from.offset, cell);
-        const Vec<D> lump_velocity = from.get(from.velocity, cell);
-        const Vec<D> fluid = from.get(host_.fluid_velocity, cell);
-        const double phi = config.drag == Drag::Hindered ? volume_fraction(count) : 0.0;
-        const double lump_tau = drag_on ? relaxation_time(config, (lump_velocity - fluid).norm(), phi) : INFINITY;
-        double drag_work = 0;
-        Vec<D> fluid_force = Vec<D>::Zero();
-        QuasiParticles<D> quasi;
-        quasi.size = from.slots;
-        for (int k = 0; k < from.slots; ++k) {
-            quasi.fraction[k] = from.fraction[from.slot(cell, k)];
-            quasi.velocity[k] = from.quasi(cell, k);
-        }
-        // 1. collisions [MODEL §4]: rewrite the cell's quasi-particles
-        if (config.collisions) {
-            const CollisionOutcome outcome = collide(quasi, cell);
-            diagnostics.collision_work[cell] = outcome.work;
-            diagnostics.collision_count[cell] = outcome.colliding;
-            totals.collision_work += outcome.work;
-        }
-        for (int k = 0; k < quasi.size; ++k) {
-            const double particles = count * quasi.fraction[k];
-            if (!(particles > 0)) continue;
-            const Vec<D> c = quasi.velocity[k];
-            // 2. forces [2.8, 2.9]
-            const double tau = drag_on && quasi_basis ? relaxation_time(config, (c - fluid).norm(), phi) : lump_tau;
-            if (check_stability && dt > 2.0 * tau)
-                fail(LPM_ERROR_UNSTABLE, "integrator = euler is unstable here: time.dt = ", dt,
-                     " s > 2 tau_p = ", 2.0 * tau, " s in cell ", cell,
-                     " (tau_p depends on the slip velocity); use integrator = exponential or a smaller step");
-            const Kick<D> kicked = kick<D>(config.integrator, c, quasi_basis ? c : lump_velocity,
-                                           fluid, acceleration, tau, dt);
-            if (drag_on) {
-                // [4.3] W = -(m_p M / tau_p) (c - u) . s, with s full or its force-driven part (A6)
-                const Vec<D> s = force_displacement_only ? Vec<D>(kicked.displacement - c * dt)
-                                                         : kicked.displacement;
-                drag_work += -(mass * particles / tau) * (c - fluid).dot(s);
-                fluid_force -= mass * particles * kicked.drag_impulse / dt;
-            }
-            if (!kicked.displacement.allFinite() || !kicked.velocity_change.allFinite())
-                fail(LPM_ERROR_NUMERICAL, "a non-finite velocity or displacement arose in cell ", cell,
-                     " during step ", totals.steps + 1, " (the step was rolled back)");
-            for (int a = 0; a < D; ++a)  // cell counts beyond 2^52 are not representable
-                if (!(std::fabs(kicked.displacement[a]) < kMaxJumpCells * lattice_.spacing[a]))
-                    fail(LPM_ERROR_NUMERICAL, "a displacement of ", kicked.displacement[a], " m (more than 2^52 cells) arose in cell ",
-                         cell, " during step ", totals.steps + 1, " (the step was rolled back)");
-            // 3. displacement and boundaries [2.10], [MODEL §6]
-            const Landing<D> landing = boundaries_.land(source, offset, kicked.displacement,
-                                                        c + kicked.velocity_change);
-            if (!landing.inside) {
-                totals.particles_out[landing.exit_axis][landing.exit_end] += particles;
-                continue;
-            }
-            if (!config.diffusion) {
-                deposit(landing, particles);
-                continue;
-            }
-            // 4. diffusion [MODEL §5]: the landed piece spread over whole-cell shifts, each shift
-            // moved like any displacement (walls, open sides, solid cells)
-            const std::array<long, D> landed = lattice_.coordinates(landing.cell);
-            std::array<int, D> shift;
-            shift.fill(0);
-            for (int a = 0; a < D; ++a) shift[a] = -stencil_[a].reach;
-            for (;;) {
-                double weight = 1;
-                Vec<D> jump;
-                for (int a = 0; a < D; ++a) {
-                    weight *= stencil_[a].at(shift[a]);
-                    jump[a] = shift[a] * lattice_.spacing[a];
-                }
-                if (weight > 0) {
-                    const Landing<D> spread = jump.isZero(0) ? landing
-                                                             : boundaries_.land(landed, landing.offset, jump, landing.velocity);
-                    if (spread.inside) deposit(spread, particles * weight);
-                    else totals.particles_out[spread.exit_axis][spread.exit_end] += particles * weight;
-                }
-                int a = 0;  // next shift, x fastest
-                while (a < D && ++shift[a] > stencil_[a].reach) {
-                    shift[a] = -stencil_[a].reach;
-                    ++a;
-                }
-                if (a == D) break;
-            }
-        }
-        diagnostics.drag_work[cell] = drag_work;
-        LumpState<D>::put(diagnostics.fluid_force, cell, fluid_force);
-        totals.drag_work += drag_work;
-    }
-    // 5. recombination [2.11-2.18]
-    const Vec<D> half = 0.5 * lattice_.spacing;
-    for (long cell = 0; cell < cells; ++cell) {
-        const PieceSums<D>& sums = sums_[cell];
-        if (sums.count == 0) {
-            if (next_.count[cell] != 0) next_.clear_cell(cell);  // count 0 implies all 0
-            continue;
-        }
-        const LumpMoments<D> lump = finish(sums, half);
-        if (!std::isfinite(lump.count) || !std::isfinite(lump.rms_speed) || !finite(lump.mean) ||
-            !lump.covariance.allFinite() || !finite(lump.offset))
-            fail(LPM_ERROR_NUMERICAL, "a non-finite value arose in cell ", cell,
-                 " during step ", totals.steps + 1, " (the step was rolled back)");
-        store(next_, cell, lump, disperse(lump), track_normal_ ? normal_sums_[cell].normal(sums) : Vec<D>::Zero());
+
+    if (threads_ <= 1) {
+        // one thread: pieces go straight into the sums of their target cells, in canonical order
+        std::fill(sums_.begin(), sums_.end(), PieceSums<D>{});
+        if (track_normal_) std::fill(normal_sums_.begin(), normal_sums_.end(), NormalSums<D>{});
+        auto emit = [&](const Landing<D>& landing, double particles) {
+            sums_[landing.cell].add(particles, landing.velocity, landing.offset);
+            if (track_normal_) normal_sums_[landing.cell].add(particles, landing.offset);
+        };
+        for (long cell = 0; cell < cells; ++cell)
+            if (from.count[cell] > 0) accumulate(totals, advance_cell(cell, diagnostics, emit));
+        // 5. recombination [2.11-2.18]
+        for (long cell = 0; cell < cells; ++cell)
+            recombine_cell(cell, sums_[cell], track_normal_ ? &normal_sums_[cell] : nullptr);
+    } else {
+        step_parallel(totals);
     }
     if (!std::isfinite(totals.drag_work) || !std::isfinite(totals.collision_work))
         fail(LPM_ERROR_NUMERICAL, "the drag or collision work became non-finite during step ", totals.steps + 1);
     totals.steps += 1;
-    totals.time = totals.steps * dt;
+    totals.time = totals.steps * config_.dt;
     // commit
     std::swap(now_.lumps, next_);
     std::swap(now_.diagnostics, next_diagnostics_);
     now_.totals = totals;
 }
 
+// Several threads, the same bits: each thread advances a contiguous range of source cells and
+// keeps its pieces in order; the pieces are then sorted by target cell with a stable counting
+// sort (thread ranges are in cell order, so each target cell sees its pieces in the canonical
+// order), and the target cells are recombined in parallel. Totals are summed per cell, then in
+// cell order. The first failure in cell order is the one reported.
 template <int D>
-void Simulation<D>::deposit(const Landing<D>& landing, double particles) {
-    sums_[landing.cell].add(particles, landing.velocity, landing.offset);
-    if (track_normal_) normal_sums_[landing.cell].add(particles, landing.offset);
+void Simulation<D>::step_parallel(Totals& totals) {
+    const long cells = lattice_.size();
+    const int threads = threads_;
+    StepDiagnostics<D>& diagnostics = next_diagnostics_;
+    const LumpState<D>& from = now_.lumps;
+    pieces_.resize(static_cast<std::size_t>(threads));
+    cell_totals_.resize(static_cast<std::size_t>(cells));
+    std::vector<long> failed_at(static_cast<std::size_t>(threads), -1);
+    std::vector<std::unique_ptr<Error>> failure(static_cast<std::size_t>(threads));
+
+    #pragma omp parallel num_threads(threads)
+    {
+        const int t = thread_index();
+        const long begin = cells * t / threads, end = cells * (t + 1) / threads;
+        std::vector<Piece<D>>& mine = pieces_[static_cast<std::size_t>(t)];
+        mine.clear();
+        try {
+            auto emit = [&](const Landing<D>& landing, double particles) {
+                mine.push_back({landing.cell, particles, landing.velocity, landing.offset});
+            };
+            for (long cell = begin; cell < end; ++cell)
+                if (from.count[cell] > 0) cell_totals_[static_cast<std::size_t>(cell)] = advance_cell(cell, diagnostics, emit);
+        } catch (const Error& error) {
+            failure[static_cast<std::size_t>(t)] = std::make_unique<Error>(error);
+        } catch (...) {
+            failure[static_cast<std::size_t>(t)] = std::make_unique<Error>(LPM_ERROR_INTERNAL, "a thread of the step failed");
+        }
+    }
+    for (auto& f : failure)
+        if (f) throw *f;  // thread ranges are in cell order: the first is the lowest cell
+    for (long cell = 0; cell < cells; ++cell)
+        if (from.count[cell] > 0) accumulate(totals, cell_totals_[static_cast<std::size_t>(cell)]);
+
+    // stable counting sort of the pieces by target cell
+    starts_.assign(static_cast<std::size_t>(cells) + 1, 0);
+    for (const auto& mine : pieces_)
+        for (const Piece<D>& piece : mine) ++starts_[static_cast<std::size_t>(piece.cell) + 1];
+    for (long cell = 0; cell < cells; ++cell) starts_[cell + 1] += starts_[cell];
+    sorted_.resize(starts_.back());
+    {
+        std::vector<std::size_t> next(starts_.begin(), starts_.end() - 1);
+        for (const auto& mine : pieces_)
+            for (const Piece<D>& piece : mine) sorted_[next[static_cast<std::size_t>(piece.cell)]++] = piece;
+    }
+    // 5. recombination [2.11-2.18], target cells in parallel
+    #pragma omp parallel num_threads(threads)
+    {
+        const int t = thread_index();
+        const long begin = cells * t / threads, end = cells * (t + 1) / threads;
+        try {
+            for (long cell = begin; cell < end; ++cell) {
+                PieceSums<D> sums;
+                NormalSums<D> normal;
+                for (std::size_t i = starts_[cell]; i < starts_[cell + 1]; ++i) {
+                    const Piece<D>& piece = sorted_[i];
+                    sums.add(piece.particles, piece.velocity, piece.offset);
+                    if (track_normal_) normal.add(piece.particles, piece.offset);
+                }
+                recombine_cell(cell, sums, track_normal_ ? &normal : nullptr);
+            }
+        } catch (const Error& error) {
+            failure[static_cast<std::size_t>(t)] = std::make_unique<Error>(error);
+        } catch (...) {
+            failure[static_cast<std::size_t>(t)] = std::make_unique<Error>(LPM_ERROR_INTERNAL, "a thread of the step failed");
+        }
+    }
+    for (auto& f : failure)
+        if (f) throw *f;
 }
+
 
 template <int D>
 CollisionOutcome Simulation<D>::collide(QuasiParticles<D>& quasi, long cell) const {

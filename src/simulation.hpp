@@ -44,6 +44,23 @@ std::unique_ptr<SimulationBase> make_simulation(const Scene& scene);
 std::vector<std::uint8_t> save_checkpoint(const SimulationBase& simulation);
 std::unique_ptr<SimulationBase> load_checkpoint(const void* buffer, std::size_t size);
 
+// A piece on its way to recombination (the parallel step sorts them by target cell).
+template <int D>
+struct Piece {
+    long cell;
+    double particles;
+    Vec<D> velocity;
+    Vec<D> offset;
+};
+
+// What one source cell adds to the run's totals in one step.
+template <int D>
+struct CellTotals {
+    double drag_work = 0;
+    double collision_work = 0;
+    std::array<std::array<double, 2>, D> out{};
+};
+
 template <int D>
 class Simulation final : public SimulationBase {
 public:
@@ -69,12 +86,14 @@ private:
     };
 
     void step_once();
+    void step_parallel(Totals& totals);
+    template <class Emit>
+    CellTotals<D> advance_cell(long cell, StepDiagnostics<D>& diagnostics, Emit&& emit) const;
+    void recombine_cell(long cell, const PieceSums<D>& sums, const NormalSums<D>* normal);
     QuasiParticles<D> disperse(const LumpMoments<D>& lump) const;
     void store(LumpState<D>& lumps, long cell, const LumpMoments<D>& lump,
                const QuasiParticles<D>& quasi, const Vec<D>& normal) const;
     CollisionOutcome collide(QuasiParticles<D>& quasi, long cell) const;
-    // 5. recombination: a piece enters the sums of the cell it landed in
-    void deposit(const Landing<D>& landing, double particles);
     double volume_fraction(double count) const;
 
     Scene scene_;
@@ -91,6 +110,12 @@ private:
     CollisionLaw law_;
     bool track_normal_ = false;
     std::array<DiffusionStencil, D> stencil_;  // per axis, when diffusion is on
+    int threads_ = 1;
+    // scratch of the parallel step
+    std::vector<std::vector<Piece<D>>> pieces_;  // per thread, in canonical order
+    std::vector<CellTotals<D>> cell_totals_;
+    std::vector<std::size_t> starts_;           // first sorted piece of each target cell
+    std::vector<Piece<D>> sorted_;
 };
 
 }  // namespace lpm

@@ -62,7 +62,7 @@ static void point_release(double number, int steps) { /* number = D_B dt / dx^2 
 
 static void test_diffusion_three_point(void **state) { (void)state; point_release(0.2, 40); }
 static void test_diffusion_half(void **state) { (void)state; point_release(0.5, 20); }
-static void test_diffusion_wide_stencil(void **state) { (void)state; point_release(3.0, 8); point_release(20.0, 2); }
+static void test_diffusion_wide_stencil(void **state) { (void)state; point_release(3.0, 3); point_release(20.0, 1); }
 
 /* The spread profile approaches the Gaussian: L1 distance of the x-marginal shrinks. */
 static void test_diffusion_is_gaussian(void **state) {

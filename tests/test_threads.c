@@ -69,8 +69,62 @@ static void test_concurrent_equals_sequential(void **state) {
     lpm_sim_destroy(a); lpm_sim_destroy(b); lpm_sim_destroy(a2); lpm_sim_destroy(b2);
 }
 
+/* The `threads` parameter changes nothing but the speed: 1, 2, 3 and 5 threads give the same
+ * bits, with every stage on (collisions, drag, gravity, diffusion, walls, open sides, solids). */
+static lpm_sim *every_stage(int threads, const char *model) {
+    lpm_scene *scene = make_scene(37, 23, 0.05, 0.05, 0.02);
+    set_real(scene, "threads", threads);
+    set_text(scene, "collisions", "on");
+    set_text(scene, "collision.model", model);
+    set_text(scene, "drag", "schiller-naumann");
+    set_text(scene, "gravity", "on");
+    set_text(scene, "diffusion", "on");
+    set_real(scene, "diffusion.coefficient", 1e-3);
+    set_text(scene, "boundary.ylo", "wall");
+    set_text(scene, "boundary.xlo", "periodic");
+    set_text(scene, "boundary.xhi", "periodic");
+    lpm_sim *sim = make_sim(scene);
+    lpm_scene_destroy(scene);
+    double solid[37 * 23] = {0};
+    for (int j = 3; j < 7; ++j) solid[18 + 37 * j] = 1;
+    OK(lpm_sim_set_field(sim, "solid", 37 * 23, solid));
+    enum { COUNT = 4000 };
+    static __thread double x[COUNT], y[COUNT], vx[COUNT], vy[COUNT];
+    uint64_t seed = 17;
+    for (int p = 0; p < COUNT; ++p) {
+        do {
+            x[p] = 1.85 * test_random(&seed);
+            y[p] = 0.4 + 0.7 * test_random(&seed);
+        } while (solid[(int)(x[p] / 0.05) + 37 * (int)(y[p] / 0.05)]);
+        vx[p] = test_random(&seed) - 0.5;
+        vy[p] = test_random(&seed) - 0.5;
+    }
+    OK(lpm_sim_add_particles(sim, COUNT, x, y, NULL, vx, vy, NULL));
+    return sim;
+}
+
+static void test_thread_count_changes_no_bit(void **state) {
+    (void)state;
+    const char *models[] = {"paper", "kinetic"};
+    for (int m = 0; m < 2; ++m) {
+        lpm_sim *one = every_stage(1, models[m]);
+        OK(lpm_sim_step(one, 30));
+        size_t length = 0;
+        const int counts[] = {2, 3, 5};
+        for (int k = 0; k < 3; ++k) {
+            lpm_sim *many = every_stage(counts[k], models[m]);
+            OK(lpm_sim_step(many, 30));
+            double *expected = snapshot(one, &length);
+            assert_unchanged(many, expected, length);
+            lpm_sim_destroy(many);
+        }
+        lpm_sim_destroy(one);
+    }
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_thread_count_changes_no_bit),
         cmocka_unit_test(test_concurrent_equals_sequential),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
