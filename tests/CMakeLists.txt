@@ -97,3 +97,8 @@ if(Python3_Interpreter_FOUND AND NOT LPM_SANITIZE)
     ENVIRONMENT "LPM_LIBRARY=$<TARGET_FILE:lpm>;PYTHONPATH=${PROJECT_SOURCE_DIR}/bindings/python;PYTHONDONTWRITEBYTECODE=1"
     PASS_REGULAR_EXPRESSION "seed 1: n = 0.28332538522042161")
 endif()
+
+# The benchmark's smoke run (no timing is asserted anywhere).
+if(LPM_BUILD_EXAMPLES)
+  add_test(NAME benchmark_smoke COMMAND step_benchmark --smoke)
+endif()

@@ -1,0 +1,240 @@
+/* The step benchmark behind docs/performance.md.
+ *
+ *   step_benchmark [--sizes 256,1024,2048] [--repeats R] [--steps S] [--docs FILE] [--smoke]
+ *
+ * For each lattice size, occupancy (100 % and 1 %) and effect set ({advection}, {+drag+gravity},
+ * {+collisions}, {+diffusion}), with 1 thread and with all cores: cell updates per second (median
+ * of R repeats of S steps), the stage costs as differences between effect sets, and the cost of
+ * effects that are switched off (a scene naming every disabled effect's parameters against the
+ * bare scene). In the same run: the machine's memory bandwidth (STREAM triad), the bytes a step
+ * must move per cell update and the fraction of that roofline reached; the paper's reference
+ * experiment per realisation; and a particle tracker on the same physics. --smoke: tiny sizes,
+ * one repeat, no docs (for CI). */
+#include "experiment.h"
+#include "tracker.h"
+
+#include <lpm/lpm.h>
+
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static double now(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+static int compare(const void *a, const void *b) {
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median(double *v, int n) {
+    qsort(v, (size_t)n, sizeof *v, compare);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+#define CHECK(call)                                                                                \
+    do {                                                                                           \
+        lpm_status s_ = (call);                                                                    \
+        if (s_ != LPM_OK) {                                                                        \
+            fprintf(stderr, "step_benchmark: %s: %s\n", #call, lpm_last_error());                  \
+            exit(1);                                                                               \
+        }                                                                                          \
+    } while (0)
+
+/* STREAM triad a = b + s c over arrays far larger than the caches: bytes moved per second. */
+static double triad_bandwidth(void) {
+    const size_t n = 32u << 20; /* 3 x 256 MiB */
+    double *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b), *c = malloc(n * sizeof *c);
+    if (!a || !b || !c) exit(1);
+    for (size_t i = 0; i < n; ++i) { a[i] = 0; b[i] = 1; c[i] = 2; }
+    double best = 0;
+    for (int r = 0; r < 5; ++r) {
+        const double t0 = now();
+        for (size_t i = 0; i < n; ++i) a[i] = b[i] + 3.0 * c[i];
+        const double t = now() - t0;
+        const double rate = 3.0 * n * sizeof(double) / t; /* STREAM counts 3 arrays */
+        if (rate > best) best = rate;
+    }
+    volatile double sink = a[n / 2];
+    (void)sink;
+    free(a); free(b); free(c);
+    return best;
+}
+
+enum { ADVECTION, DRAG, COLLISIONS, DIFFUSION, OFF_NAMED, SETS };
+static const char *set_names[SETS] = {"advection", "+drag+gravity", "+collisions", "+diffusion", "advection, others named but off"};
+
+static lpm_sim *make(int n, int set, int threads, double occupancy) {
+    lpm_scene *scene = NULL;
+    CHECK(lpm_scene_create(&scene));
+    CHECK(lpm_scene_set_real(scene, "lattice.nx", n));
+    CHECK(lpm_scene_set_real(scene, "lattice.ny", n));
+    CHECK(lpm_scene_set_real(scene, "lattice.dx", 0.01));
+    CHECK(lpm_scene_set_real(scene, "lattice.dy", 0.01));
+    CHECK(lpm_scene_set_real(scene, "time.dt", 0.01));
+    CHECK(lpm_scene_set_real(scene, "particle.diameter", 1e-3));
+    CHECK(lpm_scene_set_real(scene, "particle.density", 2500));
+    CHECK(lpm_scene_set_real(scene, "threads", threads));
+    const char *sides[] = {"boundary.xlo", "boundary.xhi", "boundary.ylo", "boundary.yhi"};
+    for (int s = 0; s < 4; ++s) CHECK(lpm_scene_set(scene, sides[s], "periodic"));
+    if (set >= DRAG && set != OFF_NAMED) {
+        CHECK(lpm_scene_set(scene, "drag", "stokes"));
+        CHECK(lpm_scene_set(scene, "gravity", "on"));
+        CHECK(lpm_scene_set_real(scene, "gravity.y", -0.5));
+    }
+    if (set >= COLLISIONS && set != OFF_NAMED) CHECK(lpm_scene_set(scene, "collisions", "on"));
+    if (set == DIFFUSION) {
+        CHECK(lpm_scene_set(scene, "diffusion", "on"));
+        CHECK(lpm_scene_set_real(scene, "diffusion.coefficient", 0.2 * 1e-4 / 0.01)); /* D dt/dx^2 = 0.2 */
+    }
+    if (set == OFF_NAMED) { /* every other effect's parameters given, the effects off */
+        CHECK(lpm_scene_set(scene, "drag", "off"));
+        CHECK(lpm_scene_set(scene, "gravity", "off"));
+        CHECK(lpm_scene_set(scene, "collisions", "off"));
+        CHECK(lpm_scene_set(scene, "diffusion", "off"));
+        CHECK(lpm_scene_set_real(scene, "diffusion.coefficient", 1e-3));
+        CHECK(lpm_scene_set_real(scene, "collision.restitution", 0.5));
+        CHECK(lpm_scene_set_real(scene, "drag.tau", 0.1));
+    }
+    lpm_sim *sim = NULL;
+    CHECK(lpm_sim_create(scene, &sim));
+    lpm_scene_destroy(scene);
+    /* two parcels per occupied cell with different velocities (so sigma > 0 and collisions
+     * happen), moving about 0.3 cells per step */
+    const size_t cells = (size_t)n * n;
+    size_t occupied = 0;
+    double *x = malloc(2 * cells * sizeof *x), *y = malloc(2 * cells * sizeof *y);
+    double *vx = malloc(2 * cells * sizeof *vx), *vy = malloc(2 * cells * sizeof *vy), *w = malloc(2 * cells * sizeof *w);
+    uint64_t seed = 5;
+    for (size_t c = 0; c < cells; ++c) {
+        seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+        if ((double)(seed >> 11) * 0x1.0p-53 >= occupancy) continue;
+        for (int k = 0; k < 2; ++k) {
+            x[occupied] = ((double)(c % n) + 0.3 + 0.4 * k) * 0.01;
+            y[occupied] = ((double)(c / n) + 0.5) * 0.01;
+            vx[occupied] = k ? 0.25 : 0.35;
+            vy[occupied] = k ? -0.1 : 0.1;
+            w[occupied] = 3.0;
+            ++occupied;
+        }
+    }
+    CHECK(lpm_sim_add_parcels(sim, occupied, x, y, NULL, vx, vy, NULL, w));
+    free(x); free(y); free(vx); free(vy); free(w);
+    return sim;
+}
+
+/* Median seconds per step. */
+static double time_steps(lpm_sim *sim, int repeats, int steps) {
+    double t[16];
+    CHECK(lpm_sim_step(sim, 1)); /* warm up: scratch allocated, pages touched */
+    for (int r = 0; r < repeats; ++r) {
+        const double t0 = now();
+        CHECK(lpm_sim_step(sim, steps));
+        t[r] = (now() - t0) / steps;
+    }
+    return median(t, repeats);
+}
+
+int main(int argc, char **argv) {
+    int sizes[3] = {256, 1024, 2048}, nsizes = 3, repeats = 5, steps = 5, smoke = 0;
+    const char *docs = "docs/performance.md";
+    for (int a = 1; a < argc; ++a) {
+        if (!strcmp(argv[a], "--smoke")) { smoke = 1; continue; }
+        if (a + 1 >= argc) return 2;
+        if (!strcmp(argv[a], "--repeats")) repeats = atoi(argv[++a]);
+        else if (!strcmp(argv[a], "--steps")) steps = atoi(argv[++a]);
+        else if (!strcmp(argv[a], "--docs")) docs = argv[++a];
+        else if (!strcmp(argv[a], "--sizes")) {
+            nsizes = 0;
+            for (char *tok = strtok(argv[++a], ","); tok && nsizes < 3; tok = strtok(NULL, ",")) sizes[nsizes++] = atoi(tok);
+        } else return 2;
+    }
+    if (smoke) { sizes[0] = 64; nsizes = 1; repeats = 1; steps = 2; }
+    if (repeats > 16) repeats = 16;
+    const int cores = 0; /* threads = 0: all cores */
+    const double bandwidth = smoke ? 1 : triad_bandwidth();
+    FILE *md = smoke ? stdout : fopen(docs, "w");
+    if (!md) return 1;
+    fprintf(md, "# Performance\n\nGenerated by `step_benchmark --repeats %d --steps %d --sizes ...` (bench/step_benchmark.c) "
+                "on this project's 2-core machine; do not edit. Medians of %d repeats of %d steps, after one warm-up step.\n\n",
+            repeats, steps, repeats, steps);
+    if (!smoke)
+        fprintf(md, "Memory bandwidth (STREAM triad, best of 5, one thread): **%.2f GB/s**.\n\n", bandwidth / 1e9);
+    fprintf(md, "| lattice | occupancy | effects | threads | s/step | Mcell-updates/s | speed-up |\n|---|---|---|---|---|---|---|\n");
+    double advection_1024 = 0, drag_1024 = 0, collisions_1024_1 = 0, speedup_2048 = 0;
+    for (int si = 0; si < nsizes; ++si) {
+        const int n = sizes[si];
+        for (int occ = 0; occ < 2; ++occ) {
+            const double occupancy = occ ? 0.01 : 1.0;
+            double t_set[SETS][2];
+            for (int set = 0; set < SETS; ++set)
+                for (int th = 0; th < 2; ++th) {
+                    if (set == OFF_NAMED && th == 1) { t_set[set][th] = 0; continue; }
+                    lpm_sim *sim = make(n, set, th ? cores : 1, occupancy);
+                    const double t = time_steps(sim, repeats, steps);
+                    lpm_sim_destroy(sim);
+                    t_set[set][th] = t;
+                    const double rate = (double)n * n / t; /* lattice cells per second */
+                    fprintf(md, "| %d² | %g %% | %s | %s | %.4g | %.1f | %s |\n", n, 100 * occupancy, set_names[set],
+                            th ? "all" : "1", t, rate / 1e6, th ? "" : "");
+                    if (th) fprintf(md, "| | | | | | | %.2f× |\n", t_set[set][0] / t);
+                    fflush(md);
+                    if (n == 1024 && occ == 0 && th == 0 && set == ADVECTION) advection_1024 = t;
+                    if (n == 1024 && occ == 0 && th == 0 && set == DRAG) drag_1024 = t;
+                    if (n == 1024 && occ == 0 && th == 0 && set == COLLISIONS) collisions_1024_1 = t;
+                    if (n == 2048 && occ == 0 && th == 1 && set == COLLISIONS) speedup_2048 = t_set[set][0] / t;
+                    fprintf(stderr, "%d %g %s %d: %.4g s/step\n", n, occupancy, set_names[set], th, t);
+                }
+            fprintf(md, "| %d² | %g %% | stage costs, 1 thread: drag+gravity %.3g s, collisions %.3g s, diffusion %.3g s; "
+                        "disabled effects named: %+.1f %% | | | | |\n",
+                    n, 100 * occupancy, t_set[DRAG][0] - t_set[ADVECTION][0], t_set[COLLISIONS][0] - t_set[DRAG][0],
+                    t_set[DIFFUSION][0] - t_set[COLLISIONS][0], 100 * (t_set[OFF_NAMED][0] / t_set[ADVECTION][0] - 1));
+        }
+    }
+    /* the roofline: bytes a step must move per cell update, from the state layout */
+    const double state = 8.0 * (1 + 2 + 2 + 2 + 3 + 3 + 6);  /* N, ds, v-bar, V, Sigma, q_k, c_k (3 slots) */
+    const double bytes = 2 * state /* read now, write next */ + 8.0 * (1 + 2 + 2) /* diagnostics written */
+                         + 8.0 * 2 /* fluid velocity read */ + 2 * 8.0 * 13 /* sums written and read */;
+    if (!smoke) {
+        fprintf(md, "\n## Roofline\n\nA step must at least read the state (%.0f bytes per cell with 3 quasi-particle "
+                    "slots) and the fluid velocity, write the next state and the diagnostics, and write and read "
+                    "the recombination sums: about **%.0f bytes per cell update**. At %.2f GB/s that bounds one "
+                    "core at %.1f Mcell-updates/s.\n\n", state, bytes, bandwidth / 1e9, bandwidth / bytes / 1e6);
+        if (advection_1024 > 0)
+            fprintf(md, "At 1024², 100 %%, one thread: advection %.1f Mcell-updates/s = **%.0f %%** of the roofline; "
+                        "drag+gravity %.1f = **%.0f %%**; with collisions %.1f Mcell-updates/s (target 10 per core). "
+                        "Speed-up on all cores at 2048² with collisions: **%.2f×** (target 1.8×).\n\n",
+                    1024.0 * 1024 / advection_1024 / 1e6, 100 * bytes * 1024.0 * 1024 / advection_1024 / bandwidth,
+                    1024.0 * 1024 / drag_1024 / 1e6, 100 * bytes * 1024.0 * 1024 / drag_1024 / bandwidth,
+                    1024.0 * 1024 / collisions_1024_1 / 1e6, speedup_2048);
+    }
+    /* the reference experiment and the tracker */
+    hs_settings settings = hs_default_settings();
+    double t_ref[16];
+    for (int r = 0; r < repeats; ++r) {
+        hs_result result;
+        const double t0 = now();
+        if (hs_realisation(&settings, 1 + (uint64_t)r, &result) != LPM_OK) return 1;
+        t_ref[r] = now() - t0;
+    }
+    const double reference = median(t_ref, repeats);
+    double t_track[16];
+    for (int r = 0; r < repeats; ++r) t_track[r] = tracker_step_time(28900, 10);
+    const double tracked = median(t_track, repeats);
+    fprintf(md, "\n## The paper's experiment and a particle tracker\n\n"
+                "- The reference scene's whole one-step experiment (scene and simulation created, 28 900 particles "
+                "binned, one step with collisions, four fields read, the class fit): **%.1f ms per realisation** "
+                "(target 20 ms).\n"
+                "- The reference particle tracker (bench/tracker.c) on the same physics (28 900 particles, Stokes drag, "
+                "exact exponential update, no collisions): %.3f ms per step = %.3f ms per simulated second at dt = 1 s.\n",
+            1e3 * reference, 1e3 * tracked, 1e3 * tracked);
+    if (!smoke) fclose(md);
+    printf("%s\n", smoke ? "smoke run done" : docs);
+    return 0;
+}
