@@ -241,11 +241,11 @@ void Simulation<D>::step(int steps) {
         step_once();  // transactional by itself: writes scratch, swaps at the end
         return;
     }
-    Everything before = now_;
+    backup_ = now_;  // copy assignment reuses the backup's storage: no allocation after the first call
     try {
         for (int s = 0; s < steps; ++s) step_once();
     } catch (...) {
-        now_ = std::move(before);
+        std::swap(now_, backup_);
         throw;
     }
 }
@@ -458,16 +458,33 @@ void Simulation<D>::step_parallel(Totals& totals) {
     for (long cell = 0; cell < cells; ++cell)
         if (from.count[cell] > 0) accumulate(totals, cell_totals_[static_cast<std::size_t>(cell)]);
 
-    // stable counting sort of the pieces by target cell
-    starts_.assign(static_cast<std::size_t>(cells) + 1, 0);
-    for (const auto& mine : pieces_)
-        for (const Piece<D>& piece : mine) ++starts_[static_cast<std::size_t>(piece.cell) + 1];
-    for (long cell = 0; cell < cells; ++cell) starts_[cell + 1] += starts_[cell];
-    sorted_.resize(starts_.back());
+    // stable counting sort of the pieces by target cell: per-thread histograms, then each thread
+    // scatters its own pieces behind those of the threads before it
+    histogram_.resize(static_cast<std::size_t>(threads));
+    starts_.resize(static_cast<std::size_t>(cells) + 1);
+    #pragma omp parallel num_threads(threads)
     {
-        std::vector<std::size_t> next(starts_.begin(), starts_.end() - 1);
-        for (const auto& mine : pieces_)
-            for (const Piece<D>& piece : mine) sorted_[next[static_cast<std::size_t>(piece.cell)]++] = piece;
+        const int t = thread_index();
+        std::vector<std::size_t>& mine = histogram_[static_cast<std::size_t>(t)];
+        mine.assign(static_cast<std::size_t>(cells), 0);
+        for (const Piece<D>& piece : pieces_[static_cast<std::size_t>(t)]) ++mine[static_cast<std::size_t>(piece.cell)];
+        #pragma omp barrier
+        #pragma omp single
+        {
+            std::size_t running = 0;  // histogram_[t][cell] becomes thread t's first slot in cell
+            for (long cell = 0; cell < cells; ++cell) {
+                starts_[static_cast<std::size_t>(cell)] = running;
+                for (int u = 0; u < threads; ++u) {
+                    std::size_t& slot = histogram_[static_cast<std::size_t>(u)][static_cast<std::size_t>(cell)];
+                    const std::size_t count = slot;
+                    slot = running;
+                    running += count;
+                }
+            }
+            starts_[static_cast<std::size_t>(cells)] = running;
+            sorted_.resize(running);
+        }
+        for (const Piece<D>& piece : pieces_[static_cast<std::size_t>(t)]) sorted_[mine[static_cast<std::size_t>(piece.cell)]++] = piece;
     }
     // 5. recombination [2.11-2.18], target cells in parallel
     #pragma omp parallel num_threads(threads)

@@ -115,6 +115,8 @@ private:
     std::vector<std::vector<Piece<D>>> pieces_;  // per thread, in canonical order
     std::vector<CellTotals<D>> cell_totals_;
     std::vector<std::size_t> starts_;           // first sorted piece of each target cell
+    std::vector<std::vector<std::size_t>> histogram_;  // per thread: pieces per target cell
+    Everything backup_;                          // the state at the start of a multi-step call
     std::vector<Piece<D>> sorted_;
 };
 
