@@ -65,6 +65,8 @@ Simulation<D>::Simulation(const Scene& scene, const Config& config)
     now_.diagnostics.resize(cells);
     next_.resize(cells, slots, track_normal_);
     next_diagnostics_.resize(cells);
+    parked_.lumps.resize(cells, slots, track_normal_);
+    parked_.diagnostics.resize(cells);
     sums_.assign(cells, PieceSums<D>{});
     if (track_normal_) normal_sums_.assign(cells, NormalSums<D>{});
     threads_ = resolve_threads(config.threads);
@@ -241,19 +243,22 @@ void Simulation<D>::step(int steps) {
         step_once();  // transactional by itself: writes scratch, swaps at the end
         return;
     }
-    backup_ = now_;  // copy assignment reuses the backup's storage: no allocation after the first call
+    // Rollback without copying: the state at the start of the call is parked in a third buffer
+    // that the remaining steps never write (they alternate between the other two).
+    const Totals totals_before = now_.totals;
+    step_once();  // transactional by itself; now the start state sits in next_
+    std::swap(next_, parked_.lumps);
+    std::swap(next_diagnostics_, parked_.diagnostics);
     try {
-        for (int s = 0; s < steps; ++s) step_once();
+        for (int s = 1; s < steps; ++s) step_once();
     } catch (...) {
-        std::swap(now_, backup_);
+        std::swap(now_.lumps, parked_.lumps);
+        std::swap(now_.diagnostics, parked_.diagnostics);
+        now_.totals = totals_before;
         throw;
     }
 }
 
-// Stages 1-4 of the step for one source cell [MODEL §2]: collisions, forces, displacement and
-// boundaries, diffusion. Every piece that lands is handed to emit(landing, particles) in the
-// canonical order (quasi-particle, then diffusion shift); the cell's diagnostics are written, its
-// contributions to the totals returned. Reads only the state at the start of the step.
 template <int D>
 template <class Emit>
 CellTotals<D> Simulation<D>::advance_cell(long cell, StepDiagnostics<D>& diagnostics, Emit&& emit) const {
@@ -419,99 +424,80 @@ void Simulation<D>::step_once() {
     now_.totals = totals;
 }
 
-// Several threads, the same bits: each thread advances a contiguous range of source cells and
-// keeps its pieces in order; the pieces are then sorted by target cell with a stable counting
-// sort (thread ranges are in cell order, so each target cell sees its pieces in the canonical
-// order), and the target cells are recombined in parallel. Totals are summed per cell, then in
-// cell order. The first failure in cell order is the one reported.
+// Several threads, the same bits. The lattice is cut into T contiguous bands of cells, the same
+// for sources and targets. Thread t advances the sources of band t in cell order and files each
+// landed piece under the band of its target cell; then thread u accumulates the pieces for band
+// u, taking them from band 0's sources first, then band 1's, ...: every target cell receives its
+// pieces in the canonical order (source cell, quasi-particle, shift), exactly as with one thread,
+// and no two threads touch the same sums. Totals are summed per cell, then in cell order. The
+// first failure in cell order is the one reported.
 template <int D>
 void Simulation<D>::step_parallel(Totals& totals) {
     const long cells = lattice_.size();
     const int threads = threads_;
     StepDiagnostics<D>& diagnostics = next_diagnostics_;
     const LumpState<D>& from = now_.lumps;
-    pieces_.resize(static_cast<std::size_t>(threads));
+    const std::size_t bands = static_cast<std::size_t>(threads);
+    pieces_.resize(bands * bands);  // pieces_[source band * T + target band]
     cell_totals_.resize(static_cast<std::size_t>(cells));
-    std::vector<long> failed_at(static_cast<std::size_t>(threads), -1);
-    std::vector<std::unique_ptr<Error>> failure(static_cast<std::size_t>(threads));
+    std::vector<std::unique_ptr<Error>> failure(bands);
+    bool any_failure = false;
+    auto band_begin = [&](long band) { return cells * band / threads; };
+    // the band of a cell: the t with band_begin(t) <= cell < band_begin(t + 1)
+    auto band_of = [&](long cell) {
+        long band = (cell * threads) / cells;
+        while (band + 1 < threads && band_begin(band + 1) <= cell) ++band;
+        while (band > 0 && band_begin(band) > cell) --band;
+        return static_cast<std::size_t>(band);
+    };
 
     #pragma omp parallel num_threads(threads)
     {
         const int t = thread_index();
-        const long begin = cells * t / threads, end = cells * (t + 1) / threads;
-        std::vector<Piece<D>>& mine = pieces_[static_cast<std::size_t>(t)];
-        mine.clear();
+        const std::size_t mine = static_cast<std::size_t>(t);
+        for (std::size_t u = 0; u < bands; ++u) pieces_[mine * bands + u].clear();
         try {
             auto emit = [&](const Landing<D>& landing, double particles) {
-                mine.push_back({landing.cell, particles, landing.velocity, landing.offset});
+                pieces_[mine * bands + band_of(landing.cell)].push_back(
+                    {landing.cell, particles, landing.velocity, landing.offset});
             };
-            for (long cell = begin; cell < end; ++cell)
+            for (long cell = band_begin(t); cell < band_begin(t + 1); ++cell)
                 if (from.count[cell] > 0) cell_totals_[static_cast<std::size_t>(cell)] = advance_cell(cell, diagnostics, emit);
         } catch (const Error& error) {
-            failure[static_cast<std::size_t>(t)] = std::make_unique<Error>(error);
+            failure[mine] = std::make_unique<Error>(error);
         } catch (...) {
-            failure[static_cast<std::size_t>(t)] = std::make_unique<Error>(LPM_ERROR_INTERNAL, "a thread of the step failed");
+            failure[mine] = std::make_unique<Error>(LPM_ERROR_INTERNAL, "a thread of the step failed");
         }
-    }
-    for (auto& f : failure)
-        if (f) throw *f;  // thread ranges are in cell order: the first is the lowest cell
-    for (long cell = 0; cell < cells; ++cell)
-        if (from.count[cell] > 0) accumulate(totals, cell_totals_[static_cast<std::size_t>(cell)]);
-
-    // stable counting sort of the pieces by target cell: per-thread histograms, then each thread
-    // scatters its own pieces behind those of the threads before it
-    histogram_.resize(static_cast<std::size_t>(threads));
-    starts_.resize(static_cast<std::size_t>(cells) + 1);
-    #pragma omp parallel num_threads(threads)
-    {
-        const int t = thread_index();
-        std::vector<std::size_t>& mine = histogram_[static_cast<std::size_t>(t)];
-        mine.assign(static_cast<std::size_t>(cells), 0);
-        for (const Piece<D>& piece : pieces_[static_cast<std::size_t>(t)]) ++mine[static_cast<std::size_t>(piece.cell)];
         #pragma omp barrier
         #pragma omp single
         {
-            std::size_t running = 0;  // histogram_[t][cell] becomes thread t's first slot in cell
-            for (long cell = 0; cell < cells; ++cell) {
-                starts_[static_cast<std::size_t>(cell)] = running;
-                for (int u = 0; u < threads; ++u) {
-                    std::size_t& slot = histogram_[static_cast<std::size_t>(u)][static_cast<std::size_t>(cell)];
-                    const std::size_t count = slot;
-                    slot = running;
-                    running += count;
-                }
+            for (const auto& f : failure) any_failure = any_failure || f != nullptr;
+        }  // (implicit barrier)
+        // 5. recombination [2.11-2.18] of this thread's band, pieces in canonical order
+        if (!any_failure) {
+            try {
+                const long begin = band_begin(t), end = band_begin(t + 1);
+                std::fill(sums_.begin() + begin, sums_.begin() + end, PieceSums<D>{});
+                if (track_normal_) std::fill(normal_sums_.begin() + begin, normal_sums_.begin() + end, NormalSums<D>{});
+                for (std::size_t source = 0; source < bands; ++source)
+                    for (const Piece<D>& piece : pieces_[source * bands + mine]) {
+                        sums_[piece.cell].add(piece.particles, piece.velocity, piece.offset);
+                        if (track_normal_) normal_sums_[piece.cell].add(piece.particles, piece.offset);
+                    }
+                for (long cell = begin; cell < end; ++cell)
+                    recombine_cell(cell, sums_[cell], track_normal_ ? &normal_sums_[cell] : nullptr);
+            } catch (const Error& error) {
+                failure[mine] = std::make_unique<Error>(error);
+            } catch (...) {
+                failure[mine] = std::make_unique<Error>(LPM_ERROR_INTERNAL, "a thread of the step failed");
             }
-            starts_[static_cast<std::size_t>(cells)] = running;
-            sorted_.resize(running);
-        }
-        for (const Piece<D>& piece : pieces_[static_cast<std::size_t>(t)]) sorted_[mine[static_cast<std::size_t>(piece.cell)]++] = piece;
-    }
-    // 5. recombination [2.11-2.18], target cells in parallel
-    #pragma omp parallel num_threads(threads)
-    {
-        const int t = thread_index();
-        const long begin = cells * t / threads, end = cells * (t + 1) / threads;
-        try {
-            for (long cell = begin; cell < end; ++cell) {
-                PieceSums<D> sums;
-                NormalSums<D> normal;
-                for (std::size_t i = starts_[cell]; i < starts_[cell + 1]; ++i) {
-                    const Piece<D>& piece = sorted_[i];
-                    sums.add(piece.particles, piece.velocity, piece.offset);
-                    if (track_normal_) normal.add(piece.particles, piece.offset);
-                }
-                recombine_cell(cell, sums, track_normal_ ? &normal : nullptr);
-            }
-        } catch (const Error& error) {
-            failure[static_cast<std::size_t>(t)] = std::make_unique<Error>(error);
-        } catch (...) {
-            failure[static_cast<std::size_t>(t)] = std::make_unique<Error>(LPM_ERROR_INTERNAL, "a thread of the step failed");
         }
     }
     for (auto& f : failure)
-        if (f) throw *f;
+        if (f) throw *f;  // bands are in cell order: the first is the lowest cell
+    for (long cell = 0; cell < cells; ++cell)
+        if (from.count[cell] > 0) accumulate(totals, cell_totals_[static_cast<std::size_t>(cell)]);
 }
-
 
 template <int D>
 CollisionOutcome Simulation<D>::collide(QuasiParticles<D>& quasi, long cell) const {

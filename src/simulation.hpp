@@ -112,12 +112,9 @@ private:
     std::array<DiffusionStencil, D> stencil_;  // per axis, when diffusion is on
     int threads_ = 1;
     // scratch of the parallel step
-    std::vector<std::vector<Piece<D>>> pieces_;  // per thread, in canonical order
+    std::vector<std::vector<Piece<D>>> pieces_;  // [source band][target band], in canonical order
     std::vector<CellTotals<D>> cell_totals_;
-    std::vector<std::size_t> starts_;           // first sorted piece of each target cell
-    std::vector<std::vector<std::size_t>> histogram_;  // per thread: pieces per target cell
-    Everything backup_;                          // the state at the start of a multi-step call
-    std::vector<Piece<D>> sorted_;
+    Everything parked_;  // a third state buffer: holds the start of a multi-step call
 };
 
 }  // namespace lpm

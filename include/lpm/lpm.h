@@ -178,6 +178,7 @@ LPM_API lpm_status lpm_sim_step(lpm_sim *sim, int nsteps);
 /* Copies one field (ncells = nx*ny values) into out. Empty cells read 0 in every field.
  * Fields: count, volume_fraction, velocity_x, velocity_y, mean_velocity_x, mean_velocity_y,
  * offset_x, offset_y, sigma_x, sigma_y, granular_temperature, drag_work, collision_work,
+ * collision_count (N_c, the colliding particles of the last step),
  * fluid_force_x, fluid_force_y, kinetic_energy, solid, fluid_velocity_x, fluid_velocity_y. */
 LPM_API lpm_status lpm_sim_get_field(const lpm_sim *sim, const char *field, size_t ncells,
                                      double *out);
