@@ -101,12 +101,15 @@ static void track(tracker *t, double dt, int steps) {
         if ((call) != LPM_OK) { fprintf(stderr, "accuracy_cost: %s: %s\n", #call, lpm_last_error()); exit(1); } \
     } while (0)
 
-typedef struct run { int n, steps; const char *integrator, *basis, *dispersion; double l1, centroid, variance, seconds; } run;
+enum { COARSE = 16 }; /* a common analysis lattice: L1 at the cloud's scale, for every model */
+typedef struct run { int n, steps; const char *integrator, *basis, *dispersion; double l1, coarse, centroid, variance, seconds; } run;
 
 /* The lumped model on n x n cells with `steps` steps to T; errors against the reference. */
 static run lumped(int n, int steps, const char *integrator, const char *basis, const char *dispersion,
-                  const tracker *initial, const double *reference, moments ref, int repeats) {
-    run r = {n, steps, integrator, basis, dispersion, 0, 0, 0, 0};
+                  const tracker *initial, const double *reference, const double *coarse_reference, moments ref,
+                  int repeats) {
+    run r = {n, steps, integrator, basis, dispersion, 0, 0, 0, 0, 0};
+    double coarse[COARSE * COARSE];
     double times[9];
     double *count = malloc((size_t)n * n * sizeof *count), *ox = malloc((size_t)n * n * sizeof *ox),
            *oy = malloc((size_t)n * n * sizeof *oy), *ux = malloc((size_t)n * n * sizeof *ux),
@@ -161,6 +164,17 @@ static run lumped(int n, int steps, const char *integrator, const char *basis, c
             }
             r.centroid = hypot(mx - ref.cx, my - ref.cy);
             r.variance = fabs(m2 / total - ref.var) / ref.var;
+            /* the lumps' mass at their centroids, binned on the common coarse lattice */
+            memset(coarse, 0, sizeof coarse);
+            for (int c = 0; c < n * n; ++c) {
+                if (count[c] == 0) continue;
+                const double x = wrap(((c % n) + 0.5) * L / n + ox[c]), y = wrap(((c / n) + 0.5) * L / n + oy[c]);
+                int i = (int)(x / L * COARSE), j = (int)(y / L * COARSE);
+                if (i >= COARSE) i = COARSE - 1;
+                if (j >= COARSE) j = COARSE - 1;
+                coarse[i + COARSE * j] += count[c] / total;
+            }
+            for (int c = 0; c < COARSE * COARSE; ++c) r.coarse += fabs(coarse[c] - coarse_reference[c]);
         }
         lpm_sim_destroy(sim);
     }
@@ -199,6 +213,8 @@ int main(int argc, char **argv) {
     const int nsizes = smoke ? 1 : 3, nsteps = smoke ? 2 : 4;
     run runs[3 * 4 * 3 * 2 * 2];
     int count = 0;
+    double coarse_reference[COARSE * COARSE];
+    bin(&reference, COARSE, coarse_reference);
     for (int si = 0; si < nsizes; ++si) {
         const int n = sizes[si];
         double *binned = malloc((size_t)n * n * sizeof *binned);
@@ -208,7 +224,7 @@ int main(int argc, char **argv) {
                 for (int b = 0; b < 2; ++b)
                     for (int d = 0; d < 2; ++d) {
                         const run r = lumped(n, step_counts[st], integrators[ig], bases[b], dispersions[d], &initial,
-                                             binned, ref, repeats);
+                                             binned, coarse_reference, ref, repeats);
                         if (r.seconds > 0) runs[count++] = r;
                         fprintf(stderr, "\rlumped %d/%d", count, nsizes * nsteps * 12);
                     }
@@ -234,8 +250,11 @@ int main(int argc, char **argv) {
         const int reps = tracked_counts[k] >= 10000000 ? 1 : repeats;
         qsort(times, (size_t)reps, sizeof *times, compare);
         bin(&t, analysis, mine);
-        run r = {analysis, 200, "tracker", "-", "-", 0, 0, 0, times[reps / 2]};
+        run r = {analysis, 200, "tracker", "-", "-", 0, 0, 0, 0, times[reps / 2]};
         for (int c = 0; c < analysis * analysis; ++c) r.l1 += fabs(mine[c] - binned[c]);
+        double coarse[COARSE * COARSE];
+        bin(&t, COARSE, coarse);
+        for (int c = 0; c < COARSE * COARSE; ++c) r.coarse += fabs(coarse[c] - coarse_reference[c]);
         const moments m = tracker_moments(&t);
         r.centroid = hypot(m.cx - ref.cx, m.cy - ref.cy);
         r.variance = fabs(m.var - ref.var) / ref.var;
@@ -252,19 +271,20 @@ int main(int argc, char **argv) {
                 "velocity = fluid + 0.1 m/s spread) into a steady Taylor-Green flow (U = %.1f m/s, cells of 0.5 m) in a "
                 "periodic 1 m box, until T = %.0f s; no collisions, no diffusion. Reference: %zu particles tracked one by one "
                 "(exact update over %d sub-steps). The lumped model bins %zu particles of the same cloud. Errors: L1 of the "
-                "concentration against the reference binned on the same lattice (0 = identical, 2 = disjoint), centroid "
-                "distance (m), relative error of the cloud's variance. Times: median of %d repeats, one thread, binning "
+                "concentration against the reference binned on the same lattice (0 = identical, 2 = disjoint), the same on "
+                "a common 16² analysis lattice (the lumps' mass placed at their centroids: the error at the cloud's scale), "
+                "centroid distance (m), relative error of the cloud's variance. Times: median of %d repeats, one thread, binning "
                 "and stepping.\n\n",
             repeats, TAU, U0, T, reference_count, fine, initial_count, repeats);
-    fprintf(md, "| model | cells | steps | integrator | drag basis | dispersion | L1 | centroid (m) | variance | time (s) |\n"
-                "|---|---|---|---|---|---|---|---|---|---|\n");
+    fprintf(md, "| model | cells | steps | integrator | drag basis | dispersion | L1 | L1 on 16² | centroid (m) | variance | time (s) |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (int k = 0; k < count; ++k)
-        fprintf(md, "| lumped | %d² | %d | %s | %s | %s | %.4f | %.2e | %.3f | %.4f |\n", runs[k].n, runs[k].steps,
-                runs[k].integrator, runs[k].basis, runs[k].dispersion, runs[k].l1, runs[k].centroid, runs[k].variance,
-                runs[k].seconds);
+        fprintf(md, "| lumped | %d² | %d | %s | %s | %s | %.4f | %.4f | %.2e | %.3f | %.4f |\n", runs[k].n, runs[k].steps,
+                runs[k].integrator, runs[k].basis, runs[k].dispersion, runs[k].l1, runs[k].coarse, runs[k].centroid,
+                runs[k].variance, runs[k].seconds);
     for (int k = 0; k < ntracked; ++k)
-        fprintf(md, "| tracker, %zu particles | (64² for L1) | 200 | exact | - | - | %.4f | %.2e | %.3f | %.4f |\n",
-                tracked_counts[k], tracked[k].l1, tracked[k].centroid, tracked[k].variance, tracked[k].seconds);
+        fprintf(md, "| tracker, %zu particles | (64² for L1) | 200 | exact | - | - | %.4f | %.4f | %.2e | %.3f | %.4f |\n",
+                tracked_counts[k], tracked[k].l1, tracked[k].coarse, tracked[k].centroid, tracked[k].variance, tracked[k].seconds);
     /* convergence orders in dt of the centroid, finest lattice */
     fprintf(md, "\n## Measured convergence in dt (centroid error, %d² cells, lump basis, paper dispersion)\n\n", sizes[nsizes - 1]);
     for (int ig = 0; ig < 3; ++ig) {
@@ -283,32 +303,40 @@ int main(int argc, char **argv) {
                 "once dt is small: the centroid error stops falling with dt, so the orders above flatten at the finer "
                 "steps. The exact orders of the integrators on their own (1 for `euler`, 2 for `verlet`, exact for "
                 "`exponential` in uniform flow) are asserted in tests/test_accuracy.c and tests/test_settling.c.\n");
-    /* the answer: at equal L1, lumped vs tracker */
-    double best_l1 = 1e9, best_time = 0;
-    int best = -1;
-    for (int k = 0; k < count; ++k)
-        if (runs[k].l1 < best_l1) { best_l1 = runs[k].l1; best_time = runs[k].seconds; best = k; }
-    fprintf(md, "\n## At equal error, how much cheaper is the lumped model?\n\n");
-    for (int k = 0; k + 1 < ntracked; ++k) {
-        /* the cheapest lumped run at least as accurate as this tracker */
+    /* the answer: at equal error on the common 16^2 lattice, lumped vs tracker */
+    double finest_l1 = 1e9;
+    for (int k = 0; k < count; ++k) finest_l1 = fmin(finest_l1, runs[k].l1);
+    fprintf(md, "\n## At equal error, how much cheaper is the lumped model?\n\n"
+                "Compared at the cloud's scale (L1 on the common 16² lattice). At each lattice's own scale (the L1 "
+                "column) the best lumped run has L1 %.3f against %.3f for %zu tracked particles: a lump carries its "
+                "cell's mass at one centroid with a few quasi-particles, so its field is blocky at the cell scale, and "
+                "every recombination merges the pieces that meet in a cell.\n\n",
+            finest_l1, tracked[0].l1, tracked_counts[0]);
+    for (int k = 0; k < ntracked; ++k) {
         double cheapest = 1e30;
         int which = -1;
         for (int j = 0; j < count; ++j)
-            if (runs[j].l1 <= tracked[k].l1 && runs[j].seconds < cheapest) { cheapest = runs[j].seconds; which = j; }
+            if (runs[j].coarse <= tracked[k].coarse && runs[j].seconds < cheapest) { cheapest = runs[j].seconds; which = j; }
         if (which >= 0)
-            fprintf(md, "- As accurate as tracking %zu particles (L1 %.3f, %.4f s): lumped %d², %d steps, %s/%s/%s in %.4f s — "
-                        "**%.1f× %s**.\n",
-                    tracked_counts[k], tracked[k].l1, tracked[k].seconds, runs[which].n, runs[which].steps, runs[which].integrator,
-                    runs[which].basis, runs[which].dispersion, cheapest, tracked[k].seconds > cheapest ? tracked[k].seconds / cheapest : cheapest / tracked[k].seconds,
+            fprintf(md, "- As accurate as tracking %zu particles (L1 on 16² %.4f, %.4f s): lumped %d², %d steps, %s/%s/%s in "
+                        "%.4f s, **%.1f× %s**.\n",
+                    tracked_counts[k], tracked[k].coarse, tracked[k].seconds, runs[which].n, runs[which].steps,
+                    runs[which].integrator, runs[which].basis, runs[which].dispersion, cheapest,
+                    tracked[k].seconds > cheapest ? tracked[k].seconds / cheapest : cheapest / tracked[k].seconds,
                     tracked[k].seconds > cheapest ? "cheaper" : "dearer");
         else
-            fprintf(md, "- Tracking %zu particles (L1 %.3f, %.4f s): no lumped run reaches this error — here the lumped model "
-                        "stops being worth it.\n", tracked_counts[k], tracked[k].l1, tracked[k].seconds);
+            fprintf(md, "- Tracking %zu particles (L1 on 16² %.4f, %.4f s): no lumped run is as accurate; from here on the "
+                        "lumped model stops being worth it.\n", tracked_counts[k], tracked[k].coarse, tracked[k].seconds);
     }
+    double best_coarse = 1e9;
+    int best = -1;
+    for (int k = 0; k < count; ++k) if (runs[k].coarse < best_coarse) { best_coarse = runs[k].coarse; best = k; }
     if (best >= 0)
-        fprintf(md, "\nThe most accurate lumped run (L1 %.3f, %d², %d steps, %s/%s/%s, %.4f s) sets the floor: the lumped model "
-                    "cannot beat its lattice's resolution of the cloud, while the tracker's error keeps falling as 1/sqrt(N).\n",
-                best_l1, runs[best].n, runs[best].steps, runs[best].integrator, runs[best].basis, runs[best].dispersion, best_time);
+        fprintf(md, "\nThe most accurate lumped run (L1 on 16² %.4f: %d², %d steps, %s/%s/%s, %.4f s) sets the floor of the "
+                    "lumped model here; the tracker's error keeps falling as 1/sqrt(N) down to the reference's own "
+                    "sampling noise.\n",
+                best_coarse, runs[best].n, runs[best].steps, runs[best].integrator, runs[best].basis, runs[best].dispersion,
+                runs[best].seconds);
     /* Pareto plot */
     if (!smoke) {
         if (mkdir(dir, 0755) != 0 && errno != EEXIST) return 1;
@@ -317,16 +345,16 @@ int main(int argc, char **argv) {
         FILE *f = fopen(data, "w");
         for (int ig = 0; ig < 3; ++ig) {
             fprintf(f, "# %s\n", integrators[ig]);
-            for (int k = 0; k < count; ++k) if (!strcmp(runs[k].integrator, integrators[ig])) fprintf(f, "%g %g\n", runs[k].seconds, runs[k].l1);
+            for (int k = 0; k < count; ++k) if (!strcmp(runs[k].integrator, integrators[ig])) fprintf(f, "%g %g\n", runs[k].seconds, runs[k].coarse);
             fprintf(f, "\n\n");
         }
         fprintf(f, "# tracker\n");
-        for (int k = 0; k < ntracked; ++k) fprintf(f, "%g %g\n", tracked[k].seconds, tracked[k].l1);
+        for (int k = 0; k < ntracked; ++k) fprintf(f, "%g %g\n", tracked[k].seconds, tracked[k].coarse);
         fclose(f);
         snprintf(script, sizeof script, "%s/accuracy-cost.gp", dir);
         f = fopen(script, "w");
         fprintf(f, "set terminal pngcairo size 800,560 font ',10'\nset output '%s/accuracy-cost.png'\nset logscale xy\n"
-                   "set xlabel 'wall time (s)'\nset ylabel 'L1 error of the concentration'\nset grid\nset key top right\n"
+                   "set xlabel 'wall time (s)'\nset ylabel 'L1 error of the concentration (16^2 analysis lattice)'\nset grid\nset key top right\n"
                    "plot '%s' index 0 with points pt 7 title 'lumped, euler', '' index 1 with points pt 5 title 'lumped, verlet', "
                    "'' index 2 with points pt 9 title 'lumped, exponential', '' index 3 with linespoints lw 2 pt 13 title 'particle tracker, 10^3..10^7'\n",
                 dir, data);

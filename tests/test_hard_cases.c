@@ -77,6 +77,34 @@ static void test_stiff_drag(void **state) {
     }
 }
 
+/* The second-order scheme at dt/tau_p = 1e4: A-stable, the velocity error flips sign each step
+ * but its size never grows (factor (1 - h)/(1 + h), h = dt/(2 tau_p)). */
+static void test_stiff_drag_verlet(void **state) {
+    (void)state;
+    const double tau = 0.01, dt = 1e4 * tau;
+    lpm_scene *scene = make_scene(8, 8, 1e4, 1e4, dt);
+    periodic(scene);
+    set_text(scene, "drag", "stokes");
+    set_real(scene, "drag.tau", tau);
+    set_text(scene, "integrator", "verlet");
+    lpm_sim *sim = make_sim(scene);
+    double x = 5e3, y = 5e3, vx = 3.0, vy = -2.0;
+    OK(lpm_sim_add_particles(sim, 1, &x, &y, NULL, &vx, &vy, NULL));
+    double previous = hypot(vx, vy);
+    for (int step = 0; step < 100; ++step) {
+        OK(lpm_sim_step(sim, 1));
+        double *count = get_field(sim, "count"), *u = get_field(sim, "velocity_x"), *w = get_field(sim, "velocity_y");
+        double speed = -1;
+        for (int c = 0; c < 64; ++c) if (count[c] > 0) speed = hypot(u[c], w[c]);
+        free(count); free(u); free(w);
+        assert_true(speed >= 0 && speed <= previous);
+        previous = speed;
+    }
+    assert_sane(sim, "verlet, dt = 1e4 tau");
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+}
+
 static void test_drag_beyond_schiller_naumann(void **state) {
     (void)state;
     lpm_scene *scene = make_scene(8, 8, 10, 10, 0.01);
@@ -393,6 +421,7 @@ static void test_overflow_rolls_back(void **state) {
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_stiff_drag),
+        cmocka_unit_test(test_stiff_drag_verlet),
         cmocka_unit_test(test_drag_beyond_schiller_naumann),
         cmocka_unit_test(test_dense_cells),
         cmocka_unit_test(test_all_particles_in_one_cell),
