@@ -8,8 +8,9 @@
  * sub-steps of T/4000) with 2 x 10^6 particles. The lumped model sweeps dx, dt, the integrator, the
  * drag basis and the dispersion; the tracker sweeps its particle count at a fine step. Errors:
  * L1 of the concentration field against the reference binned on the same lattice, and the
- * centroid and variance (second moment) of the cloud. Time: median of R repeats. Also: settling
- * against the closed form, and a point release with diffusion against 2 D t. */
+ * centroid and variance (second moment) of the cloud. Time: median of R repeats. (Settling against
+ * the closed form and a point release against 2 D t are exact in the model: tests/test_accuracy.c.) */
+#include "timing.h"
 #include "tracker.h"
 
 #include <lpm/lpm.h>
@@ -25,16 +26,6 @@
 
 static const double L = 1.0, T = 1.0, TAU = 0.05, U0 = 0.5;
 
-static double now(void) {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
-static int compare(const void *a, const void *b) {
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
 
 static void flow(double x, double y, double *ux, double *uy) { /* steady Taylor-Green cells */
     const double k = 2 * M_PI / L;
@@ -179,8 +170,7 @@ static run lumped(int n, int steps, const char *integrator, const char *basis, c
         lpm_sim_destroy(sim);
     }
     if (r.seconds == 0) {
-        qsort(times, (size_t)repeats, sizeof *times, compare);
-        r.seconds = times[repeats / 2];
+        r.seconds = median(times, repeats);
     }
     free(count); free(ox); free(oy); free(ux); free(uy);
     return r;
@@ -248,7 +238,7 @@ int main(int argc, char **argv) {
             if (rep == 0) { free_cloud(&t); t = copy; } else free_cloud(&copy);
         }
         const int reps = tracked_counts[k] >= 10000000 ? 1 : repeats;
-        qsort(times, (size_t)reps, sizeof *times, compare);
+        median(times, reps);
         bin(&t, analysis, mine);
         run r = {analysis, 200, "tracker", "-", "-", 0, 0, 0, 0, times[reps / 2]};
         for (int c = 0; c < analysis * analysis; ++c) r.l1 += fabs(mine[c] - binned[c]);

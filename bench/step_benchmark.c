@@ -11,6 +11,7 @@
  * experiment per realisation; and a particle tracker on the same physics. --smoke: tiny sizes,
  * one repeat, no docs (for CI). */
 #include "experiment.h"
+#include "timing.h"
 #include "tracker.h"
 
 #include <lpm/lpm.h>
@@ -22,21 +23,7 @@
 #include <string.h>
 #include <time.h>
 
-static double now(void) {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec + 1e-9 * t.tv_nsec;
-}
 
-static int compare(const void *a, const void *b) {
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median(double *v, int n) {
-    qsort(v, (size_t)n, sizeof *v, compare);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 #define CHECK(call)                                                                                \
     do {                                                                                           \

@@ -146,8 +146,37 @@ class _Doubles:
         self.pointer = ctypes.cast(address, _double_p) if self.length else _double_p()
 
 
-class Scene:
+class _Handle:
+    """Lifetime of a library object: close() (or the end of a with-block, or garbage collection)
+    destroys it; using it afterwards raises ValueError."""
+
+    _destroy = None  # the library's destroy function
+    _what = "object"
+
+    def close(self):
+        if getattr(self, "_handle", None):
+            type(self)._destroy(self._handle)
+            self._handle = None
+
+    def _require(self):
+        if not getattr(self, "_handle", None):
+            raise ValueError("the %s is closed" % self._what)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __del__(self):
+        self.close()
+
+
+class Scene(_Handle):
     """What to simulate: parameters by name (see docs/parameters.md)."""
+
+    _destroy = staticmethod(_scene_destroy)
+    _what = "scene"
 
     def __init__(self, parameters=None, **more):
         handle = _handle()
@@ -186,27 +215,12 @@ class Scene:
         _check(_scene_load(self._handle, os.fsencode(path)))
         return self
 
-    def close(self):
-        if getattr(self, "_handle", None):
-            _scene_destroy(self._handle)
-            self._handle = None
 
-    def _require(self):
-        if not self._handle:
-            raise ValueError("the scene is closed")
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def __del__(self):
-        self.close()
-
-
-class Simulation:
+class Simulation(_Handle):
     """The state of one lattice, created from a Scene (which is copied)."""
+
+    _destroy = staticmethod(_sim_destroy)
+    _what = "simulation"
 
     def __init__(self, scene=None, *, _handle_from=None):
         if _handle_from is not None:
@@ -303,22 +317,3 @@ class Simulation:
         handle = _handle()
         _check(_sim_load_file(os.fsencode(path), ctypes.byref(handle)))
         return cls(_handle_from=handle)
-
-    # --- lifetime ------------------------------------------------------------------------
-    def close(self):
-        if getattr(self, "_handle", None):
-            _sim_destroy(self._handle)
-            self._handle = None
-
-    def _require(self):
-        if not self._handle:
-            raise ValueError("the simulation is closed")
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def __del__(self):
-        self.close()
