@@ -13,6 +13,8 @@ cmake --preset ci >/dev/null
 cmake --build --preset ci
 ctest --preset ci
 echo "== C API tests under valgrind memcheck"
+# valgrind runs threads one at a time: OpenMP must sleep, not spin, while it waits
+export OMP_WAIT_POLICY=passive GOMP_SPINCOUNT=0
 for test in build/ci/tests/test_*; do
   if ! LPM_TEST_QUICK=1 valgrind --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite -q \
       "$test" > "build/ci/$(basename "$test").valgrind.log" 2>&1; then
