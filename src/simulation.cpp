@@ -295,7 +295,7 @@ CellTotals<D> Simulation<D>::advance_cell(long cell, StepDiagnostics<D>& diagnos
         diagnostics.collision_count[cell] = outcome.colliding;
         totals.collision_work = outcome.work;
     }
-    const long step_number = static_cast<long>(now_.totals.steps) + 1;
+    const double step_number = now_.totals.steps + 1;
     for (int k = 0; k < quasi.size; ++k) {
         const double particles = count * quasi.fraction[k];
         if (!(particles > 0)) continue;
@@ -381,7 +381,7 @@ void Simulation<D>::recombine_cell(long cell, const PieceSums<D>& sums, const No
     if (!std::isfinite(lump.count) || !std::isfinite(lump.rms_speed) || !finite(lump.mean) ||
         !lump.covariance.allFinite() || !finite(lump.offset))
         fail(LPM_ERROR_NUMERICAL, "a non-finite value arose in cell ", cell, " during step ",
-             static_cast<long>(now_.totals.steps) + 1, " (the step was rolled back)");
+             now_.totals.steps + 1, " (the step was rolled back)");
     store(next_, cell, lump, disperse(lump), normal ? normal->normal(sums) : Vec<D>::Zero());
 }
 
@@ -681,6 +681,49 @@ void Simulation<D>::read_state(ByteReader& in) {
         if (flag > 1) fail(LPM_ERROR_CORRUPT, "checkpoint solid flag ", int(flag), " is not 0 or 1");
         solid_cells += flag;
     }
+    // a sealed checkpoint can still hold values no step produces: refuse them, as a damaged one
+    auto bad = [](const char* what, long cell) {
+        fail(LPM_ERROR_CORRUPT, "checkpoint holds an invalid ", what, " in cell ", cell);
+    };
+    auto all_finite = [](const std::vector<double>& values) {
+        for (double v : values)
+            if (!std::isfinite(v)) return false;
+        return true;
+    };
+    const Vec<D> half = 0.5 * lattice_.spacing;
+    for (long c = 0; c < lumps.cells; ++c) {
+        if (!(lumps.count[c] >= 0) || !std::isfinite(lumps.count[c])) bad("particle count", c);
+        if (lumps.count[c] > 0 && host.solid[c]) bad("particle count (a solid cell)", c);
+        for (int a = 0; a < D; ++a)
+            if (!(lumps.offset[a][c] >= -half[a] && lumps.offset[a][c] < half[a])) bad("offset", c);
+        for (int a = 0; a < D; ++a)
+            if (!(lumps.covariance[packed_index<D>(a, a)][c] >= 0)) bad("velocity variance", c);
+        double total = 0;
+        for (int k = 0; k < lumps.slots; ++k) {
+            const double q = lumps.fraction[lumps.slot(c, k)];
+            if (!(q >= 0 && q <= 1)) bad("quasi-particle fraction", c);
+            total += q;
+        }
+        if (lumps.count[c] > 0 && !(std::fabs(total - 1) < 1e-9)) bad("set of quasi-particle fractions", c);
+    }
+    bool finite_arrays = true;
+    for (const auto& a : lumps.mean_velocity) finite_arrays = finite_arrays && all_finite(a);
+    for (const auto& a : lumps.velocity) finite_arrays = finite_arrays && all_finite(a);
+    for (const auto& a : lumps.covariance) finite_arrays = finite_arrays && all_finite(a);
+    for (const auto& a : lumps.quasi_velocity) finite_arrays = finite_arrays && all_finite(a);
+    for (const auto& a : lumps.impact_normal) finite_arrays = finite_arrays && all_finite(a);
+    for (const auto& a : host.fluid_velocity) finite_arrays = finite_arrays && all_finite(a);
+    for (const auto& a : state.diagnostics.fluid_force) finite_arrays = finite_arrays && all_finite(a);
+    finite_arrays = finite_arrays && all_finite(state.diagnostics.drag_work) &&
+                    all_finite(state.diagnostics.collision_work) && all_finite(state.diagnostics.collision_count);
+    if (!finite_arrays) fail(LPM_ERROR_CORRUPT, "checkpoint holds a non-finite velocity, field or diagnostic");
+    const Totals& t = state.totals;
+    bool totals_ok = std::isfinite(t.time) && std::isfinite(t.drag_work) && std::isfinite(t.collision_work) &&
+                     t.steps >= 0 && t.steps <= 9007199254740992.0 && t.steps == std::floor(t.steps) &&
+                     t.particles_added >= 0 && std::isfinite(t.particles_added);
+    for (const auto& axis : t.particles_out)
+        for (double v : axis) totals_ok = totals_ok && v >= 0 && std::isfinite(v);
+    if (!totals_ok) fail(LPM_ERROR_CORRUPT, "checkpoint holds invalid totals (time, steps, counts or work)");
     host.solid_cells = solid_cells;
     now_ = std::move(state);
     host_.fluid_velocity = std::move(host.fluid_velocity);

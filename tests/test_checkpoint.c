@@ -131,6 +131,21 @@ static void test_damaged_data_refused(void **state) {
     reseal(bad, size);
     REFUSED(LPM_ERROR_CORRUPT, "scene", lpm_sim_load(bad, size, &untouched));
     assert_true(untouched == (lpm_sim *)0x1);
+    /* sealed, but holding values no step produces: a negative count, NaN totals */
+    uint64_t text_length = 0;
+    memcpy(&text_length, good + 24, 8);
+    const size_t counts = 24 + 8 + (size_t)text_length + 4 + 8 + 4 + 8; /* first count value */
+    memcpy(bad, good, size);
+    const double negative = -1.0;
+    memcpy(bad + counts, &negative, 8);
+    reseal(bad, size);
+    REFUSED(LPM_ERROR_CORRUPT, "invalid particle count", lpm_sim_load(bad, size, &untouched));
+    memcpy(bad, good, size);
+    const double nan = NAN;
+    memcpy(bad + size - 8 - 8 * 11, &nan, 8); /* Totals: time, steps, ... (11 doubles at the end) */
+    reseal(bad, size);
+    REFUSED(LPM_ERROR_CORRUPT, "invalid totals", lpm_sim_load(bad, size, &untouched));
+    assert_true(untouched == (lpm_sim *)0x1);
     /* the original still loads */
     lpm_sim *loaded = NULL;
     OK(lpm_sim_load(good, size, &loaded));
