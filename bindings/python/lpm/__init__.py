@@ -92,6 +92,8 @@ _sim_create = _declare("lpm_sim_create", ctypes.c_int, _handle, ctypes.POINTER(_
 _sim_destroy = _declare("lpm_sim_destroy", None, _handle)
 _sim_add_particles = _declare("lpm_sim_add_particles", ctypes.c_int, _handle, _size, _double_p, _double_p,
                               _double_p, _double_p, _double_p, _double_p)
+_sim_add_parcels = _declare("lpm_sim_add_parcels", ctypes.c_int, _handle, _size, _double_p, _double_p,
+                            _double_p, _double_p, _double_p, _double_p, _double_p)
 _sim_set_fluid_velocity = _declare("lpm_sim_set_fluid_velocity", ctypes.c_int, _handle, _size, _double_p,
                                    _double_p, _double_p)
 _sim_set_field = _declare("lpm_sim_set_field", ctypes.c_int, _handle, ctypes.c_char_p, _size, _double_p)
@@ -237,15 +239,18 @@ class Simulation(_Handle):
         self.ncells = self.nx * self.ny
 
     # --- input ---------------------------------------------------------------------------
-    def add_particles(self, x, y, vx, vy):
-        """Bins particles at (x, y) with velocities (vx, vy) into lumps."""
+    def add_particles(self, x, y, vx, vy, weight=None):
+        """Bins particles at (x, y) with velocities (vx, vy) into lumps; with `weight`, parcel p
+        stands for weight[p] > 0 real particles (lpm_sim_add_parcels)."""
         self._require()
-        arrays = [_Doubles(v, n) for v, n in ((x, "x"), (y, "y"), (vx, "vx"), (vy, "vy"))]
+        named = [(x, "x"), (y, "y"), (vx, "vx"), (vy, "vy")] + ([(weight, "weight")] if weight is not None else [])
+        arrays = [_Doubles(v, n) for v, n in named]
         count = arrays[0].length
         if any(a.length != count for a in arrays):
-            raise LpmError(Status.ERROR_SIZE_MISMATCH, "x, y, vx and vy must have the same length")
-        _check(_sim_add_particles(self._handle, count, arrays[0].pointer, arrays[1].pointer, None,
-                                  arrays[2].pointer, arrays[3].pointer, None))
+            raise LpmError(Status.ERROR_SIZE_MISMATCH, "x, y, vx, vy (and weight) must have the same length")
+        weights = arrays[4].pointer if weight is not None else None
+        _check(_sim_add_parcels(self._handle, count, arrays[0].pointer, arrays[1].pointer, None,
+                                arrays[2].pointer, arrays[3].pointer, None, weights))
 
     def set_fluid_velocity(self, ux, uy):
         """The fluid velocity per cell (nx*ny values each, element i + nx*j; (ny, nx) arrays)."""

@@ -97,6 +97,16 @@ class SimulationTest(unittest.TestCase):
             with self.assertRaises(lpm.LpmError):
                 sim.add_particles([0.1], [0.1, 0.2], [0.0], [0.0])
 
+    def test_weighted_parcels(self):
+        with self.make() as sim:
+            x, y, vx, vy = cloud(3)
+            sim.add_particles(x, y, vx, vy, weight=[1e-12, 2.5, 1e12])
+            self.assertAlmostEqual(sim.get("particles_added") / (1e12 + 2.5 + 1e-12), 1.0, places=14)
+            with self.assertRaises(lpm.LpmError) as caught:
+                sim.add_particles(x, y, vx, vy, weight=[1.0, -1.0, 1.0])
+            self.assertEqual(caught.exception.status, lpm.Status.ERROR_INVALID_VALUE)
+            self.assertIn("weight", caught.exception.message)
+
     def test_without_numpy_types(self):
         with self.make() as sim:
             x, y, vx, vy = (array.array("d", v) for v in cloud())
