@@ -144,10 +144,11 @@ lpm_status lpm_sim_create(const lpm_scene* scene, lpm_sim** sim) {
 
 void lpm_sim_destroy(lpm_sim* sim) { delete sim; }
 
-lpm_status lpm_sim_add_parcels(lpm_sim* sim, size_t count, const double* x, const double* y,
-                               const double* z, const double* vx, const double* vy, const double* vz,
-                               const double* weight) {
-    return guarded("lpm_sim_add_parcels", [&] {
+// lpm_sim_add_particles and lpm_sim_add_parcels: one implementation, each reporting its own name.
+static lpm_status add_parcels(const char* function, lpm_sim* sim, size_t count, const double* x, const double* y,
+                              const double* z, const double* vx, const double* vy, const double* vz,
+                              const double* weight) {
+    return guarded(function, [&] {
         require(sim, "sim");
         if (sim->impl->dimension() == 2 && (z || vz))
             lpm::fail(LPM_ERROR_INVALID_VALUE, "z and vz must be NULL on a 2-D lattice");
@@ -162,17 +163,16 @@ lpm_status lpm_sim_add_parcels(lpm_sim* sim, size_t count, const double* x, cons
     });
 }
 
+lpm_status lpm_sim_add_parcels(lpm_sim* sim, size_t count, const double* x, const double* y,
+                               const double* z, const double* vx, const double* vy, const double* vz,
+                               const double* weight) {
+    return add_parcels("lpm_sim_add_parcels", sim, count, x, y, z, vx, vy, vz, weight);
+}
+
 lpm_status lpm_sim_add_particles(lpm_sim* sim, size_t count, const double* x, const double* y,
                                  const double* z, const double* vx, const double* vy,
                                  const double* vz) {
-    const lpm_status status = lpm_sim_add_parcels(sim, count, x, y, z, vx, vy, vz, nullptr);
-    if (status != LPM_OK) {
-        // name the function the host called
-        const std::string message = last_error_message;
-        const std::string prefix = "lpm_sim_add_parcels";
-        if (message.rfind(prefix, 0) == 0) remember("lpm_sim_add_particles", "", message.c_str() + prefix.size() + 2);
-    }
-    return status;
+    return add_parcels("lpm_sim_add_particles", sim, count, x, y, z, vx, vy, vz, nullptr);
 }
 
 lpm_status lpm_sim_set_fluid_velocity(lpm_sim* sim, size_t ncells, const double* ux,

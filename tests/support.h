@@ -63,6 +63,15 @@ static inline lpm_scene *make_scene(int nx, int ny, double dx, double dy, double
     return scene;
 }
 
+/* The four sides of the lattice: open, wall or periodic. */
+static inline void set_sides(lpm_scene *scene, const char *xlo, const char *xhi, const char *ylo, const char *yhi) {
+    set_text(scene, "boundary.xlo", xlo);
+    set_text(scene, "boundary.xhi", xhi);
+    set_text(scene, "boundary.ylo", ylo);
+    set_text(scene, "boundary.yhi", yhi);
+}
+static inline void set_all_sides(lpm_scene *scene, const char *kind) { set_sides(scene, kind, kind, kind, kind); }
+
 static inline lpm_sim *make_sim(const lpm_scene *scene) {
     lpm_sim *sim = NULL;
     OK(lpm_sim_create(scene, &sim));

@@ -4,13 +4,6 @@
  * momentum and energy; steps far beyond tau_p stay bounded in every integrator that accepts them. */
 #include "support.h"
 
-static void periodic(lpm_scene *scene) {
-    set_text(scene, "boundary.xlo", "periodic");
-    set_text(scene, "boundary.xhi", "periodic");
-    set_text(scene, "boundary.ylo", "periodic");
-    set_text(scene, "boundary.yhi", "periodic");
-}
-
 /* Variance per axis of the count field about the release point (cell centres, offsets 0). */
 static void field_variance(const lpm_sim *sim, int nx, int ny, double dx, double x0, double y0, double *vx,
                            double *vy, double *mass, double *lowest) {
@@ -36,7 +29,7 @@ static void point_release(double number, int steps) { /* number = D_B dt / dx^2 
     const int n = 181;
     const double dx = 0.01, dt = 0.1, diffusivity = number * dx * dx / dt;
     lpm_scene *scene = make_scene(n, n, dx, dx, dt);
-    periodic(scene);
+    set_all_sides(scene, "periodic");
     set_text(scene, "diffusion", "on");
     set_real(scene, "diffusion.coefficient", diffusivity);
     lpm_sim *sim = make_sim(scene);
@@ -70,7 +63,7 @@ static void test_diffusion_is_gaussian(void **state) {
     const int n = 201, steps = 200;
     const double dx = 0.01, dt = 0.1, diffusivity = 0.25 * dx * dx / dt;
     lpm_scene *scene = make_scene(n, 1, dx, dx, dt);
-    periodic(scene);
+    set_all_sides(scene, "periodic");
     set_text(scene, "diffusion", "on");
     set_real(scene, "diffusion.coefficient", diffusivity);
     lpm_sim *sim = make_sim(scene);
@@ -95,10 +88,7 @@ static void test_diffusion_is_gaussian(void **state) {
 static void test_diffusion_against_walls(void **state) {
     (void)state;
     lpm_scene *scene = make_scene(9, 5, 0.01, 0.01, 0.1);
-    set_text(scene, "boundary.xlo", "wall");
-    set_text(scene, "boundary.xhi", "open");
-    set_text(scene, "boundary.ylo", "wall");
-    set_text(scene, "boundary.yhi", "wall");
+    set_sides(scene, "wall", "open", "wall", "wall");
     set_text(scene, "diffusion", "on");
     set_real(scene, "diffusion.coefficient", 2.0 * 1e-4 / 0.1);
     lpm_sim *sim = make_sim(scene);
@@ -117,7 +107,7 @@ static void test_diffusion_against_walls(void **state) {
 static double settling_error(const char *integrator, double dt) {
     const double tau = 0.5, g_b = (1 - 1000.0 / 2630) * -9.81;
     lpm_scene *scene = make_scene(4, 4, 100, 100, dt);
-    periodic(scene);
+    set_all_sides(scene, "periodic");
     set_text(scene, "gravity", "on");
     set_text(scene, "drag", "stokes");
     set_real(scene, "drag.tau", tau);
@@ -157,7 +147,7 @@ static void test_convergence_orders(void **state) {
 static void test_conservative_dispersion_keeps_moments(void **state) {
     (void)state;
     lpm_scene *scene = make_scene(24, 24, 0.05, 0.05, 0.02);
-    periodic(scene);
+    set_all_sides(scene, "periodic");
     set_text(scene, "dispersion", "conservative");
     lpm_sim *sim = make_sim(scene);
     enum { COUNT = 5000 };
@@ -186,7 +176,7 @@ static void test_huge_steps_bounded(void **state) {
     const char *integrators[] = {"exponential", "verlet"};
     for (int k = 0; k < 2; ++k) {
         lpm_scene *scene = make_scene(8, 8, 1000, 1000, 1e3 * 0.01);
-        periodic(scene);
+        set_all_sides(scene, "periodic");
         set_text(scene, "drag", "stokes");
         set_real(scene, "drag.tau", 0.01);
         set_text(scene, "gravity", "on");

@@ -6,10 +6,7 @@
 static lpm_scene *scene_with_sides(int nx, int ny, const char *xlo, const char *xhi, const char *ylo,
                                    const char *yhi, double dt) {
     lpm_scene *scene = make_scene(nx, ny, 0.1, 0.1, dt);
-    set_text(scene, "boundary.xlo", xlo);
-    set_text(scene, "boundary.xhi", xhi);
-    set_text(scene, "boundary.ylo", ylo);
-    set_text(scene, "boundary.yhi", yhi);
+    set_sides(scene, xlo, xhi, ylo, yhi);
     return scene;
 }
 

@@ -3,13 +3,6 @@
  * overpacked cells stay finite and never go negative. */
 #include "support.h"
 
-static void periodic(lpm_scene *scene) {
-    set_text(scene, "boundary.xlo", "periodic");
-    set_text(scene, "boundary.xhi", "periodic");
-    set_text(scene, "boundary.ylo", "periodic");
-    set_text(scene, "boundary.yhi", "periodic");
-}
-
 /* A random cloud in [0.5, 1.5]^2 with velocity spread `spread` about (0.1, 0), or all particles
  * at exactly that velocity when spread = 0. */
 static void add_cloud(lpm_sim *sim, int count, double spread, uint64_t seed) {
@@ -27,7 +20,7 @@ static void add_cloud(lpm_sim *sim, int count, double spread, uint64_t seed) {
 
 static lpm_scene *cloud_scene(double dt) {
     lpm_scene *scene = make_scene(20, 20, 0.1, 0.1, dt);
-    periodic(scene);
+    set_all_sides(scene, "periodic");
     return scene;
 }
 
@@ -131,7 +124,7 @@ static void test_overpacked_cells_stay_defined(void **state) {
     for (int r = 0; r < 4; ++r)
         for (int m = 0; m < 2; ++m) {
             lpm_scene *scene = make_scene(4, 4, 0.01, 0.01, 0.01); /* 1 cm cells */
-            periodic(scene);
+            set_all_sides(scene, "periodic");
             set_text(scene, "collisions", "on");
             set_text(scene, "collision.radial", radials[r]);
             set_text(scene, "collision.model", models[m]);

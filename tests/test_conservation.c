@@ -32,10 +32,7 @@ static void add_cloud(lpm_sim *sim, uint64_t *seed, int count, double spread) {
 
 static lpm_sim *audit_sim(const char *xlo, const char *xhi, const char *ylo, const char *yhi) {
     lpm_scene *scene = make_scene(NX, NY, 0.1, 0.1, 0.02);
-    set_text(scene, "boundary.xlo", xlo);
-    set_text(scene, "boundary.xhi", xhi);
-    set_text(scene, "boundary.ylo", ylo);
-    set_text(scene, "boundary.yhi", yhi);
+    set_sides(scene, xlo, xhi, ylo, yhi);
     set_real(scene, "boundary.restitution", 0.9);
     set_text(scene, "gravity", "on");
     set_real(scene, "gravity.x", 0.4);

@@ -4,18 +4,8 @@
  * back. Set LPM_TEST_QUICK=1 to shorten the long run (used under valgrind). */
 #include "support.h"
 
-static void periodic(lpm_scene *scene) {
-    set_text(scene, "boundary.xlo", "periodic");
-    set_text(scene, "boundary.xhi", "periodic");
-    set_text(scene, "boundary.ylo", "periodic");
-    set_text(scene, "boundary.yhi", "periodic");
-}
-
 static void walls(lpm_scene *scene, double restitution) {
-    set_text(scene, "boundary.xlo", "wall");
-    set_text(scene, "boundary.xhi", "wall");
-    set_text(scene, "boundary.ylo", "wall");
-    set_text(scene, "boundary.yhi", "wall");
+    set_all_sides(scene, "wall");
     set_real(scene, "boundary.restitution", restitution);
 }
 
@@ -49,7 +39,7 @@ static void test_stiff_drag(void **state) {
     for (double ratio = 1e2; ratio <= 1e4; ratio *= 10) {
         const double tau = 0.01;
         lpm_scene *scene = make_scene(16, 16, 1, 1, ratio * tau);
-        periodic(scene);
+        set_all_sides(scene, "periodic");
         set_text(scene, "drag", "stokes");
         set_real(scene, "drag.tau", tau);
         set_text(scene, "gravity", "on");
@@ -83,7 +73,7 @@ static void test_stiff_drag_verlet(void **state) {
     (void)state;
     const double tau = 0.01, dt = 1e4 * tau;
     lpm_scene *scene = make_scene(8, 8, 1e4, 1e4, dt);
-    periodic(scene);
+    set_all_sides(scene, "periodic");
     set_text(scene, "drag", "stokes");
     set_real(scene, "drag.tau", tau);
     set_text(scene, "integrator", "verlet");
@@ -108,7 +98,7 @@ static void test_stiff_drag_verlet(void **state) {
 static void test_drag_beyond_schiller_naumann(void **state) {
     (void)state;
     lpm_scene *scene = make_scene(8, 8, 10, 10, 0.01);
-    periodic(scene);
+    set_all_sides(scene, "periodic");
     set_text(scene, "drag", "schiller-naumann");
     set_text(scene, "drag.basis", "quasi");
     lpm_sim *sim = make_sim(scene);
@@ -211,7 +201,7 @@ static void test_degenerate_velocities(void **state) {
     const char *models[] = {"paper", "kinetic"};
     for (int m = 0; m < 2; ++m) {
         lpm_scene *scene = make_scene(12, 12, 0.1, 0.1, 0.01);
-        periodic(scene);
+        set_all_sides(scene, "periodic");
         set_text(scene, "collisions", "on");
         set_text(scene, "collision.model", models[m]);
         set_text(scene, "drag", "stokes");
@@ -235,10 +225,7 @@ static void test_huge_velocities(void **state) {
     const char *sides[] = {"periodic", "wall", "open"};
     for (int s = 0; s < 3; ++s) {
         lpm_scene *scene = make_scene(20, 20, 0.01, 0.01, 0.01);
-        set_text(scene, "boundary.xlo", sides[s]);
-        set_text(scene, "boundary.xhi", sides[s]);
-        set_text(scene, "boundary.ylo", sides[s]);
-        set_text(scene, "boundary.yhi", sides[s]);
+        set_all_sides(scene, sides[s]);
         set_real(scene, "boundary.restitution", s == 1 ? 0.999 : 1.0);
         set_text(scene, "collisions", "on");
         set_text(scene, "drag", "stokes");
@@ -285,7 +272,7 @@ static void test_corner_bounces(void **state) {
 static void test_extreme_counts_in_one_lattice(void **state) {
     (void)state;
     lpm_scene *scene = make_scene(25, 1, 0.1, 0.1, 0.01);
-    periodic(scene);
+    set_all_sides(scene, "periodic");
     set_text(scene, "collisions", "on");
     set_text(scene, "collision.model", "kinetic");
     set_text(scene, "drag", "stokes");
@@ -320,10 +307,7 @@ static void test_tiny_lattices(void **state) {
     for (int s = 0; s < 3; ++s)
         for (int k = 0; k < 3; ++k) {
             lpm_scene *scene = make_scene(shapes[s][0], shapes[s][1], 0.1, 0.1, 0.05);
-            set_text(scene, "boundary.xlo", kinds[k]);
-            set_text(scene, "boundary.xhi", kinds[k]);
-            set_text(scene, "boundary.ylo", kinds[(k + 1) % 3]);
-            set_text(scene, "boundary.yhi", kinds[(k + 1) % 3]);
+            set_sides(scene, kinds[k], kinds[k], kinds[(k + 1) % 3], kinds[(k + 1) % 3]);
             set_text(scene, "collisions", "on");
             set_text(scene, "drag", "stokes");
             set_text(scene, "gravity", "on");
@@ -396,7 +380,7 @@ static void test_long_dissipative_run(void **state) {
 static void test_overflow_rolls_back(void **state) {
     (void)state;
     lpm_scene *scene = make_scene(8, 8, 0.1, 0.1, 1.0);
-    periodic(scene);
+    set_all_sides(scene, "periodic");
     set_text(scene, "drag", "stokes");
     set_real(scene, "drag.tau", 1e-3);
     lpm_sim *sim = make_sim(scene);

@@ -7,10 +7,7 @@ static const double mass = 2630 * M_PI * 0.004 * 0.004 * 0.004 / 6; /* m_p */
 
 static lpm_scene *box_scene(int n, double dt) {
     lpm_scene *scene = make_scene(n, n, 0.1, 0.1, dt);
-    set_text(scene, "boundary.xlo", "periodic");
-    set_text(scene, "boundary.xhi", "periodic");
-    set_text(scene, "boundary.ylo", "periodic");
-    set_text(scene, "boundary.yhi", "periodic");
+    set_all_sides(scene, "periodic");
     return scene;
 }
 

@@ -16,10 +16,7 @@ static lpm_sim *settling_sim(const char *integrator, double dt) {
     set_text(scene, "drag", "stokes");
     set_real(scene, "drag.tau", tau);
     set_text(scene, "integrator", integrator);
-    set_text(scene, "boundary.xlo", "periodic");
-    set_text(scene, "boundary.xhi", "periodic");
-    set_text(scene, "boundary.ylo", "periodic");
-    set_text(scene, "boundary.yhi", "periodic");
+    set_all_sides(scene, "periodic");
     lpm_sim *sim = make_sim(scene);
     lpm_scene_destroy(scene);
     size_t n = cell_count(sim);

@@ -28,10 +28,7 @@ static void translate(double cells_x, double cells_y, int periodic) {
     set_real(scene, "lattice.x0", x0);
     set_real(scene, "lattice.y0", y0);
     if (periodic) {
-        set_text(scene, "boundary.xlo", "periodic");
-        set_text(scene, "boundary.xhi", "periodic");
-        set_text(scene, "boundary.ylo", "periodic");
-        set_text(scene, "boundary.yhi", "periodic");
+        set_all_sides(scene, "periodic");
     }
     lpm_sim *sim = make_sim(scene);
     const double vx = cells_x * dx / dt, vy = cells_y * dy / dt;
