@@ -42,6 +42,7 @@ endif()
 
 # ---- the library ---------------------------------------------------------------------------
 set(LPM_SOURCES
+  src/boundaries.cpp
   src/capi.cpp
   src/checkpoint.cpp
   src/config.cpp
@@ -61,6 +62,10 @@ target_compile_definitions(lpm_objects PRIVATE
   LPM_BUILDING_LIBRARY
   LPM_VERSION_STRING="${PROJECT_VERSION}"
   EIGEN_MPL2_ONLY)
+# Scalar code for the 2- and 3-vectors: Eigen's packets for them are assembled element by element
+# and read back whole, a store-forwarding stall per vector (measured, docs/performance-profile.md).
+# PUBLIC: the internal unit tests must see the same types.
+target_compile_definitions(lpm_objects PUBLIC EIGEN_DONT_VECTORIZE)
 target_link_libraries(lpm_objects PUBLIC Eigen3::Eigen PRIVATE lpm_warnings)
 if(OpenMP_CXX_FOUND)
   target_link_libraries(lpm_objects PUBLIC OpenMP::OpenMP_CXX)

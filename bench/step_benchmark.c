@@ -1,6 +1,8 @@
 /* The step benchmark behind docs/performance.md.
  *
  *   step_benchmark [--sizes 256,1024,2048] [--repeats R] [--steps S] [--docs FILE] [--smoke]
+ *   step_benchmark --case N,SET,THREADS,OCCUPANCY [--steps S]   (one case, for a profiler;
+ *                  SET 0 advection, 1 +drag+gravity, 2 +collisions, 3 +diffusion)
  *
  * For each lattice size, occupancy (100 % and 1 %) and effect set ({advection}, {+drag+gravity},
  * {+collisions}, {+diffusion}), with 1 thread and with all cores: cell updates per second (median
@@ -134,6 +136,19 @@ int main(int argc, char **argv) {
     for (int a = 1; a < argc; ++a) {
         if (!strcmp(argv[a], "--smoke")) { smoke = 1; continue; }
         if (a + 1 >= argc) return 2;
+        if (!strcmp(argv[a], "--case")) {
+            int n = 0, set = 0, threads = 1;
+            double occupancy = 1;
+            if (sscanf(argv[++a], "%d,%d,%d,%lf", &n, &set, &threads, &occupancy) != 4 || n < 1 || set < 0 || set >= SETS)
+                return 2;
+            for (int b = a + 1; b + 1 < argc; ++b)
+                if (!strcmp(argv[b], "--steps")) steps = atoi(argv[b + 1]);
+            lpm_sim *sim = make(n, set, threads, occupancy);
+            printf("%d² %g %% %s, threads %d: %.4g s/step\n", n, 100 * occupancy, set_names[set], threads,
+                   time_steps(sim, 1, steps));
+            lpm_sim_destroy(sim);
+            return 0;
+        }
         if (!strcmp(argv[a], "--repeats")) repeats = atoi(argv[++a]);
         else if (!strcmp(argv[a], "--steps")) steps = atoi(argv[++a]);
         else if (!strcmp(argv[a], "--docs")) docs = argv[++a];

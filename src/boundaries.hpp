@@ -53,75 +53,25 @@ struct AxisResult {
     double exit_fraction = 0;  // fraction of the step at which it left
 };
 
+// The part of one axis's landing where the target lies beyond the lattice's ends (rare: kept out
+// of line so that the common case stays a few instructions).
+AxisResult land_axis_outside(long j, double ds, double s, double v, long n, double h,
+                             const std::array<Side, 2>& side, double restitution, double target,
+                             double offset);
+
 // One axis without solid cells: source index j, offset ds, displacement s, velocity v.
 inline AxisResult land_axis(long j, double ds, double s, double v, long n, double h,
                             const std::array<Side, 2>& side, double restitution) {
-    AxisResult result;
-    result.velocity = v;
     const AxisLanding moved = displace_axis(ds, s, h);  // [2.10]
-    double target = static_cast<double>(j) + moved.shift;
-    result.offset = moved.offset;
-    const double cells = static_cast<double>(n);
-    if (target >= 0 && target < cells) {
+    const double target = static_cast<double>(j) + moved.shift;
+    if (target >= 0 && target < static_cast<double>(n)) {
+        AxisResult result;
+        result.velocity = v;
+        result.offset = moved.offset;
         result.index = static_cast<long>(target);
         return result;
     }
-    if (side[0] == Side::Periodic) {  // both sides periodic (checked at creation)
-        target = std::fmod(target, cells);
-        if (target < 0) target += cells;
-        result.index = static_cast<long>(target);
-        if (result.index >= n) result.index = n - 1;  // fmod round-off guard
-        return result;
-    }
-    // Follow the path in lattice coordinates Q in [0, L): Q(t) = Q0 + rate t, t in [0, 1].
-    const double length = cells * h;
-    double q = (static_cast<double>(j) + 0.5) * h + ds;
-    double rate = s;
-    double t = 0;
-    if (side[0] == Side::Wall && side[1] == Side::Wall && restitution == 1.0) {
-        // elastic box: fold the end point into [0, 2L), one velocity reversal per wall hit
-        double folded = std::fmod(q + s, 2.0 * length);
-        if (folded < 0) folded += 2.0 * length;
-        const bool odd = folded >= length;
-        q = odd ? 2.0 * length - folded : folded;
-        if (odd) result.velocity = -v;
-        if (q >= length) q = below(length);
-    } else {
-        // inelastic walls: each bounce shortens what is left of the path by the restitution; a
-        // path that still bounces after kMaxBounces (restitution within 1e-3 of 1 and a jump of
-        // thousands of lattice lengths) stops where that bounce leaves it
-        for (int bounce = 0;; ++bounce) {
-            const double end = q + rate * (1.0 - t);
-            if (end >= 0 && end < length) {
-                q = end;
-                break;
-            }
-            const int face = end >= length ? 1 : 0;
-            const double face_position = face ? length : 0.0;
-            const double hit = t + (face_position - q) / rate;
-            if (side[face] == Side::Open) {
-                result.inside = false;
-                result.exit_end = face;
-                result.exit_fraction = hit;
-                return result;
-            }
-            q = face_position;
-            t = hit;
-            reflect(rate, result.velocity, restitution);
-            if (rate == 0 || bounce == kMaxBounces) {  // restitution 0: stops at the wall
-                if (q >= length) q = below(length);
-                break;
-            }
-        }
-    }
-    double index = std::floor(q / h);
-    if (index > cells - 1) index = cells - 1;
-    if (index < 0) index = 0;
-    result.index = static_cast<long>(index);
-    result.offset = q - (index + 0.5) * h;
-    if (result.offset >= 0.5 * h) result.offset = below(0.5 * h);
-    if (result.offset < -0.5 * h) result.offset = -0.5 * h;
-    return result;
+    return land_axis_outside(j, ds, s, v, n, h, side, restitution, target, moved.offset);
 }
 
 template <int D>

@@ -32,8 +32,7 @@ QuasiParticles<D> paper_dispersion(const LumpMoments<D>& lump) {
     QuasiParticles<D> quasi;
     quasi.size = 3;
     const double speed = lump.rms_speed;
-    Vec<D> sigma;
-    for (int a = 0; a < D; ++a) sigma[a] = std::sqrt(lump.covariance(a, a));  // [2.15], >= 0
+    const Vec<D> sigma = lump.covariance.diagonal().cwiseSqrt();  // [2.15], >= 0
     if (!(lump.count > 0)) {  // empty cell: everything 0
         return quasi;
     }

@@ -67,12 +67,30 @@ struct Kick {
     Vec<D> drag_impulse;     // Delta v minus the gravity part: the drag's share, per particle mass
 };
 
+// What a step of length dt with relaxation time tau needs, computed once per distinct tau (a cell
+// with the lump basis, or a whole run with Stokes drag) rather than once per quasi-particle.
+struct DragStep {
+    double tau = INFINITY;
+    RelaxationFactors factors{0, 0};  // exponential
+    double trapezoid = 1;             // verlet: 1 + dt / (2 tau)
+};
+
+inline DragStep drag_step(Integrator integrator, double tau, double dt) {
+    DragStep step;
+    step.tau = tau;
+    if (!std::isfinite(tau)) return step;
+    if (integrator == Integrator::Exponential) step.factors = relaxation_factors(dt / tau);
+    if (integrator == Integrator::Verlet) step.trapezoid = 1.0 + 0.5 * dt / tau;
+    return step;
+}
+
 // One quasi-particle of velocity c over a step, the force driven by `drive` (V for the lump
-// basis, c itself for the quasi basis), relaxing with tau towards fluid velocity u.
+// basis, c itself for the quasi basis), relaxing with drag.tau towards fluid velocity u.
 template <int D>
 Kick<D> kick(Integrator integrator, const Vec<D>& c, const Vec<D>& drive, const Vec<D>& u,
-             const Vec<D>& acceleration, double tau, double dt) {
+             const Vec<D>& acceleration, const DragStep& drag, double dt) {
     Kick<D> out;
+    const double tau = drag.tau;
     if (!std::isfinite(tau)) {  // no drag: constant acceleration, exact in both integrators
         out.velocity_change = acceleration * dt;
         out.displacement = c * dt + 0.5 * dt * dt * acceleration;
@@ -85,16 +103,22 @@ Kick<D> kick(Integrator integrator, const Vec<D>& c, const Vec<D>& drive, const 
     } else if (integrator == Integrator::Verlet) {
         // trapezoidal (velocity-Verlet for a velocity-dependent force): Delta v = dt/2 (f(V) +
         // f(V + Delta v)), solved exactly for the linear drag; second order, A-stable
-        out.velocity_change = dt * ((u - drive) / tau + acceleration) / (1.0 + 0.5 * dt / tau);
+        out.velocity_change = dt * ((u - drive) / tau + acceleration) / drag.trapezoid;
         out.displacement = (c + 0.5 * out.velocity_change) * dt;
     } else {
-        const RelaxationFactors f = relaxation_factors(dt / tau);
+        const RelaxationFactors& f = drag.factors;
         const Vec<D> terminal_gap = u + tau * acceleration - drive;  // V_inf - V
         out.velocity_change = terminal_gap * f.decay;
         out.displacement = c * dt + terminal_gap * (tau * f.lag);
     }
     out.drag_impulse = out.velocity_change - acceleration * dt;
     return out;
+}
+
+template <int D>
+Kick<D> kick(Integrator integrator, const Vec<D>& c, const Vec<D>& drive, const Vec<D>& u,
+             const Vec<D>& acceleration, double tau, double dt) {
+    return kick<D>(integrator, c, drive, u, acceleration, drag_step(integrator, tau, dt), dt);
 }
 
 }  // namespace lpm

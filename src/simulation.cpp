@@ -69,7 +69,17 @@ Simulation<D>::Simulation(const Scene& scene, const Config& config)
     parked_.diagnostics.resize(cells);
     sums_.assign(cells, PieceSums<D>{});
     if (track_normal_) normal_sums_.assign(cells, NormalSums<D>{});
+    reached_.assign((static_cast<std::size_t>(cells) + 63) / 64, 0);
     threads_ = resolve_threads(config.threads);
+    if (threads_ > 1) {  // the parallel step's scratch, allocated once
+        const std::size_t bands = static_cast<std::size_t>(threads_);
+        pieces_.resize(bands * bands);
+        band_occupied_.resize(bands);
+        failure_.resize(bands);
+        cell_totals_.resize(static_cast<std::size_t>(cells));
+    }
+    if (!config.tau_varies())  // off or Stokes: one tau for the whole run
+        constant_drag_ = drag_step(config.integrator, relaxation_time(config, 0.0, 0.0), config.dt);
     for (int a = 0; a < D; ++a)  // [MODEL §5] variance 2 D_B dt per axis, in cells^2
         stencil_[a] = diffusion_stencil(2.0 * config.diffusion_coefficient * config.dt /
                                         (lattice_.spacing[a] * lattice_.spacing[a]));
@@ -192,8 +202,19 @@ void Simulation<D>::add_particles(std::size_t count, const double* const* positi
         results.push_back({cell, lump, disperse(lump), track_normal_ ? normal.normal(sums) : Vec<D>::Zero()});
         first = last;
     }
+    // the occupied cells after the addition (allocated before anything changes)
+    std::vector<long> occupied;
+    occupied.reserve(now_.lumps.occupied.size() + results.size());
+    auto held = now_.lumps.occupied.begin();
+    for (const Result& result : results) {  // both ascending: a merge
+        for (; held != now_.lumps.occupied.end() && *held < result.cell; ++held) occupied.push_back(*held);
+        if (held != now_.lumps.occupied.end() && *held == result.cell) ++held;
+        occupied.push_back(result.cell);
+    }
+    occupied.insert(occupied.end(), held, now_.lumps.occupied.end());
     // nothing can fail from here on
     for (const Result& result : results) store(now_.lumps, result.cell, result.lump, result.quasi, result.normal);
+    now_.lumps.occupied.swap(occupied);
     now_.totals.particles_added += added;
 }
 
@@ -296,6 +317,7 @@ CellTotals<D> Simulation<D>::advance_cell(long cell, StepDiagnostics<D>& diagnos
         totals.collision_work = outcome.work;
     }
     const double step_number = now_.totals.steps + 1;
+    DragStep drag = config.tau_varies() ? drag_step(config.integrator, lump_tau, dt) : constant_drag_;
     for (int k = 0; k < quasi.size; ++k) {
         const double particles = count * quasi.fraction[k];
         if (!(particles > 0)) continue;
@@ -306,7 +328,8 @@ CellTotals<D> Simulation<D>::advance_cell(long cell, StepDiagnostics<D>& diagnos
             fail(LPM_ERROR_UNSTABLE, "integrator = euler is unstable here: time.dt = ", dt,
                  " s > 2 tau_p = ", 2.0 * tau, " s in cell ", cell,
                  " (tau_p depends on the slip velocity); use integrator = exponential or a smaller step");
-        const Kick<D> kicked = kick<D>(config.integrator, c, quasi_basis ? c : lump_velocity, fluid, acceleration, tau, dt);
+        if (!(tau == drag.tau)) drag = drag_step(config.integrator, tau, dt);
+        const Kick<D> kicked = kick<D>(config.integrator, c, quasi_basis ? c : lump_velocity, fluid, acceleration, drag, dt);
         if (drag_on) {
             // [4.3] W = -(m_p M / tau_p) (c - u) . s, with s full or its force-driven part (A6)
             const Vec<D> s = force_displacement_only ? Vec<D>(kicked.displacement - c * dt) : kicked.displacement;
@@ -373,10 +396,6 @@ static void accumulate(Totals& totals, const CellTotals<D>& cell) {
 
 template <int D>
 void Simulation<D>::recombine_cell(long cell, const PieceSums<D>& sums, const NormalSums<D>* normal) {
-    if (sums.count == 0) {
-        if (next_.count[cell] != 0) next_.clear_cell(cell);  // count 0 implies all 0
-        return;
-    }
     const LumpMoments<D> lump = finish(sums, Vec<D>(0.5 * lattice_.spacing));
     if (!std::isfinite(lump.count) || !std::isfinite(lump.rms_speed) || !finite(lump.mean) ||
         !lump.covariance.allFinite() || !finite(lump.offset))
@@ -385,37 +404,80 @@ void Simulation<D>::recombine_cell(long cell, const PieceSums<D>& sums, const No
     store(next_, cell, lump, disperse(lump), normal ? normal->normal(sums) : Vec<D>::Zero());
 }
 
+// A piece for `cell` enters its sums (in canonical order) and marks the cell as reached.
+template <int D>
+inline void Simulation<D>::collect(long cell, double particles, const Vec<D>& velocity, const Vec<D>& offset) {
+    sums_[cell].add(particles, velocity, offset);
+    if (track_normal_) normal_sums_[cell].add(particles, offset);
+    reached_[static_cast<std::size_t>(cell) >> 6] |= std::uint64_t{1} << (cell & 63);
+}
+
+// 5. recombination [2.11-2.18] of the cells [begin, end) (begin a multiple of 64): the cells of
+// the next state that held a lump and that no piece reaches are emptied; each reached cell is
+// recombined, its sums reset, and it joins `occupied` (ascending). `stale` lists the cells of
+// the next state that hold a lump from two steps ago, ascending, within [begin, end).
+template <int D>
+void Simulation<D>::recombine_range(long begin, long end, const long* stale, const long* stale_end,
+                                    std::vector<long>& occupied) {
+    auto is_reached = [&](long cell) {
+        return (reached_[static_cast<std::size_t>(cell) >> 6] >> (cell & 63)) & 1;
+    };
+    for (; stale != stale_end; ++stale)
+        if (!is_reached(*stale)) next_.clear_cell(*stale);
+    occupied.clear();
+    const std::size_t first_word = static_cast<std::size_t>(begin) >> 6;
+    const std::size_t last_word = (static_cast<std::size_t>(end) + 63) >> 6;
+    for (std::size_t w = first_word; w < last_word; ++w) {
+        for (std::uint64_t bits = reached_[w]; bits != 0; bits &= bits - 1) {
+            const long cell = static_cast<long>(w * 64 + static_cast<std::size_t>(__builtin_ctzll(bits)));
+            recombine_cell(cell, sums_[cell], track_normal_ ? &normal_sums_[cell] : nullptr);
+            sums_[cell] = PieceSums<D>{};
+            if (track_normal_) normal_sums_[cell] = NormalSums<D>{};
+            occupied.push_back(cell);
+        }
+        reached_[w] = 0;
+    }
+}
+
+// After a failed step: the scratch (sums, marks, next state) back to all zero. Rare, so a full pass.
+template <int D>
+void Simulation<D>::reset_scratch() {
+    std::fill(sums_.begin(), sums_.end(), PieceSums<D>{});
+    if (track_normal_) std::fill(normal_sums_.begin(), normal_sums_.end(), NormalSums<D>{});
+    std::fill(reached_.begin(), reached_.end(), std::uint64_t{0});
+    next_.clear_all();
+}
+
 template <int D>
 void Simulation<D>::step_once() {
-    const long cells = lattice_.size();
-    StepDiagnostics<D>& diagnostics = next_diagnostics_;
-    std::fill(diagnostics.drag_work.begin(), diagnostics.drag_work.end(), 0.0);
-    if (config_.collisions) {
-        std::fill(diagnostics.collision_work.begin(), diagnostics.collision_work.end(), 0.0);
-        std::fill(diagnostics.collision_count.begin(), diagnostics.collision_count.end(), 0.0);
-    }
-    for (auto& f : diagnostics.fluid_force) std::fill(f.begin(), f.end(), 0.0);
     Totals totals = now_.totals;
-    const LumpState<D>& from = now_.lumps;
-
-    if (threads_ <= 1) {
-        // one thread: pieces go straight into the sums of their target cells, in canonical order
-        std::fill(sums_.begin(), sums_.end(), PieceSums<D>{});
-        if (track_normal_) std::fill(normal_sums_.begin(), normal_sums_.end(), NormalSums<D>{});
-        auto emit = [&](const Landing<D>& landing, double particles) {
-            sums_[landing.cell].add(particles, landing.velocity, landing.offset);
-            if (track_normal_) normal_sums_[landing.cell].add(particles, landing.offset);
-        };
-        for (long cell = 0; cell < cells; ++cell)
-            if (from.count[cell] > 0) accumulate(totals, advance_cell(cell, diagnostics, emit));
-        // 5. recombination [2.11-2.18]
-        for (long cell = 0; cell < cells; ++cell)
-            recombine_cell(cell, sums_[cell], track_normal_ ? &normal_sums_[cell] : nullptr);
-    } else {
-        step_parallel(totals);
+    try {
+        if (threads_ <= 1) {
+            const LumpState<D>& from = now_.lumps;
+            StepDiagnostics<D>& diagnostics = next_diagnostics_;
+            // the diagnostics buffer still holds the step before last: zero what it wrote
+            diagnostics.clear(diagnostics.written.begin(), diagnostics.written.end());
+            diagnostics.written.assign(from.occupied.begin(), from.occupied.end());
+            // one thread: pieces go straight into the sums of their target cells, in canonical order
+            auto emit = [&](const Landing<D>& landing, double particles) {
+                collect(landing.cell, particles, landing.velocity, landing.offset);
+            };
+            for (const long cell : from.occupied) accumulate(totals, advance_cell(cell, diagnostics, emit));
+            const long* stale = next_.occupied.data();
+            scratch_occupied_.clear();
+            recombine_range(0, lattice_.size(), stale, stale + next_.occupied.size(), scratch_occupied_);
+            next_.occupied.swap(scratch_occupied_);
+        } else {
+            step_parallel(totals);
+        }
+    } catch (...) {
+        reset_scratch();
+        throw;
     }
-    if (!std::isfinite(totals.drag_work) || !std::isfinite(totals.collision_work))
+    if (!std::isfinite(totals.drag_work) || !std::isfinite(totals.collision_work)) {
+        reset_scratch();
         fail(LPM_ERROR_NUMERICAL, "the drag or collision work became non-finite during step ", totals.steps + 1);
+    }
     totals.steps += 1;
     totals.time = totals.steps * config_.dt;
     // commit
@@ -424,13 +486,14 @@ void Simulation<D>::step_once() {
     now_.totals = totals;
 }
 
-// Several threads, the same bits. The lattice is cut into T contiguous bands of cells, the same
-// for sources and targets. Thread t advances the sources of band t in cell order and files each
-// landed piece under the band of its target cell; then thread u accumulates the pieces for band
-// u, taking them from band 0's sources first, then band 1's, ...: every target cell receives its
-// pieces in the canonical order (source cell, quasi-particle, shift), exactly as with one thread,
-// and no two threads touch the same sums. Totals are summed per cell, then in cell order. The
-// first failure in cell order is the one reported.
+// Several threads, the same bits. The lattice is cut into T contiguous bands of cells (their
+// starts multiples of 64, so that no two threads share a word of the reached-cell marks), the
+// same for sources and targets. Thread t advances the occupied cells of band t in cell order and
+// files each landed piece under the band of its target cell; then thread u accumulates the pieces
+// for band u, taking them from band 0's sources first, then band 1's, ...: every target cell
+// receives its pieces in the canonical order (source cell, quasi-particle, shift), exactly as with
+// one thread, and no two threads touch the same sums. Totals are summed per cell, then in cell
+// order. The first failure in cell order is the one reported.
 template <int D>
 void Simulation<D>::step_parallel(Totals& totals) {
     const long cells = lattice_.size();
@@ -438,11 +501,7 @@ void Simulation<D>::step_parallel(Totals& totals) {
     StepDiagnostics<D>& diagnostics = next_diagnostics_;
     const LumpState<D>& from = now_.lumps;
     const std::size_t bands = static_cast<std::size_t>(threads);
-    pieces_.resize(bands * bands);  // pieces_[source band * T + target band]
-    cell_totals_.resize(static_cast<std::size_t>(cells));
-    std::vector<std::unique_ptr<Error>> failure(bands);
-    bool any_failure = false;
-    auto band_begin = [&](long band) { return cells * band / threads; };
+    auto band_begin = [&](long band) { return band >= threads ? cells : (cells * band / threads) & ~63L; };
     // the band of a cell: the t with band_begin(t) <= cell < band_begin(t + 1)
     auto band_of = [&](long cell) {
         long band = (cell * threads) / cells;
@@ -450,6 +509,12 @@ void Simulation<D>::step_parallel(Totals& totals) {
         while (band > 0 && band_begin(band) > cell) --band;
         return static_cast<std::size_t>(band);
     };
+    // where each band starts in the ascending cell lists
+    auto slice = [&](const std::vector<long>& list, long band) {
+        return std::lower_bound(list.begin(), list.end(), band_begin(band)) - list.begin();
+    };
+    for (auto& f : failure_) f.reset();
+    bool any_failure = false;
 
     #pragma omp parallel num_threads(threads)
     {
@@ -457,46 +522,49 @@ void Simulation<D>::step_parallel(Totals& totals) {
         const std::size_t mine = static_cast<std::size_t>(t);
         for (std::size_t u = 0; u < bands; ++u) pieces_[mine * bands + u].clear();
         try {
+            // the diagnostics of the step before last, then this step's sources, of band t
+            const std::vector<long>& written = diagnostics.written;
+            diagnostics.clear(written.begin() + slice(written, t), written.begin() + slice(written, t + 1));
             auto emit = [&](const Landing<D>& landing, double particles) {
                 pieces_[mine * bands + band_of(landing.cell)].push_back(
                     {landing.cell, particles, landing.velocity, landing.offset});
             };
-            for (long cell = band_begin(t); cell < band_begin(t + 1); ++cell)
-                if (from.count[cell] > 0) cell_totals_[static_cast<std::size_t>(cell)] = advance_cell(cell, diagnostics, emit);
+            const long* first = from.occupied.data() + slice(from.occupied, t);
+            const long* last = from.occupied.data() + slice(from.occupied, t + 1);
+            for (const long* cell = first; cell != last; ++cell)
+                cell_totals_[static_cast<std::size_t>(*cell)] = advance_cell(*cell, diagnostics, emit);
         } catch (const Error& error) {
-            failure[mine] = std::make_unique<Error>(error);
+            failure_[mine] = std::make_unique<Error>(error);
         } catch (...) {
-            failure[mine] = std::make_unique<Error>(LPM_ERROR_INTERNAL, "a thread of the step failed");
+            failure_[mine] = std::make_unique<Error>(LPM_ERROR_INTERNAL, "a thread of the step failed");
         }
         #pragma omp barrier
         #pragma omp single
         {
-            for (const auto& f : failure) any_failure = any_failure || f != nullptr;
+            for (const auto& f : failure_) any_failure = any_failure || f != nullptr;
+            if (!any_failure) diagnostics.written.assign(from.occupied.begin(), from.occupied.end());
         }  // (implicit barrier)
         // 5. recombination [2.11-2.18] of this thread's band, pieces in canonical order
         if (!any_failure) {
             try {
-                const long begin = band_begin(t), end = band_begin(t + 1);
-                std::fill(sums_.begin() + begin, sums_.begin() + end, PieceSums<D>{});
-                if (track_normal_) std::fill(normal_sums_.begin() + begin, normal_sums_.begin() + end, NormalSums<D>{});
                 for (std::size_t source = 0; source < bands; ++source)
-                    for (const Piece<D>& piece : pieces_[source * bands + mine]) {
-                        sums_[piece.cell].add(piece.particles, piece.velocity, piece.offset);
-                        if (track_normal_) normal_sums_[piece.cell].add(piece.particles, piece.offset);
-                    }
-                for (long cell = begin; cell < end; ++cell)
-                    recombine_cell(cell, sums_[cell], track_normal_ ? &normal_sums_[cell] : nullptr);
+                    for (const Piece<D>& piece : pieces_[source * bands + mine])
+                        collect(piece.cell, piece.particles, piece.velocity, piece.offset);
+                const long* stale = next_.occupied.data();
+                recombine_range(band_begin(t), band_begin(t + 1), stale + slice(next_.occupied, t),
+                                stale + slice(next_.occupied, t + 1), band_occupied_[mine]);
             } catch (const Error& error) {
-                failure[mine] = std::make_unique<Error>(error);
+                failure_[mine] = std::make_unique<Error>(error);
             } catch (...) {
-                failure[mine] = std::make_unique<Error>(LPM_ERROR_INTERNAL, "a thread of the step failed");
+                failure_[mine] = std::make_unique<Error>(LPM_ERROR_INTERNAL, "a thread of the step failed");
             }
         }
     }
-    for (auto& f : failure)
+    for (auto& f : failure_)
         if (f) throw *f;  // bands are in cell order: the first is the lowest cell
-    for (long cell = 0; cell < cells; ++cell)
-        if (from.count[cell] > 0) accumulate(totals, cell_totals_[static_cast<std::size_t>(cell)]);
+    next_.occupied.clear();
+    for (const auto& band : band_occupied_) next_.occupied.insert(next_.occupied.end(), band.begin(), band.end());
+    for (const long cell : from.occupied) accumulate(totals, cell_totals_[static_cast<std::size_t>(cell)]);
 }
 
 template <int D>
@@ -562,9 +630,9 @@ double Simulation<D>::get_real(const std::string& name) const {
     const long cells = lattice_.size();
     if (name == "time") return totals.time;
     if (name == "steps") return totals.steps;
-    if (name == "particles") {
+    if (name == "particles") {  // the empty cells add +0: the occupied ones give the same sum
         double sum = 0;
-        for (long c = 0; c < cells; ++c) sum += lumps.count[c];
+        for (const long c : lumps.occupied) sum += lumps.count[c];
         return sum;
     }
     if (name == "particles_added") return totals.particles_added;
@@ -583,8 +651,7 @@ double Simulation<D>::get_real(const std::string& name) const {
     if (name == "kinetic_energy" || name.rfind("momentum_", 0) == 0) {
         double energy = 0;
         Vec<D> momentum = Vec<D>::Zero();
-        for (long c = 0; c < cells; ++c) {
-            if (!(lumps.count[c] > 0)) continue;
+        for (const long c : lumps.occupied) {
             for (int k = 0; k < lumps.slots; ++k) {
                 const double particles = lumps.count[c] * lumps.fraction[lumps.slot(c, k)];
                 const Vec<D> v = lumps.quasi(c, k);
@@ -725,6 +792,8 @@ void Simulation<D>::read_state(ByteReader& in) {
         for (double v : axis) totals_ok = totals_ok && v >= 0 && std::isfinite(v);
     if (!totals_ok) fail(LPM_ERROR_CORRUPT, "checkpoint holds invalid totals (time, steps, counts or work)");
     host.solid_cells = solid_cells;
+    state.lumps.rebuild_occupied();
+    state.diagnostics.rebuild_written();
     now_ = std::move(state);
     host_.fluid_velocity = std::move(host.fluid_velocity);
     host_.solid = std::move(host.solid);  // the boundaries hold references to these members

@@ -8,6 +8,8 @@
 #include "collisions.hpp"
 #include "config.hpp"
 #include "diffusion.hpp"
+#include "error.hpp"
+#include "forces.hpp"
 #include "dispersion.hpp"
 #include "lattice.hpp"
 #include "recombination.hpp"
@@ -90,6 +92,10 @@ private:
     template <class Emit>
     CellTotals<D> advance_cell(long cell, StepDiagnostics<D>& diagnostics, Emit&& emit) const;
     void recombine_cell(long cell, const PieceSums<D>& sums, const NormalSums<D>* normal);
+    void collect(long cell, double particles, const Vec<D>& velocity, const Vec<D>& offset);
+    void recombine_range(long begin, long end, const long* stale, const long* stale_end,
+                         std::vector<long>& occupied);
+    void reset_scratch();
     QuasiParticles<D> disperse(const LumpMoments<D>& lump) const;
     void store(LumpState<D>& lumps, long cell, const LumpMoments<D>& lump,
                const QuasiParticles<D>& quasi, const Vec<D>& normal) const;
@@ -107,13 +113,18 @@ private:
     StepDiagnostics<D> next_diagnostics_;
     std::vector<PieceSums<D>> sums_;
     std::vector<NormalSums<D>> normal_sums_;  // only for collision.normal = paper
+    std::vector<std::uint64_t> reached_;      // a bit per cell: its sums hold a piece
+    std::vector<long> scratch_occupied_;      // the next state's occupied cells, being built
     CollisionLaw law_;
     bool track_normal_ = false;
     std::array<DiffusionStencil, D> stencil_;  // per axis, when diffusion is on
     int threads_ = 1;
+    DragStep constant_drag_;  // drag off or Stokes: what every quasi-particle's step needs
     // scratch of the parallel step
     std::vector<std::vector<Piece<D>>> pieces_;  // [source band][target band], in canonical order
     std::vector<CellTotals<D>> cell_totals_;
+    std::vector<std::vector<long>> band_occupied_;   // [band]: the next occupied cells
+    std::vector<std::unique_ptr<Error>> failure_;    // [band]: the first failure of its thread
     Everything parked_;  // a third state buffer: holds the start of a multi-step call
 };
 

@@ -25,6 +25,8 @@ struct LumpState {
     std::array<std::vector<double>, D> quasi_velocity;           // c_k
     // unit impact normal of [3.19] (zero: none); only for collision.normal = paper, else empty
     std::array<std::vector<double>, D> impact_normal;
+    // the cells with N > 0, ascending: the only cells a step visits (every other cell is all 0)
+    std::vector<long> occupied;
 
     void resize(long cell_count, int slot_count, bool with_normal) {
         cells = cell_count;
@@ -37,6 +39,16 @@ struct LumpState {
         fraction.assign(static_cast<std::size_t>(cells) * slots, 0.0);
         for (auto& a : quasi_velocity) a.assign(static_cast<std::size_t>(cells) * slots, 0.0);
         for (auto& a : impact_normal) a.assign(with_normal ? cells : 0, 0.0);
+        occupied.clear();
+    }
+    // Every cell empty again, keeping the storage (after a failed step: rare, so a full pass).
+    void clear_all() {
+        resize(cells, slots, has_normal());
+    }
+    void rebuild_occupied() {
+        occupied.clear();
+        for (long c = 0; c < cells; ++c)
+            if (count[c] > 0) occupied.push_back(c);
     }
     bool has_normal() const { return !impact_normal[0].empty(); }
     std::size_t slot(long cell, int k) const { return static_cast<std::size_t>(k) * cells + cell; }
@@ -79,12 +91,32 @@ struct StepDiagnostics {
     std::vector<double> collision_work;  // <= 0, J
     std::vector<double> collision_count;  // N_c: colliding particles during the step
     std::array<std::vector<double>, D> fluid_force;  // N, on the fluid, averaged over the step
+    // the cells whose entries may be nonzero (the sources of the step), ascending
+    std::vector<long> written;
 
     void resize(long cells) {
         drag_work.assign(cells, 0.0);
         collision_work.assign(cells, 0.0);
         collision_count.assign(cells, 0.0);
         for (auto& a : fluid_force) a.assign(cells, 0.0);
+        written.clear();
+    }
+    // Zero the entries of the listed cells (all the nonzero ones when the list is `written`).
+    template <class Iterator>
+    void clear(Iterator first, Iterator last) {
+        for (; first != last; ++first) {
+            const long c = *first;
+            drag_work[c] = collision_work[c] = collision_count[c] = 0;
+            for (auto& a : fluid_force) a[c] = 0;
+        }
+    }
+    void rebuild_written() {
+        written.clear();
+        for (long c = 0; c < static_cast<long>(drag_work.size()); ++c) {
+            bool any = drag_work[c] != 0 || collision_work[c] != 0 || collision_count[c] != 0;
+            for (const auto& a : fluid_force) any = any || a[c] != 0;
+            if (any) written.push_back(c);
+        }
     }
 };
 
