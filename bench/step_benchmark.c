@@ -118,6 +118,27 @@ static lpm_sim *make(int n, int set, int threads, double occupancy) {
     return sim;
 }
 
+/* Resident memory of this process, bytes (Linux /proc/self/statm). */
+static double resident_bytes(void) {
+    FILE *f = fopen("/proc/self/statm", "r");
+    long pages = 0, resident = 0;
+    if (!f) return 0;
+    if (fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    fclose(f);
+    return (double)resident * 4096.0;
+}
+
+/* Cells holding particles now. */
+static double occupied_cells(lpm_sim *sim, int n) {
+    double *count = malloc((size_t)n * n * sizeof *count);
+    if (!count) exit(1);
+    CHECK(lpm_sim_get_field(sim, "count", (size_t)n * n, count));
+    double occupied = 0;
+    for (size_t c = 0; c < (size_t)n * n; ++c) occupied += count[c] > 0;
+    free(count);
+    return occupied;
+}
+
 /* Median seconds per step. */
 static double time_steps(lpm_sim *sim, int repeats, int steps) {
     double t[16];
@@ -168,7 +189,11 @@ int main(int argc, char **argv) {
             repeats, steps, repeats, steps);
     if (!smoke)
         fprintf(md, "Memory bandwidth (STREAM triad, best of 5, one thread): **%.2f GB/s**.\n\n", bandwidth / 1e9);
-    fprintf(md, "| lattice | occupancy | effects | threads | s/step | Mcell-updates/s | speed-up |\n|---|---|---|---|---|---|---|\n");
+    fprintf(md, "Mcell-updates/s counts every cell of the lattice; the last column divides the time by the cells that "
+                "hold particles after the timed steps (the cost per occupied cell: flat in occupancy when the step "
+                "visits only occupied cells).\n\n");
+    fprintf(md, "| lattice | occupancy | effects | threads | s/step | Mcell-updates/s | speed-up | occupied cells | ns per occupied cell |\n"
+                "|---|---|---|---|---|---|---|---|---|\n");
     double advection_1024 = 0, drag_1024 = 0, collisions_1024_1 = 0, speedup_2048 = 0;
     for (int si = 0; si < nsizes; ++si) {
         const int n = sizes[si];
@@ -180,12 +205,13 @@ int main(int argc, char **argv) {
                     if (set == OFF_NAMED && th == 1) { t_set[set][th] = 0; continue; }
                     lpm_sim *sim = make(n, set, th ? cores : 1, occupancy);
                     const double t = time_steps(sim, repeats, steps);
+                    const double occupied = occupied_cells(sim, n);
                     lpm_sim_destroy(sim);
                     t_set[set][th] = t;
                     const double rate = (double)n * n / t; /* lattice cells per second */
-                    fprintf(md, "| %d² | %g %% | %s | %s | %.4g | %.1f | %s |\n", n, 100 * occupancy, set_names[set],
-                            th ? "all" : "1", t, rate / 1e6, th ? "" : "");
-                    if (th) fprintf(md, "| | | | | | | %.2f× |\n", t_set[set][0] / t);
+                    fprintf(md, "| %d² | %g %% | %s | %s | %.4g | %.1f | | %.0f | %.0f |\n", n, 100 * occupancy,
+                            set_names[set], th ? "all" : "1", t, rate / 1e6, occupied, 1e9 * t / occupied);
+                    if (th) fprintf(md, "| | | | | | | %.2f× | | |\n", t_set[set][0] / t);
                     fflush(md);
                     if (n == 1024 && occ == 0 && th == 0 && set == ADVECTION) advection_1024 = t;
                     if (n == 1024 && occ == 0 && th == 0 && set == DRAG) drag_1024 = t;
@@ -194,10 +220,30 @@ int main(int argc, char **argv) {
                     fprintf(stderr, "%d %g %s %d: %.4g s/step\n", n, occupancy, set_names[set], th, t);
                 }
             fprintf(md, "| %d² | %g %% | stage costs, 1 thread: drag+gravity %.3g s, collisions %.3g s, diffusion %.3g s; "
-                        "disabled effects named: %+.1f %% | | | | |\n",
+                        "disabled effects named: %+.1f %% | | | | | | |\n",
                     n, 100 * occupancy, t_set[DRAG][0] - t_set[ADVECTION][0], t_set[COLLISIONS][0] - t_set[DRAG][0],
                     t_set[DIFFUSION][0] - t_set[COLLISIONS][0], 100 * (t_set[OFF_NAMED][0] / t_set[ADVECTION][0] - 1));
         }
+    }
+    /* memory per cell: resident growth from creating a simulation to after a multi-step call
+     * (every buffer and the scratch touched), full occupancy */
+    if (!smoke) {
+        const int n = 1024;
+        fprintf(md, "\n## Memory per cell\n\nResident memory added by one simulation of %d² cells, every cell occupied, "
+                    "measured from before `lpm_sim_create` to after `lpm_sim_step(sim, 2)` (three state buffers, the "
+                    "recombination sums, the diagnostics, the cell lists and, with threads, the per-cell totals and "
+                    "the filed pieces):\n\n| effects | threads | bytes per cell |\n|---|---|---|\n", n);
+        const int sets[] = {ADVECTION, COLLISIONS, DIFFUSION};
+        for (int i = 0; i < 3; ++i)
+            for (int th = 0; th < 2; ++th) {
+                const double before = resident_bytes();
+                lpm_sim *sim = make(n, sets[i], th ? cores : 1, 1.0);
+                CHECK(lpm_sim_step(sim, 2));
+                const double grown = resident_bytes() - before;
+                lpm_sim_destroy(sim);
+                fprintf(md, "| %s | %s | %.0f |\n", set_names[sets[i]], th ? "all" : "1", grown / ((double)n * n));
+                fflush(md);
+            }
     }
     /* the roofline: bytes a step must move per cell update, from the state layout */
     const double state = 8.0 * (1 + 2 + 2 + 2 + 3 + 3 + 6);  /* N, ds, v-bar, V, Sigma, q_k, c_k (3 slots) */

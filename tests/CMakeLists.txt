@@ -32,6 +32,9 @@ add_test(NAME header_cxx
 add_executable(unit_core unit_core.cpp)
 target_link_libraries(unit_core PRIVATE lpm_objects PkgConfig::CMOCKA lpm_warnings)
 add_test(NAME unit_core COMMAND unit_core)
+add_executable(unit_steady_state unit_steady_state.cpp)
+target_link_libraries(unit_steady_state PRIVATE lpm_objects PkgConfig::CMOCKA lpm_warnings)
+add_test(NAME unit_steady_state COMMAND unit_steady_state)
 
 # The installed library: header, shared (SONAME, only lpm_* exported) and static libraries,
 # pkg-config file and CMake package, used by an out-of-tree host. Skipped under sanitizers (the
