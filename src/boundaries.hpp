@@ -81,9 +81,28 @@ public:
         : lattice_(lattice), solid_(solid), solid_cells_(solid_cells) {}
 
     // Where a piece that starts in `source` at `offset` and moves by `s` with velocity `v` lands.
-    Landing<D> land(const std::array<long, D>& source, const Vec<D>& offset, const Vec<D>& s,
-                    const Vec<D>& v) const {
+    // The common case first: no solid cells and a target inside the lattice on every axis.
+    LPM_HOT_INLINE Landing<D> land(const std::array<long, D>& source, const Vec<D>& offset, const Vec<D>& s,
+                                   const Vec<D>& v) const {
         if (solid_cells_ > 0) return walk(source, offset, s, v);
+        Landing<D> landing;
+        long index = 0, stride = 1;  // Lattice::index, built axis by axis
+        for (int a = 0; a < D; ++a) {
+            const AxisLanding moved = displace_axis(offset[a], s[a], lattice_.spacing[a]);  // [2.10]
+            const double target = static_cast<double>(source[a]) + moved.shift;
+            if (!(target >= 0 && target < static_cast<double>(lattice_.cells[a]))) return land_across(source, offset, s, v);
+            index += static_cast<long>(target) * stride;
+            stride *= lattice_.cells[a];
+            landing.offset[a] = moved.offset;
+        }
+        landing.cell = index;
+        landing.velocity = v;
+        return landing;
+    }
+
+    // A path that leaves the lattice's ends on some axis: the side rules, axis by axis.
+    Landing<D> land_across(const std::array<long, D>& source, const Vec<D>& offset, const Vec<D>& s,
+                           const Vec<D>& v) const {
         Landing<D> landing;
         std::array<long, D> target{};
         double first_exit = INFINITY;

@@ -28,7 +28,7 @@ struct QuasiParticles {
 // `paper`: c0 = V, c1 = V + sigma, c2 = V - sigma [2.16], fractions q_k = |c_k|^2 / sum |c_j|^2
 // (A1) [2.17], then every c_k rescaled to |V| [2.18]: the cell's kinetic energy is kept.
 template <int D>
-QuasiParticles<D> paper_dispersion(const LumpMoments<D>& lump) {
+LPM_HOT_INLINE QuasiParticles<D> paper_dispersion(const LumpMoments<D>& lump) {
     QuasiParticles<D> quasi;
     quasi.size = 3;
     const double speed = lump.rms_speed;

@@ -6,8 +6,18 @@
 
 namespace lpm {
 
+// floor(x), bit for bit, without the long instruction sequence that std::floor becomes on
+// baseline x86-64 (no SSE4.1 round): through the integer conversion where |x| < 2^52; beyond,
+// every double is an integer already (and inf, NaN stay themselves).
+inline double exact_floor(double x) {
+    if (!(std::fabs(x) < 4503599627370496.0)) return x;
+    const double truncated = static_cast<double>(static_cast<long long>(x));
+    if (truncated == x) return x;  // integral, -0.0 included
+    return truncated > x ? truncated - 1.0 : truncated;
+}
+
 // [x] = floor(x + 1/2): the nearest integer, ties upward.
-inline double nearest_integer(double x) { return std::floor(x + 0.5); }
+inline double nearest_integer(double x) { return exact_floor(x + 0.5); }
 
 struct AxisLanding {
     double shift;   // whole cells moved (exact integer in a double, may be huge)
@@ -17,11 +27,21 @@ struct AxisLanding {
 // From offset ds in the source cell and displacement s, with spacing h:
 //   ds~ = s - [s/h] h;  shift = [s/h] + [(ds + ds~)/h];  ds+ = ds + ds~ - [(ds + ds~)/h] h.
 inline AxisLanding displace_axis(double ds, double s, double h) {
+    // The common step, less than half a cell: [s/h] = 0, so ds~ = s, and the end point ds + s lies
+    // within a cell of the source centre: [(ds + s)/h] is -1, 0 or 1 by plain comparison. Margins
+    // of 0.01 h keep every quotient that decides it far from 1/2; the result is the same bits as
+    // the general formula's.
+    const double position = ds + s;
+    if (std::fabs(s) < 0.49 * h) {
+        if (std::fabs(position) < 0.49 * h) return {0.0, position};
+        if (position >= 0.51 * h && position < 0.99 * h) return {1.0, position - h};
+        if (position <= -0.51 * h && position > -0.99 * h) return {-1.0, position + h};
+    }
     const double whole = nearest_integer(s / h);
     const double rest = s - whole * h;  // ds~
-    const double position = ds + rest;
-    const double carry = nearest_integer(position / h);
-    AxisLanding landing{whole + carry, position - carry * h};
+    const double moved = ds + rest;
+    const double carry = nearest_integer(moved / h);
+    AxisLanding landing{whole + carry, moved - carry * h};
     // round-off in s/h can leave ds+ a hair outside the half-open cell: move it across
     const double half = 0.5 * h;
     if (landing.offset >= half) {

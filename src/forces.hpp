@@ -87,8 +87,8 @@ inline DragStep drag_step(Integrator integrator, double tau, double dt) {
 // One quasi-particle of velocity c over a step, the force driven by `drive` (V for the lump
 // basis, c itself for the quasi basis), relaxing with drag.tau towards fluid velocity u.
 template <int D>
-Kick<D> kick(Integrator integrator, const Vec<D>& c, const Vec<D>& drive, const Vec<D>& u,
-             const Vec<D>& acceleration, const DragStep& drag, double dt) {
+LPM_HOT_INLINE Kick<D> kick(Integrator integrator, const Vec<D>& c, const Vec<D>& drive, const Vec<D>& u,
+                            const Vec<D>& acceleration, const DragStep& drag, double dt) {
     Kick<D> out;
     const double tau = drag.tau;
     if (!std::isfinite(tau)) {  // no drag: constant acceleration, exact in both integrators

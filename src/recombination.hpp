@@ -21,7 +21,7 @@ struct PieceSums {
 
     // Pieces must arrive in the canonical order (source cell, then quasi-particle; binning:
     // input order). A piece with no particles is no piece: it sets no reference.
-    void add(double n, const Vec<D>& v, const Vec<D>& ds) {
+    LPM_HOT_INLINE void add(double n, const Vec<D>& v, const Vec<D>& ds) {
         if (!(n > 0)) return;
         if (count == 0) {
             reference_velocity = v;
@@ -72,7 +72,7 @@ struct LumpMoments {
 
 // The lump that the pieces make; `half_spacing` keeps the offset inside [-dx/2, dx/2).
 template <int D>
-LumpMoments<D> finish(const PieceSums<D>& sums, const Vec<D>& half_spacing) {
+LPM_HOT_INLINE LumpMoments<D> finish(const PieceSums<D>& sums, const Vec<D>& half_spacing) {
     LumpMoments<D> lump;
     if (!(sums.count > 0)) return lump;  // N = 0: empty cell, every field 0
     const double n = sums.count;

@@ -3,6 +3,14 @@
 
 #include <Eigen/Core>
 
+// For the few small functions of the per-piece path that the compiler's size heuristics would
+// leave out of line (a call and a struct returned through memory per piece).
+#if defined(__GNUC__) || defined(__clang__)
+#define LPM_HOT_INLINE inline __attribute__((always_inline))
+#else
+#define LPM_HOT_INLINE inline
+#endif
+
 namespace lpm {
 
 template <int D>
