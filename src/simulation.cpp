@@ -71,12 +71,15 @@ Simulation<D>::Simulation(const Scene& scene, const Config& config)
     if (track_normal_) normal_sums_.assign(cells, NormalSums<D>{});
     reached_.assign((static_cast<std::size_t>(cells) + 63) / 64, 0);
     threads_ = resolve_threads(config.threads);
-    if (threads_ > 1) {  // the parallel step's scratch, allocated once
+    // blocks of the canonical piece order: fixed by the lattice alone (multiples of 64 cells,
+    // about 128 of them on a large lattice)
+    block_ = std::min(32768L, std::max(64L, (cells / 128) & ~63L));
+    block_totals_.resize(static_cast<std::size_t>((cells + block_ - 1) / block_));
+    {  // the step's scratch, allocated once (the piece files grow to their need)
         const std::size_t bands = static_cast<std::size_t>(threads_);
         pieces_.resize(bands * bands);
         band_occupied_.resize(bands);
         failure_.resize(bands);
-        cell_totals_.resize(static_cast<std::size_t>(cells));
     }
     if (!config.tau_varies())  // off or Stokes: one tau for the whole run
         constant_drag_ = drag_step(config.integrator, relaxation_time(config, 0.0, 0.0), config.dt);
@@ -446,30 +449,14 @@ void Simulation<D>::reset_scratch() {
     if (track_normal_) std::fill(normal_sums_.begin(), normal_sums_.end(), NormalSums<D>{});
     std::fill(reached_.begin(), reached_.end(), std::uint64_t{0});
     next_.clear_all();
+    next_diagnostics_.resize(lattice_.size());
 }
 
 template <int D>
 void Simulation<D>::step_once() {
     Totals totals = now_.totals;
     try {
-        if (threads_ <= 1) {
-            const LumpState<D>& from = now_.lumps;
-            StepDiagnostics<D>& diagnostics = next_diagnostics_;
-            // the diagnostics buffer still holds the step before last: zero what it wrote
-            diagnostics.clear(diagnostics.written.begin(), diagnostics.written.end());
-            diagnostics.written.assign(from.occupied.begin(), from.occupied.end());
-            // one thread: pieces go straight into the sums of their target cells, in canonical order
-            auto emit = [&](const Landing<D>& landing, double particles) {
-                collect(landing.cell, particles, landing.velocity, landing.offset);
-            };
-            for (const long cell : from.occupied) accumulate(totals, advance_cell(cell, diagnostics, emit));
-            const long* stale = next_.occupied.data();
-            scratch_occupied_.clear();
-            recombine_range(0, lattice_.size(), stale, stale + next_.occupied.size(), scratch_occupied_);
-            next_.occupied.swap(scratch_occupied_);
-        } else {
-            step_parallel(totals);
-        }
+        step_blocks(totals);
     } catch (...) {
         reset_scratch();
         throw;
@@ -486,85 +473,131 @@ void Simulation<D>::step_once() {
     now_.totals = totals;
 }
 
-// Several threads, the same bits. The lattice is cut into T contiguous bands of cells (their
-// starts multiples of 64, so that no two threads share a word of the reached-cell marks), the
-// same for sources and targets. Thread t advances the occupied cells of band t in cell order and
-// files each landed piece under the band of its target cell; then thread u accumulates the pieces
-// for band u, taking them from band 0's sources first, then band 1's, ...: every target cell
-// receives its pieces in the canonical order (source cell, quasi-particle, shift), exactly as with
-// one thread, and no two threads touch the same sums. Totals are summed per cell, then in cell
-// order. The first failure in cell order is the one reported.
 template <int D>
-void Simulation<D>::step_parallel(Totals& totals) {
+static void add_totals(CellTotals<D>& sum, const CellTotals<D>& cell) {
+    sum.drag_work += cell.drag_work;
+    sum.collision_work += cell.collision_work;
+    for (int a = 0; a < D; ++a)
+        for (int e = 0; e < 2; ++e) sum.out[a][e] += cell.out[a][e];
+}
+
+// The step, on any number of threads, with the same bits.
+//
+// The canonical order in which a target cell receives its pieces is fixed by the lattice alone:
+// the lattice is cut into blocks of block_ consecutive cells; first come the pieces from sources
+// in the target's own block, by source cell (then quasi-particle, then diffusion shift), then the
+// pieces from other blocks, by source cell. A band of threads is a run of whole blocks (the
+// blocks are multiples of 64 cells, so no two threads share a word of the reached-cell marks):
+// thread t advances the occupied cells of band t in cell order; a piece that stays in its block
+// goes straight into the sums, which only thread t touches; a piece that leaves its block is
+// filed under the band of its target. After a barrier, thread u adds the pieces filed for band u,
+// those of band 0's sources first, then band 1's, ... (source order), and recombines its band.
+// Totals are summed per block, then block by block. The first failure in cell order is reported.
+template <int D>
+void Simulation<D>::step_blocks(Totals& totals) {
     const long cells = lattice_.size();
     const int threads = threads_;
+    const std::size_t bands = static_cast<std::size_t>(threads);
+    const long blocks = (cells + block_ - 1) / block_;
     StepDiagnostics<D>& diagnostics = next_diagnostics_;
     const LumpState<D>& from = now_.lumps;
-    const std::size_t bands = static_cast<std::size_t>(threads);
-    auto band_begin = [&](long band) { return band >= threads ? cells : (cells * band / threads) & ~63L; };
+    auto band_begin = [&](long band) { return std::min(cells, (blocks * band / threads) * block_); };
     // the band of a cell: the t with band_begin(t) <= cell < band_begin(t + 1)
     auto band_of = [&](long cell) {
-        long band = (cell * threads) / cells;
+        const long block = cell / block_;
+        long band = (block * threads) / blocks;
         while (band + 1 < threads && band_begin(band + 1) <= cell) ++band;
         while (band > 0 && band_begin(band) > cell) --band;
         return static_cast<std::size_t>(band);
     };
-    // where each band starts in the ascending cell lists
+    // where each band starts in an ascending cell list
     auto slice = [&](const std::vector<long>& list, long band) {
         return std::lower_bound(list.begin(), list.end(), band_begin(band)) - list.begin();
     };
+    std::fill(block_totals_.begin(), block_totals_.end(), CellTotals<D>{});
     for (auto& f : failure_) f.reset();
-    bool any_failure = false;
 
-    #pragma omp parallel num_threads(threads)
-    {
-        const int t = thread_index();
+    auto advance_band = [&](int t) {
         const std::size_t mine = static_cast<std::size_t>(t);
         for (std::size_t u = 0; u < bands; ++u) pieces_[mine * bands + u].clear();
         try {
             // the diagnostics of the step before last, then this step's sources, of band t
             const std::vector<long>& written = diagnostics.written;
             diagnostics.clear(written.begin() + slice(written, t), written.begin() + slice(written, t + 1));
+            long block_first = -1, block_end = -1;
+            CellTotals<D>* block_sum = nullptr;
             auto emit = [&](const Landing<D>& landing, double particles) {
-                pieces_[mine * bands + band_of(landing.cell)].push_back(
-                    {landing.cell, particles, landing.velocity, landing.offset});
+                if (landing.cell >= block_first && landing.cell < block_end)
+                    collect(landing.cell, particles, landing.velocity, landing.offset);
+                else
+                    pieces_[mine * bands + band_of(landing.cell)].push_back(
+                        {landing.cell, particles, landing.velocity, landing.offset});
             };
             const long* first = from.occupied.data() + slice(from.occupied, t);
             const long* last = from.occupied.data() + slice(from.occupied, t + 1);
-            for (const long* cell = first; cell != last; ++cell)
-                cell_totals_[static_cast<std::size_t>(*cell)] = advance_cell(*cell, diagnostics, emit);
+            for (const long* cell = first; cell != last; ++cell) {
+                if (*cell >= block_end) {
+                    const long block = *cell / block_;
+                    block_first = block * block_;
+                    block_end = block_first + block_;
+                    block_sum = &block_totals_[static_cast<std::size_t>(block)];
+                }
+                add_totals(*block_sum, advance_cell(*cell, diagnostics, emit));
+            }
         } catch (const Error& error) {
             failure_[mine] = std::make_unique<Error>(error);
         } catch (...) {
             failure_[mine] = std::make_unique<Error>(LPM_ERROR_INTERNAL, "a thread of the step failed");
         }
-        #pragma omp barrier
-        #pragma omp single
+    };
+    // 5. recombination [2.11-2.18] of band t, the filed pieces added in source order
+    auto recombine_band = [&](int t) {
+        const std::size_t mine = static_cast<std::size_t>(t);
+        try {
+            for (std::size_t source = 0; source < bands; ++source)
+                for (const Piece<D>& piece : pieces_[source * bands + mine])
+                    collect(piece.cell, piece.particles, piece.velocity, piece.offset);
+            const long* stale = next_.occupied.data();
+            recombine_range(band_begin(t), band_begin(t + 1), stale + slice(next_.occupied, t),
+                            stale + slice(next_.occupied, t + 1), band_occupied_[mine]);
+        } catch (const Error& error) {
+            failure_[mine] = std::make_unique<Error>(error);
+        } catch (...) {
+            failure_[mine] = std::make_unique<Error>(LPM_ERROR_INTERNAL, "a thread of the step failed");
+        }
+    };
+    auto failed = [&] {
+        for (const auto& f : failure_)
+            if (f) return true;
+        return false;
+    };
+    if (threads == 1) {
+        advance_band(0);
+        if (!failed()) recombine_band(0);
+    } else {
+        bool any_failure = false;
+        #pragma omp parallel num_threads(threads)
         {
-            for (const auto& f : failure_) any_failure = any_failure || f != nullptr;
-            if (!any_failure) diagnostics.written.assign(from.occupied.begin(), from.occupied.end());
-        }  // (implicit barrier)
-        // 5. recombination [2.11-2.18] of this thread's band, pieces in canonical order
-        if (!any_failure) {
-            try {
-                for (std::size_t source = 0; source < bands; ++source)
-                    for (const Piece<D>& piece : pieces_[source * bands + mine])
-                        collect(piece.cell, piece.particles, piece.velocity, piece.offset);
-                const long* stale = next_.occupied.data();
-                recombine_range(band_begin(t), band_begin(t + 1), stale + slice(next_.occupied, t),
-                                stale + slice(next_.occupied, t + 1), band_occupied_[mine]);
-            } catch (const Error& error) {
-                failure_[mine] = std::make_unique<Error>(error);
-            } catch (...) {
-                failure_[mine] = std::make_unique<Error>(LPM_ERROR_INTERNAL, "a thread of the step failed");
-            }
+            const int t = thread_index();
+            advance_band(t);
+            #pragma omp barrier
+            #pragma omp single
+            {
+                any_failure = failed();
+            }  // (implicit barrier)
+            if (!any_failure) recombine_band(t);
         }
     }
     for (auto& f : failure_)
         if (f) throw *f;  // bands are in cell order: the first is the lowest cell
-    next_.occupied.clear();
-    for (const auto& band : band_occupied_) next_.occupied.insert(next_.occupied.end(), band.begin(), band.end());
-    for (const long cell : from.occupied) accumulate(totals, cell_totals_[static_cast<std::size_t>(cell)]);
+    diagnostics.written.assign(from.occupied.begin(), from.occupied.end());
+    if (threads == 1) {
+        next_.occupied.swap(band_occupied_[0]);
+    } else {
+        next_.occupied.clear();
+        for (const auto& band : band_occupied_) next_.occupied.insert(next_.occupied.end(), band.begin(), band.end());
+    }
+    for (const CellTotals<D>& block : block_totals_) accumulate(totals, block);
 }
 
 template <int D>

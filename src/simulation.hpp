@@ -88,7 +88,7 @@ private:
     };
 
     void step_once();
-    void step_parallel(Totals& totals);
+    void step_blocks(Totals& totals);
     template <class Emit>
     CellTotals<D> advance_cell(long cell, StepDiagnostics<D>& diagnostics, Emit&& emit) const;
     void recombine_cell(long cell, const PieceSums<D>& sums, const NormalSums<D>* normal);
@@ -114,15 +114,15 @@ private:
     std::vector<PieceSums<D>> sums_;
     std::vector<NormalSums<D>> normal_sums_;  // only for collision.normal = paper
     std::vector<std::uint64_t> reached_;      // a bit per cell: its sums hold a piece
-    std::vector<long> scratch_occupied_;      // the next state's occupied cells, being built
     CollisionLaw law_;
     bool track_normal_ = false;
     std::array<DiffusionStencil, D> stencil_;  // per axis, when diffusion is on
     int threads_ = 1;
     DragStep constant_drag_;  // drag off or Stokes: what every quasi-particle's step needs
-    // scratch of the parallel step
-    std::vector<std::vector<Piece<D>>> pieces_;  // [source band][target band], in canonical order
-    std::vector<CellTotals<D>> cell_totals_;
+    // scratch of the step's bands (one band per thread)
+    long block_ = 64;                            // cells per block of the canonical piece order
+    std::vector<std::vector<Piece<D>>> pieces_;  // [source band][target band]: pieces leaving their block
+    std::vector<CellTotals<D>> block_totals_;    // [block]: its source cells' totals, in cell order
     std::vector<std::vector<long>> band_occupied_;   // [band]: the next occupied cells
     std::vector<std::unique_ptr<Error>> failure_;    // [band]: the first failure of its thread
     Everything parked_;  // a third state buffer: holds the start of a multi-step call
