@@ -245,22 +245,33 @@ int main(int argc, char **argv) {
                 fflush(md);
             }
     }
-    /* the roofline: bytes a step must move per cell update, from the state layout */
-    const double state = 8.0 * (1 + 2 + 2 + 2 + 3 + 3 + 6);  /* N, ds, v-bar, V, Sigma, q_k, c_k (3 slots) */
-    const double bytes = 2 * state /* read now, write next */ + 8.0 * (1 + 2 + 2) /* diagnostics written */
-                         + 8.0 * 2 /* fluid velocity read */ + 2 * 8.0 * 13 /* sums written and read */;
+    /* the roofline: bytes per cell update, from the state layout (3 quasi-particle slots, doubles) */
+    const double state = 8.0 * (1 + 2 + 2 + 2 + 3 + 3 + 6);      /* N, ds, v-bar, V, Sigma, q_k, c_k */
+    const double state_read = 8.0 * (1 + 2 + 2 + 3 + 6);         /* what advancing a cell reads: N, ds, V, q_k, c_k */
+    const double minimum = state_read + 8.0 * 2 /* fluid velocity */ + state /* next state */ + 8.0 * 3 /* drag work, force */;
+    const double sums = 8.0 * 13;                                 /* one cell's recombination sums */
+    const double moved = minimum + 8.0 * 3 /* diagnostics of the step before last cleared */
+                         + 4 * sums /* sums: read and written back around the pieces' adds, read and reset by recombination */
+                         + 8.0 * 3 /* cell lists: sources, next occupied, diagnostics written */;
     if (!smoke) {
-        fprintf(md, "\n## Roofline\n\nA step must at least read the state (%.0f bytes per cell with 3 quasi-particle "
-                    "slots) and the fluid velocity, write the next state and the diagnostics, and write and read "
-                    "the recombination sums: about **%.0f bytes per cell update**. At %.2f GB/s that bounds one "
-                    "core at %.1f Mcell-updates/s.\n\n", state, bytes, bandwidth / 1e9, bandwidth / bytes / 1e6);
-        if (advection_1024 > 0)
-            fprintf(md, "At 1024², 100 %%, one thread: advection %.1f Mcell-updates/s = **%.0f %%** of the roofline; "
-                        "drag+gravity %.1f = **%.0f %%**; with collisions %.1f Mcell-updates/s (target 10 per core). "
-                        "Speed-up on all cores at 2048² with collisions: **%.2f×** (target 1.8×).\n\n",
-                    1024.0 * 1024 / advection_1024 / 1e6, 100 * bytes * 1024.0 * 1024 / advection_1024 / bandwidth,
-                    1024.0 * 1024 / drag_1024 / 1e6, 100 * bytes * 1024.0 * 1024 / drag_1024 / bandwidth,
+        fprintf(md, "\n## Roofline\n\nPer cell update (3 quasi-particle slots): the least any implementation must move is "
+                    "the part of the state a step reads, the fluid velocity, the next state and the diagnostics: "
+                    "**%.0f bytes** (roofline %.1f Mcell-updates/s per core at %.2f GB/s). This implementation also "
+                    "moves its recombination sums (%.0f bytes per cell, not cache-resident at these sizes: read and "
+                    "written back around the pieces' adds, read and reset by the recombination), clears the "
+                    "diagnostics of the step before last and reads and writes its cell lists: **%.0f bytes** "
+                    "(roofline %.1f Mcell-updates/s).\n\n",
+                minimum, bandwidth / minimum / 1e6, bandwidth / 1e9, sums, moved, bandwidth / moved / 1e6);
+        if (advection_1024 > 0) {
+            const double rate_a = 1024.0 * 1024 / advection_1024, rate_d = 1024.0 * 1024 / drag_1024;
+            fprintf(md, "At 1024², 100 %%, one thread: advection %.1f Mcell-updates/s = **%.0f %%** of the implementation's "
+                        "roofline (%.0f %% of the minimum's); drag+gravity %.1f = **%.0f %%** (%.0f %%); with collisions "
+                        "%.1f Mcell-updates/s (target 10 per core). Speed-up on all cores at 2048² with collisions: "
+                        "**%.2f×** (target 1.8×).\n\n",
+                    rate_a / 1e6, 100 * moved * rate_a / bandwidth, 100 * minimum * rate_a / bandwidth, rate_d / 1e6,
+                    100 * moved * rate_d / bandwidth, 100 * minimum * rate_d / bandwidth,
                     1024.0 * 1024 / collisions_1024_1 / 1e6, speedup_2048);
+        }
     }
     /* the reference experiment and the tracker */
     hs_settings settings = hs_default_settings();

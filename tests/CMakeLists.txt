@@ -64,6 +64,14 @@ if(Python3_Interpreter_FOUND AND NOT LPM_SANITIZE)  # an ASan library cannot loa
     "LPM_LIBRARY=$<TARGET_FILE:lpm>;PYTHONPATH=${PROJECT_SOURCE_DIR}/bindings/python;PYTHONDONTWRITEBYTECODE=1")
 endif()
 
+# The Fortran module's wrappers (scene_get, parcels, memory checkpoints).
+if(TARGET lpm_fortran)
+  add_executable(test_fortran test_fortran.f90)
+  target_link_libraries(test_fortran PRIVATE lpm_fortran)
+  target_compile_options(test_fortran PRIVATE $<$<COMPILE_LANG_AND_ID:Fortran,GNU>:-std=f2008 -Wall -Wextra -Wno-compare-reals>)
+  add_test(NAME fortran_module COMMAND test_fortran)
+endif()
+
 # The same scene from C, Fortran and Python: identical fields.
 if(LPM_BUILD_EXAMPLES AND Python3_Interpreter_FOUND AND NOT LPM_SANITIZE)
   if(LPM_HAVE_FORTRAN)

@@ -7,7 +7,7 @@
 !> real(c_double) array of nx*ny elements, e.g. count(nx, ny) (element (i, j) is cell i-1, j-1).
 module lpm
   use, intrinsic :: iso_c_binding, only: c_ptr, c_null_ptr, c_associated, c_int, c_size_t, c_double, &
-                                         c_char, c_null_char, c_f_pointer
+                                         c_char, c_null_char, c_f_pointer, c_int8_t, c_loc
   implicit none
   private
 
@@ -29,10 +29,10 @@ module lpm
   end type lpm_sim_t
 
   public :: lpm_version_string, lpm_status_name, lpm_last_error
-  public :: lpm_scene_create, lpm_scene_destroy, lpm_scene_set, lpm_scene_load
-  public :: lpm_sim_create, lpm_sim_destroy, lpm_sim_add_particles, lpm_sim_set_fluid_velocity, &
-            lpm_sim_set_field, lpm_sim_step, lpm_sim_get_field, lpm_sim_get_real, lpm_sim_save_file, &
-            lpm_sim_load_file
+  public :: lpm_scene_create, lpm_scene_destroy, lpm_scene_set, lpm_scene_get, lpm_scene_load
+  public :: lpm_sim_create, lpm_sim_destroy, lpm_sim_add_particles, lpm_sim_add_parcels, &
+            lpm_sim_set_fluid_velocity, lpm_sim_set_field, lpm_sim_step, lpm_sim_get_field, &
+            lpm_sim_get_real, lpm_sim_save, lpm_sim_load, lpm_sim_save_file, lpm_sim_load_file
 
   !> lpm_scene_set(scene, name, value): value as text, or as a real / integer number.
   interface lpm_scene_set
@@ -86,6 +86,15 @@ module lpm
        real(c_double), value :: value
        integer(c_int) :: status
      end function c_scene_set_real
+     function c_scene_get(scene, name, buffer, capacity, length) bind(C, name="lpm_scene_get") result(status)
+       import :: c_ptr, c_char, c_size_t, c_int
+       type(c_ptr), value :: scene
+       character(kind=c_char), intent(in) :: name(*)
+       character(kind=c_char), intent(out) :: buffer(*)
+       integer(c_size_t), value :: capacity
+       integer(c_size_t), intent(out) :: length
+       integer(c_int) :: status
+     end function c_scene_get
      function c_scene_load(scene, path) bind(C, name="lpm_scene_load") result(status)
        import :: c_ptr, c_int, c_char
        type(c_ptr), value :: scene
@@ -111,6 +120,15 @@ module lpm
        type(c_ptr), value :: z, vz
        integer(c_int) :: status
      end function c_sim_add_particles
+     function c_sim_add_parcels(sim, count, x, y, z, vx, vy, vz, weight) bind(C, name="lpm_sim_add_parcels") &
+          result(status)
+       import :: c_ptr, c_int, c_size_t, c_double
+       type(c_ptr), value :: sim
+       integer(c_size_t), value :: count
+       real(c_double), intent(in) :: x(*), y(*), vx(*), vy(*), weight(*)
+       type(c_ptr), value :: z, vz
+       integer(c_int) :: status
+     end function c_sim_add_parcels
      function c_sim_set_fluid_velocity(sim, ncells, ux, uy, uz) bind(C, name="lpm_sim_set_fluid_velocity") &
           result(status)
        import :: c_ptr, c_int, c_size_t, c_double
@@ -149,6 +167,21 @@ module lpm
        real(c_double), intent(out) :: value
        integer(c_int) :: status
      end function c_sim_get_real
+     function c_sim_save(sim, buffer, capacity, size) bind(C, name="lpm_sim_save") result(status)
+       import :: c_ptr, c_size_t, c_int
+       type(c_ptr), value :: sim
+       type(c_ptr), value :: buffer
+       integer(c_size_t), value :: capacity
+       integer(c_size_t), intent(out) :: size
+       integer(c_int) :: status
+     end function c_sim_save
+     function c_sim_load(buffer, size, sim) bind(C, name="lpm_sim_load") result(status)
+       import :: c_ptr, c_size_t, c_int, c_int8_t
+       integer(c_int8_t), intent(in) :: buffer(*)
+       integer(c_size_t), value :: size
+       type(c_ptr), intent(out) :: sim
+       integer(c_int) :: status
+     end function c_sim_load
      function c_sim_save_file(sim, path) bind(C, name="lpm_sim_save_file") result(status)
        import :: c_ptr, c_int, c_char
        type(c_ptr), value :: sim
@@ -239,6 +272,24 @@ contains
     status = c_scene_set_real(scene%handle, c_string(name), real(value, c_double))
   end function scene_set_integer
 
+  !> Reads one parameter as text into value (blank-padded); LPM_ERROR_SIZE_MISMATCH when value is
+  !> too short for it (value unchanged).
+  integer function lpm_scene_get(scene, name, value) result(status)
+    type(lpm_scene_t), intent(in) :: scene
+    character(len=*), intent(in) :: name
+    character(len=*), intent(inout) :: value
+    character(kind=c_char) :: buffer(len(value) + 1)
+    integer(c_size_t) :: length
+    integer :: i
+    length = 0
+    status = c_scene_get(scene%handle, c_string(name), buffer, int(len(value) + 1, c_size_t), length)
+    if (status /= LPM_OK) return
+    value = ""
+    do i = 1, int(length)
+       value(i:i) = buffer(i)
+    end do
+  end function lpm_scene_get
+
   integer function lpm_scene_load(scene, path) result(status)
     type(lpm_scene_t), intent(in) :: scene
     character(len=*), intent(in) :: path
@@ -267,6 +318,17 @@ contains
     end if
     status = c_sim_add_particles(sim%handle, int(size(x), c_size_t), x, y, c_null_ptr, vx, vy, c_null_ptr)
   end function lpm_sim_add_particles
+
+  !> The same with statistical weights: parcel p stands for weight(p) > 0 real particles.
+  integer function lpm_sim_add_parcels(sim, x, y, vx, vy, weight) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    real(c_double), intent(in), contiguous :: x(:), y(:), vx(:), vy(:), weight(:)
+    if (size(y) /= size(x) .or. size(vx) /= size(x) .or. size(vy) /= size(x) .or. size(weight) /= size(x)) then
+       status = LPM_ERROR_SIZE_MISMATCH
+       return
+    end if
+    status = c_sim_add_parcels(sim%handle, int(size(x), c_size_t), x, y, c_null_ptr, vx, vy, c_null_ptr, weight)
+  end function lpm_sim_add_parcels
 
   integer function set_fluid_velocity_1(sim, ux, uy) result(status)
     type(lpm_sim_t), intent(in) :: sim
@@ -329,6 +391,27 @@ contains
     real(c_double), intent(out) :: value
     status = c_sim_get_real(sim%handle, c_string(name), value)
   end function lpm_sim_get_real
+
+  !> The checkpoint in memory: bytes is allocated to its exact size.
+  integer function lpm_sim_save(sim, bytes) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    integer(c_int8_t), allocatable, target, intent(out) :: bytes(:)
+    integer(c_size_t) :: needed, written
+    needed = 0
+    written = 0
+    status = c_sim_save(sim%handle, c_null_ptr, 0_c_size_t, needed)
+    if (status /= LPM_OK) return
+    allocate(bytes(needed))
+    status = c_sim_save(sim%handle, c_loc(bytes), needed, written)
+  end function lpm_sim_save
+
+  !> A new simulation from a checkpoint made by lpm_sim_save (or read from a file); like
+  !> lpm_sim_create, sim must not hold a simulation (intent(out) resets the handle).
+  integer function lpm_sim_load(bytes, sim) result(status)
+    integer(c_int8_t), intent(in), contiguous :: bytes(:)
+    type(lpm_sim_t), intent(out) :: sim
+    status = c_sim_load(bytes, int(size(bytes), c_size_t), sim%handle)
+  end function lpm_sim_load
 
   integer function lpm_sim_save_file(sim, path) result(status)
     type(lpm_sim_t), intent(in) :: sim
