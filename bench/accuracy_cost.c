@@ -2,14 +2,23 @@
  *
  *   accuracy_cost [--repeats R] [--docs FILE] [--out DIR] [--smoke]
  *
- * Inertial particles (Stokes drag, tau_p = 0.05 s) released as a Gaussian cloud with a velocity
- * spread into a steady cellular (Taylor-Green) flow, periodic box of 1 m, until T = 1 s. The
- * reference is the same cloud tracked particle by particle (bench/tracker.c, exact update over
- * sub-steps of T/4000) with 2 x 10^6 particles. The lumped model sweeps dx, dt, the integrator, the
- * drag basis and the dispersion; the tracker sweeps its particle count at a fine step. Errors:
- * L1 of the concentration field against the reference binned on the same lattice, and the
- * centroid and variance (second moment) of the cloud. Time: median of R repeats. (Settling against
- * the closed form and a point release against 2 D t are exact in the model: tests/test_accuracy.c.) */
+ * Case 3, Taylor-Green: inertial particles (Stokes drag, tau_p = 0.05 s) released as a Gaussian
+ * cloud with a velocity spread into a steady cellular flow, periodic box of 1 m, until T = 1 s.
+ * Reference: the same cloud tracked particle by particle (bench/tracker.c, exact update over
+ * sub-steps of T/4000) with 2 x 10^6 particles, and the lumped model's own input particles tracked
+ * the same way (for the centroid's convergence, free of sampling noise).
+ * Case 3a, uniform flow: the same kind of cloud settling under gravity (tau_p = 0.1 s) through a
+ * uniform rising stream. References: the lumped model's own particles, each in closed form (one
+ * exact step of bench/tracker.c), and the exact cloud of infinitely many particles, a Gaussian.
+ * The lumped model sweeps dx, dt, the integrator, the drag basis and the dispersion; the tracker
+ * sweeps its particle count at a fine step. Errors: L1 of the concentration field against the
+ * reference binned on the same lattice and on a common 16^2 analysis lattice, the centroid, the
+ * variance (second moment) and the mean velocity of the cloud. Measured orders of convergence in
+ * dt and dx from successive halvings (log2 of error ratios).
+ * Case 4, Richardson-Zaki: a homogeneous suspension settling with `drag = hindered`, the measured
+ * mean settling velocity against v_t eps^n for several phi.
+ * Time: median of R repeats, one thread, binning and stepping. --smoke: every case at a tiny size,
+ * written to stdout. No timing is asserted anywhere. */
 #include "timing.h"
 #include "tracker.h"
 
@@ -24,14 +33,35 @@
 #include <sys/stat.h>
 #include <time.h>
 
-static const double L = 1.0, T = 1.0, TAU = 0.05, U0 = 0.5;
+static const double L = 1.0, T = 1.0;                                    /* box (m), end time (s) */
+static const double RHO_P = 2500, RHO_F = 1000, DIAMETER = 1e-4, G = -9.81; /* glass in water */
+static const double U0 = 0.5;                                            /* Taylor-Green amplitude, m/s */
+static const double UX = 0.3, UY = 0.3;                                  /* the uniform stream, m/s */
 
-
-static void flow(double x, double y, double *ux, double *uy) { /* steady Taylor-Green cells */
+static void taylor_green(double x, double y, double *ux, double *uy) { /* steady cells of L/2 */
     const double k = 2 * M_PI / L;
     *ux = U0 * sin(k * x) * cos(k * y);
     *uy = -U0 * cos(k * x) * sin(k * y);
 }
+static void uniform_stream(double x, double y, double *ux, double *uy) {
+    (void)x; (void)y;
+    *ux = UX;
+    *uy = UY;
+}
+
+/* A case: the flow, the relaxation time, gravity and the cloud released into it. */
+typedef struct scenario {
+    const char *name;
+    void (*flow)(double x, double y, double *ux, double *uy);
+    double tau;                /* drag.tau, s */
+    int gravity;               /* on: g_b = (1 - rho_f/rho_p) g [2.1] */
+    double cx, cy, sd, spread; /* centre, sd of the positions (m), of the velocities about the fluid's (m/s) */
+} scenario;
+static const scenario TAYLOR_GREEN = {"Taylor-Green", taylor_green, 0.05, 0, 0.3, 0.4, 0.05, 0.1};
+static const scenario UNIFORM = {"uniform", uniform_stream, 0.1, 1, 0.3, 0.65, 0.05, 0.1};
+
+static double buoyant_g(const scenario *s) { return s->gravity ? (1 - RHO_F / RHO_P) * G : 0; }
+static double particle_mass(void) { return RHO_P * M_PI * DIAMETER * DIAMETER * DIAMETER / 6; }
 
 static uint64_t state_;
 static double uniform(void) {
@@ -42,24 +72,34 @@ static double uniform(void) {
 }
 static double gaussian(void) { return sqrt(-2 * log(1 - uniform())) * cos(2 * M_PI * uniform()); }
 
-/* The cloud: N particles around (0.3, 0.4), sd 0.05 m, velocity = fluid + spread of 0.1 m/s. */
-static tracker make_cloud(size_t n, uint64_t seed) {
+/* The cloud: n particles around the case's centre, velocity = fluid + a Gaussian spread. */
+static tracker make_cloud(const scenario *s, size_t n, uint64_t seed) {
     tracker t = {n, malloc(n * sizeof(double)), malloc(n * sizeof(double)), malloc(n * sizeof(double)),
-                 malloc(n * sizeof(double)), TAU, 0, 0};
+                 malloc(n * sizeof(double)), s->tau, 0, buoyant_g(s)};
+    if (!t.x || !t.y || !t.vx || !t.vy) exit(1);
     state_ = seed;
     for (size_t p = 0; p < n; ++p) {
-        t.x[p] = 0.3 + 0.05 * gaussian();
-        t.y[p] = 0.4 + 0.05 * gaussian();
+        t.x[p] = s->cx + s->sd * gaussian();
+        t.y[p] = s->cy + s->sd * gaussian();
         double ux, uy;
-        flow(t.x[p], t.y[p], &ux, &uy);
-        t.vx[p] = ux + 0.1 * gaussian();
-        t.vy[p] = uy + 0.1 * gaussian();
+        s->flow(t.x[p], t.y[p], &ux, &uy);
+        t.vx[p] = ux + s->spread * gaussian();
+        t.vy[p] = uy + s->spread * gaussian();
     }
     return t;
+}
+static tracker copy_cloud(const tracker *t) {
+    tracker c = *t;
+    const size_t bytes = t->count * sizeof(double);
+    c.x = malloc(bytes); c.y = malloc(bytes); c.vx = malloc(bytes); c.vy = malloc(bytes);
+    if (!c.x || !c.y || !c.vx || !c.vy) exit(1);
+    memcpy(c.x, t->x, bytes); memcpy(c.y, t->y, bytes); memcpy(c.vx, t->vx, bytes); memcpy(c.vy, t->vy, bytes);
+    return c;
 }
 static void free_cloud(tracker *t) { free(t->x); free(t->y); free(t->vx); free(t->vy); }
 
 static double wrap(double x) { return x - L * floor(x / L); }
+static double nearest_image(double x, double centre) { return x - L * floor((x - centre) / L + 0.5); }
 
 /* Concentration (fraction of particles) per cell on an n x n lattice. */
 static void bin(const tracker *t, int n, double *c) {
@@ -71,20 +111,83 @@ static void bin(const tracker *t, int n, double *c) {
         c[i + n * j] += 1.0 / t->count;
     }
 }
+static double *binned(const tracker *t, int n) {
+    double *c = malloc((size_t)n * n * sizeof *c);
+    if (!c) exit(1);
+    bin(t, n, c);
+    return c;
+}
+static double l1(const double *a, const double *b, int cells) {
+    double sum = 0;
+    for (int c = 0; c < cells; ++c) sum += fabs(a[c] - b[c]);
+    return sum;
+}
 
-typedef struct moments { double cx, cy, var; } moments;
-/* unwrapped centroid and variance (the cloud stays well inside one period here) */
-static moments tracker_moments(const tracker *t) {
-    moments m = {0, 0, 0};
-    for (size_t p = 0; p < t->count; ++p) { m.cx += t->x[p]; m.cy += t->y[p]; }
-    m.cx /= t->count; m.cy /= t->count;
-    for (size_t p = 0; p < t->count; ++p) m.var += (t->x[p] - m.cx) * (t->x[p] - m.cx) + (t->y[p] - m.cy) * (t->y[p] - m.cy);
+/* Centroid, variance (sum over both axes) and mean velocity of a cloud in the periodic box. Every
+ * position is taken as its image nearest a fixed centre (ox, oy), the same for every model of a
+ * case, so that a particle flung more than L/2 from the cloud counts alike in the tracker (whose
+ * positions are unwrapped) and in the lumped model (whose lumps lie in the box). */
+typedef struct moments { double cx, cy, var, vx, vy, ox, oy; } moments;
+static moments tracker_moments(const tracker *t, double ox, double oy) {
+    moments m = {0, 0, 0, 0, 0, ox, oy};
+    for (size_t p = 0; p < t->count; ++p) {
+        m.cx += nearest_image(t->x[p], ox); m.cy += nearest_image(t->y[p], oy);
+        m.vx += t->vx[p]; m.vy += t->vy[p];
+    }
+    m.cx /= t->count; m.cy /= t->count; m.vx /= t->count; m.vy /= t->count;
+    for (size_t p = 0; p < t->count; ++p) {
+        const double x = nearest_image(t->x[p], ox) - m.cx, y = nearest_image(t->y[p], oy) - m.cy;
+        m.var += x * x + y * y;
+    }
     m.var /= t->count;
     return m;
 }
+/* the centre of the images: the cloud's unwrapped mean position */
+static void cloud_centre(const tracker *t, double *ox, double *oy) {
+    *ox = *oy = 0;
+    for (size_t p = 0; p < t->count; ++p) { *ox += t->x[p]; *oy += t->y[p]; }
+    *ox /= t->count; *oy /= t->count;
+}
 
-static void track(tracker *t, double dt, int steps) {
-    for (int s = 0; s < steps; ++s) tracker_step(t, dt, flow);
+static void track(tracker *t, const scenario *s, double dt, int steps) {
+    for (int k = 0; k < steps; ++k) tracker_step(t, dt, s->flow);
+}
+
+/* The exact cloud of infinitely many particles in the uniform stream at T. Per axis a particle
+ * ends at x0 + V_inf T + (v0 - V_inf) tau (1 - e^(-T/tau)) [2.1-2.2] with x0 and v0 independent
+ * Gaussians: a Gaussian with the mean and sd below. */
+typedef struct gaussian_cloud { double mx, my, sd; moments m; } gaussian_cloud;
+static gaussian_cloud uniform_truth(const scenario *s) {
+    const double a = -s->tau * expm1(-T / s->tau), decay = exp(-T / s->tau);
+    const double vinf_x = UX, vinf_y = UY + s->tau * buoyant_g(s); /* terminal velocity (MODEL §2.1) */
+    gaussian_cloud g;
+    g.mx = s->cx + vinf_x * T + (UX - vinf_x) * a;
+    g.my = s->cy + vinf_y * T + (UY - vinf_y) * a;
+    g.sd = sqrt(s->sd * s->sd + s->spread * s->spread * a * a);
+    g.m.cx = g.mx; g.m.cy = g.my; g.m.var = 2 * g.sd * g.sd;
+    g.m.ox = g.mx; g.m.oy = g.my; /* the centre of the images */
+    g.m.vx = vinf_x + (UX - vinf_x) * decay;
+    g.m.vy = vinf_y + (UY - vinf_y) * decay;
+    return g;
+}
+/* mass of N(mean, sd^2) in [a, b) of the periodic box (the nearest images) */
+static double interval_mass(double a, double b, double mean, double sd) {
+    double sum = 0;
+    for (int k = -2; k <= 2; ++k)
+        sum += 0.5 * (erf((b + k * L - mean) / (M_SQRT2 * sd)) - erf((a + k * L - mean) / (M_SQRT2 * sd)));
+    return sum;
+}
+static double *truth_binned(const gaussian_cloud *g, int n) {
+    double *c = malloc((size_t)n * n * sizeof *c), *px = malloc((size_t)n * sizeof *px), *py = malloc((size_t)n * sizeof *py);
+    if (!c || !px || !py) exit(1);
+    for (int i = 0; i < n; ++i) {
+        px[i] = interval_mass(i * L / n, (i + 1) * L / n, g->mx, g->sd);
+        py[i] = interval_mass(i * L / n, (i + 1) * L / n, g->my, g->sd);
+    }
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) c[i + n * j] = px[i] * py[j];
+    free(px); free(py);
+    return c;
 }
 
 #define CHECK(call)                                                                      \
@@ -93,20 +196,38 @@ static void track(tracker *t, double dt, int steps) {
     } while (0)
 
 enum { COARSE = 16 }; /* a common analysis lattice: L1 at the cloud's scale, for every model */
-typedef struct run { int n, steps; const char *integrator, *basis, *dispersion; double l1, coarse, centroid, variance, seconds; } run;
+static const double ROUNDOFF = 1e-12; /* errors below this (m, m/s) are round-off: no order is fitted */
 
-/* The lumped model on n x n cells with `steps` steps to T; errors against the reference. */
-static run lumped(int n, int steps, const char *integrator, const char *basis, const char *dispersion,
-                  const tracker *initial, const double *reference, const double *coarse_reference, moments ref,
-                  int repeats) {
-    run r = {n, steps, integrator, basis, dispersion, 0, 0, 0, 0, 0};
+typedef struct scheme { const char *integrator, *basis, *dispersion; } scheme;
+/* What a lumped run is compared with. */
+typedef struct reference {
+    const double *coarse; /* the reference concentration on the 16^2 analysis lattice */
+    const double *truth;  /* 16^2: the exact cloud of infinitely many particles, or NULL */
+    moments m;            /* the reference's centroid, variance and mean velocity */
+} target;
+typedef struct run {
+    int n, steps;
+    size_t sample; /* particles binned */
+    scheme s;
+    double l1, coarse, truth, centroid, variance;              /* against the reference (truth: the exact cloud) */
+    double own_coarse, own_centroid, own_variance, velocity;   /* against the same particles tracked (-1: unknown) */
+    double seconds;
+    int occupied; /* cells holding a lump at T */
+} run;
+
+/* The lumped model on n x n cells with `steps` steps to T. Errors against `ref` (on the run's
+ * lattice: `field`) and, when `own` is given, against the same particles tracked one by one. */
+static run lumped(const scenario *sc, int n, int steps, scheme s, const tracker *initial, const double *field,
+                  const target *ref, const target *own, int repeats) {
+    run r = {n, steps, initial->count, s, 0, 0, -1, 0, 0, -1, -1, -1, -1, 0, 0};
     double coarse[COARSE * COARSE];
     double times[9];
-    double *count = malloc((size_t)n * n * sizeof *count), *ox = malloc((size_t)n * n * sizeof *ox),
-           *oy = malloc((size_t)n * n * sizeof *oy), *ux = malloc((size_t)n * n * sizeof *ux),
-           *uy = malloc((size_t)n * n * sizeof *uy);
+    const size_t cells = (size_t)n * n;
+    double *count = malloc(cells * sizeof *count), *ox = malloc(cells * sizeof *ox), *oy = malloc(cells * sizeof *oy),
+           *ux = malloc(cells * sizeof *ux), *uy = malloc(cells * sizeof *uy);
+    if (!count || !ox || !oy || !ux || !uy) exit(1);
     for (int j = 0; j < n; ++j)
-        for (int i = 0; i < n; ++i) flow((i + 0.5) * L / n, (j + 0.5) * L / n, &ux[i + n * j], &uy[i + n * j]);
+        for (int i = 0; i < n; ++i) sc->flow((i + 0.5) * L / n, (j + 0.5) * L / n, &ux[i + n * j], &uy[i + n * j]);
     for (int rep = 0; rep < repeats; ++rep) {
         lpm_scene *scene = NULL;
         lpm_sim *sim = NULL;
@@ -116,16 +237,21 @@ static run lumped(int n, int steps, const char *integrator, const char *basis, c
         CHECK(lpm_scene_set_real(scene, "lattice.dx", L / n));
         CHECK(lpm_scene_set_real(scene, "lattice.dy", L / n));
         CHECK(lpm_scene_set_real(scene, "time.dt", T / steps));
-        CHECK(lpm_scene_set_real(scene, "particle.diameter", 1e-4));
-        CHECK(lpm_scene_set_real(scene, "particle.density", 2500));
+        CHECK(lpm_scene_set_real(scene, "particle.diameter", DIAMETER));
+        CHECK(lpm_scene_set_real(scene, "particle.density", RHO_P));
+        CHECK(lpm_scene_set_real(scene, "fluid.density", RHO_F));
         CHECK(lpm_scene_set(scene, "drag", "stokes"));
-        CHECK(lpm_scene_set_real(scene, "drag.tau", TAU));
-        CHECK(lpm_scene_set(scene, "integrator", integrator));
-        CHECK(lpm_scene_set(scene, "drag.basis", basis));
-        CHECK(lpm_scene_set(scene, "dispersion", dispersion));
+        CHECK(lpm_scene_set_real(scene, "drag.tau", sc->tau));
+        if (sc->gravity) {
+            CHECK(lpm_scene_set(scene, "gravity", "on"));
+            CHECK(lpm_scene_set_real(scene, "gravity.y", G));
+        }
+        CHECK(lpm_scene_set(scene, "integrator", s.integrator));
+        CHECK(lpm_scene_set(scene, "drag.basis", s.basis));
+        CHECK(lpm_scene_set(scene, "dispersion", s.dispersion));
         CHECK(lpm_scene_set_real(scene, "threads", 1));
         const char *sides[] = {"boundary.xlo", "boundary.xhi", "boundary.ylo", "boundary.yhi"};
-        for (int s = 0; s < 4; ++s) CHECK(lpm_scene_set(scene, sides[s], "periodic"));
+        for (int k = 0; k < 4; ++k) CHECK(lpm_scene_set(scene, sides[k], "periodic"));
         if (lpm_sim_create(scene, &sim) != LPM_OK) { /* e.g. euler beyond 2 tau */
             lpm_scene_destroy(scene);
             r.seconds = -1;
@@ -133,47 +259,461 @@ static run lumped(int n, int steps, const char *integrator, const char *basis, c
         }
         lpm_scene_destroy(scene);
         const double t0 = now();
-        CHECK(lpm_sim_set_fluid_velocity(sim, (size_t)n * n, ux, uy, NULL));
+        CHECK(lpm_sim_set_fluid_velocity(sim, cells, ux, uy, NULL));
         CHECK(lpm_sim_add_particles(sim, initial->count, initial->x, initial->y, NULL, initial->vx, initial->vy, NULL));
         CHECK(lpm_sim_step(sim, steps));
         times[rep] = now() - t0;
         if (rep == 0) {
-            CHECK(lpm_sim_get_field(sim, "count", (size_t)n * n, count));
-            CHECK(lpm_sim_get_field(sim, "offset_x", (size_t)n * n, ox));
-            CHECK(lpm_sim_get_field(sim, "offset_y", (size_t)n * n, oy));
-            double total = 0, mx = 0, my = 0, m2 = 0;
-            for (int c = 0; c < n * n; ++c) total += count[c];
-            for (int c = 0; c < n * n; ++c) {
-                r.l1 += fabs(count[c] / total - reference[c]);
-                const double x = ((c % n) + 0.5) * L / n + ox[c], y = ((c / n) + 0.5) * L / n + oy[c];
+            CHECK(lpm_sim_get_field(sim, "count", cells, count));
+            CHECK(lpm_sim_get_field(sim, "offset_x", cells, ox));
+            CHECK(lpm_sim_get_field(sim, "offset_y", cells, oy));
+            double total = 0, mx = 0, my = 0, m2 = 0, px, py, particles;
+            for (size_t c = 0; c < cells; ++c) { total += count[c]; r.occupied += count[c] > 0; }
+            for (size_t c = 0; c < cells; ++c) {
+                r.l1 += fabs(count[c] / total - field[c]);
+                /* the lump's centroid [2.14], the image nearest the case's centre */
+                const double x = nearest_image((double)(c % n + 0.5) * L / n + ox[c], ref->m.ox),
+                             y = nearest_image((double)(c / n + 0.5) * L / n + oy[c], ref->m.oy);
                 mx += count[c] * x; my += count[c] * y;
             }
             mx /= total; my /= total;
-            for (int c = 0; c < n * n; ++c) {
-                const double x = ((c % n) + 0.5) * L / n + ox[c], y = ((c / n) + 0.5) * L / n + oy[c];
+            for (size_t c = 0; c < cells; ++c) {
+                const double x = nearest_image((double)(c % n + 0.5) * L / n + ox[c], ref->m.ox),
+                             y = nearest_image((double)(c / n + 0.5) * L / n + oy[c], ref->m.oy);
                 m2 += count[c] * ((x - mx) * (x - mx) + (y - my) * (y - my));
             }
-            r.centroid = hypot(mx - ref.cx, my - ref.cy);
-            r.variance = fabs(m2 / total - ref.var) / ref.var;
+            r.centroid = hypot(mx - ref->m.cx, my - ref->m.cy);
+            r.variance = fabs(m2 / total - ref->m.var) / ref->m.var;
+            /* mean velocity of the quasi-particles as they stand: momentum / (m_p N) */
+            CHECK(lpm_sim_get_real(sim, "momentum_x", &px));
+            CHECK(lpm_sim_get_real(sim, "momentum_y", &py));
+            CHECK(lpm_sim_get_real(sim, "particles", &particles));
+            if (own) {
+                r.own_centroid = hypot(mx - own->m.cx, my - own->m.cy);
+                r.own_variance = fabs(m2 / total - own->m.var) / own->m.var;
+                r.velocity = hypot(px / (particle_mass() * particles) - own->m.vx, py / (particle_mass() * particles) - own->m.vy);
+            }
             /* the lumps' mass at their centroids, binned on the common coarse lattice */
             memset(coarse, 0, sizeof coarse);
-            for (int c = 0; c < n * n; ++c) {
+            for (size_t c = 0; c < cells; ++c) {
                 if (count[c] == 0) continue;
-                const double x = wrap(((c % n) + 0.5) * L / n + ox[c]), y = wrap(((c / n) + 0.5) * L / n + oy[c]);
+                const double x = wrap((double)(c % n + 0.5) * L / n + ox[c]), y = wrap((double)(c / n + 0.5) * L / n + oy[c]);
                 int i = (int)(x / L * COARSE), j = (int)(y / L * COARSE);
                 if (i >= COARSE) i = COARSE - 1;
                 if (j >= COARSE) j = COARSE - 1;
                 coarse[i + COARSE * j] += count[c] / total;
             }
-            for (int c = 0; c < COARSE * COARSE; ++c) r.coarse += fabs(coarse[c] - coarse_reference[c]);
+            r.coarse = l1(coarse, ref->coarse, COARSE * COARSE);
+            if (ref->truth) r.truth = l1(coarse, ref->truth, COARSE * COARSE);
+            if (own) r.own_coarse = l1(coarse, own->coarse, COARSE * COARSE);
         }
         lpm_sim_destroy(sim);
     }
-    if (r.seconds == 0) {
-        r.seconds = median(times, repeats);
-    }
+    if (r.seconds == 0) r.seconds = median(times, repeats);
     free(count); free(ox); free(oy); free(ux); free(uy);
     return r;
+}
+
+/* ---- the sweeps ------------------------------------------------------------------------------ */
+
+static const char *INTEGRATORS[] = {"euler", "verlet", "exponential"}, *BASES[] = {"lump", "quasi"},
+                  *DISPERSIONS[] = {"paper", "conservative"};
+static const scheme BEST = {"exponential", "quasi", "conservative"}, PAPER = {"euler", "lump", "paper"};
+enum { SCHEMES = 12, MAX_RUNS = 512 };
+static scheme scheme_of(int k) {
+    scheme s = {INTEGRATORS[k / 4], BASES[(k / 2) % 2], DISPERSIONS[k % 2]};
+    return s;
+}
+static int same_scheme(scheme a, scheme b) {
+    return !strcmp(a.integrator, b.integrator) && !strcmp(a.basis, b.basis) && !strcmp(a.dispersion, b.dispersion);
+}
+
+/* Everything one case needs to run the lumped model and judge it. */
+typedef struct study {
+    const scenario *sc;
+    const tracker *initial, *reference; /* the lumped model's input; what its fields are compared with */
+    const target *own;                  /* the input particles tracked to T (NULL: not known) */
+    const tracker *input_at_T;          /* the same, particle by particle */
+    target ref;
+    int repeats;
+    run runs[MAX_RUNS];
+    int count;
+} study;
+
+static const run *find(const study *st, int n, int steps, size_t sample, scheme s) {
+    for (int k = 0; k < st->count; ++k)
+        if (st->runs[k].n == n && st->runs[k].steps == steps && st->runs[k].sample == sample && same_scheme(st->runs[k].s, s))
+            return &st->runs[k];
+    return NULL;
+}
+/* runs (or finds) the lumped model on the study's input; NULL when the scene is refused */
+static const run *lumped_run(study *st, int n, int steps, scheme s) {
+    const run *found = find(st, n, steps, st->initial->count, s);
+    if (found) return found->seconds > 0 ? found : NULL;
+    if (st->count == MAX_RUNS) exit(1);
+    double *field = binned(st->reference, n);
+    st->runs[st->count] = lumped(st->sc, n, steps, s, st->initial, field, &st->ref, st->own, st->repeats);
+    free(field);
+    const run *r = &st->runs[st->count++];
+    return r->seconds > 0 ? r : NULL;
+}
+
+/* The tracker with `count` particles: `steps` steps to T, errors against the reference on the
+ * analysis lattices; seconds: median over the repeats (one from 10^6 particles at fine steps and
+ * for 10^7). */
+typedef struct tracked { size_t count; int steps; double l1, coarse, centroid, variance, velocity, seconds, one_step; } tracked;
+static tracked tracker_run(const scenario *sc, size_t count, uint64_t seed, int steps, const double *fine_ref, int fine,
+                           const double *coarse_ref, moments ref, int repeats, int time_one_step) {
+    tracked r = {count, steps, 0, 0, 0, 0, 0, 0, -1};
+    double times[9];
+    const int reps = count >= 10000000 || (count >= 1000000 && steps > 200) ? 1 : repeats;
+    tracker t = make_cloud(sc, count, seed);
+    for (int rep = 0; rep < reps; ++rep) {
+        tracker copy = make_cloud(sc, count, seed);
+        const double t0 = now();
+        track(&copy, sc, T / steps, steps);
+        times[rep] = now() - t0;
+        if (rep == 0) { free_cloud(&t); t = copy; } else free_cloud(&copy);
+    }
+    r.seconds = median(times, reps);
+    if (time_one_step) { /* the closed form: one exact step to T (uniform flow) */
+        for (int rep = 0; rep < reps; ++rep) {
+            tracker copy = make_cloud(sc, count, seed);
+            const double t0 = now();
+            track(&copy, sc, T, 1);
+            times[rep] = now() - t0;
+            free_cloud(&copy);
+        }
+        r.one_step = median(times, reps);
+    }
+    double *mine = binned(&t, fine), coarse[COARSE * COARSE];
+    r.l1 = l1(mine, fine_ref, fine * fine);
+    bin(&t, COARSE, coarse);
+    r.coarse = l1(coarse, coarse_ref, COARSE * COARSE);
+    const moments m = tracker_moments(&t, ref.ox, ref.oy);
+    r.centroid = hypot(m.cx - ref.cx, m.cy - ref.cy);
+    r.variance = fabs(m.var - ref.var) / ref.var;
+    r.velocity = hypot(m.vx - ref.vx, m.vy - ref.vy);
+    free(mine);
+    free_cloud(&t);
+    return r;
+}
+
+/* The lumped model's input particles themselves, tracked at each step count: centroid and L1 on
+ * 16^2 against the same particles at the reference's step (the tracker's own step error). */
+static void input_tracked(const scenario *sc, const tracker *initial, const int *steps, int nsteps, const target *own,
+                          double *centroid, double *coarse_l1) {
+    double coarse[COARSE * COARSE];
+    for (int k = 0; k < nsteps; ++k) {
+        tracker t = copy_cloud(initial);
+        track(&t, sc, T / steps[k], steps[k]);
+        const moments m = tracker_moments(&t, own->m.ox, own->m.oy);
+        centroid[k] = hypot(m.cx - own->m.cx, m.cy - own->m.cy);
+        bin(&t, COARSE, coarse);
+        coarse_l1[k] = l1(coarse, own->coarse, COARSE * COARSE);
+        free_cloud(&t);
+    }
+}
+
+/* ---- the tables ------------------------------------------------------------------------------ */
+
+static double metric_own(const run *r) { return r->own_centroid; }
+static double metric_velocity(const run *r) { return r->velocity; }
+static double metric_own_coarse(const run *r) { return r->own_coarse; }
+static double metric_own_variance(const run *r) { return r->own_variance; }
+
+/* one error with the order measured from the previous (coarser) one: log2 of their ratio */
+static void print_with_order(FILE *md, double previous, double error) {
+    if (error < 0) fprintf(md, " - |");
+    else if (previous < 0) fprintf(md, " %.2e |", error);
+    else if (error < ROUNDOFF && previous < ROUNDOFF) fprintf(md, " %.1e (round-off) |", error);
+    else fprintf(md, " %.2e (%.2f) |", error, log2(previous / error));
+}
+static double order_between(double previous, double error) {
+    return previous > 0 && error > 0 ? log2(previous / error) : NAN;
+}
+
+static void errors_row(FILE *md, const char *label, const double *errors, int nsteps) {
+    fprintf(md, "| %s |", label);
+    for (int j = 0; j < nsteps; ++j) print_with_order(md, j ? errors[j - 1] : -1, errors[j]);
+    fprintf(md, "\n");
+}
+
+/* Errors against dt on n x n cells, one row per scheme that ran there, with the orders of
+ * successive halvings. */
+static void dt_orders_table(FILE *md, const study *st, int n, const int *steps, int nsteps, double (*metric)(const run *),
+                            const char *what) {
+    fprintf(md, "| scheme |");
+    for (int k = 0; k < nsteps; ++k) fprintf(md, " %s, dt = T/%d |", what, steps[k]);
+    fprintf(md, "\n|---|");
+    for (int k = 0; k < nsteps; ++k) fprintf(md, "---|");
+    fprintf(md, "\n");
+    for (int k = 0; k < SCHEMES; ++k) {
+        const scheme s = scheme_of(k);
+        double e[16];
+        int any = 0;
+        for (int j = 0; j < nsteps; ++j) {
+            const run *r = find(st, n, steps[j], st->initial->count, s);
+            e[j] = r && r->seconds > 0 ? metric(r) : -1;
+            any |= e[j] >= 0;
+        }
+        if (!any) continue;
+        char label[128];
+        snprintf(label, sizeof label, "%s/%s/%s", s.integrator, s.basis, s.dispersion);
+        errors_row(md, label, e, nsteps);
+    }
+}
+static double error_at(const study *st, int n, int steps, scheme s, double (*metric)(const run *)) {
+    const run *r = find(st, n, steps, st->initial->count, s);
+    return r && r->seconds > 0 ? metric(r) : -1;
+}
+
+/* Errors against dx at a fixed step, with the orders of successive halvings. */
+static void dx_table(FILE *md, const study *st, scheme s, const int *sizes, int nsizes, int steps) {
+    fprintf(md, "\n`%s`/`%s`/`%s`, dt = T/%d:\n\n"
+                "| cells | dx (m) | L1 on 16² (order) | variance (order) | centroid, m (order) | cells occupied: lumps / the input particles at T | time (s) |\n"
+                "|---|---|---|---|---|---|---|\n",
+            s.integrator, s.basis, s.dispersion, steps);
+    const run *previous = NULL;
+    for (int k = 0; k < nsizes; ++k) {
+        const run *r = find(st, sizes[k], steps, st->initial->count, s);
+        if (!r || r->seconds <= 0) continue;
+        fprintf(md, "| %d² | %.5f |", sizes[k], L / sizes[k]);
+        double (*metrics[3])(const run *) = {metric_own_coarse, metric_own_variance, metric_own};
+        for (int m = 0; m < 3; ++m) print_with_order(md, previous ? metrics[m](previous) : -1, metrics[m](r));
+        double *c = binned(st->input_at_T, sizes[k]);
+        int occupied = 0;
+        for (int j = 0; j < sizes[k] * sizes[k]; ++j) occupied += c[j] > 0;
+        free(c);
+        fprintf(md, " %d / %d | %.4f |\n", r->occupied, occupied, r->seconds);
+        previous = r;
+    }
+}
+
+/* The full table of one case's lumped runs; `uniform` adds the mean velocity and the L1 against
+ * the exact cloud. */
+static void runs_table(FILE *md, const study *st, int uniform) {
+    fprintf(md, "| model | cells | steps | integrator | drag basis | dispersion | L1 | L1 on 16² | centroid (m) | variance |%s time (s) |\n"
+                "|---|---|---|---|---|---|---|---|---|---|%s---|\n",
+            uniform ? " mean velocity (m/s) | L1 on 16² vs the exact cloud |" : "", uniform ? "---|---|" : "");
+    for (int k = 0; k < st->count; ++k) {
+        const run *r = &st->runs[k];
+        if (r->seconds <= 0) continue;
+        if (r->sample == st->initial->count) fprintf(md, "| lumped |");
+        else fprintf(md, "| lumped, %zu binned |", r->sample);
+        fprintf(md, " %d² | %d | %s | %s | %s | %.4f | %.4f | %.2e | %.3f |", r->n, r->steps, r->s.integrator, r->s.basis,
+                r->s.dispersion, r->l1, r->coarse, r->centroid, r->variance);
+        if (uniform) fprintf(md, " %.2e | %.4f |", r->velocity, r->truth);
+        fprintf(md, " %.4f |\n", r->seconds);
+    }
+}
+
+static void tracker_rows(FILE *md, const tracked *t, int ntracked, int uniform) {
+    for (int k = 0; k < ntracked; ++k) {
+        fprintf(md, "| tracker, %zu particles | (64² for L1) | %d | exact | - | - | %.4f | %.4f | %.2e | %.3f |", t[k].count,
+                t[k].steps, t[k].l1, t[k].coarse, t[k].centroid, t[k].variance);
+        if (uniform) fprintf(md, " %.2e | %.4f |", t[k].velocity, t[k].coarse);
+        fprintf(md, " %.4f |\n", t[k].seconds);
+    }
+}
+
+static const char *cheaper(double tracker, double lumped) { return tracker > lumped ? "cheaper" : "dearer"; }
+static double ratio(double a, double b) { return a > b ? a / b : b / a; }
+
+/* At equal error on the 16^2 lattice: the cheapest lumped run as accurate as each tracker. Returns
+ * how many trackers a lumped run beats (as accurate and cheaper). */
+static int equal_error(FILE *md, const study *st, const tracked *t, int ntracked, int truth) {
+    int wins = 0;
+    for (int k = 0; k < ntracked; ++k) {
+        double cheapest = 1e30;
+        int which = -1;
+        for (int j = 0; j < st->count; ++j) {
+            const run *r = &st->runs[j];
+            const double e = truth ? r->truth : r->coarse;
+            if (r->seconds > 0 && e <= t[k].coarse && r->seconds < cheapest) { cheapest = r->seconds; which = j; }
+        }
+        if (which < 0) {
+            fprintf(md, "- Tracking %zu particles at T/%d (L1 on 16² %.4f, %.4f s): no lumped run is as accurate.\n", t[k].count,
+                    t[k].steps, t[k].coarse, t[k].seconds);
+            continue;
+        }
+        const run *r = &st->runs[which];
+        fprintf(md, "- As accurate as tracking %zu particles at T/%d (L1 on 16² %.4f, %.4f s): lumped %d², %d steps, %s/%s/%s",
+                t[k].count, t[k].steps, t[k].coarse, t[k].seconds, r->n, r->steps, r->s.integrator, r->s.basis, r->s.dispersion);
+        if (r->sample != st->initial->count) fprintf(md, ", %zu particles binned", r->sample);
+        fprintf(md, " (L1 %.4f) in %.4f s, **%.1f× %s**", truth ? r->truth : r->coarse, cheapest, ratio(t[k].seconds, cheapest),
+                cheaper(t[k].seconds, cheapest));
+        if (t[k].one_step > 0)
+            fprintf(md, "; against the closed form in one step (%.2e s), %.0f× %s", t[k].one_step, ratio(t[k].one_step, cheapest),
+                    cheaper(t[k].one_step, cheapest));
+        fprintf(md, ".\n");
+        wins += t[k].seconds > cheapest;
+    }
+    return wins;
+}
+/* the most accurate lumped run on the study's own input (sample) or any */
+static const run *most_accurate(const study *st, int truth, size_t sample) {
+    const run *best = NULL;
+    for (int j = 0; j < st->count; ++j) {
+        const run *r = &st->runs[j];
+        if (r->seconds <= 0 || (sample && r->sample != sample)) continue;
+        if (!best || (truth ? r->truth < best->truth : r->coarse < best->coarse)) best = r;
+    }
+    return best;
+}
+
+/* ---- case 4: Richardson-Zaki ----------------------------------------------------------------- */
+
+static const double RZ_DX = 2e-3, RZ_EXPONENT = 4.65, RZ_PACKING = 0.64;
+static double stokes_tau(void) { return RHO_P * DIAMETER * DIAMETER / (18 * 1e-3); } /* [2.3], water */
+static double settling_law(double phi) { /* v_t eps^n, eps = eps_3D [4.7], v_t = (1 - rho_f/rho_p) g tau_p */
+    return (1 - RHO_F / RHO_P) * G * stokes_tau() * pow(1 - 2.0 / 3.0 * phi, RZ_EXPONENT);
+}
+
+static lpm_sim *suspension(int nx, int ny) {
+    lpm_scene *scene = NULL;
+    lpm_sim *sim = NULL;
+    CHECK(lpm_scene_create(&scene));
+    CHECK(lpm_scene_set_real(scene, "lattice.nx", nx));
+    CHECK(lpm_scene_set_real(scene, "lattice.ny", ny));
+    CHECK(lpm_scene_set_real(scene, "lattice.dx", RZ_DX));
+    CHECK(lpm_scene_set_real(scene, "lattice.dy", RZ_DX));
+    CHECK(lpm_scene_set_real(scene, "time.dt", stokes_tau()));
+    CHECK(lpm_scene_set_real(scene, "particle.diameter", DIAMETER));
+    CHECK(lpm_scene_set_real(scene, "particle.density", RHO_P));
+    CHECK(lpm_scene_set_real(scene, "fluid.density", RHO_F));
+    CHECK(lpm_scene_set_real(scene, "fluid.viscosity", 1e-3));
+    CHECK(lpm_scene_set(scene, "gravity", "on"));
+    CHECK(lpm_scene_set_real(scene, "gravity.y", G));
+    CHECK(lpm_scene_set(scene, "drag", "hindered"));
+    CHECK(lpm_scene_set_real(scene, "drag.exponent", RZ_EXPONENT));
+    CHECK(lpm_scene_set_real(scene, "collision.max_packing", RZ_PACKING));
+    CHECK(lpm_scene_set(scene, "integrator", BEST.integrator));
+    CHECK(lpm_scene_set(scene, "drag.basis", BEST.basis));
+    CHECK(lpm_scene_set(scene, "dispersion", BEST.dispersion));
+    CHECK(lpm_scene_set_real(scene, "threads", 1));
+    const char *sides[] = {"boundary.xlo", "boundary.xhi", "boundary.ylo", "boundary.yhi"};
+    for (int k = 0; k < 4; ++k) CHECK(lpm_scene_set(scene, sides[k], "periodic"));
+    CHECK(lpm_sim_create(scene, &sim));
+    lpm_scene_destroy(scene);
+    return sim;
+}
+static double settling_velocity(const lpm_sim *sim) { /* mean vertical velocity of the particles */
+    double py, particles;
+    CHECK(lpm_sim_get_real(sim, "momentum_y", &py));
+    CHECK(lpm_sim_get_real(sim, "particles", &particles));
+    return py / (particle_mass() * particles);
+}
+
+/* One placement of the suspension: the mean settling velocity after 20 tau_p and averaged over the
+ * second half of the run, and at its end the fraction of cells holding a lump and the largest phi. */
+typedef struct settled { double phi, law, early, late, occupied, phi_max; } settled;
+typedef struct settling { double phi, per_cell; settled lumps, jittered, random; int steps; } settling;
+
+static settled settle(lpm_sim *sim, int nx, int ny, int steps) {
+    settled r;
+    const size_t ncells = (size_t)nx * ny;
+    double particles;
+    CHECK(lpm_sim_get_real(sim, "particles", &particles));
+    r.phi = particles * M_PI * DIAMETER * DIAMETER / (4 * ncells * RZ_DX * RZ_DX); /* the suspension's mean phi */
+    r.law = settling_law(r.phi);
+    CHECK(lpm_sim_step(sim, 20));
+    r.early = settling_velocity(sim);
+    double sum = 0;
+    int samples = 0;
+    for (int step = 21; step <= steps; ++step) {
+        CHECK(lpm_sim_step(sim, 1));
+        if (step > steps / 2) { sum += settling_velocity(sim); ++samples; }
+    }
+    r.late = samples ? sum / samples : r.early;
+    double *count = malloc(ncells * sizeof *count), *phi = malloc(ncells * sizeof *phi);
+    if (!count || !phi) exit(1);
+    CHECK(lpm_sim_get_field(sim, "count", ncells, count));
+    CHECK(lpm_sim_get_field(sim, "volume_fraction", ncells, phi));
+    r.occupied = 0;
+    r.phi_max = 0;
+    for (size_t c = 0; c < ncells; ++c) { r.occupied += count[c] > 0; r.phi_max = fmax(r.phi_max, phi[c]); }
+    r.occupied /= (double)ncells;
+    free(count); free(phi);
+    lpm_sim_destroy(sim);
+    return r;
+}
+
+/* A homogeneous suspension at phi in a periodic nx x ny box, from rest, run for the time it takes
+ * to settle `cells` cells at v_t eps^n, placed three ways: identical lumps (one parcel of phi's
+ * particles at every cell centre); the same whole number of particles in every cell at random
+ * places within it; the same number of particles at random in the whole box. */
+static settling richardson_zaki(double phi, int nx, int ny, double cells, uint64_t seed) {
+    settling r;
+    const int ncells = nx * ny;
+    r.phi = phi;
+    r.per_cell = phi * 4 * RZ_DX * RZ_DX / (M_PI * DIAMETER * DIAMETER); /* phi = N pi d^2 / (4 dx dy) (MODEL §1) */
+    r.steps = (int)ceil(cells * RZ_DX / fabs(settling_law(phi)) / stokes_tau());
+    double *x = malloc((size_t)ncells * sizeof *x), *y = malloc((size_t)ncells * sizeof *y),
+           *w = malloc((size_t)ncells * sizeof *w), *v = calloc((size_t)ncells, sizeof *v);
+    if (!x || !y || !w || !v) exit(1);
+    for (int c = 0; c < ncells; ++c) { x[c] = (c % nx + 0.5) * RZ_DX; y[c] = (c / nx + 0.5) * RZ_DX; w[c] = r.per_cell; }
+    lpm_sim *sim = suspension(nx, ny);
+    CHECK(lpm_sim_add_parcels(sim, (size_t)ncells, x, y, NULL, v, v, NULL, w));
+    r.lumps = settle(sim, nx, ny, r.steps);
+    free(x); free(y); free(w); free(v);
+
+    const size_t whole = (size_t)llround(r.per_cell), count = (size_t)llround(r.per_cell * ncells);
+    const size_t most = whole * ncells > count ? whole * ncells : count;
+    x = malloc(most * sizeof *x); y = malloc(most * sizeof *y); v = calloc(most, sizeof *v);
+    if (!x || !y || !v) exit(1);
+    state_ = seed;
+    for (size_t p = 0; p < whole * ncells; ++p) {
+        const size_t c = p % (size_t)ncells;
+        x[p] = ((double)(c % nx) + uniform()) * RZ_DX;
+        y[p] = ((double)(c / nx) + uniform()) * RZ_DX;
+    }
+    sim = suspension(nx, ny);
+    CHECK(lpm_sim_add_particles(sim, whole * ncells, x, y, NULL, v, v, NULL));
+    r.jittered = settle(sim, nx, ny, r.steps);
+    for (size_t p = 0; p < count; ++p) { x[p] = uniform() * nx * RZ_DX; y[p] = uniform() * ny * RZ_DX; }
+    sim = suspension(nx, ny);
+    CHECK(lpm_sim_add_particles(sim, count, x, y, NULL, v, v, NULL));
+    r.random = settle(sim, nx, ny, r.steps);
+    free(x); free(y); free(v);
+    return r;
+}
+
+/* ---- the plots ------------------------------------------------------------------------------- */
+
+static void pareto_plot(FILE *md, const char *dir, const char *name, const study *st, const tracked *t, int ntracked,
+                        int truth, const char *ylabel) {
+    char data[1024], script[1024], command[1200];
+    snprintf(data, sizeof data, "%s/%s.dat", dir, name);
+    FILE *f = fopen(data, "w");
+    if (!f) return;
+    for (int ig = 0; ig < 3; ++ig) {
+        fprintf(f, "# %s\n", INTEGRATORS[ig]);
+        for (int k = 0; k < st->count; ++k)
+            if (st->runs[k].seconds > 0 && !strcmp(st->runs[k].s.integrator, INTEGRATORS[ig]))
+                fprintf(f, "%g %g\n", st->runs[k].seconds, truth ? st->runs[k].truth : st->runs[k].coarse);
+        fprintf(f, "\n\n");
+    }
+    fprintf(f, "# tracker\n");
+    for (int k = 0; k < ntracked; ++k) fprintf(f, "%g %g\n", t[k].seconds, t[k].coarse);
+    if (t[0].one_step > 0) {
+        fprintf(f, "\n\n# tracker, closed form in one step\n");
+        for (int k = 0; k < ntracked; ++k) fprintf(f, "%g %g\n", t[k].one_step, t[k].coarse);
+    }
+    fclose(f);
+    snprintf(script, sizeof script, "%s/%s.gp", dir, name);
+    f = fopen(script, "w");
+    if (!f) return;
+    fprintf(f, "set terminal pngcairo size 800,560 font ',10'\nset output '%s/%s.png'\nset logscale xy\n"
+               "set xlabel 'wall time (s)'\nset ylabel '%s'\nset grid\nset key top right\n"
+               "plot '%s' index 0 with points pt 7 title 'lumped, euler', '' index 1 with points pt 5 title 'lumped, verlet', "
+               "'' index 2 with points pt 9 title 'lumped, exponential', '' index 3 with linespoints lw 2 pt 13 title "
+               "'particle tracker, 200 steps, 10^3..10^7'%s\n",
+            dir, name, ylabel, data,
+            t[0].one_step > 0 ? ", '' index 4 with linespoints lw 2 pt 11 title 'particle tracker, one exact step'" : "");
+    fclose(f);
+    snprintf(command, sizeof command, "gnuplot '%s'", script);
+    if (system(command) == 0) fprintf(md, "\n![error against time](img/%s.png)\n", name);
 }
 
 int main(int argc, char **argv) {
@@ -189,172 +729,396 @@ int main(int argc, char **argv) {
     }
     if (repeats < 1 || repeats > 9) repeats = 3;
     if (smoke) repeats = 1;
-    const size_t reference_count = smoke ? 20000 : 2000000, initial_count = smoke ? 2000 : 20000;
-    /* the reference: many particles, fine steps */
-    const int fine = smoke ? 400 : 4000;
-    tracker reference = make_cloud(reference_count, 1);
-    track(&reference, T / fine, fine);
-    const moments ref = tracker_moments(&reference);
-    /* the lumped model starts from a sample of the same cloud */
-    tracker initial = make_cloud(initial_count, 2);
-    const int sizes[] = {32, 64, 128}, step_counts[] = {25, 50, 100, 200};
-    const char *integrators[] = {"euler", "verlet", "exponential"}, *bases[] = {"lump", "quasi"},
-               *dispersions[] = {"paper", "conservative"};
-    const int nsizes = smoke ? 1 : 3, nsteps = smoke ? 2 : 4;
-    run runs[3 * 4 * 3 * 2 * 2];
-    int count = 0;
-    double coarse_reference[COARSE * COARSE];
-    bin(&reference, COARSE, coarse_reference);
-    for (int si = 0; si < nsizes; ++si) {
-        const int n = sizes[si];
-        double *binned = malloc((size_t)n * n * sizeof *binned);
-        bin(&reference, n, binned);
-        for (int st = 0; st < nsteps; ++st)
-            for (int ig = 0; ig < 3; ++ig)
-                for (int b = 0; b < 2; ++b)
-                    for (int d = 0; d < 2; ++d) {
-                        const run r = lumped(n, step_counts[st], integrators[ig], bases[b], dispersions[d], &initial,
-                                             binned, coarse_reference, ref, repeats);
-                        if (r.seconds > 0) runs[count++] = r;
-                        fprintf(stderr, "\rlumped %d/%d", count, nsizes * nsteps * 12);
-                    }
-        free(binned);
-    }
-    fprintf(stderr, "\n");
-    /* the tracker: N particles at dt = T/200, errors against the reference on the 64^2 lattice */
+    const size_t reference_count = smoke ? 20000 : 2000000, initial_count = smoke ? 2000 : 20000,
+                 large_sample = smoke ? 20000 : 1000000;
+    /* the sweeps: every scheme on these lattices and steps; then longer dt sweeps for a few schemes,
+     * dx sweeps at a fixed step, and a larger input sample */
+    const int sizes[] = {32, 64, 128}, nsizes = smoke ? 1 : 3, on = sizes[nsizes - 1];
+    const int step_counts[] = {25, 50, 100, 200, 400, 800, 1600};
+    const int tg_nsteps = smoke ? 2 : 4, tg_nlong = smoke ? 4 : 7, uniform_nsteps = smoke ? 4 : 6;
+    const scheme long_schemes[] = {{"exponential", "quasi", "conservative"}, {"verlet", "quasi", "conservative"},
+                                   {"euler", "quasi", "conservative"}};
+    const int fine_size = smoke ? 64 : 256;
+    const int dx_sizes[] = {16, 32, 64, 128, 256}, ndx = smoke ? 2 : 5, tg_dx_steps = 200, uniform_dx_steps = 400;
+    const int large_sizes[] = {64, 128, 256}, large_steps[] = {50, 200}, nlarge = smoke ? 1 : 3;
     const size_t tracked_counts[] = {1000, 10000, 100000, 1000000, 10000000};
-    const int ntracked = smoke ? 2 : 5, analysis = 64;
-    run tracked[5];
-    double *binned = malloc(analysis * analysis * sizeof *binned), *mine = malloc(analysis * analysis * sizeof *mine);
-    bin(&reference, analysis, binned);
-    for (int k = 0; k < ntracked; ++k) {
-        double times[9];
-        tracker t = make_cloud(tracked_counts[k], 3 + k);
-        for (int rep = 0; rep < (tracked_counts[k] >= 10000000 ? 1 : repeats); ++rep) {
-            tracker copy = make_cloud(tracked_counts[k], 3 + k);
-            const double t0 = now();
-            track(&copy, T / 200, 200);
-            times[rep] = now() - t0;
-            if (rep == 0) { free_cloud(&t); t = copy; } else free_cloud(&copy);
-        }
-        const int reps = tracked_counts[k] >= 10000000 ? 1 : repeats;
-        median(times, reps);
-        bin(&t, analysis, mine);
-        run r = {analysis, 200, "tracker", "-", "-", 0, 0, 0, 0, times[reps / 2]};
-        for (int c = 0; c < analysis * analysis; ++c) r.l1 += fabs(mine[c] - binned[c]);
-        double coarse[COARSE * COARSE];
-        bin(&t, COARSE, coarse);
-        for (int c = 0; c < COARSE * COARSE; ++c) r.coarse += fabs(coarse[c] - coarse_reference[c]);
-        const moments m = tracker_moments(&t);
-        r.centroid = hypot(m.cx - ref.cx, m.cy - ref.cy);
-        r.variance = fabs(m.var - ref.var) / ref.var;
-        tracked[k] = r;
-        free_cloud(&t);
-        fprintf(stderr, "tracker %zu: L1 %.3g, %.3g s\n", tracked_counts[k], r.l1, r.seconds);
-    }
-    free(binned); free(mine);
+    const int ntracked = smoke ? 2 : 5, nfine_tracked = smoke ? 1 : 3, fine_tracker_steps = smoke ? 400 : 1000, analysis = 64;
+    static study tg, un; /* large: static */
 
+    /* ---- case 3, Taylor-Green ---- */
+    const int fine = smoke ? 400 : 4000; /* the reference: many particles, fine steps */
+    tracker reference = make_cloud(&TAYLOR_GREEN, reference_count, 1);
+    track(&reference, &TAYLOR_GREEN, T / fine, fine);
+    tracker initial = make_cloud(&TAYLOR_GREEN, initial_count, 2); /* the lumped model's input */
+    tracker own_tracked = copy_cloud(&initial);
+    track(&own_tracked, &TAYLOR_GREEN, T / fine, fine);
+    double tg_coarse[COARSE * COARSE], tg_own_coarse[COARSE * COARSE], tg_ox, tg_oy;
+    cloud_centre(&reference, &tg_ox, &tg_oy);
+    bin(&reference, COARSE, tg_coarse);
+    bin(&own_tracked, COARSE, tg_own_coarse);
+    const target tg_own = {tg_own_coarse, NULL, tracker_moments(&own_tracked, tg_ox, tg_oy)};
+    tg.sc = &TAYLOR_GREEN; tg.initial = &initial; tg.reference = &reference; tg.own = &tg_own; tg.input_at_T = &own_tracked;
+    tg.repeats = repeats;
+    tg.ref.coarse = tg_coarse; tg.ref.truth = NULL; tg.ref.m = tracker_moments(&reference, tg_ox, tg_oy);
+    for (int si = 0; si < nsizes; ++si)
+        for (int st = 0; st < tg_nsteps; ++st)
+            for (int k = 0; k < SCHEMES; ++k) {
+                lumped_run(&tg, sizes[si], step_counts[st], scheme_of(k));
+                fprintf(stderr, "\rTaylor-Green: lumped %d", tg.count);
+            }
+    for (int st = 0; st < tg_nlong; ++st) {
+        for (int k = 0; k < 3; ++k) lumped_run(&tg, on, step_counts[st], long_schemes[k]);
+        lumped_run(&tg, fine_size, step_counts[st], BEST);
+    }
+    for (int k = 0; k < ndx; ++k) { lumped_run(&tg, dx_sizes[k], tg_dx_steps, BEST); lumped_run(&tg, dx_sizes[k], tg_dx_steps, PAPER); }
+    fprintf(stderr, "\n");
+    double tg_input_centroid[8], tg_input_coarse[8]; /* the input tracked at the lumped model's steps */
+    input_tracked(&TAYLOR_GREEN, &initial, step_counts, tg_nlong, &tg_own, tg_input_centroid, tg_input_coarse);
+    /* the tracker: N particles at dt = T/200 and at a finer step, errors against the reference */
+    tracked tg_tracked[5], tg_fine_tracked[5];
+    double *tg_fine = binned(&reference, analysis);
+    for (int k = 0; k < ntracked; ++k) {
+        tg_tracked[k] = tracker_run(&TAYLOR_GREEN, tracked_counts[k], 3 + k, 200, tg_fine, analysis, tg_coarse, tg.ref.m, repeats, 0);
+        fprintf(stderr, "Taylor-Green: tracker %zu: L1 %.3g, %.3g s\n", tracked_counts[k], tg_tracked[k].l1, tg_tracked[k].seconds);
+    }
+    for (int k = 0; k < nfine_tracked; ++k) {
+        tg_fine_tracked[k] = tracker_run(&TAYLOR_GREEN, tracked_counts[k], 3 + k, fine_tracker_steps, tg_fine, analysis, tg_coarse,
+                                         tg.ref.m, repeats, 0);
+        fprintf(stderr, "Taylor-Green: tracker %zu at T/%d: L1 %.3g, %.3g s\n", tracked_counts[k], fine_tracker_steps,
+                tg_fine_tracked[k].l1, tg_fine_tracked[k].seconds);
+    }
+    tracked tg_input = {initial_count, fine, 0, 0, 0, 0, 0, 0, -1};
+    {
+        double *mine = binned(&own_tracked, analysis);
+        tg_input.l1 = l1(mine, tg_fine, analysis * analysis);
+        tg_input.coarse = l1(tg_own_coarse, tg_coarse, COARSE * COARSE);
+        tg_input.centroid = hypot(tg_own.m.cx - tg.ref.m.cx, tg_own.m.cy - tg.ref.m.cy);
+        tg_input.variance = fabs(tg_own.m.var - tg.ref.m.var) / tg.ref.m.var;
+        free(mine);
+    }
+    free(tg_fine);
+    /* the lumped model fed a larger sample of the same cloud (its input's sampling noise) */
+    tracker tg_large = make_cloud(&TAYLOR_GREEN, large_sample, 9);
+    {
+        study *st = &tg;
+        const tracker *saved = st->initial;
+        const target *saved_own = st->own;
+        st->initial = &tg_large; st->own = NULL;
+        for (int k = 0; k < nlarge; ++k)
+            for (int j = 0; j < 2; ++j) { lumped_run(st, large_sizes[k], large_steps[j], BEST); lumped_run(st, large_sizes[k], large_steps[j], PAPER); }
+        st->initial = saved; st->own = saved_own;
+    }
+    free_cloud(&tg_large);
+
+    /* ---- case 3a, uniform flow ---- */
+    const gaussian_cloud truth = uniform_truth(&UNIFORM);
+    tracker un_initial = make_cloud(&UNIFORM, initial_count, 12);
+    tracker un_exact = copy_cloud(&un_initial);
+    track(&un_exact, &UNIFORM, T, 1); /* each particle in closed form */
+    double un_coarse[COARSE * COARSE];
+    bin(&un_exact, COARSE, un_coarse);
+    double *un_truth = truth_binned(&truth, COARSE);
+    const target un_own = {un_coarse, NULL, tracker_moments(&un_exact, truth.mx, truth.my)};
+    un.sc = &UNIFORM; un.initial = &un_initial; un.reference = &un_exact; un.own = &un_own; un.input_at_T = &un_exact;
+    un.repeats = repeats;
+    un.ref.coarse = un_coarse; un.ref.truth = un_truth; un.ref.m = un_own.m;
+    for (int si = 0; si < nsizes; ++si)
+        for (int st = 0; st < uniform_nsteps; ++st)
+            for (int k = 0; k < SCHEMES; ++k) {
+                lumped_run(&un, sizes[si], step_counts[st], scheme_of(k));
+                fprintf(stderr, "\runiform: lumped %d", un.count);
+            }
+    for (int k = 0; k < ndx; ++k) { lumped_run(&un, dx_sizes[k], uniform_dx_steps, BEST); lumped_run(&un, dx_sizes[k], uniform_dx_steps, PAPER); }
+    fprintf(stderr, "\n");
+    double un_input_centroid[8], un_input_coarse[8];
+    input_tracked(&UNIFORM, &un_initial, step_counts, uniform_nsteps, &un_own, un_input_centroid, un_input_coarse);
+    tracked un_tracked[5];
+    double *un_fine = truth_binned(&truth, analysis);
+    for (int k = 0; k < ntracked; ++k) {
+        un_tracked[k] = tracker_run(&UNIFORM, tracked_counts[k], 13 + k, 200, un_fine, analysis, un_truth, truth.m, repeats, 1);
+        fprintf(stderr, "uniform: tracker %zu: L1 %.3g, %.3g s\n", tracked_counts[k], un_tracked[k].l1, un_tracked[k].seconds);
+    }
+    tracked un_input = {initial_count, 1, 0, 0, 0, 0, 0, 0, -1};
+    {
+        double *mine = binned(&un_exact, analysis);
+        un_input.l1 = l1(mine, un_fine, analysis * analysis);
+        un_input.coarse = l1(un_coarse, un_truth, COARSE * COARSE);
+        un_input.centroid = hypot(un_own.m.cx - truth.m.cx, un_own.m.cy - truth.m.cy);
+        un_input.variance = fabs(un_own.m.var - truth.m.var) / truth.m.var;
+        un_input.velocity = hypot(un_own.m.vx - truth.m.vx, un_own.m.vy - truth.m.vy);
+        free(mine);
+    }
+    free(un_fine);
+    {   /* a larger sample: its own particles are known exactly too */
+        tracker large = make_cloud(&UNIFORM, large_sample, 19), large_exact = copy_cloud(&large);
+        track(&large_exact, &UNIFORM, T, 1);
+        double large_coarse[COARSE * COARSE];
+        bin(&large_exact, COARSE, large_coarse);
+        const target large_own = {large_coarse, NULL, tracker_moments(&large_exact, truth.mx, truth.my)};
+        study *st = &un;
+        const tracker *saved = st->initial, *saved_reference = st->reference;
+        const target *saved_own = st->own, saved_ref = st->ref;
+        st->initial = &large; st->reference = &large_exact; st->own = &large_own;
+        st->ref.coarse = large_coarse; st->ref.m = large_own.m;
+        for (int k = 0; k < nlarge; ++k)
+            for (int j = 0; j < 2; ++j) { lumped_run(st, large_sizes[k], large_steps[j], BEST); lumped_run(st, large_sizes[k], large_steps[j], PAPER); }
+        st->initial = saved; st->reference = saved_reference; st->own = saved_own; st->ref = saved_ref;
+        free_cloud(&large); free_cloud(&large_exact);
+    }
+
+    /* ---- case 4, Richardson-Zaki ---- */
+    const double fractions[] = {0.05, 0.1, 0.2, 0.3, 0.4, 0.5}, smoke_fractions[] = {0.1, 0.4};
+    const int nphi = smoke ? 2 : 6, rz_nx = smoke ? 4 : 16, rz_ny = smoke ? 8 : 32, settle_cells = smoke ? 1 : 5;
+    settling rz[6];
+    for (int k = 0; k < nphi; ++k) {
+        rz[k] = richardson_zaki(smoke ? smoke_fractions[k] : fractions[k], rz_nx, rz_ny, settle_cells, 31 + k);
+        fprintf(stderr, "Richardson-Zaki: phi %.2f: %.4g (random) against %.4g m/s\n", rz[k].phi, rz[k].random.late, rz[k].random.law);
+    }
+
+    /* ---- the document ---- */
     FILE *md = smoke ? stdout : fopen(docs, "w");
     if (!md) return 1;
-    fprintf(md, "# What accuracy costs\n\nGenerated by `accuracy_cost --repeats %d` (bench/accuracy_cost.c); do not edit.\n\n"
-                "Inertial particles (tau_p = %.2f s, Stokes drag) released as a Gaussian cloud (sd 0.05 m at (0.3, 0.4), "
-                "velocity = fluid + 0.1 m/s spread) into a steady Taylor-Green flow (U = %.1f m/s, cells of 0.5 m) in a "
-                "periodic 1 m box, until T = %.0f s; no collisions, no diffusion. Reference: %zu particles tracked one by one "
-                "(exact update over %d sub-steps). The lumped model bins %zu particles of the same cloud. Errors: L1 of the "
-                "concentration against the reference binned on the same lattice (0 = identical, 2 = disjoint), the same on "
-                "a common 16² analysis lattice (the lumps' mass placed at their centroids: the error at the cloud's scale), "
-                "centroid distance (m), relative error of the cloud's variance. Times: median of %d repeats, one thread, binning "
-                "and stepping.\n\n",
-            repeats, TAU, U0, T, reference_count, fine, initial_count, repeats);
-    fprintf(md, "| model | cells | steps | integrator | drag basis | dispersion | L1 | L1 on 16² | centroid (m) | variance | time (s) |\n"
-                "|---|---|---|---|---|---|---|---|---|---|---|\n");
-    for (int k = 0; k < count; ++k)
-        fprintf(md, "| lumped | %d² | %d | %s | %s | %s | %.4f | %.4f | %.2e | %.3f | %.4f |\n", runs[k].n, runs[k].steps,
-                runs[k].integrator, runs[k].basis, runs[k].dispersion, runs[k].l1, runs[k].coarse, runs[k].centroid,
-                runs[k].variance, runs[k].seconds);
-    for (int k = 0; k < ntracked; ++k)
-        fprintf(md, "| tracker, %zu particles | (64² for L1) | 200 | exact | - | - | %.4f | %.4f | %.2e | %.3f | %.4f |\n",
-                tracked_counts[k], tracked[k].l1, tracked[k].coarse, tracked[k].centroid, tracked[k].variance, tracked[k].seconds);
-    /* convergence orders in dt of the centroid, finest lattice */
-    fprintf(md, "\n## Measured convergence in dt (centroid error, %d² cells, lump basis, paper dispersion)\n\n", sizes[nsizes - 1]);
-    for (int ig = 0; ig < 3; ++ig) {
-        double e[4] = {0};
-        int have = 0;
-        for (int k = 0; k < count; ++k)
-            if (runs[k].n == sizes[nsizes - 1] && !strcmp(runs[k].integrator, integrators[ig]) &&
-                !strcmp(runs[k].basis, "lump") && !strcmp(runs[k].dispersion, "paper"))
-                for (int st = 0; st < nsteps; ++st) if (runs[k].steps == step_counts[st]) { e[st] = runs[k].centroid; ++have; }
-        fprintf(md, "- `%s`:", integrators[ig]);
-        for (int st = 1; st < nsteps; ++st)
-            if (e[st] > 0 && e[st - 1] > 0) fprintf(md, " %d→%d steps: order %.2f;", step_counts[st - 1], step_counts[st], log2(e[st - 1] / e[st]));
-        fprintf(md, "\n");
-    }
-    fprintf(md, "\nIn this flow the lattice's error (the lump keeps one centroid and a few quasi-particles per cell) dominates "
-                "once dt is small: the centroid error stops falling with dt, so the orders above flatten at the finer "
-                "steps. The exact orders of the integrators on their own (1 for `euler`, 2 for `verlet`, exact for "
-                "`exponential` in uniform flow) are asserted in tests/test_accuracy.c and tests/test_settling.c.\n");
-    /* the answer: at equal error on the common 16^2 lattice, lumped vs tracker */
+    const double tau_st = stokes_tau();
+    fprintf(md, "# What accuracy costs\n\nGenerated by `./build/default/bench/accuracy_cost --repeats %d` (bench/accuracy_cost.c); "
+                "do not edit. Times are wall-clock on the machine that ran it, one thread: they are noisy where the machine was "
+                "shared.\n\n"
+                "Three reference cases, all without collisions and diffusion, particles of %g µm and %g kg/m³ in water:\n\n"
+                "- **Case 3, Taylor-Green.** Inertial particles (tau_p = %.2f s, Stokes drag) released as a Gaussian cloud (sd "
+                "%.2f m at (%.1f, %.1f), velocity = fluid + %.1f m/s spread) into a steady Taylor-Green flow (U = %.1f m/s, cells "
+                "of 0.5 m) in a periodic 1 m box, until T = %.0f s. Reference: %zu particles tracked one by one (exact update "
+                "over %d sub-steps, the fluid velocity frozen along each). The lumped model bins %zu particles of the same "
+                "cloud; the same %zu particles tracked the same way are the reference of its convergence (free of the sampling "
+                "noise between two samples).\n"
+                "- **Case 3a, uniform flow.** The same kind of cloud (sd %.2f m at (%.2f, %.2f), velocity = fluid + %.1f m/s "
+                "spread) settling under gravity (gravity on, tau_p = %.2f s, terminal slip %.3f m/s) through a uniform rising "
+                "stream u = (%.1f, %.1f) m/s, periodic 1 m box, until T = %.0f s. References: the lumped model's own %zu "
+                "particles each in closed form [2.1-2.2] (one exact step of bench/tracker.c), and the exact cloud of infinitely "
+                "many particles (a Gaussian: centroid (%.4f, %.4f) m, sd %.4f m per axis). In this flow recombination conserves "
+                "mass and centroid [2.14], the `conservative` dispersion conserves momentum, and the exponential update is "
+                "exact per quasi-particle, so a centroid error is the integrator's or the `paper` dispersion's (which does not "
+                "conserve momentum).\n"
+                "- **Case 4, Richardson-Zaki.** A homogeneous suspension settling from rest with `drag = hindered`.\n\n"
+                "Errors: L1 of the concentration against the reference binned on the same lattice (0 = identical, 2 = disjoint), "
+                "the same on a common 16² analysis lattice (the lumps' mass placed at their centroids: the error at the "
+                "cloud's scale), centroid distance (m), relative error of the cloud's variance (second moment about the "
+                "centroid, both axes), error of the mean velocity (m/s; the lumped model's is the quasi-particles' momentum "
+                "over m_p N). Times: median of %d repeats, one thread, binning and stepping.\n\n",
+            repeats, DIAMETER * 1e6, RHO_P, TAYLOR_GREEN.tau, TAYLOR_GREEN.sd, TAYLOR_GREEN.cx, TAYLOR_GREEN.cy,
+            TAYLOR_GREEN.spread, U0, T, reference_count, fine, initial_count, initial_count, UNIFORM.sd, UNIFORM.cx,
+            UNIFORM.cy, UNIFORM.spread, UNIFORM.tau, -UNIFORM.tau * buoyant_g(&UNIFORM), UX, UY, T, initial_count,
+            truth.mx, truth.my, truth.sd, repeats);
+
+    /* the answer */
     double finest_l1 = 1e9;
-    for (int k = 0; k < count; ++k) finest_l1 = fmin(finest_l1, runs[k].l1);
-    fprintf(md, "\n## At equal error, how much cheaper is the lumped model?\n\n"
-                "Compared at the cloud's scale (L1 on the common 16² lattice). At each lattice's own scale (the L1 "
-                "column) the best lumped run has L1 %.3f against %.3f for %zu tracked particles: a lump carries its "
-                "cell's mass at one centroid with a few quasi-particles, so its field is blocky at the cell scale, and "
-                "every recombination merges the pieces that meet in a cell.\n\n",
-            finest_l1, tracked[0].l1, tracked_counts[0]);
-    for (int k = 0; k < ntracked; ++k) {
-        double cheapest = 1e30;
-        int which = -1;
-        for (int j = 0; j < count; ++j)
-            if (runs[j].coarse <= tracked[k].coarse && runs[j].seconds < cheapest) { cheapest = runs[j].seconds; which = j; }
-        if (which >= 0)
-            fprintf(md, "- As accurate as tracking %zu particles (L1 on 16² %.4f, %.4f s): lumped %d², %d steps, %s/%s/%s in "
-                        "%.4f s, **%.1f× %s**.\n",
-                    tracked_counts[k], tracked[k].coarse, tracked[k].seconds, runs[which].n, runs[which].steps,
-                    runs[which].integrator, runs[which].basis, runs[which].dispersion, cheapest,
-                    tracked[k].seconds > cheapest ? tracked[k].seconds / cheapest : cheapest / tracked[k].seconds,
-                    tracked[k].seconds > cheapest ? "cheaper" : "dearer");
-        else
-            fprintf(md, "- Tracking %zu particles (L1 on 16² %.4f, %.4f s): no lumped run is as accurate; from here on the "
-                        "lumped model stops being worth it.\n", tracked_counts[k], tracked[k].coarse, tracked[k].seconds);
+    for (int k = 0; k < tg.count; ++k) if (tg.runs[k].seconds > 0) finest_l1 = fmin(finest_l1, tg.runs[k].l1);
+    const run *tg_best = most_accurate(&tg, 0, initial_count), *tg_best_any = most_accurate(&tg, 0, 0),
+              *un_best = most_accurate(&un, 1, initial_count), *un_best_any = most_accurate(&un, 1, 0);
+    fprintf(md, "## At equal error, how much cheaper is the lumped model?\n\n### Case 3, Taylor-Green\n\n"
+                "Compared at the cloud's scale (L1 on the common 16² lattice against the %zu-particle reference). At each "
+                "lattice's own scale (the L1 column) the best lumped run has L1 %.3f against %.3f for %zu tracked particles: "
+                "a lump carries its cell's mass at one centroid with a few quasi-particles, so its field is blocky at the cell "
+                "scale, and every recombination merges the pieces that meet in a cell.\n\nAgainst the tracker at T/200:\n\n",
+            reference_count, finest_l1, tg_tracked[0].l1, tracked_counts[0]);
+    equal_error(md, &tg, tg_tracked, ntracked, 0);
+    fprintf(md, "\nAgainst the tracker at T/%d:\n\n", fine_tracker_steps);
+    equal_error(md, &tg, tg_fine_tracked, nfine_tracked, 0);
+    fprintf(md, "\nTwo floors decide this comparison. The tracker's at T/200 is its step: the fluid velocity is frozen along "
+                "each step, and the lumped model's %zu input particles tracked at T/200 differ from the same particles at "
+                "T/%d by L1 on 16² %.4f (at T/%d: %.4f), which is why its error stops near %.4f from 10⁶ particles on; at "
+                "T/%d it falls further (%.4f with %zu particles). The lumped model's input is a sample: its %zu particles, "
+                "tracked at T/%d, are %.4f away from the reference, and the best lumped run on them reaches %.4f (%d², %d "
+                "steps, %s/%s/%s). Binning %zu particles instead lowers the lumped model's floor to %.4f (%d², %d steps, "
+                "%s/%s/%s, %.4f s).\n",
+            initial_count, fine, tg_input_coarse[3], step_counts[tg_nlong - 1], tg_input_coarse[tg_nlong - 1],
+            tg_tracked[ntracked - 1].coarse, fine_tracker_steps, tg_fine_tracked[nfine_tracked - 1].coarse,
+            tg_fine_tracked[nfine_tracked - 1].count, initial_count, fine, tg_input.coarse, tg_best->coarse, tg_best->n,
+            tg_best->steps, tg_best->s.integrator, tg_best->s.basis, tg_best->s.dispersion, large_sample, tg_best_any->coarse,
+            tg_best_any->n, tg_best_any->steps, tg_best_any->s.integrator, tg_best_any->s.basis, tg_best_any->s.dispersion,
+            tg_best_any->seconds);
+    fprintf(md, "\n### Case 3a, uniform flow\n\n"
+                "Compared with the exact cloud of infinitely many particles (L1 on 16²). The tracker is timed at the 200 steps "
+                "of case 3 (a general tracker: in uniform flow its error is the same at any step) and in one exact step to T "
+                "(the closed form, which only a uniform flow allows).\n\n");
+    const int uniform_wins = equal_error(md, &un, un_tracked, ntracked, 1);
+    fprintf(md, "\nThe lumped model's input, its %zu particles in closed form, is %.4f away from the exact cloud; the best lumped "
+                "run on it reaches %.4f (%d², %d steps, %s/%s/%s) and the best on %zu particles %.4f (%d², %d steps, %s/%s/%s, "
+                "%.4f s): here the floor is the lattice's (see the dx table below: the lumps coalesce), not the sample's. "
+                "A tracker costs a few nanoseconds per particle and step in a uniform flow, while the lumped model's step "
+                "costs every cell of the lattice, empty ones included%s\n",
+            initial_count, un_input.coarse, un_best->truth, un_best->n, un_best->steps, un_best->s.integrator, un_best->s.basis,
+            un_best->s.dispersion, large_sample, un_best_any->truth, un_best_any->n, un_best_any->steps,
+            un_best_any->s.integrator, un_best_any->s.basis, un_best_any->s.dispersion, un_best_any->seconds,
+            uniform_wins ? "." : ": in this case tracking is the cheaper way to every accuracy measured, and beyond the "
+                                 "lumped model's floor the only way.");
+
+    /* orders in dt */
+    fprintf(md, "\n## Measured convergence orders in dt\n\nEach cell: the error, and in brackets the order measured from the "
+                "previous, twice larger step, log2(e(2 dt)/e(dt)); `round-off` where both errors are below %.0e.\n\n"
+                "### Case 3a, uniform flow (%d² cells)\n\nCentroid error (m) against the same particles in closed form:\n\n",
+            ROUNDOFF, on);
+    dt_orders_table(md, &un, on, step_counts, uniform_nsteps, metric_own, "centroid");
+    errors_row(md, "tracker, the same particles", un_input_centroid, uniform_nsteps);
+    fprintf(md, "\nMean-velocity error (m/s) against the same particles:\n\n");
+    dt_orders_table(md, &un, on, step_counts, uniform_nsteps, metric_velocity, "mean velocity");
+    {
+        double worst = 0, paper_low = 1e9, paper_high = 0;
+        for (int k = 0; k < un.count; ++k) {
+            const run *r = &un.runs[k];
+            if (r->seconds <= 0 || r->sample != initial_count) continue;
+            if (!strcmp(r->s.integrator, "exponential") && !strcmp(r->s.dispersion, "conservative"))
+                worst = fmax(worst, fmax(r->own_centroid, r->velocity));
+            if (!strcmp(r->s.integrator, "exponential") && !strcmp(r->s.dispersion, "paper")) {
+                paper_low = fmin(paper_low, r->own_centroid);
+                paper_high = fmax(paper_high, r->own_centroid);
+            }
+        }
+        const double e1 = error_at(&un, on, step_counts[uniform_nsteps - 2], long_schemes[2], metric_own),
+                     e2 = error_at(&un, on, step_counts[uniform_nsteps - 1], long_schemes[2], metric_own),
+                     v1 = error_at(&un, on, step_counts[uniform_nsteps - 2], long_schemes[1], metric_own),
+                     v2 = error_at(&un, on, step_counts[uniform_nsteps - 1], long_schemes[1], metric_own);
+        fprintf(md, "\nWith `conservative` dispersion the centroid and the mean velocity follow the integrator alone, on every "
+                    "lattice: `euler` order %.2f and `verlet` order %.2f at the last halving (T/%d → T/%d), and "
+                    "`exponential` exact with either drag basis (the lump basis drives every quasi-particle by the mean "
+                    "velocity, the quasi basis relaxes each one, both linearly, so the mean relaxes exactly): its largest "
+                    "centroid or mean-velocity error over every lattice and step here is %.1e. The mean velocity of `euler` "
+                    "reaches its order only at small steps: by T = %.0f tau_p the slip has relaxed to e^-%.0f of its start, "
+                    "and (1 - dt/tau_p)^(T/dt) approaches e^(-T/tau_p) at first order only once dt/tau_p is well below "
+                    "tau_p/T. With `paper` dispersion the rescaling [2.13]/[2.18] changes the momentum of every cell with a "
+                    "spread, so the centroid does not converge: `exponential`/`paper` is %.2e to %.2e m off at every step and "
+                    "lattice.\n",
+                order_between(e1, e2), order_between(v1, v2), step_counts[uniform_nsteps - 2], step_counts[uniform_nsteps - 1],
+                worst, T / UNIFORM.tau, T / UNIFORM.tau, paper_low, paper_high);
     }
-    double best_coarse = 1e9;
-    int best = -1;
-    for (int k = 0; k < count; ++k) if (runs[k].coarse < best_coarse) { best_coarse = runs[k].coarse; best = k; }
-    if (best >= 0)
-        fprintf(md, "\nThe most accurate lumped run (L1 on 16² %.4f: %d², %d steps, %s/%s/%s, %.4f s) sets the floor of the "
-                    "lumped model here; the tracker's error keeps falling as 1/sqrt(N) down to the reference's own "
-                    "sampling noise.\n",
-                best_coarse, runs[best].n, runs[best].steps, runs[best].integrator, runs[best].basis, runs[best].dispersion,
-                runs[best].seconds);
-    /* Pareto plot */
+    fprintf(md, "\n### Case 3, Taylor-Green (%d² cells, and %d² for the best scheme)\n\nCentroid error (m) against the same %zu "
+                "particles tracked at T/%d:\n\n",
+            on, fine_size, initial_count, fine);
+    dt_orders_table(md, &tg, on, step_counts, tg_nlong, metric_own, "centroid");
+    errors_row(md, "tracker, the same particles (u frozen along each step)", tg_input_centroid, tg_nlong);
+    fprintf(md, "\n%d² cells:\n\n", fine_size);
+    dt_orders_table(md, &tg, fine_size, step_counts, tg_nlong, metric_own, "centroid");
+    {
+        const int last = tg_nlong - 1, at200 = 3;
+        double mean_order = 0; /* verlet and exponential (quasi, conservative), T/25 -> T/200 */
+        for (int j = 1; j <= at200; ++j)
+            mean_order += (order_between(error_at(&tg, on, step_counts[j - 1], long_schemes[1], metric_own),
+                                         error_at(&tg, on, step_counts[j], long_schemes[1], metric_own)) +
+                           order_between(error_at(&tg, on, step_counts[j - 1], BEST, metric_own),
+                                         error_at(&tg, on, step_counts[j], BEST, metric_own))) / (2.0 * at200);
+        const double a0 = error_at(&tg, on, step_counts[0], BEST, metric_own), a1 = error_at(&tg, on, step_counts[last], BEST, metric_own),
+                     a2 = error_at(&tg, on, step_counts[last - 1], BEST, metric_own),
+                     b1 = error_at(&tg, fine_size, step_counts[last], BEST, metric_own),
+                     v200 = error_at(&tg, on, step_counts[at200], long_schemes[1], metric_own),
+                     u200 = error_at(&un, on, step_counts[at200], long_schemes[1], metric_own),
+                     e0 = error_at(&tg, on, step_counts[0], long_schemes[2], metric_own),
+                     e1 = error_at(&tg, on, step_counts[last], long_schemes[2], metric_own);
+        fprintf(md, "\nHere the orders flatten, for two reasons. While dt is large the error falls at first order for every "
+                    "integrator (`verlet` and `exponential` with `quasi`/`conservative`: mean order %.2f from T/%d to T/%d), "
+                    "because the fluid velocity is held over each step (the cell's, from the start of the step): the tracker on "
+                    "the same particles, with the same frozen velocity along each of its steps, has the same first order and "
+                    "the same size (%.2e m at T/%d against %.2e m for `verlet`/`quasi`/`conservative`, which in uniform flow is "
+                    "at %.2e m there), so `verlet` shows no second order and `exponential` is not exact. At small dt the "
+                    "lattice's error takes over (the fluid velocity of the cell rather than of the lump's position; one centroid "
+                    "and a few quasi-particles per lump): `exponential`/`quasi`/`conservative` goes from %.2e m at T/%d to %.2e m "
+                    "at T/%d on %d² (order %.2f at the last halving, against %.2f for the tracker), and at T/%d it is %.2e m on "
+                    "%d² (order %.2f in dx). `euler`/`quasi`/`conservative` goes from %.2e m to %.2e m: its own first-order "
+                    "error and the frozen velocity's partly cancel.\n",
+                mean_order, step_counts[0], step_counts[at200], tg_input_centroid[at200], step_counts[at200], v200, u200, a0,
+                step_counts[0], a1, step_counts[last], on, order_between(a2, a1),
+                order_between(tg_input_centroid[last - 1], tg_input_centroid[last]), step_counts[last], b1, fine_size,
+                order_between(a1, b1), e0, e1);
+    }
+
+    /* orders in dx */
+    fprintf(md, "\n## Measured convergence in dx\n\nAt a fixed small step, the best scheme (exact per quasi-particle, "
+                "momentum-conserving) and the paper's, against the same particles tracked (so without sampling noise); in "
+                "brackets the order from the previous, twice coarser lattice, log2(e(2 dx)/e(dx)). The occupied cells show "
+                "why the concentration converges slowly: lumps that come within a cell of each other are merged by the "
+                "recombination [2.14], and lumps that move at the same velocity are never separated again, so a translated "
+                "cloud coalesces into fewer, heavier lumps than its particles fill cells.\n\n"
+                "### Case 3a, uniform flow\n");
+    dx_table(md, &un, BEST, dx_sizes, ndx, uniform_dx_steps);
+    dx_table(md, &un, PAPER, dx_sizes, ndx, uniform_dx_steps);
+    fprintf(md, "\n### Case 3, Taylor-Green\n");
+    dx_table(md, &tg, BEST, dx_sizes, ndx, tg_dx_steps);
+    dx_table(md, &tg, PAPER, dx_sizes, ndx, tg_dx_steps);
+    fprintf(md, "\nIn case 3 at T/%d the centroid's error approaches the frozen fluid velocity's (the tracker on the same "
+                "particles at that step: %.2e m) as the lattice is refined, and stops falling with dx there.\n", tg_dx_steps,
+            tg_input_centroid[3]);
+
+    /* Richardson-Zaki */
+    fprintf(md, "\n## Case 4: Richardson-Zaki\n\n"
+                "A homogeneous suspension of %g µm, %g kg/m³ spheres in water (tau_p = %.3e s, v_t = (1 - rho_f/rho_p) g "
+                "tau_p = %.4e m/s [2.3]) settling from rest in a periodic box of %d × %d cells of %g mm, `drag = hindered` with "
+                "n = %.2f, Φ = %.2f, `%s`/`%s`/`%s`, dt = tau_p, for the time it takes to settle %d cells at the law. The "
+                "closure's law is v_t εⁿ with ε = ε₃D = 1 − (2/3)φ [4.7], taken at the suspension's mean φ. Three placements: "
+                "identical lumps (one parcel of φ's particles at every cell centre); equal counts (the same whole number of "
+                "particles in every cell, at random places within it); random (the same number of particles at random in the "
+                "box: φ of the cells fluctuates, about 1/sqrt(N) per cell). Velocity: the particles' mean vertical velocity "
+                "(momentum / m_p N), after 20 tau_p and averaged over the second half of the run.\n\n"
+                "| φ | φ/Φ | particles per cell | ε₃D | v_t εⁿ (m/s) | identical lumps (m/s) | rel. error | random, after 20 tau_p (m/s) | rel. error |\n"
+                "|---|---|---|---|---|---|---|---|---|\n",
+            DIAMETER * 1e6, RHO_P, tau_st, (1 - RHO_F / RHO_P) * G * tau_st, rz_nx, rz_ny, RZ_DX * 1e3, RZ_EXPONENT, RZ_PACKING,
+            BEST.integrator, BEST.basis, BEST.dispersion, settle_cells);
+    double worst_start = 0, worst_lumps = 0, worst_early = 0, worst_late = 0, densest = 0;
+    for (int k = 0; k < nphi; ++k) {
+        const settled *a = &rz[k].lumps, *c = &rz[k].random;
+        const double e_lumps = (a->late - a->law) / a->law, e_early = (c->early - c->law) / c->law;
+        worst_start = fmax(worst_start, fabs((a->early - a->law) / a->law));
+        worst_lumps = fmax(worst_lumps, fabs(e_lumps));
+        worst_early = fmax(worst_early, fabs(e_early));
+        fprintf(md, "| %.2f | %.3f | %.1f | %.4f | %.5e | %.5e | %.1e | %.5e | %+.4f |\n", rz[k].phi, rz[k].phi / RZ_PACKING,
+                rz[k].per_cell, 1 - 2.0 / 3.0 * rz[k].phi, a->law, a->late, e_lumps, c->early, e_early);
+    }
+    fprintf(md, "\nAfter settling %d cells (mean over the second half of the run; relative error against the law at each "
+                "placement's mean φ; the fraction of cells that hold a lump and the largest φ of a cell at the end):\n\n"
+                "| φ | steps | identical lumps: error | occupied | equal counts: error | occupied | largest φ | random: error | occupied | largest φ |\n"
+                "|---|---|---|---|---|---|---|---|---|---|\n", settle_cells);
+    for (int k = 0; k < nphi; ++k) {
+        const settled *a = &rz[k].lumps, *b = &rz[k].jittered, *c = &rz[k].random;
+        const double eb = (b->late - b->law) / b->law, ec = (c->late - c->law) / c->law;
+        worst_late = fmax(worst_late, fmax(fabs(eb), fabs(ec)));
+        densest = fmax(densest, fmax(b->phi_max, c->phi_max));
+        fprintf(md, "| %.2f | %d | %.1e | %.2f | %+.3f | %.2f | %.2f | %+.3f | %.2f | %.2f |\n", rz[k].phi, rz[k].steps,
+                (a->late - a->law) / a->law, a->occupied, eb, b->occupied, b->phi_max, ec, c->occupied, c->phi_max);
+    }
+    fprintf(md, "\nIdentical lumps settle at the law to %.1e (relative, averaged over the run; %.1e after 20 tau_p, what is "
+                "left of the start from rest): the closure is v_t εⁿ by construction, the lumps move in step and never meet, "
+                "and every integrator has the same terminal velocity. A random suspension starts at the law to %.1f %% (each "
+                "lump at the law of its own cell's φ: an average of v_t ε(φ)ⁿ over the cells' fluctuating φ). Then it "
+                "clusters: lumps whose centroids come within one cell of each other are merged by the recombination [2.14] "
+                "(two lumps at the same speed, one near the bottom of its cell and one near the top of the cell below, meet "
+                "in one cell), a merged lump is denser, so under hindered drag it settles more slowly and the lumps above "
+                "catch up with it. Nothing in the model opposes it (no particle pressure; Φ only caps the closure): the "
+                "largest φ of a cell reaches %.2f%s, and the mean settling velocity departs from the law by up to %.0f %%, "
+                "with equal counts per cell as with random ones: the differing offsets start it, not the count noise.\n",
+            worst_lumps, worst_start, 100 * worst_early, densest,
+            densest > M_PI / (2 * sqrt(3.0)) ? " (beyond the densest packing of disks, 0.907)" : densest > RZ_PACKING ? " (beyond Φ)" : "",
+            100 * worst_late);
+
+    /* the full tables */
+    fprintf(md, "\n## All runs, case 3 (Taylor-Green)\n\nErrors against the %zu-particle reference.\n\n", reference_count);
+    runs_table(md, &tg, 0);
+    tracker_rows(md, tg_tracked, ntracked, 0);
+    tracker_rows(md, tg_fine_tracked, nfine_tracked, 0);
+    fprintf(md, "| tracker, the lumped model's %zu input particles | (64² for L1) | %d | exact | - | - | %.4f | %.4f | %.2e | %.3f | - |\n",
+            initial_count, fine, tg_input.l1, tg_input.coarse, tg_input.centroid, tg_input.variance);
+    fprintf(md, "\n## All runs, case 3a (uniform flow)\n\nLumped runs: errors against the same particles in closed form (mean "
+                "velocity: of the quasi-particles), and the L1 on 16² against the exact cloud. Tracker rows: every error "
+                "against the exact cloud.\n\n");
+    runs_table(md, &un, 1);
+    tracker_rows(md, un_tracked, ntracked, 1);
+    fprintf(md, "| tracker, the lumped model's %zu input particles | (64² for L1) | 1 | exact | - | - | %.4f | %.4f | %.2e | %.3f | %.2e | %.4f | - |\n",
+            initial_count, un_input.l1, un_input.coarse, un_input.centroid, un_input.variance, un_input.velocity, un_input.coarse);
     if (!smoke) {
         if (mkdir(dir, 0755) != 0 && errno != EEXIST) return 1;
-        char data[1024], script[1024], command[1200];
-        snprintf(data, sizeof data, "%s/accuracy-cost.dat", dir);
-        FILE *f = fopen(data, "w");
-        for (int ig = 0; ig < 3; ++ig) {
-            fprintf(f, "# %s\n", integrators[ig]);
-            for (int k = 0; k < count; ++k) if (!strcmp(runs[k].integrator, integrators[ig])) fprintf(f, "%g %g\n", runs[k].seconds, runs[k].coarse);
-            fprintf(f, "\n\n");
-        }
-        fprintf(f, "# tracker\n");
-        for (int k = 0; k < ntracked; ++k) fprintf(f, "%g %g\n", tracked[k].seconds, tracked[k].coarse);
-        fclose(f);
-        snprintf(script, sizeof script, "%s/accuracy-cost.gp", dir);
-        f = fopen(script, "w");
-        fprintf(f, "set terminal pngcairo size 800,560 font ',10'\nset output '%s/accuracy-cost.png'\nset logscale xy\n"
-                   "set xlabel 'wall time (s)'\nset ylabel 'L1 error of the concentration (16^2 analysis lattice)'\nset grid\nset key top right\n"
-                   "plot '%s' index 0 with points pt 7 title 'lumped, euler', '' index 1 with points pt 5 title 'lumped, verlet', "
-                   "'' index 2 with points pt 9 title 'lumped, exponential', '' index 3 with linespoints lw 2 pt 13 title 'particle tracker, 10^3..10^7'\n",
-                dir, data);
-        fclose(f);
-        snprintf(command, sizeof command, "gnuplot '%s'", script);
-        if (system(command) == 0) fprintf(md, "\n![error against time](img/accuracy-cost.png)\n");
+        pareto_plot(md, dir, "accuracy-cost", &tg, tg_tracked, ntracked, 0, "L1 error of the concentration (16^2 analysis lattice)");
+        pareto_plot(md, dir, "accuracy-cost-uniform", &un, un_tracked, ntracked, 1,
+                    "uniform flow: L1 error against the exact cloud (16^2 analysis lattice)");
         fclose(md);
     }
-    free_cloud(&reference);
-    free_cloud(&initial);
+    free(un_truth);
+    free_cloud(&reference); free_cloud(&initial); free_cloud(&own_tracked);
+    free_cloud(&un_initial); free_cloud(&un_exact);
     printf("%s\n", smoke ? "smoke run done" : docs);
     return 0;
 }
