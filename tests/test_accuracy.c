@@ -1,7 +1,9 @@
 /* Accuracy against exact answers (issue: what accuracy costs): diffusion adds exactly 2 D_B dt of
  * variance per axis and step to a point release, conserving mass and keeping counts positive,
- * for any D_B dt / dx^2; `verlet` converges at second order; `conservative` dispersion keeps
- * momentum and energy; steps far beyond tau_p stay bounded in every integrator that accepts them. */
+ * for any D_B dt / dx^2; `verlet` converges at second order; in uniform flow a spread cloud's
+ * centroid converges at the integrator's order (exact for `exponential`) under `conservative`
+ * dispersion; `conservative` dispersion keeps momentum and energy; steps far beyond tau_p stay
+ * bounded in every integrator that accepts them. */
 #include "support.h"
 
 /* Variance per axis of the count field about the release point (cell centres, offsets 0). */
@@ -144,6 +146,88 @@ static void test_convergence_orders(void **state) {
     assert_true(settling_error("exponential", 0.05) < 1e-14 && settling_error("exponential", 0.5) < 1e-14);
 }
 
+/* A cloud with a velocity spread settling through a uniform stream, on a lattice fine enough that
+ * the quasi-particles' pieces cross cells and recombine with other lumps. Recombination conserves
+ * the centroid [2.14] and `conservative` dispersion the momentum, so the cloud's centroid follows
+ * the integrator alone: error against the particles in closed form [2.1-2.2] of first order for
+ * `euler`, second for `verlet`, round-off for `exponential` (either drag basis). */
+enum { CLOUD = 400 };
+static double cloud_x[CLOUD], cloud_y[CLOUD], cloud_vx[CLOUD], cloud_vy[CLOUD];
+static const double stream_x = 0.3, stream_y = 0.3, cloud_tau = 0.1, cloud_t = 1.0;
+
+static void make_settling_cloud(double *cx, double *cy) { /* the exact centroid at cloud_t */
+    const double g_b = (1 - 1000.0 / 2630) * -9.81, lag = cloud_tau * -expm1(-cloud_t / cloud_tau);
+    uint64_t seed = 6;
+    *cx = *cy = 0;
+    for (int p = 0; p < CLOUD; ++p) {
+        cloud_x[p] = 0.2 + 0.2 * test_random(&seed);
+        cloud_y[p] = 0.55 + 0.2 * test_random(&seed);
+        cloud_vx[p] = stream_x + 0.2 * (test_random(&seed) - 0.5);
+        cloud_vy[p] = stream_y + 0.2 * (test_random(&seed) - 0.5);
+        const double vinf_x = stream_x, vinf_y = stream_y + cloud_tau * g_b; /* V_inf = u + tau_p g_b */
+        *cx += cloud_x[p] + vinf_x * cloud_t + (cloud_vx[p] - vinf_x) * lag;
+        *cy += cloud_y[p] + vinf_y * cloud_t + (cloud_vy[p] - vinf_y) * lag;
+    }
+    *cx /= CLOUD;
+    *cy /= CLOUD;
+}
+
+static double cloud_centroid_error(const char *integrator, const char *basis, int steps) {
+    enum { N = 32 };
+    double cx, cy;
+    make_settling_cloud(&cx, &cy);
+    lpm_scene *scene = make_scene(N, N, 1.0 / N, 1.0 / N, cloud_t / steps);
+    set_all_sides(scene, "periodic");
+    set_text(scene, "gravity", "on");
+    set_text(scene, "drag", "stokes");
+    set_real(scene, "drag.tau", cloud_tau);
+    set_text(scene, "integrator", integrator);
+    set_text(scene, "drag.basis", basis);
+    set_text(scene, "dispersion", "conservative");
+    lpm_sim *sim = make_sim(scene);
+    lpm_scene_destroy(scene);
+    static double ux[N * N], uy[N * N];
+    for (int c = 0; c < N * N; ++c) { ux[c] = stream_x; uy[c] = stream_y; }
+    OK(lpm_sim_set_fluid_velocity(sim, N * N, ux, uy, NULL));
+    OK(lpm_sim_add_particles(sim, CLOUD, cloud_x, cloud_y, NULL, cloud_vx, cloud_vy, NULL));
+    OK(lpm_sim_step(sim, steps));
+    double *count = get_field(sim, "count"), *ox = get_field(sim, "offset_x"), *oy = get_field(sim, "offset_y");
+    double m = 0, mx = 0, my = 0;
+    int occupied = 0;
+    for (int c = 0; c < N * N; ++c) {
+        m += count[c];
+        mx += count[c] * ((c % N + 0.5) / N + ox[c]);
+        my += count[c] * ((c / N + 0.5) / N + oy[c]);
+        occupied += count[c] > 0;
+    }
+    assert_true(occupied > 10); /* the cloud is spread over many lumps */
+    ASSERT_NEAR(m, CLOUD, 1e-10);
+    free(count); free(ox); free(oy);
+    lpm_sim_destroy(sim);
+    return hypot(mx / m - cx, my / m - cy);
+}
+
+static void test_uniform_flow_centroid_orders(void **state) {
+    (void)state;
+    const char *bases[] = {"lump", "quasi"}, *integrators[] = {"euler", "verlet"};
+    const double orders[] = {1, 2};
+    for (int b = 0; b < 2; ++b) {
+        for (int k = 0; k < 2; ++k) {
+            double previous = cloud_centroid_error(integrators[k], bases[b], 40);
+            for (int steps = 80; steps <= 320; steps *= 2) {
+                const double error = cloud_centroid_error(integrators[k], bases[b], steps), order = log2(previous / error);
+                print_message("%s/%s/conservative, %d steps: centroid error %.4g m, order %.3f\n", integrators[k], bases[b],
+                              steps, error, order);
+                assert_true(fabs(order - orders[k]) < 0.1);
+                previous = error;
+            }
+        }
+        const double coarse = cloud_centroid_error("exponential", bases[b], 10), fine = cloud_centroid_error("exponential", bases[b], 320);
+        print_message("exponential/%s/conservative: centroid error %.3g m (10 steps), %.3g m (320 steps)\n", bases[b], coarse, fine);
+        assert_true(coarse < 1e-13 && fine < 1e-13);
+    }
+}
+
 static void test_conservative_dispersion_keeps_moments(void **state) {
     (void)state;
     lpm_scene *scene = make_scene(24, 24, 0.05, 0.05, 0.02);
@@ -203,6 +287,7 @@ int main(void) {
         cmocka_unit_test(test_diffusion_is_gaussian),
         cmocka_unit_test(test_diffusion_against_walls),
         cmocka_unit_test(test_convergence_orders),
+        cmocka_unit_test(test_uniform_flow_centroid_orders),
         cmocka_unit_test(test_conservative_dispersion_keeps_moments),
         cmocka_unit_test(test_huge_steps_bounded),
     };
