@@ -681,8 +681,11 @@ static settling richardson_zaki(double phi, int nx, int ny, double cells, uint64
 
 /* ---- the plots ------------------------------------------------------------------------------- */
 
+/* Error against time: the lumped runs by integrator, the tracker's particle counts, and a second
+ * tracker series (`t2`: at a finer step, or the closed form's one step when t2 is NULL and the
+ * trackers timed it). */
 static void pareto_plot(FILE *md, const char *dir, const char *name, const study *st, const tracked *t, int ntracked,
-                        int truth, const char *ylabel) {
+                        const tracked *t2, int ntracked2, int truth, const char *ylabel) {
     char data[1024], script[1024], command[1200];
     snprintf(data, sizeof data, "%s/%s.dat", dir, name);
     FILE *f = fopen(data, "w");
@@ -696,21 +699,27 @@ static void pareto_plot(FILE *md, const char *dir, const char *name, const study
     }
     fprintf(f, "# tracker\n");
     for (int k = 0; k < ntracked; ++k) fprintf(f, "%g %g\n", t[k].seconds, t[k].coarse);
-    if (t[0].one_step > 0) {
+    char second[160] = "";
+    if (t2) {
+        fprintf(f, "\n\n# tracker at T/%d\n", t2[0].steps);
+        for (int k = 0; k < ntracked2; ++k) fprintf(f, "%g %g\n", t2[k].seconds, t2[k].coarse);
+        snprintf(second, sizeof second, ", '' index 4 with linespoints lw 2 pt 11 title 'particle tracker, %d steps'", t2[0].steps);
+    } else if (t[0].one_step > 0) {
         fprintf(f, "\n\n# tracker, closed form in one step\n");
         for (int k = 0; k < ntracked; ++k) fprintf(f, "%g %g\n", t[k].one_step, t[k].coarse);
+        snprintf(second, sizeof second, ", '' index 4 with linespoints lw 2 pt 11 title 'particle tracker, one exact step'");
     }
     fclose(f);
     snprintf(script, sizeof script, "%s/%s.gp", dir, name);
     f = fopen(script, "w");
     if (!f) return;
     fprintf(f, "set terminal pngcairo size 800,560 font ',10'\nset output '%s/%s.png'\nset logscale xy\n"
+               "set format x '10^{%%L}'\nset format y '10^{%%L}'\n"
                "set xlabel 'wall time (s)'\nset ylabel '%s'\nset grid\nset key top right\n"
                "plot '%s' index 0 with points pt 7 title 'lumped, euler', '' index 1 with points pt 5 title 'lumped, verlet', "
                "'' index 2 with points pt 9 title 'lumped, exponential', '' index 3 with linespoints lw 2 pt 13 title "
-               "'particle tracker, 200 steps, 10^3..10^7'%s\n",
-            dir, name, ylabel, data,
-            t[0].one_step > 0 ? ", '' index 4 with linespoints lw 2 pt 11 title 'particle tracker, one exact step'" : "");
+               "'particle tracker, %d steps, 10^3..10^%d'%s\n",
+            dir, name, ylabel, data, t[0].steps, (int)lround(log10((double)t[ntracked - 1].count)), second);
     fclose(f);
     snprintf(command, sizeof command, "gnuplot '%s'", script);
     if (system(command) == 0) fprintf(md, "\n![error against time](img/%s.png)\n", name);
@@ -942,13 +951,14 @@ int main(int argc, char **argv) {
     const int uniform_wins = equal_error(md, &un, un_tracked, ntracked, 1);
     fprintf(md, "\nThe lumped model's input, its %zu particles in closed form, is %.4f away from the exact cloud; the best lumped "
                 "run on it reaches %.4f (%d², %d steps, %s/%s/%s) and the best on %zu particles %.4f (%d², %d steps, %s/%s/%s, "
-                "%.4f s): here the floor is the lattice's (see the dx table below: the lumps coalesce), not the sample's. "
+                "%.4f s), where that sample's own noise is about %.4f (the tracker with %zu particles): there the floor is the "
+                "lattice's (see the dx table below: the lumps coalesce). "
                 "A tracker costs a few nanoseconds per particle and step in a uniform flow, while the lumped model's step "
                 "costs every cell of the lattice, empty ones included%s\n",
             initial_count, un_input.coarse, un_best->truth, un_best->n, un_best->steps, un_best->s.integrator, un_best->s.basis,
             un_best->s.dispersion, large_sample, un_best_any->truth, un_best_any->n, un_best_any->steps,
             un_best_any->s.integrator, un_best_any->s.basis, un_best_any->s.dispersion, un_best_any->seconds,
-            uniform_wins ? "." : ": in this case tracking is the cheaper way to every accuracy measured, and beyond the "
+            un_tracked[ntracked > 3 ? 3 : ntracked - 1].coarse, un_tracked[ntracked > 3 ? 3 : ntracked - 1].count, uniform_wins ? "." : ": in this case tracking is the cheaper way to every accuracy measured, and beyond the "
                                  "lumped model's floor the only way.");
 
     /* orders in dt */
@@ -1011,8 +1021,8 @@ int main(int argc, char **argv) {
                      u200 = error_at(&un, on, step_counts[at200], long_schemes[1], metric_own),
                      e0 = error_at(&tg, on, step_counts[0], long_schemes[2], metric_own),
                      e1 = error_at(&tg, on, step_counts[last], long_schemes[2], metric_own);
-        fprintf(md, "\nHere the orders flatten, for two reasons. While dt is large the error falls at first order for every "
-                    "integrator (`verlet` and `exponential` with `quasi`/`conservative`: mean order %.2f from T/%d to T/%d), "
+        fprintf(md, "\nHere the orders flatten, for two reasons. While dt is large the error of `verlet` and `exponential` falls "
+                    "at first order (with `quasi`/`conservative`: mean order %.2f from T/%d to T/%d), "
                     "because the fluid velocity is held over each step (the cell's, from the start of the step): the tracker on "
                     "the same particles, with the same frozen velocity along each of its steps, has the same first order and "
                     "the same size (%.2e m at T/%d against %.2e m for `verlet`/`quasi`/`conservative`, which in uniform flow is "
@@ -1021,11 +1031,13 @@ int main(int argc, char **argv) {
                     "and a few quasi-particles per lump): `exponential`/`quasi`/`conservative` goes from %.2e m at T/%d to %.2e m "
                     "at T/%d on %d² (order %.2f at the last halving, against %.2f for the tracker), and at T/%d it is %.2e m on "
                     "%d² (order %.2f in dx). `euler`/`quasi`/`conservative` goes from %.2e m to %.2e m: its own first-order "
-                    "error and the frozen velocity's partly cancel.\n",
+                    "error and the frozen velocity's largely cancel (alone, each is %.2e m and %.2e m at T/%d: `euler` in "
+                    "uniform flow, and the tracker here).\n",
                 mean_order, step_counts[0], step_counts[at200], tg_input_centroid[at200], step_counts[at200], v200, u200, a0,
                 step_counts[0], a1, step_counts[last], on, order_between(a2, a1),
                 order_between(tg_input_centroid[last - 1], tg_input_centroid[last]), step_counts[last], b1, fine_size,
-                order_between(a1, b1), e0, e1);
+                order_between(a1, b1), e0, e1, error_at(&un, on, step_counts[0], long_schemes[2], metric_own),
+                tg_input_centroid[0], step_counts[0]);
     }
 
     /* orders in dx */
@@ -1111,8 +1123,9 @@ int main(int argc, char **argv) {
             initial_count, un_input.l1, un_input.coarse, un_input.centroid, un_input.variance, un_input.velocity, un_input.coarse);
     if (!smoke) {
         if (mkdir(dir, 0755) != 0 && errno != EEXIST) return 1;
-        pareto_plot(md, dir, "accuracy-cost", &tg, tg_tracked, ntracked, 0, "L1 error of the concentration (16^2 analysis lattice)");
-        pareto_plot(md, dir, "accuracy-cost-uniform", &un, un_tracked, ntracked, 1,
+        pareto_plot(md, dir, "accuracy-cost", &tg, tg_tracked, ntracked, tg_fine_tracked, nfine_tracked, 0,
+                    "L1 error of the concentration (16^2 analysis lattice)");
+        pareto_plot(md, dir, "accuracy-cost-uniform", &un, un_tracked, ntracked, NULL, 0, 1,
                     "uniform flow: L1 error against the exact cloud (16^2 analysis lattice)");
         fclose(md);
     }
