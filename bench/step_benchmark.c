@@ -231,8 +231,8 @@ int main(int argc, char **argv) {
         const int n = 1024;
         fprintf(md, "\n## Memory per cell\n\nResident memory added by one simulation of %d² cells, every cell occupied, "
                     "measured from before `lpm_sim_create` to after `lpm_sim_step(sim, 2)` (three state buffers, the "
-                    "recombination sums, the diagnostics, the cell lists and, with threads, the per-cell totals and "
-                    "the filed pieces):\n\n| effects | threads | bytes per cell |\n|---|---|---|\n", n);
+                    "recombination sums, the diagnostics, the cell lists and, with threads, the pieces filed "
+                    "between bands):\n\n| effects | threads | bytes per cell |\n|---|---|---|\n", n);
         const int sets[] = {ADVECTION, COLLISIONS, DIFFUSION};
         for (int i = 0; i < 3; ++i)
             for (int th = 0; th < 2; ++th) {

@@ -515,39 +515,40 @@ void Simulation<D>::step_blocks(Totals& totals) {
         return std::lower_bound(list.begin(), list.end(), band_begin(band)) - list.begin();
     };
     std::fill(block_totals_.begin(), block_totals_.end(), CellTotals<D>{});
-    for (auto& f : failure_) f.reset();
+    for (auto& f : failure_) f.value.reset();
 
     auto advance_band = [&](int t) {
         const std::size_t mine = static_cast<std::size_t>(t);
-        for (std::size_t u = 0; u < bands; ++u) pieces_[mine * bands + u].clear();
+        for (std::size_t u = 0; u < bands; ++u) pieces_[mine * bands + u].value.clear();
         try {
             // the diagnostics of the step before last, then this step's sources, of band t
             const std::vector<long>& written = diagnostics.written;
             diagnostics.clear(written.begin() + slice(written, t), written.begin() + slice(written, t + 1));
             long block_first = -1, block_end = -1;
-            CellTotals<D>* block_sum = nullptr;
+            CellTotals<D> block_sum;  // of the current block, stored when the block ends
             auto emit = [&](const Landing<D>& landing, double particles) {
                 if (landing.cell >= block_first && landing.cell < block_end)
                     collect(landing.cell, particles, landing.velocity, landing.offset);
                 else
-                    pieces_[mine * bands + band_of(landing.cell)].push_back(
+                    pieces_[mine * bands + band_of(landing.cell)].value.push_back(
                         {landing.cell, particles, landing.velocity, landing.offset});
             };
             const long* first = from.occupied.data() + slice(from.occupied, t);
             const long* last = from.occupied.data() + slice(from.occupied, t + 1);
             for (const long* cell = first; cell != last; ++cell) {
                 if (*cell >= block_end) {
-                    const long block = *cell / block_;
-                    block_first = block * block_;
+                    if (block_first >= 0) block_totals_[static_cast<std::size_t>(block_first / block_)] = block_sum;
+                    block_first = *cell / block_ * block_;
                     block_end = block_first + block_;
-                    block_sum = &block_totals_[static_cast<std::size_t>(block)];
+                    block_sum = CellTotals<D>{};
                 }
-                add_totals(*block_sum, advance_cell(*cell, diagnostics, emit));
+                add_totals(block_sum, advance_cell(*cell, diagnostics, emit));
             }
+            if (block_first >= 0) block_totals_[static_cast<std::size_t>(block_first / block_)] = block_sum;
         } catch (const Error& error) {
-            failure_[mine] = std::make_unique<Error>(error);
+            failure_[mine].value = std::make_unique<Error>(error);
         } catch (...) {
-            failure_[mine] = std::make_unique<Error>(LPM_ERROR_INTERNAL, "a thread of the step failed");
+            failure_[mine].value = std::make_unique<Error>(LPM_ERROR_INTERNAL, "a thread of the step failed");
         }
     };
     // 5. recombination [2.11-2.18] of band t, the filed pieces added in source order
@@ -555,20 +556,20 @@ void Simulation<D>::step_blocks(Totals& totals) {
         const std::size_t mine = static_cast<std::size_t>(t);
         try {
             for (std::size_t source = 0; source < bands; ++source)
-                for (const Piece<D>& piece : pieces_[source * bands + mine])
+                for (const Piece<D>& piece : pieces_[source * bands + mine].value)
                     collect(piece.cell, piece.particles, piece.velocity, piece.offset);
             const long* stale = next_.occupied.data();
             recombine_range(band_begin(t), band_begin(t + 1), stale + slice(next_.occupied, t),
-                            stale + slice(next_.occupied, t + 1), band_occupied_[mine]);
+                            stale + slice(next_.occupied, t + 1), band_occupied_[mine].value);
         } catch (const Error& error) {
-            failure_[mine] = std::make_unique<Error>(error);
+            failure_[mine].value = std::make_unique<Error>(error);
         } catch (...) {
-            failure_[mine] = std::make_unique<Error>(LPM_ERROR_INTERNAL, "a thread of the step failed");
+            failure_[mine].value = std::make_unique<Error>(LPM_ERROR_INTERNAL, "a thread of the step failed");
         }
     };
     auto failed = [&] {
         for (const auto& f : failure_)
-            if (f) return true;
+            if (f.value) return true;
         return false;
     };
     if (threads == 1) {
@@ -589,13 +590,14 @@ void Simulation<D>::step_blocks(Totals& totals) {
         }
     }
     for (auto& f : failure_)
-        if (f) throw *f;  // bands are in cell order: the first is the lowest cell
+        if (f.value) throw *f.value;  // bands are in cell order: the first is the lowest cell
     diagnostics.written.assign(from.occupied.begin(), from.occupied.end());
     if (threads == 1) {
-        next_.occupied.swap(band_occupied_[0]);
+        next_.occupied.swap(band_occupied_[0].value);
     } else {
         next_.occupied.clear();
-        for (const auto& band : band_occupied_) next_.occupied.insert(next_.occupied.end(), band.begin(), band.end());
+        for (const auto& band : band_occupied_)
+            next_.occupied.insert(next_.occupied.end(), band.value.begin(), band.value.end());
     }
     for (const CellTotals<D>& block : block_totals_) accumulate(totals, block);
 }

@@ -121,10 +121,16 @@ private:
     DragStep constant_drag_;  // drag off or Stokes: what every quasi-particle's step needs
     // scratch of the step's bands (one band per thread)
     long block_ = 64;                            // cells per block of the canonical piece order
-    std::vector<std::vector<Piece<D>>> pieces_;  // [source band][target band]: pieces leaving their block
-    std::vector<CellTotals<D>> block_totals_;    // [block]: its source cells' totals, in cell order
-    std::vector<std::vector<long>> band_occupied_;   // [band]: the next occupied cells
-    std::vector<std::unique_ptr<Error>> failure_;    // [band]: the first failure of its thread
+    // Each thread's entries on cache lines of their own: vector headers that two threads update
+    // side by side (every push_back) would bounce one line between the cores.
+    template <class T>
+    struct alignas(64) Padded {
+        T value;
+    };
+    std::vector<Padded<std::vector<Piece<D>>>> pieces_;  // [source band][target band]: pieces leaving their block
+    std::vector<CellTotals<D>> block_totals_;            // [block]: its source cells' totals, in cell order
+    std::vector<Padded<std::vector<long>>> band_occupied_;  // [band]: the next occupied cells
+    std::vector<Padded<std::unique_ptr<Error>>> failure_;   // [band]: the first failure of its thread
     Everything parked_;  // a third state buffer: holds the start of a multi-step call
 };
 
