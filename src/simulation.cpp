@@ -364,14 +364,13 @@ CellTotals<D> Simulation<D>::advance_cell(long cell, StepDiagnostics<D>& diagnos
         for (int a = 0; a < D; ++a) shift[a] = -stencil_[a].reach;
         for (;;) {
             double weight = 1;
-            Vec<D> jump;
+            bool unshifted = true;
             for (int a = 0; a < D; ++a) {
                 weight *= stencil_[a].at(shift[a]);
-                jump[a] = shift[a] * lattice_.spacing[a];
+                unshifted = unshifted && shift[a] == 0;
             }
             if (weight > 0) {
-                const Landing<D> spread =
-                    jump.isZero(0) ? landing : boundaries_.land(landed, landing.offset, jump, landing.velocity);
+                const Landing<D> spread = unshifted ? landing : boundaries_.shift(landed, landing, shift);
                 if (spread.inside) emit(spread, particles * weight);
                 else totals.out[spread.exit_axis][spread.exit_end] += particles * weight;
             }
