@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Instruction profile of the step (callgrind), behind docs/performance-profile.md.
+#
+#   bench/profile_step.sh [BUILD_DIR] [N] [STEPS]
+#
+# For each effect set of bench/step_benchmark (advection, +drag+gravity, +collisions, +diffusion)
+# on an N x N lattice (default 256), every cell occupied, one thread: the instructions of all
+# lpm_sim_step calls (one warm-up step and STEPS timed ones, default 5) per cell update, and the
+# functions with the largest shares (inlined code counts in the function it was inlined into).
+# Instruction counts do not depend on the machine's load, unlike times.
+set -euo pipefail
+build=${1:-build/default}
+n=${2:-256}
+steps=${3:-5}
+bench=$build/bench/step_benchmark
+command -v valgrind >/dev/null || { echo "profile_step: valgrind is needed" >&2; exit 1; }
+[ -x "$bench" ] || { echo "profile_step: no $bench (build the default preset first)" >&2; exit 1; }
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+names=("advection" "+drag+gravity" "+collisions" "+diffusion")
+for set in 0 1 2 3; do
+    valgrind --tool=callgrind --toggle-collect=lpm_sim_step --callgrind-out-file="$out/cg.$set" \
+        "$bench" --case "$n,$set,1,1" --steps "$steps" >/dev/null 2>&1
+    total=$(callgrind_annotate "$out/cg.$set" 2>/dev/null | awk '/PROGRAM TOTALS/ {gsub(",", "", $1); print $1}')
+    updates=$(( n * n * (steps + 1) ))
+    echo "## ${names[$set]}: $(( total / updates )) instructions per cell update ($total for $((steps + 1)) steps of ${n}²)"
+    echo
+    echo "| function | share |"
+    echo "|---|---|"
+    callgrind_annotate "$out/cg.$set" 2>/dev/null |
+        awk -v total="$total" '/file:function/ {on = 1; next}
+             on && /^ *[0-9,]+ / {
+                 count = $1; gsub(",", "", count)
+                 name = $0; sub(/^[^:]*:/, "", name); sub(/ \[.*$/, "", name)
+                 sub(/\(.*$/, "", name); sub(/^.* lpm::/, "lpm::", name); sub(/advance_cell<.*/, "advance_cell", name)
+                 gsub(/\|/, "\\|", name)
+                 if (count / total >= 0.02) printf "| `%s` | %.1f %% |\n", name, 100 * count / total
+             }' | head -8
+    echo
+done
