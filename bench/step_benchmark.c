@@ -140,9 +140,10 @@ static double occupied_cells(lpm_sim *sim, int n) {
 }
 
 /* Median seconds per step of two simulations, their repeats interleaved (a then b, R times), so
- * that the machine's drifts reach both alike and their ratio is measured in one run. */
-static void time_pair(lpm_sim *a, lpm_sim *b, int repeats, int steps, double *ta, double *tb) {
-    double t[2][16];
+ * that the machine's drifts reach both alike; *ratio is the median of the R ratios a/b of
+ * neighbouring repeats (steadier than the ratio of the medians on a shared machine). */
+static void time_pair(lpm_sim *a, lpm_sim *b, int repeats, int steps, double *ta, double *tb, double *ratio) {
+    double t[2][32], r_ab[32];
     lpm_sim *sims[2] = {a, b};
     for (int k = 0; k < 2; ++k) CHECK(lpm_sim_step(sims[k], 1)); /* warm up */
     for (int r = 0; r < repeats; ++r)
@@ -151,8 +152,10 @@ static void time_pair(lpm_sim *a, lpm_sim *b, int repeats, int steps, double *ta
             CHECK(lpm_sim_step(sims[k], steps));
             t[k][r] = (now() - t0) / steps;
         }
+    for (int r = 0; r < repeats; ++r) r_ab[r] = t[0][r] / t[1][r];
     *ta = median(t[0], repeats);
     *tb = median(t[1], repeats);
+    *ratio = median(r_ab, repeats);
 }
 
 /* Median seconds per step. */
@@ -223,8 +226,8 @@ int main(int argc, char **argv) {
             for (int set = 0; set < SETS; ++set) {
                 lpm_sim *first = make(n, set == OFF_NAMED ? ADVECTION : set, 1, occupancy);
                 lpm_sim *second = make(n, set, set == OFF_NAMED ? 1 : cores, occupancy);
-                double t_first = 0, t_second = 0;
-                time_pair(first, second, repeats, steps, &t_first, &t_second);
+                double t_first = 0, t_second = 0, ratio = 1;
+                time_pair(first, second, repeats, steps, &t_first, &t_second, &ratio);
                 const double occupied[2] = {occupied_cells(first, n), occupied_cells(second, n)};
                 lpm_sim_destroy(first);
                 lpm_sim_destroy(second);
@@ -242,14 +245,14 @@ int main(int argc, char **argv) {
                     fprintf(md, "| %d² | %g %% | %s | %s | %.4g | %.1f | | %.0f | %.0f |\n", n, 100 * occupancy,
                             set_names[set], th ? "all" : "1", t, rate / 1e6, occupied[set == OFF_NAMED ? 1 : th],
                             1e9 * t / occupied[set == OFF_NAMED ? 1 : th]);
-                    if (th) fprintf(md, "| | | | | | | %.2f× | | |\n", t_set[set][0] / t);
+                    if (th) fprintf(md, "| | | | | | | %.2f× | | |\n", ratio);
                     fprintf(stderr, "%d %g %s %d: %.4g s/step\n", n, occupancy, set_names[set], th, t);
                 }
                 fflush(md);
                 if (n == 1024 && occ == 0 && set == ADVECTION) advection_1024 = t_first;
                 if (n == 1024 && occ == 0 && set == DRAG) drag_1024 = t_first;
                 if (n == 1024 && occ == 0 && set == COLLISIONS) collisions_1024_1 = t_first;
-                if (n == 2048 && occ == 0 && set == COLLISIONS) speedup_2048 = t_first / t_second;
+                if (n == 2048 && occ == 0 && set == COLLISIONS) speedup_2048 = ratio;
             }
             fprintf(md, "| %d² | %g %% | stage costs, 1 thread: drag+gravity %.3g s, collisions %.3g s, diffusion %.3g s; "
                         "disabled effects named (against a bare run interleaved with it): %+.1f %% | | | | | | |\n",
@@ -257,6 +260,18 @@ int main(int argc, char **argv) {
                     t_set[DIFFUSION][0] - t_set[COLLISIONS][0], 100 * (t_set[OFF_NAMED][0] / t_bare - 1));
         }
     }
+    /* the speed-up target, measured once more with more pairs: 2048², every cell, collisions */
+    int speedup_pairs = 0;
+    for (int si = 0; si < nsizes && !smoke; ++si)
+        if (sizes[si] == 2048) {
+            speedup_pairs = 9;
+            lpm_sim *one = make(2048, COLLISIONS, 1, 1.0), *all = make(2048, COLLISIONS, cores, 1.0);
+            double t_one = 0, t_all = 0;
+            time_pair(one, all, speedup_pairs, steps, &t_one, &t_all, &speedup_2048);
+            lpm_sim_destroy(one);
+            lpm_sim_destroy(all);
+            fprintf(stderr, "speed-up 2048 collisions, %d pairs: %.3f\n", speedup_pairs, speedup_2048);
+        }
     /* memory per cell: resident growth from creating a simulation to after a multi-step call
      * (every buffer and the scratch touched), full occupancy */
     if (!smoke) {
@@ -298,11 +313,11 @@ int main(int argc, char **argv) {
             const double rate_a = 1024.0 * 1024 / advection_1024, rate_d = 1024.0 * 1024 / drag_1024;
             fprintf(md, "At 1024², 100 %%, one thread: advection %.1f Mcell-updates/s = **%.0f %%** of the implementation's "
                         "roofline (%.0f %% of the minimum's); drag+gravity %.1f = **%.0f %%** (%.0f %%); with collisions "
-                        "%.1f Mcell-updates/s (target 10 per core). Speed-up on all cores at 2048² with collisions: "
-                        "**%.2f×** (target 1.8×).\n\n",
+                        "%.1f Mcell-updates/s (target 10 per core). Speed-up on all cores at 2048² with collisions "
+                        "(median of the ratios of %d interleaved pairs of runs): **%.2f×** (target 1.8×).\n\n",
                     rate_a / 1e6, 100 * moved * rate_a / bandwidth, 100 * minimum * rate_a / bandwidth, rate_d / 1e6,
                     100 * moved * rate_d / bandwidth, 100 * minimum * rate_d / bandwidth,
-                    1024.0 * 1024 / collisions_1024_1 / 1e6, speedup_2048);
+                    1024.0 * 1024 / collisions_1024_1 / 1e6, speedup_pairs ? speedup_pairs : repeats, speedup_2048);
         }
     }
     /* the reference experiment and the tracker */
