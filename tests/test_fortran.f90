@@ -66,6 +66,7 @@ program test_fortran
   if (any(a /= b)) call die("restarted copy's counts differ")
   call lpm_sim_destroy(copy)
   call lpm_sim_destroy(sim)
+  deallocate(bytes)  ! a main program's allocatables live to its end: valgrind would call it lost
   print '(a)', "test_fortran: all checks passed"
 
 contains
