@@ -67,7 +67,7 @@ program test_fortran
   call lpm_sim_destroy(copy)
   call lpm_sim_destroy(sim)
   deallocate(bytes)  ! a main program's allocatables live to its end: valgrind would call it lost
-  print '(a)', "test_fortran: all checks passed"
+  print *, "test_fortran: all checks passed"
 
 contains
 
@@ -79,7 +79,7 @@ contains
 
   subroutine die(message)
     character(len=*), intent(in) :: message
-    print '(a)', "test_fortran: FAILED: " // message
+    print *, "test_fortran: FAILED: " // message
     error stop 1
   end subroutine die
 

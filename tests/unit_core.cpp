@@ -6,6 +6,7 @@
 #include "recombination.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 // cmocka.h last: its macros (fail, ...) would clash with the C++ headers
@@ -46,6 +47,55 @@ static void test_displacement_matches_nearest_centre(void**) {
     assert_true(back.shift == 0 && back.offset == -0.5);
     const AxisLanding none = displace_axis(0.25, 0.0, 1.0);
     assert_true(none.shift == 0 && none.offset == 0.25);
+}
+
+// The fast paths claim the same bits as the general formulas: exact_floor against std::floor,
+// displace_axis (its comparisons for moves under half a cell) against [2.10] written out.
+static bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+static AxisLanding displace_axis_general(double ds, double s, double h) {
+    const double whole = std::floor(s / h + 0.5);
+    const double rest = s - whole * h;
+    const double moved = ds + rest;
+    const double carry = std::floor(moved / h + 0.5);
+    AxisLanding landing{whole + carry, moved - carry * h};
+    const double half = 0.5 * h;
+    if (landing.offset >= half) {
+        landing.offset -= h;
+        landing.shift += 1;
+    } else if (landing.offset < -half) {
+        landing.offset += h;
+        landing.shift -= 1;
+    }
+    if (!(landing.offset < half)) landing.offset = std::nextafter(half, 0.0);
+    if (!(landing.offset >= -half)) landing.offset = -half;
+    return landing;
+}
+
+static void test_fast_paths_keep_the_bits(void**) {
+    std::mt19937_64 random(7);
+    std::uniform_real_distribution<double> unit(-1, 1), exponent(-30, 60);
+    const double specials[] = {0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 4503599627370496.0, -4503599627370497.0,
+                               1e300, -1e300, INFINITY, -INFINITY, 2.5, -2.5, std::nextafter(1.0, 0.0),
+                               std::nextafter(-1.0, 0.0), 9.2e18, -9.3e18};
+    for (double x : specials) assert_true(same_bits(exact_floor(x), std::floor(x)));
+    assert_true(std::isnan(exact_floor(NAN)));
+    for (int i = 0; i < 400000; ++i) {
+        const double x = unit(random) * std::pow(2.0, exponent(random));
+        if (!same_bits(exact_floor(x), std::floor(x))) fail_msg("exact_floor(%a) = %a, floor = %a", x, exact_floor(x), std::floor(x));
+    }
+    // moves of every size, offsets anywhere in the cell, near the fast path's margins too
+    const double h = 0.37;
+    for (int i = 0; i < 400000; ++i) {
+        double ds = 0.5 * h * unit(random);
+        double s = h * (i % 4 == 0 ? 0.49 + 0.02 * unit(random) : i % 4 == 1 ? 0.6 * unit(random) : 3.0 * unit(random));
+        if (i % 7 == 0) ds = 0.49 * h * (unit(random) > 0 ? 1 : -1) + 1e-3 * h * unit(random);
+        if (i % 11 == 0) s = -s;
+        const AxisLanding fast = displace_axis(ds, s, h), general = displace_axis_general(ds, s, h);
+        if (!same_bits(fast.shift, general.shift) || !same_bits(fast.offset, general.offset))
+            fail_msg("displace_axis(%a, %a, %a): (%a, %a) against (%a, %a)", ds, s, h, fast.shift, fast.offset,
+                     general.shift, general.offset);
+    }
 }
 
 // ---- boundaries ----------------------------------------------------------------------------
@@ -119,6 +169,38 @@ static void test_walk_agrees_with_axis_rule(void**) {
                 }
             }
     print_message("walk = axis rule for %ld landings, %ld exits\n", compared, left);
+}
+
+// A diffusion shift by whole cells gives what land() gives for the jump shift * spacing, bit for bit.
+static void test_whole_cell_shift_is_a_landing(void**) {
+    const Side kinds[] = {Side::Open, Side::Wall, Side::Periodic};
+    std::mt19937_64 random(5);
+    std::uniform_real_distribution<double> unit(0, 1);
+    std::vector<std::uint8_t> solid(9 * 7, 0);
+    const long no_solids = 0;
+    for (Side xs : kinds)
+        for (Side ys : kinds) {
+            const Config config = lattice_config(xs, xs, ys, ys, 0.7);
+            const Lattice<2> lattice(config);
+            const Boundaries<2> boundaries(lattice, solid, no_solids);
+            for (int i = 0; i < 20000; ++i) {
+                const std::array<long, 2> cell{static_cast<long>(unit(random) * 9), static_cast<long>(unit(random) * 7)};
+                Landing<2> from;
+                from.offset = v2((unit(random) - 0.5) * 0.5, (unit(random) - 0.5) * 0.25);
+                if (i % 5 == 0) from.offset[0] = (unit(random) > 0.5 ? 0.245 : -0.245) + 1e-4 * (unit(random) - 0.5);
+                from.velocity = v2(unit(random) - 0.5, unit(random) - 0.5);
+                const std::array<int, 2> by{static_cast<int>(unit(random) * 7) - 3, static_cast<int>(unit(random) * 7) - 3};
+                const Landing<2> shifted = boundaries.shift(cell, from, by);
+                const Landing<2> landed = boundaries.land(cell, from.offset, v2(by[0] * 0.5, by[1] * 0.25), from.velocity);
+                assert_int_equal(shifted.inside, landed.inside);
+                if (!landed.inside) continue;
+                assert_int_equal(shifted.cell, landed.cell);
+                for (int a = 0; a < 2; ++a) {
+                    assert_true(same_bits(shifted.offset[a], landed.offset[a]));
+                    assert_true(same_bits(shifted.velocity[a], landed.velocity[a]));
+                }
+            }
+        }
 }
 
 static void test_solid_cell_reflects(void**) {
@@ -272,6 +354,8 @@ static void test_relaxation_factors(void**) {
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_displacement_matches_nearest_centre),
+        cmocka_unit_test(test_fast_paths_keep_the_bits),
+        cmocka_unit_test(test_whole_cell_shift_is_a_landing),
         cmocka_unit_test(test_wall_reflects_with_restitution),
         cmocka_unit_test(test_walk_agrees_with_axis_rule),
         cmocka_unit_test(test_solid_cell_reflects),
