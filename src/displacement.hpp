@@ -26,17 +26,8 @@ struct AxisLanding {
 
 // From offset ds in the source cell and displacement s, with spacing h:
 //   ds~ = s - [s/h] h;  shift = [s/h] + [(ds + ds~)/h];  ds+ = ds + ds~ - [(ds + ds~)/h] h.
-inline AxisLanding displace_axis(double ds, double s, double h) {
-    // The common step, less than half a cell: [s/h] = 0, so ds~ = s, and the end point ds + s lies
-    // within a cell of the source centre: [(ds + s)/h] is -1, 0 or 1 by plain comparison. Margins
-    // of 0.01 h keep every quotient that decides it far from 1/2; the result is the same bits as
-    // the general formula's.
-    const double position = ds + s;
-    if (std::fabs(s) < 0.49 * h) {
-        if (std::fabs(position) < 0.49 * h) return {0.0, position};
-        if (position >= 0.51 * h && position < 0.99 * h) return {1.0, position - h};
-        if (position <= -0.51 * h && position > -0.99 * h) return {-1.0, position + h};
-    }
+// The formula as written, for a displacement of any length.
+inline AxisLanding displace_axis_general(double ds, double s, double h) {
     const double whole = nearest_integer(s / h);
     const double rest = s - whole * h;  // ds~
     const double moved = ds + rest;
@@ -55,6 +46,20 @@ inline AxisLanding displace_axis(double ds, double s, double h) {
     if (!(landing.offset < half)) landing.offset = std::nextafter(half, 0.0);
     if (!(landing.offset >= -half)) landing.offset = -half;
     return landing;
+}
+
+inline AxisLanding displace_axis(double ds, double s, double h) {
+    // The common step, less than half a cell: [s/h] = 0, so ds~ = s, and the end point ds + s lies
+    // within a cell of the source centre: [(ds + s)/h] is -1, 0 or 1 by plain comparison. Margins
+    // of 0.01 h keep every quotient that decides it far from 1/2; the result is the same bits as
+    // the general formula's (tests/unit_core.cpp compares them).
+    const double position = ds + s;
+    if (std::fabs(s) < 0.49 * h) {
+        if (std::fabs(position) < 0.49 * h) return {0.0, position};
+        if (position >= 0.51 * h && position < 0.99 * h) return {1.0, position - h};
+        if (position <= -0.51 * h && position > -0.99 * h) return {-1.0, position + h};
+    }
+    return displace_axis_general(ds, s, h);
 }
 
 }  // namespace lpm

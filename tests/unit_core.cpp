@@ -50,27 +50,9 @@ static void test_displacement_matches_nearest_centre(void**) {
 }
 
 // The fast paths claim the same bits as the general formulas: exact_floor against std::floor,
-// displace_axis (its comparisons for moves under half a cell) against [2.10] written out.
+// displace_axis (its comparisons for moves under half a cell) against [2.10] as written
+// (displace_axis_general, whose floors exact_floor is checked against here first).
 static bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
-
-static AxisLanding displace_axis_general(double ds, double s, double h) {
-    const double whole = std::floor(s / h + 0.5);
-    const double rest = s - whole * h;
-    const double moved = ds + rest;
-    const double carry = std::floor(moved / h + 0.5);
-    AxisLanding landing{whole + carry, moved - carry * h};
-    const double half = 0.5 * h;
-    if (landing.offset >= half) {
-        landing.offset -= h;
-        landing.shift += 1;
-    } else if (landing.offset < -half) {
-        landing.offset += h;
-        landing.shift -= 1;
-    }
-    if (!(landing.offset < half)) landing.offset = std::nextafter(half, 0.0);
-    if (!(landing.offset >= -half)) landing.offset = -half;
-    return landing;
-}
 
 static void test_fast_paths_keep_the_bits(void**) {
     std::mt19937_64 random(7);
