@@ -13,7 +13,8 @@ set(LPM_API_TESTS
   collisions
   threads
   hard_cases
-  accuracy)
+  accuracy
+  same_bits)
 foreach(name ${LPM_API_TESTS})
   add_executable(test_${name} test_${name}.c)
   target_link_libraries(test_${name} PRIVATE lpm PkgConfig::CMOCKA m Threads::Threads lpm_warnings)
