@@ -41,13 +41,21 @@ if(LPM_SANITIZE)
 endif()
 
 # ---- the library ---------------------------------------------------------------------------
+# The library in parts (docs/architecture.md): api/ -> io/ -> engine/ -> model/ -> scene/, base/.
 set(LPM_SOURCES
-  src/boundaries.cpp
-  src/capi.cpp
-  src/checkpoint.cpp
-  src/config.cpp
-  src/scene.cpp
-  src/simulation.cpp)
+  src/api/any_simulation.cpp
+  src/api/capi.cpp
+  src/api/status.cpp
+  src/engine/schedule.cpp
+  src/engine/simulation.cpp
+  src/io/binning.cpp
+  src/io/checkpoint_format.cpp
+  src/io/checkpoint_state.cpp
+  src/io/fields.cpp
+  src/model/boundaries.cpp
+  src/scene/config.cpp
+  src/scene/parameters.cpp
+  src/scene/scene.cpp)
 
 # One set of objects for both libraries (and for the internal unit tests).
 add_library(lpm_objects OBJECT ${LPM_SOURCES})
@@ -71,7 +79,7 @@ if(OpenMP_CXX_FOUND)
   target_link_libraries(lpm_objects PUBLIC OpenMP::OpenMP_CXX)
 endif()
 
-set(LPM_EXPORT_MAP ${PROJECT_SOURCE_DIR}/src/lpm.map)
+set(LPM_EXPORT_MAP ${PROJECT_SOURCE_DIR}/src/api/lpm.map)
 add_library(lpm SHARED $<TARGET_OBJECTS:lpm_objects>)
 target_link_options(lpm PRIVATE "LINKER:--version-script=${LPM_EXPORT_MAP}")
 if(NOT LPM_SANITIZE AND NOT LPM_FUZZ)  # clang's sanitizer runtimes come with the executable

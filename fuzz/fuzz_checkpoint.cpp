@@ -2,7 +2,7 @@
 // header and checksum checks); for the others the harness rewrites the length field and the
 // checksum first, so the fuzzer also reaches the parser behind them.
 #include "lpm/lpm.h"
-#include "checkpoint.hpp"
+#include "io/checkpoint_format.hpp"
 
 #include <cstdint>
 #include <cstdlib>

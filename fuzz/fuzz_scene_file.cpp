@@ -2,8 +2,8 @@
 // the scenes it accepts. Every input must either be applied whole or refused with the scene
 // unchanged; nothing may crash, leak or trip a sanitizer.
 #include "lpm/lpm.h"
-#include "scene.hpp"
-#include "error.hpp"
+#include "scene/scene.hpp"
+#include "base/error.hpp"
 
 #include <cstdint>
 #include <cstdlib>

@@ -2,7 +2,7 @@
 // Input: a sequence of records "name \0 value \0"; a name starting with '#' sets the next 8
 // bytes as a double through lpm_scene_set_real. A refused call must leave the scene unchanged.
 #include "lpm/lpm.h"
-#include "scene.hpp"
+#include "scene/scene.hpp"
 
 #include <cstdint>
 #include <cstdlib>

@@ -2,7 +2,7 @@
 // a fuzzed lattice.nx = 2^30 does not exhaust the machine) and step it once.
 #pragma once
 
-#include "handles.hpp"
+#include "api/handles.hpp"
 
 #include <cstdlib>
 

@@ -29,6 +29,12 @@ add_test(NAME header_cxx
   COMMAND ${CMAKE_CXX_COMPILER} -std=c++11 -Wall -Wextra -pedantic -Werror -fsyntax-only
           -x c++ -I${PROJECT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/header_alone.c)
 
+# The source layout's dependency rules (docs/architecture.md): the tree keeps them, and every kind
+# of breach planted in a copy of it is caught.
+if(Python3_Interpreter_FOUND)
+  add_test(NAME layout_rules COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_layout.py --self-test)
+endif()
+
 # Unit tests of the internals (C++, CMocka), built from the library's own objects.
 add_executable(unit_core unit_core.cpp)
 target_link_libraries(unit_core PRIVATE lpm_objects PkgConfig::CMOCKA lpm_warnings)

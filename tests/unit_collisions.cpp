@@ -1,6 +1,6 @@
 // Unit tests of the collision stage [MODEL §4]: Walton's impulse, the averaged loss, the radial
 // functions, the paper's split and the kinetic moment form.
-#include "collisions.hpp"
+#include "model/collisions.hpp"
 
 #include <cmath>
 #include <random>

@@ -1,9 +1,9 @@
 // Unit tests of the physics internals, stage by stage: displacement [2.10], boundaries,
 // recombination [2.11-2.15] and dispersion [2.16-2.18], forces [2.8-2.9].
-#include "boundaries.hpp"
-#include "dispersion.hpp"
-#include "forces.hpp"
-#include "recombination.hpp"
+#include "model/boundaries.hpp"
+#include "model/dispersion.hpp"
+#include "model/forces.hpp"
+#include "model/recombination.hpp"
 
 #include <cmath>
 #include <cstring>

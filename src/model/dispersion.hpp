@@ -1,8 +1,9 @@
 // Dispersion: the quasi-particles a lump carries into the next step [2.16-2.18], [MODEL §3].
 #pragma once
 
-#include "recombination.hpp"
-#include "vec.hpp"
+#include "model/recombination.hpp"
+#include "scene/config.hpp"
+#include "base/vec.hpp"
 
 #include <Eigen/Eigenvalues>
 
@@ -92,6 +93,12 @@ QuasiParticles<D> conservative_dispersion(const LumpMoments<D>& lump) {
         quasi.velocity[2 + 2 * i] = lump.mean - step;
     }
     return quasi;
+}
+
+// The quasi-particles of a lump under the scene's dispersion reading.
+template <int D>
+QuasiParticles<D> disperse(Dispersion dispersion, const LumpMoments<D>& lump) {
+    return dispersion == Dispersion::Conservative ? conservative_dispersion(lump) : paper_dispersion(lump);
 }
 
 }  // namespace lpm

@@ -1,6 +1,6 @@
 // Boundaries [MODEL §6]: the out-of-line part of one axis's landing (periodic wrap, walls, open
 // sides), reached only by pieces whose target lies beyond the lattice's ends.
-#include "boundaries.hpp"
+#include "model/boundaries.hpp"
 
 namespace lpm {
 

@@ -2,9 +2,9 @@
 // internals next to it) see this.
 #pragma once
 
+#include "api/any_simulation.hpp"
 #include "lpm/lpm.h"
-#include "scene.hpp"
-#include "simulation.hpp"
+#include "scene/scene.hpp"
 
 #include <memory>
 
@@ -13,5 +13,5 @@ struct lpm_scene {
 };
 
 struct lpm_sim {
-    std::unique_ptr<lpm::SimulationBase> impl;
+    std::unique_ptr<lpm::AnySimulation> impl;
 };

@@ -1,6 +1,6 @@
-#include "checkpoint.hpp"
+#include "io/checkpoint_format.hpp"
 
-#include "error.hpp"
+#include "base/error.hpp"
 
 #include <cerrno>
 #include <cstdio>
@@ -31,7 +31,7 @@ std::uint64_t fnv1a(const std::uint8_t* data, std::size_t size) {
 
 const std::uint8_t* ByteReader::take(std::size_t bytes) {
     if (bytes > left_)
-        fail(LPM_ERROR_CORRUPT, "checkpoint is truncated: ", bytes, " bytes needed, ", left_, " left");
+        fail(Errc::corrupt, "checkpoint is truncated: ", bytes, " bytes needed, ", left_, " left");
     const std::uint8_t* at = data_;
     data_ += bytes;
     left_ -= bytes;
@@ -40,14 +40,14 @@ const std::uint8_t* ByteReader::take(std::size_t bytes) {
 
 std::string ByteReader::get_text() {
     const auto length = get<std::uint64_t>();
-    if (length > left_) fail(LPM_ERROR_CORRUPT, "checkpoint text of ", length, " bytes overruns the buffer");
+    if (length > left_) fail(Errc::corrupt, "checkpoint text of ", length, " bytes overruns the buffer");
     const auto* at = take(static_cast<std::size_t>(length));
     return std::string(reinterpret_cast<const char*>(at), static_cast<std::size_t>(length));
 }
 
 void ByteReader::check_length(std::uint64_t found, std::size_t expected, const char* what) {
     if (found != expected)
-        fail(LPM_ERROR_CORRUPT, "checkpoint array '", what, "' has ", found, " entries, the scene needs ", expected);
+        fail(Errc::corrupt, "checkpoint array '", what, "' has ", found, " entries, the scene needs ", expected);
 }
 
 std::vector<std::uint8_t> frame_checkpoint(const std::vector<std::uint8_t>& payload) {
@@ -65,33 +65,33 @@ std::vector<std::uint8_t> frame_checkpoint(const std::vector<std::uint8_t>& payl
 ByteReader open_checkpoint(const void* buffer, std::size_t size) {
     const auto* bytes = static_cast<const std::uint8_t*>(buffer);
     if (size < kHeaderBytes + 8 || std::memcmp(bytes, kMagic, sizeof kMagic) != 0)
-        fail(LPM_ERROR_CORRUPT, "not an lpm checkpoint (", size, " bytes, no 'LPMCHKPT' header)");
+        fail(Errc::corrupt, "not an lpm checkpoint (", size, " bytes, no 'LPMCHKPT' header)");
     ByteReader header(bytes + sizeof kMagic, kHeaderBytes - sizeof kMagic);
     const auto version = header.get<std::uint32_t>();
     const auto mark = header.get<std::uint32_t>();
     const auto payload = header.get<std::uint64_t>();
     if (mark != kByteOrderMark) {
         if (mark == swapped(kByteOrderMark))
-            fail(LPM_ERROR_VERSION, "checkpoint was written on a machine of the other byte order");
-        fail(LPM_ERROR_CORRUPT, "checkpoint header is damaged (byte-order mark ", mark, ")");
+            fail(Errc::version, "checkpoint was written on a machine of the other byte order");
+        fail(Errc::corrupt, "checkpoint header is damaged (byte-order mark ", mark, ")");
     }
     if (version != kCheckpointVersion)
-        fail(LPM_ERROR_VERSION, "checkpoint format version ", version, " is not supported (this library reads version ",
+        fail(Errc::version, "checkpoint format version ", version, " is not supported (this library reads version ",
              kCheckpointVersion, ")");
     if (payload != size - kHeaderBytes - 8)
-        fail(LPM_ERROR_CORRUPT, "checkpoint is ", size, " bytes but its header announces ",
+        fail(Errc::corrupt, "checkpoint is ", size, " bytes but its header announces ",
              payload + kHeaderBytes + 8, " (truncated or padded)");
     std::uint64_t stored;
     std::memcpy(&stored, bytes + size - 8, 8);
     if (stored != fnv1a(bytes, size - 8))
-        fail(LPM_ERROR_CORRUPT, "checkpoint checksum does not match: the data is damaged");
+        fail(Errc::corrupt, "checkpoint checksum does not match: the data is damaged");
     return ByteReader(bytes + kHeaderBytes, static_cast<std::size_t>(payload));
 }
 
 void write_file_atomically(const std::string& path, const std::vector<std::uint8_t>& bytes) {
     const std::string temporary = path + ".tmp." + std::to_string(::getpid());
     const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd < 0) fail(LPM_ERROR_IO, "cannot create '", temporary, "': ", std::strerror(errno));
+    if (fd < 0) fail(Errc::io, "cannot create '", temporary, "': ", std::strerror(errno));
     std::size_t written = 0;
     while (written < bytes.size()) {
         const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
@@ -100,32 +100,32 @@ void write_file_atomically(const std::string& path, const std::vector<std::uint8
             const int error = errno;
             ::close(fd);
             ::unlink(temporary.c_str());
-            fail(LPM_ERROR_IO, "cannot write '", temporary, "': ", std::strerror(error));
+            fail(Errc::io, "cannot write '", temporary, "': ", std::strerror(error));
         }
         written += static_cast<std::size_t>(n);
     }
     if (::fsync(fd) != 0 || ::close(fd) != 0) {
         const int error = errno;
         ::unlink(temporary.c_str());
-        fail(LPM_ERROR_IO, "cannot flush '", temporary, "': ", std::strerror(error));
+        fail(Errc::io, "cannot flush '", temporary, "': ", std::strerror(error));
     }
     if (std::rename(temporary.c_str(), path.c_str()) != 0) {
         const int error = errno;
         ::unlink(temporary.c_str());
-        fail(LPM_ERROR_IO, "cannot rename '", temporary, "' to '", path, "': ", std::strerror(error));
+        fail(Errc::io, "cannot rename '", temporary, "' to '", path, "': ", std::strerror(error));
     }
 }
 
 std::vector<std::uint8_t> read_file(const std::string& path) {
     std::FILE* file = std::fopen(path.c_str(), "rb");
-    if (!file) fail(LPM_ERROR_IO, "cannot open '", path, "': ", std::strerror(errno));
+    if (!file) fail(Errc::io, "cannot open '", path, "': ", std::strerror(errno));
     std::vector<std::uint8_t> bytes;
     std::uint8_t chunk[65536];
     std::size_t n;
     while ((n = std::fread(chunk, 1, sizeof chunk, file)) > 0) bytes.insert(bytes.end(), chunk, chunk + n);
     const bool failed = std::ferror(file) != 0;
     std::fclose(file);
-    if (failed) fail(LPM_ERROR_IO, "cannot read '", path, "'");
+    if (failed) fail(Errc::io, "cannot read '", path, "'");
     return bytes;
 }
 

@@ -2,9 +2,12 @@
 // exception crosses it; each failure becomes a status and a thread-local message.
 #include "lpm/lpm.h"
 
-#include "error.hpp"
-#include "handles.hpp"
+#include "api/handles.hpp"
+#include "api/status.hpp"
+#include "base/error.hpp"
+#include "io/checkpoint_format.hpp"
 
+#include <cmath>
 #include <cstring>
 #include <new>
 #include <string>
@@ -29,7 +32,7 @@ lpm_status guarded(const char* function, Body&& body) noexcept {
         return LPM_OK;
     } catch (const lpm::Error& error) {
         remember(function, "", error.what());
-        return error.status();
+        return lpm::to_status(error.code());
     } catch (const std::bad_alloc&) {
         remember(function, "", "out of memory");
         return LPM_ERROR_OUT_OF_MEMORY;
@@ -43,13 +46,13 @@ lpm_status guarded(const char* function, Body&& body) noexcept {
 }
 
 void require(const void* pointer, const char* what) {
-    if (!pointer) lpm::fail(LPM_ERROR_NULL_ARGUMENT, what, " is NULL");
+    if (!pointer) lpm::fail(lpm::Errc::null_argument, what, " is NULL");
 }
 
 void require_cells(const lpm_sim* sim, std::size_t ncells) {
     const long cells = sim->impl->cell_count();
     if (ncells != static_cast<std::size_t>(cells))
-        lpm::fail(LPM_ERROR_SIZE_MISMATCH, "ncells = ", ncells, " but the lattice has ", cells, " cells");
+        lpm::fail(lpm::Errc::size_mismatch, "ncells = ", ncells, " but the lattice has ", cells, " cells");
 }
 
 }  // namespace
@@ -117,7 +120,7 @@ lpm_status lpm_scene_get(const lpm_scene* scene, const char* name, char* buffer,
         require(buffer, "buffer");
         const std::string text = scene->scene.text(name);
         if (text.size() + 1 > capacity)
-            lpm::fail(LPM_ERROR_SIZE_MISMATCH, "buffer of ", capacity, " bytes is too small for '",
+            lpm::fail(lpm::Errc::size_mismatch, "buffer of ", capacity, " bytes is too small for '",
                       text, "' (", text.size() + 1, " needed)");
         std::memcpy(buffer, text.c_str(), text.size() + 1);
         if (length) *length = text.size();
@@ -151,7 +154,7 @@ static lpm_status add_parcels(const char* function, lpm_sim* sim, size_t count, 
     return guarded(function, [&] {
         require(sim, "sim");
         if (sim->impl->dimension() == 2 && (z || vz))
-            lpm::fail(LPM_ERROR_INVALID_VALUE, "z and vz must be NULL on a 2-D lattice");
+            lpm::fail(lpm::Errc::invalid_value, "z and vz must be NULL on a 2-D lattice");
         if (count == 0) return;
         require(x, "x");
         require(y, "y");
@@ -182,14 +185,14 @@ lpm_status lpm_sim_set_fluid_velocity(lpm_sim* sim, size_t ncells, const double*
         require(ux, "ux");
         require(uy, "uy");
         if (sim->impl->dimension() == 2 && uz)
-            lpm::fail(LPM_ERROR_INVALID_VALUE, "uz must be NULL on a 2-D lattice");
+            lpm::fail(lpm::Errc::invalid_value, "uz must be NULL on a 2-D lattice");
         require_cells(sim, ncells);
         // check both before changing either, so a bad uy leaves ux as it was
         const long cells = sim->impl->cell_count();
         for (const double* u : {ux, uy})
             for (long c = 0; c < cells; ++c)
                 if (!std::isfinite(u[c]))
-                    lpm::fail(LPM_ERROR_INVALID_VALUE, "fluid velocity ", u == ux ? "ux" : "uy", "[", c,
+                    lpm::fail(lpm::Errc::invalid_value, "fluid velocity ", u == ux ? "ux" : "uy", "[", c,
                               "] = ", u[c], " is not finite");
         sim->impl->set_field("fluid_velocity_x", ux);
         sim->impl->set_field("fluid_velocity_y", uy);
@@ -236,13 +239,13 @@ lpm_status lpm_sim_save(const lpm_sim* sim, void* buffer, size_t capacity, size_
     return guarded("lpm_sim_save", [&] {
         require(sim, "sim");
         require(size, "size");
-        const std::vector<std::uint8_t> bytes = lpm::save_checkpoint(*sim->impl);
+        const std::vector<std::uint8_t> bytes = sim->impl->save();
         if (!buffer) {
             *size = bytes.size();
             return;
         }
         if (capacity < bytes.size())
-            lpm::fail(LPM_ERROR_SIZE_MISMATCH, "buffer of ", capacity, " bytes is too small: the checkpoint needs ",
+            lpm::fail(lpm::Errc::size_mismatch, "buffer of ", capacity, " bytes is too small: the checkpoint needs ",
                       bytes.size(), " (ask with buffer = NULL)");
         std::memcpy(buffer, bytes.data(), bytes.size());
         *size = bytes.size();
@@ -263,7 +266,7 @@ lpm_status lpm_sim_save_file(const lpm_sim* sim, const char* path) {
     return guarded("lpm_sim_save_file", [&] {
         require(sim, "sim");
         require(path, "path");
-        lpm::write_file_atomically(path, lpm::save_checkpoint(*sim->impl));
+        lpm::write_file_atomically(path, sim->impl->save());
     });
 }
 

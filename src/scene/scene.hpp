@@ -2,31 +2,13 @@
 // Combinations are checked when a simulation is made from the scene (config.hpp).
 #pragma once
 
+#include "scene/parameters.hpp"
+
 #include <map>
 #include <string>
 #include <vector>
 
 namespace lpm {
-
-enum class ParamKind { Real, Integer, Choice };
-
-struct ParamSpec {
-    const char* name;
-    ParamKind kind;
-    // Real/Integer: allowed interval; `lower_open` excludes the lower end (e.g. dt > 0).
-    double lower;
-    double upper;
-    bool lower_open;
-    // Real/Integer: default when `has_default`; Choice: the first choice is the default.
-    bool has_default;
-    double default_value;
-    std::vector<const char*> choices;
-    const char* meaning;
-};
-
-// The table of every parameter the library knows, in documentation order.
-const std::vector<ParamSpec>& parameter_table();
-const ParamSpec* find_parameter(const std::string& name);
 
 class Scene {
 public:
@@ -38,7 +20,7 @@ public:
     void load_file(const std::string& path);
 
     bool is_set(const std::string& name) const { return values_.count(name) != 0; }
-    // The value, or the default; throws LPM_ERROR_MISSING_PARAMETER when neither exists.
+    // The value, or the default; throws Errc::missing_parameter when neither exists.
     double number(const std::string& name) const;
     std::string choice(const std::string& name) const;
     // Canonical text of the value ("" for an unset parameter without a default).

@@ -3,8 +3,8 @@
 // `exponential` (exact for frozen tau_p).
 #pragma once
 
-#include "config.hpp"
-#include "vec.hpp"
+#include "scene/config.hpp"
+#include "base/vec.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -7,9 +7,9 @@
 // cells the path is walked cell by cell (cost proportional to the cells it crosses).
 #pragma once
 
-#include "displacement.hpp"
-#include "lattice.hpp"
-#include "vec.hpp"
+#include "model/displacement.hpp"
+#include "model/lattice.hpp"
+#include "base/vec.hpp"
 
 #include <algorithm>
 #include <array>

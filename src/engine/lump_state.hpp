@@ -1,9 +1,11 @@
-// Per-cell state of the lattice, as structure-of-arrays: every quantity is one contiguous array
-// over cells (quasi-particle slot k of cell c at k*cells + c), so the loops over cells can later
-// run unchanged on a GPU and a checkpoint is a list of arrays [MODEL §1].
+// The lumps of a lattice, as structure-of-arrays: every quantity is one contiguous array over
+// cells (quasi-particle slot k of cell c at k*cells + c), so the loops over cells can later run
+// unchanged on a GPU and a checkpoint is a list of arrays [MODEL §1].
 #pragma once
 
-#include "vec.hpp"
+#include "base/vec.hpp"
+#include "model/dispersion.hpp"
+#include "model/recombination.hpp"
 
 #include <array>
 #include <cstdint>
@@ -72,6 +74,22 @@ struct LumpState {
             for (int b = 0; b < D; ++b) sigma(a, b) = covariance[packed_index<D>(a, b)][cell];
         return sigma;
     }
+    // A recombined lump and its quasi-particles into cell `cell` [2.11-2.18]; `normal` is the
+    // impact normal of [3.19], kept only when the state tracks it.
+    void store(long cell, const LumpMoments<D>& lump, const QuasiParticles<D>& quasi, const Vec<D>& normal) {
+        count[cell] = lump.count;
+        if (has_normal()) put(impact_normal, cell, normal);
+        put(offset, cell, lump.offset);
+        put(mean_velocity, cell, lump.mean);
+        put(velocity, cell, quasi.lump_velocity);
+        for (int a = 0; a < D; ++a)
+            for (int b = a; b < D; ++b) covariance[packed_index<D>(a, b)][cell] = lump.covariance(a, b);
+        for (int k = 0; k < slots; ++k) {
+            const bool used = k < quasi.size;
+            fraction[slot(cell, k)] = used ? quasi.fraction[k] : 0.0;
+            for (int a = 0; a < D; ++a) quasi_velocity[a][slot(cell, k)] = used ? quasi.velocity[k][a] : 0.0;
+        }
+    }
     void clear_cell(long cell) {
         count[cell] = 0;
         for (int a = 0; a < D; ++a) {
@@ -81,72 +99,6 @@ struct LumpState {
         }
         for (auto& entry : covariance) entry[cell] = 0;
         for (int k = 0; k < slots; ++k) fraction[slot(cell, k)] = 0;
-    }
-};
-
-// Per-cell results of the last step, attributed to the cell where the lump started it.
-template <int D>
-struct StepDiagnostics {
-    std::vector<double> drag_work;       // [4.3], J
-    std::vector<double> collision_work;  // <= 0, J
-    std::vector<double> collision_count;  // N_c: colliding particles during the step
-    std::array<std::vector<double>, D> fluid_force;  // N, on the fluid, averaged over the step
-    // the cells whose entries may be nonzero (the sources of the step), ascending
-    std::vector<long> written;
-
-    void resize(long cells) {
-        drag_work.assign(cells, 0.0);
-        collision_work.assign(cells, 0.0);
-        collision_count.assign(cells, 0.0);
-        for (auto& a : fluid_force) a.assign(cells, 0.0);
-        written.clear();
-    }
-    // Zero the entries of the listed cells (all the nonzero ones when the list is `written`).
-    template <class Iterator>
-    void clear(Iterator first, Iterator last) {
-        for (; first != last; ++first) {
-            const long c = *first;
-            drag_work[c] = collision_work[c] = collision_count[c] = 0;
-            for (auto& a : fluid_force) a[c] = 0;
-        }
-    }
-    void rebuild_written() {
-        written.clear();
-        for (long c = 0; c < static_cast<long>(drag_work.size()); ++c) {
-            bool any = drag_work[c] != 0 || collision_work[c] != 0 || collision_count[c] != 0;
-            for (const auto& a : fluid_force) any = any || a[c] != 0;
-            if (any) written.push_back(c);
-        }
-    }
-};
-
-// Fields the host gives.
-template <int D>
-struct HostFields {
-    std::array<std::vector<double>, D> fluid_velocity;
-    std::vector<std::uint8_t> solid;
-    long solid_cells = 0;
-
-    void resize(long cells) {
-        for (auto& a : fluid_velocity) a.assign(cells, 0.0);
-        solid.assign(cells, 0);
-        solid_cells = 0;
-    }
-};
-
-// Cumulative totals of the conservation audit [MODEL §6].
-struct Totals {
-    double time = 0;
-    double steps = 0;
-    double particles_added = 0;
-    std::array<std::array<double, 2>, 3> particles_out{};  // [axis][lower/upper]
-    double drag_work = 0;
-    double collision_work = 0;
-
-    double particles_out_total() const {
-        double total = 0;
-        for (const auto& axis : particles_out) total += axis[0] + axis[1];
-        return total;
     }
 };
 

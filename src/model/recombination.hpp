@@ -3,7 +3,7 @@
 // v-bar = v exactly, and no large moment cancels against another [MODEL §3].
 #pragma once
 
-#include "vec.hpp"
+#include "base/vec.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -3,9 +3,9 @@
 // Binary collisions of spheres, angular velocity neglected.
 #pragma once
 
-#include "config.hpp"
-#include "dispersion.hpp"
-#include "vec.hpp"
+#include "scene/config.hpp"
+#include "model/dispersion.hpp"
+#include "base/vec.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -40,7 +40,7 @@ private:
 };
 
 // Reads what ByteWriter wrote; every read past the end, or an array of an unexpected length,
-// throws LPM_ERROR_CORRUPT.
+// throws Errc::corrupt.
 class ByteReader {
 public:
     ByteReader(const std::uint8_t* data, std::size_t size) : data_(data), left_(size) {}

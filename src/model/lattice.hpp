@@ -1,10 +1,11 @@
 // Geometry of a regular lattice block: cell indexing (x fastest), centres, sides [MODEL §1].
 #pragma once
 
-#include "config.hpp"
-#include "vec.hpp"
+#include "scene/config.hpp"
+#include "base/vec.hpp"
 
 #include <array>
+#include <cmath>
 
 namespace lpm {
 
@@ -51,5 +52,13 @@ struct Lattice {
     }
     double cell_volume() const { return spacing.prod(); }
 };
+
+// The solids' share of a cell holding `count` particles of diameter d: in 2-D the area fraction
+// N pi d^2 / (4 dx dy) [MODEL §1, A8], in 3-D N (pi d^3 / 6) / (dx dy dz).
+template <int D>
+double volume_fraction(double count, double diameter, double cell_volume) {
+    if (D == 2) return count * M_PI * diameter * diameter / (4.0 * cell_volume);
+    return count * M_PI * std::pow(diameter, 3) / (6.0 * cell_volume);
+}
 
 }  // namespace lpm

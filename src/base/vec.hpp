@@ -5,10 +5,13 @@
 
 // For the few small functions of the per-piece path that the compiler's size heuristics would
 // leave out of line (a call and a struct returned through memory per piece).
+// LPM_HOT_LAMBDA does the same for a lambda (after its parameter list).
 #if defined(__GNUC__) || defined(__clang__)
 #define LPM_HOT_INLINE inline __attribute__((always_inline))
+#define LPM_HOT_LAMBDA __attribute__((always_inline))
 #else
 #define LPM_HOT_INLINE inline
+#define LPM_HOT_LAMBDA
 #endif
 
 namespace lpm {

@@ -1,6 +1,6 @@
-#include "config.hpp"
+#include "scene/config.hpp"
 
-#include "error.hpp"
+#include "base/error.hpp"
 
 #include <cmath>
 
@@ -13,7 +13,7 @@ Enum pick(const Scene& scene, const char* name) {
     const std::string value = scene.choice(name);
     for (std::size_t i = 0; i < spec->choices.size(); ++i)
         if (value == spec->choices[i]) return static_cast<Enum>(i);
-    fail(LPM_ERROR_INTERNAL, "choice '", value, "' of '", name, "' has no meaning");
+    fail(Errc::internal, "choice '", value, "' of '", name, "' has no meaning");
 }
 
 bool on(const Scene& scene, const char* name) { return scene.choice(name) == "on"; }
@@ -34,12 +34,12 @@ Config make_config(const Scene& scene) {
         config.origin[axis] = scene.number(origin_names[axis]);
         for (int end = 0; end < 2; ++end) config.side[axis][end] = pick<Side>(scene, side_names[axis][end]);
         if ((config.side[axis][0] == Side::Periodic) != (config.side[axis][1] == Side::Periodic))
-            fail(LPM_ERROR_INCOMPATIBLE, side_names[axis][0], " and ", side_names[axis][1],
+            fail(Errc::incompatible, side_names[axis][0], " and ", side_names[axis][1],
                  " must both be periodic or neither");
     }
     constexpr long kMaxCells = 1L << 31;
     if (config.cells[0] > kMaxCells / config.cells[1])
-        fail(LPM_ERROR_INVALID_VALUE, "lattice of ", config.cells[0], " x ", config.cells[1],
+        fail(Errc::invalid_value, "lattice of ", config.cells[0], " x ", config.cells[1],
              " cells is larger than the supported 2^31 cells");
     config.wall_restitution = scene.number("boundary.restitution");
     config.dt = scene.number("time.dt");
@@ -65,11 +65,11 @@ Config make_config(const Scene& scene) {
                             : config.particle_density * config.diameter * config.diameter /
                                   (18.0 * config.viscosity);  // [2.3]
     if (config.tau_given && config.drag == Drag::SchillerNaumann)
-        fail(LPM_ERROR_INCOMPATIBLE,
+        fail(Errc::incompatible,
              "drag.tau cannot be combined with drag = schiller-naumann (tau_p depends on the slip "
              "velocity there)");
     if (config.drag == Drag::SchillerNaumann && config.fluid_density == 0)
-        fail(LPM_ERROR_INCOMPATIBLE, "drag = schiller-naumann needs fluid.density > 0");
+        fail(Errc::incompatible, "drag = schiller-naumann needs fluid.density > 0");
     config.hindered_exponent = scene.number("drag.exponent");
     config.integrator = pick<Integrator>(scene, "integrator");
     config.dispersion = pick<Dispersion>(scene, "dispersion");
@@ -87,7 +87,7 @@ Config make_config(const Scene& scene) {
 
     config.diffusion = on(scene, "diffusion");
     if (config.diffusion && !scene.is_set("diffusion.coefficient"))
-        fail(LPM_ERROR_MISSING_PARAMETER, "diffusion = on needs diffusion.coefficient");
+        fail(Errc::missing_parameter, "diffusion = on needs diffusion.coefficient");
     config.diffusion_coefficient = config.diffusion ? scene.number("diffusion.coefficient") : 0.0;
 
     config.threads = static_cast<int>(scene.number("threads"));
@@ -95,13 +95,13 @@ Config make_config(const Scene& scene) {
 
     if (config.collisions && config.collision_model == CollisionModel::Paper &&
         config.dispersion == Dispersion::Conservative)
-        fail(LPM_ERROR_INCOMPATIBLE,
+        fail(Errc::incompatible,
              "collision.model = paper needs dispersion = paper (it splits the quasi-particles "
              "c1 = V + sigma and c2 = V - sigma, which conservative dispersion does not have); use "
              "collision.model = kinetic");
     if (config.integrator == Integrator::Euler && config.drag != Drag::Off && !config.tau_varies() &&
         config.dt > 2.0 * config.tau_stokes)
-        fail(LPM_ERROR_UNSTABLE, "integrator = euler is unstable for time.dt > 2 tau_p: time.dt = ",
+        fail(Errc::unstable, "integrator = euler is unstable for time.dt > 2 tau_p: time.dt = ",
              config.dt, " s, tau_p = ", config.tau_stokes,
              " s (use integrator = exponential, or a step <= ", 2.0 * config.tau_stokes, " s)");
 

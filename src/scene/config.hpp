@@ -2,7 +2,7 @@
 // lpm_sim_create; every combination the model rules out is refused here.
 #pragma once
 
-#include "scene.hpp"
+#include "scene/scene.hpp"
 
 #include <array>
 #include <cstdint>

@@ -1,0 +1,58 @@
+#include "api/any_simulation.hpp"
+
+#include "base/error.hpp"
+#include "engine/simulation.hpp"
+#include "io/binning.hpp"
+#include "io/checkpoint_format.hpp"
+#include "io/checkpoint_state.hpp"
+#include "io/fields.hpp"
+#include "scene/config.hpp"
+
+namespace lpm {
+namespace {
+
+template <int D>
+class SimulationOf final : public AnySimulation {
+public:
+    SimulationOf(const Scene& scene, const Config& config) : simulation_(scene, config) {}
+
+    int dimension() const override { return D; }
+    long cell_count() const override { return simulation_.lattice().size(); }
+    void add_particles(std::size_t count, const double* const* position, const double* const* velocity,
+                       const double* weight) override {
+        lpm::add_particles(simulation_, count, position, velocity, weight);
+    }
+    void set_field(const std::string& name, const double* values) override {
+        lpm::set_field(simulation_, name, values);
+    }
+    void step(int steps) override { simulation_.step(steps); }
+    void get_field(const std::string& name, double* out) const override { lpm::get_field(simulation_, name, out); }
+    double get_real(const std::string& name) const override { return lpm::get_real(simulation_, name); }
+    std::vector<std::uint8_t> save() const override { return save_checkpoint(simulation_); }
+    void load_state(ByteReader& in) { read_state(simulation_, in); }
+
+private:
+    Simulation<D> simulation_;
+};
+
+}  // namespace
+
+std::unique_ptr<AnySimulation> make_simulation(const Scene& scene) {
+    const Config config = make_config(scene);
+    if (config.dim == 2) return std::make_unique<SimulationOf<2>>(scene, config);
+    fail(Errc::unsupported, "only 2-D lattices are supported in this version");
+}
+
+std::unique_ptr<AnySimulation> load_checkpoint(const void* buffer, std::size_t size) {
+    ByteReader in = open_checkpoint(buffer, size);
+    const Scene scene = read_checkpoint_scene(in);
+    const Config config = make_config(scene);
+    if (config.dim == 2) {
+        auto simulation = std::make_unique<SimulationOf<2>>(scene, config);
+        simulation->load_state(in);
+        return simulation;
+    }
+    fail(Errc::unsupported, "only 2-D lattices are supported in this version");
+}
+
+}  // namespace lpm

@@ -1,0 +1,37 @@
+// What an lpm_sim handle holds: one simulation of either dimension behind one interface, so the
+// entry points in capi.cpp need not know D. Each function forwards to the engine (stepping,
+// host fields) or to io/ (binning, fields and scalars by name, checkpoints); each throws
+// lpm::Error and changes nothing when it throws.
+#pragma once
+
+#include "scene/scene.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace lpm {
+
+class AnySimulation {
+public:
+    virtual ~AnySimulation() = default;
+    virtual int dimension() const = 0;
+    virtual long cell_count() const = 0;
+    // Pointers are per component (dimension() of them); weight == nullptr: one particle each.
+    virtual void add_particles(std::size_t count, const double* const* position, const double* const* velocity,
+                               const double* weight) = 0;
+    virtual void set_field(const std::string& name, const double* values) = 0;
+    virtual void step(int steps) = 0;
+    virtual void get_field(const std::string& name, double* out) const = 0;
+    virtual double get_real(const std::string& name) const = 0;
+    virtual std::vector<std::uint8_t> save() const = 0;
+};
+
+// A simulation of the scene (checked and typed by make_config).
+std::unique_ptr<AnySimulation> make_simulation(const Scene& scene);
+// The simulation a checkpoint holds.
+std::unique_ptr<AnySimulation> load_checkpoint(const void* buffer, std::size_t size);
+
+}  // namespace lpm

@@ -1,0 +1,201 @@
+// Stages 1-4 of one step for one source cell, in MODEL §2's order: collisions rewrite the
+// cell's quasi-particles, the forces move each of them, the displacement rule and the
+// boundaries say where it lands, and diffusion spreads the landed piece. Each resulting piece
+// goes to `emit`; stage 5 (engine/recombiner.hpp) runs once every piece has landed. A stage
+// the scene leaves off is one untaken branch per cell or per piece.
+#pragma once
+
+#include "base/error.hpp"
+#include "base/vec.hpp"
+#include "engine/diagnostics.hpp"
+#include "engine/host_fields.hpp"
+#include "engine/lump_state.hpp"
+#include "engine/totals.hpp"
+#include "model/boundaries.hpp"
+#include "model/collisions.hpp"
+#include "model/diffusion.hpp"
+#include "model/dispersion.hpp"
+#include "model/forces.hpp"
+#include "model/lattice.hpp"
+#include "scene/config.hpp"
+
+#include <array>
+#include <cmath>
+
+namespace lpm {
+
+template <int D>
+class CellStep {
+public:
+    CellStep(const Config& config, const Lattice<D>& lattice, const HostFields<D>& host,
+             const Boundaries<D>& boundaries)
+        : config_(config), lattice_(lattice), host_(host), boundaries_(boundaries),
+          law_(config.restitution, config.tangential_restitution, config.friction) {
+        for (int a = 0; a < D; ++a) acceleration_[a] = config.acceleration[a];
+        if (!config.tau_varies())  // off or Stokes: one tau for the whole run
+            constant_drag_ = drag_step(config.integrator, relaxation_time(config, 0.0, 0.0), config.dt);
+        for (int a = 0; a < D; ++a)  // [MODEL §5] variance 2 D_B dt per axis, in cells^2
+            stencil_[a] = diffusion_stencil(2.0 * config.diffusion_coefficient * config.dt /
+                                            (lattice.spacing[a] * lattice.spacing[a]));
+    }
+
+    // The lump of `cell` in `from` through stages 1-4; writes the cell's diagnostics and returns
+    // what it adds to the run's totals. `step_number` only names the step in error messages.
+    template <class Emit>
+    CellTotals<D> advance(long cell, const LumpState<D>& from, double step_number, StepDiagnostics<D>& diagnostics,
+                          Emit&& emit) const {
+        CellTotals<D> totals;
+        Source source = load(cell, from);
+        if (config_.collisions) {  // 1. collisions [MODEL §4]: rewrite the cell's quasi-particles
+            const CollisionOutcome outcome = collide(source.quasi, from, cell);
+            diagnostics.collision_work[cell] = outcome.work;
+            diagnostics.collision_count[cell] = outcome.colliding;
+            totals.collision_work = outcome.work;
+        }
+        DragStep drag = config_.tau_varies() ? drag_step(config_.integrator, source.lump_tau, config_.dt) : constant_drag_;
+        Vec<D> fluid_force = Vec<D>::Zero();
+        for (int k = 0; k < source.quasi.size; ++k) {
+            const double particles = source.count * source.quasi.fraction[k];
+            if (!(particles > 0)) continue;
+            const Vec<D> c = source.quasi.velocity[k];
+            // 2. forces [2.1-2.9], with the drag work [4.3] and the force on the fluid
+            const Kick<D> kicked = push(source, c, particles, cell, step_number, drag, totals, fluid_force);
+            // 3. displacement [2.10] and boundaries [MODEL §6]
+            const Landing<D> landing = boundaries_.land(source.coordinates, source.offset, kicked.displacement,
+                                                        c + kicked.velocity_change);
+            if (!landing.inside) {
+                totals.out[landing.exit_axis][landing.exit_end] += particles;
+                continue;
+            }
+            if (config_.diffusion) spread(landing, particles, totals, emit);  // 4. diffusion [MODEL §5]
+            else emit(landing, particles);
+        }
+        diagnostics.drag_work[cell] = totals.drag_work;
+        LumpState<D>::put(diagnostics.fluid_force, cell, fluid_force);
+        return totals;
+    }
+
+private:
+    // What every quasi-particle of a source cell shares.
+    struct Source {
+        double count;
+        std::array<long, D> coordinates;
+        Vec<D> offset;
+        Vec<D> lump_velocity;
+        Vec<D> fluid;
+        double phi;       // only for the hindered closure
+        double lump_tau;  // tau_p at the lump's slip velocity (INFINITY without drag)
+        QuasiParticles<D> quasi;
+    };
+
+    Source load(long cell, const LumpState<D>& from) const {
+        Source source;
+        source.count = from.count[cell];
+        source.coordinates = lattice_.coordinates(cell);
+        source.offset = from.get(from.offset, cell);
+        source.lump_velocity = from.get(from.velocity, cell);
+        source.fluid = from.get(host_.fluid_velocity, cell);
+        source.phi = config_.drag == Drag::Hindered ? fraction_of(source.count) : 0.0;
+        source.lump_tau = config_.drag != Drag::Off
+                              ? relaxation_time(config_, (source.lump_velocity - source.fluid).norm(), source.phi)
+                              : INFINITY;
+        source.quasi.size = from.slots;
+        for (int k = 0; k < from.slots; ++k) {
+            source.quasi.fraction[k] = from.fraction[from.slot(cell, k)];
+            source.quasi.velocity[k] = from.quasi(cell, k);
+        }
+        return source;
+    }
+
+    double fraction_of(double count) const {
+        return volume_fraction<D>(count, config_.diameter, lattice_.cell_volume());
+    }
+
+    CollisionOutcome collide(QuasiParticles<D>& quasi, const LumpState<D>& from, long cell) const {
+        const double count = from.count[cell];
+        const Mat<D> covariance = from.covariance_matrix(cell);
+        CollisionCell<D> input{count, count / lattice_.cell_volume(),
+                               radial_distribution(config_.radial, fraction_of(count), config_.max_packing),
+                               from.has_normal() ? from.get(from.impact_normal, cell) : Vec<D>::Zero(), &covariance};
+        if (config_.collision_model == CollisionModel::Paper)
+            return paper_collisions<D>(quasi, input, config_, law_, lattice_.cell_volume());
+        return kinetic_collisions<D>(quasi, input, config_, law_);
+    }
+
+    // Stage 2 for one quasi-particle of velocity c: its kick, the drag work it does [4.3] and
+    // the force it puts on the fluid, after the checks that make a bad step fail cleanly.
+    LPM_HOT_INLINE Kick<D> push(const Source& source, const Vec<D>& c, double particles, long cell,
+                                double step_number, DragStep& drag, CellTotals<D>& totals,
+                                Vec<D>& fluid_force) const {
+        const Config& config = config_;
+        const double dt = config.dt;
+        const bool drag_on = config.drag != Drag::Off;
+        const bool quasi_basis = config.drag_basis == DragBasis::Quasi;
+        const double tau = drag_on && quasi_basis ? relaxation_time(config, (c - source.fluid).norm(), source.phi)
+                                                  : source.lump_tau;
+        if (config.integrator == Integrator::Euler && config.tau_varies() && dt > 2.0 * tau)
+            fail(Errc::unstable, "integrator = euler is unstable here: time.dt = ", dt,
+                 " s > 2 tau_p = ", 2.0 * tau, " s in cell ", cell,
+                 " (tau_p depends on the slip velocity); use integrator = exponential or a smaller step");
+        if (!(tau == drag.tau)) drag = drag_step(config.integrator, tau, dt);
+        const Kick<D> kicked = kick<D>(config.integrator, c, quasi_basis ? c : source.lump_velocity, source.fluid,
+                                       acceleration_, drag, dt);
+        if (drag_on) {
+            // [4.3] W = -(m_p M / tau_p) (c - u) . s, with s full or its force-driven part (A6)
+            const double mass = config.particle_mass;
+            const Vec<D> s = config.drag_work_displacement == DragWorkDisplacement::Drag
+                                 ? Vec<D>(kicked.displacement - c * dt)
+                                 : kicked.displacement;
+            totals.drag_work += -(mass * particles / tau) * (c - source.fluid).dot(s);
+            fluid_force -= mass * particles * kicked.drag_impulse / dt;
+        }
+        if (!kicked.displacement.allFinite() || !kicked.velocity_change.allFinite())
+            fail(Errc::numerical, "a non-finite velocity or displacement arose in cell ", cell, " during step ",
+                 step_number, " (the step was rolled back)");
+        for (int a = 0; a < D; ++a)  // cell counts beyond 2^52 are not representable
+            if (!(std::fabs(kicked.displacement[a]) < kMaxJumpCells * lattice_.spacing[a]))
+                fail(Errc::numerical, "a displacement of ", kicked.displacement[a],
+                     " m (more than 2^52 cells) arose in cell ", cell, " during step ", step_number,
+                     " (the step was rolled back)");
+        return kicked;
+    }
+
+    // Stage 4: the landed piece spread over whole-cell shifts, each shift moved like any
+    // displacement (walls, open sides, solid cells).
+    template <class Emit>
+    LPM_HOT_INLINE void spread(const Landing<D>& landing, double particles, CellTotals<D>& totals, Emit& emit) const {
+        const std::array<long, D> landed = lattice_.coordinates(landing.cell);
+        std::array<int, D> shift;
+        for (int a = 0; a < D; ++a) shift[a] = -stencil_[a].reach;
+        for (;;) {
+            double weight = 1;
+            bool unshifted = true;
+            for (int a = 0; a < D; ++a) {
+                weight *= stencil_[a].at(shift[a]);
+                unshifted = unshifted && shift[a] == 0;
+            }
+            if (weight > 0) {
+                const Landing<D> spread = unshifted ? landing : boundaries_.shift(landed, landing, shift);
+                if (spread.inside) emit(spread, particles * weight);
+                else totals.out[spread.exit_axis][spread.exit_end] += particles * weight;
+            }
+            int a = 0;  // next shift, x fastest
+            while (a < D && ++shift[a] > stencil_[a].reach) {
+                shift[a] = -stencil_[a].reach;
+                ++a;
+            }
+            if (a == D) break;
+        }
+    }
+
+    const Config config_;  // a copy: read on every piece, kept next to the rest
+    const Lattice<D>& lattice_;
+    const HostFields<D>& host_;
+    const Boundaries<D>& boundaries_;
+    CollisionLaw law_;
+    Vec<D> acceleration_;                      // (1 - rho_f/rho_p) g [2.1], or 0
+    DragStep constant_drag_;                   // drag off or Stokes: what every quasi-particle's step needs
+    std::array<DiffusionStencil, D> stencil_;  // per axis, when diffusion is on
+};
+
+}  // namespace lpm

@@ -1,0 +1,47 @@
+// What a step reports per cell besides the lumps: the work done and the force on the fluid. A
+// new per-cell diagnostic is one array here, filled in engine/cell_step.hpp and named in
+// io/fields.cpp (docs/architecture.md, "adding a field").
+#pragma once
+
+#include <array>
+#include <vector>
+
+namespace lpm {
+
+// Per-cell results of the last step, attributed to the cell where the lump started it.
+template <int D>
+struct StepDiagnostics {
+    std::vector<double> drag_work;       // [4.3], J
+    std::vector<double> collision_work;  // <= 0, J
+    std::vector<double> collision_count;  // N_c: colliding particles during the step
+    std::array<std::vector<double>, D> fluid_force;  // N, on the fluid, averaged over the step
+    // the cells whose entries may be nonzero (the sources of the step), ascending
+    std::vector<long> written;
+
+    void resize(long cells) {
+        drag_work.assign(cells, 0.0);
+        collision_work.assign(cells, 0.0);
+        collision_count.assign(cells, 0.0);
+        for (auto& a : fluid_force) a.assign(cells, 0.0);
+        written.clear();
+    }
+    // Zero the entries of the listed cells (all the nonzero ones when the list is `written`).
+    template <class Iterator>
+    void clear(Iterator first, Iterator last) {
+        for (; first != last; ++first) {
+            const long c = *first;
+            drag_work[c] = collision_work[c] = collision_count[c] = 0;
+            for (auto& a : fluid_force) a[c] = 0;
+        }
+    }
+    void rebuild_written() {
+        written.clear();
+        for (long c = 0; c < static_cast<long>(drag_work.size()); ++c) {
+            bool any = drag_work[c] != 0 || collision_work[c] != 0 || collision_count[c] != 0;
+            for (const auto& a : fluid_force) any = any || a[c] != 0;
+            if (any) written.push_back(c);
+        }
+    }
+};
+
+}  // namespace lpm

@@ -1,0 +1,17 @@
+// A piece: part of a quasi-particle on its way from the cell it left to the cell it landed in,
+// where the recombination [2.11-2.18] adds it to the sums of the new lump.
+#pragma once
+
+#include "base/vec.hpp"
+
+namespace lpm {
+
+template <int D>
+struct Piece {
+    long cell;         // the target cell (this box's index)
+    double particles;  // N of the piece
+    Vec<D> velocity;   // after the forces (and walls)
+    Vec<D> offset;     // ds in the target cell [2.10]
+};
+
+}  // namespace lpm

@@ -1,0 +1,91 @@
+// Stage 5, recombination [2.11-2.18], [MODEL §3]: the pieces that land in a cell are summed (in
+// the canonical order the schedule gives them), and each reached cell's sums become its new lump
+// and quasi-particles. A bit per cell marks the cells that hold sums, so that nothing is done
+// where no piece landed.
+#pragma once
+
+#include "base/error.hpp"
+#include "base/vec.hpp"
+#include "engine/lump_state.hpp"
+#include "model/dispersion.hpp"
+#include "model/recombination.hpp"
+#include "scene/config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace lpm {
+
+template <int D>
+class Recombiner {
+public:
+    // `track_normal`: collision.normal = paper also keeps the impact normal of [3.19].
+    Recombiner(long cells, bool track_normal, const Vec<D>& half_spacing, Dispersion dispersion)
+        : sums_(static_cast<std::size_t>(cells)), reached_((static_cast<std::size_t>(cells) + 63) / 64, 0),
+          track_normal_(track_normal), half_spacing_(half_spacing), dispersion_(dispersion) {
+        if (track_normal_) normal_sums_.assign(static_cast<std::size_t>(cells), NormalSums<D>{});
+    }
+
+    // A piece for `cell` enters its sums and marks the cell as reached. Two threads may call
+    // this at once only for cells of different 64-cell words.
+    LPM_HOT_INLINE void collect(long cell, double particles, const Vec<D>& velocity, const Vec<D>& offset) {
+        sums_[cell].add(particles, velocity, offset);
+        if (track_normal_) normal_sums_[cell].add(particles, offset);
+        reached_[static_cast<std::size_t>(cell) >> 6] |= std::uint64_t{1} << (cell & 63);
+    }
+
+    // Recombines the cells [begin, end) of `next` (begin a multiple of 64): the cells that held a
+    // lump and that no piece reaches are emptied; each reached cell gets its new lump, its sums
+    // are reset, and it joins `occupied` (ascending). `stale` lists the cells of `next` that still
+    // hold a lump from two steps ago, ascending, within [begin, end).
+    void recombine_range(long begin, long end, const long* stale, const long* stale_end, LumpState<D>& next,
+                         std::vector<long>& occupied, double step_number) {
+        for (; stale != stale_end; ++stale)
+            if (!is_reached(*stale)) next.clear_cell(*stale);
+        occupied.clear();
+        const std::size_t first_word = static_cast<std::size_t>(begin) >> 6;
+        const std::size_t last_word = (static_cast<std::size_t>(end) + 63) >> 6;
+        for (std::size_t w = first_word; w < last_word; ++w) {
+            for (std::uint64_t bits = reached_[w]; bits != 0; bits &= bits - 1) {
+                const long cell = static_cast<long>(w * 64 + static_cast<std::size_t>(__builtin_ctzll(bits)));
+                recombine_cell(cell, next, step_number);
+                sums_[cell] = PieceSums<D>{};
+                if (track_normal_) normal_sums_[cell] = NormalSums<D>{};
+                occupied.push_back(cell);
+            }
+            reached_[w] = 0;
+        }
+    }
+
+    // After a failed step: every sum and mark back to zero (rare, so a full pass).
+    void reset() {
+        std::fill(sums_.begin(), sums_.end(), PieceSums<D>{});
+        if (track_normal_) std::fill(normal_sums_.begin(), normal_sums_.end(), NormalSums<D>{});
+        std::fill(reached_.begin(), reached_.end(), std::uint64_t{0});
+    }
+
+private:
+    bool is_reached(long cell) const { return (reached_[static_cast<std::size_t>(cell) >> 6] >> (cell & 63)) & 1; }
+
+    void recombine_cell(long cell, LumpState<D>& next, double step_number) const {
+        const PieceSums<D>& sums = sums_[cell];
+        const LumpMoments<D> lump = finish(sums, half_spacing_);
+        if (!std::isfinite(lump.count) || !std::isfinite(lump.rms_speed) || !lump.mean.allFinite() ||
+            !lump.covariance.allFinite() || !lump.offset.allFinite())
+            fail(Errc::numerical, "a non-finite value arose in cell ", cell, " during step ", step_number,
+                 " (the step was rolled back)");
+        next.store(cell, lump, disperse(dispersion_, lump),
+                   track_normal_ ? normal_sums_[cell].normal(sums) : Vec<D>::Zero());
+    }
+
+    std::vector<PieceSums<D>> sums_;
+    std::vector<NormalSums<D>> normal_sums_;  // only for collision.normal = paper
+    std::vector<std::uint64_t> reached_;      // a bit per cell: its sums hold a piece
+    bool track_normal_;
+    Vec<D> half_spacing_;
+    Dispersion dispersion_;
+};
+
+}  // namespace lpm

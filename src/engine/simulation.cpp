@@ -1,0 +1,139 @@
+#include "engine/simulation.hpp"
+
+#include "base/error.hpp"
+
+#include <cmath>
+#include <utility>
+
+namespace lpm {
+namespace {
+
+// Quasi-particle slots per cell: 3 of [2.16], plus c6, c7 of the paper's collision split; or the
+// 2D+1 sigma points of the conservative dispersion.
+int slots_for(const Config& config, int dim) {
+    if (config.dispersion == Dispersion::Conservative) return 2 * dim + 1;
+    return config.collisions && config.collision_model == CollisionModel::Paper ? 5 : 3;
+}
+
+bool tracks_impact_normal(const Config& config) {
+    return config.collisions && config.collision_model == CollisionModel::Paper &&
+           config.impact_normal == ImpactNormal::Paper;
+}
+
+}  // namespace
+
+template <int D>
+Simulation<D>::Simulation(const Scene& scene, const Config& config, std::unique_ptr<Transport<D>> transport)
+    : scene_(scene), config_(config), lattice_(config), track_normal_(tracks_impact_normal(config)),
+      boundaries_(lattice_, host_.solid, host_.solid_cells), cell_step_(config_, lattice_, host_, boundaries_),
+      recombiner_(lattice_.size(), track_normal_, 0.5 * lattice_.spacing, config.dispersion),
+      schedule_(lattice_.size(), config.threads), transport_(std::move(transport)) {
+    host_.resize(lattice_.size());
+    buffers_.resize(lattice_.size(), slots_for(config_, D), track_normal_);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The step pipeline [MODEL §2]: stages 1-4 per occupied cell (collisions, forces, displacement
+// and boundaries, diffusion: engine/cell_step.hpp), the pieces that leave the box handed over,
+// stage 5 (recombination: engine/recombiner.hpp), the totals reduced, and the new state
+// committed. The schedule (engine/schedule.hpp) decides which thread does what.
+
+template <int D>
+void Simulation<D>::step_once() {
+    Totals totals = buffers_.now.totals;
+    const double step_number = totals.steps + 1;  // names the step in error messages
+    try {
+        schedule_.run(buffers_.now.lumps, step_number, cell_step_, recombiner_, buffers_.next,
+                      buffers_.next_diagnostics, *transport_);
+    } catch (...) {
+        recombiner_.reset();
+        buffers_.clear_next();
+        throw;
+    }
+    transport_->reduce_totals(schedule_.block_totals(), totals);
+    if (!std::isfinite(totals.drag_work) || !std::isfinite(totals.collision_work)) {
+        recombiner_.reset();
+        buffers_.clear_next();
+        fail(Errc::numerical, "the drag or collision work became non-finite during step ", step_number);
+    }
+    totals.steps += 1;
+    totals.time = totals.steps * config_.dt;
+    buffers_.commit(totals);
+}
+
+// Rollback without copying (engine/rollback.hpp): one step is transactional by itself; a longer
+// call parks its start in a third buffer that its later steps never write.
+template <int D>
+void Simulation<D>::step(int steps) {
+    if (steps < 0) fail(Errc::invalid_value, "lpm_sim_step: nsteps must be >= 0, got ", steps);
+    if (steps == 0) return;
+    if (steps == 1) return step_once();
+    const Totals totals_at_start = buffers_.now.totals;
+    step_once();  // now the start state sits in `next`
+    buffers_.park_start();
+    try {
+        for (int s = 1; s < steps; ++s) step_once();
+    } catch (...) {
+        buffers_.restore_start(totals_at_start);
+        throw;
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Changes from the host
+
+template <int D>
+void Simulation<D>::place_lumps(const std::vector<PlacedLump<D>>& placed, double particles_added) {
+    LumpState<D>& lumps = buffers_.now.lumps;
+    // the occupied cells after the addition (allocated before anything changes)
+    std::vector<long> occupied;
+    occupied.reserve(lumps.occupied.size() + placed.size());
+    auto held = lumps.occupied.begin();
+    for (const PlacedLump<D>& result : placed) {  // both ascending: a merge
+        for (; held != lumps.occupied.end() && *held < result.cell; ++held) occupied.push_back(*held);
+        if (held != lumps.occupied.end() && *held == result.cell) ++held;
+        occupied.push_back(result.cell);
+    }
+    occupied.insert(occupied.end(), held, lumps.occupied.end());
+    // nothing can fail from here on
+    for (const PlacedLump<D>& result : placed)
+        lumps.store(result.cell, result.lump, disperse(config_.dispersion, result.lump), result.normal);
+    lumps.occupied.swap(occupied);
+    buffers_.now.totals.particles_added += particles_added;
+}
+
+template <int D>
+void Simulation<D>::set_solid(const double* values) {
+    const long cells = lattice_.size();
+    const LumpState<D>& lumps = buffers_.now.lumps;
+    long solid_cells = 0;
+    for (long c = 0; c < cells; ++c) {
+        if (values[c] != 0 && values[c] != 1)
+            fail(Errc::invalid_value, "field 'solid' takes 0 or 1, got ", values[c], " at cell ", c);
+        if (values[c] == 1 && lumps.count[c] > 0)
+            fail(Errc::invalid_value, "cell ", c, " holds ", lumps.count[c], " particles and cannot be made solid");
+        solid_cells += values[c] == 1;
+    }
+    // in place: the boundaries hold references to these members
+    for (long c = 0; c < cells; ++c) host_.solid[c] = values[c] == 1 ? 1 : 0;
+    host_.solid_cells = solid_cells;
+}
+
+template <int D>
+void Simulation<D>::set_fluid_velocity(int axis, const double* values) {
+    std::copy(values, values + lattice_.size(), host_.fluid_velocity[axis].begin());
+}
+
+template <int D>
+void Simulation<D>::restore(SimulationState<D>&& state, HostFields<D>&& host) {
+    state.lumps.rebuild_occupied();
+    state.diagnostics.rebuild_written();
+    buffers_.now = std::move(state);
+    host_.fluid_velocity = std::move(host.fluid_velocity);
+    host_.solid = std::move(host.solid);  // the boundaries hold references to these members
+    host_.solid_cells = host.solid_cells;
+}
+
+template class Simulation<2>;
+
+}  // namespace lpm

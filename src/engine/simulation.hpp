@@ -1,0 +1,82 @@
+// A simulation of one lattice box: the scene, the lattice, the host's fields, the state
+// buffers, and the step pipeline that takes the state from one step to the next [MODEL §2].
+// Dimension-generic (D = 2 now; D = 3 is a new instantiation, not a redesign). Everything that
+// crosses the box goes through its Transport (engine/transport.hpp).
+//
+// Every function that changes something is all or nothing: it throws lpm::Error and changes
+// nothing, or it succeeds. Reading fields and scalars by name, binning host particles and the
+// checkpoint's state are in io/, over the accessors below.
+#pragma once
+
+#include "base/vec.hpp"
+#include "engine/cell_step.hpp"
+#include "engine/host_fields.hpp"
+#include "engine/recombiner.hpp"
+#include "engine/rollback.hpp"
+#include "engine/schedule.hpp"
+#include "engine/transport.hpp"
+#include "model/boundaries.hpp"
+#include "model/lattice.hpp"
+#include "model/recombination.hpp"
+#include "scene/config.hpp"
+#include "scene/scene.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace lpm {
+
+// A new lump for one cell, made from host particles and what the cell held (io/binning.cpp).
+template <int D>
+struct PlacedLump {
+    long cell;
+    LumpMoments<D> lump;
+    Vec<D> normal;  // the impact normal of [3.19], when the state tracks it
+};
+
+template <int D>
+class Simulation {
+public:
+    Simulation(const Scene& scene, const Config& config,
+               std::unique_ptr<Transport<D>> transport = std::make_unique<SerialTransport<D>>());
+    Simulation(const Simulation&) = delete;
+    Simulation& operator=(const Simulation&) = delete;
+
+    const Scene& scene() const { return scene_; }
+    const Config& config() const { return config_; }
+    const Lattice<D>& lattice() const { return lattice_; }
+    const HostFields<D>& host() const { return host_; }
+    const SimulationState<D>& state() const { return buffers_.now; }
+    // the impact normal of [3.19] is part of the state (collision.normal = paper)
+    bool tracks_normal() const { return track_normal_; }
+    Transport<D>& transport() const { return *transport_; }
+
+    // `steps` steps; on failure the state is the one before the call.
+    void step(int steps);
+    // New lumps, ascending by cell, for cells that are not solid, and the particles they add.
+    void place_lumps(const std::vector<PlacedLump<D>>& placed, double particles_added);
+    // The host's fields: `solid` takes 0 or 1 per cell, and no cell that holds particles may
+    // become solid; `fluid_velocity` is component `axis` of u, per cell.
+    void set_solid(const double* values);
+    void set_fluid_velocity(int axis, const double* values);
+    // A checked state (io/checkpoint_state.cpp) replaces the current one.
+    void restore(SimulationState<D>&& state, HostFields<D>&& host);
+
+private:
+    void step_once();
+
+    Scene scene_;
+    Config config_;
+    Lattice<D> lattice_;
+    HostFields<D> host_;
+    bool track_normal_;
+    Boundaries<D> boundaries_;
+    CellStep<D> cell_step_;
+    Recombiner<D> recombiner_;
+    Schedule<D> schedule_;
+    std::unique_ptr<Transport<D>> transport_;
+    StateBuffers<D> buffers_;
+};
+
+}  // namespace lpm

@@ -1,0 +1,145 @@
+#include "io/checkpoint_state.hpp"
+
+#include "base/error.hpp"
+#include "scene/config.hpp"
+
+#include <cmath>
+#include <utility>
+
+namespace lpm {
+
+Scene read_checkpoint_scene(ByteReader& in) {
+    Scene scene;
+    try {
+        scene.apply_text(in.get_text(), "checkpoint scene");
+    } catch (const Error& error) {
+        fail(Errc::corrupt, "checkpoint holds an unreadable scene: ", error.what());
+    }
+    // the state holds well over 12 doubles per cell: refuse a short buffer before allocating a
+    // lattice that a damaged scene text may make enormous
+    const Config config = make_config(scene);
+    if (static_cast<double>(in.left()) < 12.0 * 8.0 * static_cast<double>(config.cell_count()))
+        fail(Errc::corrupt, "checkpoint holds ", in.left(), " bytes of state, too few for its ",
+             config.cell_count(), "-cell lattice");
+    return scene;
+}
+
+namespace {
+
+template <int D>
+void write_state(const Simulation<D>& simulation, ByteWriter& out) {
+    const SimulationState<D>& now = simulation.state();
+    const HostFields<D>& host = simulation.host();
+    const LumpState<D>& lumps = now.lumps;
+    out.put<std::uint32_t>(D);
+    out.put<std::uint64_t>(static_cast<std::uint64_t>(lumps.cells));
+    out.put<std::uint32_t>(static_cast<std::uint32_t>(lumps.slots));
+    out.put_array(lumps.count);
+    for (const auto& a : lumps.offset) out.put_array(a);
+    for (const auto& a : lumps.mean_velocity) out.put_array(a);
+    for (const auto& a : lumps.velocity) out.put_array(a);
+    for (const auto& a : lumps.covariance) out.put_array(a);
+    out.put_array(lumps.fraction);
+    for (const auto& a : lumps.quasi_velocity) out.put_array(a);
+    out.put_array(now.diagnostics.drag_work);
+    out.put_array(now.diagnostics.collision_work);
+    out.put_array(now.diagnostics.collision_count);
+    for (const auto& a : lumps.impact_normal) out.put_array(a);
+    for (const auto& a : now.diagnostics.fluid_force) out.put_array(a);
+    for (const auto& a : host.fluid_velocity) out.put_array(a);
+    out.put_array(host.solid);
+    out.put(now.totals);
+}
+
+}  // namespace
+
+template <int D>
+void read_state(Simulation<D>& simulation, ByteReader& in) {
+    SimulationState<D> state = simulation.state();  // sized for this scene; filled, checked, then taken
+    HostFields<D> host = simulation.host();
+    if (in.get<std::uint32_t>() != static_cast<std::uint32_t>(D) ||
+        in.get<std::uint64_t>() != static_cast<std::uint64_t>(state.lumps.cells) ||
+        in.get<std::uint32_t>() != static_cast<std::uint32_t>(state.lumps.slots))
+        fail(Errc::corrupt, "checkpoint state does not match its scene's lattice");
+    LumpState<D>& lumps = state.lumps;
+    in.get_array(lumps.count, "count");
+    for (auto& a : lumps.offset) in.get_array(a, "offset");
+    for (auto& a : lumps.mean_velocity) in.get_array(a, "mean_velocity");
+    for (auto& a : lumps.velocity) in.get_array(a, "velocity");
+    for (auto& a : lumps.covariance) in.get_array(a, "covariance");
+    in.get_array(lumps.fraction, "fraction");
+    for (auto& a : lumps.quasi_velocity) in.get_array(a, "quasi_velocity");
+    in.get_array(state.diagnostics.drag_work, "drag_work");
+    in.get_array(state.diagnostics.collision_work, "collision_work");
+    in.get_array(state.diagnostics.collision_count, "collision_count");
+    for (auto& a : lumps.impact_normal) in.get_array(a, "impact_normal");
+    for (auto& a : state.diagnostics.fluid_force) in.get_array(a, "fluid_force");
+    for (auto& a : host.fluid_velocity) in.get_array(a, "fluid_velocity");
+    in.get_array(host.solid, "solid");
+    state.totals = in.get<Totals>();
+    long solid_cells = 0;
+    for (std::uint8_t flag : host.solid) {
+        if (flag > 1) fail(Errc::corrupt, "checkpoint solid flag ", int(flag), " is not 0 or 1");
+        solid_cells += flag;
+    }
+    // a sealed checkpoint can still hold values no step produces: refuse them, as a damaged one
+    auto bad = [](const char* what, long cell) {
+        fail(Errc::corrupt, "checkpoint holds an invalid ", what, " in cell ", cell);
+    };
+    auto all_finite = [](const std::vector<double>& values) {
+        for (double v : values)
+            if (!std::isfinite(v)) return false;
+        return true;
+    };
+    const Vec<D> half = 0.5 * simulation.lattice().spacing;
+    for (long c = 0; c < lumps.cells; ++c) {
+        if (!(lumps.count[c] >= 0) || !std::isfinite(lumps.count[c])) bad("particle count", c);
+        if (lumps.count[c] > 0 && host.solid[c]) bad("particle count (a solid cell)", c);
+        for (int a = 0; a < D; ++a)
+            if (!(lumps.offset[a][c] >= -half[a] && lumps.offset[a][c] < half[a])) bad("offset", c);
+        for (int a = 0; a < D; ++a)
+            if (!(lumps.covariance[packed_index<D>(a, a)][c] >= 0)) bad("velocity variance", c);
+        double total = 0;
+        for (int k = 0; k < lumps.slots; ++k) {
+            const double q = lumps.fraction[lumps.slot(c, k)];
+            if (!(q >= 0 && q <= 1)) bad("quasi-particle fraction", c);
+            total += q;
+        }
+        if (lumps.count[c] > 0 && !(std::fabs(total - 1) < 1e-9)) bad("set of quasi-particle fractions", c);
+    }
+    bool finite_arrays = true;
+    for (const auto& a : lumps.mean_velocity) finite_arrays = finite_arrays && all_finite(a);
+    for (const auto& a : lumps.velocity) finite_arrays = finite_arrays && all_finite(a);
+    for (const auto& a : lumps.covariance) finite_arrays = finite_arrays && all_finite(a);
+    for (const auto& a : lumps.quasi_velocity) finite_arrays = finite_arrays && all_finite(a);
+    for (const auto& a : lumps.impact_normal) finite_arrays = finite_arrays && all_finite(a);
+    for (const auto& a : host.fluid_velocity) finite_arrays = finite_arrays && all_finite(a);
+    for (const auto& a : state.diagnostics.fluid_force) finite_arrays = finite_arrays && all_finite(a);
+    finite_arrays = finite_arrays && all_finite(state.diagnostics.drag_work) &&
+                    all_finite(state.diagnostics.collision_work) && all_finite(state.diagnostics.collision_count);
+    if (!finite_arrays) fail(Errc::corrupt, "checkpoint holds a non-finite velocity, field or diagnostic");
+    const Totals& t = state.totals;
+    bool totals_ok = std::isfinite(t.time) && std::isfinite(t.drag_work) && std::isfinite(t.collision_work) &&
+                     t.steps >= 0 && t.steps <= 9007199254740992.0 && t.steps == std::floor(t.steps) &&
+                     t.particles_added >= 0 && std::isfinite(t.particles_added);
+    for (const auto& axis : t.particles_out)
+        for (double v : axis) totals_ok = totals_ok && v >= 0 && std::isfinite(v);
+    if (!totals_ok) fail(Errc::corrupt, "checkpoint holds invalid totals (time, steps, counts or work)");
+    host.solid_cells = solid_cells;
+    if (in.left() != 0) fail(Errc::corrupt, "checkpoint has ", in.left(), " unexpected bytes at its end");
+    simulation.restore(std::move(state), std::move(host));
+}
+
+template <int D>
+std::vector<std::uint8_t> save_checkpoint(const Simulation<D>& simulation) {
+    ByteWriter out;
+    out.put_text(simulation.scene().to_text());
+    write_state(simulation, out);
+    simulation.transport().gather(out.bytes());
+    return frame_checkpoint(out.bytes());
+}
+
+template std::vector<std::uint8_t> save_checkpoint<2>(const Simulation<2>&);
+template void read_state<2>(Simulation<2>&, ByteReader&);
+
+}  // namespace lpm

@@ -1,0 +1,116 @@
+#include "io/fields.hpp"
+
+#include "base/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace lpm {
+
+template <int D>
+void set_field(Simulation<D>& simulation, const std::string& name, const double* values) {
+    const long cells = simulation.lattice().size();
+    for (long c = 0; c < cells; ++c)
+        if (!std::isfinite(values[c]))
+            fail(Errc::invalid_value, "field '", name, "': value ", values[c], " at cell ", c, " is not finite");
+    if (name == "solid") return simulation.set_solid(values);
+    const char* velocity_names[] = {"fluid_velocity_x", "fluid_velocity_y", "fluid_velocity_z"};
+    for (int a = 0; a < D; ++a)
+        if (name == velocity_names[a]) return simulation.set_fluid_velocity(a, values);
+    fail(Errc::unknown_name, "unknown host field '", name, "' (settable: solid, fluid_velocity_x, fluid_velocity_y)");
+}
+
+template <int D>
+void get_field(const Simulation<D>& simulation, const std::string& name, double* out) {
+    const long cells = simulation.lattice().size();
+    const LumpState<D>& lumps = simulation.state().lumps;
+    const StepDiagnostics<D>& diagnostics = simulation.state().diagnostics;
+    const HostFields<D>& host = simulation.host();
+    const Config& config = simulation.config();
+    auto each = [&](auto value) {  // empty cells read 0 in every field
+        for (long c = 0; c < cells; ++c) out[c] = lumps.count[c] > 0 ? value(c) : 0.0;
+    };
+    auto copy = [&](const std::vector<double>& field) { std::copy(field.begin(), field.end(), out); };
+    const char* axes = "xyz";
+    if (name == "count") return copy(lumps.count);
+    if (name == "volume_fraction")
+        return each([&](long c) {
+            return volume_fraction<D>(lumps.count[c], config.diameter, simulation.lattice().cell_volume());
+        });
+    if (name == "granular_temperature")
+        return each([&](long c) { return lumps.covariance_matrix(c).trace() / D; });  // tr Sigma / D
+    if (name == "kinetic_energy")
+        return each([&](long c) {
+            double sum = 0;
+            for (int k = 0; k < lumps.slots; ++k)
+                sum += lumps.fraction[lumps.slot(c, k)] * lumps.quasi(c, k).squaredNorm();
+            return 0.5 * config.particle_mass * lumps.count[c] * sum;
+        });
+    if (name == "drag_work") return copy(diagnostics.drag_work);
+    if (name == "collision_work") return copy(diagnostics.collision_work);
+    if (name == "collision_count") return copy(diagnostics.collision_count);
+    if (name == "solid") {
+        for (long c = 0; c < cells; ++c) out[c] = host.solid[c];
+        return;
+    }
+    for (int a = 0; a < D; ++a) {
+        const std::string axis(1, axes[a]);
+        if (name == "velocity_" + axis) return each([&](long c) { return lumps.velocity[a][c]; });
+        if (name == "mean_velocity_" + axis) return each([&](long c) { return lumps.mean_velocity[a][c]; });
+        if (name == "offset_" + axis) return each([&](long c) { return lumps.offset[a][c]; });
+        if (name == "sigma_" + axis)
+            return each([&](long c) { return std::sqrt(lumps.covariance[packed_index<D>(a, a)][c]); });
+        if (name == "fluid_force_" + axis) return copy(diagnostics.fluid_force[a]);
+        if (name == "fluid_velocity_" + axis) return copy(host.fluid_velocity[a]);
+    }
+    fail(Errc::unknown_name, "unknown field '", name, "'");
+}
+
+template <int D>
+double get_real(const Simulation<D>& simulation, const std::string& name) {
+    const LumpState<D>& lumps = simulation.state().lumps;
+    const Totals& totals = simulation.state().totals;
+    const Lattice<D>& lattice = simulation.lattice();
+    if (name == "time") return totals.time;
+    if (name == "steps") return totals.steps;
+    if (name == "particles") {  // the empty cells add +0: the occupied ones give the same sum
+        double sum = 0;
+        for (const long c : lumps.occupied) sum += lumps.count[c];
+        return sum;
+    }
+    if (name == "particles_added") return totals.particles_added;
+    if (name == "particles_out") return totals.particles_out_total();
+    if (name == "drag_work_total") return totals.drag_work;
+    if (name == "collision_work_total") return totals.collision_work;
+    if (name == "ncells") return static_cast<double>(lattice.size());
+    const char* axes = "xyz";
+    const char* ends[] = {"lo", "hi"};
+    for (int a = 0; a < D; ++a) {
+        const std::string axis(1, axes[a]);
+        if (name == "n" + axis) return static_cast<double>(lattice.cells[a]);
+        for (int e = 0; e < 2; ++e)
+            if (name == "particles_out_" + axis + ends[e]) return totals.particles_out[a][e];
+    }
+    if (name == "kinetic_energy" || name.rfind("momentum_", 0) == 0) {
+        double energy = 0;
+        Vec<D> momentum = Vec<D>::Zero();
+        for (const long c : lumps.occupied) {
+            for (int k = 0; k < lumps.slots; ++k) {
+                const double particles = lumps.count[c] * lumps.fraction[lumps.slot(c, k)];
+                const Vec<D> v = lumps.quasi(c, k);
+                energy += particles * v.squaredNorm();
+                momentum += particles * v;
+            }
+        }
+        if (name == "kinetic_energy") return 0.5 * simulation.config().particle_mass * energy;
+        for (int a = 0; a < D; ++a)
+            if (name == std::string("momentum_") + axes[a]) return simulation.config().particle_mass * momentum[a];
+    }
+    fail(Errc::unknown_name, "unknown scalar '", name, "'");
+}
+
+template void set_field<2>(Simulation<2>&, const std::string&, const double*);
+template void get_field<2>(const Simulation<2>&, const std::string&, double*);
+template double get_real<2>(const Simulation<2>&, const std::string&);
+
+}  // namespace lpm

@@ -1,0 +1,85 @@
+// The table of every scene parameter: name, kind, range, default and meaning. A new parameter
+// is one line here (and its typed field in config.hpp, checked in config.cpp).
+#include "scene/parameters.hpp"
+
+#include <limits>
+
+namespace lpm {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Integers travel through doubles: keep them exactly representable.
+constexpr double kMaxInteger = 9007199254740992.0;  // 2^53
+
+ParamSpec real(const char* name, double lower, bool lower_open, double upper, bool has_default,
+               double default_value, const char* meaning) {
+    return {name, ParamKind::Real, lower, upper, lower_open, has_default, default_value, {}, meaning};
+}
+ParamSpec integer(const char* name, double lower, double upper, bool has_default,
+                  double default_value, const char* meaning) {
+    return {name, ParamKind::Integer, lower, upper, false, has_default, default_value, {}, meaning};
+}
+ParamSpec choice(const char* name, std::vector<const char*> choices, const char* meaning) {
+    return {name, ParamKind::Choice, 0, 0, false, true, 0, std::move(choices), meaning};
+}
+
+std::vector<ParamSpec> make_table() {
+    const std::vector<const char*> side{"open", "wall", "periodic"};
+    return {
+        integer("lattice.nx", 1, 1 << 30, false, 0, "cells along x"),
+        integer("lattice.ny", 1, 1 << 30, false, 0, "cells along y"),
+        real("lattice.dx", 0, true, kInf, false, 0, "cell spacing along x, m"),
+        real("lattice.dy", 0, true, kInf, false, 0, "cell spacing along y, m"),
+        real("lattice.x0", -kInf, false, kInf, true, 0, "lower-left corner x, m"),
+        real("lattice.y0", -kInf, false, kInf, true, 0, "lower-left corner y, m"),
+        real("time.dt", 0, true, kInf, false, 0, "time step, s"),
+        real("particle.diameter", 0, true, kInf, false, 0, "particle diameter, m"),
+        real("particle.density", 0, true, kInf, false, 0, "particle density, kg/m^3"),
+        real("fluid.density", 0, false, kInf, true, 1000, "fluid density, kg/m^3"),
+        real("fluid.viscosity", 0, true, kInf, true, 1e-3, "fluid dynamic viscosity, Pa s"),
+        choice("gravity", {"off", "on"}, "gravity and buoyancy"),
+        real("gravity.x", -kInf, false, kInf, true, 0, "gravity x, m/s^2"),
+        real("gravity.y", -kInf, false, kInf, true, -9.81, "gravity y, m/s^2"),
+        choice("drag", {"off", "stokes", "schiller-naumann", "hindered"}, "drag law"),
+        real("drag.tau", 0, true, kInf, false, 0, "particle relaxation time, s (overrides Stokes)"),
+        real("drag.exponent", 0, false, kInf, true, 4.65, "exponent n of the hindered closure"),
+        choice("drag.basis", {"lump", "quasi"}, "velocity the drag acts on"),
+        choice("integrator", {"exponential", "euler", "verlet"}, "time integrator of the forces"),
+        choice("dispersion", {"paper", "conservative"}, "quasi-particles of a lump"),
+        choice("collisions", {"off", "on"}, "particle-particle collisions"),
+        choice("collision.model", {"paper", "kinetic"}, "collision procedure"),
+        real("collision.restitution", 0, false, 1, true, 0.8, "normal restitution e"),
+        real("collision.tangential_restitution", 0, false, 1, true, 0.1,
+             "tangential restitution beta"),
+        real("collision.friction", 0, false, kInf, true, 0.1, "Coulomb friction mu_c"),
+        choice("collision.radial", {"g0_a", "g0_b", "g0_c", "g0_h"}, "radial distribution function"),
+        real("collision.max_packing", 0, true, 1, true, 0.64, "maximum packing fraction Phi"),
+        choice("collision.rate", {"paper", "kinetic"}, "collision number reading (A2)"),
+        choice("collision.normal", {"paper", "averaged"}, "impact normal reading (A5)"),
+        choice("drag_work.displacement", {"full", "drag"}, "displacement in drag_work (A6)"),
+        choice("diffusion", {"off", "on"}, "symmetric spreading (Brownian motion)"),
+        real("diffusion.coefficient", 0, false, kInf, false, 0, "diffusivity D_B, m^2/s"),
+        choice("boundary.xlo", side, "lower x side"),
+        choice("boundary.xhi", side, "upper x side"),
+        choice("boundary.ylo", side, "lower y side"),
+        choice("boundary.yhi", side, "upper y side"),
+        real("boundary.restitution", 0, false, 1, true, 1, "wall restitution"),
+        integer("threads", 0, 4096, true, 0, "threads inside a call, 0 = all cores"),
+        integer("seed", 0, kMaxInteger, true, 0, "seed for anything random"),
+    };
+}
+
+}  // namespace
+
+const std::vector<ParamSpec>& parameter_table() {
+    static const std::vector<ParamSpec> table = make_table();
+    return table;
+}
+
+const ParamSpec* find_parameter(const std::string& name) {
+    for (const auto& spec : parameter_table())
+        if (name == spec.name) return &spec;
+    return nullptr;
+}
+
+}  // namespace lpm
