@@ -157,6 +157,24 @@ if(EXISTS /usr/bin/python3 AND NOT Python3_EXECUTABLE)
 endif()
 find_package(Python3 COMPONENTS Interpreter)
 
+# ---- API reference (Doxygen, from the public header alone) -------------------------------
+find_package(Doxygen QUIET)
+if(DOXYGEN_FOUND)
+  set(LPM_DOCS_OUTPUT ${PROJECT_BINARY_DIR}/docs)
+  # CI builds with warnings as errors: an undocumented function, parameter or status fails it
+  if(LPM_WARNINGS_AS_ERRORS)
+    set(LPM_DOCS_WARN_AS_ERROR YES)
+  else()
+    set(LPM_DOCS_WARN_AS_ERROR NO)
+  endif()
+  configure_file(docs/Doxyfile.in ${PROJECT_BINARY_DIR}/Doxyfile @ONLY)
+  add_custom_target(docs
+    COMMAND ${DOXYGEN_EXECUTABLE} ${PROJECT_BINARY_DIR}/Doxyfile
+    DEPENDS ${PROJECT_SOURCE_DIR}/include/lpm/lpm.h ${PROJECT_SOURCE_DIR}/docs/Doxyfile.in
+    COMMENT "API reference: ${LPM_DOCS_OUTPUT}/html/index.html"
+    VERBATIM)
+endif()
+
 # ---- tests and examples --------------------------------------------------------------------
 if(LPM_BUILD_EXAMPLES)
   add_subdirectory(examples)

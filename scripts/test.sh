@@ -1,17 +1,21 @@
 #!/usr/bin/env bash
 # The whole test suite, on Debian 12 (as root: installs what is missing):
 #   1. optimised build with debug info, warnings as errors: every test (ctest), including the
-#      Fortran and Python bindings, the installed-library consumers and the ABI check;
+#      Fortran and Python bindings, the installed-library consumers, the ABI check and the source
+#      layout's rules, and the API reference (Doxygen: a warning fails it);
 #   2. the C API tests under valgrind memcheck;
 #   3. the same tests built with AddressSanitizer + UndefinedBehaviorSanitizer;
 #   4. a short libFuzzer run of each fuzz target (FUZZ_SECONDS, default 60) from fuzz/corpus.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup-debian.sh gfortran python3 python3-numpy abigail-tools valgrind clang libclang-rt-14-dev
+bash scripts/setup-debian.sh gfortran python3 python3-numpy abigail-tools valgrind clang libclang-rt-14-dev \
+  doxygen graphviz
 echo "== build (RelWithDebInfo, warnings as errors) and ctest"
 cmake --preset ci >/dev/null
 cmake --build --preset ci
 ctest --preset ci
+echo "== API reference (Doxygen, warnings as errors)"
+cmake --build --preset ci --target docs
 echo "== C API tests under valgrind memcheck"
 # valgrind runs threads one at a time: OpenMP must sleep, not spin, while it waits
 export OMP_WAIT_POLICY=passive GOMP_SPINCOUNT=0

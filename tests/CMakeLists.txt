@@ -33,6 +33,13 @@ add_test(NAME header_cxx
 # of breach planted in a copy of it is caught.
 if(Python3_Interpreter_FOUND)
   add_test(NAME layout_rules COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_layout.py --self-test)
+  # docs/architecture.md's picture is drawn from the same rules (and, with Graphviz, is current)
+  find_program(LPM_DOT dot)
+  set(picture ${PROJECT_SOURCE_DIR}/docs/architecture.dot)
+  if(LPM_DOT)
+    list(APPEND picture ${PROJECT_SOURCE_DIR}/docs/img/architecture.svg ${LPM_DOT})
+  endif()
+  add_test(NAME layout_picture COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_layout.py --dot-current ${picture})
 endif()
 
 # Unit tests of the internals (C++, CMocka), built from the library's own objects.

@@ -15,6 +15,9 @@
 
   check_layout.py SRC_DIR         check a tree (exit 1 and a line per breach)
   check_layout.py --self-test     show that each kind of breach is caught, on copies of src/
+  check_layout.py --dot           the rules as a Graphviz graph (docs/architecture.dot)
+  check_layout.py --dot-current DOT [SVG DOT_PROGRAM]
+                                  DOT (and SVG, made by DOT_PROGRAM) are what the rules make now
 """
 import pathlib
 import re
@@ -116,7 +119,59 @@ def self_test(src):
     return len(plants) - failures, failures
 
 
+ROLES = {
+    "api": "api/\\nthe C boundary: entry points,\\nhandles, status codes",
+    "io": "io/\\nfields and scalars by name,\\nbinning, checkpoints",
+    "engine": "engine/\\nstate buffers, step pipeline,\\nschedule, rollback, transport",
+    "model": "model/\\none header per stage:\\nforces ... boundaries",
+    "scene": "scene/\\nparameters, scene files,\\ntyped configuration",
+    "base": "base/\\nvectors, the library's errors",
+}
+
+
+def dot():
+    """The parts and what each may use, drawn from the same table the check uses."""
+    lines = ["// Made by tests/check_layout.py --dot from the rules it checks; do not edit.",
+             "digraph layout {",
+             '  graph [rankdir=TB, nodesep=0.35, ranksep=0.45, fontname="Helvetica"];',
+             '  node [shape=box, style="rounded,filled", fillcolor="#eef3fb", fontname="Helvetica", fontsize=11];',
+             '  edge [color="#4a6fa5", arrowsize=0.7];',
+             '  host [label="host program\\n(C, C++, Fortran, Python)", shape=box, style="rounded,dashed"];',
+             '  host -> api [label=" lpm/lpm.h", fontname="Helvetica", fontsize=10];']
+    for part in PARTS:
+        lines.append(f'  {part} [label="{ROLES[part]}"];')
+    # only the direct uses the layout is built on: api -> io -> engine -> model -> scene -> base
+    # (every part may also use base; the transitive ones are implied by the arrows)
+    chain = [("api", "io"), ("io", "engine"), ("engine", "model"), ("engine", "scene"), ("model", "base"),
+             ("scene", "base"), ("engine", "base")]
+    for user, used in chain:
+        assert used in MAY_USE[user], (user, used)
+        lines.append(f"  {user} -> {used};")
+    for part, headers in EXTRA_HEADERS.items():
+        for header in sorted(headers):
+            lines.append(f'  {part} -> {header.split("/")[0]} [style=dashed, label=" {header}", '
+                         'fontname="Helvetica", fontsize=10];')
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv):
+    if len(argv) > 1 and argv[1] == "--dot":
+        sys.stdout.write(dot())
+        return 0
+    if len(argv) > 2 and argv[1] == "--dot-current":
+        stale = []
+        if pathlib.Path(argv[2]).read_text() != dot():
+            stale.append(argv[2])
+        if len(argv) > 4:
+            import subprocess
+            svg = subprocess.run([argv[4], "-Tsvg"], input=dot(), capture_output=True, text=True, check=True).stdout
+            if pathlib.Path(argv[3]).read_text() != svg:
+                stale.append(argv[3])
+        for path in stale:
+            print(f"{path} is stale: make it with tests/check_layout.py --dot (then dot -Tsvg)")
+        print("1 passed, 0 failed" if not stale else "0 passed, 1 failed")
+        return 1 if stale else 0
     src = pathlib.Path(__file__).resolve().parent.parent / "src"
     if len(argv) > 1 and argv[1] == "--self-test":
         breaches = check(src)

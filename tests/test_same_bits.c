@@ -64,6 +64,31 @@ static void apply_settings(lpm_scene *scene, const char *settings) {
 
 enum { NX = 29, NY = 21, COUNT = 2500, STEPS = 25 };
 
+/* The fields and scalars hashed: the ones that existed when the hashes were recorded (a field
+ * added later changes no hash; the checkpoint hash changes when the format gains an array). */
+static const char *const hashed_fields[] = {
+    "count", "volume_fraction", "velocity_x", "velocity_y", "mean_velocity_x", "mean_velocity_y",
+    "offset_x", "offset_y", "sigma_x", "sigma_y", "granular_temperature", "drag_work",
+    "collision_work", "collision_count", "fluid_force_x", "fluid_force_y", "kinetic_energy", "solid",
+    "fluid_velocity_x", "fluid_velocity_y"};
+static const char *const hashed_scalars[] = {
+    "time", "steps", "particles", "particles_added", "particles_out", "kinetic_energy",
+    "momentum_x", "momentum_y", "drag_work_total", "collision_work_total"};
+
+static uint64_t fields_hash(const lpm_sim *sim) {
+    uint64_t hash = fnv_basis;
+    double values[NX * NY];
+    for (size_t f = 0; f < sizeof hashed_fields / sizeof hashed_fields[0]; ++f) {
+        OK(lpm_sim_get_field(sim, hashed_fields[f], NX * NY, values));
+        hash = fnv1a(values, sizeof values, hash);
+    }
+    for (size_t k = 0; k < sizeof hashed_scalars / sizeof hashed_scalars[0]; ++k) {
+        values[0] = get_real(sim, hashed_scalars[k]);
+        hash = fnv1a(values, sizeof values[0], hash);
+    }
+    return hash;
+}
+
 static lpm_sim *build(const bits_case *c) {
     lpm_scene *scene = make_scene(NX, NY, 0.05, 0.05, 0.02);
     apply_settings(scene, c->settings);
@@ -97,10 +122,7 @@ static void hashes(const bits_case *c, uint64_t *fields, uint64_t *checkpoint, i
     lpm_sim *sim = build(c);
     OK(lpm_sim_step(sim, 10)); /* a multi-step call (the rollback buffer) and single steps */
     for (int s = 10; s < STEPS; ++s) OK(lpm_sim_step(sim, 1));
-    size_t length = 0;
-    double *values = snapshot(sim, &length);
-    *fields = fnv1a(values, length * sizeof *values, fnv_basis);
-    free(values);
+    *fields = fields_hash(sim);
     size_t size = 0;
     OK(lpm_sim_save(sim, NULL, 0, &size));
     void *bytes = malloc(size);
