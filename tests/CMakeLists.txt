@@ -14,7 +14,8 @@ set(LPM_API_TESTS
   threads
   hard_cases
   accuracy
-  same_bits)
+  same_bits
+  paper_accounting)
 foreach(name ${LPM_API_TESTS})
   add_executable(test_${name} test_${name}.c)
   target_link_libraries(test_${name} PRIVATE lpm PkgConfig::CMOCKA m Threads::Threads lpm_warnings)

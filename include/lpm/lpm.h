@@ -250,8 +250,10 @@ LPM_API lpm_status lpm_sim_step(lpm_sim *sim, int nsteps);
  *  @param field  count, volume_fraction, velocity_x, velocity_y, mean_velocity_x,
  *                mean_velocity_y, offset_x, offset_y, sigma_x, sigma_y, granular_temperature,
  *                drag_work, collision_work, collision_count (N_c, the colliding particles of the
- *                last step), fluid_force_x, fluid_force_y, kinetic_energy, solid,
- *                fluid_velocity_x or fluid_velocity_y
+ *                last step), collision_work_excess (J, >= 0: how far |collision_work| exceeds the
+ *                kinetic energy the cell held before its collisions; nonzero only under
+ *                collision_work.accounting = estimate), fluid_force_x, fluid_force_y,
+ *                kinetic_energy, solid, fluid_velocity_x or fluid_velocity_y
  *  @param ncells the number of cells, nx*ny
  *  @param[out] out receives ncells values
  *  @return #LPM_OK; #LPM_ERROR_NULL_ARGUMENT, #LPM_ERROR_UNKNOWN_NAME, #LPM_ERROR_SIZE_MISMATCH */

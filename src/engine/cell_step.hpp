@@ -19,6 +19,7 @@
 #include "model/lattice.hpp"
 #include "scene/config.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -47,9 +48,12 @@ public:
         CellTotals<D> totals;
         Source source = load(cell, from);
         if (config_.collisions) {  // 1. collisions [MODEL §4]: rewrite the cell's quasi-particles
+            const double energy_before = config_.tracks_work_excess() ? kinetic_energy(source) : 0.0;
             const CollisionOutcome outcome = collide(source.quasi, from, cell);
             diagnostics.collision_work[cell] = outcome.work;
             diagnostics.collision_count[cell] = outcome.colliding;
+            if (config_.tracks_work_excess())  // the estimate's excess over what the cell held
+                diagnostics.collision_work_excess[cell] = std::max(-outcome.work - energy_before, 0.0);
             totals.collision_work = outcome.work;
         }
         DragStep drag = config_.tau_varies() ? drag_step(config_.integrator, source.lump_tau, config_.dt) : constant_drag_;
@@ -105,6 +109,13 @@ private:
             source.quasi.velocity[k] = from.quasi(cell, k);
         }
         return source;
+    }
+
+    // 1/2 m_p N sum_k q_k |c_k|^2 of the cell's quasi-particles
+    double kinetic_energy(const Source& source) const {
+        double sum = 0;
+        for (int k = 0; k < source.quasi.size; ++k) sum += source.quasi.fraction[k] * source.quasi.velocity[k].squaredNorm();
+        return 0.5 * config_.particle_mass * source.count * sum;
     }
 
     double fraction_of(double count) const {

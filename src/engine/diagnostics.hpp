@@ -15,16 +15,21 @@ struct StepDiagnostics {
     std::vector<double> collision_work;  // <= 0, J
     std::vector<double> collision_count;  // N_c: colliding particles during the step
     std::array<std::vector<double>, D> fluid_force;  // N, on the fluid, averaged over the step
+    // J >= 0: how far |W_c| exceeds the kinetic energy the cell held before its collisions; kept
+    // only under collision_work.accounting = estimate (else empty, and the field reads 0)
+    std::vector<double> collision_work_excess;
     // the cells whose entries may be nonzero (the sources of the step), ascending
     std::vector<long> written;
 
-    void resize(long cells) {
+    void resize(long cells, bool with_excess) {
         drag_work.assign(cells, 0.0);
         collision_work.assign(cells, 0.0);
         collision_count.assign(cells, 0.0);
         for (auto& a : fluid_force) a.assign(cells, 0.0);
+        collision_work_excess.assign(with_excess ? cells : 0, 0.0);
         written.clear();
     }
+    bool has_excess() const { return !collision_work_excess.empty(); }
     // Zero the entries of the listed cells (all the nonzero ones when the list is `written`).
     template <class Iterator>
     void clear(Iterator first, Iterator last) {
@@ -32,6 +37,7 @@ struct StepDiagnostics {
             const long c = *first;
             drag_work[c] = collision_work[c] = collision_count[c] = 0;
             for (auto& a : fluid_force) a[c] = 0;
+            if (has_excess()) collision_work_excess[c] = 0;
         }
     }
     void rebuild_written() {
@@ -39,6 +45,7 @@ struct StepDiagnostics {
         for (long c = 0; c < static_cast<long>(drag_work.size()); ++c) {
             bool any = drag_work[c] != 0 || collision_work[c] != 0 || collision_count[c] != 0;
             for (const auto& a : fluid_force) any = any || a[c] != 0;
+            any = any || (has_excess() && collision_work_excess[c] != 0);
             if (any) written.push_back(c);
         }
     }

@@ -28,9 +28,10 @@ struct StateBuffers {
     StepDiagnostics<D> next_diagnostics;
     SimulationState<D> parked;  // totals unused: the call keeps its starting totals itself
 
-    void resize(long cells, int slots, bool with_normal) {
+    void resize(long cells, int slots, bool with_normal, bool with_excess) {
         for (LumpState<D>* lumps : {&now.lumps, &next, &parked.lumps}) lumps->resize(cells, slots, with_normal);
-        for (StepDiagnostics<D>* d : {&now.diagnostics, &next_diagnostics, &parked.diagnostics}) d->resize(cells);
+        for (StepDiagnostics<D>* d : {&now.diagnostics, &next_diagnostics, &parked.diagnostics})
+            d->resize(cells, with_excess);
     }
     // The step built in `next` becomes the state.
     void commit(const Totals& totals) {
@@ -52,7 +53,7 @@ struct StateBuffers {
     // After a failed step: the step's buffers back to all zero (rare, so a full pass).
     void clear_next() {
         next.clear_all();
-        next_diagnostics.resize(next.cells);
+        next_diagnostics.resize(next.cells, next_diagnostics.has_excess());
     }
 };
 

@@ -29,7 +29,7 @@ Simulation<D>::Simulation(const Scene& scene, const Config& config, std::unique_
       recombiner_(lattice_.size(), track_normal_, 0.5 * lattice_.spacing, config.dispersion),
       schedule_(lattice_.size(), config.threads), transport_(std::move(transport)) {
     host_.resize(lattice_.size());
-    buffers_.resize(lattice_.size(), slots_for(config_, D), track_normal_);
+    buffers_.resize(lattice_.size(), slots_for(config_, D), track_normal_, config_.tracks_work_excess());
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -46,6 +46,8 @@ void write_state(const Simulation<D>& simulation, ByteWriter& out) {
     out.put_array(now.diagnostics.collision_count);
     for (const auto& a : lumps.impact_normal) out.put_array(a);
     for (const auto& a : now.diagnostics.fluid_force) out.put_array(a);
+    // only under collision_work.accounting = estimate (so every other checkpoint keeps its bytes)
+    if (now.diagnostics.has_excess()) out.put_array(now.diagnostics.collision_work_excess);
     for (const auto& a : host.fluid_velocity) out.put_array(a);
     out.put_array(host.solid);
     out.put(now.totals);
@@ -74,6 +76,7 @@ void read_state(Simulation<D>& simulation, ByteReader& in) {
     in.get_array(state.diagnostics.collision_count, "collision_count");
     for (auto& a : lumps.impact_normal) in.get_array(a, "impact_normal");
     for (auto& a : state.diagnostics.fluid_force) in.get_array(a, "fluid_force");
+    if (state.diagnostics.has_excess()) in.get_array(state.diagnostics.collision_work_excess, "collision_work_excess");
     for (auto& a : host.fluid_velocity) in.get_array(a, "fluid_velocity");
     in.get_array(host.solid, "solid");
     state.totals = in.get<Totals>();
@@ -118,6 +121,8 @@ void read_state(Simulation<D>& simulation, ByteReader& in) {
     finite_arrays = finite_arrays && all_finite(state.diagnostics.drag_work) &&
                     all_finite(state.diagnostics.collision_work) && all_finite(state.diagnostics.collision_count);
     if (!finite_arrays) fail(Errc::corrupt, "checkpoint holds a non-finite velocity, field or diagnostic");
+    for (double excess : state.diagnostics.collision_work_excess)
+        if (!(excess >= 0) || !std::isfinite(excess)) fail(Errc::corrupt, "checkpoint holds an invalid collision_work_excess");
     const Totals& t = state.totals;
     bool totals_ok = std::isfinite(t.time) && std::isfinite(t.drag_work) && std::isfinite(t.collision_work) &&
                      t.steps >= 0 && t.steps <= 9007199254740992.0 && t.steps == std::floor(t.steps) &&

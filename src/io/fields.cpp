@@ -49,6 +49,10 @@ void get_field(const Simulation<D>& simulation, const std::string& name, double*
     if (name == "drag_work") return copy(diagnostics.drag_work);
     if (name == "collision_work") return copy(diagnostics.collision_work);
     if (name == "collision_count") return copy(diagnostics.collision_count);
+    if (name == "collision_work_excess") {  // kept only where the work is estimated; else 0
+        if (diagnostics.has_excess()) return copy(diagnostics.collision_work_excess);
+        return std::fill(out, out + cells, 0.0);
+    }
     if (name == "solid") {
         for (long c = 0; c < cells; ++c) out[c] = host.solid[c];
         return;

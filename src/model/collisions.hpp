@@ -124,8 +124,8 @@ struct CollisionCell {
 };
 
 struct CollisionOutcome {
-    double colliding = 0;  // N_c, colliding particles in the cell during the step
-    double work = 0;       // W_c <= 0, J
+    double colliding = 0;  // N_c, colliding particles in the cell during the step (as applied)
+    double work = 0;       // W_c <= 0, J (as collision_work.accounting says)
 };
 
 // 2-D Enskog collision frequency per particle, omega = 2 sqrt(pi) n d g0 sqrt(theta).
@@ -149,7 +149,8 @@ CollisionOutcome paper_collisions(QuasiParticles<D>& quasi, const CollisionCell<
         rate = 2.0 * n2 * d * d * cell.radial * std::sqrt(2.0 * M_PI * (2.0 * theta));  // [3.12]
     else
         rate = 2.0 * std::sqrt(M_PI) * n2 * d * cell.radial * std::sqrt(theta);  // 2-D Enskog (A2)
-    const double colliding = std::min(rate * cell_volume * config.dt, cell.count);  // [3.13], A3
+    const double predicted = rate * cell_volume * config.dt;  // [3.13]
+    const double colliding = std::min(predicted, cell.count);  // A3: the state takes at most N
     if (!(colliding > 0)) return outcome;
     // split: q_k N_c particles out of each quasi-particle, N_c/2 each into the pair (c1, c2)
     const double kept = (cell.count - colliding) / cell.count;
@@ -165,7 +166,10 @@ CollisionOutcome paper_collisions(QuasiParticles<D>& quasi, const CollisionCell<
     quasi.size = 5;
     const double lost = after.first.squaredNorm() + after.second.squaredNorm() - c1.squaredNorm() - c2.squaredNorm();
     outcome.colliding = colliding;
-    outcome.work = std::min(0.5 * config.particle_mass * 0.5 * colliding * lost, 0.0);
+    // [4.6] W_c: the energy the pairs lost (`applied`), or the paper's bookkeeping with N_c as
+    // the rate predicts (`estimate`: may exceed what the cell holds; the state is the same)
+    const double pairs = config.collision_work_accounting == CollisionWorkAccounting::Estimate ? predicted : colliding;
+    outcome.work = std::min(0.5 * config.particle_mass * 0.5 * pairs * lost, 0.0);
     return outcome;
 }
 

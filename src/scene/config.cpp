@@ -84,6 +84,7 @@ Config make_config(const Scene& scene) {
     config.collision_rate = pick<CollisionRate>(scene, "collision.rate");
     config.impact_normal = pick<ImpactNormal>(scene, "collision.normal");
     config.drag_work_displacement = pick<DragWorkDisplacement>(scene, "drag_work.displacement");
+    config.collision_work_accounting = pick<CollisionWorkAccounting>(scene, "collision_work.accounting");
 
     config.diffusion = on(scene, "diffusion");
     if (config.diffusion && !scene.is_set("diffusion.coefficient"))
@@ -99,6 +100,11 @@ Config make_config(const Scene& scene) {
              "collision.model = paper needs dispersion = paper (it splits the quasi-particles "
              "c1 = V + sigma and c2 = V - sigma, which conservative dispersion does not have); use "
              "collision.model = kinetic");
+    if (config.collision_work_accounting == CollisionWorkAccounting::Estimate &&
+        config.collision_model == CollisionModel::Kinetic)
+        fail(Errc::incompatible,
+             "collision_work.accounting = estimate needs collision.model = paper (it counts the "
+             "paper's colliding pairs; the kinetic model has none)");
     if (config.integrator == Integrator::Euler && config.drag != Drag::Off && !config.tau_varies() &&
         config.dt > 2.0 * config.tau_stokes)
         fail(Errc::unstable, "integrator = euler is unstable for time.dt > 2 tau_p: time.dt = ",

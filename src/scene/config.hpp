@@ -19,6 +19,9 @@ enum class Radial { A, B, C, H };
 enum class CollisionRate { Paper, Kinetic };
 enum class ImpactNormal { Paper, Averaged };
 enum class DragWorkDisplacement { Full, Drag };
+// `applied`: W_c is the kinetic energy the collision step removed; `estimate`: (N_c/2) x one
+// pair's loss with N_c as the rate predicts, not capped at N (a diagnostic only).
+enum class CollisionWorkAccounting { Applied, Estimate };
 
 constexpr int kMaxDim = 3;
 
@@ -60,6 +63,7 @@ struct Config {
     CollisionRate collision_rate = CollisionRate::Paper;
     ImpactNormal impact_normal = ImpactNormal::Paper;
     DragWorkDisplacement drag_work_displacement = DragWorkDisplacement::Full;
+    CollisionWorkAccounting collision_work_accounting = CollisionWorkAccounting::Applied;
 
     bool diffusion = false;
     double diffusion_coefficient = 0;
@@ -79,6 +83,10 @@ struct Config {
     }
     // tau_p depends on the velocity (Schiller-Naumann) or on the cell (hindered).
     bool tau_varies() const { return drag == Drag::SchillerNaumann || drag == Drag::Hindered; }
+    // The step keeps collision_work_excess per cell (collisions on, estimated work).
+    bool tracks_work_excess() const {
+        return collisions && collision_work_accounting == CollisionWorkAccounting::Estimate;
+    }
 };
 
 // Throws lpm::Error (missing, incompatible, unstable, unsupported) on a scene that cannot run.

@@ -57,6 +57,8 @@ std::vector<ParamSpec> make_table() {
         choice("collision.rate", {"paper", "kinetic"}, "collision number reading (A2)"),
         choice("collision.normal", {"paper", "averaged"}, "impact normal reading (A5)"),
         choice("drag_work.displacement", {"full", "drag"}, "displacement in drag_work (A6)"),
+        choice("collision_work.accounting", {"applied", "estimate"},
+               "collision_work: energy removed, or the paper's uncapped pair estimate"),
         choice("diffusion", {"off", "on"}, "symmetric spreading (Brownian motion)"),
         real("diffusion.coefficient", 0, false, kInf, false, 0, "diffusivity D_B, m^2/s"),
         choice("boundary.xlo", side, "lower x side"),
