@@ -22,6 +22,29 @@ static void test_hindered_regression_value(void **state) {
     assert_int_equal(result.classes_used, 15);
 }
 
+/* The covered-cell classes span the paper's quoted range (phi = 0.21-0.58), the classes over every
+ * colliding cell reach down to the edge cells' phi near 0; both fits come from the same run, and
+ * the `all` fit is the default experiment's, bit for bit. */
+static void test_hindered_covered_classes(void **state) {
+    (void)state;
+    hs_settings settings = hs_default_settings();
+    hs_result all, covered, plain;
+    OK(hs_realisation_both(&settings, 1, &all, &covered));
+    OK(hs_realisation(&settings, 1, &plain));
+    assert_true(all.n == plain.n && all.C == plain.C && all.r == plain.r);
+    print_message("all: phi %.3f..%.3f in %d cells; covered: phi %.3f..%.3f in %d cells, n = %.4f\n", all.phi_min,
+                  all.phi_max, all.cells, covered.phi_min, covered.phi_max, covered.cells, covered.n);
+    assert_true(all.phi_min < 0.1);
+    assert_true(covered.phi_min > 0.15 && covered.phi_max < 0.7);
+    assert_true(covered.cells > 700 && covered.cells <= 29 * 29); /* 29 x 29 cells lie inside [1, 2]^2 */
+    assert_true(covered.cells < all.cells);
+    settings.covered = 1;
+    OK(hs_realisation(&settings, 1, &plain));
+    assert_true(plain.n == covered.n);
+    /* under `applied` no cell is booked more than it holds */
+    assert_true(all.excess_cells == 0 && all.excess_work == 0);
+}
+
 static void test_hindered_mean_over_realisations(void **state) {
     (void)state;
     /* reference: 1000 realisations, seeds 100000..100999: mean n = 0.262284, standard deviation
@@ -86,6 +109,7 @@ static void test_haff_paper_procedure_cools(void **state) {
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_hindered_regression_value),
+        cmocka_unit_test(test_hindered_covered_classes),
         cmocka_unit_test(test_hindered_mean_over_realisations),
         cmocka_unit_test(test_haff_uniform_gas),
         cmocka_unit_test(test_haff_paper_procedure_cools),

@@ -8,7 +8,7 @@ enum { CELLS = 151, PARTICLES = 28900 };
 static const double L = 5.0, tau = 2.34, dt = 1.0, radius = 0.002, density = 2630, v0 = 0.1;
 
 hs_settings hs_default_settings(void) {
-    hs_settings s = {0.8, 0.1, 0.1, "g0_a", "paper", "paper", "paper", "full"};
+    hs_settings s = {0.8, 0.1, 0.1, "g0_a", "paper", "paper", "paper", "full", "applied", 0};
     return s;
 }
 
@@ -39,7 +39,8 @@ static lpm_status make_scene(const hs_settings *s, lpm_scene **out) {
     const struct { const char *name, *value; } texts[] = {
         {"drag", "stokes"}, {"integrator", "euler"}, {"drag.basis", "lump"}, {"gravity", "off"},
         {"collisions", "on"}, {"collision.radial", s->radial}, {"collision.model", s->model},
-        {"collision.rate", s->rate}, {"collision.normal", s->normal}, {"drag_work.displacement", s->drag_work}};
+        {"collision.rate", s->rate}, {"collision.normal", s->normal}, {"drag_work.displacement", s->drag_work},
+        {"collision_work.accounting", s->accounting}};
     for (size_t i = 0; i < sizeof reals / sizeof *reals; ++i) TRY(lpm_scene_set_real(scene, reals[i].name, reals[i].value));
     for (size_t i = 0; i < sizeof texts / sizeof *texts; ++i) TRY(lpm_scene_set(scene, texts[i].name, texts[i].value));
 done:
@@ -65,37 +66,24 @@ static void fit_line(const double *x, const double *y, int n, double *a, double 
     *r = sxx > 0 && syy > 0 ? sxy / sqrt(sxx * syy) : 0;
 }
 
-lpm_status hs_realisation(const hs_settings *settings, uint64_t seed, hs_result *result) {
-    enum { N = CELLS * CELLS };
-    lpm_scene *scene = NULL;
-    lpm_sim *sim = NULL;
-    double *x = malloc(PARTICLES * sizeof *x), *y = malloc(PARTICLES * sizeof *y);
-    double *vx = malloc(PARTICLES * sizeof *vx), *vy = malloc(PARTICLES * sizeof *vy);
-    double *phi = malloc(N * sizeof *phi), *colliding = malloc(N * sizeof *colliding);
-    double *wc = malloc(N * sizeof *wc), *w = malloc(N * sizeof *w);
-    lpm_status status = LPM_ERROR_OUT_OF_MEMORY;
-    if (!x || !y || !vx || !vy || !phi || !colliding || !wc || !w) goto done;
-    TRY(make_scene(settings, &scene));
-    TRY(lpm_sim_create(scene, &sim));
-    /* 28 900 particles uniform in [1, 2]^2, v = v0 (cos psi, sin psi), psi uniform in [-pi/3, pi/3] */
-    for (int p = 0; p < PARTICLES; ++p) {
-        x[p] = 1.0 + uniform(&seed);
-        y[p] = 1.0 + uniform(&seed);
-        const double psi = (2.0 * uniform(&seed) - 1.0) * M_PI / 3.0;
-        vx[p] = v0 * cos(psi);
-        vy[p] = v0 * sin(psi);
-    }
-    TRY(lpm_sim_add_particles(sim, PARTICLES, x, y, NULL, vx, vy, NULL));
-    TRY(lpm_sim_get_field(sim, "volume_fraction", N, phi)); /* at the start of the step */
-    TRY(lpm_sim_step(sim, 1));
-    TRY(lpm_sim_get_field(sim, "collision_count", N, colliding));
-    TRY(lpm_sim_get_field(sim, "collision_work", N, wc));
-    TRY(lpm_sim_get_field(sim, "drag_work", N, w));
+/* A cell that the particle square [1, 2]^2 covers entirely (i dx >= 1 and (i + 1) dx <= 2 on
+ * both axes): the paper's phi range, 0.21-0.58, is theirs; partly covered edge cells reach phi = 0. */
+static int is_covered(int cell) {
+    const double dx = L / CELLS;
+    const int i = cell % CELLS, j = cell / CELLS;
+    return i * dx >= 1.0 && (i + 1) * dx <= 2.0 && j * dx >= 1.0 && (j + 1) * dx <= 2.0;
+}
 
+/* The classes and the fit [4.9], [4.10] over the colliding cells (the covered ones only if asked). */
+static lpm_status fit_classes(const double *phi, const double *colliding, const double *wc, const double *w,
+                              const double *excess, int covered, hs_result *result) {
+    enum { N = CELLS * CELLS };
     memset(result, 0, sizeof *result);
+    double excess_sum = 0, work_sum = 0;
+    int exceeding = 0;
     double lo = INFINITY, hi = -INFINITY;
     for (int c = 0; c < N; ++c) {
-        if (!(colliding[c] > 0 && w[c] != 0)) continue;
+        if (!(colliding[c] > 0 && w[c] != 0) || (covered && !is_covered(c))) continue;
         if (phi[c] < lo) lo = phi[c];
         if (phi[c] > hi) hi = phi[c];
         result->cells++;
@@ -105,7 +93,10 @@ lpm_status hs_realisation(const hs_settings *settings, uint64_t seed, hs_result 
     double sum[HS_CLASSES] = {0};
     const double width = (hi - lo) / HS_CLASSES;
     for (int c = 0; c < N; ++c) {
-        if (!(colliding[c] > 0 && w[c] != 0)) continue;
+        if (!(colliding[c] > 0 && w[c] != 0) || (covered && !is_covered(c))) continue;
+        excess_sum += excess[c];
+        work_sum += fabs(wc[c]);
+        exceeding += excess[c] > 0;
         int k = width > 0 ? (int)((phi[c] - lo) / width) : 0;
         if (k >= HS_CLASSES) k = HS_CLASSES - 1; /* the top class is closed */
         sum[k] += 1.0 + fabs(wc[c]) / fabs(w[c]); /* C_D/C'_D = 1 + |W_c|/|W| [4.6] */
@@ -123,19 +114,66 @@ lpm_status hs_realisation(const hs_settings *settings, uint64_t seed, hs_result 
         ++used;
     }
     result->classes_used = used;
-    if (used < 2) {
-        status = LPM_ERROR_NUMERICAL; /* nothing to fit: no collisions, or one class */
-        goto done;
-    }
+    result->excess_cells = result->cells ? (double)exceeding / result->cells : 0;
+    result->excess_work = work_sum > 0 ? excess_sum / work_sum : 0;
+    if (used < 2) return LPM_ERROR_NUMERICAL; /* nothing to fit: no collisions, or one class */
     double a, b, r;
     fit_line(lx, ly, used, &a, &b, &r); /* log(C_D/C'_D) = log C - n log eps_3D [4.9] */
     result->n = -b;
     result->C = exp(a);
     result->r = r;
-    status = LPM_OK;
+    return LPM_OK;
+}
+
+/* One realisation; the fits' own statuses go to fitted[0] (all) and fitted[1] (covered). */
+static lpm_status realise(const hs_settings *settings, uint64_t seed, hs_result *all, hs_result *covered,
+                          lpm_status fitted[2]) {
+    enum { N = CELLS * CELLS };
+    lpm_scene *scene = NULL;
+    lpm_sim *sim = NULL;
+    double *x = malloc(PARTICLES * sizeof *x), *y = malloc(PARTICLES * sizeof *y);
+    double *vx = malloc(PARTICLES * sizeof *vx), *vy = malloc(PARTICLES * sizeof *vy);
+    double *phi = malloc(N * sizeof *phi), *colliding = malloc(N * sizeof *colliding);
+    double *wc = malloc(N * sizeof *wc), *w = malloc(N * sizeof *w), *excess = malloc(N * sizeof *excess);
+    lpm_status status = LPM_ERROR_OUT_OF_MEMORY;
+    if (!x || !y || !vx || !vy || !phi || !colliding || !wc || !w || !excess) goto done;
+    TRY(make_scene(settings, &scene));
+    TRY(lpm_sim_create(scene, &sim));
+    /* 28 900 particles uniform in [1, 2]^2, v = v0 (cos psi, sin psi), psi uniform in [-pi/3, pi/3] */
+    for (int p = 0; p < PARTICLES; ++p) {
+        x[p] = 1.0 + uniform(&seed);
+        y[p] = 1.0 + uniform(&seed);
+        const double psi = (2.0 * uniform(&seed) - 1.0) * M_PI / 3.0;
+        vx[p] = v0 * cos(psi);
+        vy[p] = v0 * sin(psi);
+    }
+    TRY(lpm_sim_add_particles(sim, PARTICLES, x, y, NULL, vx, vy, NULL));
+    TRY(lpm_sim_get_field(sim, "volume_fraction", N, phi)); /* at the start of the step */
+    TRY(lpm_sim_step(sim, 1));
+    TRY(lpm_sim_get_field(sim, "collision_count", N, colliding));
+    TRY(lpm_sim_get_field(sim, "collision_work", N, wc));
+    TRY(lpm_sim_get_field(sim, "drag_work", N, w));
+    TRY(lpm_sim_get_field(sim, "collision_work_excess", N, excess));
+    fitted[0] = fit_classes(phi, colliding, wc, w, excess, 0, all);
+    fitted[1] = fit_classes(phi, colliding, wc, w, excess, 1, covered);
 done:
     lpm_sim_destroy(sim);
     lpm_scene_destroy(scene);
-    free(x); free(y); free(vx); free(vy); free(phi); free(colliding); free(wc); free(w);
+    free(x); free(y); free(vx); free(vy); free(phi); free(colliding); free(wc); free(w); free(excess);
     return status;
+}
+
+lpm_status hs_realisation_both(const hs_settings *settings, uint64_t seed, hs_result *all, hs_result *covered) {
+    lpm_status fitted[2] = {LPM_OK, LPM_OK};
+    const lpm_status status = realise(settings, seed, all, covered, fitted);
+    if (status != LPM_OK) return status;
+    return fitted[0] != LPM_OK ? fitted[0] : fitted[1];
+}
+
+lpm_status hs_realisation(const hs_settings *settings, uint64_t seed, hs_result *result) {
+    hs_result other;
+    lpm_status fitted[2] = {LPM_OK, LPM_OK};
+    const lpm_status status = settings->covered ? realise(settings, seed, &other, result, fitted)
+                                                : realise(settings, seed, result, &other, fitted);
+    return status != LPM_OK ? status : fitted[settings->covered ? 1 : 0];
 }

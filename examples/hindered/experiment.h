@@ -20,9 +20,13 @@ typedef struct hs_settings {
     const char *rate;               /* A2: paper, kinetic */
     const char *normal;             /* A5: paper, averaged */
     const char *drag_work;          /* A6: full, drag */
+    const char *accounting;         /* collision_work.accounting: applied, estimate */
+    int covered;                    /* the classes: 0 every colliding cell, 1 only the cells the
+                                       particle square [1, 2]^2 covers entirely */
 } hs_settings;
 
-/* The paper's settings: e = 0.8, beta = 0.1, mu_c = 0.1, g0_a, paper model, paper readings. */
+/* The paper's settings: e = 0.8, beta = 0.1, mu_c = 0.1, g0_a, paper model, paper readings,
+ * applied work, every colliding cell. */
 hs_settings hs_default_settings(void);
 
 typedef struct hs_result {
@@ -32,11 +36,18 @@ typedef struct hs_result {
     double phi_min, phi_max;
     double phi_mid[HS_CLASSES], eps3d[HS_CLASSES], ratio[HS_CLASSES];
     int members[HS_CLASSES];
+    /* of the cells in the classes: the share with collision_work_excess > 0, and the share of
+     * their booked |W_c| that exceeds the energy they held (both 0 under `applied`) */
+    double excess_cells, excess_work;
 } hs_result;
 
 /* One realisation with the given seed for the particle positions and velocities. Returns
  * LPM_OK, or the failing status (lpm_last_error() says why; a fit with fewer than two classes is
  * LPM_ERROR_NUMERICAL). */
 lpm_status hs_realisation(const hs_settings *settings, uint64_t seed, hs_result *result);
+
+/* The same realisation fitted over both class selections at once (settings->covered is
+ * ignored): `all` over every colliding cell, `covered` over the entirely covered ones. */
+lpm_status hs_realisation_both(const hs_settings *settings, uint64_t seed, hs_result *all, hs_result *covered);
 
 #endif
