@@ -22,6 +22,11 @@ foreach(name ${LPM_API_TESTS})
   add_test(NAME ${name} COMMAND test_${name})
 endforeach()
 
+# OpenMP granting fewer threads than `threads` asks for changes no bit (and loses no band)
+set_tests_properties(threads PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
+add_test(NAME threads_limited COMMAND test_threads)
+set_tests_properties(threads_limited PROPERTIES ENVIRONMENT "OMP_THREAD_LIMIT=1;OMP_DYNAMIC=true")
+
 # The public header compiles alone, as strict C99 and as C++.
 add_test(NAME header_c99
   COMMAND ${CMAKE_C_COMPILER} -std=c99 -Wall -Wextra -pedantic -Werror -Wstrict-prototypes

@@ -56,9 +56,6 @@ extern "C" {
  * Version
  * ------------------------------------------------------------------------------------------- */
 
-#define LPM_VERSION_MAJOR 0
-#define LPM_VERSION_MINOR 1
-#define LPM_VERSION_PATCH 0
 /** @name Version
  *  The version of this header; lpm_version_string() gives the library's. @{ */
 /** Major version: a change breaks the ABI (and the SONAME, liblpm.so.MAJOR). */

@@ -17,6 +17,14 @@ int thread_index() {
 #endif
 }
 
+int team_size() {
+#ifdef _OPENMP
+    return omp_get_num_threads();
+#else
+    return 1;
+#endif
+}
+
 }  // namespace
 
 int resolve_threads(int requested) {
@@ -141,10 +149,13 @@ void Schedule<D>::run(const LumpState<D>& from, double step_number, const CellSt
         hand_over();
         if (!failed) recombine_band(0);
     } else {
+        // OpenMP may grant fewer threads than asked (OMP_THREAD_LIMIT, OMP_DYNAMIC, a call from
+        // inside the host's own parallel region): each thread then takes every team-th band, so
+        // every band runs and the bits stay those of the band order
         #pragma omp parallel num_threads(threads)
         {
-            const int t = thread_index();
-            advance_band(t);
+            const int t = thread_index(), team = team_size();
+            for (int band = t; band < threads; band += team) advance_band(band);
             #pragma omp barrier
             #pragma omp single
             {
@@ -155,7 +166,8 @@ void Schedule<D>::run(const LumpState<D>& from, double step_number, const CellSt
                     failed = true;
                 }
             }  // (implicit barrier)
-            if (!failed) recombine_band(t);
+            if (!failed)
+                for (int band = t; band < threads; band += team) recombine_band(band);
         }
     }
     if (const Error* failure = transport.agree(first_failure())) throw *failure;
