@@ -31,7 +31,7 @@ typedef struct haff_result {
     int finite;              /* every T finite and positive */
 } haff_result;
 
-/* The 2-D Enskog cooling time of MODEL.md §4.2, with its own g0 formulas. */
+/* The 2-D Enskog cooling time of docs/model.md §4.2, with its own g0 formulas. */
 double haff_theory_t0(const char *radial, double phi, double max_packing, double diameter, double density,
                       double theta, double restitution);
 

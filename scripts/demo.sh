@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main job: set up, build (Release) and run the paper's hindered-settling experiment
-# (MODEL.md §7): 50 realisations, e = 0.8, beta = mu_c = 0.1; prints n, C, r and writes
+# (docs/model.md §7): 50 realisations, e = 0.8, beta = mu_c = 0.1; prints n, C, r and writes
 # hindered-out/classes.csv and hindered-out/fit.png. Arguments go to the program
 # (e.g. --e 0.5 --radial g0_h, or --sweep to regenerate docs/hindered-settling.md).
 set -euo pipefail

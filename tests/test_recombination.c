@@ -1,6 +1,6 @@
 /* Recombination [2.11-2.18], `paper` reading, through the C API: mass and kinetic energy are
  * conserved to round-off, identical velocities give sigma = 0 exactly, and the singular cases of
- * MODEL.md §3 give exactly what it defines. */
+ * docs/model.md §3 give exactly what it defines. */
 #include "support.h"
 
 static const double mass = 2630 * M_PI * 0.004 * 0.004 * 0.004 / 6; /* m_p */
@@ -82,7 +82,7 @@ static void test_identical_velocities_give_zero_sigma(void **state) {
     lpm_scene_destroy(scene);
 }
 
-/* Two particles with opposite velocities: v-bar = 0, |V| > 0. MODEL.md: V := 0, q = (0, 1/2, 1/2),
+/* Two particles with opposite velocities: v-bar = 0, |V| > 0. docs/model.md §3: V := 0, q = (0, 1/2, 1/2),
  * c1,2 = +-|V| sigma/|sigma|. Here sigma = (1, 0.5) and |V| = |sigma|, so c1,2 = +-(1, 0.5). */
 static void test_zero_mean_velocity(void **state) {
     (void)state;

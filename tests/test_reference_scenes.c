@@ -1,5 +1,5 @@
 /* The collision issue's reference scenes, through the C API:
- * - the paper's hindered-settling experiment (MODEL.md §7): the fitted n for one fixed seed is
+ * - the paper's hindered-settling experiment (docs/model.md §7): the fitted n for one fixed seed is
  *   reproduced exactly, and the mean n over realisations agrees with a long reference run within
  *   a tolerance that follows from the measured spread;
  * - homogeneous cooling (Haff's law), coarse: with the kinetic model the count-weighted granular

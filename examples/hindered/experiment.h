@@ -1,4 +1,4 @@
-/* The paper's hindered-settling experiment (MODEL.md §7), one realisation at a time: bin 28 900
+/* The paper's hindered-settling experiment (docs/model.md §7), one realisation at a time: bin 28 900
  * particles into lumps on 151 x 151 cells, step once with collisions, and fit
  * log(C_D/C'_D) = log C - n log eps_3D over 15 classes of volume fraction. Shared by the example
  * program and the tests. */

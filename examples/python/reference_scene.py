@@ -1,7 +1,7 @@
 # %% [markdown]
 # # The paper's hindered-settling experiment from Python
 #
-# MODEL.md §7: 28 900 particles in [1, 2]^2 on 151 x 151 cells over 5 m, one step with
+# docs/model.md §7: 28 900 particles in [1, 2]^2 on 151 x 151 cells over 5 m, one step with
 # collisions; in every cell where a collision occurred, C_D/C'_D = 1 + |W_c|/|W|, averaged over
 # 15 classes of volume fraction and fitted to log(C_D/C'_D) = log C - n log eps_3D.
 # This is the same experiment as examples/hindered/experiment.c (same random numbers), so the
