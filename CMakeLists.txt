@@ -46,6 +46,7 @@ set(LPM_SOURCES
   src/api/any_simulation.cpp
   src/api/capi.cpp
   src/api/status.cpp
+  src/base/names.cpp
   src/engine/schedule.cpp
   src/engine/simulation.cpp
   src/io/binning.cpp

@@ -14,7 +14,8 @@ set(LPM_API_TESTS
   threads
   hard_cases
   accuracy
-  same_bits)
+  same_bits
+  names)
 foreach(name ${LPM_API_TESTS})
   add_executable(test_${name} test_${name}.c)
   target_link_libraries(test_${name} PRIVATE lpm PkgConfig::CMOCKA m Threads::Threads lpm_warnings)
@@ -46,6 +47,9 @@ endif()
 add_executable(unit_core unit_core.cpp)
 target_link_libraries(unit_core PRIVATE lpm_objects PkgConfig::CMOCKA lpm_warnings)
 add_test(NAME unit_core COMMAND unit_core)
+add_executable(unit_names unit_names.cpp)
+target_link_libraries(unit_names PRIVATE lpm_objects PkgConfig::CMOCKA lpm_warnings)
+add_test(NAME unit_names COMMAND unit_names)
 add_executable(unit_steady_state unit_steady_state.cpp)
 target_link_libraries(unit_steady_state PRIVATE lpm_objects PkgConfig::CMOCKA lpm_warnings)
 add_test(NAME unit_steady_state COMMAND unit_steady_state)

@@ -1,11 +1,66 @@
 #include "io/fields.hpp"
 
 #include "base/error.hpp"
+#include "base/names.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 namespace lpm {
+namespace {
+
+// name + "x", name + "y" (, name + "z"): one per axis
+void per_axis(std::vector<std::string>& names, int dimension, const std::string& name) {
+    const char* axes = "xyz";
+    for (int a = 0; a < dimension; ++a) names.push_back(name + axes[a]);
+}
+
+bool listed(const std::string& name, const std::vector<std::string>& names) {
+    return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+}  // namespace
+
+template <int D>
+const std::vector<std::string>& field_names() {
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> list{"count", "volume_fraction"};
+        for (const char* name : {"velocity_", "mean_velocity_", "offset_", "sigma_"}) per_axis(list, D, name);
+        list.insert(list.end(), {"granular_temperature", "drag_work", "collision_work", "collision_count"});
+        per_axis(list, D, "fluid_force_");
+        list.insert(list.end(), {"kinetic_energy", "solid"});
+        per_axis(list, D, "fluid_velocity_");
+        return list;
+    }();
+    return names;
+}
+
+template <int D>
+const std::vector<std::string>& host_field_names() {
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> list{"solid"};
+        per_axis(list, D, "fluid_velocity_");
+        return list;
+    }();
+    return names;
+}
+
+template <int D>
+const std::vector<std::string>& scalar_names() {
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> list{"time", "steps", "particles", "particles_added", "particles_out"};
+        const char* axes = "xyz";
+        for (int a = 0; a < D; ++a)
+            for (const char* end : {"lo", "hi"}) list.push_back(std::string("particles_out_") + axes[a] + end);
+        list.push_back("kinetic_energy");
+        per_axis(list, D, "momentum_");
+        list.insert(list.end(), {"collision_work_total", "drag_work_total"});
+        per_axis(list, D, "n");
+        list.push_back("ncells");
+        return list;
+    }();
+    return names;
+}
 
 template <int D>
 void set_field(Simulation<D>& simulation, const std::string& name, const double* values) {
@@ -17,11 +72,17 @@ void set_field(Simulation<D>& simulation, const std::string& name, const double*
     const char* velocity_names[] = {"fluid_velocity_x", "fluid_velocity_y", "fluid_velocity_z"};
     for (int a = 0; a < D; ++a)
         if (name == velocity_names[a]) return simulation.set_fluid_velocity(a, values);
-    fail(Errc::unknown_name, "unknown host field '", name, "' (settable: solid, fluid_velocity_x, fluid_velocity_y)");
+    const std::string closest = closest_name(name, host_field_names<D>());
+    std::string settable;
+    for (const std::string& each : host_field_names<D>()) settable += (settable.empty() ? "" : ", ") + each;
+    fail(Errc::unknown_name, "unknown host field '", name, "' (",
+         closest.empty() ? "" : "did you mean '" + closest + "'? ", "settable: ", settable, ")");
 }
 
 template <int D>
 void get_field(const Simulation<D>& simulation, const std::string& name, double* out) {
+    if (!listed(name, field_names<D>()))
+        fail(Errc::unknown_name, "unknown field '", name, "'", did_you_mean(name, field_names<D>()));
     const long cells = simulation.lattice().size();
     const LumpState<D>& lumps = simulation.state().lumps;
     const StepDiagnostics<D>& diagnostics = simulation.state().diagnostics;
@@ -63,11 +124,13 @@ void get_field(const Simulation<D>& simulation, const std::string& name, double*
         if (name == "fluid_force_" + axis) return copy(diagnostics.fluid_force[a]);
         if (name == "fluid_velocity_" + axis) return copy(host.fluid_velocity[a]);
     }
-    fail(Errc::unknown_name, "unknown field '", name, "'");
+    fail(Errc::internal, "field '", name, "' is listed in field_names but not read");
 }
 
 template <int D>
 double get_real(const Simulation<D>& simulation, const std::string& name) {
+    if (!listed(name, scalar_names<D>()))
+        fail(Errc::unknown_name, "unknown scalar '", name, "'", did_you_mean(name, scalar_names<D>()));
     const LumpState<D>& lumps = simulation.state().lumps;
     const Totals& totals = simulation.state().totals;
     const Lattice<D>& lattice = simulation.lattice();
@@ -106,9 +169,12 @@ double get_real(const Simulation<D>& simulation, const std::string& name) {
         for (int a = 0; a < D; ++a)
             if (name == std::string("momentum_") + axes[a]) return simulation.config().particle_mass * momentum[a];
     }
-    fail(Errc::unknown_name, "unknown scalar '", name, "'");
+    fail(Errc::internal, "scalar '", name, "' is listed in scalar_names but not read");
 }
 
+template const std::vector<std::string>& field_names<2>();
+template const std::vector<std::string>& host_field_names<2>();
+template const std::vector<std::string>& scalar_names<2>();
 template void set_field<2>(Simulation<2>&, const std::string&, const double*);
 template void get_field<2>(const Simulation<2>&, const std::string&, double*);
 template double get_real<2>(const Simulation<2>&, const std::string&);

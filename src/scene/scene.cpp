@@ -1,6 +1,7 @@
 #include "scene/scene.hpp"
 
 #include "base/error.hpp"
+#include "base/names.hpp"
 
 #include <cctype>
 #include <cerrno>
@@ -48,7 +49,11 @@ bool parse_double(const std::string& text, double& value) {
 
 static const ParamSpec& require_parameter(const std::string& name) {
     const ParamSpec* spec = find_parameter(name);
-    if (!spec) fail(Errc::unknown_name, "unknown scene parameter '", name, "'");
+    if (!spec) {
+        std::vector<std::string> known;
+        for (const ParamSpec& each : parameter_table()) known.emplace_back(each.name);
+        fail(Errc::unknown_name, "unknown scene parameter '", name, "'", did_you_mean(name, known));
+    }
     return *spec;
 }
 
