@@ -1,8 +1,125 @@
-/* Every name discoverable: the closest known name suggested for a mistyped parameter, field,
- * scalar or host field (none for a name far from all of them). */
+/* Every name discoverable: the scene parameters listed through lpm_scene_parameter_count() and
+ * lpm_scene_parameter_info(), and the closest known name suggested for a mistyped parameter,
+ * field, scalar or host field (none for a name far from all of them). */
 #include "support.h"
 
+#include <stdint.h>
 #include <unistd.h>
+
+/* The index of a parameter by name, or count if the list lacks it. */
+static size_t index_of(const char *wanted) {
+    size_t count = lpm_scene_parameter_count();
+    for (size_t i = 0; i < count; ++i) {
+        const char *name = NULL;
+        OK(lpm_scene_parameter_info(i, &name, NULL, NULL, NULL, NULL));
+        if (strcmp(name, wanted) == 0) return i;
+    }
+    return count;
+}
+
+static void expect_info(const char *name, const char *kind, const char *default_value, const char *allowed) {
+    size_t index = index_of(name);
+    if (index == lpm_scene_parameter_count()) fail_msg("'%s' is not listed", name);
+    const char *got_kind = NULL, *got_default = NULL, *got_allowed = NULL;
+    OK(lpm_scene_parameter_info(index, NULL, &got_kind, &got_default, &got_allowed, NULL));
+    assert_string_equal(got_kind, kind);
+    assert_string_equal(got_default, default_value);
+    assert_string_equal(got_allowed, allowed);
+}
+
+static void test_every_parameter_is_listed_consistently(void **state) {
+    (void)state;
+    size_t count = lpm_scene_parameter_count();
+    assert_true(count >= 39);
+    lpm_scene *fresh = NULL;
+    OK(lpm_scene_create(&fresh));
+    for (size_t i = 0; i < count; ++i) {
+        const char *name = NULL, *kind = NULL, *default_value = NULL, *allowed = NULL, *description = NULL;
+        OK(lpm_scene_parameter_info(i, &name, &kind, &default_value, &allowed, &description));
+        assert_non_null(name);
+        assert_non_null(kind);
+        assert_non_null(default_value);
+        assert_non_null(allowed);
+        assert_non_null(description);
+        assert_true(strlen(name) > 0 && strlen(allowed) > 0 && strlen(description) > 0);
+        for (size_t j = 0; j < i; ++j) { /* names are unique */
+            const char *other = NULL;
+            OK(lpm_scene_parameter_info(j, &other, NULL, NULL, NULL, NULL));
+            if (strcmp(name, other) == 0) fail_msg("'%s' is listed twice", name);
+        }
+        /* the default is the text a new scene reads */
+        char text[64];
+        OK(lpm_scene_get(fresh, name, text, sizeof text, NULL));
+        assert_string_equal(default_value, text);
+        /* the strings are static: a second call gives the same pointers */
+        const char *again = NULL, *again_default = NULL;
+        OK(lpm_scene_parameter_info(i, &again, NULL, &again_default, NULL, NULL));
+        assert_ptr_equal(again, name);
+        assert_ptr_equal(again_default, default_value);
+        lpm_scene *scene = NULL;
+        OK(lpm_scene_create(&scene));
+        if (strcmp(kind, "choice") == 0) {
+            /* default first, and every listed choice is accepted */
+            size_t length = strlen(default_value);
+            assert_true(length > 0 && strncmp(allowed, default_value, length) == 0 &&
+                        (allowed[length] == '|' || allowed[length] == '\0'));
+            char choices[128];
+            assert_true(strlen(allowed) < sizeof choices);
+            strcpy(choices, allowed);
+            for (char *choice = strtok(choices, "|"); choice; choice = strtok(NULL, "|"))
+                OK(lpm_scene_set(scene, name, choice));
+            REFUSED(LPM_ERROR_INVALID_VALUE, name, lpm_scene_set(scene, name, "no-such-choice"));
+        } else {
+            if (strcmp(kind, "real") != 0 && strcmp(kind, "integer") != 0) fail_msg("'%s': kind '%s'", name, kind);
+            if (default_value[0] != '\0') OK(lpm_scene_set(scene, name, default_value));
+            REFUSED(LPM_ERROR_PARSE, name, lpm_scene_set(scene, name, "not-a-number"));
+        }
+        lpm_scene_destroy(scene);
+    }
+    lpm_scene_destroy(fresh);
+}
+
+static void test_parameter_info_values(void **state) {
+    (void)state;
+    expect_info("lattice.nx", "integer", "", "[1, 1073741824]");
+    expect_info("time.dt", "real", "", "> 0");
+    expect_info("fluid.density", "real", "1000", ">= 0");
+    expect_info("fluid.viscosity", "real", "0.001", "> 0");
+    expect_info("gravity", "choice", "off", "off|on");
+    expect_info("gravity.y", "real", "-9.8100000000000005", "finite");
+    expect_info("drag", "choice", "off", "off|stokes|schiller-naumann|hindered");
+    expect_info("collision.restitution", "real", "0.80000000000000004", "[0, 1]");
+    expect_info("collision.max_packing", "real", "0.64000000000000001", "(0, 1]");
+    expect_info("boundary.xlo", "choice", "open", "open|wall|periodic");
+    expect_info("seed", "integer", "0", "[0, 9007199254740992]");
+    const char *description = NULL;
+    OK(lpm_scene_parameter_info(index_of("time.dt"), NULL, NULL, NULL, NULL, &description));
+    assert_string_equal(description, "time step, s");
+    /* the first is the first row of docs/parameters.md */
+    const char *first = NULL;
+    OK(lpm_scene_parameter_info(0, &first, NULL, NULL, NULL, NULL));
+    assert_string_equal(first, "lattice.nx");
+}
+
+static void test_parameter_info_out_of_range_writes_nothing(void **state) {
+    (void)state;
+    size_t count = lpm_scene_parameter_count();
+    OK(lpm_scene_parameter_info(0, NULL, NULL, NULL, NULL, NULL)); /* every out-pointer may be NULL */
+    OK(lpm_scene_parameter_info(count - 1, NULL, NULL, NULL, NULL, NULL));
+    const char *sentinel = "untouched";
+    const char *name = sentinel, *kind = sentinel, *default_value = sentinel, *allowed = sentinel,
+               *description = sentinel;
+    size_t bad[] = {count, count + 1, SIZE_MAX};
+    for (size_t b = 0; b < sizeof bad / sizeof bad[0]; ++b) {
+        REFUSED(LPM_ERROR_INVALID_VALUE, "out of range",
+                lpm_scene_parameter_info(bad[b], &name, &kind, &default_value, &allowed, &description));
+        assert_ptr_equal(name, sentinel);
+        assert_ptr_equal(kind, sentinel);
+        assert_ptr_equal(default_value, sentinel);
+        assert_ptr_equal(allowed, sentinel);
+        assert_ptr_equal(description, sentinel);
+    }
+}
 
 /* The call fails with LPM_ERROR_UNKNOWN_NAME and exactly this message. */
 #define MESSAGE(expected, call)                                                                 \
@@ -90,6 +207,9 @@ static void test_field_and_scalar_suggestions(void **state) {
 
 int main(void) {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_every_parameter_is_listed_consistently),
+        cmocka_unit_test(test_parameter_info_values),
+        cmocka_unit_test(test_parameter_info_out_of_range_writes_nothing),
         cmocka_unit_test(test_parameter_suggestions),
         cmocka_unit_test(test_field_and_scalar_suggestions),
     };

@@ -8,7 +8,8 @@
  *   1. A *scene* (::lpm_scene) describes what to simulate: lattice, time step, particles, fluid,
  *      which effects are on. Parameters are set by name (lpm_scene_set(), lpm_scene_set_real())
  *      or read from a text file (lpm_scene_load()). The names and their defaults are listed in
- *      docs/parameters.md; by default a scene is ballistic transport only.
+ *      docs/parameters.md and by lpm_scene_parameter_info(); by default a scene is ballistic
+ *      transport only.
  *   2. A *simulation* (::lpm_sim) is created from a scene (which is copied: the scene may be
  *      destroyed or changed afterwards) and holds the whole state: per cell the number of real
  *      particles N, the centroid offset and the quasi-particles for the next step.
@@ -89,7 +90,7 @@ typedef enum lpm_status {
     LPM_OK = 0,                      /**< success */
     LPM_ERROR_NULL_ARGUMENT = 1,     /**< a handle, name, value or array pointer was NULL */
     LPM_ERROR_INVALID_VALUE = 2,     /**< NaN/Inf, out of range, not an allowed choice, not integral */
-    LPM_ERROR_UNKNOWN_NAME = 3,      /**< no parameter, field or scalar of that name */
+    LPM_ERROR_UNKNOWN_NAME = 3,      /**< no parameter, field or scalar of that name (the message names the closest known one, if one is close) */
     LPM_ERROR_PARSE = 4,             /**< a scene file or value text that does not parse */
     LPM_ERROR_MISSING_PARAMETER = 5, /**< a required scene parameter was never set */
     LPM_ERROR_INCOMPATIBLE = 6,      /**< a combination of parameters that the model rules out */
@@ -167,6 +168,32 @@ LPM_API lpm_status lpm_scene_get(const lpm_scene *scene, const char *name, char 
  *  @return #LPM_OK; #LPM_ERROR_NULL_ARGUMENT, #LPM_ERROR_IO, #LPM_ERROR_PARSE,
  *  #LPM_ERROR_UNKNOWN_NAME, #LPM_ERROR_INVALID_VALUE */
 LPM_API lpm_status lpm_scene_load(lpm_scene *scene, const char *path);
+
+/** The number of scene parameters the library knows; their index runs from 0 to this - 1, in
+ *  the order of docs/parameters.md (which is generated from this list).
+ *  @return the number of parameters (0 only if memory ran out while the library built its table) */
+LPM_API size_t lpm_scene_parameter_count(void);
+
+/** Describes one scene parameter. Every string is static, owned by the library and valid for
+ *  as long as it is loaded; each out-pointer may be NULL (that item is not returned). On
+ *  failure nothing is written.
+ *  @param index the parameter, 0 <= index < lpm_scene_parameter_count()
+ *  @param[out] name receives its name, e.g. "time.dt"
+ *  @param[out] kind receives "real", "integer" (a number that must be integral) or "choice"
+ *  @param[out] default_value receives its default as the canonical text lpm_scene_get() reads
+ *              from a new scene, e.g. "1000" or "off"; "" for a parameter without a default
+ *              (one that must be set, or one the model needs only in some scenes, such as
+ *              "drag.tau")
+ *  @param[out] allowed receives the values it takes: for a choice its choices separated by '|',
+ *              the default first (e.g. "off|on"); for a number its range, as "> 0", ">= 0",
+ *              "[0, 1]", "(0, 1]" or "finite". Combinations of parameters are checked by
+ *              lpm_sim_create().
+ *  @param[out] description receives what it means, with its unit, e.g. "time step, s"
+ *  @return #LPM_OK; #LPM_ERROR_INVALID_VALUE for an index out of range,
+ *  #LPM_ERROR_OUT_OF_MEMORY */
+LPM_API lpm_status lpm_scene_parameter_info(size_t index, const char **name, const char **kind,
+                                            const char **default_value, const char **allowed,
+                                            const char **description);
 
 /* ---------------------------------------------------------------------------------------------
  * Simulations

@@ -6,11 +6,14 @@
 #include "api/status.hpp"
 #include "base/error.hpp"
 #include "io/checkpoint_format.hpp"
+#include "scene/parameters.hpp"
+#include "scene/scene.hpp"
 
 #include <cmath>
 #include <cstring>
 #include <new>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -53,6 +56,24 @@ void require_cells(const lpm_sim* sim, std::size_t ncells) {
     const long cells = sim->impl->cell_count();
     if (ncells != static_cast<std::size_t>(cells))
         lpm::fail(lpm::Errc::size_mismatch, "ncells = ", ncells, " but the lattice has ", cells, " cells");
+}
+
+// What lpm_scene_parameter_info hands out beyond the table's own static strings: built once,
+// kept for the life of the library.
+struct ParameterText {
+    std::string default_value;
+    std::string allowed;
+};
+
+const std::vector<ParameterText>& parameter_texts() {
+    static const std::vector<ParameterText> texts = [] {
+        const lpm::Scene fresh;  // its text() of an unset parameter is the canonical default
+        std::vector<ParameterText> list;
+        for (const lpm::ParamSpec& spec : lpm::parameter_table())
+            list.push_back({fresh.text(spec.name), lpm::allowed_text(spec)});
+        return list;
+    }();
+    return texts;
 }
 
 }  // namespace
@@ -132,6 +153,32 @@ lpm_status lpm_scene_load(lpm_scene* scene, const char* path) {
         require(scene, "scene");
         require(path, "path");
         scene->scene.load_file(path);
+    });
+}
+
+size_t lpm_scene_parameter_count(void) {
+    try {
+        return lpm::parameter_table().size();
+    } catch (...) {  // the table could not be built (out of memory)
+        return 0;
+    }
+}
+
+lpm_status lpm_scene_parameter_info(size_t index, const char** name, const char** kind,
+                                    const char** default_value, const char** allowed,
+                                    const char** description) {
+    return guarded("lpm_scene_parameter_info", [&] {
+        const auto& table = lpm::parameter_table();
+        const auto& texts = parameter_texts();
+        if (index >= table.size())
+            lpm::fail(lpm::Errc::invalid_value, "index ", index, " is out of range: there are ",
+                      table.size(), " parameters");
+        const lpm::ParamSpec& spec = table[index];
+        if (name) *name = spec.name;
+        if (kind) *kind = lpm::kind_name(spec.kind);
+        if (default_value) *default_value = texts[index].default_value.c_str();
+        if (allowed) *allowed = texts[index].allowed.c_str();
+        if (description) *description = spec.meaning;
     });
 }
 

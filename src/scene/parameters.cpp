@@ -2,6 +2,8 @@
 // is one line here (and its typed field in config.hpp, checked in config.cpp).
 #include "scene/parameters.hpp"
 
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 
 namespace lpm {
@@ -69,7 +71,39 @@ std::vector<ParamSpec> make_table() {
     };
 }
 
+// The shortest %g text that reads back as the same double (e.g. "1073741824", "0.64").
+std::string shortest_text(double value) {
+    char text[32];
+    for (int digits = 1; digits <= 17; ++digits) {
+        std::snprintf(text, sizeof text, "%.*g", digits, value);
+        if (std::strtod(text, nullptr) == value) break;
+    }
+    return text;
+}
+
 }  // namespace
+
+const char* kind_name(ParamKind kind) {
+    switch (kind) {
+        case ParamKind::Real: return "real";
+        case ParamKind::Integer: return "integer";
+        case ParamKind::Choice: return "choice";
+    }
+    return "unknown";
+}
+
+std::string allowed_text(const ParamSpec& spec) {
+    if (spec.kind == ParamKind::Choice) {
+        std::string text;
+        for (const char* choice : spec.choices) text += (text.empty() ? "" : "|") + std::string(choice);
+        return text;
+    }
+    const bool bounded_below = spec.lower > -kInf, bounded_above = spec.upper < kInf;
+    if (!bounded_below && !bounded_above) return "finite";
+    if (!bounded_above) return (spec.lower_open ? "> " : ">= ") + shortest_text(spec.lower);
+    if (!bounded_below) return "<= " + shortest_text(spec.upper);
+    return (spec.lower_open ? "(" : "[") + shortest_text(spec.lower) + ", " + shortest_text(spec.upper) + "]";
+}
 
 const std::vector<ParamSpec>& parameter_table() {
     static const std::vector<ParamSpec> table = make_table();

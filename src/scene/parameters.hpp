@@ -27,4 +27,11 @@ struct ParamSpec {
 const std::vector<ParamSpec>& parameter_table();
 const ParamSpec* find_parameter(const std::string& name);
 
+// "real", "integer" or "choice".
+const char* kind_name(ParamKind kind);
+// The values a parameter takes, as text: a choice's choices joined by '|' (default first), a
+// number's range ("> 0", ">= 0", "[0, 1]", "(0, 1]", "finite"), each bound in the shortest
+// text that reads back as the same double.
+std::string allowed_text(const ParamSpec& spec);
+
 }  // namespace lpm
