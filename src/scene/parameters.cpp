@@ -2,8 +2,10 @@
 // is one line here (and its typed field in config.hpp, checked in config.cpp).
 #include "scene/parameters.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 
 namespace lpm {
@@ -28,8 +30,8 @@ ParamSpec choice(const char* name, std::vector<const char*> choices, const char*
 std::vector<ParamSpec> make_table() {
     const std::vector<const char*> side{"open", "wall", "periodic"};
     return {
-        integer("lattice.nx", 1, 1 << 30, false, 0, "cells along x"),
-        integer("lattice.ny", 1, 1 << 30, false, 0, "cells along y"),
+        integer("lattice.nx", 1, 1 << 30, false, 0, "cells along x (nx * ny <= 2^31)"),
+        integer("lattice.ny", 1, 1 << 30, false, 0, "cells along y (nx * ny <= 2^31)"),
         real("lattice.dx", 0, true, kInf, false, 0, "cell spacing along x, m"),
         real("lattice.dy", 0, true, kInf, false, 0, "cell spacing along y, m"),
         real("lattice.x0", -kInf, false, kInf, true, 0, "lower-left corner x, m"),
@@ -37,19 +39,21 @@ std::vector<ParamSpec> make_table() {
         real("time.dt", 0, true, kInf, false, 0, "time step, s"),
         real("particle.diameter", 0, true, kInf, false, 0, "particle diameter, m"),
         real("particle.density", 0, true, kInf, false, 0, "particle density, kg/m^3"),
-        real("fluid.density", 0, false, kInf, true, 1000, "fluid density, kg/m^3"),
+        real("fluid.density", 0, false, kInf, true, 1000, "fluid density, kg/m^3 (> 0 for drag = schiller-naumann)"),
         real("fluid.viscosity", 0, true, kInf, true, 1e-3, "fluid dynamic viscosity, Pa s"),
         choice("gravity", {"off", "on"}, "gravity and buoyancy"),
         real("gravity.x", -kInf, false, kInf, true, 0, "gravity x, m/s^2"),
         real("gravity.y", -kInf, false, kInf, true, -9.81, "gravity y, m/s^2"),
         choice("drag", {"off", "stokes", "schiller-naumann", "hindered"}, "drag law"),
-        real("drag.tau", 0, true, kInf, false, 0, "particle relaxation time, s (overrides Stokes)"),
+        real("drag.tau", 0, true, kInf, false, 0,
+             "particle relaxation time tau_p, s; unset: rho_p d^2 / (18 mu) (Stokes); not with "
+             "drag = schiller-naumann"),
         real("drag.exponent", 0, false, kInf, true, 4.65, "exponent n of the hindered closure"),
         choice("drag.basis", {"lump", "quasi"}, "velocity the drag acts on"),
         choice("integrator", {"exponential", "euler", "verlet"}, "time integrator of the forces"),
         choice("dispersion", {"paper", "conservative"}, "quasi-particles of a lump"),
         choice("collisions", {"off", "on"}, "particle-particle collisions"),
-        choice("collision.model", {"paper", "kinetic"}, "collision procedure"),
+        choice("collision.model", {"paper", "kinetic"}, "collision procedure (paper needs dispersion = paper)"),
         real("collision.restitution", 0, false, 1, true, 0.8, "normal restitution e"),
         real("collision.tangential_restitution", 0, false, 1, true, 0.1,
              "tangential restitution beta"),
@@ -60,23 +64,26 @@ std::vector<ParamSpec> make_table() {
         choice("collision.normal", {"paper", "averaged"}, "impact normal reading (A5)"),
         choice("drag_work.displacement", {"full", "drag"}, "displacement in drag_work (A6)"),
         choice("diffusion", {"off", "on"}, "symmetric spreading (Brownian motion)"),
-        real("diffusion.coefficient", 0, false, kInf, false, 0, "diffusivity D_B, m^2/s"),
-        choice("boundary.xlo", side, "lower x side"),
-        choice("boundary.xhi", side, "upper x side"),
-        choice("boundary.ylo", side, "lower y side"),
-        choice("boundary.yhi", side, "upper y side"),
+        real("diffusion.coefficient", 0, false, kInf, false, 0, "diffusivity D_B, m^2/s; needed when diffusion = on"),
+        choice("boundary.xlo", side, "lower x side (periodic only with boundary.xhi)"),
+        choice("boundary.xhi", side, "upper x side (periodic only with boundary.xlo)"),
+        choice("boundary.ylo", side, "lower y side (periodic only with boundary.yhi)"),
+        choice("boundary.yhi", side, "upper y side (periodic only with boundary.ylo)"),
         real("boundary.restitution", 0, false, 1, true, 1, "wall restitution"),
         integer("threads", 0, 4096, true, 0, "threads inside a call, 0 = all cores"),
         integer("seed", 0, kMaxInteger, true, 0, "seed for anything random"),
     };
 }
 
-// The shortest %g text that reads back as the same double (e.g. "1073741824", "0.64").
+// The shortest %g text that reads back as the same double, without an exponent between 1e-4
+// and 1e16 (e.g. "1073741824", "0.64", "1000" rather than "1e+03").
 std::string shortest_text(double value) {
+    const double size = std::fabs(value);
     char text[32];
     for (int digits = 1; digits <= 17; ++digits) {
         std::snprintf(text, sizeof text, "%.*g", digits, value);
-        if (std::strtod(text, nullptr) == value) break;
+        const bool exponent = std::strchr(text, 'e') != nullptr;
+        if (std::strtod(text, nullptr) == value && !(exponent && size >= 1e-4 && size < 1e16)) break;
     }
     return text;
 }
