@@ -322,3 +322,34 @@ class Simulation(_Handle):
         handle = _handle()
         _check(_sim_load_file(os.fsencode(path), ctypes.byref(handle)))
         return cls(_handle_from=handle)
+
+
+# --- the parameters a scene knows (lpm_scene_parameter_count, lpm_scene_parameter_info) --------
+import collections  # noqa: E402  (kept with the function that uses it)
+
+_scene_parameter_count = _declare("lpm_scene_parameter_count", _size)
+_char_pp = ctypes.POINTER(ctypes.c_char_p)
+_scene_parameter_info = _declare("lpm_scene_parameter_info", ctypes.c_int, _size, _char_pp, _char_pp, _char_pp,
+                                 _char_pp, _char_pp)
+
+Parameter = collections.namedtuple("Parameter", "name kind default choices range description")
+Parameter.__doc__ = """One scene parameter: `kind` is 'real', 'integer' or 'choice'; `default` its default as
+the text Scene.get reads ('' when it has none); `choices` the allowed texts of a choice (default first,
+() for a number); `range` a number's allowed range as text ('> 0', '[0, 1]', 'finite'; '' for a
+choice); `description` its meaning and unit."""
+
+
+def parameters():
+    """Every scene parameter the library knows, in the order of docs/parameters.md, as Parameter
+    tuples (name, kind, default, choices, range, description)."""
+    listed = []
+    for index in range(_scene_parameter_count()):
+        texts = [ctypes.c_char_p() for _ in range(5)]
+        _check(_scene_parameter_info(index, *(ctypes.byref(t) for t in texts)))
+        name, kind, default, allowed, description = (t.value.decode() for t in texts)
+        choices = tuple(allowed.split("|")) if kind == "choice" else ()
+        listed.append(Parameter(name, kind, default, choices, "" if kind == "choice" else allowed, description))
+    return listed
+
+
+__all__ += ["Parameter", "parameters"]
