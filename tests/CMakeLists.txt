@@ -32,6 +32,19 @@ if(Python3_Interpreter_FOUND)
             ${PROJECT_SOURCE_DIR}/docs/parameters.md -- $<TARGET_FILE:list_parameters>)
 endif()
 
+# README.md's C and Python snippets, compiled and run against the library just built (skipped
+# under sanitizers: the snippet would need the sanitizer runtime too).
+if(Python3_Interpreter_FOUND AND NOT LPM_SANITIZE)
+  add_test(NAME readme_c
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/readme_snippet.py ${PROJECT_SOURCE_DIR}/README.md c
+            ${CMAKE_C_COMPILER} ${PROJECT_SOURCE_DIR}/include $<TARGET_FILE:lpm>)
+  add_test(NAME readme_python
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/readme_snippet.py ${PROJECT_SOURCE_DIR}/README.md python
+            ${Python3_EXECUTABLE})
+  set_tests_properties(readme_python PROPERTIES ENVIRONMENT
+    "LPM_LIBRARY=$<TARGET_FILE:lpm>;PYTHONPATH=${PROJECT_SOURCE_DIR}/bindings/python;PYTHONDONTWRITEBYTECODE=1")
+endif()
+
 # The public header compiles alone, as strict C99 and as C++.
 add_test(NAME header_c99
   COMMAND ${CMAKE_C_COMPILER} -std=c99 -Wall -Wextra -pedantic -Werror -Wstrict-prototypes
