@@ -196,7 +196,7 @@ static const reading readings[] = {
 
 /* The reading the sweep (20 realisations, docs/hindered-settling.md) found closest to the paper's
  * n = 4.7 at e = 0.8, fixed here by name: the main job runs it beside the default. */
-static const hs_settings closest = {0.8, 0.1, 0.1, "g0_c", "paper", "paper", "averaged", "drag", "estimate", 1};
+static const hs_settings closest = {0.8, 0.1, 0.1, "g0_h", "paper", "kinetic", "paper", "full", "estimate", 1};
 
 static hs_settings settings_of(int g, int k, double e, int covered) {
     hs_settings s = hs_default_settings();
@@ -247,7 +247,7 @@ static void plot_sweep(const char *dir, int g, int covered, summary table[][READ
                                     "#7f7f7f", "#17becf", "#bcbd22"};
     for (int k = 0; k < READINGS; ++k)
         fprintf(gp, "'%s' index %d using 1:($2 > 0 ? $2 : 1/0):3 with yerrorlines lc rgb '%s' dt %d pt 7 ps 0.5 "
-                    "title '%s%s%s%s, A6 %s%s' noenhanced, ",
+                    "title \"%s%s%s%s, A6 %s%s\" noenhanced, ",
                 path, k, colours[k % 10], strcmp(readings[k].accounting, "estimate") ? 1 : 2,
                 strcmp(readings[k].model, "kinetic") ? "paper's procedure: A2 " : "kinetic model",
                 strcmp(readings[k].rate, "-") ? readings[k].rate : "",
@@ -339,9 +339,13 @@ static void sweep(int realisations, uint64_t seed, const char *docs, const char 
     fprintf(md, "The paper reports n converging to about 4.7 for e = 0.8 and, over e from 0.1 to 1 and its radial "
                 "functions, n between about 3.0 and 6.5, rising as e falls. Distance: |n - 4.7| at e = 0.8; "
                 "elsewhere the distance from the range 3.0-6.5 (0 inside it; then the one nearest 4.7). Over "
-                "every radial function, reading and class selection above:\n\n");
-    fprintf(md, "| e | closest combination | n | the paper | how far | colliding cells whose |W_c| exceeds their "
-                "energy | share of |W_c| beyond the cells' energy |\n|---|---|---|---|---|---|---|\n");
+                "every radial function, reading and class selection above whose mean n is known to +-0.5 (its "
+                "standard error sd/sqrt(R) below 0.25); noisier ones are left out. The scatter is largest "
+                "for `estimate` with classes over the covered cells: where random placement overpacks a cell "
+                "(phi near Phi), g0 reaches its clamp (g0_a: 3e6), the rate predicts a huge N_c and that one "
+                "cell's booked W_c dominates its class; `g0_h` diverges only at phi = 1 and scatters least.\n\n");
+    fprintf(md, "| e | closest combination | n | the paper | how far | colliding cells whose W_c exceeds their "
+                "energy | share of the booked W_c beyond the cells' energy |\n|---|---|---|---|---|---|---|\n");
     int best_at_08[3] = {0, 0, 0};
     for (int i = 0; i < SWEEP_E; ++i) {
         double best = INFINITY, best_tie = INFINITY;
@@ -349,11 +353,13 @@ static void sweep(int realisations, uint64_t seed, const char *docs, const char 
         for (int g = 0; g < 4; ++g)
             for (int k = 0; k < READINGS; ++k)
                 for (int c = 0; c < 2; ++c) {
-                    const double n = table[g][k][i][c].n_mean, d = miss(n, i), tie = fabs(n - 4.7);
+                    const summary *t = &table[g][k][i][c];
+                    const double n = t->n_mean, d = miss(n, i), tie = fabs(n - 4.7);
+                    if (t->n_sd / sqrt(t->realisations) >= 0.25) continue;  /* a mean known to +-0.5 (2 se) */
                     if (d < best || (d == best && tie < best_tie)) { best = d; best_tie = tie; bg = g; bk = k; bc = c; }
                 }
         const summary *b = &table[bg][bk][i][bc];
-        fprintf(md, "| %g | `%s`, %s / %s / %s / %s, %s, classes %s | %.3f +- %.3f | %s | %.2f | %.1f %% | %.1f %% |\n",
+        fprintf(md, "| %g | `%s`, %s / %s / %s / %s, %s, classes %s | %.3f +- %.3f | %s | %.2f | %.2f %% | %.2f %% |\n",
                 sweep_e[i], radials[bg], readings[bk].model, readings[bk].rate, readings[bk].normal,
                 readings[bk].drag_work, readings[bk].accounting, classes_name(bc), b->n_mean, b->n_sd,
                 i == E08 ? "4.7" : "3.0-6.5", best, 100 * b->excess_cells, 100 * b->excess_work);
@@ -375,8 +381,8 @@ static void sweep(int realisations, uint64_t seed, const char *docs, const char 
     fprintf(md, "Why the closest combinations are bookkeeping, not physics: with `estimate` the work booked in a "
                 "dense cell is what (N_c/2) pairs would lose with N_c as the rate predicts, several times the N "
                 "particles the cell has; the last two columns say how many of the colliding cells are booked more "
-                "energy than they hold (the field `collision_work_excess` > 0) and what share of the booked "
-                "|W_c| of those cells is beyond the energy they held. The state itself is updated with N_c "
+                "energy than they hold (the field `collision_work_excess` > 0) and what share of all the colliding "
+                "cells' booked |W_c| lies beyond the energy the cells held (both are 0 under `applied`). The state itself is updated with N_c "
                 "capped at N, so the particles lose no more than under `applied`.\n\n");
     const double tau = 2.34, dt = 1.0;
     fprintf(md, "## Why no energy-consistent reading reaches n = 4.7\n\n");
