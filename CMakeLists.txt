@@ -97,9 +97,39 @@ foreach(target lpm lpm_static)
   target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(${target} PRIVATE Threads::Threads $<$<BOOL:${OpenMP_CXX_FOUND}>:OpenMP::OpenMP_CXX>)
+  # OpenMP::OpenMP_CXX only in the build tree: a static library's private dependencies go into its
+  # exported interface, and an installed consumer (a C host, say) has no such target.
+  target_link_libraries(${target} PRIVATE Threads::Threads
+    $<$<BOOL:${OpenMP_CXX_FOUND}>:$<BUILD_INTERFACE:OpenMP::OpenMP_CXX>>)
 endforeach()
+
+# OpenMP's runtime as a static host must link it: plain names (-lgomp) where the compiler finds the
+# library by itself (so a compiler upgrade does not break the installed files), else full paths.
+# LPM_OPENMP_LINK for the CMake package, LPM_PC_OPENMP for pkg-config's Libs.private.
+set(LPM_OPENMP_LINK "")
+set(LPM_PC_OPENMP "")
+if(OpenMP_CXX_FOUND)
+  foreach(name IN LISTS OpenMP_CXX_LIB_NAMES)
+    set(path "${OpenMP_${name}_LIBRARY}")
+    get_filename_component(dir "${path}" DIRECTORY)
+    if(dir IN_LIST CMAKE_CXX_IMPLICIT_LINK_DIRECTORIES)
+      list(APPEND LPM_OPENMP_LINK ${name})
+      string(APPEND LPM_PC_OPENMP " -l${name}")
+    else()
+      list(APPEND LPM_OPENMP_LINK "${path}")
+      string(APPEND LPM_PC_OPENMP " -L${dir} -l${name}")
+    endif()
+  endforeach()
+  if(NOT OpenMP_CXX_LIB_NAMES)  # a compiler whose flag alone brings the runtime
+    separate_arguments(flags NATIVE_COMMAND "${OpenMP_CXX_FLAGS}")
+    list(APPEND LPM_OPENMP_LINK ${flags})
+    string(APPEND LPM_PC_OPENMP " ${OpenMP_CXX_FLAGS}")
+  endif()
+endif()
 target_link_libraries(lpm_static INTERFACE m stdc++)
+foreach(item IN LISTS LPM_OPENMP_LINK)
+  target_link_libraries(lpm_static INTERFACE $<INSTALL_INTERFACE:${item}>)
+endforeach()
 add_library(lpm::lpm ALIAS lpm)
 add_library(lpm::lpm_static ALIAS lpm_static)
 
