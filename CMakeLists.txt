@@ -163,9 +163,13 @@ check_language(Fortran)
 if(CMAKE_Fortran_COMPILER)
   enable_language(Fortran)
   add_library(lpm_fortran SHARED bindings/fortran/lpm.f90)
+  # INSTALL_RPATH: the installed module library finds liblpm.so.0 beside itself ($ORIGIN, both go
+  # to CMAKE_INSTALL_LIBDIR), so a host with only the prefix's lib in its own RUNPATH runs from any
+  # prefix without LD_LIBRARY_PATH (RUNPATH is not inherited by a library's own dependencies).
   set_target_properties(lpm_fortran PROPERTIES
     VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
-    Fortran_MODULE_DIRECTORY ${PROJECT_BINARY_DIR}/fortran)
+    Fortran_MODULE_DIRECTORY ${PROJECT_BINARY_DIR}/fortran
+    INSTALL_RPATH "$ORIGIN")
   target_compile_options(lpm_fortran PRIVATE
     $<$<COMPILE_LANG_AND_ID:Fortran,GNU>:-std=f2008 -Wall -Wextra -pedantic>
     $<$<AND:$<COMPILE_LANG_AND_ID:Fortran,GNU>,$<BOOL:${LPM_WARNINGS_AS_ERRORS}>>:-Werror>)
