@@ -186,6 +186,34 @@ endif()
 # ---- Python package (installed as plain files; ctypes finds the library) ------------------
 set(LPM_PYTHON_DIR "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages" CACHE STRING "Where the Python package goes")
 install(DIRECTORY bindings/python/lpm DESTINATION ${LPM_PYTHON_DIR} FILES_MATCHING PATTERN "*.py")
+# lpm/_install.py: where the installed package finds liblpm.so.0, written at install time (when
+# `cmake --install --prefix` is known): relative to the package's own directory when both lie under
+# the prefix (the tree can be moved), else absolute.
+set(LPM_PYTHON_INSTALL_CODE [[
+  set(lpm_python_dir "@LPM_PYTHON_DIR@")
+  set(lpm_lib_dir "@CMAKE_INSTALL_LIBDIR@")
+  foreach(dir lpm_python_dir lpm_lib_dir)
+    if(NOT IS_ABSOLUTE "${${dir}}")
+      set(${dir} "${CMAKE_INSTALL_PREFIX}/${${dir}}")
+    endif()
+  endforeach()
+  if(NOT IS_ABSOLUTE "@LPM_PYTHON_DIR@" AND NOT IS_ABSOLUTE "@CMAKE_INSTALL_LIBDIR@")
+    file(RELATIVE_PATH lpm_where "${lpm_python_dir}/lpm" "${lpm_lib_dir}")
+    set(lpm_relative True)
+  else()
+    set(lpm_where "${lpm_lib_dir}")
+    set(lpm_relative False)
+  endif()
+  set(lpm_file "$ENV{DESTDIR}${lpm_python_dir}/lpm/_install.py")
+  message(STATUS "Installing: ${lpm_file}")
+  file(WRITE "${lpm_file}" "# Written by cmake --install: the directory of the installed liblpm.so.0
+LIBRARY_DIR = '${lpm_where}'
+RELATIVE_TO_PACKAGE = ${lpm_relative}
+")
+  list(APPEND CMAKE_INSTALL_MANIFEST_FILES "${lpm_file}")
+]])
+string(CONFIGURE "${LPM_PYTHON_INSTALL_CODE}" LPM_PYTHON_INSTALL_CODE @ONLY)
+install(CODE "${LPM_PYTHON_INSTALL_CODE}")
 if(EXISTS /usr/bin/python3 AND NOT Python3_EXECUTABLE)
   set(Python3_EXECUTABLE /usr/bin/python3)  # Debian's, where python3-numpy goes
 endif()

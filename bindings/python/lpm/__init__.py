@@ -11,8 +11,11 @@
 Every failing call raises lpm.LpmError carrying the status and lpm_last_error()'s message; the
 simulation or scene is unchanged after a failed call. With NumPy, float64 C-contiguous arrays
 are passed to the library without a copy, and fields are written straight into the returned
-array (or into `out=`). The shared library is found through the LPM_LIBRARY environment variable
-(a path), else as liblpm.so.0 by the system's loader.
+array (or into `out=`).
+
+The shared library: the path in the LPM_LIBRARY environment variable when it is set (and nothing
+else then); else the liblpm.so.0 installed with this package (`cmake --install` records its
+directory in lpm/_install.py, relative to the package), else liblpm.so.0 by the system's loader.
 """
 
 import array
@@ -61,9 +64,47 @@ class LpmError(Exception):
         super().__init__("%s: %s" % (getattr(self.status, "name", status), message))
 
 
+_SONAME = "liblpm.so.0"
+
+
+def _library_candidates():
+    """Where to look for the library, in order: the installed one beside this package, then the
+    loader's own search (a bare name: RUNPATH, LD_LIBRARY_PATH, ld.so.cache, /lib, /usr/lib)."""
+    candidates = []
+    try:
+        from . import _install  # written by `cmake --install`; absent in the source tree
+    except ImportError:
+        _install = None
+    if _install is not None:
+        directory = _install.LIBRARY_DIR
+        if _install.RELATIVE_TO_PACKAGE:
+            here = os.path.dirname(os.path.realpath(__file__))
+            directory = os.path.normpath(os.path.join(here, directory))
+        candidates.append(os.path.join(directory, _SONAME))
+    candidates.append(_SONAME)
+    return candidates
+
+
 def _load_library():
-    path = os.environ.get("LPM_LIBRARY")
-    return ctypes.CDLL(path if path else "liblpm.so.0")
+    override = os.environ.get("LPM_LIBRARY")
+    if override:
+        try:
+            return ctypes.CDLL(override)
+        except OSError as error:
+            raise OSError("lpm: cannot load the library named by LPM_LIBRARY=%s: %s" % (override, error)) from None
+    failures = []
+    for candidate in _library_candidates():
+        try:
+            return ctypes.CDLL(candidate)
+        except OSError as error:
+            reason = str(error)
+            if reason.startswith(candidate + ": "):  # dlerror() names the file itself
+                reason = reason[len(candidate) + 2:]
+            where = candidate if os.path.isabs(candidate) else "%s (the loader's search path)" % candidate
+            failures.append("  %s: %s" % (where, reason))
+    raise OSError("lpm: cannot load the lumped library %s; tried:\n%s\n"
+                  "Set LPM_LIBRARY to the library's path (e.g. <prefix>/lib/%s), or install it where "
+                  "the loader finds it (then run ldconfig)." % (_SONAME, "\n".join(failures), _SONAME))
 
 
 _lib = _load_library()

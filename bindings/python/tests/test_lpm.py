@@ -2,6 +2,9 @@
 import array
 import math
 import os
+import shutil
+import subprocess
+import sys
 import tempfile
 import unittest
 
@@ -153,6 +156,48 @@ class SimulationTest(unittest.TestCase):
                 lpm.Simulation(scene)
             self.assertEqual(caught.exception.status, lpm.Status.ERROR_UNSTABLE)
             self.assertIn("unstable", caught.exception.message)
+
+
+class LoaderTest(unittest.TestCase):
+    """How the package finds liblpm.so.0 (each case in a fresh interpreter, in a copy of the package
+    with its own lpm/_install.py, as `cmake --install` writes it)."""
+
+    def run_copy(self, install_py, environment):
+        with tempfile.TemporaryDirectory() as work:
+            package = os.path.join(work, "lpm")
+            os.mkdir(package)
+            shutil.copy(lpm.__file__, os.path.join(package, "__init__.py"))
+            with open(os.path.join(package, "_install.py"), "w") as out:
+                out.write(install_py(package) if callable(install_py) else install_py)
+            env = {k: v for k, v in os.environ.items() if k not in ("LPM_LIBRARY", "LD_LIBRARY_PATH", "PYTHONPATH")}
+            env.update(environment, PYTHONDONTWRITEBYTECODE="1")
+            return subprocess.run([sys.executable, "-c", "import lpm; print(lpm.version())"], cwd=work,
+                                  env=env, capture_output=True, text=True)
+
+    def test_beside_the_package(self):
+        # ctest's LPM_LIBRARY is the library just built; liblpm.so.0 lies beside it
+        directory = os.path.dirname(os.path.abspath(os.environ["LPM_LIBRARY"]))
+        if not os.path.exists(os.path.join(directory, "liblpm.so.0")):
+            self.skipTest("no liblpm.so.0 in %s" % directory)
+        result = self.run_copy(lambda package: "LIBRARY_DIR = %r\nRELATIVE_TO_PACKAGE = True\n"
+                               % os.path.relpath(directory, package), {})
+        self.assertEqual(result.returncode, 0, result.stderr)
+        self.assertEqual(result.stdout.strip(), lpm.version())
+
+    def test_failure_names_every_path_and_LPM_LIBRARY(self):
+        result = self.run_copy("LIBRARY_DIR = '../nowhere'\nRELATIVE_TO_PACKAGE = True\n", {})
+        if result.returncode == 0:
+            self.skipTest("a liblpm.so.0 is installed where the loader finds it")
+        self.assertIn("OSError", result.stderr)
+        self.assertRegex(result.stderr, r"/nowhere/liblpm\.so\.0: ")  # resolved against the package
+        self.assertIn("liblpm.so.0 (the loader's search path)", result.stderr)
+        self.assertIn("LPM_LIBRARY", result.stderr)
+
+    def test_LPM_LIBRARY_overrides(self):
+        result = self.run_copy("LIBRARY_DIR = %r\nRELATIVE_TO_PACKAGE = False\n" % os.path.dirname(
+            os.path.realpath(os.environ["LPM_LIBRARY"])), {"LPM_LIBRARY": "/nonexistent/liblpm.so"})
+        self.assertNotEqual(result.returncode, 0)
+        self.assertIn("LPM_LIBRARY=/nonexistent/liblpm.so", result.stderr)
 
 
 if __name__ == "__main__":
