@@ -50,13 +50,25 @@ add_executable(unit_steady_state unit_steady_state.cpp)
 target_link_libraries(unit_steady_state PRIVATE lpm_objects PkgConfig::CMOCKA lpm_warnings)
 add_test(NAME unit_steady_state COMMAND unit_steady_state)
 
-# The installed library: header, shared (SONAME, only lpm_* exported) and static libraries,
-# pkg-config file and CMake package, used by an out-of-tree host. Skipped under sanitizers (the
-# consumer would need the sanitizer runtime too).
+# The installed library in a scratch non-system prefix: header, shared (SONAME, only lpm_* exported)
+# and static libraries, pkg-config file and CMake package, the Fortran module and the Python
+# package, each used by an out-of-tree host that runs with no LD_LIBRARY_PATH, PYTHONPATH or
+# LPM_LIBRARY. Skipped under sanitizers (the consumer would need the sanitizer runtime too).
 if(NOT LPM_SANITIZE)
+  if(LPM_HAVE_FORTRAN)
+    set(fortran_compiler ${CMAKE_Fortran_COMPILER})
+  else()
+    set(fortran_compiler -)
+  endif()
+  if(Python3_Interpreter_FOUND)
+    set(python ${Python3_EXECUTABLE})
+  else()
+    set(python -)
+  endif()
   add_test(NAME install_consumer
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
-            ${CMAKE_C_COMPILER})
+            ${CMAKE_C_COMPILER} ${fortran_compiler} ${python})
+  set_tests_properties(install_consumer PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 endif()
 
 add_executable(unit_collisions unit_collisions.cpp)
