@@ -177,6 +177,11 @@ if(CMAKE_Fortran_COMPILER)
     $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/fortran>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/lpm/fortran>)
   target_link_libraries(lpm_fortran PUBLIC lpm)
+  # threadprivate: each thread's lpm_last_error() rewrite (Fortran subscripts) is its own
+  find_package(OpenMP COMPONENTS Fortran)
+  if(OpenMP_Fortran_FOUND)
+    target_link_libraries(lpm_fortran PRIVATE OpenMP::OpenMP_Fortran)
+  endif()
   add_library(lpm::lpm_fortran ALIAS lpm_fortran)
   install(TARGETS lpm_fortran EXPORT lpmTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(FILES ${PROJECT_BINARY_DIR}/fortran/lpm.mod DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lpm/fortran)

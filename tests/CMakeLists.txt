@@ -96,6 +96,15 @@ if(TARGET lpm_fortran)
   target_link_libraries(test_fortran PRIVATE lpm_fortran)
   target_compile_options(test_fortran PRIVATE $<$<COMPILE_LANG_AND_ID:Fortran,GNU>:-std=f2008 -Wall -Wextra -Wno-compare-reals>)
   add_test(NAME fortran_module COMMAND test_fortran)
+  # a default real where the module has no default-real form is refused at compile time, by kind
+  if(CMAKE_Fortran_COMPILER_ID STREQUAL "GNU")
+    add_test(NAME fortran_wrong_kind
+      COMMAND ${CMAKE_Fortran_COMPILER} -std=f2008 -fsyntax-only -I${PROJECT_BINARY_DIR}/fortran
+              ${CMAKE_CURRENT_SOURCE_DIR}/fortran_wrong_kind.f90)
+    set_tests_properties(fortran_wrong_kind PROPERTIES
+      PASS_REGULAR_EXPRESSION "passed REAL\\(4\\) to REAL\\(8\\)"
+      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  endif()
 endif()
 
 # The same scene from C, Fortran and Python: identical fields.

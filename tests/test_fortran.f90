@@ -1,9 +1,13 @@
 ! The Fortran module beyond the example's surface: lpm_scene_get, lpm_sim_add_parcels (weights),
 ! memory checkpoints (lpm_sim_save / lpm_sim_load: the loaded copy steps to the same bits) and
-! refusals (a short value buffer, mismatched array sizes). Exits non-zero on the first failure.
+! refusals (a short value buffer, mismatched array sizes); default kinds (a default-real literal is
+! the decimal it spells, 64-bit integers, default-real host and field arrays) and error messages
+! that name elements by Fortran subscripts (ux(3,3), not C's ux[18]). Exits non-zero on the first
+! failure.
 program test_fortran
   ! (exact real comparisons are intended: a restart must give the same bits)
-  use, intrinsic :: iso_c_binding, only: c_double, c_int8_t
+  use, intrinsic :: iso_c_binding, only: c_double, c_int8_t, c_int64_t, c_float
+  use, intrinsic :: ieee_arithmetic, only: ieee_value, ieee_quiet_nan
   use lpm
   implicit none
   type(lpm_scene_t) :: scene
@@ -11,15 +15,26 @@ program test_fortran
   character(len=32) :: text
   character(len=3) :: short
   real(c_double) :: x(3), y(3), vx(3), vy(3), w(3), particles, steps
-  real(c_double) :: a(8, 8), b(8, 8)
+  real(c_double) :: a(8, 8), b(8, 8), nan
+  real(c_float) :: af(8, 8), bf(8, 8)
+  real(c_double) :: line(64)
   integer(c_int8_t), allocatable :: bytes(:)
+  character(len=:), allocatable :: message
 
   call check(lpm_scene_create(scene), "scene_create")
   call check(lpm_scene_set(scene, "lattice.nx", 8), "nx")
-  call check(lpm_scene_set(scene, "lattice.ny", 8), "ny")
-  call check(lpm_scene_set(scene, "lattice.dx", 0.1_c_double), "dx")
+  call check(lpm_scene_set(scene, "lattice.ny", 8_c_int64_t), "ny as a 64-bit integer")
+  call check(lpm_scene_set(scene, "lattice.dx", 0.1), "dx as a default real")
   call check(lpm_scene_set(scene, "lattice.dy", 0.1_c_double), "dy")
   call check(lpm_scene_set(scene, "time.dt", 0.01_c_double), "dt")
+  call check(lpm_scene_set(scene, "particle.diameter", 1.0e-3), "diameter as a default real")
+  ! a default-real literal means the decimal it spells: the double 0.1, not the float's 0.100000001
+  call expect_text(scene, "lattice.dx", "0.10000000000000001")
+  call expect_text(scene, "lattice.dy", "0.10000000000000001")
+  call expect_text(scene, "particle.diameter", "0.001")
+  call expect_text(scene, "lattice.ny", "8")
+  call check(lpm_scene_set(scene, "particle.diameter", 0.3), "0.3 as a default real")
+  call expect_text(scene, "particle.diameter", "0.29999999999999999")
   call check(lpm_scene_set(scene, "particle.diameter", 1.0e-3_c_double), "diameter")
   call check(lpm_scene_set(scene, "particle.density", 2500.0_c_double), "density")
   call check(lpm_scene_set(scene, "drag", "stokes"), "drag")
@@ -65,8 +80,55 @@ program test_fortran
   call check(lpm_sim_get_field(copy, "count", b), "count b")
   if (any(a /= b)) call die("restarted copy's counts differ")
   call lpm_sim_destroy(copy)
+
+  ! default-real host and field arrays: converted to and from real(c_double)
+  af = 0.25
+  bf = -0.5
+  af(2, 1) = 0.1
+  call check(lpm_sim_set_fluid_velocity(sim, af, bf), "fluid velocity from default reals")
+  call check(lpm_sim_get_field(sim, "fluid_velocity_x", a), "fluid_velocity_x")
+  if (a(1, 1) /= 0.25_c_double .or. a(2, 1) /= real(0.1, c_double)) call die("default-real ux not passed as it is")
+  bf = 0
+  call check(lpm_sim_get_field(sim, "fluid_velocity_y", bf), "fluid_velocity_y into default reals")
+  if (any(bf /= -0.5)) call die("fluid_velocity_y read into default reals")
+  call check(lpm_sim_set_fluid_velocity(sim, reshape(af, [64]), reshape(bf, [64])), "rank-1 default reals")
+
+  ! a refused element is named by its Fortran subscripts (C says ux[18] and cell 18)
+  nan = ieee_value(nan, ieee_quiet_nan)
+  a = 0
+  b = 0
+  a(3, 3) = nan
+  call expect_error(lpm_sim_set_fluid_velocity(sim, a, b), LPM_ERROR_INVALID_VALUE, &
+       "lpm_sim_set_fluid_velocity: fluid velocity ux(3,3) = nan is not finite", "ux(3,3) = nan")
+  a(3, 3) = 0
+  b(2, 5) = nan
+  call expect_error(lpm_sim_set_fluid_velocity(sim, a, b), LPM_ERROR_INVALID_VALUE, &
+       "lpm_sim_set_fluid_velocity: fluid velocity uy(2,5) = nan is not finite", "uy(2,5) = nan")
+  line = 0
+  line(19) = nan
+  call expect_error(lpm_sim_set_fluid_velocity(sim, line, line), LPM_ERROR_INVALID_VALUE, &
+       "lpm_sim_set_fluid_velocity: fluid velocity ux(19) = nan is not finite", "rank-1 ux(19) = nan")
+  af = 0
+  af(8, 8) = real(nan, c_float)
+  call expect_error(lpm_sim_set_fluid_velocity(sim, af, af), LPM_ERROR_INVALID_VALUE, &
+       "lpm_sim_set_fluid_velocity: fluid velocity ux(8,8) = nan is not finite", "default-real ux(8,8) = nan")
+  call expect_error(lpm_sim_set_field(sim, "solid", b), LPM_ERROR_INVALID_VALUE, &
+       "lpm_sim_set_field: field 'solid': value nan at values(2,5) is not finite", "solid(2,5) = nan")
+  b(2, 5) = 0
+  b(4, 1) = 2
+  call expect_error(lpm_sim_set_field(sim, "solid", b), LPM_ERROR_INVALID_VALUE, &
+       "lpm_sim_set_field: field 'solid' takes 0 or 1, got 2 at values(4,1)", "solid(4,1) = 2")
+  line = 0
+  line(64) = nan
+  call expect_error(lpm_sim_set_field(sim, "fluid_velocity_y", line), LPM_ERROR_INVALID_VALUE, &
+       "lpm_sim_set_field: field 'fluid_velocity_y': value nan at values(64) is not finite", "rank-1 values(64)")
+  ! a later failure with no index is C's own message, not the last rewrite
+  if (lpm_sim_get_field(sim, "no_such_field", a) == LPM_OK) call die("an unknown field must be refused")
+  message = lpm_last_error()
+  if (index(message, "values(") /= 0 .or. index(message, "no_such_field") == 0) &
+       call die("stale Fortran message after another failure: " // message)
   call lpm_sim_destroy(sim)
-  deallocate(bytes)  ! a main program's allocatables live to its end: valgrind would call it lost
+  deallocate(bytes, message)  ! a main program's allocatables live to its end: valgrind would call it lost
   print *, "test_fortran: all checks passed"
 
 contains
@@ -76,6 +138,23 @@ contains
     character(len=*), intent(in) :: what
     if (status /= LPM_OK) call die(what // ": " // lpm_status_name(status) // ": " // lpm_last_error())
   end subroutine check
+
+  !> The status and the whole of lpm_last_error() of a call expected to fail.
+  subroutine expect_error(status, expected_status, expected, what)
+    integer, intent(in) :: status, expected_status
+    character(len=*), intent(in) :: expected, what
+    if (status /= expected_status) call die(what // ": status " // lpm_status_name(status))
+    if (lpm_last_error() /= expected) call die(what // ": lpm_last_error() = '" // lpm_last_error() // &
+         "', expected '" // expected // "'")
+  end subroutine expect_error
+
+  subroutine expect_text(scene, name, expected)
+    type(lpm_scene_t), intent(in) :: scene
+    character(len=*), intent(in) :: name, expected
+    character(len=32) :: value
+    call check(lpm_scene_get(scene, name, value), "scene_get " // name)
+    if (value /= expected) call die(name // " = '" // trim(value) // "', expected '" // expected // "'")
+  end subroutine expect_text
 
   subroutine die(message)
     character(len=*), intent(in) :: message

@@ -5,9 +5,20 @@
 !> lpm_last_error() tells why a call failed). Field access COPIES into a caller array: fields are
 !> computed from the library's internal state and a caller array can be any contiguous
 !> real(c_double) array of nx*ny elements, e.g. count(nx, ny) (element (i, j) is cell i-1, j-1).
+!>
+!> Kinds: lpm_scene_set takes default (c_float) reals as the decimal number they spell (0.1 means
+!> 0.1, not the float's 0.100000001490116) and 32- or 64-bit integers; the host-field and field
+!> generics take real(c_float) arrays too (converted to and from c_double). Elsewhere a default
+!> real or integer of the wrong kind is refused at compile time, the compiler naming both kinds.
+!>
+!> Errors: when lpm_sim_set_fluid_velocity or lpm_sim_set_field refuses an element, lpm_last_error()
+!> names it by the array's 1-based Fortran subscripts, ux(3,3) or values(3,3), where C says ux[18]
+!> or cell 18.
 module lpm
   use, intrinsic :: iso_c_binding, only: c_ptr, c_null_ptr, c_associated, c_int, c_size_t, c_double, &
-                                         c_char, c_null_char, c_f_pointer, c_int8_t, c_loc
+                                         c_char, c_null_char, c_f_pointer, c_int8_t, c_loc, c_float, &
+                                         c_int32_t, c_int64_t
+  use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
   implicit none
   private
 
@@ -34,21 +45,31 @@ module lpm
             lpm_sim_set_fluid_velocity, lpm_sim_set_field, lpm_sim_step, lpm_sim_get_field, &
             lpm_sim_get_real, lpm_sim_save, lpm_sim_load, lpm_sim_save_file, lpm_sim_load_file
 
-  !> lpm_scene_set(scene, name, value): value as text, or as a real / integer number.
+  !> lpm_scene_set(scene, name, value): value as text, or as a real (c_double or default c_float)
+  !> or integer (32- or 64-bit) number.
   interface lpm_scene_set
-     module procedure scene_set_text, scene_set_real, scene_set_integer
+     module procedure scene_set_text, scene_set_real, scene_set_float, scene_set_integer, scene_set_int64
   end interface lpm_scene_set
 
-  !> Host fields and readable fields, for rank-1 and rank-2 arrays.
+  !> Host fields and readable fields, for rank-1 and rank-2 arrays of real(c_double) or
+  !> real(c_float) (default real).
   interface lpm_sim_set_fluid_velocity
-     module procedure set_fluid_velocity_1, set_fluid_velocity_2
+     module procedure set_fluid_velocity_1, set_fluid_velocity_2, set_fluid_velocity_1f, set_fluid_velocity_2f
   end interface lpm_sim_set_fluid_velocity
   interface lpm_sim_set_field
-     module procedure set_field_1, set_field_2
+     module procedure set_field_1, set_field_2, set_field_1f, set_field_2f
   end interface lpm_sim_set_field
   interface lpm_sim_get_field
-     module procedure get_field_1, get_field_2
+     module procedure get_field_1, get_field_2, get_field_1f, get_field_2f
   end interface lpm_sim_get_field
+
+  ! The last C message a wrapper rewrote in Fortran subscripts, and the rewrite: lpm_last_error()
+  ! gives the rewrite while C's (per-thread) last error is still that message. Fixed length, no
+  ! allocation; with OpenMP (threadprivate) each thread has its own pair, without it a thread
+  ! failing at the same time as another may get C's own wording.
+  integer, parameter :: message_length = 1024
+  character(len=message_length), save :: rewritten_from = "", rewritten_to = ""
+  !$omp threadprivate(rewritten_from, rewritten_to)
 
   interface
      function c_version_string() bind(C, name="lpm_version_string") result(text)
@@ -235,11 +256,97 @@ contains
     text = f_string(c_status_name(int(status, c_int)))
   end function lpm_status_name
 
-  !> The message of the last failing call on this thread.
+  !> The message of the last failing call on this thread (element indices as Fortran subscripts
+  !> where the failing call was a Fortran wrapper's).
   function lpm_last_error() result(text)
     character(len=:), allocatable :: text
     text = f_string(c_last_error())
+    if (len(text) > 0 .and. len(text) < message_length) then
+       if (text == rewritten_from) text = trim(rewritten_to)
+    end if
   end function lpm_last_error
+
+  !> n >= 0 in decimal digits (no formatted I/O).
+  pure function decimal(n) result(text)
+    integer(c_int64_t), intent(in) :: n
+    character(len=:), allocatable :: text
+    integer(c_int64_t) :: rest
+    text = ""
+    rest = n
+    do
+       text = achar(iachar("0") + int(mod(rest, 10_c_int64_t))) // text
+       rest = rest / 10
+       if (rest == 0) exit
+    end do
+  end function decimal
+
+  !> The 1-based subscripts of 0-based element k of an array of extents dims: "(3,3)".
+  pure function subscripts(k, dims) result(text)
+    integer(c_int64_t), intent(in) :: k
+    integer, intent(in) :: dims(:)
+    character(len=:), allocatable :: text
+    integer(c_int64_t) :: rest
+    integer :: d
+    rest = k
+    text = "("
+    do d = 1, size(dims)
+       if (d < size(dims)) then
+          text = text // decimal(mod(rest, int(dims(d), c_int64_t)) + 1) // ","
+          rest = rest / dims(d)
+       else
+          text = text // decimal(rest + 1) // ")"
+       end if
+    end do
+  end function subscripts
+
+  !> After a failed call that passed arrays of extents dims: when C's message names an element as
+  !> `marker` followed by its 0-based index and `closing` ("fluid velocity ux[" 18 "]"), keeps the
+  !> message with those replaced by `name` and the subscripts ("fluid velocity ux" "(3,3)") for
+  !> lpm_last_error(). C's own message is not touched.
+  subroutine rewrite_index(marker, closing, name, dims)
+    character(len=*), intent(in) :: marker, closing, name
+    integer, intent(in) :: dims(:)
+    character(len=:), allocatable :: message
+    integer :: start, finish
+    integer(c_int64_t) :: k
+    message = f_string(c_last_error())
+    if (len(message) == 0 .or. len(message) >= message_length) return
+    start = index(message, marker)
+    if (start == 0) return
+    finish = start + len(marker)
+    k = 0
+    do while (finish <= len(message))
+       if (message(finish:finish) < "0" .or. message(finish:finish) > "9") exit
+       k = 10 * k + (iachar(message(finish:finish)) - iachar("0"))
+       finish = finish + 1
+    end do
+    if (finish == start + len(marker)) return  ! no digits: not an index
+    if (len(closing) > 0) then
+       if (message(finish:min(len(message), finish + len(closing) - 1)) /= closing) return
+       finish = finish + len(closing)
+    end if
+    rewritten_from = message
+    rewritten_to = message(1:start - 1) // name // subscripts(k, dims) // message(finish:)
+  end subroutine rewrite_index
+
+  !> A default real as the double its shortest decimal spelling means: 0.1 gives 0.1_c_double,
+  !> not the float's exact 0.100000001490116 (what real(0.1, c_double) gives).
+  function decimal_double(value) result(double)
+    real(c_float), intent(in) :: value
+    real(c_double) :: double
+    character(len=40) :: form, text
+    real(c_float) :: back
+    integer :: digits
+    double = real(value, c_double)
+    if (.not. ieee_is_finite(value)) return  ! the library refuses it with its own message
+    do digits = 1, 9  ! 9 significant digits always read back as the same float
+       form = "(es" // decimal(int(digits + 10, c_int64_t)) // "." // decimal(int(digits - 1, c_int64_t)) // ")"
+       write(text, form) value
+       read(text, *) back
+       if (transfer(back, 0_c_int32_t) == transfer(value, 0_c_int32_t)) exit
+    end do
+    read(text, *) double
+  end function decimal_double
 
   integer function lpm_scene_create(scene) result(status)
     type(lpm_scene_t), intent(out) :: scene
@@ -265,12 +372,26 @@ contains
     status = c_scene_set_real(scene%handle, c_string(name), value)
   end function scene_set_real
 
+  integer function scene_set_float(scene, name, value) result(status)
+    type(lpm_scene_t), intent(in) :: scene
+    character(len=*), intent(in) :: name
+    real(c_float), intent(in) :: value
+    status = c_scene_set_real(scene%handle, c_string(name), decimal_double(value))
+  end function scene_set_float
+
   integer function scene_set_integer(scene, name, value) result(status)
     type(lpm_scene_t), intent(in) :: scene
     character(len=*), intent(in) :: name
-    integer, intent(in) :: value
+    integer(c_int32_t), intent(in) :: value
     status = c_scene_set_real(scene%handle, c_string(name), real(value, c_double))
   end function scene_set_integer
+
+  integer function scene_set_int64(scene, name, value) result(status)
+    type(lpm_scene_t), intent(in) :: scene
+    character(len=*), intent(in) :: name
+    integer(c_int64_t), intent(in) :: value
+    status = c_scene_set_real(scene%handle, c_string(name), real(value, c_double))
+  end function scene_set_int64
 
   !> Reads one parameter as text into value (blank-padded); LPM_ERROR_SIZE_MISMATCH when value is
   !> too short for it (value unchanged).
@@ -338,6 +459,7 @@ contains
        return
     end if
     status = c_sim_set_fluid_velocity(sim%handle, int(size(ux), c_size_t), ux, uy, c_null_ptr)
+    if (status /= LPM_OK) call rewrite_fluid_velocity(shape(ux))
   end function set_fluid_velocity_1
 
   integer function set_fluid_velocity_2(sim, ux, uy) result(status)
@@ -348,13 +470,42 @@ contains
        return
     end if
     status = c_sim_set_fluid_velocity(sim%handle, int(size(ux), c_size_t), ux, uy, c_null_ptr)
+    if (status /= LPM_OK) call rewrite_fluid_velocity(shape(ux))
   end function set_fluid_velocity_2
+
+  !> C says "fluid velocity ux[18] = ..."; Fortran "fluid velocity ux(3,3) = ...".
+  subroutine rewrite_fluid_velocity(dims)
+    integer, intent(in) :: dims(:)
+    call rewrite_index("fluid velocity ux[", "]", "fluid velocity ux", dims)
+    call rewrite_index("fluid velocity uy[", "]", "fluid velocity uy", dims)
+  end subroutine rewrite_fluid_velocity
+
+  integer function set_fluid_velocity_1f(sim, ux, uy) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    real(c_float), intent(in), contiguous :: ux(:), uy(:)
+    if (size(uy) /= size(ux)) then
+       status = LPM_ERROR_SIZE_MISMATCH
+       return
+    end if
+    status = set_fluid_velocity_1(sim, real(ux, c_double), real(uy, c_double))
+  end function set_fluid_velocity_1f
+
+  integer function set_fluid_velocity_2f(sim, ux, uy) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    real(c_float), intent(in), contiguous :: ux(:, :), uy(:, :)
+    if (size(uy) /= size(ux)) then
+       status = LPM_ERROR_SIZE_MISMATCH
+       return
+    end if
+    status = set_fluid_velocity_2(sim, real(ux, c_double), real(uy, c_double))
+  end function set_fluid_velocity_2f
 
   integer function set_field_1(sim, field, values) result(status)
     type(lpm_sim_t), intent(in) :: sim
     character(len=*), intent(in) :: field
     real(c_double), intent(in), contiguous :: values(:)
     status = c_sim_set_field(sim%handle, c_string(field), int(size(values), c_size_t), values)
+    if (status /= LPM_OK) call rewrite_index(" at cell ", "", " at values", shape(values))
   end function set_field_1
 
   integer function set_field_2(sim, field, values) result(status)
@@ -362,7 +513,22 @@ contains
     character(len=*), intent(in) :: field
     real(c_double), intent(in), contiguous :: values(:, :)
     status = c_sim_set_field(sim%handle, c_string(field), int(size(values), c_size_t), values)
+    if (status /= LPM_OK) call rewrite_index(" at cell ", "", " at values", shape(values))
   end function set_field_2
+
+  integer function set_field_1f(sim, field, values) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    character(len=*), intent(in) :: field
+    real(c_float), intent(in), contiguous :: values(:)
+    status = set_field_1(sim, field, real(values, c_double))
+  end function set_field_1f
+
+  integer function set_field_2f(sim, field, values) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    character(len=*), intent(in) :: field
+    real(c_float), intent(in), contiguous :: values(:, :)
+    status = set_field_2(sim, field, real(values, c_double))
+  end function set_field_2f
 
   integer function lpm_sim_step(sim, nsteps) result(status)
     type(lpm_sim_t), intent(in) :: sim
@@ -384,6 +550,27 @@ contains
     real(c_double), intent(inout), contiguous :: values(:, :)
     status = c_sim_get_field(sim%handle, c_string(field), int(size(values), c_size_t), values)
   end function get_field_2
+
+  !> Into default-real arrays: each value rounded to real(c_float); unchanged when the call fails.
+  integer function get_field_1f(sim, field, values) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    character(len=*), intent(in) :: field
+    real(c_float), intent(inout), contiguous :: values(:)
+    real(c_double), allocatable :: double(:)
+    allocate(double(size(values)))
+    status = get_field_1(sim, field, double)
+    if (status == LPM_OK) values = real(double, c_float)
+  end function get_field_1f
+
+  integer function get_field_2f(sim, field, values) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    character(len=*), intent(in) :: field
+    real(c_float), intent(inout), contiguous :: values(:, :)
+    real(c_double), allocatable :: double(:, :)
+    allocate(double(size(values, 1), size(values, 2)))
+    status = get_field_2(sim, field, double)
+    if (status == LPM_OK) values = real(double, c_float)
+  end function get_field_2f
 
   integer function lpm_sim_get_real(sim, name, value) result(status)
     type(lpm_sim_t), intent(in) :: sim
