@@ -64,9 +64,9 @@ module lpm
   end interface lpm_sim_get_field
 
   ! The last C message a wrapper rewrote in Fortran subscripts, and the rewrite: lpm_last_error()
-  ! gives the rewrite while C's (per-thread) last error is still that message. Fixed length, no
-  ! allocation; with OpenMP (threadprivate) each thread has its own pair, without it a thread
-  ! failing at the same time as another may get C's own wording.
+  ! gives the rewrite while C's (per-thread) last error is still that message. Fixed length (never
+  ! reallocated); compiled with OpenMP (threadprivate) each thread has its own pair, as in C;
+  ! without OpenMP a thread failing at the same time as another may get C's own wording.
   integer, parameter :: message_length = 1024
   character(len=message_length), save :: rewritten_from = "", rewritten_to = ""
   !$omp threadprivate(rewritten_from, rewritten_to)
@@ -309,6 +309,7 @@ contains
     character(len=:), allocatable :: message
     integer :: start, finish
     integer(c_int64_t) :: k
+    if (size(dims) == 0 .or. any(dims <= 0)) return
     message = f_string(c_last_error())
     if (len(message) == 0 .or. len(message) >= message_length) return
     start = index(message, marker)
@@ -340,8 +341,11 @@ contains
     double = real(value, c_double)
     if (.not. ieee_is_finite(value)) return  ! the library refuses it with its own message
     do digits = 1, 9  ! 9 significant digits always read back as the same float
-       form = "(es" // decimal(int(digits + 10, c_int64_t)) // "." // decimal(int(digits - 1, c_int64_t)) // ")"
-       write(text, form) value
+       ! NUL-terminated within form: libgfortran strndup()s a format, which ASan's strict string
+       ! checks read to the first NUL (past the end of a blank-padded variable)
+       form = "(es" // decimal(int(digits + 10, c_int64_t)) // "." // decimal(int(digits - 1, c_int64_t)) &
+            // ")" // c_null_char
+       write(text, form(1:index(form, c_null_char) - 1)) value
        read(text, *) back
        if (transfer(back, 0_c_int32_t) == transfer(value, 0_c_int32_t)) exit
     end do
