@@ -98,9 +98,39 @@ foreach(target lpm lpm_static)
   target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(${target} PRIVATE Threads::Threads $<$<BOOL:${OpenMP_CXX_FOUND}>:OpenMP::OpenMP_CXX>)
+  # OpenMP::OpenMP_CXX only in the build tree: a static library's private dependencies go into its
+  # exported interface, and an installed consumer (a C host, say) has no such target.
+  target_link_libraries(${target} PRIVATE Threads::Threads
+    $<$<BOOL:${OpenMP_CXX_FOUND}>:$<BUILD_INTERFACE:OpenMP::OpenMP_CXX>>)
 endforeach()
+
+# OpenMP's runtime as a static host must link it: plain names (-lgomp) where the compiler finds the
+# library by itself (so a compiler upgrade does not break the installed files), else full paths.
+# LPM_OPENMP_LINK for the CMake package, LPM_PC_OPENMP for pkg-config's Libs.private.
+set(LPM_OPENMP_LINK "")
+set(LPM_PC_OPENMP "")
+if(OpenMP_CXX_FOUND)
+  foreach(name IN LISTS OpenMP_CXX_LIB_NAMES)
+    set(path "${OpenMP_${name}_LIBRARY}")
+    get_filename_component(dir "${path}" DIRECTORY)
+    if(dir IN_LIST CMAKE_CXX_IMPLICIT_LINK_DIRECTORIES)
+      list(APPEND LPM_OPENMP_LINK ${name})
+      string(APPEND LPM_PC_OPENMP " -l${name}")
+    else()
+      list(APPEND LPM_OPENMP_LINK "${path}")
+      string(APPEND LPM_PC_OPENMP " -L${dir} -l${name}")
+    endif()
+  endforeach()
+  if(NOT OpenMP_CXX_LIB_NAMES)  # a compiler whose flag alone brings the runtime
+    separate_arguments(flags NATIVE_COMMAND "${OpenMP_CXX_FLAGS}")
+    list(APPEND LPM_OPENMP_LINK ${flags})
+    string(APPEND LPM_PC_OPENMP " ${OpenMP_CXX_FLAGS}")
+  endif()
+endif()
 target_link_libraries(lpm_static INTERFACE m stdc++)
+foreach(item IN LISTS LPM_OPENMP_LINK)
+  target_link_libraries(lpm_static INTERFACE $<INSTALL_INTERFACE:${item}>)
+endforeach()
 add_library(lpm::lpm ALIAS lpm)
 add_library(lpm::lpm_static ALIAS lpm_static)
 
@@ -134,9 +164,13 @@ check_language(Fortran)
 if(CMAKE_Fortran_COMPILER)
   enable_language(Fortran)
   add_library(lpm_fortran SHARED bindings/fortran/lpm.f90)
+  # INSTALL_RPATH: the installed module library finds liblpm.so.0 beside itself ($ORIGIN, both go
+  # to CMAKE_INSTALL_LIBDIR), so a host with only the prefix's lib in its own RUNPATH runs from any
+  # prefix without LD_LIBRARY_PATH (RUNPATH is not inherited by a library's own dependencies).
   set_target_properties(lpm_fortran PROPERTIES
     VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
-    Fortran_MODULE_DIRECTORY ${PROJECT_BINARY_DIR}/fortran)
+    Fortran_MODULE_DIRECTORY ${PROJECT_BINARY_DIR}/fortran
+    INSTALL_RPATH "$ORIGIN")
   target_compile_options(lpm_fortran PRIVATE
     $<$<COMPILE_LANG_AND_ID:Fortran,GNU>:-std=f2008 -Wall -Wextra -pedantic>
     $<$<AND:$<COMPILE_LANG_AND_ID:Fortran,GNU>,$<BOOL:${LPM_WARNINGS_AS_ERRORS}>>:-Werror>)
@@ -144,6 +178,11 @@ if(CMAKE_Fortran_COMPILER)
     $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/fortran>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/lpm/fortran>)
   target_link_libraries(lpm_fortran PUBLIC lpm)
+  # threadprivate: each thread's lpm_last_error() rewrite (Fortran subscripts) is its own
+  find_package(OpenMP COMPONENTS Fortran)
+  if(OpenMP_Fortran_FOUND)
+    target_link_libraries(lpm_fortran PRIVATE OpenMP::OpenMP_Fortran)
+  endif()
   add_library(lpm::lpm_fortran ALIAS lpm_fortran)
   install(TARGETS lpm_fortran EXPORT lpmTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(FILES ${PROJECT_BINARY_DIR}/fortran/lpm.mod DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lpm/fortran)
@@ -153,6 +192,34 @@ endif()
 # ---- Python package (installed as plain files; ctypes finds the library) ------------------
 set(LPM_PYTHON_DIR "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages" CACHE STRING "Where the Python package goes")
 install(DIRECTORY bindings/python/lpm DESTINATION ${LPM_PYTHON_DIR} FILES_MATCHING PATTERN "*.py")
+# lpm/_install.py: where the installed package finds liblpm.so.0, written at install time (when
+# `cmake --install --prefix` is known): relative to the package's own directory when both lie under
+# the prefix (the tree can be moved), else absolute.
+set(LPM_PYTHON_INSTALL_CODE [[
+  set(lpm_python_dir "@LPM_PYTHON_DIR@")
+  set(lpm_lib_dir "@CMAKE_INSTALL_LIBDIR@")
+  foreach(dir lpm_python_dir lpm_lib_dir)
+    if(NOT IS_ABSOLUTE "${${dir}}")
+      set(${dir} "${CMAKE_INSTALL_PREFIX}/${${dir}}")
+    endif()
+  endforeach()
+  if(NOT IS_ABSOLUTE "@LPM_PYTHON_DIR@" AND NOT IS_ABSOLUTE "@CMAKE_INSTALL_LIBDIR@")
+    file(RELATIVE_PATH lpm_where "${lpm_python_dir}/lpm" "${lpm_lib_dir}")
+    set(lpm_relative True)
+  else()
+    set(lpm_where "${lpm_lib_dir}")
+    set(lpm_relative False)
+  endif()
+  set(lpm_file "$ENV{DESTDIR}${lpm_python_dir}/lpm/_install.py")
+  message(STATUS "Installing: ${lpm_file}")
+  file(WRITE "${lpm_file}" "# Written by cmake --install: the directory of the installed liblpm.so.0
+LIBRARY_DIR = '${lpm_where}'
+RELATIVE_TO_PACKAGE = ${lpm_relative}
+")
+  list(APPEND CMAKE_INSTALL_MANIFEST_FILES "${lpm_file}")
+]])
+string(CONFIGURE "${LPM_PYTHON_INSTALL_CODE}" LPM_PYTHON_INSTALL_CODE @ONLY)
+install(CODE "${LPM_PYTHON_INSTALL_CODE}")
 if(EXISTS /usr/bin/python3 AND NOT Python3_EXECUTABLE)
   set(Python3_EXECUTABLE /usr/bin/python3)  # Debian's, where python3-numpy goes
 endif()

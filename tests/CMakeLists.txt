@@ -83,13 +83,25 @@ add_executable(unit_steady_state unit_steady_state.cpp)
 target_link_libraries(unit_steady_state PRIVATE lpm_objects PkgConfig::CMOCKA lpm_warnings)
 add_test(NAME unit_steady_state COMMAND unit_steady_state)
 
-# The installed library: header, shared (SONAME, only lpm_* exported) and static libraries,
-# pkg-config file and CMake package, used by an out-of-tree host. Skipped under sanitizers (the
-# consumer would need the sanitizer runtime too).
+# The installed library in a scratch non-system prefix: header, shared (SONAME, only lpm_* exported)
+# and static libraries, pkg-config file and CMake package, the Fortran module and the Python
+# package, each used by an out-of-tree host that runs with no LD_LIBRARY_PATH, PYTHONPATH or
+# LPM_LIBRARY. Skipped under sanitizers (the consumer would need the sanitizer runtime too).
 if(NOT LPM_SANITIZE)
+  if(LPM_HAVE_FORTRAN)
+    set(fortran_compiler ${CMAKE_Fortran_COMPILER})
+  else()
+    set(fortran_compiler -)
+  endif()
+  if(Python3_Interpreter_FOUND)
+    set(python ${Python3_EXECUTABLE})
+  else()
+    set(python -)
+  endif()
   add_test(NAME install_consumer
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
-            ${CMAKE_C_COMPILER})
+            ${CMAKE_C_COMPILER} ${fortran_compiler} ${python})
+  set_tests_properties(install_consumer PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 endif()
 
 add_executable(unit_collisions unit_collisions.cpp)
@@ -117,6 +129,15 @@ if(TARGET lpm_fortran)
   target_link_libraries(test_fortran PRIVATE lpm_fortran)
   target_compile_options(test_fortran PRIVATE $<$<COMPILE_LANG_AND_ID:Fortran,GNU>:-std=f2008 -Wall -Wextra -Wno-compare-reals>)
   add_test(NAME fortran_module COMMAND test_fortran)
+  # a default real where the module has no default-real form is refused at compile time, by kind
+  if(CMAKE_Fortran_COMPILER_ID STREQUAL "GNU")
+    add_test(NAME fortran_wrong_kind
+      COMMAND ${CMAKE_Fortran_COMPILER} -std=f2008 -fsyntax-only -I${PROJECT_BINARY_DIR}/fortran
+              ${CMAKE_CURRENT_SOURCE_DIR}/fortran_wrong_kind.f90)
+    set_tests_properties(fortran_wrong_kind PROPERTIES
+      PASS_REGULAR_EXPRESSION "passed REAL\\(4\\) to REAL\\(8\\)"
+      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  endif()
 endif()
 
 # The same scene from C, Fortran and Python: identical fields.
