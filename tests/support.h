@@ -95,6 +95,16 @@ static inline double *get_field(const lpm_sim *sim, const char *name) {
     return values;
 }
 
+/* The particles the cells hold: the sum of the count field (the `particles` scalar is the ledger
+ * added - out, so the conservation audit compares this sum with it). */
+static inline double cells_total(const lpm_sim *sim) {
+    double *count = get_field(sim, "count");
+    double sum = 0;
+    for (size_t c = 0; c < cell_count(sim); ++c) sum += count[c];
+    free(count);
+    return sum;
+}
+
 /* Every readable field, concatenated: a fingerprint of the state, compared bit for bit. */
 static const char *const all_fields[] = {
     "count", "volume_fraction", "velocity_x", "velocity_y", "mean_velocity_x", "mean_velocity_y",

@@ -98,7 +98,7 @@ static void test_diffusion_against_walls(void **state) {
     OK(lpm_sim_add_particles(sim, 1, &x, &y, NULL, &zero, &zero, NULL));
     for (int step = 0; step < 30; ++step) {
         OK(lpm_sim_step(sim, 1));
-        ASSERT_NEAR(get_real(sim, "particles") + get_real(sim, "particles_out"), 1.0, 1e-12);
+        ASSERT_NEAR(cells_total(sim) + get_real(sim, "particles_out"), 1.0, 1e-12);
     }
     assert_true(get_real(sim, "particles_out_xhi") > 0 && get_real(sim, "particles_out_xlo") == 0);
     lpm_sim_destroy(sim);

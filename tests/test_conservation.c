@@ -53,7 +53,7 @@ static double run_audit(lpm_sim *sim, int steps, double *out_fraction) {
     for (int step = 1; step <= steps; ++step) {
         OK(lpm_sim_step(sim, 1));
         if (step % 1000 == 0) add_cloud(sim, &seed, 300, 3.0); /* sources at any time */
-        const double in = get_real(sim, "particles"), out = get_real(sim, "particles_out"),
+        const double in = cells_total(sim), out = get_real(sim, "particles_out"),
                      added = get_real(sim, "particles_added");
         const double residual = fabs(in + out - added) / added;
         if (residual > worst) worst = residual;
@@ -89,18 +89,49 @@ static void test_closed_box_loses_nothing(void **state) {
         double out_fraction = 0;
         const double worst = run_audit(sim, s == 0 ? 10000 : 2500, &out_fraction);
         assert_true(get_real(sim, "particles_out") == 0);
-        ASSERT_NEAR(get_real(sim, "particles"), get_real(sim, "particles_added"),
-                    1e-12 * get_real(sim, "particles_added"));
+        ASSERT_NEAR(cells_total(sim), get_real(sim, "particles_added"), 1e-12 * get_real(sim, "particles_added"));
+        assert_true(get_real(sim, "particles") == get_real(sim, "particles_added"));
         print_message("%s/%s/%s/%s: nothing lost, worst residual %.3g\n", sides[s][0], sides[s][1],
                       sides[s][2], sides[s][3], worst);
         lpm_sim_destroy(sim);
     }
 }
 
+/* Whole particles read back whole: the `particles` scalar is a ledger (added - out), so 2000
+ * particles in a closed box read exactly 2000 after any number of steps, every stage on; the count
+ * field, a sum of fractions, agrees within round-off. */
+static void test_whole_particles_read_back_whole(void **state) {
+    (void)state;
+    lpm_scene *scene = make_scene(NX, NY, 0.1, 0.1, 0.02);
+    set_all_sides(scene, "wall");
+    set_text(scene, "collisions", "on");
+    set_text(scene, "diffusion", "on");
+    set_real(scene, "diffusion.coefficient", 1e-3);
+    set_text(scene, "drag", "schiller-naumann");
+    set_text(scene, "gravity", "on");
+    lpm_sim *sim = make_sim(scene);
+    lpm_scene_destroy(scene);
+    set_cellular_flow(sim, 1.5);
+    uint64_t seed = 11;
+    add_cloud(sim, &seed, 2000, 2.0);
+    assert_true(get_real(sim, "particles") == 2000);
+    double worst = 0;
+    for (int step = 0; step < 200; ++step) {
+        OK(lpm_sim_step(sim, 1));
+        if (get_real(sim, "particles") != 2000) fail_msg("step %d: particles = %.17g", step, get_real(sim, "particles"));
+        worst = fmax(worst, fabs(cells_total(sim) - 2000));
+    }
+    print_message("200 steps: particles = %.17g, the count field sums to 2000 within %.3g\n",
+                  get_real(sim, "particles"), worst);
+    assert_true(worst <= 64 * NX * NY * 2000 * 0x1p-52); /* a few ulp per cell */
+    lpm_sim_destroy(sim);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_open_and_wall_sides),
         cmocka_unit_test(test_closed_box_loses_nothing),
+        cmocka_unit_test(test_whole_particles_read_back_whole),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

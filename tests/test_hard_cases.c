@@ -26,7 +26,7 @@ static void assert_sane(const lpm_sim *sim, const char *what) {
 }
 
 static void assert_audit(const lpm_sim *sim, const char *what) {
-    const double in = get_real(sim, "particles"), out = get_real(sim, "particles_out"),
+    const double in = cells_total(sim), out = get_real(sim, "particles_out"),
                  added = get_real(sim, "particles_added");
     if (!(fabs(in + out - added) <= 1e-12 * added))
         fail_msg("%s: in %.17g + out %.17g != added %.17g", what, in, out, added);

@@ -83,7 +83,9 @@ static uint64_t fields_hash(const lpm_sim *sim) {
         hash = fnv1a(values, sizeof values, hash);
     }
     for (size_t k = 0; k < sizeof hashed_scalars / sizeof hashed_scalars[0]; ++k) {
-        values[0] = get_real(sim, hashed_scalars[k]);
+        /* `particles` was the sum of the count field when the hashes were recorded; it is now the
+         * ledger added - out, so the sum stands in for it (the same bits: cell order, +0 for empty) */
+        values[0] = strcmp(hashed_scalars[k], "particles") ? get_real(sim, hashed_scalars[k]) : cells_total(sim);
         hash = fnv1a(values, sizeof values[0], hash);
     }
     return hash;

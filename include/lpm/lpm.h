@@ -286,7 +286,9 @@ LPM_API lpm_status lpm_sim_get_field(const lpm_sim *sim, const char *field, size
 
 /** Reads one scalar.
  *  @param sim  the simulation
- *  @param name time, steps, particles, particles_added, particles_out (and per side
+ *  @param name time, steps, particles (in the lattice: particles_added - particles_out, kept
+ *              as a ledger, so whole particles read back whole; the count field sums to it
+ *              within round-off), particles_added, particles_out (and per side
  *              particles_out_xlo, _xhi, _ylo, _yhi), kinetic_energy, momentum_x, momentum_y,
  *              collision_work_total, drag_work_total, nx, ny or ncells
  *  @param[out] value receives the value

@@ -141,11 +141,9 @@ double get_real(const Simulation<D>& simulation, const std::string& name) {
     const Lattice<D>& lattice = simulation.lattice();
     if (name == "time") return totals.time;
     if (name == "steps") return totals.steps;
-    if (name == "particles") {  // the empty cells add +0: the occupied ones give the same sum
-        double sum = 0;
-        for (const long c : lumps.occupied) sum += lumps.count[c];
-        return sum;
-    }
+    // a ledger, not a sum over the cells' fractions: 2000 particles added to a closed box read
+    // 2000 exactly after any number of steps (the count field sums to it within round-off)
+    if (name == "particles") return std::max(totals.particles_added - totals.particles_out_total(), 0.0);
     if (name == "particles_added") return totals.particles_added;
     if (name == "particles_out") return totals.particles_out_total();
     if (name == "drag_work_total") return totals.drag_work;
