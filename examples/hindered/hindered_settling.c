@@ -146,8 +146,14 @@ static void plot_fit(const char *dir, const summary *sum, const hs_settings *s, 
         fprintf(stderr, "hindered_settling: gnuplot not found, no plot (apt-get install gnuplot-nox)\n");
         return;
     }
-    char script[1024], command[1200], words[256];
+    char script[1024], command[1200], words[256], radial[32];
     describe(s, words, sizeof words);
+    size_t r = 0;  /* the radial function's name with its '_' escaped for gnuplot's enhanced text */
+    for (const char *c = s->radial; *c && r + 3 < sizeof radial; ++c) {
+        if (*c == '_') radial[r++] = '\\', radial[r++] = '\\';
+        radial[r++] = *c;
+    }
+    radial[r] = '\0';
     snprintf(script, sizeof script, "%s/class-means.csv", dir);
     FILE *mean_file = fopen(script, "w");
     if (!mean_file) die("cannot write class-means.csv");
@@ -170,7 +176,7 @@ static void plot_fit(const char *dir, const summary *sum, const hs_settings *s, 
             "plot '%s/classes.csv' skip 1 using 5:(log($7)) with points pt 7 ps 0.35 lc rgb '#9bb7d4' title 'classes of each of %d realisations', \\\n"
             "     '%s/class-means.csv' skip 1 using 2:3 with linespoints pt 5 ps 0.9 lw 1.5 lc rgb '#20508a' title 'mean of each class', \\\n"
             "     log(%.12g) - %.12g * x with lines lw 2 lc rgb '#c03020' title sprintf('fit: n = %.3f, C = %.3f (means over realisations)')\n",
-            dir, s->restitution, s->tangential_restitution, s->friction, s->radial, words, dir,
+            dir, s->restitution, s->tangential_restitution, s->friction, radial, words, dir,
             sum->realisations, dir, sum->C_mean, sum->n_mean, sum->n_mean, sum->C_mean);
     fclose(gp);
     snprintf(command, sizeof command, "gnuplot '%s'", script);
