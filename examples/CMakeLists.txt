@@ -1,5 +1,10 @@
+# How every example and study program reads its command line (--help, usage errors: exit 2).
+add_library(program_options STATIC common/options.c)
+target_include_directories(program_options PUBLIC common)
+target_link_libraries(program_options PRIVATE lpm_warnings)
+
 add_executable(settling_cloud settling_cloud.c)
-target_link_libraries(settling_cloud PRIVATE lpm m lpm_warnings)
+target_link_libraries(settling_cloud PRIVATE lpm program_options m lpm_warnings)
 
 # The paper's hindered-settling experiment; its core is shared with the tests.
 add_library(hindered_experiment STATIC hindered/experiment.c)
@@ -9,13 +14,13 @@ add_executable(hindered_settling hindered/hindered_settling.c)
 target_link_libraries(hindered_settling PRIVATE hindered_experiment lpm_warnings)
 
 add_executable(rotating_flow rotating_flow.c)
-target_link_libraries(rotating_flow PRIVATE lpm m lpm_warnings)
+target_link_libraries(rotating_flow PRIVATE lpm program_options m lpm_warnings)
 if(LPM_HAVE_FORTRAN)
   add_executable(rotating_flow_f fortran/rotating_flow.f90)
   target_link_libraries(rotating_flow_f PRIVATE lpm_fortran)
 endif()
 
 add_executable(minimal minimal.c)
-target_link_libraries(minimal PRIVATE lpm lpm_warnings)
+target_link_libraries(minimal PRIVATE lpm program_options lpm_warnings)
 add_executable(coupling_vtk coupling_vtk.c)
-target_link_libraries(coupling_vtk PRIVATE lpm m lpm_warnings)
+target_link_libraries(coupling_vtk PRIVATE lpm program_options m lpm_warnings)

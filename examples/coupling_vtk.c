@@ -3,6 +3,8 @@
  * data (.vti, for ParaView) every k steps, and a PNG snapshot of the volume fraction at the end.
  *
  *   coupling_vtk [--steps N] [--every K] [--out DIR]      (default 400, 40, coupling-out) */
+#include "options.h"
+
 #include <lpm/lpm.h>
 
 #include <errno.h>
@@ -120,16 +122,28 @@ static void snapshot_png(const char *path, const double *phi) {
     write_png(path, rgb, NX * S, NY * S);
 }
 
+static const char usage[] =
+    "usage: coupling_vtk [--steps N] [--every K] [--out DIR]\n"
+    "\n"
+    "Particles injected at the inlet of a decaying Taylor-Green vortex array with a mean stream,\n"
+    "stepped with Schiller-Naumann drag, gravity and collisions. Writes the particle fields as VTK\n"
+    "image data (DIR/particles_NNNNN.vti, for ParaView) every K steps and after the last, and a\n"
+    "picture of the volume fraction at the end (DIR/volume_fraction.png).\n"
+    "\n"
+    "  --steps N  steps of 0.005 s (default 400)\n"
+    "  --every K  steps between two .vti files (default 40)\n"
+    "  --out DIR  where the files go, created if need be (default coupling-out)\n";
+
 int main(int argc, char **argv) {
     int steps = 400, every = 40;
     const char *dir = "coupling-out";
-    for (int a = 1; a + 1 < argc; a += 2) {
-        if (!strcmp(argv[a], "--steps")) steps = atoi(argv[a + 1]);
-        else if (!strcmp(argv[a], "--every")) every = atoi(argv[a + 1]);
-        else if (!strcmp(argv[a], "--out")) dir = argv[a + 1];
-        else { fprintf(stderr, "coupling_vtk: unknown option %s\n", argv[a]); return 2; }
+    program_options o = options_start(argc, argv, "coupling_vtk", usage);
+    for (const char *arg; (arg = options_next(&o));) {
+        if (!strcmp(arg, "--steps")) steps = (int)options_long(&o, 1, 99999);
+        else if (!strcmp(arg, "--every")) every = (int)options_long(&o, 1, 99999);
+        else if (!strcmp(arg, "--out")) dir = options_value(&o);
+        else options_unknown(&o);
     }
-    if (steps < 1 || every < 1) return 2;
     if (mkdir(dir, 0755) != 0 && errno != EEXIST) { perror(dir); return 1; }
     crc_init();
     lpm_scene *scene = NULL;

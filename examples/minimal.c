@@ -1,8 +1,16 @@
 /* The smallest complete host: create a scene and a simulation, add particles, step, read a field
  * and a scalar, destroy everything. Every status is checked. */
+#include "options.h"
+
 #include <lpm/lpm.h>
 
 #include <stdio.h>
+
+static const char usage[] =
+    "usage: minimal\n"
+    "\n"
+    "The smallest complete host of lumped: a 16 x 16 lattice, three particles, 100 steps with Stokes\n"
+    "drag and gravity; prints the particle count and the time. Takes no options, writes no file.\n";
 
 static int failed(lpm_status status, const char *what) {
     if (status == LPM_OK) return 0;
@@ -10,7 +18,9 @@ static int failed(lpm_status status, const char *what) {
     return 1;
 }
 
-int main(void) {
+int main(int argc, char **argv) {
+    program_options o = options_start(argc, argv, "minimal", usage);
+    if (options_next(&o)) options_unknown(&o);
     enum { NX = 16, NY = 16 };
     lpm_scene *scene = NULL;
     lpm_sim *sim = NULL;

@@ -5,6 +5,8 @@
  * that they agree bit for bit.
  *
  *   rotating_flow OUTPUT_FILE */
+#include "options.h"
+
 #include <lpm/lpm.h>
 
 #include <math.h>
@@ -24,11 +26,21 @@ enum { NX = 40, NY = 30, PARTICLES = 3000, STEPS = 100 };
 
 static double frac(double a) { return a - floor(a); }
 
+static const char usage[] =
+    "usage: rotating_flow OUTPUT_FILE\n"
+    "\n"
+    "3000 particles with Stokes drag and collisions in a walled box, stepped 100 times through a\n"
+    "rotating flow whose rate changes every step. Writes the count and velocity_x fields after the\n"
+    "last step to OUTPUT_FILE as raw doubles (the same as rotating_flow_f and rotating_flow.py).\n";
+
 int main(int argc, char **argv) {
-    if (argc != 2) {
-        fprintf(stderr, "usage: rotating_flow OUTPUT_FILE\n");
-        return 2;
+    program_options o = options_start(argc, argv, "rotating_flow", usage);
+    const char *output = NULL;
+    for (const char *arg; (arg = options_next(&o));) {
+        if (options_is_option(&o) || output) options_unknown(&o);
+        output = arg;
     }
+    if (!output) options_fail(&o, "no OUTPUT_FILE");
     const double dx = 0.05, xc = 1.0, yc = 0.75;
     lpm_scene *scene = NULL;
     lpm_sim *sim = NULL;
@@ -71,10 +83,10 @@ int main(int argc, char **argv) {
     static double count[NX * NY], velocity[NX * NY];
     CHECK(lpm_sim_get_field(sim, "count", NX * NY, count));
     CHECK(lpm_sim_get_field(sim, "velocity_x", NX * NY, velocity));
-    FILE *out = fopen(argv[1], "wb");
+    FILE *out = fopen(output, "wb");
     if (!out || fwrite(count, sizeof count, 1, out) != 1 || fwrite(velocity, sizeof velocity, 1, out) != 1 ||
         fclose(out) != 0) {
-        fprintf(stderr, "rotating_flow: cannot write %s\n", argv[1]);
+        fprintf(stderr, "rotating_flow: cannot write %s\n", output);
         return 1;
     }
     double particles = 0;

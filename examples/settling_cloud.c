@@ -5,6 +5,8 @@
  *
  *   settling_cloud [--steps N] [--particles N] [--seed S]
  */
+#include "options.h"
+
 #include <lpm/lpm.h>
 
 #include <math.h>
@@ -43,22 +45,26 @@ static double scalar(const lpm_sim *sim, const char *name) {
     return value;
 }
 
+static const char usage[] =
+    "usage: settling_cloud [--steps N] [--particles N] [--seed S]\n"
+    "\n"
+    "A cloud of glass beads settling through a cellular flow of water on a 100 x 100 lattice;\n"
+    "prints the conservation totals as it goes. Writes no file.\n"
+    "\n"
+    "  --steps N      steps of 0.01 s (default 3000)\n"
+    "  --particles N  beads in the cloud (default 20000)\n"
+    "  --seed S       seed of their random positions (default 1)\n";
+
 int main(int argc, char **argv) {
     int steps = 3000;
     long count = 20000;
     uint64_t seed = 1;
-    for (int a = 1; a < argc; ++a) {
-        if (!strcmp(argv[a], "--steps") && a + 1 < argc) steps = atoi(argv[++a]);
-        else if (!strcmp(argv[a], "--particles") && a + 1 < argc) count = atol(argv[++a]);
-        else if (!strcmp(argv[a], "--seed") && a + 1 < argc) seed = strtoull(argv[++a], NULL, 10);
-        else {
-            fprintf(stderr, "usage: %s [--steps N] [--particles N] [--seed S]\n", argv[0]);
-            return 2;
-        }
-    }
-    if (steps < 1 || count < 1) {
-        fprintf(stderr, "settling_cloud: --steps and --particles must be >= 1\n");
-        return 2;
+    program_options o = options_start(argc, argv, "settling_cloud", usage);
+    for (const char *arg; (arg = options_next(&o));) {
+        if (!strcmp(arg, "--steps")) steps = (int)options_long(&o, 1, 100000000);
+        else if (!strcmp(arg, "--particles")) count = options_long(&o, 1, 100000000);
+        else if (!strcmp(arg, "--seed")) seed = options_unsigned(&o);
+        else options_unknown(&o);
     }
 
     lpm_scene *scene = NULL;
