@@ -9,6 +9,15 @@
 # functions with the largest shares (inlined code counts in the function it was inlined into).
 # Instruction counts do not depend on the machine's load, unlike times.
 set -euo pipefail
+usage() { # the comment above, from "For each"
+    printf 'usage: bench/profile_step.sh [BUILD_DIR] [N] [STEPS]\n\n'
+    sed -n '/^# For each/,/^[^#]/s/^# //p' "$0"
+}
+case ${1:-} in
+    --help | -h) usage; exit 0 ;;
+    -?*) echo "profile_step: unknown option $1" >&2; usage >&2; exit 2 ;;
+esac
+[ $# -le 3 ] || { echo "profile_step: at most 3 arguments" >&2; usage >&2; exit 2; }
 build=${1:-build/default}
 n=${2:-256}
 steps=${3:-5}

@@ -10,9 +10,10 @@
  * effects that are switched off (a scene naming every disabled effect's parameters against the
  * bare scene). In the same run: the machine's memory bandwidth (STREAM triad), the bytes a step
  * must move per cell update and the fraction of that roofline reached; the paper's reference
- * experiment per realisation; and a particle tracker on the same physics. --smoke: tiny sizes,
- * one repeat, no docs (for CI). */
+ * experiment per realisation; and a particle tracker on the same physics. The report goes to FILE,
+ * or to stdout without --docs. --smoke: tiny sizes, one repeat, to stdout (for CI). */
 #include "experiment.h"
+#include "options.h"
 #include "timing.h"
 #include "tracker.h"
 
@@ -170,43 +171,70 @@ static double time_steps(lpm_sim *sim, int repeats, int steps) {
     return median(t, repeats);
 }
 
+static const char usage[] =
+    "usage: step_benchmark [--sizes N,N,N] [--repeats R] [--steps S] [--docs FILE] [--smoke]\n"
+    "       step_benchmark --case N,SET,THREADS,OCCUPANCY [--steps S]\n"
+    "\n"
+    "The step benchmark: cell updates per second for lattices of N x N cells (default 256,1024,2048),\n"
+    "occupancy 100 % and 1 %, four effect sets, 1 thread and all cores (median of R repeats, default\n"
+    "5, of S steps, default 5); memory per cell, the roofline, the reference experiment and a particle\n"
+    "tracker. Writes the report (Markdown) to FILE, or to stdout without --docs; progress on stderr.\n"
+    "To regenerate docs/performance.md, from the repository's root:\n"
+    "  step_benchmark --repeats 5 --steps 2 --docs docs/performance.md\n"
+    "\n"
+    "  --smoke  tiny sizes, one repeat, the report on stdout (for CI)\n"
+    "  --case   one case, timed once, for a profiler (bench/profile_step.sh): SET 0 advection,\n"
+    "           1 +drag+gravity, 2 +collisions, 3 +diffusion; THREADS 0 all cores; OCCUPANCY in (0, 1]\n";
+
 int main(int argc, char **argv) {
     int sizes[3] = {256, 1024, 2048}, nsizes = 3, repeats = 5, steps = 5, smoke = 0;
-    const char *docs = "docs/performance.md";
-    for (int a = 1; a < argc; ++a) {
-        if (!strcmp(argv[a], "--smoke")) { smoke = 1; continue; }
-        if (a + 1 >= argc) return 2;
-        if (!strcmp(argv[a], "--case")) {
-            int n = 0, set = 0, threads = 1;
-            double occupancy = 1;
-            if (sscanf(argv[++a], "%d,%d,%d,%lf", &n, &set, &threads, &occupancy) != 4 || n < 1 || set < 0 || set >= SETS)
-                return 2;
-            for (int b = a + 1; b + 1 < argc; ++b)
-                if (!strcmp(argv[b], "--steps")) steps = atoi(argv[b + 1]);
-            lpm_sim *sim = make(n, set, threads, occupancy);
-            printf("%d² %g %% %s, threads %d: %.4g s/step\n", n, 100 * occupancy, set_names[set], threads,
-                   time_steps(sim, 1, steps));
-            lpm_sim_destroy(sim);
-            return 0;
-        }
-        if (!strcmp(argv[a], "--repeats")) repeats = atoi(argv[++a]);
-        else if (!strcmp(argv[a], "--steps")) steps = atoi(argv[++a]);
-        else if (!strcmp(argv[a], "--docs")) docs = argv[++a];
-        else if (!strcmp(argv[a], "--sizes")) {
-            nsizes = 0;
-            for (char *tok = strtok(argv[++a], ","); tok && nsizes < 3; tok = strtok(NULL, ",")) sizes[nsizes++] = atoi(tok);
-        } else return 2;
+    const char *docs = NULL, *one_case = NULL;
+    program_options o = options_start(argc, argv, "step_benchmark", usage);
+    for (const char *arg; (arg = options_next(&o));) {
+        if (!strcmp(arg, "--smoke")) smoke = 1;
+        else if (!strcmp(arg, "--case")) one_case = options_value(&o);
+        else if (!strcmp(arg, "--repeats")) repeats = (int)options_long(&o, 1, 16);
+        else if (!strcmp(arg, "--steps")) steps = (int)options_long(&o, 1, 1000000);
+        else if (!strcmp(arg, "--docs")) docs = options_value(&o);
+        else if (!strcmp(arg, "--sizes")) {
+            char *list = (char *)options_value(&o), *end = list;
+            for (nsizes = 0; nsizes < 3 && *end;) {
+                const long n = strtol(end, &end, 10);
+                if (n < 1 || n > 65536 || (*end && *end != ',')) break;
+                sizes[nsizes++] = (int)n;
+                if (*end) ++end;
+            }
+            if (nsizes == 0 || *end) options_fail(&o, "--sizes takes 1 to 3 lattice sizes, e.g. 256,1024, not '%s'", list);
+        } else options_unknown(&o);
+    }
+    if (one_case) {
+        int n = 0, set = 0, threads = 1;
+        double occupancy = 1;
+        if (sscanf(one_case, "%d,%d,%d,%lf", &n, &set, &threads, &occupancy) != 4 || n < 1 || set < 0 || set >= SETS)
+            options_fail(&o, "--case takes N,SET,THREADS,OCCUPANCY, e.g. 256,2,1,1, not '%s'", one_case);
+        lpm_sim *sim = make(n, set, threads, occupancy);
+        printf("%d² %g %% %s, threads %d: %.4g s/step\n", n, 100 * occupancy, set_names[set], threads,
+               time_steps(sim, 1, steps));
+        lpm_sim_destroy(sim);
+        return 0;
     }
     if (smoke) { sizes[0] = 64; nsizes = 1; repeats = 1; steps = 2; }
     if (repeats > 16) repeats = 16;
     const int cores = 0; /* threads = 0: all cores */
     const double bandwidth = smoke ? 1 : triad_bandwidth();
-    FILE *md = smoke ? stdout : fopen(docs, "w");
-    if (!md) return 1;
-    fprintf(md, "# Performance\n\nGenerated by `step_benchmark --repeats %d --steps %d --sizes ...` (bench/step_benchmark.c) "
+    FILE *md = smoke || !docs ? stdout : fopen(docs, "w");
+    if (!md) {
+        perror(docs);
+        return 1;
+    }
+    char command[256];
+    int at = snprintf(command, sizeof command, "--repeats %d --steps %d --sizes ", repeats, steps);
+    for (int si = 0; si < nsizes && at > 0 && (size_t)at < sizeof command; ++si)
+        at += snprintf(command + at, sizeof command - (size_t)at, "%s%d", si ? "," : "", sizes[si]);
+    fprintf(md, "# Performance\n\nGenerated by `step_benchmark %s%s%s` (bench/step_benchmark.c) "
                 "on this project's 2-core machine; do not edit. Medians of %d repeats of %d steps, after one warm-up step; "
                 "the 1-thread and all-core runs of a row pair are interleaved repeat by repeat.\n\n",
-            repeats, steps, repeats, steps);
+            command, md != stdout ? " --docs " : "", md != stdout ? docs : "", repeats, steps);
     if (!smoke)
         fprintf(md, "Memory bandwidth (STREAM triad, best of 5, one thread): **%.2f GB/s**.\n\n", bandwidth / 1e9);
     fprintf(md, "Mcell-updates/s counts every cell of the lattice; the last column divides the time by the cells that "
@@ -340,7 +368,11 @@ int main(int argc, char **argv) {
                 "- The reference particle tracker (bench/tracker.c) on the same physics (28 900 particles, Stokes drag, "
                 "exact exponential update, no collisions): %.3f ms per step = %.3f ms per simulated second at dt = 1 s.\n",
             1e3 * reference, 1e3 * tracked, 1e3 * tracked);
-    if (!smoke) fclose(md);
-    printf("%s\n", smoke ? "smoke run done" : docs);
+    if (md != stdout) {
+        fclose(md);
+        printf("wrote %s\n", docs);
+    } else if (smoke) {
+        printf("smoke run done\n");
+    }
     return 0;
 }
