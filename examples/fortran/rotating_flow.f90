@@ -4,6 +4,7 @@
 ! scene as examples/rotating_flow.c. Usage: rotating_flow_f OUTPUT_FILE
 program rotating_flow
   use, intrinsic :: iso_c_binding, only: c_double
+  use, intrinsic :: iso_fortran_env, only: error_unit, output_unit
   use lpm
   implicit none
   integer, parameter :: nx = 40, ny = 30, particles = 3000, steps = 100
@@ -12,11 +13,21 @@ program rotating_flow
   type(lpm_sim_t) :: sim
   real(c_double) :: x(particles), y(particles), vx(particles), vy(particles)
   real(c_double) :: u(nx, ny), v(nx, ny), count(nx, ny), velocity(nx, ny), omega, total
-  character(len=1024) :: path
-  integer :: p, i, j, step, unit
+  character(len=1024) :: path, arg
+  integer :: p, i, j, step, unit, length
 
-  if (command_argument_count() /= 1) stop 'usage: rotating_flow_f OUTPUT_FILE'
-  call get_command_argument(1, path)
+  path = ''
+  do i = 1, command_argument_count()
+     call get_command_argument(i, arg, length)
+     if (arg == '--help' .or. arg == '-h') then
+        call usage(output_unit)
+        stop
+     end if
+     if (arg(1:1) == '-' .and. length > 1) call usage_error('unknown option ' // trim(arg))
+     if (len_trim(path) > 0) call usage_error('unexpected argument ' // trim(arg))
+     path = arg
+  end do
+  if (len_trim(path) == 0) call usage_error('no OUTPUT_FILE')
 
   call check(lpm_scene_create(scene), 'scene_create')
   call check(lpm_scene_set(scene, 'lattice.nx', nx), 'lattice.nx')
@@ -65,6 +76,21 @@ program rotating_flow
   call lpm_sim_destroy(sim)
 
 contains
+
+  subroutine usage(unit)
+    integer, intent(in) :: unit
+    write(unit, '(a)') 'usage: rotating_flow_f OUTPUT_FILE', '', &
+         '3000 particles with Stokes drag and collisions in a walled box, stepped 100 times through a', &
+         'rotating flow whose rate changes every step. Writes the count and velocity_x fields after the', &
+         'last step to OUTPUT_FILE as raw doubles (the same as rotating_flow and rotating_flow.py).'
+  end subroutine usage
+
+  subroutine usage_error(what)  ! what is wrong and the usage on stderr, exit status 2
+    character(len=*), intent(in) :: what
+    write(error_unit, '(a)') 'rotating_flow_f: ' // what
+    call usage(error_unit)
+    stop 2, quiet=.true.
+  end subroutine usage_error
 
   pure real(c_double) function frac(a)
     real(c_double), intent(in) :: a

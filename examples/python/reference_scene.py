@@ -79,9 +79,12 @@ def realisation(the_scene, seed):
 
 # %% Run, report and plot
 def main():
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--realisations", type=int, default=5)
+    parser = argparse.ArgumentParser(
+        description="The paper's hindered-settling experiment (the one of examples/hindered/experiment.c, the same "
+                    "random numbers): prints the fitted n of the first realisation and the mean over all of them. "
+                    "Writes no file unless --plot is given.")
+    parser.add_argument("--seed", type=int, default=1, help="seed of the first realisation (default 1)")
+    parser.add_argument("--realisations", type=int, default=5, help="how many, seeds S, S+1, ... (default 5)")
     parser.add_argument("--plot", default=None, help="PNG file for the plot (needs matplotlib)")
     args = parser.parse_args()
     with scene() as the_scene:

@@ -1,12 +1,12 @@
 """A Python host with its own fluid: the rotating-flow scene of examples/rotating_flow.c.
 
-Writes the count and velocity_x fields after the last step as raw doubles.
+3000 particles with Stokes drag and collisions in a walled box, stepped 100 times through a
+rotating flow whose rate changes every step. Writes the count and velocity_x fields after the last
+step to OUTPUT_FILE as raw doubles (the same as rotating_flow and rotating_flow_f).
 Usage: python3 rotating_flow.py OUTPUT_FILE   (LPM_LIBRARY=path/to/liblpm.so if not installed)
 """
+import argparse
 import math
-import sys
-
-import lpm
 
 NX, NY, PARTICLES, STEPS = 40, 30, 3000, 100
 DX, XC, YC = 0.05, 1.0, 0.75
@@ -17,6 +17,8 @@ def frac(a):
 
 
 def main(path):
+    import lpm  # here, so that --help works without the library
+
     scene = lpm.Scene({"lattice.nx": NX, "lattice.ny": NY, "lattice.dx": DX, "lattice.dy": DX, "time.dt": 0.02,
                        "particle.diameter": 1e-3, "particle.density": 2500, "drag": "stokes", "collisions": "on",
                        "boundary.xlo": "wall", "boundary.xhi": "wall", "boundary.ylo": "wall",
@@ -40,6 +42,7 @@ def main(path):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
-        sys.exit("usage: rotating_flow.py OUTPUT_FILE")
-    main(sys.argv[1])
+    parser = argparse.ArgumentParser(description=__doc__.split("\nUsage:")[0],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("output", metavar="OUTPUT_FILE", help="where the two fields go")
+    main(parser.parse_args().output)
