@@ -108,6 +108,28 @@ if(LPM_BUILD_EXAMPLES)
   add_test(NAME example_hindered_settling COMMAND hindered_settling --realisations 3 --no-plot --out ${CMAKE_CURRENT_BINARY_DIR}/hindered-out)
 endif()
 
+# Every example and study program: --help (usage on stdout, exit 0), an unknown option (usage on
+# stderr, exit 2), and neither writes a file. hindered_settling is not listed yet: it takes --help
+# for an option that needs a value.
+if(LPM_BUILD_EXAMPLES)
+  set(programs $<TARGET_FILE:minimal> $<TARGET_FILE:settling_cloud> $<TARGET_FILE:coupling_vtk>
+      $<TARGET_FILE:rotating_flow> $<TARGET_FILE:haff_cooling> $<TARGET_FILE:step_benchmark>
+      $<TARGET_FILE:accuracy_cost> ${PROJECT_SOURCE_DIR}/bench/profile_step.sh)
+  if(LPM_HAVE_FORTRAN)
+    list(APPEND programs $<TARGET_FILE:rotating_flow_f>)
+  endif()
+  if(Python3_Interpreter_FOUND AND NOT LPM_SANITIZE)  # an ASan library cannot load into a plain python3
+    list(APPEND programs ${PROJECT_SOURCE_DIR}/examples/python/rotating_flow.py
+         ${PROJECT_SOURCE_DIR}/examples/python/reference_scene.py)
+    set(python ${Python3_EXECUTABLE})
+  else()
+    set(python -)
+  endif()
+  add_test(NAME programs_behave COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs_behave.sh ${python} ${programs})
+  set_tests_properties(programs_behave PROPERTIES ENVIRONMENT
+    "LPM_LIBRARY=$<TARGET_FILE:lpm>;PYTHONPATH=${PROJECT_SOURCE_DIR}/bindings/python;PYTHONDONTWRITEBYTECODE=1")
+endif()
+
 # The ABI against the committed baseline (skipped without abigail-tools or debug info).
 find_program(LPM_ABIDW abidw)
 if(LPM_ABIDW AND NOT LPM_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "RelWithDebInfo")
