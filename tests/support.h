@@ -23,7 +23,15 @@
             fail_msg("%s -> %s: %s", #call, lpm_status_name(status_), lpm_last_error());        \
     } while (0)
 
-/* A call that must fail with `expected`, with a message that mentions `word`. */
+/* Whether a message names a function twice, "lpm_f: lpm_f: ..." (the entry point prefixes its
+ * name; the message behind it must not start with one again). */
+static inline int doubled_prefix(const char *message) {
+    const char *colon = strstr(message, ": ");
+    return colon && strncmp(colon + 2, "lpm_", 4) == 0;
+}
+
+/* A call that must fail with `expected`, with a message that mentions `word` and names the
+ * function once. */
 #define REFUSED(expected, word, call)                                                           \
     do {                                                                                        \
         lpm_status status_ = (call);                                                            \
@@ -32,6 +40,8 @@
                      lpm_status_name(expected), lpm_last_error());                              \
         if (strstr(lpm_last_error(), (word)) == NULL)                                           \
             fail_msg("%s: message '%s' does not mention '%s'", #call, lpm_last_error(), (word)); \
+        if (doubled_prefix(lpm_last_error()))                                                   \
+            fail_msg("%s: message '%s' names the function twice", #call, lpm_last_error());     \
     } while (0)
 
 #define ASSERT_NEAR(a, b, tolerance)                                                            \

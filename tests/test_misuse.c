@@ -70,6 +70,15 @@ static void test_null_arrays_and_names(void **state) {
     lpm_sim_destroy(sim);
 }
 
+/* The entry point names itself once: the message is exactly the function, then what is wrong. */
+static void test_message_names_the_function_once(void **state) {
+    (void)state;
+    lpm_sim *sim = small_sim();
+    assert_int_equal(lpm_sim_step(sim, -1), LPM_ERROR_INVALID_VALUE);
+    assert_string_equal(lpm_last_error(), "lpm_sim_step: nsteps must be >= 0, got -1");
+    lpm_sim_destroy(sim);
+}
+
 static void test_wrong_cell_counts(void **state) {
     (void)state;
     lpm_sim *sim = small_sim();
@@ -265,6 +274,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_null_handles),
         cmocka_unit_test(test_null_arrays_and_names),
+        cmocka_unit_test(test_message_names_the_function_once),
         cmocka_unit_test(test_wrong_cell_counts),
         cmocka_unit_test(test_non_finite_values),
         cmocka_unit_test(test_particles_outside_refused_whole),

@@ -65,7 +65,7 @@ void Simulation<D>::step_once() {
 // call parks its start in a third buffer that its later steps never write.
 template <int D>
 void Simulation<D>::step(int steps) {
-    if (steps < 0) fail(Errc::invalid_value, "lpm_sim_step: nsteps must be >= 0, got ", steps);
+    if (steps < 0) fail(Errc::invalid_value, "nsteps must be >= 0, got ", steps);
     if (steps == 0) return;
     if (steps == 1) return step_once();
     const Totals totals_at_start = buffers_.now.totals;
