@@ -174,6 +174,11 @@ class _Handle:
         self.close()
 
 
+# The integer parameters (ParamKind::Integer in src/scene/parameters.cpp, which the tests compare
+# against): Scene.get returns these as int, every other numeric parameter as float.
+_INTEGER_PARAMETERS = frozenset({"lattice.nx", "lattice.ny", "threads", "seed"})
+
+
 class Scene(_Handle):
     """What to simulate: parameters by name (see docs/parameters.md)."""
 
@@ -205,11 +210,20 @@ class Scene(_Handle):
         return self
 
     def get(self, name):
-        """The parameter's value as text ('' for an unset parameter without a default)."""
+        """The parameter's value: a number for a numeric parameter (an int for an integer one such
+        as lattice.nx, else a float), the text for a choice ('stokes', 'on'); None for a parameter
+        that was never set and has no default."""
         self._require()
         buffer = ctypes.create_string_buffer(256)
         _check(_scene_get(self._handle, _text(name), buffer, len(buffer), None))
-        return buffer.value.decode()
+        text = buffer.value.decode()
+        if not text:
+            return None
+        try:  # the library writes a number as %.17g, which float() reads back exactly
+            value = float(text)
+        except ValueError:  # a choice: its values are never numbers
+            return text
+        return int(value) if name in _INTEGER_PARAMETERS else value
 
     def load(self, path):
         """Applies a file of 'name = value' lines (all of them, or none)."""

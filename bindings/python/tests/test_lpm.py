@@ -2,6 +2,7 @@
 import array
 import math
 import os
+import re
 import tempfile
 import unittest
 
@@ -11,6 +12,10 @@ try:
     import numpy as np
 except ImportError:  # the bindings work without NumPy; some tests need it
     np = None
+
+# The parameter table, the library's source of truth (absent where only the package is installed).
+PARAMETERS_CPP = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "src", "scene",
+                              "parameters.cpp")
 
 BASE = {"lattice.nx": 12, "lattice.ny": 8, "lattice.dx": 0.1, "lattice.dy": 0.1, "time.dt": 0.05,
         "particle.diameter": 1e-3, "particle.density": 2500}
@@ -31,8 +36,8 @@ class SceneTest(unittest.TestCase):
     def test_set_and_get(self):
         with lpm.Scene(BASE, drag="stokes") as scene:
             self.assertEqual(scene.get("drag"), "stokes")
-            self.assertEqual(scene.get("lattice.nx"), "12")
-            self.assertEqual(scene.get("fluid.density"), "1000")
+            self.assertEqual(scene.get("lattice.nx"), 12)
+            self.assertEqual(scene.get("fluid.density"), 1000.0)
             scene.set("gravity", True)
             self.assertEqual(scene.get("gravity"), "on")
 
@@ -45,9 +50,48 @@ class SceneTest(unittest.TestCase):
             with self.assertRaises(lpm.LpmError) as caught:
                 scene.set("lattice.nz", 3)
             self.assertEqual(caught.exception.status, lpm.Status.ERROR_UNKNOWN_NAME)
-            self.assertEqual(scene.get("time.dt"), "0.050000000000000003")  # unchanged
+            self.assertEqual(scene.get("time.dt"), 0.05)  # unchanged
             with self.assertRaises(TypeError):
                 scene.set("time.dt", [1])
+
+    def test_get_gives_numbers_for_numeric_parameters(self):
+        with lpm.Scene(BASE, drag="stokes") as scene:
+            for name, expected in [("gravity.y", -9.81), ("time.dt", 0.05), ("fluid.density", 1000.0),
+                                   ("collision.restitution", 0.8), ("lattice.dx", 0.1)]:
+                value = scene.get(name)
+                self.assertIs(type(value), float, name)
+                self.assertEqual(value, expected, name)  # exactly: %.17g reads back as the same double
+            for name, expected in [("lattice.nx", 12), ("lattice.ny", 8), ("threads", 0), ("seed", 0)]:
+                value = scene.get(name)
+                self.assertIs(type(value), int, name)
+                self.assertEqual(value, expected, name)
+            scene.set("seed", 2 ** 53)
+            self.assertEqual(scene.get("seed"), 2 ** 53)
+            for name, expected in [("drag", "stokes"), ("gravity", "off"), ("collision.radial", "g0_a"),
+                                   ("boundary.xlo", "open")]:
+                self.assertEqual(scene.get(name), expected, name)
+            self.assertIsNone(scene.get("drag.tau"))  # never set, no default
+
+    @unittest.skipUnless(os.path.exists(PARAMETERS_CPP), "the library's source is not here")
+    def test_get_kind_matches_the_parameter_table(self):
+        with open(PARAMETERS_CPP) as f:
+            table = f.read()
+        kinds = dict((name, kind) for kind, name in re.findall(r'\b(real|integer|choice)\("([a-z_.0-9]+)"', table))
+        self.assertGreater(len(kinds), 30)
+        # choice values are never numbers: that is how get tells the kinds apart
+        for values in re.findall(r"\{([^{}]*)\}", table):
+            for value in re.findall(r'"([^"]*)"', values):
+                with self.assertRaises(ValueError, msg=value):
+                    float(value)
+        with lpm.Scene(BASE) as scene:
+            for name, kind in kinds.items():
+                value = scene.get(name)
+                if kind == "integer":
+                    self.assertIs(type(value), int, name)
+                elif kind == "real":
+                    self.assertIn(type(value), (float, type(None)), name)
+                else:
+                    self.assertIs(type(value), str, name)
 
     def test_load_file(self):
         with tempfile.NamedTemporaryFile("w", suffix=".scene", delete=False) as f:
