@@ -106,9 +106,15 @@ _sim_save_file = _declare("lpm_sim_save_file", ctypes.c_int, _handle, ctypes.c_c
 _sim_load_file = _declare("lpm_sim_load_file", ctypes.c_int, ctypes.c_char_p, ctypes.POINTER(_handle))
 
 
-def _check(status):
+def _check(status, method=None):
+    """Raises LpmError for a failed call; with `method`, the message names that method instead of
+    the C function behind it ('lpm_sim_add_parcels: x[3] ...' -> 'add_particles: x[3] ...')."""
     if status != 0:
-        raise LpmError(status, _last_error().decode("utf-8", "replace"))
+        message = _last_error().decode("utf-8", "replace")
+        if method is not None:
+            function, colon, rest = message.partition(": ")
+            message = "%s: %s" % (method, rest if colon and function.startswith("lpm_") else message)
+        raise LpmError(status, message)
 
 
 def _text(value):
@@ -255,16 +261,20 @@ class Simulation(_Handle):
     # --- input ---------------------------------------------------------------------------
     def add_particles(self, x, y, vx, vy, weight=None):
         """Bins particles at (x, y) with velocities (vx, vy) into lumps; with `weight`, parcel p
-        stands for weight[p] > 0 real particles (lpm_sim_add_parcels)."""
+        stands for weight[p] > 0 real particles (lpm_sim_add_parcels). Errors name add_particles."""
         self._require()
         named = [(x, "x"), (y, "y"), (vx, "vx"), (vy, "vy")] + ([(weight, "weight")] if weight is not None else [])
-        arrays = [_Doubles(v, n) for v, n in named]
+        arrays = [_Doubles(v, "add_particles: " + n) for v, n in named]
         count = arrays[0].length
         if any(a.length != count for a in arrays):
-            raise LpmError(Status.ERROR_SIZE_MISMATCH, "x, y, vx, vy (and weight) must have the same length")
-        weights = arrays[4].pointer if weight is not None else None
-        _check(_sim_add_parcels(self._handle, count, arrays[0].pointer, arrays[1].pointer, None,
-                                arrays[2].pointer, arrays[3].pointer, None, weights))
+            raise LpmError(Status.ERROR_SIZE_MISMATCH, "add_particles: x, y, vx, vy%s must have the same length, got %s"
+                           % (" and weight" if weight is not None else "", ", ".join(str(a.length) for a in arrays)))
+        x_, y_, vx_, vy_ = (a.pointer for a in arrays[:4])
+        if weight is None:
+            status = _sim_add_particles(self._handle, count, x_, y_, None, vx_, vy_, None)
+        else:
+            status = _sim_add_parcels(self._handle, count, x_, y_, None, vx_, vy_, None, arrays[4].pointer)
+        _check(status, "add_particles")
 
     def set_fluid_velocity(self, ux, uy):
         """The fluid velocity per cell (nx*ny values each, element i + nx*j; (ny, nx) arrays)."""

@@ -134,12 +134,18 @@ class SimulationTest(unittest.TestCase):
             with self.assertRaises(lpm.LpmError) as caught:
                 sim.add_particles(x, y, vx, vy)
             self.assertEqual(caught.exception.status, lpm.Status.ERROR_OUTSIDE_LATTICE)
+            self.assertTrue(caught.exception.message.startswith("add_particles: "), caught.exception.message)
+            self.assertNotIn("lpm_sim_add_parcels", caught.exception.message)
             self.assertEqual(bytes(sim.field("count")), before)
             with self.assertRaises(lpm.LpmError) as caught:
                 sim.field("no_such_field")
             self.assertIn("no_such_field", str(caught.exception))
-            with self.assertRaises(lpm.LpmError):
+            with self.assertRaises(lpm.LpmError) as caught:
                 sim.add_particles([0.1], [0.1, 0.2], [0.0], [0.0])
+            self.assertTrue(caught.exception.message.startswith("add_particles: "), caught.exception.message)
+            with self.assertRaises(TypeError) as caught:
+                sim.add_particles(["a"], [0.1], [0.0], [0.0])
+            self.assertIn("add_particles", str(caught.exception))
 
     def test_weighted_parcels(self):
         with self.make() as sim:
@@ -150,6 +156,8 @@ class SimulationTest(unittest.TestCase):
                 sim.add_particles(x, y, vx, vy, weight=[1.0, -1.0, 1.0])
             self.assertEqual(caught.exception.status, lpm.Status.ERROR_INVALID_VALUE)
             self.assertIn("weight", caught.exception.message)
+            self.assertTrue(caught.exception.message.startswith("add_particles: "), caught.exception.message)
+            self.assertNotIn("parcels", caught.exception.message)
 
     def test_without_numpy_types(self):
         with self.make() as sim:
