@@ -11,8 +11,10 @@
 Every failing call raises lpm.LpmError carrying the status and lpm_last_error()'s message; the
 simulation or scene is unchanged after a failed call. With NumPy, float64 C-contiguous arrays
 are passed to the library without a copy, and fields are written straight into the returned
-array (or into `out=`). The shared library is found through the LPM_LIBRARY environment variable
-(a path), else as liblpm.so.0 by the system's loader.
+array (or into `out=`). NumPy arrays of one value per cell are (ny, nx), x fastest (cell (i, j)
+is element [j, i]), or flat with nx*ny values; any other shape, an (nx, ny) one included, is
+refused rather than read the wrong way round. The shared library is found through the
+LPM_LIBRARY environment variable (a path), else as liblpm.so.0 by the system's loader.
 """
 
 import array
@@ -130,11 +132,14 @@ def version():
 
 class _Doubles:
     """A read-only view of a sequence as a C double array: zero-copy for float64 C-contiguous
-    NumPy arrays (and array('d')), a copy otherwise. Keeps what it points to alive."""
+    NumPy arrays (and array('d')), a copy otherwise. Keeps what it points to alive. With `cells`
+    (a Simulation), a NumPy array must be flat or of shape (ny, nx)."""
 
-    def __init__(self, values, name):
+    def __init__(self, values, name, cells=None):
         self.keep = None
         if _np is not None and isinstance(values, _np.ndarray):
+            if cells is not None:
+                cells._require_cell_shape(values, name)
             if values.dtype == _np.float64 and values.flags["C_CONTIGUOUS"]:
                 self.keep = values  # zero-copy
             else:
@@ -258,6 +263,14 @@ class Simulation(_Handle):
         self.ny = int(self.get("ny"))
         self.ncells = self.nx * self.ny
 
+    def _require_cell_shape(self, values, name):
+        """A NumPy array of one value per cell is flat or (ny, nx): an (nx, ny) array would be read
+        the wrong way round."""
+        if values.ndim != 1 and values.shape != (self.ny, self.nx):
+            raise LpmError(Status.ERROR_SIZE_MISMATCH,
+                           "%s: expected an array of shape (ny, nx) = (%d, %d) (x fastest, C order) or a flat one "
+                           "of %d values, got shape %s" % (name, self.ny, self.nx, self.ncells, values.shape))
+
     # --- input ---------------------------------------------------------------------------
     def add_particles(self, x, y, vx, vy, weight=None):
         """Bins particles at (x, y) with velocities (vx, vy) into lumps; with `weight`, parcel p
@@ -279,15 +292,15 @@ class Simulation(_Handle):
     def set_fluid_velocity(self, ux, uy):
         """The fluid velocity per cell (nx*ny values each, element i + nx*j; (ny, nx) arrays)."""
         self._require()
-        u, w = _Doubles(ux, "ux"), _Doubles(uy, "uy")
+        u, w = _Doubles(ux, "set_fluid_velocity: ux", self), _Doubles(uy, "set_fluid_velocity: uy", self)
         if u.length != w.length:
-            raise LpmError(Status.ERROR_SIZE_MISMATCH, "ux has %d values, uy %d" % (u.length, w.length))
+            raise LpmError(Status.ERROR_SIZE_MISMATCH, "set_fluid_velocity: ux has %d values, uy %d" % (u.length, w.length))
         _check(_sim_set_fluid_velocity(self._handle, u.length, u.pointer, w.pointer, None))
 
     def set_field(self, name, values):
         """A host-given field: 'solid', 'fluid_velocity_x', 'fluid_velocity_y'."""
         self._require()
-        v = _Doubles(values, name)
+        v = _Doubles(values, "set_field: %s" % name, self)
         _check(_sim_set_field(self._handle, _text(name), v.length, v.pointer))
 
     # --- stepping ------------------------------------------------------------------------
@@ -299,13 +312,15 @@ class Simulation(_Handle):
     # --- output --------------------------------------------------------------------------
     def field(self, name, out=None):
         """A field: with NumPy an (ny, nx) float64 array written by the library in place (or
-        into `out`, any float64 C-contiguous array of nx*ny elements); else an array('d')."""
+        into `out`, a float64 C-contiguous array of shape (ny, nx) or nx*ny flat); else an
+        array('d')."""
         self._require()
         if out is None:
             out = _np.empty((self.ny, self.nx)) if _np is not None else array.array("d", bytes(8 * self.ncells))
         if _np is not None and isinstance(out, _np.ndarray):
             if out.dtype != _np.float64 or not out.flags["C_CONTIGUOUS"] or not out.flags["WRITEABLE"]:
                 raise TypeError("out must be a writeable, C-contiguous float64 array")
+            self._require_cell_shape(out, "field: out")
             _check(_sim_get_field(self._handle, _text(name), out.size, out.ctypes.data_as(_double_p)))
             return out
         address, length = out.buffer_info()

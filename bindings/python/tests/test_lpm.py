@@ -186,6 +186,32 @@ class SimulationTest(unittest.TestCase):
             with self.assertRaises(TypeError):
                 sim.field("count", out=np.zeros((sim.ny, sim.nx), dtype=np.float32))
 
+    @unittest.skipIf(np is None, "NumPy is not installed")
+    def test_numpy_cell_arrays_of_the_wrong_shape_refused(self):
+        with self.make(drag="stokes") as sim:  # 12 x 8: arrays are (ny, nx) = (8, 12)
+            sim.add_particles(*cloud())
+            before = bytes(sim.field("fluid_velocity_x"))
+            transposed = np.full((sim.nx, sim.ny), 0.1)  # (12, 8): as many values, the wrong way round
+            for call in (lambda: sim.set_fluid_velocity(transposed, np.zeros((sim.ny, sim.nx))),
+                         lambda: sim.set_fluid_velocity(np.zeros((sim.ny, sim.nx)), transposed),
+                         lambda: sim.set_field("fluid_velocity_x", transposed),
+                         lambda: sim.set_field("fluid_velocity_x", np.zeros((1, sim.ny, sim.nx))),
+                         lambda: sim.field("count", out=np.zeros((sim.nx, sim.ny)))):
+                with self.assertRaises(lpm.LpmError) as caught:
+                    call()
+                self.assertEqual(caught.exception.status, lpm.Status.ERROR_SIZE_MISMATCH)
+                self.assertIn("(8, 12)", caught.exception.message)
+                self.assertIn("(ny, nx)", caught.exception.message)
+            self.assertEqual(bytes(sim.field("fluid_velocity_x")), before)
+            # flat arrays of nx*ny values, (ny, nx) arrays in any memory order, are read as meant
+            sim.set_field("fluid_velocity_x", np.full(sim.ncells, 0.2))
+            self.assertEqual(sim.field("fluid_velocity_x")[7, 11], 0.2)
+            u = np.asfortranarray(np.arange(sim.ncells, dtype=float).reshape(sim.ny, sim.nx))
+            sim.set_fluid_velocity(u, np.zeros((sim.ny, sim.nx)))
+            self.assertEqual(sim.field("fluid_velocity_x")[2, 5], 2 * sim.nx + 5)
+            flat = np.zeros(sim.ncells)
+            self.assertIs(sim.field("count", out=flat), flat)
+
     def test_checkpoint_round_trip(self):
         with self.make(collisions="on") as sim:
             sim.add_particles(*cloud())
