@@ -18,8 +18,8 @@
  * Case 4, Richardson-Zaki: a homogeneous suspension settling with `drag = hindered`, the measured
  * mean settling velocity against v_t eps^n for several phi.
  * Time: median of R repeats, one thread, binning and stepping. The report goes to FILE (default:
- * stdout), the plots to DIR (only with --out). --smoke: every case at a tiny size, written to
- * stdout, no plots. No timing is asserted anywhere. */
+ * stdout), the plots to DIR (only with --out). --smoke: every case at a tiny size, the report on
+ * stdout. No timing is asserted anywhere. */
 #include "options.h"
 #include "timing.h"
 #include "tracker.h"
@@ -683,48 +683,126 @@ static settling richardson_zaki(double phi, int nx, int ny, double cells, uint64
 
 /* ---- the plots ------------------------------------------------------------------------------- */
 
-/* Error against time: the lumped runs by integrator, the tracker's particle counts, and a second
- * tracker series (`t2`: at a finer step, or the closed form's one step when t2 is NULL and the
- * trackers timed it). */
+/* Error against time, one panel per drag basis: every lumped run a point, its colour the lattice,
+ * its shape the integrator, filled for conservative dispersion and open for the paper's, its size
+ * the number of steps (larger: a shorter step); the runs fed a larger input sample ringed; the
+ * runs no other run of the panel beats in both time and error labelled with lattice and step.
+ * The tracker's particle counts as a line in both panels, and a second tracker series (`t2`: at a
+ * finer step, or the closed form's one step when t2 is NULL and the trackers timed it). */
 static void pareto_plot(FILE *md, const char *dir, const char *link, const char *name, const study *st, const tracked *t,
-                        int ntracked, const tracked *t2, int ntracked2, int truth, const char *ylabel) {
+                        int ntracked, const tracked *t2, int ntracked2, int truth, const char *title, const char *ylabel) {
     char data[1024], script[1024], command[1200];
     snprintf(data, sizeof data, "%s/%s.dat", dir, name);
     FILE *f = fopen(data, "w");
     if (!f) return;
-    for (int ig = 0; ig < 3; ++ig) {
-        fprintf(f, "# %s\n", INTEGRATORS[ig]);
-        for (int k = 0; k < st->count; ++k)
-            if (st->runs[k].seconds > 0 && !strcmp(st->runs[k].s.integrator, INTEGRATORS[ig]))
-                fprintf(f, "%g %g\n", st->runs[k].seconds, truth ? st->runs[k].truth : st->runs[k].coarse);
-        fprintf(f, "\n\n");
+    double lo_t = INFINITY, hi_t = 0, lo_e = INFINITY, hi_e = 0;
+    size_t large = 0; /* the larger input sample, if any run had it */
+#define RANGE(seconds, error)                                                                      \
+    do {                                                                                           \
+        if ((seconds) > 0 && (error) > 0) {                                                        \
+            lo_t = fmin(lo_t, seconds); hi_t = fmax(hi_t, seconds);                                \
+            lo_e = fmin(lo_e, error); hi_e = fmax(hi_e, error);                                    \
+        }                                                                                          \
+    } while (0)
+    fprintf(f, "# seconds error lattice steps integrator(0 euler, 1 verlet, 2 exponential) basis(0 lump, 1 quasi) "
+               "dispersion(0 paper, 1 conservative) large_sample front label\n");
+    for (int k = 0; k < st->count; ++k) {
+        const run *r = &st->runs[k];
+        const double error = truth ? r->truth : r->coarse;
+        if (r->seconds <= 0) continue;
+        int integrator = 0, front = 1;
+        while (integrator < 2 && strcmp(r->s.integrator, INTEGRATORS[integrator])) ++integrator;
+        for (int j = 0; j < st->count && front; ++j) { /* beaten in both time and error within its panel? */
+            const run *o = &st->runs[j];
+            const double other = truth ? o->truth : o->coarse;
+            front = !(j != k && o->seconds > 0 && !strcmp(o->s.basis, r->s.basis) && o->seconds <= r->seconds &&
+                      other <= error && (o->seconds < r->seconds || other < error));
+        }
+        if (r->sample != st->initial->count) large = r->sample;
+        fprintf(f, "%g %g %d %d %d %d %d %d %d \"%d^2, T/%d\"\n", r->seconds, error, r->n, r->steps, integrator,
+                strcmp(r->s.basis, "lump") != 0, strcmp(r->s.dispersion, "paper") != 0, r->sample != st->initial->count,
+                front, r->n, r->steps);
+        RANGE(r->seconds, error);
     }
-    fprintf(f, "# tracker\n");
-    for (int k = 0; k < ntracked; ++k) fprintf(f, "%g %g\n", t[k].seconds, t[k].coarse);
-    char second[160] = "";
+    fprintf(f, "\n\n# tracker, %d steps: seconds error label\n", t[0].steps);
+    for (int k = 0; k < ntracked; ++k) {
+        fprintf(f, "%g %g \"10^%d\"\n", t[k].seconds, t[k].coarse, (int)lround(log10((double)t[k].count)));
+        RANGE(t[k].seconds, t[k].coarse);
+    }
+    char second[200] = "";
     if (t2) {
         fprintf(f, "\n\n# tracker at T/%d\n", t2[0].steps);
-        for (int k = 0; k < ntracked2; ++k) fprintf(f, "%g %g\n", t2[k].seconds, t2[k].coarse);
-        snprintf(second, sizeof second, ", '' index 4 with linespoints lw 2 pt 11 title 'particle tracker, %d steps'", t2[0].steps);
+        for (int k = 0; k < ntracked2; ++k) {
+            fprintf(f, "%g %g \"10^%d\"\n", t2[k].seconds, t2[k].coarse, (int)lround(log10((double)t2[k].count)));
+            RANGE(t2[k].seconds, t2[k].coarse);
+        }
+        snprintf(second, sizeof second, "particle tracker, T/%d", t2[0].steps);
     } else if (t[0].one_step > 0) {
         fprintf(f, "\n\n# tracker, closed form in one step\n");
-        for (int k = 0; k < ntracked; ++k) fprintf(f, "%g %g\n", t[k].one_step, t[k].coarse);
-        snprintf(second, sizeof second, ", '' index 4 with linespoints lw 2 pt 11 title 'particle tracker, one exact step'");
+        for (int k = 0; k < ntracked; ++k) {
+            fprintf(f, "%g %g \"10^%d\"\n", t[k].one_step, t[k].coarse, (int)lround(log10((double)t[k].count)));
+            RANGE(t[k].one_step, t[k].coarse);
+        }
+        snprintf(second, sizeof second, "particle tracker, one exact step");
     }
+#undef RANGE
     fclose(f);
     snprintf(script, sizeof script, "%s/%s.gp", dir, name);
     f = fopen(script, "w");
     if (!f) return;
-    fprintf(f, "set terminal pngcairo size 800,560 font ',10'\nset output '%s/%s.png'\nset logscale xy\n"
-               "set format x '10^{%%L}'\nset format y '10^{%%L}'\n"
-               "set xlabel 'wall time (s)'\nset ylabel '%s'\nset grid\nset key top right\n"
-               "plot '%s' index 0 with points pt 7 title 'lumped, euler', '' index 1 with points pt 5 title 'lumped, verlet', "
-               "'' index 2 with points pt 9 title 'lumped, exponential', '' index 3 with linespoints lw 2 pt 13 title "
-               "'particle tracker, %d steps, 10^3..10^%d'%s\n",
-            dir, name, ylabel, data, t[0].steps, (int)lround(log10((double)t[ntracked - 1].count)), second);
+    /* lattices 16..256: Dark2 colours; shapes circle, square, triangle (+1: filled) */
+    fprintf(f, "set terminal pngcairo size 1600,660 font ',10'\nset output '%s/%s.png'\n"
+               "set logscale xy\nset format x '10^{%%L}'\nset format y '10^{%%L}'\nset grid\n"
+               "set xrange [%g:%g]\nset yrange [%g:%g]\n"
+               "colour(n) = n == 16 ? 0xe6ab02 : n == 32 ? 0xd95f02 : n == 64 ? 0x7570b3 : n == 128 ? 0x1b9e77 : 0xe7298a\n"
+               "shape(i, d) = (i == 0 ? 6 : i == 1 ? 4 : 8) + d\n"
+               "size(steps) = 0.5 + 0.3 * log(steps / 25.0) / log(2)\n"
+               "set multiplot title \"%s\" font ',13'\n"
+               "set tmargin at screen 0.86\nset bmargin at screen 0.10\n"
+               "set xlabel 'wall time (s), one thread'\nset ylabel '%s'\n",
+            dir, name, lo_t / 1.6, hi_t * 1.6, lo_e / 1.6, hi_e * 1.6, title, ylabel);
+    for (int panel = 0; panel < 2; ++panel) {
+        fprintf(f, "set lmargin at screen %s\nset rmargin at screen %s\nset title 'drag.basis = %s'\n",
+                panel ? "0.435" : "0.05", panel ? "0.77" : "0.385", BASES[panel]);
+        if (panel)
+            fprintf(f, "unset ylabel\nset key at screen 0.777, 0.86 left top Left reverse samplen 1 spacing 1.1 font ',9' "
+                       "box opaque\n");
+        else
+            fprintf(f, "unset key\n");
+        fprintf(f, "plot '%s' index 0 using 1:($6 == %d ? $2 : NaN):(size($4)):(shape($5, $7)):(colour($3)) "
+                   "with points ps variable pt variable lc rgb variable lw 1.5 notitle, "
+                   "'' index 0 using 1:($6 == %d && $8 > 0 ? $2 : NaN) with points pt 6 ps 3.2 lc rgb 'black' notitle, "
+                   "'' index 0 using 1:($6 == %d && $9 > 0 ? $2 : NaN):10 with labels offset char 1.2, 0.6 left font ',8' "
+                   "tc rgb '#404040' notitle, "
+                   "'' index 1 using 1:2 with linespoints lw 2 pt 13 ps 0.8 lc rgb '#303030' title 'particle tracker, T/%d', "
+                   "'' index 1 using 1:2:3 with labels offset char 0, -1 font ',8' notitle",
+                data, panel, panel, panel, t[0].steps);
+        if (second[0])
+            fprintf(f, ", '' index 2 using 1:2 with linespoints lw 2 dt 2 pt 11 ps 0.8 lc rgb '#909090' title '%s', "
+                       "'' index 2 using 1:2:3 with labels offset char 0, 1 font ',8' tc rgb '#909090' notitle", second);
+        if (panel) {
+            static const int lattices[] = {16, 32, 64, 128, 256};
+            for (int k = 0; k < 5; ++k)
+                fprintf(f, ", NaN with points pt 5 ps 1.2 lc rgb colour(%d) title 'lattice %d^2'", lattices[k], lattices[k]);
+            for (int k = 0; k < 3; ++k)
+                fprintf(f, ", NaN with points pt shape(%d, 1) ps 1.2 lc rgb 'black' title 'integrator %s'", k, INTEGRATORS[k]);
+            fprintf(f, ", NaN with points pt 7 ps 1.2 lc rgb 'black' title 'filled: dispersion conservative'"
+                       ", NaN with points pt 6 ps 1.2 lw 1.5 lc rgb 'black' title 'open: dispersion paper'");
+            static const int steps[] = {25, 200, 1600};
+            for (int k = 0; k < 3; ++k)
+                fprintf(f, ", NaN with points pt 6 ps size(%d) lc rgb 'black' title 'size: T/%d (dt = %g s)'", steps[k],
+                        steps[k], T / steps[k]);
+            if (large)
+                fprintf(f, ", NaN with points pt 6 ps 2.2 lc rgb 'black' title 'ringed: %zu particles binned (not %zu)'",
+                        large, st->initial->count);
+            fprintf(f, ", NaN with lines lc rgb 'white' title 'labelled: no run of its panel faster and closer'");
+        }
+        fprintf(f, "\n");
+    }
+    fprintf(f, "unset multiplot\n");
     fclose(f);
     snprintf(command, sizeof command, "gnuplot '%s'", script);
-    if (system(command) == 0) fprintf(md, "\n![error against time](%s/%s.png)\n", link, name);
+    if (system(command) == 0) fprintf(md, "\n![%s](%s/%s.png)\n", title, link, name);
 }
 
 static const char usage[] =
@@ -738,7 +816,7 @@ static const char usage[] =
     "from the repository's root:\n"
     "  accuracy_cost --repeats 3 --docs docs/accuracy-cost.md --out docs/img\n"
     "\n"
-    "  --smoke  every case at a tiny size, one repeat, the report on stdout, no plots (for CI)\n";
+    "  --smoke  every case at a tiny size, one repeat, the report on stdout (for CI)\n";
 
 int main(int argc, char **argv) {
     int repeats = 3, smoke = 0;
@@ -753,7 +831,7 @@ int main(int argc, char **argv) {
     }
     if (smoke) {
         repeats = 1;
-        docs = dir = NULL;
+        docs = NULL;
     }
     const size_t reference_count = smoke ? 20000 : 2000000, initial_count = smoke ? 2000 : 20000,
                  large_sample = smoke ? 20000 : 1000000;
@@ -1151,9 +1229,11 @@ int main(int argc, char **argv) {
         const size_t docs_dir = slash ? (size_t)(slash - docs + 1) : 0;
         const char *link = docs && strncmp(dir, docs, docs_dir) == 0 ? dir + docs_dir : dir;
         pareto_plot(md, dir, link, "accuracy-cost", &tg, tg_tracked, ntracked, tg_fine_tracked, nfine_tracked, 0,
-                    "L1 error of the concentration (16^2 analysis lattice)");
+                    "Case 3, Taylor-Green flow: error against cost, at T = 1 s",
+                    "L1 error of the concentration against the reference (16^2 analysis lattice)");
         pareto_plot(md, dir, link, "accuracy-cost-uniform", &un, un_tracked, ntracked, NULL, 0, 1,
-                    "uniform flow: L1 error against the exact cloud (16^2 analysis lattice)");
+                    "Case 3a, uniform stream: error against cost, at T = 1 s",
+                    "L1 error against the exact cloud (16^2 analysis lattice)");
     }
     if (md != stdout) fclose(md);
     free(un_truth);
