@@ -704,24 +704,34 @@ static void pareto_plot(FILE *md, const char *dir, const char *link, const char 
             lo_e = fmin(lo_e, error); hi_e = fmax(hi_e, error);                                    \
         }                                                                                          \
     } while (0)
+    /* the runs no other run of their panel beats in both time and error, numbered in time order
+     * (their labels alternate sides) */
+    static int front[MAX_RUNS];
+    for (int k = 0; k < st->count; ++k) {
+        const run *r = &st->runs[k];
+        const double error = truth ? r->truth : r->coarse;
+        front[k] = r->seconds > 0;
+        for (int j = 0; j < st->count && front[k]; ++j) {
+            const run *o = &st->runs[j];
+            const double other = truth ? o->truth : o->coarse;
+            front[k] = !(j != k && o->seconds > 0 && !strcmp(o->s.basis, r->s.basis) && o->seconds <= r->seconds &&
+                         other <= error && (o->seconds < r->seconds || other < error));
+        }
+    }
     fprintf(f, "# seconds error lattice steps integrator(0 euler, 1 verlet, 2 exponential) basis(0 lump, 1 quasi) "
-               "dispersion(0 paper, 1 conservative) large_sample front label\n");
+               "dispersion(0 paper, 1 conservative) large_sample front(0 no, 1 odd, 2 even in time order) label\n");
     for (int k = 0; k < st->count; ++k) {
         const run *r = &st->runs[k];
         const double error = truth ? r->truth : r->coarse;
         if (r->seconds <= 0) continue;
-        int integrator = 0, front = 1;
+        int integrator = 0, rank = 0;
         while (integrator < 2 && strcmp(r->s.integrator, INTEGRATORS[integrator])) ++integrator;
-        for (int j = 0; j < st->count && front; ++j) { /* beaten in both time and error within its panel? */
-            const run *o = &st->runs[j];
-            const double other = truth ? o->truth : o->coarse;
-            front = !(j != k && o->seconds > 0 && !strcmp(o->s.basis, r->s.basis) && o->seconds <= r->seconds &&
-                      other <= error && (o->seconds < r->seconds || other < error));
-        }
+        for (int j = 0; j < st->count; ++j)
+            rank += front[j] && !strcmp(st->runs[j].s.basis, r->s.basis) && st->runs[j].seconds < r->seconds;
         if (r->sample != st->initial->count) large = r->sample;
         fprintf(f, "%g %g %d %d %d %d %d %d %d \"%d^2, T/%d\"\n", r->seconds, error, r->n, r->steps, integrator,
                 strcmp(r->s.basis, "lump") != 0, strcmp(r->s.dispersion, "paper") != 0, r->sample != st->initial->count,
-                front, r->n, r->steps);
+                front[k] ? 1 + rank % 2 : 0, r->n, r->steps);
         RANGE(r->seconds, error);
     }
     fprintf(f, "\n\n# tracker, %d steps: seconds error label\n", t[0].steps);
@@ -772,11 +782,13 @@ static void pareto_plot(FILE *md, const char *dir, const char *link, const char 
         fprintf(f, "plot '%s' index 0 using 1:($6 == %d ? $2 : NaN):(size($4)):(shape($5, $7)):(colour($3)) "
                    "with points ps variable pt variable lc rgb variable lw 1.5 notitle, "
                    "'' index 0 using 1:($6 == %d && $8 > 0 ? $2 : NaN) with points pt 6 ps 3.2 lc rgb 'black' notitle, "
-                   "'' index 0 using 1:($6 == %d && $9 > 0 ? $2 : NaN):10 with labels offset char 1.2, 0.6 left font ',8' "
+                   "'' index 0 using 1:($6 == %d && $9 == 1 ? $2 : NaN):10 with labels offset char 1.2, 0.6 left font ',8' "
+                   "tc rgb '#404040' notitle, "
+                   "'' index 0 using 1:($6 == %d && $9 == 2 ? $2 : NaN):10 with labels offset char -1.2, -0.6 right font ',8' "
                    "tc rgb '#404040' notitle, "
                    "'' index 1 using 1:2 with linespoints lw 2 pt 13 ps 0.8 lc rgb '#303030' title 'particle tracker, T/%d', "
                    "'' index 1 using 1:2:3 with labels offset char 0, -1 font ',8' notitle",
-                data, panel, panel, panel, t[0].steps);
+                data, panel, panel, panel, panel, t[0].steps);
         if (second[0])
             fprintf(f, ", '' index 2 using 1:2 with linespoints lw 2 dt 2 pt 11 ps 0.8 lc rgb '#909090' title '%s', "
                        "'' index 2 using 1:2:3 with labels offset char 0, 1 font ',8' tc rgb '#909090' notitle", second);
