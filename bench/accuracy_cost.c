@@ -704,8 +704,8 @@ static void pareto_plot(FILE *md, const char *dir, const char *link, const char 
             lo_e = fmin(lo_e, error); hi_e = fmax(hi_e, error);                                    \
         }                                                                                          \
     } while (0)
-    /* the runs no other run of their panel beats in both time and error, numbered in time order
-     * (their labels alternate sides) */
+    /* the runs no other run of their panel beats in both time and error, the fastest of each lattice
+     * and step labelled, numbered in time order (their labels alternate sides) */
     static int front[MAX_RUNS];
     for (int k = 0; k < st->count; ++k) {
         const run *r = &st->runs[k];
@@ -718,8 +718,14 @@ static void pareto_plot(FILE *md, const char *dir, const char *link, const char 
                          other <= error && (o->seconds < r->seconds || other < error));
         }
     }
+    for (int k = 0; k < st->count; ++k) /* a faster front run of the same lattice and step: no label */
+        for (int j = 0; j < st->count && front[k]; ++j)
+            if (front[j] == 1 && j != k && !strcmp(st->runs[j].s.basis, st->runs[k].s.basis) &&
+                st->runs[j].n == st->runs[k].n && st->runs[j].steps == st->runs[k].steps &&
+                st->runs[j].seconds < st->runs[k].seconds)
+                front[k] = 2;
     fprintf(f, "# seconds error lattice steps integrator(0 euler, 1 verlet, 2 exponential) basis(0 lump, 1 quasi) "
-               "dispersion(0 paper, 1 conservative) large_sample front(0 no, 1 odd, 2 even in time order) label\n");
+               "dispersion(0 paper, 1 conservative) large_sample labelled(0 no, 1 odd, 2 even in time order) label\n");
     for (int k = 0; k < st->count; ++k) {
         const run *r = &st->runs[k];
         const double error = truth ? r->truth : r->coarse;
@@ -727,11 +733,11 @@ static void pareto_plot(FILE *md, const char *dir, const char *link, const char 
         int integrator = 0, rank = 0;
         while (integrator < 2 && strcmp(r->s.integrator, INTEGRATORS[integrator])) ++integrator;
         for (int j = 0; j < st->count; ++j)
-            rank += front[j] && !strcmp(st->runs[j].s.basis, r->s.basis) && st->runs[j].seconds < r->seconds;
+            rank += front[j] == 1 && !strcmp(st->runs[j].s.basis, r->s.basis) && st->runs[j].seconds < r->seconds;
         if (r->sample != st->initial->count) large = r->sample;
         fprintf(f, "%g %g %d %d %d %d %d %d %d \"%d^2, T/%d\"\n", r->seconds, error, r->n, r->steps, integrator,
                 strcmp(r->s.basis, "lump") != 0, strcmp(r->s.dispersion, "paper") != 0, r->sample != st->initial->count,
-                front[k] ? 1 + rank % 2 : 0, r->n, r->steps);
+                front[k] == 1 ? 1 + rank % 2 : 0, r->n, r->steps);
         RANGE(r->seconds, error);
     }
     fprintf(f, "\n\n# tracker, %d steps: seconds error label\n", t[0].steps);
