@@ -17,8 +17,10 @@
  * dt and dx from successive halvings (log2 of error ratios).
  * Case 4, Richardson-Zaki: a homogeneous suspension settling with `drag = hindered`, the measured
  * mean settling velocity against v_t eps^n for several phi.
- * Time: median of R repeats, one thread, binning and stepping. --smoke: every case at a tiny size,
- * written to stdout. No timing is asserted anywhere. */
+ * Time: median of R repeats, one thread, binning and stepping. The report goes to FILE (default:
+ * stdout), the plots to DIR (only with --out). --smoke: every case at a tiny size, the report on
+ * stdout. No timing is asserted anywhere. */
+#include "options.h"
 #include "timing.h"
 #include "tracker.h"
 
@@ -681,63 +683,174 @@ static settling richardson_zaki(double phi, int nx, int ny, double cells, uint64
 
 /* ---- the plots ------------------------------------------------------------------------------- */
 
-/* Error against time: the lumped runs by integrator, the tracker's particle counts, and a second
- * tracker series (`t2`: at a finer step, or the closed form's one step when t2 is NULL and the
- * trackers timed it). */
-static void pareto_plot(FILE *md, const char *dir, const char *name, const study *st, const tracked *t, int ntracked,
-                        const tracked *t2, int ntracked2, int truth, const char *ylabel) {
+/* Error against time, one panel per drag basis: every lumped run a point, its colour the lattice,
+ * its shape the integrator, filled for conservative dispersion and open for the paper's, its size
+ * the number of steps (larger: a shorter step); the runs fed a larger input sample ringed; the
+ * runs no other run of the panel beats in both time and error labelled with lattice and step.
+ * The tracker's particle counts as a line in both panels, and a second tracker series (`t2`: at a
+ * finer step, or the closed form's one step when t2 is NULL and the trackers timed it). */
+static void pareto_plot(FILE *md, const char *dir, const char *link, const char *name, const study *st, const tracked *t,
+                        int ntracked, const tracked *t2, int ntracked2, int truth, const char *title, const char *ylabel) {
     char data[1024], script[1024], command[1200];
     snprintf(data, sizeof data, "%s/%s.dat", dir, name);
     FILE *f = fopen(data, "w");
     if (!f) return;
-    for (int ig = 0; ig < 3; ++ig) {
-        fprintf(f, "# %s\n", INTEGRATORS[ig]);
-        for (int k = 0; k < st->count; ++k)
-            if (st->runs[k].seconds > 0 && !strcmp(st->runs[k].s.integrator, INTEGRATORS[ig]))
-                fprintf(f, "%g %g\n", st->runs[k].seconds, truth ? st->runs[k].truth : st->runs[k].coarse);
-        fprintf(f, "\n\n");
+    double lo_t = INFINITY, hi_t = 0, lo_e = INFINITY, hi_e = 0;
+    size_t large = 0; /* the larger input sample, if any run had it */
+#define RANGE(seconds, error)                                                                      \
+    do {                                                                                           \
+        if ((seconds) > 0 && (error) > 0) {                                                        \
+            lo_t = fmin(lo_t, seconds); hi_t = fmax(hi_t, seconds);                                \
+            lo_e = fmin(lo_e, error); hi_e = fmax(hi_e, error);                                    \
+        }                                                                                          \
+    } while (0)
+    /* the runs no other run of their panel beats in both time and error, the fastest of each lattice
+     * and step labelled, numbered in time order (their labels alternate sides) */
+    static int front[MAX_RUNS];
+    for (int k = 0; k < st->count; ++k) {
+        const run *r = &st->runs[k];
+        const double error = truth ? r->truth : r->coarse;
+        front[k] = r->seconds > 0;
+        for (int j = 0; j < st->count && front[k]; ++j) {
+            const run *o = &st->runs[j];
+            const double other = truth ? o->truth : o->coarse;
+            front[k] = !(j != k && o->seconds > 0 && !strcmp(o->s.basis, r->s.basis) && o->seconds <= r->seconds &&
+                         other <= error && (o->seconds < r->seconds || other < error));
+        }
     }
-    fprintf(f, "# tracker\n");
-    for (int k = 0; k < ntracked; ++k) fprintf(f, "%g %g\n", t[k].seconds, t[k].coarse);
-    char second[160] = "";
+    for (int k = 0; k < st->count; ++k) /* a faster front run of the same lattice and step: no label */
+        for (int j = 0; j < st->count && front[k]; ++j)
+            if (front[j] == 1 && j != k && !strcmp(st->runs[j].s.basis, st->runs[k].s.basis) &&
+                st->runs[j].n == st->runs[k].n && st->runs[j].steps == st->runs[k].steps &&
+                st->runs[j].seconds < st->runs[k].seconds)
+                front[k] = 2;
+    fprintf(f, "# seconds error lattice steps integrator(0 euler, 1 verlet, 2 exponential) basis(0 lump, 1 quasi) "
+               "dispersion(0 paper, 1 conservative) large_sample labelled(0 no, 1 odd, 2 even in time order) label\n");
+    for (int k = 0; k < st->count; ++k) {
+        const run *r = &st->runs[k];
+        const double error = truth ? r->truth : r->coarse;
+        if (r->seconds <= 0) continue;
+        int integrator = 0, rank = 0;
+        while (integrator < 2 && strcmp(r->s.integrator, INTEGRATORS[integrator])) ++integrator;
+        for (int j = 0; j < st->count; ++j)
+            rank += front[j] == 1 && !strcmp(st->runs[j].s.basis, r->s.basis) && st->runs[j].seconds < r->seconds;
+        if (r->sample != st->initial->count) large = r->sample;
+        fprintf(f, "%g %g %d %d %d %d %d %d %d \"%d^2, T/%d\"\n", r->seconds, error, r->n, r->steps, integrator,
+                strcmp(r->s.basis, "lump") != 0, strcmp(r->s.dispersion, "paper") != 0, r->sample != st->initial->count,
+                front[k] == 1 ? 1 + rank % 2 : 0, r->n, r->steps);
+        RANGE(r->seconds, error);
+    }
+    fprintf(f, "\n\n# tracker, %d steps: seconds error label\n", t[0].steps);
+    for (int k = 0; k < ntracked; ++k) {
+        fprintf(f, "%g %g \"10^%d\"\n", t[k].seconds, t[k].coarse, (int)lround(log10((double)t[k].count)));
+        RANGE(t[k].seconds, t[k].coarse);
+    }
+    char second[200] = "";
     if (t2) {
         fprintf(f, "\n\n# tracker at T/%d\n", t2[0].steps);
-        for (int k = 0; k < ntracked2; ++k) fprintf(f, "%g %g\n", t2[k].seconds, t2[k].coarse);
-        snprintf(second, sizeof second, ", '' index 4 with linespoints lw 2 pt 11 title 'particle tracker, %d steps'", t2[0].steps);
+        for (int k = 0; k < ntracked2; ++k) {
+            fprintf(f, "%g %g \"10^%d\"\n", t2[k].seconds, t2[k].coarse, (int)lround(log10((double)t2[k].count)));
+            RANGE(t2[k].seconds, t2[k].coarse);
+        }
+        snprintf(second, sizeof second, "particle tracker, T/%d", t2[0].steps);
     } else if (t[0].one_step > 0) {
         fprintf(f, "\n\n# tracker, closed form in one step\n");
-        for (int k = 0; k < ntracked; ++k) fprintf(f, "%g %g\n", t[k].one_step, t[k].coarse);
-        snprintf(second, sizeof second, ", '' index 4 with linespoints lw 2 pt 11 title 'particle tracker, one exact step'");
+        for (int k = 0; k < ntracked; ++k) {
+            fprintf(f, "%g %g \"10^%d\"\n", t[k].one_step, t[k].coarse, (int)lround(log10((double)t[k].count)));
+            RANGE(t[k].one_step, t[k].coarse);
+        }
+        snprintf(second, sizeof second, "particle tracker, one exact step");
     }
+#undef RANGE
     fclose(f);
     snprintf(script, sizeof script, "%s/%s.gp", dir, name);
     f = fopen(script, "w");
     if (!f) return;
-    fprintf(f, "set terminal pngcairo size 800,560 font ',10'\nset output '%s/%s.png'\nset logscale xy\n"
-               "set format x '10^{%%L}'\nset format y '10^{%%L}'\n"
-               "set xlabel 'wall time (s)'\nset ylabel '%s'\nset grid\nset key top right\n"
-               "plot '%s' index 0 with points pt 7 title 'lumped, euler', '' index 1 with points pt 5 title 'lumped, verlet', "
-               "'' index 2 with points pt 9 title 'lumped, exponential', '' index 3 with linespoints lw 2 pt 13 title "
-               "'particle tracker, %d steps, 10^3..10^%d'%s\n",
-            dir, name, ylabel, data, t[0].steps, (int)lround(log10((double)t[ntracked - 1].count)), second);
+    /* lattices 16..256: Dark2 colours; shapes circle, square, triangle (+1: filled) */
+    fprintf(f, "set terminal pngcairo size 1600,660 font ',10'\nset output '%s/%s.png'\n"
+               "set logscale xy\nset format x '10^{%%L}'\nset format y '10^{%%L}'\nset grid\n"
+               "set xrange [%g:%g]\nset yrange [%g:%g]\n"
+               "colour(n) = n == 16 ? 0xe6ab02 : n == 32 ? 0xd95f02 : n == 64 ? 0x7570b3 : n == 128 ? 0x1b9e77 : 0xe7298a\n"
+               "shape(i, d) = (i == 0 ? 6 : i == 1 ? 4 : 8) + d\n"
+               "size(steps) = 0.5 + 0.3 * log(steps / 25.0) / log(2)\n"
+               "set multiplot title \"%s\" font ',13'\n"
+               "set tmargin at screen 0.86\nset bmargin at screen 0.10\n"
+               "set xlabel 'wall time (s), one thread'\nset ylabel '%s'\n",
+            dir, name, lo_t / 1.6, hi_t * 1.6, lo_e / 1.6, hi_e * 1.6, title, ylabel);
+    for (int panel = 0; panel < 2; ++panel) {
+        fprintf(f, "set lmargin at screen %s\nset rmargin at screen %s\nset title 'drag.basis = %s'\n",
+                panel ? "0.435" : "0.05", panel ? "0.77" : "0.385", BASES[panel]);
+        if (panel)
+            fprintf(f, "unset ylabel\nset key at screen 0.777, 0.86 left top Left reverse samplen 1 spacing 1.1 font ',9' "
+                       "box opaque\n");
+        else
+            fprintf(f, "unset key\n");
+        fprintf(f, "plot '%s' index 0 using 1:($6 == %d ? $2 : NaN):(size($4)):(shape($5, $7)):(colour($3)) "
+                   "with points ps variable pt variable lc rgb variable lw 1.5 notitle, "
+                   "'' index 0 using 1:($6 == %d && $8 > 0 ? $2 : NaN) with points pt 6 ps 3.2 lc rgb 'black' notitle, "
+                   "'' index 0 using 1:($6 == %d && $9 == 1 ? $2 : NaN):10 with labels offset char 1.2, 0.6 left font ',8' "
+                   "tc rgb '#404040' notitle, "
+                   "'' index 0 using 1:($6 == %d && $9 == 2 ? $2 : NaN):10 with labels offset char -1.2, -0.6 right font ',8' "
+                   "tc rgb '#404040' notitle, "
+                   "'' index 1 using 1:2 with linespoints lw 2 pt 13 ps 0.8 lc rgb '#303030' title 'particle tracker, T/%d', "
+                   "'' index 1 using 1:2:3 with labels offset char 0, -1 font ',8' notitle",
+                data, panel, panel, panel, panel, t[0].steps);
+        if (second[0])
+            fprintf(f, ", '' index 2 using 1:2 with linespoints lw 2 dt 2 pt 11 ps 0.8 lc rgb '#909090' title '%s', "
+                       "'' index 2 using 1:2:3 with labels offset char 0, 1 font ',8' tc rgb '#909090' notitle", second);
+        if (panel) {
+            static const int lattices[] = {16, 32, 64, 128, 256};
+            for (int k = 0; k < 5; ++k)
+                fprintf(f, ", NaN with points pt 5 ps 1.2 lc rgb colour(%d) title 'lattice %d^2'", lattices[k], lattices[k]);
+            for (int k = 0; k < 3; ++k)
+                fprintf(f, ", NaN with points pt shape(%d, 1) ps 1.2 lc rgb 'black' title 'integrator %s'", k, INTEGRATORS[k]);
+            fprintf(f, ", NaN with points pt 7 ps 1.2 lc rgb 'black' title 'filled: dispersion conservative'"
+                       ", NaN with points pt 6 ps 1.2 lw 1.5 lc rgb 'black' title 'open: dispersion paper'");
+            static const int steps[] = {25, 200, 1600};
+            for (int k = 0; k < 3; ++k)
+                fprintf(f, ", NaN with points pt 6 ps size(%d) lc rgb 'black' title 'size: T/%d (dt = %g s)'", steps[k],
+                        steps[k], T / steps[k]);
+            if (large)
+                fprintf(f, ", NaN with points pt 6 ps 2.2 lc rgb 'black' title 'ringed: %zu particles binned (not %zu)'",
+                        large, st->initial->count);
+            fprintf(f, ", NaN with lines lc rgb 'white' title 'labelled: no run of its panel faster and closer'");
+        }
+        fprintf(f, "\n");
+    }
+    fprintf(f, "unset multiplot\n");
     fclose(f);
     snprintf(command, sizeof command, "gnuplot '%s'", script);
-    if (system(command) == 0) fprintf(md, "\n![error against time](img/%s.png)\n", name);
+    if (system(command) == 0) fprintf(md, "\n![%s](%s/%s.png)\n", title, link, name);
 }
+
+static const char usage[] =
+    "usage: accuracy_cost [--repeats R] [--docs FILE] [--out DIR] [--smoke]\n"
+    "\n"
+    "What accuracy costs: the lumped model's errors and run times against particle tracking, in a\n"
+    "Taylor-Green flow, a uniform stream and a settling suspension (Richardson-Zaki); times are\n"
+    "medians of R repeats (1 to 9, default 3). Writes the report (Markdown) to FILE, or to stdout\n"
+    "without --docs; with --out, the plots DIR/accuracy-cost*.png and their data and scripts (needs\n"
+    "gnuplot). Progress on stderr. The full study takes minutes; to regenerate docs/accuracy-cost.md,\n"
+    "from the repository's root:\n"
+    "  accuracy_cost --repeats 3 --docs docs/accuracy-cost.md --out docs/img\n"
+    "\n"
+    "  --smoke  every case at a tiny size, one repeat, the report on stdout (for CI)\n";
 
 int main(int argc, char **argv) {
     int repeats = 3, smoke = 0;
-    const char *docs = "docs/accuracy-cost.md", *dir = "docs/img";
-    for (int a = 1; a < argc; ++a) {
-        if (!strcmp(argv[a], "--smoke")) { smoke = 1; continue; }
-        if (a + 1 >= argc) return 2;
-        if (!strcmp(argv[a], "--repeats")) repeats = atoi(argv[++a]);
-        else if (!strcmp(argv[a], "--docs")) docs = argv[++a];
-        else if (!strcmp(argv[a], "--out")) dir = argv[++a];
-        else return 2;
+    const char *docs = NULL, *dir = NULL;
+    program_options o = options_start(argc, argv, "accuracy_cost", usage);
+    for (const char *arg; (arg = options_next(&o));) {
+        if (!strcmp(arg, "--smoke")) smoke = 1;
+        else if (!strcmp(arg, "--repeats")) repeats = (int)options_long(&o, 1, 9);
+        else if (!strcmp(arg, "--docs")) docs = options_value(&o);
+        else if (!strcmp(arg, "--out")) dir = options_value(&o);
+        else options_unknown(&o);
     }
-    if (repeats < 1 || repeats > 9) repeats = 3;
-    if (smoke) repeats = 1;
+    if (smoke) {
+        repeats = 1;
+        docs = NULL;
+    }
     const size_t reference_count = smoke ? 20000 : 2000000, initial_count = smoke ? 2000 : 20000,
                  large_sample = smoke ? 20000 : 1000000;
     /* the sweeps: every scheme on these lattices and steps; then longer dt sweeps for a few schemes,
@@ -885,10 +998,13 @@ int main(int argc, char **argv) {
     }
 
     /* ---- the document ---- */
-    FILE *md = smoke ? stdout : fopen(docs, "w");
-    if (!md) return 1;
+    FILE *md = docs ? fopen(docs, "w") : stdout;
+    if (!md) {
+        perror(docs);
+        return 1;
+    }
     const double tau_st = stokes_tau();
-    fprintf(md, "# What accuracy costs\n\nGenerated by `./build/default/bench/accuracy_cost --repeats %d` (bench/accuracy_cost.c); "
+    fprintf(md, "# What accuracy costs\n\nGenerated by `accuracy_cost --repeats %d%s%s%s%s` (bench/accuracy_cost.c); "
                 "do not edit. Times are wall-clock on the machine that ran it, one thread: they are noisy where the machine was "
                 "shared.\n\n"
                 "Three reference cases, all without collisions and diffusion, particles of %g µm and %g kg/m³ in water:\n\n"
@@ -912,7 +1028,8 @@ int main(int argc, char **argv) {
                 "cloud's scale), centroid distance (m), relative error of the cloud's variance (second moment about the "
                 "centroid, both axes), error of the mean velocity (m/s; the lumped model's is the quasi-particles' momentum "
                 "over m_p N). Times: median of %d repeats, one thread, binning and stepping.\n\n",
-            repeats, DIAMETER * 1e6, RHO_P, TAYLOR_GREEN.tau, TAYLOR_GREEN.sd, TAYLOR_GREEN.cx, TAYLOR_GREEN.cy,
+            repeats, docs ? " --docs " : "", docs ? docs : "", dir ? " --out " : "", dir ? dir : "", DIAMETER * 1e6, RHO_P,
+            TAYLOR_GREEN.tau, TAYLOR_GREEN.sd, TAYLOR_GREEN.cx, TAYLOR_GREEN.cy,
             TAYLOR_GREEN.spread, U0, T, reference_count, fine, initial_count, initial_count, UNIFORM.sd, UNIFORM.cx,
             UNIFORM.cy, UNIFORM.spread, UNIFORM.tau, -UNIFORM.tau * buoyant_g(&UNIFORM), UX, UY, T, initial_count,
             truth.mx, truth.my, truth.sd, repeats);
@@ -1121,17 +1238,26 @@ int main(int argc, char **argv) {
     tracker_rows(md, un_tracked, ntracked, 1);
     fprintf(md, "| tracker, the lumped model's %zu input particles | (64² for L1) | 1 | exact | - | - | %.4f | %.4f | %.2e | %.3f | %.2e | %.4f | - |\n",
             initial_count, un_input.l1, un_input.coarse, un_input.centroid, un_input.variance, un_input.velocity, un_input.coarse);
-    if (!smoke) {
-        if (mkdir(dir, 0755) != 0 && errno != EEXIST) return 1;
-        pareto_plot(md, dir, "accuracy-cost", &tg, tg_tracked, ntracked, tg_fine_tracked, nfine_tracked, 0,
-                    "L1 error of the concentration (16^2 analysis lattice)");
-        pareto_plot(md, dir, "accuracy-cost-uniform", &un, un_tracked, ntracked, NULL, 0, 1,
-                    "uniform flow: L1 error against the exact cloud (16^2 analysis lattice)");
-        fclose(md);
+    if (dir) {
+        if (mkdir(dir, 0755) != 0 && errno != EEXIST) {
+            perror(dir);
+            return 1;
+        }
+        const char *slash = docs ? strrchr(docs, '/') : NULL; /* the pictures' links, from the report's folder */
+        const size_t docs_dir = slash ? (size_t)(slash - docs + 1) : 0;
+        const char *link = docs && strncmp(dir, docs, docs_dir) == 0 ? dir + docs_dir : dir;
+        pareto_plot(md, dir, link, "accuracy-cost", &tg, tg_tracked, ntracked, tg_fine_tracked, nfine_tracked, 0,
+                    "Case 3, Taylor-Green flow: error against cost, at T = 1 s",
+                    "L1 error of the concentration against the reference (16^2 analysis lattice)");
+        pareto_plot(md, dir, link, "accuracy-cost-uniform", &un, un_tracked, ntracked, NULL, 0, 1,
+                    "Case 3a, uniform stream: error against cost, at T = 1 s",
+                    "L1 error against the exact cloud (16^2 analysis lattice)");
     }
+    if (md != stdout) fclose(md);
     free(un_truth);
     free_cloud(&reference); free_cloud(&initial); free_cloud(&own_tracked);
     free_cloud(&un_initial); free_cloud(&un_exact);
-    printf("%s\n", smoke ? "smoke run done" : docs);
+    if (docs) printf("wrote %s\n", docs);
+    else if (smoke) printf("smoke run done\n");
     return 0;
 }

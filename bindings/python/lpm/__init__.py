@@ -11,7 +11,9 @@
 Every failing call raises lpm.LpmError carrying the status and lpm_last_error()'s message; the
 simulation or scene is unchanged after a failed call. With NumPy, float64 C-contiguous arrays
 are passed to the library without a copy, and fields are written straight into the returned
-array (or into `out=`).
+array (or into `out=`). NumPy arrays of one value per cell are (ny, nx), x fastest (cell (i, j)
+is element [j, i]), or flat with nx*ny values; any other shape, an (nx, ny) one included, is
+refused rather than read the wrong way round.
 
 The shared library: the path in the LPM_LIBRARY environment variable when it is set (and nothing
 else then); else the liblpm.so.0 installed with this package (`cmake --install` records its
@@ -147,9 +149,15 @@ _sim_save_file = _declare("lpm_sim_save_file", ctypes.c_int, _handle, ctypes.c_c
 _sim_load_file = _declare("lpm_sim_load_file", ctypes.c_int, ctypes.c_char_p, ctypes.POINTER(_handle))
 
 
-def _check(status):
+def _check(status, method=None):
+    """Raises LpmError for a failed call; with `method`, the message names that method instead of
+    the C function behind it ('lpm_sim_add_parcels: x[3] ...' -> 'add_particles: x[3] ...')."""
     if status != 0:
-        raise LpmError(status, _last_error().decode("utf-8", "replace"))
+        message = _last_error().decode("utf-8", "replace")
+        if method is not None:
+            function, colon, rest = message.partition(": ")
+            message = "%s: %s" % (method, rest if colon and function.startswith("lpm_") else message)
+        raise LpmError(status, message)
 
 
 def _text(value):
@@ -165,11 +173,14 @@ def version():
 
 class _Doubles:
     """A read-only view of a sequence as a C double array: zero-copy for float64 C-contiguous
-    NumPy arrays (and array('d')), a copy otherwise. Keeps what it points to alive."""
+    NumPy arrays (and array('d')), a copy otherwise. Keeps what it points to alive. With `cells`
+    (a Simulation), a NumPy array must be flat or of shape (ny, nx)."""
 
-    def __init__(self, values, name):
+    def __init__(self, values, name, cells=None):
         self.keep = None
         if _np is not None and isinstance(values, _np.ndarray):
+            if cells is not None:
+                cells._require_cell_shape(values, name)
             if values.dtype == _np.float64 and values.flags["C_CONTIGUOUS"]:
                 self.keep = values  # zero-copy
             else:
@@ -215,6 +226,11 @@ class _Handle:
         self.close()
 
 
+# The integer parameters (ParamKind::Integer in src/scene/parameters.cpp, which the tests compare
+# against): Scene.get returns these as int, every other numeric parameter as float.
+_INTEGER_PARAMETERS = frozenset({"lattice.nx", "lattice.ny", "threads", "seed"})
+
+
 class Scene(_Handle):
     """What to simulate: parameters by name (see docs/parameters.md)."""
 
@@ -246,11 +262,20 @@ class Scene(_Handle):
         return self
 
     def get(self, name):
-        """The parameter's value as text ('' for an unset parameter without a default)."""
+        """The parameter's value: a number for a numeric parameter (an int for an integer one such
+        as lattice.nx, else a float), the text for a choice ('stokes', 'on'); None for a parameter
+        that was never set and has no default."""
         self._require()
         buffer = ctypes.create_string_buffer(256)
         _check(_scene_get(self._handle, _text(name), buffer, len(buffer), None))
-        return buffer.value.decode()
+        text = buffer.value.decode()
+        if not text:
+            return None
+        try:  # the library writes a number as %.17g, which float() reads back exactly
+            value = float(text)
+        except ValueError:  # a choice: its values are never numbers
+            return text
+        return int(value) if name in _INTEGER_PARAMETERS else value
 
     def load(self, path):
         """Applies a file of 'name = value' lines (all of them, or none)."""
@@ -279,32 +304,44 @@ class Simulation(_Handle):
         self.ny = int(self.get("ny"))
         self.ncells = self.nx * self.ny
 
+    def _require_cell_shape(self, values, name):
+        """A NumPy array of one value per cell is flat or (ny, nx): an (nx, ny) array would be read
+        the wrong way round."""
+        if values.ndim != 1 and values.shape != (self.ny, self.nx):
+            raise LpmError(Status.ERROR_SIZE_MISMATCH,
+                           "%s: expected an array of shape (ny, nx) = (%d, %d) (x fastest, C order) or a flat one "
+                           "of %d values, got shape %s" % (name, self.ny, self.nx, self.ncells, values.shape))
+
     # --- input ---------------------------------------------------------------------------
     def add_particles(self, x, y, vx, vy, weight=None):
         """Bins particles at (x, y) with velocities (vx, vy) into lumps; with `weight`, parcel p
-        stands for weight[p] > 0 real particles (lpm_sim_add_parcels)."""
+        stands for weight[p] > 0 real particles (lpm_sim_add_parcels). Errors name add_particles."""
         self._require()
         named = [(x, "x"), (y, "y"), (vx, "vx"), (vy, "vy")] + ([(weight, "weight")] if weight is not None else [])
-        arrays = [_Doubles(v, n) for v, n in named]
+        arrays = [_Doubles(v, "add_particles: " + n) for v, n in named]
         count = arrays[0].length
         if any(a.length != count for a in arrays):
-            raise LpmError(Status.ERROR_SIZE_MISMATCH, "x, y, vx, vy (and weight) must have the same length")
-        weights = arrays[4].pointer if weight is not None else None
-        _check(_sim_add_parcels(self._handle, count, arrays[0].pointer, arrays[1].pointer, None,
-                                arrays[2].pointer, arrays[3].pointer, None, weights))
+            raise LpmError(Status.ERROR_SIZE_MISMATCH, "add_particles: x, y, vx, vy%s must have the same length, got %s"
+                           % (" and weight" if weight is not None else "", ", ".join(str(a.length) for a in arrays)))
+        x_, y_, vx_, vy_ = (a.pointer for a in arrays[:4])
+        if weight is None:
+            status = _sim_add_particles(self._handle, count, x_, y_, None, vx_, vy_, None)
+        else:
+            status = _sim_add_parcels(self._handle, count, x_, y_, None, vx_, vy_, None, arrays[4].pointer)
+        _check(status, "add_particles")
 
     def set_fluid_velocity(self, ux, uy):
         """The fluid velocity per cell (nx*ny values each, element i + nx*j; (ny, nx) arrays)."""
         self._require()
-        u, w = _Doubles(ux, "ux"), _Doubles(uy, "uy")
+        u, w = _Doubles(ux, "set_fluid_velocity: ux", self), _Doubles(uy, "set_fluid_velocity: uy", self)
         if u.length != w.length:
-            raise LpmError(Status.ERROR_SIZE_MISMATCH, "ux has %d values, uy %d" % (u.length, w.length))
+            raise LpmError(Status.ERROR_SIZE_MISMATCH, "set_fluid_velocity: ux has %d values, uy %d" % (u.length, w.length))
         _check(_sim_set_fluid_velocity(self._handle, u.length, u.pointer, w.pointer, None))
 
     def set_field(self, name, values):
         """A host-given field: 'solid', 'fluid_velocity_x', 'fluid_velocity_y'."""
         self._require()
-        v = _Doubles(values, name)
+        v = _Doubles(values, "set_field: %s" % name, self)
         _check(_sim_set_field(self._handle, _text(name), v.length, v.pointer))
 
     # --- stepping ------------------------------------------------------------------------
@@ -316,13 +353,15 @@ class Simulation(_Handle):
     # --- output --------------------------------------------------------------------------
     def field(self, name, out=None):
         """A field: with NumPy an (ny, nx) float64 array written by the library in place (or
-        into `out`, any float64 C-contiguous array of nx*ny elements); else an array('d')."""
+        into `out`, a float64 C-contiguous array of shape (ny, nx) or nx*ny flat); else an
+        array('d')."""
         self._require()
         if out is None:
             out = _np.empty((self.ny, self.nx)) if _np is not None else array.array("d", bytes(8 * self.ncells))
         if _np is not None and isinstance(out, _np.ndarray):
             if out.dtype != _np.float64 or not out.flags["C_CONTIGUOUS"] or not out.flags["WRITEABLE"]:
                 raise TypeError("out must be a writeable, C-contiguous float64 array")
+            self._require_cell_shape(out, "field: out")
             _check(_sim_get_field(self._handle, _text(name), out.size, out.ctypes.data_as(_double_p)))
             return out
         address, length = out.buffer_info()

@@ -2,6 +2,7 @@
 import array
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -14,6 +15,10 @@ try:
     import numpy as np
 except ImportError:  # the bindings work without NumPy; some tests need it
     np = None
+
+# The parameter table, the library's source of truth (absent where only the package is installed).
+PARAMETERS_CPP = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "src", "scene",
+                              "parameters.cpp")
 
 BASE = {"lattice.nx": 12, "lattice.ny": 8, "lattice.dx": 0.1, "lattice.dy": 0.1, "time.dt": 0.05,
         "particle.diameter": 1e-3, "particle.density": 2500}
@@ -34,8 +39,8 @@ class SceneTest(unittest.TestCase):
     def test_set_and_get(self):
         with lpm.Scene(BASE, drag="stokes") as scene:
             self.assertEqual(scene.get("drag"), "stokes")
-            self.assertEqual(scene.get("lattice.nx"), "12")
-            self.assertEqual(scene.get("fluid.density"), "1000")
+            self.assertEqual(scene.get("lattice.nx"), 12)
+            self.assertEqual(scene.get("fluid.density"), 1000.0)
             scene.set("gravity", True)
             self.assertEqual(scene.get("gravity"), "on")
 
@@ -48,9 +53,48 @@ class SceneTest(unittest.TestCase):
             with self.assertRaises(lpm.LpmError) as caught:
                 scene.set("lattice.nz", 3)
             self.assertEqual(caught.exception.status, lpm.Status.ERROR_UNKNOWN_NAME)
-            self.assertEqual(scene.get("time.dt"), "0.050000000000000003")  # unchanged
+            self.assertEqual(scene.get("time.dt"), 0.05)  # unchanged
             with self.assertRaises(TypeError):
                 scene.set("time.dt", [1])
+
+    def test_get_gives_numbers_for_numeric_parameters(self):
+        with lpm.Scene(BASE, drag="stokes") as scene:
+            for name, expected in [("gravity.y", -9.81), ("time.dt", 0.05), ("fluid.density", 1000.0),
+                                   ("collision.restitution", 0.8), ("lattice.dx", 0.1)]:
+                value = scene.get(name)
+                self.assertIs(type(value), float, name)
+                self.assertEqual(value, expected, name)  # exactly: %.17g reads back as the same double
+            for name, expected in [("lattice.nx", 12), ("lattice.ny", 8), ("threads", 0), ("seed", 0)]:
+                value = scene.get(name)
+                self.assertIs(type(value), int, name)
+                self.assertEqual(value, expected, name)
+            scene.set("seed", 2 ** 53)
+            self.assertEqual(scene.get("seed"), 2 ** 53)
+            for name, expected in [("drag", "stokes"), ("gravity", "off"), ("collision.radial", "g0_a"),
+                                   ("boundary.xlo", "open")]:
+                self.assertEqual(scene.get(name), expected, name)
+            self.assertIsNone(scene.get("drag.tau"))  # never set, no default
+
+    @unittest.skipUnless(os.path.exists(PARAMETERS_CPP), "the library's source is not here")
+    def test_get_kind_matches_the_parameter_table(self):
+        with open(PARAMETERS_CPP) as f:
+            table = f.read()
+        kinds = dict((name, kind) for kind, name in re.findall(r'\b(real|integer|choice)\("([a-z_.0-9]+)"', table))
+        self.assertGreater(len(kinds), 30)
+        # choice values are never numbers: that is how get tells the kinds apart
+        for values in re.findall(r"\{([^{}]*)\}", table):
+            for value in re.findall(r'"([^"]*)"', values):
+                with self.assertRaises(ValueError, msg=value):
+                    float(value)
+        with lpm.Scene(BASE) as scene:
+            for name, kind in kinds.items():
+                value = scene.get(name)
+                if kind == "integer":
+                    self.assertIs(type(value), int, name)
+                elif kind == "real":
+                    self.assertIn(type(value), (float, type(None)), name)
+                else:
+                    self.assertIs(type(value), str, name)
 
     def test_load_file(self):
         with tempfile.NamedTemporaryFile("w", suffix=".scene", delete=False) as f:
@@ -93,12 +137,18 @@ class SimulationTest(unittest.TestCase):
             with self.assertRaises(lpm.LpmError) as caught:
                 sim.add_particles(x, y, vx, vy)
             self.assertEqual(caught.exception.status, lpm.Status.ERROR_OUTSIDE_LATTICE)
+            self.assertTrue(caught.exception.message.startswith("add_particles: "), caught.exception.message)
+            self.assertNotIn("lpm_sim_add_parcels", caught.exception.message)
             self.assertEqual(bytes(sim.field("count")), before)
             with self.assertRaises(lpm.LpmError) as caught:
                 sim.field("no_such_field")
             self.assertIn("no_such_field", str(caught.exception))
-            with self.assertRaises(lpm.LpmError):
+            with self.assertRaises(lpm.LpmError) as caught:
                 sim.add_particles([0.1], [0.1, 0.2], [0.0], [0.0])
+            self.assertTrue(caught.exception.message.startswith("add_particles: "), caught.exception.message)
+            with self.assertRaises(TypeError) as caught:
+                sim.add_particles(["a"], [0.1], [0.0], [0.0])
+            self.assertIn("add_particles", str(caught.exception))
 
     def test_weighted_parcels(self):
         with self.make() as sim:
@@ -109,6 +159,8 @@ class SimulationTest(unittest.TestCase):
                 sim.add_particles(x, y, vx, vy, weight=[1.0, -1.0, 1.0])
             self.assertEqual(caught.exception.status, lpm.Status.ERROR_INVALID_VALUE)
             self.assertIn("weight", caught.exception.message)
+            self.assertTrue(caught.exception.message.startswith("add_particles: "), caught.exception.message)
+            self.assertNotIn("parcels", caught.exception.message)
 
     def test_without_numpy_types(self):
         with self.make() as sim:
@@ -136,6 +188,32 @@ class SimulationTest(unittest.TestCase):
             sim.set_field("fluid_velocity_y", wide[:, ::2])
             with self.assertRaises(TypeError):
                 sim.field("count", out=np.zeros((sim.ny, sim.nx), dtype=np.float32))
+
+    @unittest.skipIf(np is None, "NumPy is not installed")
+    def test_numpy_cell_arrays_of_the_wrong_shape_refused(self):
+        with self.make(drag="stokes") as sim:  # 12 x 8: arrays are (ny, nx) = (8, 12)
+            sim.add_particles(*cloud())
+            before = bytes(sim.field("fluid_velocity_x"))
+            transposed = np.full((sim.nx, sim.ny), 0.1)  # (12, 8): as many values, the wrong way round
+            for call in (lambda: sim.set_fluid_velocity(transposed, np.zeros((sim.ny, sim.nx))),
+                         lambda: sim.set_fluid_velocity(np.zeros((sim.ny, sim.nx)), transposed),
+                         lambda: sim.set_field("fluid_velocity_x", transposed),
+                         lambda: sim.set_field("fluid_velocity_x", np.zeros((1, sim.ny, sim.nx))),
+                         lambda: sim.field("count", out=np.zeros((sim.nx, sim.ny)))):
+                with self.assertRaises(lpm.LpmError) as caught:
+                    call()
+                self.assertEqual(caught.exception.status, lpm.Status.ERROR_SIZE_MISMATCH)
+                self.assertIn("(8, 12)", caught.exception.message)
+                self.assertIn("(ny, nx)", caught.exception.message)
+            self.assertEqual(bytes(sim.field("fluid_velocity_x")), before)
+            # flat arrays of nx*ny values, (ny, nx) arrays in any memory order, are read as meant
+            sim.set_field("fluid_velocity_x", np.full(sim.ncells, 0.2))
+            self.assertEqual(sim.field("fluid_velocity_x")[7, 11], 0.2)
+            u = np.asfortranarray(np.arange(sim.ncells, dtype=float).reshape(sim.ny, sim.nx))
+            sim.set_fluid_velocity(u, np.zeros((sim.ny, sim.nx)))
+            self.assertEqual(sim.field("fluid_velocity_x")[2, 5], 2 * sim.nx + 5)
+            flat = np.zeros(sim.ncells)
+            self.assertIs(sim.field("count", out=flat), flat)
 
     def test_checkpoint_round_trip(self):
         with self.make(collisions="on") as sim:
