@@ -27,7 +27,17 @@ class ParametersTest(unittest.TestCase):
             for p in lpm.parameters():
                 self.assertIn(p.kind, ("real", "integer", "choice"))
                 self.assertTrue(p.description)
-                self.assertEqual(scene.get(p.name), p.default, p.name)
+                # Scene.get gives numbers for numeric parameters, None where there is no default;
+                # parameters() gives the default as the library's text
+                if p.default == "":
+                    expected = None
+                elif p.kind == "integer":
+                    expected = int(float(p.default))
+                elif p.kind == "real":
+                    expected = float(p.default)
+                else:
+                    expected = p.default
+                self.assertEqual(scene.get(p.name), expected, p.name)
                 if p.kind == "choice":
                     self.assertEqual(p.choices[0], p.default)
                     self.assertEqual(p.range, "")
