@@ -44,6 +44,11 @@ if(Python3_Interpreter_FOUND AND NOT LPM_SANITIZE)
   add_test(NAME readme_c
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/readme_snippet.py ${PROJECT_SOURCE_DIR}/README.md c
             ${CMAKE_C_COMPILER} ${PROJECT_SOURCE_DIR}/include $<TARGET_FILE:lpm>)
+  if(TARGET lpm_fortran)
+    add_test(NAME readme_fortran
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/readme_snippet.py ${PROJECT_SOURCE_DIR}/README.md fortran
+              ${CMAKE_Fortran_COMPILER} ${PROJECT_BINARY_DIR}/fortran $<TARGET_FILE:lpm_fortran> $<TARGET_FILE:lpm>)
+  endif()
   add_test(NAME readme_python
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/readme_snippet.py ${PROJECT_SOURCE_DIR}/README.md python
             ${Python3_EXECUTABLE})

@@ -7,6 +7,8 @@ drift from the API. A snippet is the fenced block between
 
   readme_snippet.py README c CC INCLUDE_DIR LIBRARY   compile it as strict C99 and run it
   readme_snippet.py README python PYTHON              run it (LPM_LIBRARY and PYTHONPATH set)
+  readme_snippet.py README fortran FC MODULE_DIR FORTRAN_LIBRARY LIBRARY
+                                                     compile it as Fortran 2008 and run it
 
 Exit 1 when the snippet is missing, does not compile, or its program fails.
 """
@@ -54,6 +56,14 @@ def main(argv):
             run([cc, "-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-Wstrict-prototypes",
                  "-I" + include, source, "-o", program, library,
                  "-Wl,-rpath," + os.path.dirname(os.path.abspath(library))])
+            run([program])
+        elif language == "fortran" and len(argv) == 6:
+            fc, modules, fortran_library, library = argv[2:6]
+            source, program = os.path.join(work, "snippet.f90"), os.path.join(work, "snippet")
+            open(source, "w", encoding="utf-8").write(code)
+            rpath = "-Wl,-rpath," + os.path.dirname(os.path.abspath(library))
+            run([fc, "-std=f2008", "-Wall", "-Wextra", "-Werror", "-I" + modules, source, "-o", program,
+                 fortran_library, library, rpath])
             run([program])
         elif language == "python" and len(argv) == 3:
             source = os.path.join(work, "snippet.py")
