@@ -1,7 +1,7 @@
 # How every example and study program reads its command line (--help, usage errors: exit 2).
 add_library(program_options STATIC common/options.c)
 target_include_directories(program_options PUBLIC common)
-target_link_libraries(program_options PRIVATE lpm_warnings)
+target_link_libraries(program_options PUBLIC lpm PRIVATE lpm_warnings)
 
 add_executable(settling_cloud settling_cloud.c)
 target_link_libraries(settling_cloud PRIVATE lpm program_options m lpm_warnings)
@@ -11,7 +11,7 @@ add_library(hindered_experiment STATIC hindered/experiment.c)
 target_include_directories(hindered_experiment PUBLIC hindered)
 target_link_libraries(hindered_experiment PUBLIC lpm m PRIVATE lpm_warnings)
 add_executable(hindered_settling hindered/hindered_settling.c)
-target_link_libraries(hindered_settling PRIVATE hindered_experiment lpm_warnings)
+target_link_libraries(hindered_settling PRIVATE hindered_experiment program_options lpm_warnings)
 
 add_executable(rotating_flow rotating_flow.c)
 target_link_libraries(rotating_flow PRIVATE lpm program_options m lpm_warnings)

@@ -185,7 +185,13 @@ if(LPM_BUILD_EXAMPLES)
     set(python -)
   endif()
   add_test(NAME programs_behave COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs_behave.sh ${python} ${programs})
-  set_tests_properties(programs_behave PROPERTIES ENVIRONMENT
+  # ... and each lists every scene parameter (--list-parameters); not the Fortran one, nor the
+  # profiling script, which have no access to the list
+  set(listing ${programs})
+  list(FILTER listing EXCLUDE REGEX "rotating_flow_f|profile_step")
+  add_test(NAME programs_list_parameters
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/list_parameters_option.sh $<TARGET_FILE:list_parameters> ${python} ${listing})
+  set_tests_properties(programs_behave programs_list_parameters PROPERTIES ENVIRONMENT
     "LPM_LIBRARY=$<TARGET_FILE:lpm>;PYTHONPATH=${PROJECT_SOURCE_DIR}/bindings/python;PYTHONDONTWRITEBYTECODE=1")
 endif()
 

@@ -1,5 +1,7 @@
 #include "options.h"
 
+#include <lpm/lpm.h>
+
 #include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -16,9 +18,25 @@ const char *options_next(program_options *o) {
     const char *arg = o->argv[++o->at];
     if (!strcmp(arg, "--help") || !strcmp(arg, "-h")) {
         fputs(o->usage, stdout);
+        printf("%s --list-parameters lists every scene parameter the library knows.\n", o->name);
+        exit(0);
+    }
+    if (!strcmp(arg, "--list-parameters")) {
+        options_list_parameters(stdout);
         exit(0);
     }
     return arg;
+}
+
+void options_list_parameters(FILE *out) {
+    const size_t count = lpm_scene_parameter_count();
+    fprintf(out, "%-34s %-8s %-20s %-28s %s\n", "parameter", "kind", "default", "allowed", "meaning");
+    for (size_t i = 0; i < count; ++i) {
+        const char *name, *kind, *default_value, *allowed, *description;
+        if (lpm_scene_parameter_info(i, &name, &kind, &default_value, &allowed, &description) != LPM_OK) continue;
+        fprintf(out, "%-34s %-8s %-20s %-28s %s\n", name, kind, default_value[0] ? default_value : "-",
+                allowed, description);
+    }
 }
 
 void options_fail(const program_options *o, const char *format, ...) {

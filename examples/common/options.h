@@ -12,6 +12,8 @@
 #ifndef LPM_PROGRAM_OPTIONS_H
 #define LPM_PROGRAM_OPTIONS_H
 
+#include <stdio.h>
+
 #if defined(__GNUC__)
 #define OPTIONS_PRINTF(f, a) __attribute__((format(printf, f, a)))
 #define OPTIONS_NORETURN __attribute__((noreturn))
@@ -30,7 +32,8 @@ typedef struct program_options {
 
 program_options options_start(int argc, char **argv, const char *name, const char *usage);
 
-/* The next argument, or NULL after the last. --help and -h print the usage and exit 0. */
+/* The next argument, or NULL after the last. --help and -h print the usage and exit 0;
+ * --list-parameters prints every scene parameter (options_list_parameters) and exits 0. */
 const char *options_next(program_options *o);
 
 /* The value after the current option; a missing one is a usage error. */
@@ -42,6 +45,10 @@ unsigned long long options_unsigned(program_options *o);
 
 /* Whether the current argument looks like an option (starts with '-' and is not "-"). */
 int options_is_option(const program_options *o);
+
+/* Every scene parameter the library knows, one a line: name, kind, default, allowed values or
+ * range, meaning (from lpm_scene_parameter_info; the same table as docs/parameters.md). */
+void options_list_parameters(FILE *out);
 
 /* A usage error: "NAME: message", then the usage, on stderr; exit 2. */
 OPTIONS_NORETURN OPTIONS_PRINTF(2, 3) void options_fail(const program_options *o, const char *format, ...);

@@ -7,6 +7,7 @@
  * --sweep: e in {1, 0.95, 0.9, 0.8, 0.5, 0.1} for every radial function, collision model,
  * reading and class selection (default R = 20), and writes FILE with its plots. */
 #include "experiment.h"
+#include "options.h"
 
 #include <errno.h>
 #include <math.h>
@@ -466,7 +467,12 @@ int main(int argc, char **argv) {
     const char *dir = "hindered-out", *docs = NULL;
     for (int a = 1; a < argc; ++a) {
         const char *arg = argv[a], *value = a + 1 < argc ? argv[a + 1] : NULL;
-        if (!strcmp(arg, "--help") || !strcmp(arg, "-h")) { fputs(usage, stdout); return 0; }
+        if (!strcmp(arg, "--help") || !strcmp(arg, "-h")) {
+            fputs(usage, stdout);
+            puts("hindered_settling --list-parameters lists every scene parameter the library knows.");
+            return 0;
+        }
+        if (!strcmp(arg, "--list-parameters")) { options_list_parameters(stdout); return 0; }
         if (!strcmp(arg, "--sweep")) { do_sweep = 1; continue; }
         if (!strcmp(arg, "--no-plot")) { plot = 0; continue; }
         const char *options[] = {"--e", "--beta", "--mu", "--radial", "--model", "--rate", "--normal", "--drag-work",

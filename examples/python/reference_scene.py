@@ -86,7 +86,12 @@ def main():
     parser.add_argument("--seed", type=int, default=1, help="seed of the first realisation (default 1)")
     parser.add_argument("--realisations", type=int, default=5, help="how many, seeds S, S+1, ... (default 5)")
     parser.add_argument("--plot", default=None, help="PNG file for the plot (needs matplotlib)")
+    parser.add_argument("--list-parameters", action="store_true",
+                        help="list every scene parameter the library knows, then exit")
     args = parser.parse_args()
+    if args.list_parameters:
+        lpm.print_parameters()
+        return
     with scene() as the_scene:
         results = [realisation(the_scene, args.seed + i) for i in range(args.realisations)]
     ns = [r["n"] for r in results]

@@ -7,6 +7,7 @@ Usage: python3 rotating_flow.py OUTPUT_FILE   (LPM_LIBRARY=path/to/liblpm.so if 
 """
 import argparse
 import math
+import sys
 
 NX, NY, PARTICLES, STEPS = 40, 30, 3000, 100
 DX, XC, YC = 0.05, 1.0, 0.75
@@ -45,4 +46,10 @@ if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.split("\nUsage:")[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("output", metavar="OUTPUT_FILE", help="where the two fields go")
+    parser.add_argument("--list-parameters", action="store_true",
+                        help="list every scene parameter the library knows, then exit")
+    if "--list-parameters" in sys.argv[1:]:
+        import lpm
+        lpm.print_parameters()
+        sys.exit(0)
     main(parser.parse_args().output)

@@ -432,4 +432,15 @@ def parameters():
     return listed
 
 
-__all__ += ["Parameter", "parameters"]
+def print_parameters(file=None):
+    """Prints every scene parameter, one a line (name, kind, default, allowed, meaning): what the
+    example programs' --list-parameters shows."""
+    import sys
+    out = file if file is not None else sys.stdout
+    print("%-34s %-8s %-20s %-28s %s" % ("parameter", "kind", "default", "allowed", "meaning"), file=out)
+    for p in parameters():
+        allowed = "|".join(p.choices) if p.kind == "choice" else p.range
+        print("%-34s %-8s %-20s %-28s %s" % (p.name, p.kind, p.default or "-", allowed, p.description), file=out)
+
+
+__all__ += ["Parameter", "parameters", "print_parameters"]

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Every example and study program answers --list-parameters with every scene parameter the
+# library knows (the names list_parameters prints for docs/parameters.md), exit 0, in a scratch
+# directory it leaves empty.
+#   list_parameters_option.sh LIST_PARAMETERS PYTHON|- PROGRAM...
+set -euo pipefail
+list=$1 python=$2
+shift 2
+names=$("$list" | sed -n 's/^| `\([^`]*\)` |.*/\1/p')
+[ -n "$names" ] || { echo "list_parameters printed no names"; exit 1; }
+scratch=$(mktemp -d)
+trap 'rm -rf "$scratch"' EXIT
+failed=0 checked=0
+for program in "$@"; do
+    case "$program" in
+        *.py) [ "$python" = - ] && continue; command=("$python" "$program") ;;
+        *) command=("$program") ;;
+    esac
+    name=$(basename "$program")
+    if ! (cd "$scratch" && "${command[@]}" --list-parameters > "$scratch/.out" 2> "$scratch/.err"); then
+        echo "FAIL $name --list-parameters: exit status $? ($(head -c 300 "$scratch/.err"))"; failed=$((failed + 1)); continue
+    fi
+    missing=$(for n in $names; do grep -q "^$n " "$scratch/.out" || echo "$n"; done)
+    if [ -n "$missing" ]; then echo "FAIL $name: does not list $(echo $missing)"; failed=$((failed + 1)); fi
+    rm -f "$scratch/.out" "$scratch/.err"
+    if [ -n "$(ls -A "$scratch")" ]; then echo "FAIL $name wrote $(ls -A "$scratch")"; failed=$((failed + 1)); rm -rf "${scratch:?}"/*; fi
+    checked=$((checked + 1))
+done
+echo "$checked programs list $(echo "$names" | wc -l) parameters; $((checked - failed)) passed, $failed failed"
+[ "$failed" -eq 0 ]
