@@ -15,6 +15,9 @@ program rotating_flow
   real(c_double) :: u(nx, ny), v(nx, ny), count(nx, ny), velocity(nx, ny), omega, total
   character(len=1024) :: path, arg
   integer :: p, i, j, step, unit, length
+  ! the format of the messages, NUL-terminated inside its buffer: under AddressSanitizer,
+  ! libgfortran's format parser reads a literal format one byte past its end
+  character(len=4) :: lines = '(a)' // achar(0)
 
   path = ''
   do i = 1, command_argument_count()
@@ -79,7 +82,7 @@ contains
 
   subroutine usage(unit)
     integer, intent(in) :: unit
-    write(unit, '(a)') 'usage: rotating_flow_f OUTPUT_FILE', '', &
+    write(unit, lines(1:3)) 'usage: rotating_flow_f OUTPUT_FILE', '', &
          '3000 particles with Stokes drag and collisions in a walled box, stepped 100 times through a', &
          'rotating flow whose rate changes every step. Writes the count and velocity_x fields after the', &
          'last step to OUTPUT_FILE as raw doubles (the same as rotating_flow and rotating_flow.py).'
@@ -87,7 +90,7 @@ contains
 
   subroutine usage_error(what)  ! what is wrong and the usage on stderr, exit status 2
     character(len=*), intent(in) :: what
-    write(error_unit, '(a)') 'rotating_flow_f: ' // what
+    write(error_unit, lines(1:3)) 'rotating_flow_f: ' // what
     call usage(error_unit)
     stop 2, quiet=.true.
   end subroutine usage_error
