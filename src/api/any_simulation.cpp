@@ -35,24 +35,27 @@ private:
     Simulation<D> simulation_;
 };
 
+// The one place where the scene's dimension becomes a type; `state`, when given, is read into it.
+std::unique_ptr<AnySimulation> make_of_dimension(const Scene& scene, const Config& config, ByteReader* state) {
+    if (config.dim == 2) {
+        auto simulation = std::make_unique<SimulationOf<2>>(scene, config);
+        if (state) simulation->load_state(*state);
+        return simulation;
+    }
+    fail(Errc::unsupported, "only 2-D lattices are supported in this version");
+}
+
 }  // namespace
 
 std::unique_ptr<AnySimulation> make_simulation(const Scene& scene) {
-    const Config config = make_config(scene);
-    if (config.dim == 2) return std::make_unique<SimulationOf<2>>(scene, config);
-    fail(Errc::unsupported, "only 2-D lattices are supported in this version");
+    return make_of_dimension(scene, make_config(scene), nullptr);
 }
 
 std::unique_ptr<AnySimulation> load_checkpoint(const void* buffer, std::size_t size) {
     ByteReader in = open_checkpoint(buffer, size);
-    const Scene scene = read_checkpoint_scene(in);
-    const Config config = make_config(scene);
-    if (config.dim == 2) {
-        auto simulation = std::make_unique<SimulationOf<2>>(scene, config);
-        simulation->load_state(in);
-        return simulation;
-    }
-    fail(Errc::unsupported, "only 2-D lattices are supported in this version");
+    Config config;
+    const Scene scene = read_checkpoint_scene(in, config);
+    return make_of_dimension(scene, config, &in);
 }
 
 }  // namespace lpm

@@ -48,7 +48,8 @@ public:
         CellTotals<D> totals;
         Source source = load(cell, from);
         if (config_.collisions) {  // 1. collisions [MODEL §4]: rewrite the cell's quasi-particles
-            const double energy_before = config_.tracks_work_excess() ? kinetic_energy(source) : 0.0;
+            const double energy_before =  // the cell's kinetic energy, as the kinetic_energy field reads it
+                config_.tracks_work_excess() ? 0.5 * config_.particle_mass * source.count * from.mean_square_speed(cell) : 0.0;
             const CollisionOutcome outcome = collide(source.quasi, from, cell);
             diagnostics.collision_work[cell] = outcome.work;
             diagnostics.collision_count[cell] = outcome.colliding;
@@ -109,13 +110,6 @@ private:
             source.quasi.velocity[k] = from.quasi(cell, k);
         }
         return source;
-    }
-
-    // 1/2 m_p N sum_k q_k |c_k|^2 of the cell's quasi-particles
-    double kinetic_energy(const Source& source) const {
-        double sum = 0;
-        for (int k = 0; k < source.quasi.size; ++k) sum += source.quasi.fraction[k] * source.quasi.velocity[k].squaredNorm();
-        return 0.5 * config_.particle_mass * source.count * sum;
     }
 
     double fraction_of(double count) const {

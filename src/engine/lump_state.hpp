@@ -68,6 +68,13 @@ struct LumpState {
     static void put(std::array<std::vector<double>, D>& field, long cell, const Vec<D>& v) {
         for (int a = 0; a < D; ++a) field[a][cell] = v[a];
     }
+    // sum_k q_k |c_k|^2: the mean square speed of the cell's particles (its kinetic energy is
+    // 1/2 m_p N times this)
+    double mean_square_speed(long cell) const {
+        double sum = 0;
+        for (int k = 0; k < slots; ++k) sum += fraction[slot(cell, k)] * quasi(cell, k).squaredNorm();
+        return sum;
+    }
     Mat<D> covariance_matrix(long cell) const {
         Mat<D> sigma;
         for (int a = 0; a < D; ++a)

@@ -8,7 +8,7 @@
 
 namespace lpm {
 
-Scene read_checkpoint_scene(ByteReader& in) {
+Scene read_checkpoint_scene(ByteReader& in, Config& config) {
     Scene scene;
     try {
         scene.apply_text(in.get_text(), "checkpoint scene");
@@ -17,7 +17,7 @@ Scene read_checkpoint_scene(ByteReader& in) {
     }
     // the state holds well over 12 doubles per cell: refuse a short buffer before allocating a
     // lattice that a damaged scene text may make enormous
-    const Config config = make_config(scene);
+    config = make_config(scene);
     if (static_cast<double>(in.left()) < 12.0 * 8.0 * static_cast<double>(config.cell_count()))
         fail(Errc::corrupt, "checkpoint holds ", in.left(), " bytes of state, too few for its ",
              config.cell_count(), "-cell lattice");

@@ -5,6 +5,7 @@
 
 #include "engine/simulation.hpp"
 #include "io/checkpoint_format.hpp"
+#include "scene/config.hpp"
 #include "scene/scene.hpp"
 
 #include <cstdint>
@@ -16,9 +17,10 @@ namespace lpm {
 template <int D>
 std::vector<std::uint8_t> save_checkpoint(const Simulation<D>& simulation);
 
-// The scene at the start of a checkpoint's payload; refuses (Errc::corrupt) a scene that does not
-// read, or a payload too short for the scene's lattice, before anything is allocated for it.
-Scene read_checkpoint_scene(ByteReader& in);
+// The scene at the start of a checkpoint's payload, and its typed configuration; refuses
+// (Errc::corrupt) a scene that does not read, or a payload too short for the scene's lattice,
+// before anything is allocated for it.
+Scene read_checkpoint_scene(ByteReader& in, Config& config);
 // The rest of the payload into a simulation made from that scene: all or nothing.
 template <int D>
 void read_state(Simulation<D>& simulation, ByteReader& in);

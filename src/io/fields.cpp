@@ -102,12 +102,7 @@ void get_field(const Simulation<D>& simulation, const std::string& name, double*
     if (name == "granular_temperature")
         return each([&](long c) { return lumps.covariance_matrix(c).trace() / D; });  // tr Sigma / D
     if (name == "kinetic_energy")
-        return each([&](long c) {
-            double sum = 0;
-            for (int k = 0; k < lumps.slots; ++k)
-                sum += lumps.fraction[lumps.slot(c, k)] * lumps.quasi(c, k).squaredNorm();
-            return 0.5 * config.particle_mass * lumps.count[c] * sum;
-        });
+        return each([&](long c) { return 0.5 * config.particle_mass * lumps.count[c] * lumps.mean_square_speed(c); });
     if (name == "drag_work") return copy(diagnostics.drag_work);
     if (name == "collision_work") return copy(diagnostics.collision_work);
     if (name == "collision_count") return copy(diagnostics.collision_count);
