@@ -17,6 +17,7 @@
 #include "model/dispersion.hpp"
 #include "model/forces.hpp"
 #include "model/lattice.hpp"
+#include "model/packing.hpp"
 #include "scene/config.hpp"
 
 #include <algorithm>
@@ -35,6 +36,10 @@ public:
         for (int a = 0; a < D; ++a) acceleration_[a] = config.acceleration[a];
         if (!config.tau_varies())  // off or Stokes: one tau for the whole run
             constant_drag_ = drag_step(config.integrator, relaxation_time(config, 0.0, 0.0), config.dt);
+        if (config.packing) {
+            capacity_ = packing_capacity<D>(config.packing_limit, config.diameter, lattice.cell_volume());
+            potential_margin_ = 1e-9 * acceleration_.norm() * lattice.spacing.minCoeff();
+        }
         for (int a = 0; a < D; ++a)  // [MODEL §5] variance 2 D_B dt per axis, in cells^2
             stencil_[a] = diffusion_stencil(2.0 * config.diffusion_coefficient * config.dt /
                                             (lattice.spacing[a] * lattice.spacing[a]));
@@ -91,6 +96,7 @@ private:
         double phi;       // only for the hindered closure
         double lump_tau;  // tau_p at the lump's slip velocity (INFINITY without drag)
         QuasiParticles<D> quasi;
+        Contact<D> contact;  // only with packing = on
     };
 
     Source load(long cell, const LumpState<D>& from) const {
@@ -104,12 +110,54 @@ private:
         source.lump_tau = config_.drag != Drag::Off
                               ? relaxation_time(config_, (source.lump_velocity - source.fluid).norm(), source.phi)
                               : INFINITY;
+        if (config_.packing) source.contact = contact_of(source.coordinates, source.count, from);
         source.quasi.size = from.slots;
         for (int k = 0; k < from.slots; ++k) {
             source.quasi.fraction[k] = from.fraction[from.slot(cell, k)];
             source.quasi.velocity[k] = from.quasi(cell, k);
         }
         return source;
+    }
+
+    // Packing contact (model/packing.hpp), from the counts at the start of the step: a side into a
+    // packed neighbour is closed unless that neighbour has room lower down next to it (then the
+    // particles pass on, and the overflow takes them downhill: a bed is filled level, not in one
+    // column); a wall or solid side is closed to a packed cell; open sides never close.
+    Contact<D> contact_of(const std::array<long, D>& at, double count, const LumpState<D>& from) const {
+        Contact<D> contact;
+        const bool packed = is_packed(count, capacity_);
+        for (int a = 0; a < D; ++a) {
+            contact.resting[a] = resting_offset(count, capacity_, lattice_.spacing[a]);
+            for (int end = 0; end < 2; ++end) {
+                const int dir = end ? 1 : -1;
+                const long next = lattice_.neighbour(at, a, dir);
+                bool closed;
+                if (next < 0) closed = packed && lattice_.side[a][end] == Side::Wall;
+                else if (host_.solid[next]) closed = packed;
+                else closed = is_packed(from.count[next], capacity_) && !room_below(at, a, dir, from);
+                contact.closed[a][end] = closed;
+                contact.any = contact.any || closed;
+            }
+        }
+        return contact;
+    }
+
+    // Whether the neighbour one step along (axis, dir) of `at` has a face neighbour with room
+    // that lies lower (along the acceleration) than `at`.
+    bool room_below(const std::array<long, D>& at, int axis, int dir, const LumpState<D>& from) const {
+        const long middle = lattice_.neighbour(at, axis, dir);
+        const std::array<long, D> mid = lattice_.coordinates(middle);
+        for (int b = 0; b < D; ++b)
+            for (int dir2 = -1; dir2 <= 1; dir2 += 2) {
+                if (b == axis && dir2 == -dir) continue;  // back to the source
+                std::array<int, D> steps{};
+                steps[axis] += dir;
+                steps[b] += dir2;
+                if (!(potential_change<D>(acceleration_, lattice_.spacing, steps) < -potential_margin_)) continue;
+                const long beyond = lattice_.neighbour(mid, b, dir2);
+                if (beyond >= 0 && !host_.solid[beyond] && !is_packed(from.count[beyond], capacity_)) return true;
+            }
+        return false;
     }
 
     double fraction_of(double count) const {
@@ -143,8 +191,13 @@ private:
                  " s > 2 tau_p = ", 2.0 * tau, " s in cell ", cell,
                  " (tau_p depends on the slip velocity); use integrator = exponential or a smaller step");
         if (!(tau == drag.tau)) drag = drag_step(config.integrator, tau, dt);
-        const Kick<D> kicked = kick<D>(config.integrator, c, quasi_basis ? c : source.lump_velocity, source.fluid,
-                                       acceleration_, drag, dt);
+        Kick<D> kicked = kick<D>(config.integrator, c, quasi_basis ? c : source.lump_velocity, source.fluid,
+                                 acceleration_, drag, dt);
+        if (config.packing && source.contact.any) {  // the packed side stops the path (model/packing.hpp)
+            Vec<D> velocity = c + kicked.velocity_change;
+            stop_at_contact(source.contact, source.offset, kicked.displacement, velocity);
+            kicked.velocity_change = velocity - c;
+        }
         if (drag_on) {
             // [4.3] W = -(m_p M / tau_p) (c - u) . s, with s full or its force-driven part (A6)
             const double mass = config.particle_mass;
@@ -201,6 +254,8 @@ private:
     Vec<D> acceleration_;                      // (1 - rho_f/rho_p) g [2.1], or 0
     DragStep constant_drag_;                   // drag off or Stokes: what every quasi-particle's step needs
     std::array<DiffusionStencil, D> stencil_;  // per axis, when diffusion is on
+    double capacity_ = 0;                      // particles a cell holds at the packing limit
+    double potential_margin_ = 0;              // potential changes smaller than this are level
 };
 
 }  // namespace lpm

@@ -27,6 +27,7 @@ Simulation<D>::Simulation(const Scene& scene, const Config& config, std::unique_
     : scene_(scene), config_(config), lattice_(config), track_normal_(tracks_impact_normal(config)),
       boundaries_(lattice_, host_.solid, host_.solid_cells), cell_step_(config_, lattice_, host_, boundaries_),
       recombiner_(lattice_.size(), track_normal_, 0.5 * lattice_.spacing, config.dispersion),
+      packer_(config_, lattice_, host_),
       schedule_(lattice_.size(), config.threads), transport_(std::move(transport)) {
     host_.resize(lattice_.size());
     buffers_.resize(lattice_.size(), slots_for(config_, D), track_normal_, config_.tracks_work_excess());
@@ -45,6 +46,7 @@ void Simulation<D>::step_once() {
     try {
         schedule_.run(buffers_.now.lumps, step_number, cell_step_, recombiner_, buffers_.next,
                       buffers_.next_diagnostics, *transport_);
+        if (config_.packing) packer_.pack(buffers_.next, step_number);  // 6. packing (engine/packer.hpp)
     } catch (...) {
         recombiner_.reset();
         buffers_.clear_next();
@@ -83,7 +85,20 @@ void Simulation<D>::step(int steps) {
 // Changes from the host
 
 template <int D>
+void Simulation<D>::check_capacity(double particles, long solid_cells, const char* what) const {
+    if (!config_.packing) return;
+    const double cells = static_cast<double>(lattice_.size() - solid_cells);
+    const double capacity = packer_.capacity() * cells;
+    if (particles > capacity)
+        fail(Errc::invalid_value, what, ": the lattice would hold ", particles, " particles, more than the ",
+             capacity, " its ", cells, " cells that are not solid hold at packing.limit = ", config_.packing_limit);
+}
+
+template <int D>
 void Simulation<D>::place_lumps(const std::vector<PlacedLump<D>>& placed, double particles_added) {
+    const Totals& totals = buffers_.now.totals;
+    check_capacity(totals.particles_added - totals.particles_out_total() + particles_added, host_.solid_cells,
+                   "adding these particles is refused");
     LumpState<D>& lumps = buffers_.now.lumps;
     // the occupied cells after the addition (allocated before anything changes)
     std::vector<long> occupied;
@@ -114,6 +129,9 @@ void Simulation<D>::set_solid(const double* values) {
             fail(Errc::invalid_value, "cell ", c, " holds ", lumps.count[c], " particles and cannot be made solid");
         solid_cells += values[c] == 1;
     }
+    const Totals& totals = buffers_.now.totals;
+    check_capacity(totals.particles_added - totals.particles_out_total(), solid_cells,
+                   "this solid mask is refused");
     // in place: the boundaries hold references to these members
     for (long c = 0; c < cells; ++c) host_.solid[c] = values[c] == 1 ? 1 : 0;
     host_.solid_cells = solid_cells;

@@ -11,6 +11,7 @@
 #include "base/vec.hpp"
 #include "engine/cell_step.hpp"
 #include "engine/host_fields.hpp"
+#include "engine/packer.hpp"
 #include "engine/recombiner.hpp"
 #include "engine/rollback.hpp"
 #include "engine/schedule.hpp"
@@ -65,6 +66,8 @@ public:
 
 private:
     void step_once();
+    // packing = on: the particles the lattice can hold at the limit, with `solid_cells` solid
+    void check_capacity(double particles, long solid_cells, const char* what) const;
 
     Scene scene_;
     Config config_;
@@ -74,6 +77,7 @@ private:
     Boundaries<D> boundaries_;
     CellStep<D> cell_step_;
     Recombiner<D> recombiner_;
+    Packer<D> packer_;
     Schedule<D> schedule_;
     std::unique_ptr<Transport<D>> transport_;
     StateBuffers<D> buffers_;

@@ -46,6 +46,17 @@ struct Lattice {
         }
         return cell;
     }
+    // The face neighbour of `cell` one step along `axis` (dir = -1 or +1), across a periodic side
+    // if need be; -1 beyond a wall or an open side.
+    long neighbour(const std::array<long, D>& cell, int axis, int dir) const {
+        std::array<long, D> next = cell;
+        next[axis] += dir;
+        if (next[axis] < 0 || next[axis] >= cells[axis]) {
+            if (side[axis][dir > 0 ? 1 : 0] != Side::Periodic) return -1;
+            next[axis] = dir > 0 ? 0 : cells[axis] - 1;
+        }
+        return index(next);
+    }
     // x_p = x0 + (i + 1/2) dx
     double centre(int axis, long i) const {
         return origin[axis] + (static_cast<double>(i) + 0.5) * spacing[axis];

@@ -33,6 +33,13 @@ struct PieceSums {
         offset += n * (ds - reference_offset);
         velocity_square.noalias() += n * dv * dv.transpose();
     }
+    // A whole lump of n particles with mean v, covariance `spread` and offset ds: the same sums
+    // as its particles would give one by one (the packing overflow moves lumps, not pieces).
+    void add_lump(double n, const Vec<D>& v, const Mat<D>& spread, const Vec<D>& ds) {
+        if (!(n > 0)) return;
+        add(n, v, ds);
+        velocity_square.noalias() += n * spread;
+    }
 };
 
 // The data of the paper's impact normal [3.19]: the incoming piece with the largest N (the first

@@ -86,6 +86,14 @@ Config make_config(const Scene& scene) {
     config.drag_work_displacement = pick<DragWorkDisplacement>(scene, "drag_work.displacement");
     config.collision_work_accounting = pick<CollisionWorkAccounting>(scene, "collision_work.accounting");
 
+    config.packing = on(scene, "packing");
+    config.packing_limit = scene.is_set("packing.limit") ? scene.number("packing.limit") : config.max_packing;
+    if (config.packing_limit > config.max_packing)
+        fail(Errc::incompatible, "packing.limit = ", config.packing_limit, " is above collision.max_packing = ",
+             config.max_packing,
+             " (the hindered closure and g0 are clamped at collision.max_packing; to pack above it, "
+             "raise collision.max_packing too)");
+
     config.diffusion = on(scene, "diffusion");
     if (config.diffusion && !scene.is_set("diffusion.coefficient"))
         fail(Errc::missing_parameter, "diffusion = on needs diffusion.coefficient");

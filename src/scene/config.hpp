@@ -65,6 +65,10 @@ struct Config {
     DragWorkDisplacement drag_work_displacement = DragWorkDisplacement::Full;
     CollisionWorkAccounting collision_work_accounting = CollisionWorkAccounting::Applied;
 
+    // dense packing: no cell holds more than packing_limit (a volume fraction)
+    bool packing = false;
+    double packing_limit = 0.64;
+
     bool diffusion = false;
     double diffusion_coefficient = 0;
 

@@ -65,6 +65,10 @@ std::vector<ParamSpec> make_table() {
         choice("drag_work.displacement", {"full", "drag"}, "displacement in drag_work (A6)"),
         choice("collision_work.accounting", {"applied", "estimate"},
                "collision_work: energy removed, or the paper's uncapped pair estimate"),
+        choice("packing", {"off", "on"}, "dense packing: no cell holds more than packing.limit"),
+        real("packing.limit", 0, true, 1, false, 0,
+             "packing limit Phi_p, the largest volume_fraction of a cell; unset: "
+             "collision.max_packing (at most that)"),
         choice("diffusion", {"off", "on"}, "symmetric spreading (Brownian motion)"),
         real("diffusion.coefficient", 0, false, kInf, false, 0, "diffusivity D_B, m^2/s; needed when diffusion = on"),
         choice("boundary.xlo", side, "lower x side (periodic only with boundary.xhi)"),

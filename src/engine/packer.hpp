@@ -1,0 +1,253 @@
+// Stage 6 (packing = on): the overflow of the packing limit (model/packing.hpp). After the
+// recombination, what a cell holds above its capacity moves to its face neighbours, carrying
+// the cell's own velocity moments (so momentum moves with the mass), in passes:
+//  - a pass computes every overfull cell's transfers from the counts at the start of the pass
+//    (so the result does not depend on the order cells are visited), then applies them, each
+//    target summing its own lump and what arrives, by source cell;
+//  - an overfull cell fills its neighbours' room lowest first (along the gravity-buoyancy
+//    acceleration; level neighbours share in proportion to their room); what no neighbour has
+//    room for goes to the neighbours closest to room (a breadth-first distance, computed only
+//    in a pass that needs it), so each pass brings every excess one cell nearer to room.
+// A pass reads only face neighbours (a halo of one cell). Most steps need no pass; a bed filling
+// from above needs one. The passes end when no cell is over its capacity, or the step fails
+// (rolled back) when the packed region has no room left (sealed by walls and solid cells).
+#pragma once
+
+#include "base/error.hpp"
+#include "base/vec.hpp"
+#include "engine/host_fields.hpp"
+#include "engine/lump_state.hpp"
+#include "model/dispersion.hpp"
+#include "model/lattice.hpp"
+#include "model/packing.hpp"
+#include "model/recombination.hpp"
+#include "scene/config.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace lpm {
+
+template <int D>
+class Packer {
+public:
+    Packer(const Config& config, const Lattice<D>& lattice, const HostFields<D>& host)
+        : lattice_(lattice), host_(host), dispersion_(config.dispersion) {
+        if (!config.packing) return;
+        capacity_ = packing_capacity<D>(config.packing_limit, config.diameter, lattice.cell_volume());
+        for (int a = 0; a < D; ++a) acceleration_[a] = config.acceleration[a];
+        margin_ = 1e-9 * acceleration_.norm() * lattice.spacing.minCoeff();
+    }
+
+    double capacity() const { return capacity_; }
+
+    // Brings every cell of `next` to at most its capacity. Throws, having changed only `next`,
+    // when a packed region has no room left.
+    void pack(LumpState<D>& next, double step_number) {
+        overfull_.clear();
+        for (long cell : next.occupied)
+            if (next.count[cell] > capacity_) overfull_.push_back(cell);
+        const long cells = lattice_.size();
+        const long max_passes = cells - host_.solid_cells + 16;
+        for (long pass = 0; !overfull_.empty(); ++pass) {
+            if (pass == max_passes)
+                fail(Errc::internal, "the packing overflow did not settle in ", max_passes, " passes in step ",
+                     step_number, " (the step was rolled back)");
+            plan(next, step_number);
+            apply(next);
+        }
+    }
+
+private:
+    struct Transfer {
+        long to;
+        long from;
+        int order;  // the neighbour's place in the source's list: the canonical order
+        LumpMoments<D> piece;
+        Vec<D> normal;
+    };
+    struct Side {
+        long cell = -1;  // -1: no neighbour (wall, open side, solid cell)
+        int axis = 0;
+        int dir = 0;
+        double room = 0;
+        double climb = 0;  // potential change of the move
+    };
+
+    // The face neighbours that can take particles, in a fixed order (axis, then lower/upper).
+    std::array<Side, 2 * D> sides_of(long cell, const LumpState<D>& next) const {
+        std::array<Side, 2 * D> sides;
+        const std::array<long, D> at = lattice_.coordinates(cell);
+        for (int a = 0; a < D; ++a)
+            for (int end = 0; end < 2; ++end) {
+                Side& side = sides[2 * a + end];
+                side.axis = a;
+                side.dir = end ? 1 : -1;
+                const long n = lattice_.neighbour(at, a, side.dir);
+                if (n < 0 || host_.solid[n]) continue;
+                side.cell = n;
+                side.room = std::max(capacity_ - next.count[n], 0.0);
+                std::array<int, D> step{};
+                step[a] = side.dir;
+                side.climb = potential_change<D>(acceleration_, lattice_.spacing, step);
+            }
+        return sides;
+    }
+
+    // The excess piece of `cell` that crosses into the neighbour `side`: the cell's moments, at
+    // the target's face towards the cell.
+    Transfer transfer(long cell, int order, const Side& side, double particles, const LumpState<D>& next) const {
+        Transfer t;
+        t.to = side.cell;
+        t.from = cell;
+        t.order = order;
+        t.piece.count = particles;
+        t.piece.mean = next.get(next.mean_velocity, cell);
+        t.piece.covariance = next.covariance_matrix(cell);
+        t.piece.offset = next.get(next.offset, cell);
+        const double half = 0.5 * lattice_.spacing[side.axis];
+        t.piece.offset[side.axis] = side.dir > 0 ? -half : std::nextafter(half, 0.0);
+        t.normal = next.has_normal() ? next.get(next.impact_normal, cell) : Vec<D>::Zero();
+        return t;
+    }
+
+    void plan(const LumpState<D>& next, double step_number) {
+        transfers_.clear();
+        pending_.clear();
+        for (long cell : overfull_) {
+            double remaining = next.count[cell] - capacity_;
+            std::array<Side, 2 * D> sides = sides_of(cell, next);
+            std::array<int, 2 * D> order;
+            for (int i = 0; i < 2 * D; ++i) order[i] = i;
+            std::stable_sort(order.begin(), order.end(),
+                             [&](int a, int b) { return sides[a].climb < sides[b].climb; });
+            // fill the room lowest first, level neighbours in proportion to their room
+            for (int first = 0; first < 2 * D && remaining > 0;) {
+                int last = first;
+                double room = 0;
+                for (; last < 2 * D && !(sides[order[first]].climb < sides[order[last]].climb - margin_); ++last)
+                    if (sides[order[last]].cell >= 0) room += sides[order[last]].room;
+                if (room > 0) {
+                    const double take = std::min(remaining, room);
+                    for (int i = first; i < last; ++i) {
+                        const Side& side = sides[order[i]];
+                        if (side.cell >= 0 && side.room > 0)
+                            transfers_.push_back(transfer(cell, order[i], side, take * (side.room / room), next));
+                    }
+                    remaining -= take;
+                }
+                first = last;
+            }
+            if (remaining > 0) pending_.push_back({cell, remaining});
+        }
+        if (pending_.empty()) return;
+        distances(next);
+        for (const auto& [cell, remaining] : pending_) {
+            const std::array<Side, 2 * D> sides = sides_of(cell, next);
+            // the neighbours one cell nearer to room; of those, the lowest ones share equally
+            long nearest = kFar;
+            for (const Side& side : sides)
+                if (side.cell >= 0) nearest = std::min(nearest, distance_[side.cell]);
+            if (nearest == kFar || nearest >= distance_[cell])
+                fail(Errc::invalid_value, "packing: cell ", cell, " holds ", next.count[cell],
+                     " particles, more than its capacity of ", capacity_,
+                     ", and no cell connected to it has room (walls and solid cells enclose a full region); "
+                     "step ", step_number, " was rolled back");
+            double lowest = INFINITY;
+            for (const Side& side : sides)
+                if (side.cell >= 0 && distance_[side.cell] == nearest) lowest = std::min(lowest, side.climb);
+            int sharing = 0;
+            for (const Side& side : sides)
+                sharing += side.cell >= 0 && distance_[side.cell] == nearest && side.climb <= lowest + margin_;
+            for (int i = 0; i < 2 * D; ++i) {
+                const Side& side = sides[i];
+                if (side.cell >= 0 && distance_[side.cell] == nearest && side.climb <= lowest + margin_)
+                    transfers_.push_back(transfer(cell, i, side, remaining / sharing, next));
+            }
+        }
+    }
+
+    // Breadth-first distance, in face steps through cells that are not solid, to the nearest
+    // cell with room.
+    void distances(const LumpState<D>& next) {
+        const long cells = lattice_.size();
+        distance_.assign(static_cast<std::size_t>(cells), kFar);
+        queue_.clear();
+        for (long c = 0; c < cells; ++c)
+            if (!host_.solid[c] && next.count[c] < capacity_ * (1.0 - kPackedTolerance)) {
+                distance_[c] = 0;
+                queue_.push_back(c);
+            }
+        for (std::size_t head = 0; head < queue_.size(); ++head) {
+            const long c = queue_[head];
+            const std::array<long, D> at = lattice_.coordinates(c);
+            for (int a = 0; a < D; ++a)
+                for (int dir = -1; dir <= 1; dir += 2) {
+                    const long n = lattice_.neighbour(at, a, dir);
+                    if (n < 0 || host_.solid[n] || distance_[n] != kFar) continue;
+                    distance_[n] = distance_[c] + 1;
+                    queue_.push_back(n);
+                }
+        }
+    }
+
+    void apply(LumpState<D>& next) {
+        // sources first: they keep their moments and exactly their capacity
+        for (long cell : overfull_) next.count[cell] = capacity_;
+        std::sort(transfers_.begin(), transfers_.end(), [](const Transfer& a, const Transfer& b) {
+            if (a.to != b.to) return a.to < b.to;
+            if (a.from != b.from) return a.from < b.from;
+            return a.order < b.order;
+        });
+        const Vec<D> half = 0.5 * lattice_.spacing;
+        overfull_.clear();
+        joined_.clear();
+        for (std::size_t first = 0; first < transfers_.size();) {
+            const long cell = transfers_[first].to;
+            PieceSums<D> sums;
+            const bool held = next.count[cell] > 0;
+            if (held) {  // what the cell holds, then what arrives, by source
+                sums.add_lump(next.count[cell], next.get(next.mean_velocity, cell), next.covariance_matrix(cell),
+                              next.get(next.offset, cell));
+            }
+            const Vec<D> normal = held && next.has_normal() ? next.get(next.impact_normal, cell)
+                                                            : transfers_[first].normal;
+            std::size_t last = first;
+            for (; last < transfers_.size() && transfers_[last].to == cell; ++last) {
+                const LumpMoments<D>& piece = transfers_[last].piece;
+                sums.add_lump(piece.count, piece.mean, piece.covariance, piece.offset);
+            }
+            const LumpMoments<D> lump = finish(sums, half);
+            next.store(cell, lump, disperse(dispersion_, lump), normal);
+            if (!held) joined_.push_back(cell);
+            if (lump.count > capacity_) overfull_.push_back(cell);
+            first = last;
+        }
+        if (!joined_.empty()) {  // the newly reached cells join the occupied list, ascending
+            const std::size_t before = next.occupied.size();
+            next.occupied.insert(next.occupied.end(), joined_.begin(), joined_.end());
+            std::inplace_merge(next.occupied.begin(), next.occupied.begin() + static_cast<long>(before),
+                               next.occupied.end());
+        }
+    }
+
+    static constexpr long kFar = std::numeric_limits<long>::max();
+
+    const Lattice<D>& lattice_;
+    const HostFields<D>& host_;
+    Dispersion dispersion_;
+    double capacity_ = 0;
+    Vec<D> acceleration_ = Vec<D>::Zero();
+    double margin_ = 0;  // potential changes smaller than this are level
+    std::vector<long> overfull_;
+    std::vector<Transfer> transfers_;
+    std::vector<std::pair<long, double>> pending_;  // overfull cells and what their neighbours had no room for
+    std::vector<long> distance_;
+    std::vector<long> queue_;
+    std::vector<long> joined_;
+};
+
+}  // namespace lpm
