@@ -13,6 +13,7 @@ set(LPM_API_TESTS
   collisions
   threads
   hard_cases
+  packing
   accuracy
   same_bits
   paper_accounting
