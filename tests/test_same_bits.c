@@ -41,6 +41,22 @@ static bits_case cases[] = {
     {"no forces at all: free flight through open sides",
      "boundary.xlo=open;boundary.xhi=open;boundary.ylo=open;boundary.yhi=open", 0, 0,
      0xa4261c41e7f65d6bull, 0x3261777182c1bc89ull},
+    /* packing = on: 12 mm beads (14.1 per cell at Phi_p), the weighted cloud starts above the
+     * limit (overflow) and falls onto the bottom wall and the solid wall (contact): 345 cells at
+     * the limit after the steps; threads 1, 2 and 3 give the same field bits (the checkpoints
+     * differ by the scene's `threads`) */
+    {"packing, a bed settling on the bottom wall and a solid wall, 1 thread",
+     "packing=on;particle.diameter=0.012;drag=stokes;gravity=on;boundary.ylo=wall;boundary.xlo=wall;"
+     "boundary.xhi=wall;threads=1",
+     1, 1, 0x3199307631487114ull, 0xa3c6b2037c9cd151ull},
+    {"packing, a bed settling on the bottom wall and a solid wall, 2 threads",
+     "packing=on;particle.diameter=0.012;drag=stokes;gravity=on;boundary.ylo=wall;boundary.xlo=wall;"
+     "boundary.xhi=wall;threads=2",
+     1, 1, 0x3199307631487114ull, 0x087434ff6fa265e2ull},
+    {"packing, a bed settling on the bottom wall and a solid wall, 3 threads",
+     "packing=on;particle.diameter=0.012;drag=stokes;gravity=on;boundary.ylo=wall;boundary.xlo=wall;"
+     "boundary.xhi=wall;threads=3",
+     1, 1, 0x3199307631487114ull, 0x41437be22857a665ull},
 };
 #define CASE_COUNT (sizeof cases / sizeof cases[0])
 
@@ -132,10 +148,19 @@ static void hashes(const bits_case *c, uint64_t *fields, uint64_t *checkpoint, i
     OK(lpm_sim_save(sim, bytes, size, &size));
     *checkpoint = fnv1a(bytes, size, fnv_basis);
     free(bytes);
-    if (verbose) /* what the case exercised, so that a reader sees it is not empty */
-        printf("%s\n  particles %.6g of %.6g, out %.6g, drag work %.6g J, collision work %.6g J\n", c->name,
-               get_real(sim, "particles"), get_real(sim, "particles_added"), get_real(sim, "particles_out"),
-               get_real(sim, "drag_work_total"), get_real(sim, "collision_work_total"));
+    if (verbose) { /* what the case exercised, so that a reader sees it is not empty */
+        double phi[NX * NY], largest = 0;
+        OK(lpm_sim_get_field(sim, "volume_fraction", NX * NY, phi));
+        int at_limit = 0;
+        for (int cell = 0; cell < NX * NY; ++cell) {
+            largest = fmax(largest, phi[cell]);
+            at_limit += phi[cell] >= 0.64 * (1 - 1e-9);
+        }
+        printf("%s\n  particles %.6g of %.6g, out %.6g, drag work %.6g J, collision work %.6g J, max phi %.6g "
+               "(%d cells at 0.64 or more)\n", c->name, get_real(sim, "particles"), get_real(sim, "particles_added"),
+               get_real(sim, "particles_out"), get_real(sim, "drag_work_total"), get_real(sim, "collision_work_total"),
+               largest, at_limit);
+    }
     lpm_sim_destroy(sim);
 }
 
