@@ -1,7 +1,7 @@
 /* Hard cases stay numerically stable (docs/hard-cases.md): stiff and nonlinear drag, dense and
  * overpacked cells, degenerate and huge velocities, long displacements, extreme scales and tiny
  * lattices, long dissipative runs; a NaN/Inf arising inside a step fails the call and rolls it
- * back. Set LPM_TEST_QUICK=1 to shorten the long run (used under valgrind). */
+ * back; dense packing (packing = on) at its edges. Set LPM_TEST_QUICK=1 to shorten the long run (used under valgrind). */
 #include "support.h"
 
 static void walls(lpm_scene *scene, double restitution) {
@@ -402,6 +402,216 @@ static void test_overflow_rolls_back(void **state) {
     lpm_scene_destroy(scene);
 }
 
+/* ---- dense packing (packing = on) ------------------------------------------------------------ */
+
+/* 1 mm beads in 1 cm cells: a cell holds 0.64 / 7.85e-3 = 81.5 particles at Phi_p = 0.64. */
+static const double pack_h = 0.01, pack_d = 1e-3;
+static double pack_capacity(void) { return 0.64 / (M_PI * pack_d * pack_d / (4.0 * pack_h * pack_h)); }
+
+static lpm_scene *packing_scene(int nx, int ny, double dt) {
+    lpm_scene *scene = make_scene(nx, ny, pack_h, pack_h, dt);
+    set_real(scene, "particle.diameter", pack_d);
+    set_text(scene, "packing", "on");
+    return scene;
+}
+
+static void add_lump_at(lpm_sim *sim, int i, int j, double weight, double vx, double vy) {
+    double x = (i + 0.5) * pack_h, y = (j + 0.5) * pack_h;
+    OK(lpm_sim_add_parcels(sim, 1, &x, &y, NULL, &vx, &vy, NULL, &weight));
+}
+
+/* Rows [from, to) of columns [i0, i1) at volume fraction phi: four parcels a cell at random places,
+ * velocity (vx, vy) plus a random part of size `speed`. */
+static void add_cloud_rows(lpm_sim *sim, int i0, int i1, int from, int to, double phi, double vx, double vy,
+                           double speed, uint64_t seed) {
+    const int count = 4 * (i1 - i0) * (to - from);
+    double *x = malloc(count * sizeof *x), *y = malloc(count * sizeof *y), *u = malloc(count * sizeof *u),
+           *w = malloc(count * sizeof *w), *weight = malloc(count * sizeof *weight);
+    int p = 0;
+    for (int j = from; j < to; ++j)
+        for (int i = i0; i < i1; ++i)
+            for (int k = 0; k < 4; ++k, ++p) {
+                x[p] = (i + 0.02 + 0.96 * test_random(&seed)) * pack_h;
+                y[p] = (j + 0.02 + 0.96 * test_random(&seed)) * pack_h;
+                u[p] = vx + speed * (test_random(&seed) - 0.5);
+                w[p] = vy + speed * (test_random(&seed) - 0.5);
+                weight[p] = phi / 0.64 * pack_capacity() / 4;
+            }
+    OK(lpm_sim_add_parcels(sim, (size_t)count, x, y, NULL, u, w, NULL, weight));
+    free(x); free(y); free(u); free(w); free(weight);
+}
+
+static double largest_fraction(const lpm_sim *sim) {
+    double *phi = get_field(sim, "volume_fraction"), largest = 0;
+    for (size_t c = 0; c < cell_count(sim); ++c) largest = fmax(largest, phi[c]);
+    free(phi);
+    return largest;
+}
+
+static double mass_error(const lpm_sim *sim) {
+    const double added = get_real(sim, "particles_added");
+    return fabs(cells_total(sim) + get_real(sim, "particles_out") - added) / added;
+}
+
+/* Steps one at a time: after every step no cell above Phi_p (to 1e-12), every field finite, the
+ * audit to 1e-12; prints the largest phi / Phi_p - 1 and mass error seen. */
+static void run_packed(lpm_sim *sim, int steps, const char *what) {
+    double worst_phi = 0, worst_mass = 0;
+    for (int step = 1; step <= steps; ++step) {
+        const lpm_status status = lpm_sim_step(sim, 1);
+        if (status != LPM_OK) fail_msg("%s, step %d: %s: %s", what, step, lpm_status_name(status), lpm_last_error());
+        const double phi = largest_fraction(sim);
+        if (!(phi <= 0.64 * (1 + 1e-12))) fail_msg("%s, step %d: max phi %.17g > Phi_p", what, step, phi);
+        worst_phi = fmax(worst_phi, phi);
+        assert_sane(sim, what);
+        assert_audit(sim, what);
+        worst_mass = fmax(worst_mass, mass_error(sim));
+    }
+    print_message("%s: %d steps, max phi/Phi_p - 1 = %.3g, worst mass error %.3g, out %.6g of %.6g\n", what, steps,
+                  worst_phi / 0.64 - 1, worst_mass, get_real(sim, "particles_out"), get_real(sim, "particles_added"));
+}
+
+/* 100 Phi_p in one cell (lpm_sim_add_parcels): after the next step every cell is at or below the
+ * limit and nothing is lost; the overflow moves the excess one cell per pass, so the farthest
+ * cell reached shows how many passes the step took at least. */
+static void test_packing_hundred_times_the_limit(void **state) {
+    (void)state;
+    for (int gravity = 0; gravity < 2; ++gravity) {
+        lpm_scene *scene = packing_scene(24, 24, 0.01);
+        walls(scene, 0.5);
+        if (gravity) set_text(scene, "gravity", "on");
+        set_text(scene, "drag", "stokes");
+        lpm_sim *sim = make_sim(scene);
+        lpm_scene_destroy(scene);
+        add_lump_at(sim, 12, 12, 100 * pack_capacity(), 0.1, -0.05);
+        OK(lpm_sim_step(sim, 1));
+        const double phi = largest_fraction(sim);
+        assert_true(phi <= 0.64 * (1 + 1e-12));
+        assert_sane(sim, "100 Phi_p");
+        assert_audit(sim, "100 Phi_p");
+        double *count = get_field(sim, "count");
+        int reach = 0, occupied = 0;
+        for (int c = 0; c < 24 * 24; ++c)
+            if (count[c] > 0) {
+                ++occupied;
+                reach = fmax(reach, abs(c % 24 - 12) + abs(c / 24 - 12));
+            }
+        free(count);
+        print_message("100 Phi_p in one cell, gravity %s: after one step max phi/Phi_p - 1 = %.3g, mass error %.3g, "
+                      "%d cells hold particles, the farthest %d cells away (>= %d passes)\n", gravity ? "on" : "off",
+                      phi / 0.64 - 1, mass_error(sim), occupied, reach, reach);
+        run_packed(sim, 20, gravity ? "100 Phi_p, gravity on, 20 more steps" : "100 Phi_p, 20 more steps");
+        lpm_sim_destroy(sim);
+    }
+}
+
+/* A bed at Phi_p on the bottom wall (rows 0-3) hit by a cloud thrown down at 10 m/s: 2 cells a
+ * step (dt = 2 ms) and 10 cells a step (dt = 10 ms, the cloud's path ends inside the bed and the
+ * overflow pushes the excess back up). */
+static void test_packing_bed_hit_at_10_m_per_s(void **state) {
+    (void)state;
+    const double steps_dt[] = {0.002, 0.01};
+    for (int k = 0; k < 2; ++k) {
+        lpm_scene *scene = packing_scene(16, 24, steps_dt[k]);
+        walls(scene, 0.5);
+        set_text(scene, "gravity", "on");
+        set_text(scene, "drag", "stokes");
+        lpm_sim *sim = make_sim(scene);
+        lpm_scene_destroy(scene);
+        for (int j = 0; j < 4; ++j)
+            for (int i = 0; i < 16; ++i) add_lump_at(sim, i, j, pack_capacity(), 0, 0);
+        add_cloud_rows(sim, 0, 16, 14, 20, 0.3, 0, -10, 1.0, 21);
+        char what[96];
+        snprintf(what, sizeof what, "bed hit at 10 m/s, %g cells a step", 10 * steps_dt[k] / pack_h);
+        run_packed(sim, 100, what);
+        lpm_sim_destroy(sim);
+    }
+}
+
+/* A bed in the corner of a cup of solid cells (open sides round the lattice), gravity into the
+ * corner, and a cloud thrown into the cup. */
+static void test_packing_bed_in_a_solid_corner(void **state) {
+    (void)state;
+    lpm_scene *scene = packing_scene(16, 16, 0.005);
+    set_text(scene, "gravity", "on");
+    set_real(scene, "gravity.x", -5);
+    set_real(scene, "gravity.y", -8);
+    set_text(scene, "drag", "stokes");
+    lpm_sim *sim = make_sim(scene);
+    lpm_scene_destroy(scene);
+    double solid[256] = {0};
+    for (int k = 3; k <= 12; ++k) solid[3 + 16 * k] = solid[12 + 16 * k] = solid[k + 16 * 3] = 1;
+    OK(lpm_sim_set_field(sim, "solid", 256, solid));
+    for (int j = 4; j < 7; ++j)
+        for (int i = 4; i < 7; ++i) add_lump_at(sim, i, j, pack_capacity(), 0, 0);
+    add_cloud_rows(sim, 4, 12, 9, 14, 0.4, -1, -2, 0.5, 33);
+    run_packed(sim, 150, "bed in a solid corner");
+    double *phi = get_field(sim, "volume_fraction");
+    print_message("bed in a solid corner: the corner cell (4, 4) at phi/Phi_p %.6f\n", phi[4 + 16 * 4] / 0.64);
+    assert_true(phi[4 + 16 * 4] >= 0.64 * (1 - 1e-9));
+    free(phi);
+    lpm_sim_destroy(sim);
+}
+
+/* Packing with collisions on: the paper's procedure (paper dispersion) and the kinetic model
+ * (conservative dispersion), a suspension settling onto the bottom wall. */
+static void test_packing_with_collisions(void **state) {
+    (void)state;
+    const char *models[] = {"paper", "kinetic"}, *dispersions[] = {"paper", "conservative"};
+    for (int m = 0; m < 2; ++m) {
+        lpm_scene *scene = packing_scene(16, 24, 0.005);
+        walls(scene, 0.8);
+        set_text(scene, "gravity", "on");
+        set_text(scene, "drag", "schiller-naumann");
+        set_text(scene, "collisions", "on");
+        set_text(scene, "collision.model", models[m]);
+        set_text(scene, "dispersion", dispersions[m]);
+        lpm_sim *sim = make_sim(scene);
+        lpm_scene_destroy(scene);
+        add_cloud_rows(sim, 0, 16, 4, 20, 0.35, 0, -0.5, 1.0, 44);
+        char what[96];
+        snprintf(what, sizeof what, "packing with %s collisions", models[m]);
+        run_packed(sim, 150, what);
+        print_message("%s: collision work %.6g J\n", what, get_real(sim, "collision_work_total"));
+        assert_true(get_real(sim, "collision_work_total") < 0);
+        lpm_sim_destroy(sim);
+    }
+}
+
+/* A lattice too small to hold the particles at Phi_p refuses lpm_sim_add_particles, changing
+ * nothing; so it does after solid cells have taken part of it. */
+static void test_packing_lattice_too_small(void **state) {
+    (void)state;
+    lpm_scene *scene = packing_scene(4, 4, 0.01);
+    walls(scene, 1.0);
+    lpm_sim *sim = make_sim(scene);
+    lpm_scene_destroy(scene);
+    enum { COUNT = 1400 }; /* 16 cells hold 1303.8 */
+    static double x[COUNT], y[COUNT], v[COUNT];
+    uint64_t seed = 3;
+    for (int p = 0; p < COUNT; ++p) {
+        x[p] = 0.02 + 0.0199 * test_random(&seed);
+        y[p] = 0.04 * test_random(&seed);
+    }
+    size_t length = 0;
+    double *before = snapshot(sim, &length);
+    REFUSED(LPM_ERROR_INVALID_VALUE, "packing.limit", lpm_sim_add_particles(sim, COUNT, x, y, NULL, v, v, NULL));
+    print_message("1400 particles into 16 cells of 81.5: %s\n", lpm_last_error());
+    assert_unchanged(sim, before, length);
+    double solid[16] = {0};
+    for (int c = 0; c < 8; ++c) solid[c] = 1; /* the lower half: 8 cells left, 651.9 particles */
+    OK(lpm_sim_set_field(sim, "solid", 16, solid));
+    for (int p = 0; p < COUNT; ++p) y[p] = 0.02 + 0.0199 * test_random(&seed);
+    before = snapshot(sim, &length);
+    REFUSED(LPM_ERROR_INVALID_VALUE, "packing.limit", lpm_sim_add_particles(sim, 652, x, y, NULL, v, v, NULL));
+    assert_unchanged(sim, before, length);
+    OK(lpm_sim_add_particles(sim, 651, x, y, NULL, v, v, NULL));
+    OK(lpm_sim_step(sim, 5));
+    assert_true(largest_fraction(sim) <= 0.64 * (1 + 1e-12));
+    assert_audit(sim, "8 cells, 651 particles");
+    lpm_sim_destroy(sim);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_stiff_drag),
@@ -416,6 +626,11 @@ int main(void) {
         cmocka_unit_test(test_tiny_lattices),
         cmocka_unit_test(test_long_dissipative_run),
         cmocka_unit_test(test_overflow_rolls_back),
+        cmocka_unit_test(test_packing_hundred_times_the_limit),
+        cmocka_unit_test(test_packing_bed_hit_at_10_m_per_s),
+        cmocka_unit_test(test_packing_bed_in_a_solid_corner),
+        cmocka_unit_test(test_packing_with_collisions),
+        cmocka_unit_test(test_packing_lattice_too_small),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
