@@ -25,7 +25,7 @@ foreach(name ${LPM_API_TESTS})
 endforeach()
 
 # OpenMP granting fewer threads than `threads` asks for changes no bit (and loses no band)
-set_tests_properties(threads PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
+set_tests_properties(threads packing PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
 add_test(NAME threads_limited COMMAND test_threads)
 set_tests_properties(threads_limited PROPERTIES ENVIRONMENT "OMP_THREAD_LIMIT=1;OMP_DYNAMIC=true")
 

@@ -22,6 +22,7 @@ static lpm_scene *packing_scene(int nx, int ny, double dt) {
     lpm_scene *scene = make_scene(nx, ny, H, H, dt);
     set_real(scene, "particle.diameter", D);
     set_text(scene, "packing", "on");
+    set_real(scene, "threads", 1); /* the small lattices here step fastest on one thread */
     return scene;
 }
 
@@ -229,7 +230,7 @@ static lpm_sim *bed_scene(const char *packing, int threads) {
 
 static void test_packing_off_changes_nothing(void **state) {
     (void)state;
-    lpm_sim *unset = bed_scene(NULL, 2), *off = bed_scene("off", 2), *on = bed_scene("on", 2);
+    lpm_sim *unset = bed_scene(NULL, 1), *off = bed_scene("off", 1), *on = bed_scene("on", 1);
     for (int k = 0; k < 6; ++k) {
         OK(lpm_sim_step(unset, 20));
         OK(lpm_sim_step(off, 20));
@@ -529,6 +530,69 @@ static void test_sealed_full_region_fails_the_step(void **state) {
     lpm_sim_destroy(sim);
 }
 
+/* ---- a lattice at its capacity ----------------------------------------------------------------- */
+
+/* A closed n x n box with every cell given exactly its capacity (one parcel of Phi_p / phi_1, the
+ * engine's own capacity, at the centre of each cell), moving at random velocities of up to
+ * `speed`. */
+static lpm_sim *full_box(int n, double speed, int *refused, char *first_refusal, size_t size) {
+    lpm_scene *scene = packing_scene(n, n, 0.01);
+    set_all_sides(scene, "wall");
+    set_text(scene, "gravity", "on");
+    set_text(scene, "drag", "stokes");
+    lpm_sim *sim = make_sim(scene);
+    lpm_scene_destroy(scene);
+    uint64_t seed = 1;
+    *refused = 0;
+    for (int c = 0; c < n * n; ++c) {
+        double x = (c % n + 0.5) * H, y = (c / n + 0.5) * H, weight = capacity(0.64);
+        double vx = speed * (test_random(&seed) - 0.5), vy = speed * (test_random(&seed) - 0.5);
+        if (lpm_sim_add_parcels(sim, 1, &x, &y, NULL, &vx, &vy, NULL, &weight) != LPM_OK && (*refused)++ == 0)
+            snprintf(first_refusal, size, "cell %d: %s", c, lpm_last_error());
+    }
+    return sim;
+}
+
+/* The lattice may hold exactly its capacity: filling every cell to Phi_p, one cell at a time, is
+ * not refused (the ledger's round-off is not an excess). */
+static void test_lattice_filled_to_capacity_is_accepted(void **state) {
+    (void)state;
+    const int sizes[] = {4, 8, 16};
+    for (int k = 0; k < 3; ++k) {
+        int refused = 0;
+        char message[512] = "";
+        lpm_sim *sim = full_box(sizes[k], 0, &refused, message, sizeof message);
+        double *count = get_field(sim, "count");
+        assert_true(count[0] == capacity(0.64)); /* the weight is the engine's capacity, bit for bit */
+        free(count);
+        print_message("%dx%d cells filled to Phi_p one by one: %d refused; ledger %.17g, capacity x cells %.17g\n",
+                      sizes[k], sizes[k], refused, get_real(sim, "particles"),
+                      sizes[k] * sizes[k] * capacity(0.64));
+        if (refused) fail_msg("%dx%d lattice filled to its capacity: %d additions refused, the first %s", sizes[k],
+                              sizes[k], refused, message);
+        lpm_sim_destroy(sim);
+    }
+}
+
+/* A box full to its capacity, its lumps moving: a step rounds one cell an ulp above its capacity,
+ * and that must not fail the step as a "full sealed region". */
+static void test_full_lattice_steps(void **state) {
+    (void)state;
+    const int sizes[] = {4, 8};
+    for (int k = 0; k < 2; ++k) {
+        int refused = 0;
+        char message[512] = "";
+        lpm_sim *sim = full_box(sizes[k], 0.5, &refused, message, sizeof message);
+        assert_int_equal(refused, 0);
+        double worst_ratio = 0, worst_mass = 0;
+        char what[64];
+        snprintf(what, sizeof what, "%dx%d box full to Phi_p, moving", sizes[k], sizes[k]);
+        run_checked(sim, 20, 0.64, what, &worst_ratio, &worst_mass);
+        print_message("%s: 20 steps, max phi/Phi_p - 1 = %.3g, mass error %.3g\n", what, worst_ratio - 1, worst_mass);
+        lpm_sim_destroy(sim);
+    }
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_never_above_the_limit),
@@ -542,6 +606,8 @@ int main(void) {
         cmocka_unit_test(test_limit_above_max_packing_is_refused),
         cmocka_unit_test(test_beyond_capacity_is_refused),
         cmocka_unit_test(test_sealed_full_region_fails_the_step),
+        cmocka_unit_test(test_lattice_filled_to_capacity_is_accepted),
+        cmocka_unit_test(test_full_lattice_steps),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
