@@ -268,6 +268,30 @@ static void test_thread_count_changes_no_bit(void **state) {
     lpm_sim_destroy(many[1]);
 }
 
+/* A packing run saved while the bed forms and loaded again continues bit-identically (the
+ * checkpoint keeps packing = on and packing.limit), and the loaded simulation still refuses what
+ * would exceed the capacity. */
+static void test_checkpoint_continues(void **state) {
+    (void)state;
+    lpm_sim *straight = bed_scene("on", 1), *saved = bed_scene("on", 1);
+    OK(lpm_sim_step(straight, 60));
+    OK(lpm_sim_step(saved, 25));
+    size_t size = 0;
+    unsigned char *bytes = save(saved, &size);
+    lpm_sim_destroy(saved);
+    lpm_sim *loaded = NULL;
+    OK(lpm_sim_load(bytes, size, &loaded));
+    free(bytes);
+    OK(lpm_sim_step(loaded, 35));
+    size_t length = 0;
+    double *expected = snapshot(straight, &length);
+    assert_unchanged(loaded, expected, length);
+    double x = 0.005, y = 0.235, v = 0, weight = 1e6;
+    REFUSED(LPM_ERROR_INVALID_VALUE, "packing.limit", lpm_sim_add_parcels(loaded, 1, &x, &y, NULL, &v, &v, NULL, &weight));
+    lpm_sim_destroy(loaded);
+    lpm_sim_destroy(straight);
+}
+
 /* ---- a bed at rest ----------------------------------------------------------------------------- */
 
 static lpm_sim *resting_box(double dt) {
@@ -599,6 +623,7 @@ int main(void) {
         cmocka_unit_test(test_never_above_a_lower_limit),
         cmocka_unit_test(test_packing_off_changes_nothing),
         cmocka_unit_test(test_thread_count_changes_no_bit),
+        cmocka_unit_test(test_checkpoint_continues),
         cmocka_unit_test(test_placed_bed_stays_at_rest),
         cmocka_unit_test(test_settled_column_stays_at_rest),
         cmocka_unit_test(test_limit_next_to_the_walls),
