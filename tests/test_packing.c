@@ -202,6 +202,59 @@ static void test_never_above_a_lower_limit(void **state) {
     never_above(0.5);
 }
 
+/* ---- contact ------------------------------------------------------------------------------------ */
+
+static double cell_value(const lpm_sim *sim, const char *field, int cell) {
+    double *values = get_field(sim, field), value = values[cell];
+    free(values);
+    return value;
+}
+
+/* The contact rule, one step at a time (no drag, 1 m/s = one cell a step, identical
+ * quasi-particles): a packed cell moving into a wall stops at the resting offset (1 - f) h / 2 =
+ * 0 with its velocity towards the wall removed; half a cell's fill moving into a packed cell at
+ * rest stops a quarter cell from its centre; with gravity the packed cell with room under it lets
+ * the particles in, and the overflow takes them down. */
+static void test_contact_stops_at_the_resting_offset(void **state) {
+    (void)state;
+    const double full = capacity(0.64);
+    for (int gravity = 0; gravity < 2; ++gravity) {
+        lpm_scene *scene = packing_scene(8, 4, 0.01);
+        set_all_sides(scene, "wall");
+        if (gravity) set_text(scene, "gravity", "on");
+        lpm_sim *sim = make_sim(scene);
+        lpm_scene_destroy(scene);
+        const int against_wall = 0 + 8 * 1, packed = 4 + 8 * 2, moving = 5 + 8 * 2, under = 4 + 8 * 1;
+        add_lump(sim, 0, 1, full, -1, -0.25); /* into the xlo wall, along it at 0.25 m/s */
+        add_lump(sim, 4, 2, full, 0, 0);
+        add_lump(sim, 5, 2, 0.5 * full, -1, 0);
+        OK(lpm_sim_step(sim, 1));
+        if (!gravity) {
+            assert_true(cell_value(sim, "count", against_wall) == full);
+            assert_true(cell_value(sim, "velocity_x", against_wall) == 0);
+            assert_true(cell_value(sim, "offset_x", against_wall) == 0);
+            assert_true(cell_value(sim, "velocity_y", against_wall) == -0.25); /* along the wall: untouched */
+            ASSERT_NEAR(cell_value(sim, "offset_y", against_wall), -0.25 * H, 1e-15);
+            assert_true(cell_value(sim, "count", moving) == 0.5 * full);
+            assert_true(cell_value(sim, "velocity_x", moving) == 0);
+            ASSERT_NEAR(cell_value(sim, "offset_x", moving), -0.25 * H, 1e-15);
+            assert_true(cell_value(sim, "count", packed) == full);
+            assert_true(cell_value(sim, "velocity_x", packed) == 0);
+        } else {
+            assert_true(cell_value(sim, "count", moving) == 0);
+            ASSERT_NEAR(cell_value(sim, "count", packed), full, 1e-12 * full);
+            ASSERT_NEAR(cell_value(sim, "count", under), 0.5 * full, 1e-12 * full);
+        }
+        print_message("gravity %s: against the wall v_x %g, offset_x %g h; half fill into the packed cell: count %.6g, "
+                      "offset_x %.6g h; the cell under the packed one holds %.6g\n", gravity ? "on" : "off",
+                      cell_value(sim, "velocity_x", against_wall), cell_value(sim, "offset_x", against_wall) / H,
+                      cell_value(sim, "count", moving) / full, cell_value(sim, "offset_x", moving) / H,
+                      cell_value(sim, "count", under) / full);
+        assert_true(max_fraction(sim) <= 0.64 * (1 + 1e-12));
+        lpm_sim_destroy(sim);
+    }
+}
+
 /* ---- packing = off, threads ------------------------------------------------------------------ */
 
 /* A settling bed with a solid block and a fluid flow: every stage of the packing at work. */
@@ -621,6 +674,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_never_above_the_limit),
         cmocka_unit_test(test_never_above_a_lower_limit),
+        cmocka_unit_test(test_contact_stops_at_the_resting_offset),
         cmocka_unit_test(test_packing_off_changes_nothing),
         cmocka_unit_test(test_thread_count_changes_no_bit),
         cmocka_unit_test(test_checkpoint_continues),
