@@ -258,7 +258,7 @@ static void test_contact_stops_at_the_resting_offset(void **state) {
 /* ---- packing = off, threads ------------------------------------------------------------------ */
 
 /* A settling bed with a solid block and a fluid flow: every stage of the packing at work. */
-static lpm_sim *bed_scene(const char *packing, int threads) {
+static lpm_sim *suspension_scene(const char *packing, int threads, double phi) {
     lpm_scene *scene = make_scene(NX, NY, H, H, 0.005);
     set_real(scene, "particle.diameter", D);
     if (packing) set_text(scene, "packing", packing);
@@ -277,9 +277,11 @@ static lpm_sim *bed_scene(const char *packing, int threads) {
         w[c] = 0.03 * cos(0.3 * (c / NX));
     }
     OK(lpm_sim_set_fluid_velocity(sim, NX * NY, u, w, NULL));
-    add_suspension(sim, NX, 6, 22, 0.35, 0.6, -0.5, 11);
+    add_suspension(sim, NX, 6, 22, phi, 0.6, -0.5, 11);
     return sim;
 }
+
+static lpm_sim *bed_scene(const char *packing, int threads) { return suspension_scene(packing, threads, 0.35); }
 
 static void test_packing_off_changes_nothing(void **state) {
     (void)state;
@@ -298,6 +300,26 @@ static void test_packing_off_changes_nothing(void **state) {
     assert_true(phi_off > 0.64 * 1.01);
     assert_true(phi_on <= 0.64 * (1 + 1e-12));
     lpm_sim_destroy(unset);
+    lpm_sim_destroy(off);
+    lpm_sim_destroy(on);
+}
+
+/* packing = on leaves a flow that stays below the limit alone, bit for bit: no side closes and
+ * nothing overflows unless a cell is packed. */
+static void test_packing_on_leaves_dilute_flow_alone(void **state) {
+    (void)state;
+    lpm_sim *off = suspension_scene("off", 1, 0.08), *on = suspension_scene("on", 1, 0.08);
+    double largest = 0;
+    for (int k = 0; k < 60; ++k) {
+        OK(lpm_sim_step(off, 1));
+        OK(lpm_sim_step(on, 1));
+        largest = fmax(largest, max_fraction(off));
+    }
+    print_message("dilute suspension: max phi %.4g over 60 steps; packing on and off the same bits\n", largest);
+    assert_true(largest < 0.64 * (1 - 1e-9));
+    size_t length = 0;
+    double *expected = snapshot(off, &length);
+    assert_unchanged(on, expected, length);
     lpm_sim_destroy(off);
     lpm_sim_destroy(on);
 }
@@ -676,6 +698,7 @@ int main(void) {
         cmocka_unit_test(test_never_above_a_lower_limit),
         cmocka_unit_test(test_contact_stops_at_the_resting_offset),
         cmocka_unit_test(test_packing_off_changes_nothing),
+        cmocka_unit_test(test_packing_on_leaves_dilute_flow_alone),
         cmocka_unit_test(test_thread_count_changes_no_bit),
         cmocka_unit_test(test_checkpoint_continues),
         cmocka_unit_test(test_placed_bed_stays_at_rest),
