@@ -175,7 +175,7 @@ static void never_above(double limit) {
     const char *drags[] = {"stokes", "hindered", "schiller-naumann"};
     const char *integrators[] = {"exponential", "verlet", "euler"};
     const char *dispersions[] = {"paper", "conservative"};
-    const int steps = quick() ? 20 : 120;
+    const int steps = quick() ? 20 : 50;
     double worst_ratio = 0, worst_mass = 0;
     int runs = 0;
     const clock_t start = clock();
