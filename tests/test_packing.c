@@ -256,10 +256,11 @@ static void test_contact_stops_at_the_resting_offset(void **state) {
 /* ---- packing = off, threads ------------------------------------------------------------------ */
 
 /* A settling bed with a solid block and a fluid flow: every stage of the packing at work. */
-static lpm_sim *suspension_scene(const char *packing, int threads, double phi) {
+static lpm_sim *suspension_scene(const char *packing, double limit, int threads, double phi) {
     lpm_scene *scene = make_scene(NX, NY, H, H, 0.005);
     set_real(scene, "particle.diameter", D);
     if (packing) set_text(scene, "packing", packing);
+    if (limit > 0) set_real(scene, "packing.limit", limit);
     set_sides(scene, "wall", "wall", "wall", "open");
     set_text(scene, "gravity", "on");
     set_text(scene, "drag", "schiller-naumann");
@@ -279,18 +280,23 @@ static lpm_sim *suspension_scene(const char *packing, int threads, double phi) {
     return sim;
 }
 
-static lpm_sim *bed_scene(const char *packing, int threads) { return suspension_scene(packing, threads, 0.35); }
+static lpm_sim *bed_scene(const char *packing, int threads) { return suspension_scene(packing, 0, threads, 0.35); }
 
 static void test_packing_off_changes_nothing(void **state) {
     (void)state;
+    /* packing unset, off, and off with a packing.limit (which then means nothing) */
     lpm_sim *unset = bed_scene(NULL, 1), *off = bed_scene("off", 1), *on = bed_scene("on", 1);
+    lpm_sim *off_limit = suspension_scene("off", 0.5, 1, 0.35);
     for (int k = 0; k < 6; ++k) {
         OK(lpm_sim_step(unset, 20));
         OK(lpm_sim_step(off, 20));
+        OK(lpm_sim_step(off_limit, 20));
         OK(lpm_sim_step(on, 20));
         size_t length = 0;
         double *expected = snapshot(unset, &length);
         assert_unchanged(off, expected, length);
+        expected = snapshot(unset, &length);
+        assert_unchanged(off_limit, expected, length);
     }
     /* and the scene is one where packing = on does matter */
     const double phi_off = max_fraction(off), phi_on = max_fraction(on);
@@ -299,6 +305,7 @@ static void test_packing_off_changes_nothing(void **state) {
     assert_true(phi_on <= 0.64 * (1 + 1e-12));
     lpm_sim_destroy(unset);
     lpm_sim_destroy(off);
+    lpm_sim_destroy(off_limit);
     lpm_sim_destroy(on);
 }
 
@@ -306,7 +313,7 @@ static void test_packing_off_changes_nothing(void **state) {
  * nothing overflows unless a cell is packed. */
 static void test_packing_on_leaves_dilute_flow_alone(void **state) {
     (void)state;
-    lpm_sim *off = suspension_scene("off", 1, 0.08), *on = suspension_scene("on", 1, 0.08);
+    lpm_sim *off = suspension_scene("off", 0, 1, 0.08), *on = suspension_scene("on", 0, 1, 0.08);
     double largest = 0;
     for (int k = 0; k < 60; ++k) {
         OK(lpm_sim_step(off, 1));
