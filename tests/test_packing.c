@@ -484,6 +484,50 @@ static void test_limit_next_to_the_walls(void **state) {
     limit_next_to_the_walls(0);
 }
 
+/* A bed the fluid lifts: a closed box, a bed at Phi_p on the bottom wall and the fluid moving up
+ * at three times the particles' terminal speed (Stokes, tau_p = 0.146 s, w_t = 0.89 m/s). The
+ * drift of resting particles, u + tau_p a, points up: the bed leaves the bottom and packs under
+ * the top wall, never above the limit, nothing lost. */
+static void test_bed_lifted_by_the_fluid(void **state) {
+    (void)state;
+    lpm_scene *scene = packing_scene(NX, NY, 0.005);
+    set_all_sides(scene, "wall");
+    set_text(scene, "gravity", "on");
+    set_text(scene, "drag", "stokes");
+    lpm_sim *sim = make_sim(scene);
+    lpm_scene_destroy(scene);
+    const size_t n = NX * NY;
+    double *u = calloc(n, sizeof *u), *w = malloc(n * sizeof *w);
+    const double terminal = 2630 * D * D / (18 * 1e-3) * (1 - 1000.0 / 2630) * 9.81;
+    for (size_t c = 0; c < n; ++c) w[c] = 3 * terminal;
+    OK(lpm_sim_set_fluid_velocity(sim, n, u, w, NULL));
+    free(u);
+    free(w);
+    for (int j = 0; j < 4; ++j)
+        for (int i = 0; i < NX; ++i) add_lump(sim, i, j, capacity(0.64), 0, 0);
+    double worst_ratio = 0, worst_mass = 0;
+    run_checked(sim, quick() ? 40 : 150, 0.64, "bed lifted by the fluid", &worst_ratio, &worst_mass);
+    double *count = get_field(sim, "count");
+    double bottom = 0, top = 0, total = 0, height = 0;
+    for (int i = 0; i < NX; ++i) {
+        bottom += count[i];
+        top += count[i + NX * (NY - 1)];
+    }
+    for (size_t c = 0; c < n; ++c) {
+        total += count[c];
+        height += count[c] * ((double)(c / NX) + 0.5);
+    }
+    free(count);
+    print_message("bed lifted by the fluid: centroid at %.3g cells (was 2), bottom row %.3g, top row %.3g of a full "
+                  "row; max phi/Phi_p - 1 = %.3g, mass error %.3g\n", height / total, bottom / (NX * capacity(0.64)),
+                  top / (NX * capacity(0.64)), worst_ratio - 1, worst_mass);
+    if (!quick()) {
+        assert_true(height / total > 12); /* the bed has left the bottom */
+        assert_true(top >= 0.99 * NX * capacity(0.64)); /* and packs under the top wall */
+    }
+    lpm_sim_destroy(sim);
+}
+
 /* ---- momentum ---------------------------------------------------------------------------------- */
 
 /* No gravity, no drag, periodic all round, conservative dispersion: one cell holds 10 Phi_p
@@ -709,6 +753,7 @@ int main(void) {
         cmocka_unit_test(test_placed_bed_stays_at_rest),
         cmocka_unit_test(test_settled_column_stays_at_rest),
         cmocka_unit_test(test_limit_next_to_the_walls),
+        cmocka_unit_test(test_bed_lifted_by_the_fluid),
         cmocka_unit_test(test_overflow_carries_momentum),
         cmocka_unit_test(test_limit_above_max_packing_is_refused),
         cmocka_unit_test(test_beyond_capacity_is_refused),
