@@ -1,9 +1,11 @@
 /* Dense packing (packing = on, packing.limit Phi_p; issue 13): no cell's volume_fraction exceeds
  * Phi_p after any step, over the drag laws, integrators, dispersions and step lengths; nothing is
- * lost; packing = off changes no bit; the thread count changes no bit; a bed at rest stays at
- * rest, with the limit reached next to the walls; the overflow moves momentum with the mass;
+ * lost; the contact rule in single steps; packing = off changes no bit; the thread count changes
+ * no bit; a checkpoint continues bit-identically; a bed at rest stays at rest, with the limit
+ * reached next to the walls; a bed the fluid lifts; the overflow moves momentum with the mass;
  * additions, solid masks and sealed regions beyond the capacity are refused with the state
- * unchanged. Set LPM_TEST_QUICK=1 to shorten the runs (used under valgrind). */
+ * unchanged, and a lattice filled to exactly its capacity is accepted and steps. Set
+ * LPM_TEST_QUICK=1 to shorten the runs (used under valgrind). */
 #include "support.h"
 
 #include <time.h>
