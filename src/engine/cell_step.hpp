@@ -38,7 +38,6 @@ public:
             constant_drag_ = drag_step(config.integrator, relaxation_time(config, 0.0, 0.0), config.dt);
         if (config.packing) {
             capacity_ = packing_capacity<D>(config.packing_limit, config.diameter, lattice.cell_volume());
-            potential_margin_ = 1e-9 * acceleration_.norm() * lattice.spacing.minCoeff();
         }
         for (int a = 0; a < D; ++a)  // [MODEL §5] variance 2 D_B dt per axis, in cells^2
             stencil_[a] = diffusion_stencil(2.0 * config.diffusion_coefficient * config.dt /
@@ -71,14 +70,11 @@ public:
             // 2. forces [2.1-2.9], with the drag work [4.3] and the force on the fluid
             const Kick<D> kicked = push(source, c, particles, cell, step_number, drag, totals, fluid_force);
             // 3. displacement [2.10] and boundaries [MODEL §6]
-            const Landing<D> landing = boundaries_.land(source.coordinates, source.offset, kicked.displacement,
-                                                        c + kicked.velocity_change);
-            if (!landing.inside) {
-                totals.out[landing.exit_axis][landing.exit_end] += particles;
+            if (config_.packing) {  // a dense lump lands as a slab (model/packing.hpp)
+                land_slab(source, kicked.displacement, c + kicked.velocity_change, particles, totals, emit);
                 continue;
             }
-            if (config_.diffusion) spread(landing, particles, totals, emit);  // 4. diffusion [MODEL §5]
-            else emit(landing, particles);
+            land_piece(source, kicked.displacement, c + kicked.velocity_change, particles, totals, emit);
         }
         diagnostics.drag_work[cell] = totals.drag_work;
         LumpState<D>::put(diagnostics.fluid_force, cell, fluid_force);
@@ -97,6 +93,7 @@ private:
         double lump_tau;  // tau_p at the lump's slip velocity (INFINITY without drag)
         QuasiParticles<D> quasi;
         Contact<D> contact;  // only with packing = on
+        Vec<D> slab;         // packing = on: the lump's width per axis, f h (model/packing.hpp)
     };
 
     Source load(long cell, const LumpState<D>& from) const {
@@ -110,7 +107,10 @@ private:
         source.lump_tau = config_.drag != Drag::Off
                               ? relaxation_time(config_, (source.lump_velocity - source.fluid).norm(), source.phi)
                               : INFINITY;
-        if (config_.packing) source.contact = contact_of(source.coordinates, source.count, from);
+        if (config_.packing) {
+            source.contact = contact_of(source.coordinates, source.count, source.fluid, from);
+            source.slab = slab_width(source.count, capacity_) * lattice_.spacing;
+        }
         source.quasi.size = from.slots;
         for (int k = 0; k < from.slots; ++k) {
             source.quasi.fraction[k] = from.fraction[from.slot(cell, k)];
@@ -120,12 +120,14 @@ private:
     }
 
     // Packing contact (model/packing.hpp), from the counts at the start of the step: a side into a
-    // packed neighbour is closed unless that neighbour has room lower down next to it (then the
+    // packed neighbour is closed unless that neighbour has room downstream next to it (then the
     // particles pass on, and the overflow takes them downhill: a bed is filled level, not in one
     // column); a wall or solid side is closed to a packed cell; open sides never close.
-    Contact<D> contact_of(const std::array<long, D>& at, double count, const LumpState<D>& from) const {
+    Contact<D> contact_of(const std::array<long, D>& at, double count, const Vec<D>& fluid,
+                          const LumpState<D>& from) const {
         Contact<D> contact;
         const bool packed = is_packed(count, capacity_);
+        const Vec<D> drift = resting_drift<D>(config_, fluid, fraction_of(std::min(count, capacity_)), acceleration_);
         for (int a = 0; a < D; ++a) {
             contact.resting[a] = resting_offset(count, capacity_, lattice_.spacing[a]);
             for (int end = 0; end < 2; ++end) {
@@ -134,7 +136,7 @@ private:
                 bool closed;
                 if (next < 0) closed = packed && lattice_.side[a][end] == Side::Wall;
                 else if (host_.solid[next]) closed = packed;
-                else closed = is_packed(from.count[next], capacity_) && !room_below(at, a, dir, from);
+                else closed = is_packed(from.count[next], capacity_) && !room_below(at, a, dir, drift, from);
                 contact.closed[a][end] = closed;
                 contact.any = contact.any || closed;
             }
@@ -143,8 +145,10 @@ private:
     }
 
     // Whether the neighbour one step along (axis, dir) of `at` has a face neighbour with room
-    // that lies lower (along the acceleration) than `at`.
-    bool room_below(const std::array<long, D>& at, int axis, int dir, const LumpState<D>& from) const {
+    // that lies downstream of `at` along the drift of `at`'s particles (model/packing.hpp).
+    bool room_below(const std::array<long, D>& at, int axis, int dir, const Vec<D>& drift,
+                    const LumpState<D>& from) const {
+        const double margin = 1e-9 * drift.norm() * lattice_.spacing.minCoeff();
         const long middle = lattice_.neighbour(at, axis, dir);
         const std::array<long, D> mid = lattice_.coordinates(middle);
         for (int b = 0; b < D; ++b)
@@ -153,7 +157,7 @@ private:
                 std::array<int, D> steps{};
                 steps[axis] += dir;
                 steps[b] += dir2;
-                if (!(potential_change<D>(acceleration_, lattice_.spacing, steps) < -potential_margin_)) continue;
+                if (!(potential_change<D>(drift, lattice_.spacing, steps) < -margin)) continue;
                 const long beyond = lattice_.neighbour(mid, b, dir2);
                 if (beyond >= 0 && !host_.solid[beyond] && !is_packed(from.count[beyond], capacity_)) return true;
             }
@@ -218,6 +222,50 @@ private:
         return kicked;
     }
 
+    // Stage 3 for one piece: where it lands, then stage 4.
+    template <class Emit>
+    LPM_HOT_INLINE void land_piece(const Source& source, const Vec<D>& displacement, const Vec<D>& velocity,
+                                   double particles, CellTotals<D>& totals, Emit& emit) const {
+        const Landing<D> landing = boundaries_.land(source.coordinates, source.offset, displacement, velocity);
+        if (!landing.inside) {
+            totals.out[landing.exit_axis][landing.exit_end] += particles;
+            return;
+        }
+        if (config_.diffusion) spread(landing, particles, totals, emit);  // 4. diffusion [MODEL §5]
+        else emit(landing, particles);
+    }
+
+    // packing = on: the piece is a slab of the lump's width (model/packing.hpp); where its end
+    // position straddles a cell face, each side's part lands as a piece of its own, at the
+    // centroid of that part (mass and centroid are kept).
+    template <class Emit>
+    void land_slab(const Source& source, const Vec<D>& displacement, const Vec<D>& velocity, double particles,
+                   CellTotals<D>& totals, Emit& emit) const {
+        std::array<SlabParts, D> parts;
+        int split_axes = 0;
+        for (int a = 0; a < D; ++a) {
+            parts[a] = slab_parts(source.offset[a] + displacement[a], source.slab[a], lattice_.spacing[a]);
+            split_axes += parts[a].count == 2;
+        }
+        if (split_axes == 0) return land_piece(source, displacement, velocity, particles, totals, emit);
+        std::array<int, D> choice{};
+        for (;;) {
+            double fraction = 1;
+            Vec<D> part_displacement;
+            for (int a = 0; a < D; ++a) {
+                fraction *= parts[a].fraction[choice[a]];
+                part_displacement[a] = parts[a].centroid[choice[a]] - source.offset[a];
+            }
+            land_piece(source, part_displacement, velocity, particles * fraction, totals, emit);
+            int a = 0;  // next combination of parts, x fastest
+            while (a < D && ++choice[a] >= parts[a].count) {
+                choice[a] = 0;
+                ++a;
+            }
+            if (a == D) break;
+        }
+    }
+
     // Stage 4: the landed piece spread over whole-cell shifts, each shift moved like any
     // displacement (walls, open sides, solid cells).
     template <class Emit>
@@ -255,7 +303,6 @@ private:
     DragStep constant_drag_;                   // drag off or Stokes: what every quasi-particle's step needs
     std::array<DiffusionStencil, D> stencil_;  // per axis, when diffusion is on
     double capacity_ = 0;                      // particles a cell holds at the packing limit
-    double potential_margin_ = 0;              // potential changes smaller than this are level
 };
 
 }  // namespace lpm

@@ -35,11 +35,10 @@ template <int D>
 class Packer {
 public:
     Packer(const Config& config, const Lattice<D>& lattice, const HostFields<D>& host)
-        : lattice_(lattice), host_(host), dispersion_(config.dispersion) {
+        : config_(config), lattice_(lattice), host_(host), dispersion_(config.dispersion) {
         if (!config.packing) return;
         capacity_ = packing_capacity<D>(config.packing_limit, config.diameter, lattice.cell_volume());
         for (int a = 0; a < D; ++a) acceleration_[a] = config.acceleration[a];
-        margin_ = 1e-9 * acceleration_.norm() * lattice.spacing.minCoeff();
     }
 
     double capacity() const { return capacity_; }
@@ -77,10 +76,17 @@ private:
         double climb = 0;  // potential change of the move
     };
 
-    // The face neighbours that can take particles, in a fixed order (axis, then lower/upper).
-    std::array<Side, 2 * D> sides_of(long cell, const LumpState<D>& next) const {
+    // The face neighbours that can take particles, in a fixed order (axis, then lower/upper), and
+    // how far each lies against the drift of the cell's particles (model/packing.hpp); `margin`:
+    // differences smaller than this are level.
+    std::array<Side, 2 * D> sides_of(long cell, const LumpState<D>& next, double& margin) const {
         std::array<Side, 2 * D> sides;
         const std::array<long, D> at = lattice_.coordinates(cell);
+        const Vec<D> drift = resting_drift<D>(
+            config_, next.get(host_.fluid_velocity, cell),
+            volume_fraction<D>(std::min(next.count[cell], capacity_), config_.diameter, lattice_.cell_volume()),
+            acceleration_);
+        margin = 1e-9 * drift.norm() * lattice_.spacing.minCoeff();
         for (int a = 0; a < D; ++a)
             for (int end = 0; end < 2; ++end) {
                 Side& side = sides[2 * a + end];
@@ -92,7 +98,7 @@ private:
                 side.room = std::max(capacity_ - next.count[n], 0.0);
                 std::array<int, D> step{};
                 step[a] = side.dir;
-                side.climb = potential_change<D>(acceleration_, lattice_.spacing, step);
+                side.climb = potential_change<D>(drift, lattice_.spacing, step);
             }
         return sides;
     }
@@ -119,7 +125,8 @@ private:
         pending_.clear();
         for (long cell : overfull_) {
             double remaining = next.count[cell] - capacity_;
-            std::array<Side, 2 * D> sides = sides_of(cell, next);
+            double margin = 0;
+            std::array<Side, 2 * D> sides = sides_of(cell, next, margin);
             std::array<int, 2 * D> order;
             for (int i = 0; i < 2 * D; ++i) order[i] = i;
             std::stable_sort(order.begin(), order.end(),
@@ -128,7 +135,7 @@ private:
             for (int first = 0; first < 2 * D && remaining > 0;) {
                 int last = first;
                 double room = 0;
-                for (; last < 2 * D && !(sides[order[first]].climb < sides[order[last]].climb - margin_); ++last)
+                for (; last < 2 * D && !(sides[order[first]].climb < sides[order[last]].climb - margin); ++last)
                     if (sides[order[last]].cell >= 0) room += sides[order[last]].room;
                 if (room > 0) {
                     const double take = std::min(remaining, room);
@@ -146,7 +153,8 @@ private:
         if (pending_.empty()) return;
         distances(next);
         for (const auto& [cell, remaining] : pending_) {
-            const std::array<Side, 2 * D> sides = sides_of(cell, next);
+            double margin = 0;
+            const std::array<Side, 2 * D> sides = sides_of(cell, next, margin);
             // the neighbours one cell nearer to room; of those, the lowest ones share equally
             long nearest = kFar;
             for (const Side& side : sides)
@@ -161,10 +169,10 @@ private:
                 if (side.cell >= 0 && distance_[side.cell] == nearest) lowest = std::min(lowest, side.climb);
             int sharing = 0;
             for (const Side& side : sides)
-                sharing += side.cell >= 0 && distance_[side.cell] == nearest && side.climb <= lowest + margin_;
+                sharing += side.cell >= 0 && distance_[side.cell] == nearest && side.climb <= lowest + margin;
             for (int i = 0; i < 2 * D; ++i) {
                 const Side& side = sides[i];
-                if (side.cell >= 0 && distance_[side.cell] == nearest && side.climb <= lowest + margin_)
+                if (side.cell >= 0 && distance_[side.cell] == nearest && side.climb <= lowest + margin)
                     transfers_.push_back(transfer(cell, i, side, remaining / sharing, next));
             }
         }
@@ -236,12 +244,12 @@ private:
 
     static constexpr long kFar = std::numeric_limits<long>::max();
 
+    const Config config_;
     const Lattice<D>& lattice_;
     const HostFields<D>& host_;
     Dispersion dispersion_;
     double capacity_ = 0;
     Vec<D> acceleration_ = Vec<D>::Zero();
-    double margin_ = 0;  // potential changes smaller than this are level
     std::vector<long> overfull_;
     std::vector<Transfer> transfers_;
     std::vector<std::pair<long, double>> pending_;  // overfull cells and what their neighbours had no room for

@@ -11,7 +11,9 @@
 #pragma once
 
 #include "base/vec.hpp"
+#include "model/forces.hpp"
 #include "model/lattice.hpp"
+#include "scene/config.hpp"
 
 #include <algorithm>
 #include <array>
@@ -40,10 +42,51 @@ struct Contact {
 };
 
 // A fill f = N / capacity (at most 1) resting on a side occupies the fraction f of the cell next
-// to it: its centroid lies (1 - f) h / 2 from the cell's centre.
+// to it (the slab below, touching the face): its centroid lies (1 - f) h / 2 from the centre.
 inline double resting_offset(double count, double capacity, double spacing) {
     const double fill = std::min(count / capacity, 1.0);
     return 0.5 * (1.0 - fill) * spacing;
+}
+
+// A lump of fill f = N / capacity is, for the packing, a slab f h wide on each axis around its
+// centroid: its particles at the limit, as closely as they can be (a full cell is filled, a
+// dilute lump is nearly a point, as in the model without packing).
+inline double slab_width(double count, double capacity) { return std::min(count / capacity, 1.0); }
+
+// The slab of width w whose centroid ends at `end` (relative to the source cell's centre, in the
+// source's coordinates) on one axis of spacing h: one part, or two on either side of the face
+// it straddles, each with its share and its centroid. Shares below kSlabSliver stay with the
+// rest (round-off at a resting slab's face must not move mass).
+struct SlabParts {
+    int count = 1;
+    std::array<double, 2> fraction{1.0, 0.0};
+    std::array<double, 2> centroid{0.0, 0.0};
+};
+constexpr double kSlabSliver = 1e-9;
+
+inline SlabParts slab_parts(double end, double width, double h) {
+    SlabParts parts;
+    parts.centroid[0] = end;
+    if (!(width > 0)) return parts;
+    const double low = end - 0.5 * width, high = end + 0.5 * width;
+    const double face = (std::floor(high / h - 0.5) + 0.5) * h;  // the highest face below `high`
+    if (!(face > low)) return parts;
+    const double below_share = (face - low) / width;
+    if (below_share < kSlabSliver || below_share > 1.0 - kSlabSliver) return parts;
+    parts.count = 2;
+    parts.fraction = {below_share, 1.0 - below_share};
+    parts.centroid = {0.5 * (low + face), 0.5 * (face + high)};
+    return parts;
+}
+
+// Where particles at rest in a cell are driven: the terminal velocity u + tau_p a of a particle
+// at rest (tau_p at the slip |u| and the cell's phi), or a alone without drag. The overflow
+// and the contact take particles "downstream" along it: downhill in a settling bed, upwards in
+// a bed the fluid lifts.
+template <int D>
+Vec<D> resting_drift(const Config& config, const Vec<D>& fluid, double phi, const Vec<D>& acceleration) {
+    if (config.drag == Drag::Off) return acceleration;
+    return fluid + relaxation_time(config, fluid.norm(), phi) * acceleration;
 }
 
 // One quasi-particle's displacement and velocity at the contact: a path that would take the
@@ -64,12 +107,12 @@ LPM_HOT_INLINE void stop_at_contact(const Contact<D>& contact, const Vec<D>& off
     }
 }
 
-// The change of potential energy per unit mass of a move by `cells` whole cells along the
-// acceleration a: -a . (cells h). Negative: downhill.
+// How far a move by `cells` whole cells goes against the drift: -drift . (cells h). Negative:
+// downstream.
 template <int D>
-double potential_change(const Vec<D>& acceleration, const Vec<D>& spacing, const std::array<int, D>& cells) {
+double potential_change(const Vec<D>& drift, const Vec<D>& spacing, const std::array<int, D>& cells) {
     double change = 0;
-    for (int a = 0; a < D; ++a) change -= acceleration[a] * spacing[a] * cells[a];
+    for (int a = 0; a < D; ++a) change -= drift[a] * spacing[a] * cells[a];
     return change;
 }
 
