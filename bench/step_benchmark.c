@@ -2,10 +2,11 @@
  *
  *   step_benchmark [--sizes 256,1024,2048] [--repeats R] [--steps S] [--docs FILE] [--smoke]
  *   step_benchmark --case N,SET,THREADS,OCCUPANCY [--steps S]   (one case, for a profiler;
- *                  SET 0 advection, 1 +drag+gravity, 2 +collisions, 3 +diffusion)
+ *                  SET 0 advection, 1 +drag+gravity, 2 +collisions, 3 +diffusion,
+ *                  4 +drag+gravity+packing)
  *
  * For each lattice size, occupancy (100 % and 1 %) and effect set ({advection}, {+drag+gravity},
- * {+collisions}, {+diffusion}), with 1 thread and with all cores: cell updates per second (median
+ * {+collisions}, {+diffusion}, {+drag+gravity+packing}), with 1 thread and with all cores: cell updates per second (median
  * of R repeats of S steps), the stage costs as differences between effect sets, and the cost of
  * effects that are switched off (a scene naming every disabled effect's parameters against the
  * bare scene). In the same run: the machine's memory bandwidth (STREAM triad), the bytes a step
@@ -57,8 +58,9 @@ static double triad_bandwidth(void) {
     return best;
 }
 
-enum { ADVECTION, DRAG, COLLISIONS, DIFFUSION, OFF_NAMED, SETS };
-static const char *set_names[SETS] = {"advection", "+drag+gravity", "+collisions", "+diffusion", "advection, others named but off"};
+enum { ADVECTION, DRAG, COLLISIONS, DIFFUSION, PACKING, OFF_NAMED, SETS };
+static const char *set_names[SETS] = {"advection", "+drag+gravity", "+collisions", "+diffusion",
+                                      "+drag+gravity+packing", "advection, others named but off"};
 
 static lpm_sim *make(int n, int set, int threads, double occupancy) {
     lpm_scene *scene = NULL;
@@ -78,7 +80,8 @@ static lpm_sim *make(int n, int set, int threads, double occupancy) {
         CHECK(lpm_scene_set(scene, "gravity", "on"));
         CHECK(lpm_scene_set_real(scene, "gravity.y", -0.5));
     }
-    if (set >= COLLISIONS && set != OFF_NAMED) CHECK(lpm_scene_set(scene, "collisions", "on"));
+    if (set == COLLISIONS || set == DIFFUSION) CHECK(lpm_scene_set(scene, "collisions", "on"));
+    if (set == PACKING) CHECK(lpm_scene_set(scene, "packing", "on"));
     if (set == DIFFUSION) {
         CHECK(lpm_scene_set(scene, "diffusion", "on"));
         CHECK(lpm_scene_set_real(scene, "diffusion.coefficient", 0.2 * 1e-4 / 0.01)); /* D dt/dx^2 = 0.2 */
@@ -88,6 +91,8 @@ static lpm_sim *make(int n, int set, int threads, double occupancy) {
         CHECK(lpm_scene_set(scene, "gravity", "off"));
         CHECK(lpm_scene_set(scene, "collisions", "off"));
         CHECK(lpm_scene_set(scene, "diffusion", "off"));
+        CHECK(lpm_scene_set(scene, "packing", "off"));
+        CHECK(lpm_scene_set_real(scene, "packing.limit", 0.5));
         CHECK(lpm_scene_set_real(scene, "diffusion.coefficient", 1e-3));
         CHECK(lpm_scene_set_real(scene, "collision.restitution", 0.5));
         CHECK(lpm_scene_set_real(scene, "drag.tau", 0.1));
@@ -176,7 +181,7 @@ static const char usage[] =
     "       step_benchmark --case N,SET,THREADS,OCCUPANCY [--steps S]\n"
     "\n"
     "The step benchmark: cell updates per second for lattices of N x N cells (default 256,1024,2048),\n"
-    "occupancy 100 % and 1 %, four effect sets, 1 thread and all cores (median of R repeats, default\n"
+    "occupancy 100 % and 1 %, five effect sets, 1 thread and all cores (median of R repeats, default\n"
     "5, of S steps, default 5); memory per cell, the roofline, the reference experiment and a particle\n"
     "tracker. Writes the report (Markdown) to FILE, or to stdout without --docs; progress on stderr.\n"
     "To regenerate docs/performance.md, from the repository's root:\n"
@@ -184,7 +189,8 @@ static const char usage[] =
     "\n"
     "  --smoke  tiny sizes, one repeat, the report on stdout (for CI)\n"
     "  --case   one case, timed once, for a profiler (bench/profile_step.sh): SET 0 advection,\n"
-    "           1 +drag+gravity, 2 +collisions, 3 +diffusion; THREADS 0 all cores; OCCUPANCY in (0, 1]\n";
+    "           1 +drag+gravity, 2 +collisions, 3 +diffusion, 4 +drag+gravity+packing; THREADS 0 all\n"
+    "           cores; OCCUPANCY in (0, 1]\n";
 
 int main(int argc, char **argv) {
     int sizes[3] = {256, 1024, 2048}, nsizes = 3, repeats = 5, steps = 5, smoke = 0;
@@ -282,10 +288,11 @@ int main(int argc, char **argv) {
                 if (n == 1024 && occ == 0 && set == COLLISIONS) collisions_1024_1 = t_first;
                 if (n == 2048 && occ == 0 && set == COLLISIONS) speedup_2048 = ratio;
             }
-            fprintf(md, "| %d² | %g %% | stage costs, 1 thread: drag+gravity %.3g s, collisions %.3g s, diffusion %.3g s; "
-                        "disabled effects named (against a bare run interleaved with it): %+.1f %% | | | | | | |\n",
+            fprintf(md, "| %d² | %g %% | stage costs, 1 thread: drag+gravity %.3g s, collisions %.3g s, diffusion %.3g s, "
+                        "packing %.3g s; disabled effects named (against a bare run interleaved with it): %+.1f %% | | | | | | |\n",
                     n, 100 * occupancy, t_set[DRAG][0] - t_set[ADVECTION][0], t_set[COLLISIONS][0] - t_set[DRAG][0],
-                    t_set[DIFFUSION][0] - t_set[COLLISIONS][0], 100 * (t_set[OFF_NAMED][0] / t_bare - 1));
+                    t_set[DIFFUSION][0] - t_set[COLLISIONS][0], t_set[PACKING][0] - t_set[DRAG][0],
+                    100 * (t_set[OFF_NAMED][0] / t_bare - 1));
         }
     }
     /* the speed-up target, measured once more with more pairs: 2048², every cell, collisions */
