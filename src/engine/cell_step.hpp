@@ -109,7 +109,19 @@ private:
                               : INFINITY;
         if (config_.packing) {
             source.contact = contact_of(source.coordinates, source.count, source.fluid, from);
-            source.slab = slab_width(source.count, capacity_) * lattice_.spacing;
+            // a free lump under the hindered closure (which takes the cell's mean phi for every
+            // particle in it) is its cell's uniform suspension: a slab one cell wide; a lump at a
+            // contact, or under a drag that does not look at phi, is as compact as it can be
+            if (config_.drag == Drag::Hindered && !source.contact.any) {
+                source.slab = lattice_.spacing;
+            } else {
+                source.slab = slab_width(source.count, capacity_) * lattice_.spacing;
+                // a compact slab lies in its cell: its centroid at most (1 - f) h / 2 from the
+                // centre (a packed cell's at the centre)
+                for (int a = 0; a < D; ++a)
+                    source.offset[a] = std::min(std::max(source.offset[a], -source.contact.resting[a]),
+                                                source.contact.resting[a]);
+            }
         }
         source.quasi.size = from.slots;
         for (int k = 0; k < from.slots; ++k) {
