@@ -148,7 +148,11 @@ private:
                 bool closed;
                 if (next < 0) closed = packed && lattice_.side[a][end] == Side::Wall;
                 else if (host_.solid[next]) closed = packed;
-                else closed = is_packed(from.count[next], capacity_) && !room_below(at, a, dir, drift, from);
+                else {
+                    closed = is_packed(from.count[next], capacity_) && !room_below(at, a, dir, drift, from);
+                    if (closed)  // a packed neighbour moving away along this axis makes room as it goes
+                        contact.recede[a][end] = std::max(dir * from.mean_velocity[a][next], 0.0);
+                }
                 contact.closed[a][end] = closed;
                 contact.any = contact.any || closed;
             }
@@ -211,7 +215,7 @@ private:
                                  acceleration_, drag, dt);
         if (config.packing && source.contact.any) {  // the packed side stops the path (model/packing.hpp)
             Vec<D> velocity = c + kicked.velocity_change;
-            stop_at_contact(source.contact, source.offset, kicked.displacement, velocity);
+            stop_at_contact(source.contact, source.offset, dt, kicked.displacement, velocity);
             kicked.velocity_change = velocity - c;
         }
         if (drag_on) {

@@ -36,8 +36,9 @@ inline bool is_packed(double count, double capacity) { return count >= capacity 
 // The contact of one source cell with its sides.
 template <int D>
 struct Contact {
-    std::array<std::array<bool, 2>, D> closed{};  // [axis][0 lower, 1 upper]
-    Vec<D> resting = Vec<D>::Zero();              // how far from the centre the centroid may go
+    std::array<std::array<bool, 2>, D> closed{};     // [axis][0 lower, 1 upper]
+    std::array<std::array<double, 2>, D> recede{};  // how fast a closed side moves away (>= 0, m/s)
+    Vec<D> resting = Vec<D>::Zero();                 // how far from the centre the centroid may go
     bool any = false;
 };
 
@@ -90,19 +91,26 @@ Vec<D> resting_drift(const Config& config, const Vec<D>& fluid, double phi, cons
 }
 
 // One quasi-particle's displacement and velocity at the contact: a path that would take the
-// centroid beyond the resting offset towards a closed side ends there, and the velocity
-// component towards that side is removed.
+// centroid beyond the resting offset towards a closed side (plus how far that side recedes in the
+// step: a packed neighbour moving away makes room as it goes) ends there, and the velocity
+// component towards the side is cut to the side's own: a perfectly inelastic contact.
 template <int D>
-LPM_HOT_INLINE void stop_at_contact(const Contact<D>& contact, const Vec<D>& offset, Vec<D>& displacement,
+LPM_HOT_INLINE void stop_at_contact(const Contact<D>& contact, const Vec<D>& offset, double dt, Vec<D>& displacement,
                                     Vec<D>& velocity) {
     for (int a = 0; a < D; ++a) {
         const double end = offset[a] + displacement[a];
-        if (displacement[a] > 0 && contact.closed[a][1] && end > contact.resting[a]) {
-            displacement[a] = std::max(contact.resting[a] - offset[a], 0.0);
-            velocity[a] = std::min(velocity[a], 0.0);
-        } else if (displacement[a] < 0 && contact.closed[a][0] && end < -contact.resting[a]) {
-            displacement[a] = std::min(-contact.resting[a] - offset[a], 0.0);
-            velocity[a] = std::max(velocity[a], 0.0);
+        if (displacement[a] > 0 && contact.closed[a][1]) {
+            const double limit = contact.resting[a] + contact.recede[a][1] * dt;
+            if (end > limit) {
+                displacement[a] = std::max(limit - offset[a], 0.0);
+                velocity[a] = std::min(velocity[a], contact.recede[a][1]);
+            }
+        } else if (displacement[a] < 0 && contact.closed[a][0]) {
+            const double limit = -contact.resting[a] - contact.recede[a][0] * dt;
+            if (end < limit) {
+                displacement[a] = std::min(limit - offset[a], 0.0);
+                velocity[a] = std::max(velocity[a], -contact.recede[a][0]);
+            }
         }
     }
 }
