@@ -96,7 +96,7 @@ private:
         Vec<D> slab;         // packing = on: the lump's width per axis, f h (model/packing.hpp)
     };
 
-    Source load(long cell, const LumpState<D>& from) const {
+    LPM_HOT_INLINE Source load(long cell, const LumpState<D>& from) const {
         Source source;
         source.count = from.count[cell];
         source.coordinates = lattice_.coordinates(cell);
@@ -107,28 +107,31 @@ private:
         source.lump_tau = config_.drag != Drag::Off
                               ? relaxation_time(config_, (source.lump_velocity - source.fluid).norm(), source.phi)
                               : INFINITY;
-        if (config_.packing) {
-            source.contact = contact_of(source.coordinates, source.count, source.fluid, from);
-            // a free lump under the hindered closure (which takes the cell's mean phi for every
-            // particle in it) is its cell's uniform suspension: a slab one cell wide; a lump at a
-            // contact, or under a drag that does not look at phi, is as compact as it can be
-            if (config_.drag == Drag::Hindered && !source.contact.any) {
-                source.slab = lattice_.spacing;
-            } else {
-                source.slab = slab_width(source.count, capacity_) * lattice_.spacing;
-                // a compact slab lies in its cell: its centroid at most (1 - f) h / 2 from the
-                // centre (a packed cell's at the centre)
-                for (int a = 0; a < D; ++a)
-                    source.offset[a] = std::min(std::max(source.offset[a], -source.contact.resting[a]),
-                                                source.contact.resting[a]);
-            }
-        }
+        if (config_.packing) prepare_packing(source, from);  // out of line: off costs a branch
         source.quasi.size = from.slots;
         for (int k = 0; k < from.slots; ++k) {
             source.quasi.fraction[k] = from.fraction[from.slot(cell, k)];
             source.quasi.velocity[k] = from.quasi(cell, k);
         }
         return source;
+    }
+
+    // packing = on: the source's contact and slab (model/packing.hpp)
+    LPM_COLD void prepare_packing(Source& source, const LumpState<D>& from) const {
+        source.contact = contact_of(source.coordinates, source.count, source.fluid, from);
+        // a free lump under the hindered closure (which takes the cell's mean phi for every
+        // particle in it) is its cell's uniform suspension: a slab one cell wide; a lump at a
+        // contact, or under a drag that does not look at phi, is as compact as it can be
+        if (config_.drag == Drag::Hindered && !source.contact.any) {
+            source.slab = lattice_.spacing;
+        } else {
+            source.slab = slab_width(source.count, capacity_) * lattice_.spacing;
+            // a compact slab lies in its cell: its centroid at most (1 - f) h / 2 from the
+            // centre (a packed cell's at the centre)
+            for (int a = 0; a < D; ++a)
+                source.offset[a] = std::min(std::max(source.offset[a], -source.contact.resting[a]),
+                                            source.contact.resting[a]);
+        }
     }
 
     // Packing contact (model/packing.hpp), from the counts at the start of the step: a side into a
@@ -138,6 +141,7 @@ private:
     Contact<D> contact_of(const std::array<long, D>& at, double count, const Vec<D>& fluid,
                           const LumpState<D>& from) const {
         Contact<D> contact;
+        contact.any = false;
         const bool packed = is_packed(count, capacity_);
         const Vec<D> drift = resting_drift<D>(config_, fluid, fraction_of(std::min(count, capacity_)), acceleration_);
         for (int a = 0; a < D; ++a) {
@@ -145,6 +149,7 @@ private:
             for (int end = 0; end < 2; ++end) {
                 const int dir = end ? 1 : -1;
                 const long next = lattice_.neighbour(at, a, dir);
+                contact.recede[a][end] = 0;
                 bool closed;
                 if (next < 0) closed = packed && lattice_.side[a][end] == Side::Wall;
                 else if (host_.solid[next]) closed = packed;
@@ -255,7 +260,7 @@ private:
     // position straddles a cell face, each side's part lands as a piece of its own, at the
     // centroid of that part (mass and centroid are kept).
     template <class Emit>
-    void land_slab(const Source& source, const Vec<D>& displacement, const Vec<D>& velocity, double particles,
+    LPM_COLD void land_slab(const Source& source, const Vec<D>& displacement, const Vec<D>& velocity, double particles,
                    CellTotals<D>& totals, Emit& emit) const {
         std::array<SlabParts, D> parts;
         int split_axes = 0;

@@ -104,7 +104,8 @@ public:
     // by the jump by * spacing. Where that stays inside the lattice, meets no solid cell and the
     // offset is not within 0.01 h of a face, the general formula reduces to an index shift and an
     // offset of ds + 0 (the same bits); anything else goes through land().
-    Landing<D> shift(const std::array<long, D>& cell, const Landing<D>& from, const std::array<int, D>& by) const {
+    LPM_HOT_INLINE Landing<D> shift(const std::array<long, D>& cell, const Landing<D>& from,
+                                    const std::array<int, D>& by) const {
         if (solid_cells_ == 0) {
             Landing<D> out;
             long index = 0, stride = 1;

@@ -34,12 +34,14 @@ double packing_capacity(double limit, double diameter, double cell_volume) {
 inline bool is_packed(double count, double capacity) { return count >= capacity * (1.0 - kPackedTolerance); }
 
 // The contact of one source cell with its sides.
+// Left uninitialised until the contact is worked out (packing = on only: a step without packing
+// must not pay for zeroing it in every cell).
 template <int D>
 struct Contact {
-    std::array<std::array<bool, 2>, D> closed{};     // [axis][0 lower, 1 upper]
-    std::array<std::array<double, 2>, D> recede{};  // how fast a closed side moves away (>= 0, m/s)
-    Vec<D> resting = Vec<D>::Zero();                 // how far from the centre the centroid may go
-    bool any = false;
+    std::array<std::array<bool, 2>, D> closed;     // [axis][0 lower, 1 upper]
+    std::array<std::array<double, 2>, D> recede;  // how fast a closed side moves away (>= 0, m/s)
+    Vec<D> resting;                                // how far from the centre the centroid may go
+    bool any;
 };
 
 // A fill f = N / capacity (at most 1) resting on a side occupies the fraction f of the cell next
