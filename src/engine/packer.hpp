@@ -9,7 +9,8 @@
 //    room for goes to the neighbours closest to room (a breadth-first distance, computed only
 //    in a pass that needs it), so each pass brings every excess one cell nearer to room.
 // A pass reads only face neighbours (a halo of one cell). Most steps need no pass; a bed filling
-// from above needs one. The passes end when no cell is over its capacity, or the step fails
+// from above needs one. The passes end when no cell is over its capacity (beyond round-off,
+// model/packing.hpp), or the step fails
 // (rolled back) when the packed region has no room left (sealed by walls and solid cells).
 #pragma once
 
@@ -48,7 +49,7 @@ public:
     void pack(LumpState<D>& next, double step_number) {
         overfull_.clear();
         for (long cell : next.occupied)
-            if (next.count[cell] > capacity_) overfull_.push_back(cell);
+            if (is_over(next.count[cell], capacity_)) overfull_.push_back(cell);
         const long cells = lattice_.size();
         const long max_passes = cells - host_.solid_cells + 16;
         for (long pass = 0; !overfull_.empty(); ++pass) {
@@ -231,7 +232,7 @@ private:
             const LumpMoments<D> lump = finish(sums, half);
             next.store(cell, lump, disperse(dispersion_, lump), normal);
             if (!held) joined_.push_back(cell);
-            if (lump.count > capacity_) overfull_.push_back(cell);
+            if (is_over(lump.count, capacity_)) overfull_.push_back(cell);
             first = last;
         }
         if (!joined_.empty()) {  // the newly reached cells join the occupied list, ascending

@@ -89,7 +89,7 @@ void Simulation<D>::check_capacity(double particles, long solid_cells, const cha
     if (!config_.packing) return;
     const double cells = static_cast<double>(lattice_.size() - solid_cells);
     const double capacity = packer_.capacity() * cells;
-    if (particles > capacity)
+    if (is_over(particles, capacity))
         fail(Errc::invalid_value, what, ": the lattice would hold ", particles, " particles, more than the ",
              capacity, " its ", cells, " cells that are not solid hold at packing.limit = ", config_.packing_limit);
 }

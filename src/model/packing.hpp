@@ -33,6 +33,12 @@ double packing_capacity(double limit, double diameter, double cell_volume) {
 
 inline bool is_packed(double count, double capacity) { return count >= capacity * (1.0 - kPackedTolerance); }
 
+// Round-off: sums of the same particles in another order differ in their last bits. A cell (or a
+// lattice) counts as over its capacity only beyond this relative margin, which no physical
+// excess is as small as.
+constexpr double kRoundOff = 1e-12;
+inline bool is_over(double count, double capacity) { return count > capacity * (1.0 + kRoundOff); }
+
 // The contact of one source cell with its sides.
 // Left uninitialised until the contact is worked out (packing = on only: a step without packing
 // must not pay for zeroing it in every cell).
