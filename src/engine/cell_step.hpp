@@ -61,6 +61,7 @@ public:
                 diagnostics.collision_work_excess[cell] = std::max(-outcome.work - energy_before, 0.0);
             totals.collision_work = outcome.work;
         }
+        if (config_.packing && source.packed) move_as_one(source.quasi);  // model/packing.hpp
         DragStep drag = config_.tau_varies() ? drag_step(config_.integrator, source.lump_tau, config_.dt) : constant_drag_;
         Vec<D> fluid_force = Vec<D>::Zero();
         for (int k = 0; k < source.quasi.size; ++k) {
@@ -94,6 +95,7 @@ private:
         QuasiParticles<D> quasi;
         Contact<D> contact;  // only with packing = on
         Vec<D> slab;         // packing = on: the lump's width per axis, f h (model/packing.hpp)
+        bool packed;         // packing = on: the cell is at the limit
     };
 
     LPM_HOT_INLINE Source load(long cell, const LumpState<D>& from) const {
@@ -119,18 +121,21 @@ private:
     // packing = on: the source's contact and slab (model/packing.hpp)
     LPM_COLD void prepare_packing(Source& source, const LumpState<D>& from) const {
         source.contact = contact_of(source.coordinates, source.count, source.fluid, from);
-        // a free lump under the hindered closure (which takes the cell's mean phi for every
-        // particle in it) is its cell's uniform suspension: a slab one cell wide; a lump at a
-        // contact, or under a drag that does not look at phi, is as compact as it can be
+        source.packed = is_packed(source.count, capacity_);
         if (config_.drag == Drag::Hindered && !source.contact.any) {
+            // a free lump under the hindered closure (which gives every particle of a cell the
+            // cell's mean phi) is its cell's uniform suspension: a slab one cell wide
             source.slab = lattice_.spacing;
-        } else {
+        } else if (source.contact.any) {
+            // a lump at a contact is a compact layer, f h wide, that lies in its cell: its
+            // centroid at most (1 - f) h / 2 from the centre (a packed cell's at the centre)
             source.slab = slab_width(source.count, capacity_) * lattice_.spacing;
-            // a compact slab lies in its cell: its centroid at most (1 - f) h / 2 from the
-            // centre (a packed cell's at the centre)
             for (int a = 0; a < D; ++a)
                 source.offset[a] = std::min(std::max(source.offset[a], -source.contact.resting[a]),
                                             source.contact.resting[a]);
+        } else {
+            // otherwise a packed lump fills its cell and any other is a point, as without packing
+            source.slab = source.packed ? Vec<D>(lattice_.spacing) : Vec<D>::Zero();
         }
     }
 

@@ -11,6 +11,7 @@
 #pragma once
 
 #include "base/vec.hpp"
+#include "model/dispersion.hpp"
 #include "model/forces.hpp"
 #include "model/lattice.hpp"
 #include "scene/config.hpp"
@@ -96,6 +97,16 @@ template <int D>
 Vec<D> resting_drift(const Config& config, const Vec<D>& fluid, double phi, const Vec<D>& acceleration) {
     if (config.drag == Drag::Off) return acceleration;
     return fluid + relaxation_time(config, fluid.norm(), phi) * acceleration;
+}
+
+// A packed cell's particles touch: they move as one body. Its quasi-particles all take their mean
+// velocity sum_k q_k c_k (momentum kept; the spread's energy is lost, as in the contacts that stop
+// it), so no part of a packed lump moves against the rest.
+template <int D>
+void move_as_one(QuasiParticles<D>& quasi) {
+    Vec<D> mean = Vec<D>::Zero();
+    for (int k = 0; k < quasi.size; ++k) mean += quasi.fraction[k] * quasi.velocity[k];
+    for (int k = 0; k < quasi.size; ++k) quasi.velocity[k] = mean;
 }
 
 // One quasi-particle's displacement and velocity at the contact: a path that would take the
