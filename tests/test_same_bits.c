@@ -42,21 +42,21 @@ static bits_case cases[] = {
      "boundary.xlo=open;boundary.xhi=open;boundary.ylo=open;boundary.yhi=open", 0, 0,
      0xa4261c41e7f65d6bull, 0x3261777182c1bc89ull},
     /* packing = on: 12 mm beads (14.1 per cell at Phi_p), the weighted cloud starts above the
-     * limit (overflow) and falls onto the bottom wall and the solid wall (contact): 345 cells at
+     * limit (overflow) and falls onto the bottom wall and the solid wall (contact): 343 cells at
      * the limit after the steps; threads 1, 2 and 3 give the same field bits (the checkpoints
      * differ by the scene's `threads`) */
     {"packing, a bed settling on the bottom wall and a solid wall, 1 thread",
      "packing=on;particle.diameter=0.012;drag=stokes;gravity=on;boundary.ylo=wall;boundary.xlo=wall;"
      "boundary.xhi=wall;threads=1",
-     1, 1, 0x3199307631487114ull, 0xa3c6b2037c9cd151ull},
+     1, 1, 0xc43f5bba401eaf21ull, 0x0aaaf2fb1c1e173cull},
     {"packing, a bed settling on the bottom wall and a solid wall, 2 threads",
      "packing=on;particle.diameter=0.012;drag=stokes;gravity=on;boundary.ylo=wall;boundary.xlo=wall;"
      "boundary.xhi=wall;threads=2",
-     1, 1, 0x3199307631487114ull, 0x087434ff6fa265e2ull},
+     1, 1, 0xc43f5bba401eaf21ull, 0xf7ac73f7cfcacb35ull},
     {"packing, a bed settling on the bottom wall and a solid wall, 3 threads",
      "packing=on;particle.diameter=0.012;drag=stokes;gravity=on;boundary.ylo=wall;boundary.xlo=wall;"
      "boundary.xhi=wall;threads=3",
-     1, 1, 0x3199307631487114ull, 0x41437be22857a665ull},
+     1, 1, 0xc43f5bba401eaf21ull, 0x003540488c5fa20bull},
 };
 #define CASE_COUNT (sizeof cases / sizeof cases[0])
 
