@@ -2,7 +2,7 @@
  * Phi_p after any step, over the drag laws, integrators, dispersions and step lengths; nothing is
  * lost; the contact rule in single steps; packing = off changes no bit; the thread count changes
  * no bit; a checkpoint continues bit-identically; a bed at rest stays at rest, with the limit
- * reached next to the walls; a bed the fluid lifts; the overflow moves momentum with the mass;
+ * reached next to the walls; particles arriving on a bed spread along it; a bed the fluid lifts; the overflow moves momentum with the mass;
  * additions, solid masks and sealed regions beyond the capacity are refused with the state
  * unchanged, and a lattice filled to exactly its capacity is accepted and steps. Set
  * LPM_TEST_QUICK=1 to shorten the runs (used under valgrind). */
@@ -562,6 +562,53 @@ static void test_overflow_carries_momentum(void **state) {
 
 /* ---- refusals ---------------------------------------------------------------------------------- */
 
+/* Particles arriving on a bed spread along it rather than stacking in one column: a stream
+ * rained onto a flat bed at one place builds a mound whose flanks are no steeper than one cell
+ * per cell (the overflow fills the room beside a packed cell before the room above it). */
+static void test_arrivals_spread_along_the_bed(void **state) {
+    (void)state;
+    enum { SX = 32, SY = 24, BED = 3 };
+    const double tau = 2500 * D * D / (18 * 1e-3);
+    lpm_scene *scene = packing_scene(SX, SY, 0.1 * tau);
+    set_real(scene, "particle.density", 2500);
+    set_text(scene, "drag", "stokes");
+    set_text(scene, "gravity", "on");
+    set_text(scene, "dispersion", "conservative");
+    const char *sides[] = {"boundary.xlo", "boundary.xhi", "boundary.ylo", "boundary.yhi"};
+    for (int s = 0; s < 4; ++s) set_text(scene, sides[s], "wall");
+    lpm_sim *sim = NULL;
+    OK(lpm_sim_create(scene, &sim));
+    lpm_scene_destroy(scene);
+    for (int j = 0; j < BED; ++j)
+        for (int i = 0; i < SX; ++i) add_lump(sim, i, j, capacity(0.64), 0, 0);
+    const int rain = quick() ? 600 : 1500;
+    for (int s = 0; s < rain; ++s) {
+        add_lump(sim, SX / 2, SY - 4, 0.05 * capacity(0.64), 0, -0.2);
+        OK(lpm_sim_step(sim, 1));
+    }
+    OK(lpm_sim_step(sim, 300));
+    check_state(sim, "arrivals on a bed", rain + 300);
+    double *phi = get_field(sim, "volume_fraction");
+    int height = 0, width = 0;
+    for (int j = BED; j < SY; ++j)
+        for (int i = 0; i < SX; ++i)
+            if (phi[i + SX * j] > 0.3 && j - BED + 1 > height) height = j - BED + 1;
+    for (int i = 0; i < SX; ++i) width += phi[i + SX * BED] > 0.3;
+    for (int j = BED + height; j >= 0; --j) {
+        for (int i = 0; i < SX; ++i) putchar(phi[i + SX * j] > 0.63 ? '#' : phi[i + SX * j] > 0.3 ? '+' : phi[i + SX * j] > 0.01 ? '.' : ' ');
+        putchar('\n');
+    }
+    const double deposited = 0.05 * rain; /* in cells at the limit */
+    printf("arrivals on a bed: %.0f cells' worth deposited: a mound %d cells high and %d wide at its foot\n",
+           deposited, height, width);
+    free(phi);
+    assert_true(height > 0);
+    assert_true(width >= 2 * height - 1);   /* flanks no steeper than one cell per cell */
+    assert_true(height < deposited / 3.0); /* not a column: far lower than its volume in cells */
+    assert_true(max_fraction(sim) <= 0.64 * (1 + 1e-12));
+    lpm_sim_destroy(sim);
+}
+
 static void test_limit_above_max_packing_is_refused(void **state) {
     (void)state;
     lpm_scene *scene = packing_scene(8, 8, 0.01);
@@ -757,6 +804,7 @@ int main(void) {
         cmocka_unit_test(test_limit_next_to_the_walls),
         cmocka_unit_test(test_bed_lifted_by_the_fluid),
         cmocka_unit_test(test_overflow_carries_momentum),
+        cmocka_unit_test(test_arrivals_spread_along_the_bed),
         cmocka_unit_test(test_limit_above_max_packing_is_refused),
         cmocka_unit_test(test_beyond_capacity_is_refused),
         cmocka_unit_test(test_sealed_full_region_fails_the_step),
