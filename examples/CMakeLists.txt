@@ -24,3 +24,7 @@ add_executable(minimal minimal.c)
 target_link_libraries(minimal PRIVATE lpm program_options lpm_warnings)
 add_executable(coupling_vtk coupling_vtk.c)
 target_link_libraries(coupling_vtk PRIVATE lpm program_options m lpm_warnings)
+
+# Dense beds with packing = on (docs/dense-beds.md): a settling column and a fluidised bed.
+add_executable(dense_beds dense_beds/dense_beds.c)
+target_link_libraries(dense_beds PRIVATE lpm program_options m lpm_warnings)

@@ -173,7 +173,7 @@ if(LPM_BUILD_EXAMPLES)
   set(programs $<TARGET_FILE:minimal> $<TARGET_FILE:settling_cloud> $<TARGET_FILE:coupling_vtk>
       $<TARGET_FILE:hindered_settling>
       $<TARGET_FILE:rotating_flow> $<TARGET_FILE:haff_cooling> $<TARGET_FILE:step_benchmark>
-      $<TARGET_FILE:accuracy_cost> ${PROJECT_SOURCE_DIR}/bench/profile_step.sh)
+      $<TARGET_FILE:accuracy_cost> $<TARGET_FILE:dense_beds> ${PROJECT_SOURCE_DIR}/bench/profile_step.sh)
   if(LPM_HAVE_FORTRAN)
     list(APPEND programs $<TARGET_FILE:rotating_flow_f>)
   endif()
@@ -216,4 +216,8 @@ if(LPM_BUILD_EXAMPLES)
 endif()
 if(LPM_BUILD_EXAMPLES)
   add_test(NAME accuracy_study_smoke COMMAND accuracy_cost --smoke)
+endif()
+# The dense-beds study, short (docs/dense-beds.md): its checks at a small size; exit 1 if one fails.
+if(LPM_BUILD_EXAMPLES)
+  add_test(NAME dense_beds_smoke COMMAND dense_beds --quick)
 endif()
