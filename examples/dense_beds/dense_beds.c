@@ -173,7 +173,7 @@ static void fit_line(const double *x, const double *y, int n, double *a, double 
 /* ------------------------------------------------------------------------------------------------
  * 1. The settling column
  * ---------------------------------------------------------------------------------------------- */
-enum { PROFILES = 6, MAX_SAMPLES = 4096, MAX_BEDS = 24 };
+enum { PROFILES = 6, MAX_SAMPLES = 4096, MAX_BEDS = 24, BED_SAMPLES = 1024 };
 static const double profile_at[PROFILES] = {0, 0.2, 0.4, 0.6, 0.8, 1.0}; /* fractions of t_meet */
 
 typedef struct column_result {
@@ -314,7 +314,12 @@ typedef struct bed_result {
     int kind;                         /* 0 below u_min, 1 between, 2 above v_t */
     int ny, rows, steps;
     double phi_theory, height_theory; /* (3/2)(1 - (u/v_t)^(1/n)); solids / (phi width) */
-    double top, top_earlier;          /* h_1/2 + dy/2 at the end and at 3/4 of the run */
+    double top, top_earlier;          /* h_1/2 + dy/2 at the end; the monitor's reading 1000 tau_p before */
+    double drift;                     /* the monitor's change over the last 1000 tau_p */
+    double rise;                      /* the monitor's mean speed over the first 1000 tau_p, m/s */
+    int settled;                      /* the monitor's top moved < 0.05 dy over the last 1000 tau_p */
+    int samples;                      /* the monitor: the top read with the theory's phi, every 50 tau_p */
+    double hist_t[BED_SAMPLES], hist_top[BED_SAMPLES];
     double phi_interior;              /* mean phi of the rows well inside the bed */
     double height_from_phi;           /* solids / (phi_interior width) */
     double phi_max, ke_max, vy_max;   /* over the run */
@@ -345,6 +350,11 @@ static void fluidise(double u_ratio, int kind, int ny, int rows, double dt_ratio
     free(ux); free(uy);
     column c = column_make(ny);
     CHECK(lpm_sim_get_real(sim, "particles_added", &r->added));
+    /* runs between u_min and v_t stop at equilibrium: from min_duration on, once the monitor moved
+     * less than 0.05 dy over the last 1000 tau_p (read every 50 tau_p) */
+    const double monitor_target = 0.5 * (kind == 1 ? r->phi_theory : phi_p) * dx, min_duration = 2000 * tau_p;
+    const int period = (int)lround(50 * tau_p / dt) > 0 ? (int)lround(50 * tau_p / dt) : 1;
+    const int lag = (int)lround(1000 * tau_p / (period * dt));
     for (int s = 1; s <= r->steps; ++s) {
         CHECK(lpm_sim_step(sim, 1));
         column_read(sim, &c);
@@ -353,8 +363,15 @@ static void fluidise(double u_ratio, int kind, int ny, int rows, double dt_ratio
         if (m > r->phi_max) r->phi_max = m;
         if (e > r->ke_max) r->ke_max = e;
         for (size_t k = 0; k < n; ++k) r->vy_max = fabs(c.vy[k]) > r->vy_max ? fabs(c.vy[k]) : r->vy_max;
-        if (s == (3 * r->steps) / 4 && kind != 2) {
-            r->top_earlier = height_above(&c, 0.5 * (kind == 1 ? r->phi_theory : phi_p) * dx) + 0.5 * dx;
+        if (s % period == 0 && r->samples < BED_SAMPLES) {
+            r->hist_t[r->samples] = s * dt;
+            r->hist_top[r->samples] = height_above(&c, monitor_target) + 0.5 * dx;
+            r->samples++;
+            if (kind != 2 && r->samples > lag) {
+                r->top_earlier = r->hist_top[r->samples - 1 - lag];
+                r->settled = fabs(r->hist_top[r->samples - 1] - r->top_earlier) < 0.05 * dx;
+                if (kind == 1 && r->settled && s * dt >= min_duration) { r->steps = s; break; }
+            }
         }
         if (kind == 2) {
             double out;
@@ -363,6 +380,18 @@ static void fluidise(double u_ratio, int kind, int ny, int rows, double dt_ratio
         }
     }
     CHECK(lpm_sim_get_real(sim, "particles_out", &r->out));
+    if (r->samples > lag) r->drift = r->hist_top[r->samples - 1] - r->top_earlier;
+    {
+        double ts[BED_SAMPLES + 1], hs[BED_SAMPLES + 1], a;
+        int m = 0;
+        ts[m] = 0;
+        hs[m++] = rows * dx;
+        for (int k = 0; k < r->samples && r->hist_t[k] <= 1000 * tau_p && r->hist_top[k] < (ny - 2) * dx; ++k, ++m) {
+            ts[m] = r->hist_t[k];
+            hs[m] = r->hist_top[k];
+        }
+        if (m >= 2) fit_line(ts, hs, m, &a, &r->rise);
+    }
     if (kind != 2) {
         /* the interior: rows from the second to three below the top read with the theory's phi */
         const double first = height_above(&c, 0.5 * (kind == 1 ? r->phi_theory : phi_p) * dx) + 0.5 * dx;
@@ -385,7 +414,7 @@ static int bed_ok(const bed_result *r) {
     if (!limit_ok(r->phi_max)) return 0;
     if (r->kind == 0) return r->ke_max == 0 && fabs(r->top - r->height_theory) <= 1e-6 * dx;
     if (r->kind == 2) return r->out >= 0.999 * r->added;
-    return fabs(r->top / r->height_theory - 1) <= 0.02 && fabs(r->phi_interior / r->phi_theory - 1) <= 0.02;
+    return r->settled && fabs(r->top / r->height_theory - 1) <= 0.02 && fabs(r->phi_interior / r->phi_theory - 1) <= 0.02;
 }
 
 /* ------------------------------------------------------------------------------------------------
@@ -552,6 +581,71 @@ static void plot_fluidised(const char *dir, const bed_result *beds, int count, d
     if (plot) run_gnuplot(dir, "dense-fluidised.gp");
 }
 
+/* dense-fluidised-history and -profiles (.dat/.gp/.png): the monitor's top against time and the
+ * final phi against height, for the runs at the first dt */
+static void plot_fluidised_runs(const char *dir, const bed_result *beds, int count, int plot) {
+    const double dt0 = beds[0].dt_ratio;
+    FILE *h = open_in(dir, "dense-fluidised-history.dat"), *p = open_in(dir, "dense-fluidised-profiles.dat");
+    int blocks = 0;
+    for (int k = 0; k < count; ++k) {
+        const bed_result *r = &beds[k];
+        if (r->dt_ratio != dt0) continue;
+        fprintf(h, "# u/v_t = %g, dt/tau_p = %g: t/tau_p, monitor top/dy (h_1/2 at the theory's phi + dy/2), "
+                   "theory H/dy\n", r->u_ratio, r->dt_ratio);
+        for (int s = 0; s < r->samples; ++s)
+            fprintf(h, "%g %.9g %.9g\n", r->hist_t[s] / tau_p, r->hist_top[s] / dx, r->height_theory / dx);
+        fprintf(h, "\n\n");
+        fprintf(p, "# u/v_t = %g, dt/tau_p = %g, at t/tau_p = %g: height/dy, row-mean phi; theory phi %g\n", r->u_ratio,
+                r->dt_ratio, r->steps * r->dt_ratio, r->phi_theory);
+        for (int j = 0; j < r->ny && j < 256; ++j) fprintf(p, "%g %.9g\n", j + 0.5, r->profile[j]);
+        fprintf(p, "\n\n");
+        blocks++;
+    }
+    fclose(h);
+    fclose(p);
+    static const char *colours[] = {"#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"};
+    FILE *f = open_in(dir, "dense-fluidised-history.gp");
+    fprintf(f, "set terminal pngcairo size 900,600 font ',10'\nset output 'dense-fluidised-history.png'\n"
+               "set xlabel 't / {/Symbol t}_p'\nset ylabel 'top / {/Symbol D}y (h_{1/2} at the theory''s {/Symbol f}, + {/Symbol D}y/2)'\n"
+               "set title 'Fluidised bed, {/Symbol D}t = %g {/Symbol t}_p: the top against time; dashed: the theory''s H'\n"
+               "set key outside right\nset grid\nset yrange [0:%d]\nplot ", dt0, beds[0].ny);
+    int b = 0;
+    for (int k = 0; k < count; ++k) {
+        const bed_result *r = &beds[k];
+        if (r->dt_ratio != dt0) continue;
+        fprintf(f, "%s'dense-fluidised-history.dat' index %d using 1:2 with lines lw 1.5 lc rgb '%s' title 'u = %.3g v_t', "
+                   "'' index %d using 1:3 with lines dt 2 lc rgb '%s' notitle",
+                b ? ", \\\n     " : "", b, colours[b % 7], r->u_ratio, b, colours[b % 7]);
+        b++;
+    }
+    fprintf(f, "\n");
+    fclose(f);
+    f = open_in(dir, "dense-fluidised-profiles.gp");
+    fprintf(f, "set terminal pngcairo size 900,600 font ',10'\nset output 'dense-fluidised-profiles.png'\n"
+               "set xlabel 'height / {/Symbol D}y'\nset ylabel 'volume fraction {/Symbol f} (mean of the row)'\n"
+               "set title 'Fluidised bed, {/Symbol D}t = %g {/Symbol t}_p: {/Symbol f} against height at the end; "
+               "dashed: the theory''s {/Symbol f} up to its H'\n"
+               "set key outside right\nset grid\nset yrange [0:0.7]\nset xrange [0:%d]\nplot ", dt0, beds[0].ny);
+    b = 0;
+    for (int k = 0; k < count; ++k) {
+        const bed_result *r = &beds[k];
+        if (r->dt_ratio != dt0) continue;
+        fprintf(f, "%s'dense-fluidised-profiles.dat' index %d using 1:2 with steps lw 1.5 lc rgb '%s' title 'u = %.3g v_t'",
+                b ? ", \\\n     " : "", b, colours[b % 7], r->u_ratio);
+        if (r->kind != 2)
+            fprintf(f, ", (x <= %.9g ? %.9g : 1/0) with lines dt 2 lc rgb '%s' notitle", r->height_theory / dx,
+                    r->phi_theory, colours[b % 7]);
+        b++;
+    }
+    fprintf(f, "\n");
+    fclose(f);
+    (void)blocks;
+    if (plot) {
+        run_gnuplot(dir, "dense-fluidised-history.gp");
+        run_gnuplot(dir, "dense-fluidised-profiles.gp");
+    }
+}
+
 /* ------------------------------------------------------------------------------------------------
  * docs: the generated block between the markers; the rest of an existing file (the method,
  * written by hand) is kept.
@@ -576,6 +670,8 @@ static char *read_all(const char *path) {
     if (text) text[size] = '\0';
     return text;
 }
+
+static double max_duration, out_duration; /* the fluidised runs' limits, s */
 
 static void write_results(FILE *md, const char *docs, const char *dir, const column_result *runs, int count,
                           const bed_result *beds, int nbeds, double u_min_ratio, int failures, double seconds) {
@@ -668,36 +764,42 @@ static void write_results(FILE *md, const char *docs, const char *dir, const col
                 "and to the height H = (solids per unit width) / phi = %d Phi_p dy / phi. The closure's "
                 "smallest fluidising velocity is u_min = v_t (1 - (2/3) Phi_p)^n = %.6f v_t; below it the bed "
                 "must stay packed and at rest, above v_t it must be carried out through the open top. "
-                "Runs between u_min and v_t last %.0f tau_p; the one at 0.5 u_min %.0f tau_p; the one at "
-                "1.2 v_t until everything is out (at most %.0f tau_p).\n\n",
-            NX, b0->ny, b0->rows, b0->rows, u_min_ratio, (double)(beds[1].steps) * beds[1].dt_ratio,
-            (double)b0->steps * b0->dt_ratio, 20000.0);
+                "A monitor reads the top every 50 tau_p with the theory's phi (h_1/2(phi) + dy/2). The runs "
+                "between u_min and v_t stop at equilibrium: from 2000 tau_p on, once the monitor moved less "
+                "than 0.05 dy over the last 1000 tau_p (at most %.0f tau_p; 'steps' says when each stopped). "
+                "The one at 0.5 u_min lasts %.0f tau_p; the one at 1.2 v_t stops when everything is out "
+                "(at most %.0f tau_p).\n\n",
+            NX, b0->ny, b0->rows, b0->rows, u_min_ratio, max_duration / tau_p, (double)b0->steps * b0->dt_ratio,
+            out_duration / tau_p);
     fprintf(md, "- **top**: h_1/2(phi_in) + dy/2 at the end, with phi_in the mean phi of the rows from the "
                 "second to three below the top (the top first read with the theory's phi); tolerance 2 %% "
                 "of H. 'from phi_in' is the solids per unit width / phi_in, the height a uniform bed at the "
                 "interior's phi would have. **phi_in** against the theory's phi: tolerance 2 %%. 'drift' is "
-                "how far the top moved over the last quarter of the run (in dy), a check that the bed is "
-                "at equilibrium.\n"
+                "how far the monitor moved over the last 1000 tau_p (in dy); a run that did not reach "
+                "equilibrium (|drift| >= 0.05 dy at the end) fails. 'rise' is the monitor's mean speed "
+                "(least squares) over the first 1000 tau_p, in v_t: how fast the top leaves the packed "
+                "height (a packed lump lifted whole by the drag would rise at u - u_min).\n"
                 "- at 0.5 u_min: the bed must stay exactly as placed (top = %d dy, largest total kinetic energy "
                 "0 after every step).\n"
                 "- at 1.2 v_t: `particles_out` / `particles_added` at the end, at least 0.999.\n"
                 "- every run: the largest `volume_fraction` after any step, phi_max/Phi_p - 1 <= 1e-12.\n\n",
             b0->rows);
     fprintf(md, "| u/v_t | dt/tau_p | steps | top (dy) | theory H (dy) | top/H - 1 | from phi_in (dy) | phi_in | "
-                "theory phi | phi_in/phi - 1 | drift (dy) | phi_max/Phi_p - 1 | out / added | result |\n"
-                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+                "theory phi | phi_in/phi - 1 | drift (dy) | rise (v_t) | phi_max/Phi_p - 1 | out / added | result |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (int k = 0; k < nbeds; ++k) {
         const bed_result *r = &beds[k];
         const int ok = bed_ok(r);
         if (r->kind == 2)
-            fprintf(md, "| %g (1.2) | %g | %d | - | - | - | - | - | - | - | - | %+.1e | %.6f | %s |\n", r->u_ratio,
-                    r->dt_ratio, r->steps, r->phi_max / phi_p - 1, r->out / r->added, ok ? "pass" : "**FAIL**");
+            fprintf(md, "| %g | %g | %d | - | - | - | - | - | - | - | - | %+.4f | %+.1e | %.6f | %s |\n", r->u_ratio,
+                    r->dt_ratio, r->steps, r->rise / v_t, r->phi_max / phi_p - 1, r->out / r->added,
+                    ok ? "pass" : "**FAIL**");
         else
-            fprintf(md, "| %.6g%s | %g | %d | %.4f | %.4f | %+.2e | %.4f | %.6f | %.6f | %+.2e | %+.3f | %+.1e | "
+            fprintf(md, "| %.6g%s | %g | %d | %.4f | %.4f | %+.2e | %.4f | %.6f | %.6f | %+.2e | %+.3f | %+.4f | %+.1e | "
                         "%.6f | %s |\n",
                     r->u_ratio, r->kind == 0 ? " (0.5 u_min)" : "", r->dt_ratio, r->steps, r->top / dx,
                     r->height_theory / dx, r->top / r->height_theory - 1, r->height_from_phi / dx, r->phi_interior,
-                    r->phi_theory, r->phi_interior / r->phi_theory - 1, (r->top - r->top_earlier) / dx,
+                    r->phi_theory, r->phi_interior / r->phi_theory - 1, r->drift / dx, r->rise / v_t,
                     r->phi_max / phi_p - 1, r->out / r->added, ok ? "pass" : "**FAIL**");
     }
     fprintf(md, "\n");
@@ -708,6 +810,11 @@ static void write_results(FILE *md, const char *docs, const char *dir, const col
     fprintf(md, "![expanded height against u](%s/dense-fluidised.png)\n\n", link);
     fprintf(md, "The expanded height against u/v_t with the theory's curve (flat at the packed height below "
                 "u_min). Data: `%s/dense-fluidised.dat`.\n\n", link);
+    fprintf(md, "![the top against time](%s/dense-fluidised-history.png)\n\n"
+                "![phi against height at the end](%s/dense-fluidised-profiles.png)\n\n"
+                "At dt = %g tau_p: the monitor's top against time, and the mean phi of each row at the end of "
+                "each run, with the theory's phi up to its H (dashed). Data: `%s/dense-fluidised-history.dat`, "
+                "`%s/dense-fluidised-profiles.dat`.\n\n", link, link, beds[0].dt_ratio, link, link);
     fprintf(md, "### Summary\n\n");
     if (!failures) fprintf(md, "Every check above passed.\n\n");
     else {
@@ -742,8 +849,9 @@ static void write_docs(const char *docs, const char *dir, const column_result *r
     } else {
         fprintf(md, "# Dense beds (`packing = on`)\n\n"
                     "With `packing = on` no cell's `volume_fraction` exceeds the packing limit Phi_p "
-                    "(`packing.limit`, by default `collision.max_packing` = 0.64); see docs/model.md for the "
-                    "model and docs/parameters.md for the parameters. This page checks the limit in two dense "
+                    "(`packing.limit`, by default `collision.max_packing` = 0.64); see "
+                    "[docs/model.md](model.md) for the model and [docs/parameters.md](parameters.md) for the "
+                    "parameters. This page checks the limit in two dense "
                     "scenes, a settling column and a fluidised bed.\n\n"
                     "## The method\n\n(written by the lead; see src/model/packing.hpp)\n\n");
         write_results(md, docs, dir, runs, count, beds, nbeds, u_min_ratio, failures, seconds);
@@ -807,15 +915,18 @@ int main(int argc, char **argv) {
     const int nu = quick ? 1 : 4;
     bed_result beds[MAX_BEDS];
     int nbeds = 0;
-    const double duration = (quick ? 1500 : 6000) * tau_p;
+    const double duration = (quick ? 3000 : 30000) * tau_p; /* at most: the runs stop at equilibrium */
+    max_duration = duration;
+    out_duration = (quick ? 3000 : 20000) * tau_p;
     printf("\nfluidised bed: %d x %d cells, %d packed rows, wall below, open top\n", NX, bed_ny, bed_rows);
     printf("%-8s %-6s %6s %10s %10s %10s %10s %10s %9s %9s %10s %9s %5s %6s\n", "u/v_t", "dt/tau", "steps", "top/dy",
            "theory/dy", "top err", "phi_in", "phi theory", "phi err", "drift/dy", "phi_max-1", "out", "ok", "s");
+    printf("(rise: the top's mean speed over the first 1000 tau_p, in v_t)\n");
     for (int d = 0; d < nbed_dt; ++d) {
         const int first = nbeds;
         fluidise(0.5 * u_min_ratio, 0, bed_ny, bed_rows, bed_dts[d], (quick ? 200 : 1000) * tau_p, &beds[nbeds++]);
         for (int k = 0; k < nu; ++k) fluidise(us[k], 1, bed_ny, bed_rows, bed_dts[d], duration, &beds[nbeds++]);
-        fluidise(1.2, 2, bed_ny, bed_rows, bed_dts[d], (quick ? 3000 : 20000) * tau_p, &beds[nbeds++]);
+        fluidise(1.2, 2, bed_ny, bed_rows, bed_dts[d], out_duration, &beds[nbeds++]);
         for (int k = first; k < nbeds; ++k) {
             const bed_result *r = &beds[k];
             const int ok = bed_ok(r);
@@ -825,11 +936,11 @@ int main(int argc, char **argv) {
                        r->u_ratio, r->dt_ratio, r->steps, "", "", "", r->phi_max / phi_p - 1, r->out / r->added, yes(ok),
                        r->seconds);
             else
-                printf("%-8.5g %-6g %6d %10.4f %10.4f %+10.5f %10.6f %10.6f %+9.5f %+9.4f %+10.1e %9.6f %5s %6.2f%s\n",
+                printf("%-8.5g %-6g %6d %10.4f %10.4f %+10.5f %10.6f %10.6f %+9.5f %+9.4f %+10.1e %9.6f %5s %6.2f rise %+.5f%s\n",
                        r->u_ratio, r->dt_ratio, r->steps, r->top / dx, r->height_theory / dx,
                        r->top / r->height_theory - 1, r->phi_interior, r->phi_theory,
-                       r->phi_interior / r->phi_theory - 1, (r->top - r->top_earlier) / dx, r->phi_max / phi_p - 1,
-                       r->out / r->added, yes(ok), r->seconds, r->kind == 0 ? "  (0.5 u_min)" : "");
+                       r->phi_interior / r->phi_theory - 1, r->drift / dx, r->phi_max / phi_p - 1,
+                       r->out / r->added, yes(ok), r->seconds, r->rise / v_t, r->kind == 0 ? "  (0.5 u_min)" : "");
             if (r->kind == 0)
                 printf("         at 0.5 u_min: largest total KE %.3e J/m, largest |velocity_y| %.3e m/s\n", r->ke_max,
                        r->vy_max);
@@ -847,6 +958,7 @@ int main(int argc, char **argv) {
             if (runs[k].dt_ratio == 1) plot_kynch(dir, &runs[k], plot);
         plot_fronts(dir, runs, count, plot);
         plot_fluidised(dir, beds, nbeds, u_min_ratio, plot);
+        plot_fluidised_runs(dir, beds, nbeds, plot);
     }
     if (docs) write_docs(docs, dir, runs, count, beds, nbeds, u_min_ratio, failures, seconds);
     for (int k = 0; k < count; ++k) { free(runs[k].ts); free(runs[k].hs); free(runs[k].profile); }
