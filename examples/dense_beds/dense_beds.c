@@ -369,7 +369,8 @@ static void fluidise(double u_ratio, int kind, int ny, int rows, double dt_ratio
             r->samples++;
             if (kind != 2 && r->samples > lag) {
                 r->top_earlier = r->hist_top[r->samples - 1 - lag];
-                r->settled = fabs(r->hist_top[r->samples - 1] - r->top_earlier) < 0.05 * dx;
+                r->settled = fabs(r->hist_top[r->samples - 1] - r->top_earlier) < 0.05 * dx &&
+                             r->hist_top[r->samples - 1] < (ny - 2) * dx; /* not pinned at the open top */
                 if (kind == 1 && r->settled && s * dt >= min_duration) { r->steps = s; break; }
             }
         }
@@ -402,7 +403,11 @@ static void fluidise(double u_ratio, int kind, int ny, int rows, double dt_ratio
         r->phi_interior = m ? s / m : row_phi(&c, 0);
         r->top = height_above(&c, 0.5 * r->phi_interior * dx) + 0.5 * dx;
         r->height_from_phi = solids / r->phi_interior;
-        if (r->out >= (1 - 1e-9) * r->added) r->top = 0; /* nothing left to read */
+        if (r->out >= (1 - 1e-9) * r->added) { /* nothing left to read */
+            r->top = 0;
+            r->phi_interior = 0;
+            r->height_from_phi = NAN;
+        }
     }
     for (int j = 0; j < ny && j < 256; ++j) r->profile[j] = row_phi(&c, j);
     column_free(&c);
@@ -553,8 +558,10 @@ static void plot_fluidised(const char *dir, const bed_result *beds, int count, d
         for (int k = 0; k < count; ++k) {
             const bed_result *r = &beds[k];
             if (r->kind == 2 || r->dt_ratio != dts[d]) continue;
-            fprintf(f, "%g %.9g %.9g %.9g %.9g %.9g\n", r->u_ratio, r->top / dx, r->height_theory / dx,
-                    r->height_from_phi / dx, r->phi_interior, r->phi_theory);
+            fprintf(f, "%g %.9g %.9g ", r->u_ratio, r->top / dx, r->height_theory / dx);
+            if (isfinite(r->height_from_phi)) fprintf(f, "%.9g", r->height_from_phi / dx);
+            else fprintf(f, "?"); /* nothing left in the box */
+            fprintf(f, " %.9g %.9g\n", r->phi_interior, r->phi_theory);
         }
         fprintf(f, "\n\n");
     }
@@ -565,6 +572,7 @@ static void plot_fluidised(const char *dir, const bed_result *beds, int count, d
                "set xlabel 'u / v_t'\nset ylabel 'bed height / {/Symbol D}y'\n"
                "set title 'Fluidised bed (%d packed rows at {/Symbol F}_p = %g): expanded height against the fluid velocity'\n"
                "set key top left\nset grid\nset xrange [0:1]\nset yrange [0:%d]\nset samples 400\n"
+               "set datafile missing '?'\n"
                "n = %g\nphi(u) = u < %.9g ? %g : 1.5 * (1 - u**(1/n))\n"
                "plot %d * %g / phi(x) with lines lw 2 lc rgb 'black' title 'theory: v_t {/Symbol e}^n = u, "
                "H = solids / ({/Symbol f} width)'",
@@ -790,15 +798,17 @@ static void write_results(FILE *md, const char *docs, const char *dir, const col
     for (int k = 0; k < nbeds; ++k) {
         const bed_result *r = &beds[k];
         const int ok = bed_ok(r);
+        char from_phi[32] = "-";
+        if (isfinite(r->height_from_phi)) snprintf(from_phi, sizeof from_phi, "%.4f", r->height_from_phi / dx);
         if (r->kind == 2)
             fprintf(md, "| %g | %g | %d | - | - | - | - | - | - | - | - | %+.4f | %+.1e | %.6f | %s |\n", r->u_ratio,
                     r->dt_ratio, r->steps, r->rise / v_t, r->phi_max / phi_p - 1, r->out / r->added,
                     ok ? "pass" : "**FAIL**");
         else
-            fprintf(md, "| %.6g%s | %g | %d | %.4f | %.4f | %+.2e | %.4f | %.6f | %.6f | %+.2e | %+.3f | %+.4f | %+.1e | "
+            fprintf(md, "| %.6g%s | %g | %d | %.4f | %.4f | %+.2e | %s | %.6f | %.6f | %+.2e | %+.3f | %+.4f | %+.1e | "
                         "%.6f | %s |\n",
                     r->u_ratio, r->kind == 0 ? " (0.5 u_min)" : "", r->dt_ratio, r->steps, r->top / dx,
-                    r->height_theory / dx, r->top / r->height_theory - 1, r->height_from_phi / dx, r->phi_interior,
+                    r->height_theory / dx, r->top / r->height_theory - 1, from_phi, r->phi_interior,
                     r->phi_theory, r->phi_interior / r->phi_theory - 1, r->drift / dx, r->rise / v_t,
                     r->phi_max / phi_p - 1, r->out / r->added, ok ? "pass" : "**FAIL**");
     }
@@ -825,9 +835,10 @@ static void write_results(FILE *md, const char *docs, const char *dir, const col
         for (int k = 0; k < nbeds; ++k)
             if (!bed_ok(&beds[k]))
                 fprintf(md, "- fluidised bed, u = %.6g v_t, dt = %g tau_p: top %.4f dy against %.4f, phi_in %.6f "
-                            "against %.6f, %.6f of the particles out\n",
+                            "against %.6f, %.6f of the particles out%s\n",
                         beds[k].u_ratio, beds[k].dt_ratio, beds[k].top / dx, beds[k].height_theory / dx,
-                        beds[k].phi_interior, beds[k].phi_theory, beds[k].out / beds[k].added);
+                        beds[k].phi_interior, beds[k].phi_theory, beds[k].out / beds[k].added,
+                        beds[k].kind == 1 && !beds[k].settled ? "; no equilibrium within the run" : "");
         fprintf(md, "\n");
     }
     fprintf(md, "%s\n", end_marker);
