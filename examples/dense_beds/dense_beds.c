@@ -174,7 +174,7 @@ static void fit_line(const double *x, const double *y, int n, double *a, double 
  * 1. The settling column
  * ---------------------------------------------------------------------------------------------- */
 enum { PROFILES = 6, MAX_SAMPLES = 4096, MAX_BEDS = 24, BED_SAMPLES = 1024 };
-static const double profile_at[PROFILES] = {0, 0.2, 0.4, 0.6, 0.8, 1.0}; /* fractions of t_meet */
+static const double profile_at[PROFILES - 1] = {0, 0.25, 0.5, 0.75, 1.0}; /* fractions of t_meet; the last: the end */
 
 typedef struct column_result {
     double phi0, dt_ratio;
@@ -190,6 +190,8 @@ typedef struct column_result {
     int ke_rest_step;                 /* the first step from which KE <= 1e-12 ke_max for good (-1: never) */
     double ke_after;                  /* the largest KE/ke_max from that step on */
     double phi_max;                   /* over all cells and steps */
+    double suspension_dev;            /* largest |row phi/phi0 - 1| between the theory's bed and front */
+    double onset;                     /* the first time it exceeds 1 % (-1: never) */
     double ledger, count_sum;         /* scalar `particles` and the sum of `count` at the end */
     double seconds;
     int samples;
@@ -208,6 +210,7 @@ static void settle(double phi0, double dt_ratio, int ny, column_result *r) {
     r->speed_theory = vs;
     r->t_meet = H / (vs + U);
     r->bed_theory = phi0 * H / phi_p;
+    r->onset = -1;
     const double t_end = 1.5 * r->t_meet + 40 * tau_p;
     r->steps = (int)ceil(t_end / dt);
     /* the fit window: after the transient (20 tau_p eps0^n, at least 3 steps, the front 4 cells
@@ -237,8 +240,16 @@ static void settle(double phi0, double dt_ratio, int ny, column_result *r) {
             r->ts[r->samples] = t;
             r->hs[r->samples] = height_above(&c, 0.5 * phi0 * dx);
             r->samples++;
+            /* the suspension between the theory's bed and front, 3 cells clear of each */
+            const double lo = U * t + 3 * dx, hi = H - vs * t - 3 * dx;
+            for (int j = (int)ceil(lo / dx); (j + 1) * dx <= hi && j < ny; ++j) {
+                const double dev = fabs(row_phi(&c, j) / phi0 - 1);
+                if (dev > r->suspension_dev) r->suspension_dev = dev;
+                if (dev > 0.01 && r->onset < 0) r->onset = t;
+            }
         }
-        while (next_profile < PROFILES && t + 0.5 * dt >= profile_at[next_profile] * r->t_meet) {
+        while ((next_profile < PROFILES - 1 && t + 0.5 * dt >= profile_at[next_profile] * r->t_meet) ||
+               (next_profile == PROFILES - 1 && s == r->steps)) {
             r->profile_t[next_profile] = t;
             for (int j = 0; j < ny; ++j) r->profile[(size_t)next_profile * ny + j] = row_phi(&c, j);
             next_profile++;
@@ -453,32 +464,49 @@ static void run_gnuplot(const char *dir, const char *script) {
     if (system(command) != 0) fprintf(stderr, "dense_beds: gnuplot failed on %s/%s\n", dir, script);
 }
 
-/* dense-kynch-phiNNN.dat/.gp/.png: row phi against height at the profile times (dt = the given run) */
-static void plot_kynch(const char *dir, const column_result *r, int plot) {
+/* dense-kynch-phiNNN.dat/.gp/.png: row phi against height at the profile times, one panel per dt */
+static void plot_kynch(const char *dir, const column_result *runs, int count, double phi0, int plot) {
     char name[64], data[64], image[64];
-    const int tag = (int)lround(100 * r->phi0);
+    const int tag = (int)lround(100 * phi0);
     snprintf(data, sizeof data, "dense-kynch-phi%03d.dat", tag);
     snprintf(name, sizeof name, "dense-kynch-phi%03d.gp", tag);
     snprintf(image, sizeof image, "dense-kynch-phi%03d.png", tag);
     FILE *f = open_in(dir, data);
-    for (int p = 0; p < PROFILES; ++p) {
-        fprintf(f, "# t/tau_p = %g (t/t_meet = %g): height/dy, row-mean phi\n", r->profile_t[p] / tau_p,
-                r->profile_t[p] / r->t_meet);
-        for (int j = 0; j < r->ny; ++j) fprintf(f, "%g %.9g\n", j + 0.5, r->profile[(size_t)p * r->ny + j]);
-        fprintf(f, "\n\n");
+    int panels = 0;
+    for (int k = 0; k < count; ++k) {
+        const column_result *r = &runs[k];
+        if (r->phi0 != phi0) continue;
+        for (int p = 0; p < PROFILES; ++p) {
+            fprintf(f, "# dt/tau_p = %g, t/tau_p = %g (t/t_meet = %g): height/dy, row-mean phi\n", r->dt_ratio,
+                    r->profile_t[p] / tau_p, r->profile_t[p] / r->t_meet);
+            for (int j = 0; j < r->ny; ++j) fprintf(f, "%g %.9g\n", j + 0.5, r->profile[(size_t)p * r->ny + j]);
+            fprintf(f, "\n\n");
+        }
+        panels++;
     }
     fclose(f);
     f = open_in(dir, name);
-    fprintf(f, "set terminal pngcairo size 900,600 font ',10'\nset output '%s'\n"
-               "set xlabel 'height / {/Symbol D}y'\nset ylabel 'volume fraction {/Symbol f} (mean of the row)'\n"
-               "set title \"Settling column, {/Symbol f}_0 = %g, {/Symbol D}t = %g {/Symbol t}_p: {/Symbol f} against height "
-               "(Kynch); t_{meet} = %.0f {/Symbol t}_p\"\n"
-               "set key outside right\nset grid\nset yrange [0:0.7]\nset xrange [0:%d]\n"
-               "plot %g with lines dt 2 lc rgb 'black' title '{/Symbol F}_p', \\\n",
-            image, r->phi0, r->dt_ratio, r->t_meet / tau_p, r->ny, phi_p);
-    for (int p = 0; p < PROFILES; ++p)
-        fprintf(f, "     '%s' index %d using 1:2 with steps lw 1.5 title 't = %.0f {/Symbol t}_p'%s\n", data, p,
-                r->profile_t[p] / tau_p, p + 1 < PROFILES ? ", \\" : "");
+    const int rows = (panels + 1) / 2;
+    fprintf(f, "set terminal pngcairo size 1200,%d font ',9'\nset output '%s'\n"
+               "set multiplot layout %d,2 title \"Settling column, {/Symbol f}_0 = %g: the mean {/Symbol f} of each row "
+               "against height (Kynch), at 0, 1/4, 1/2, 3/4 and 1 t_{meet} and at the end\"\n"
+               "set xlabel 'height / {/Symbol D}y'\nset ylabel '{/Symbol f}'\n"
+               "set key top right font ',8'\nset grid\nset yrange [0:0.7]\n",
+            380 * rows + 40, image, rows, phi0);
+    int b = 0;
+    for (int k = 0; k < count; ++k) {
+        const column_result *r = &runs[k];
+        if (r->phi0 != phi0) continue;
+        fprintf(f, "set title '{/Symbol D}t = %g {/Symbol t}_p, t_{meet} = %.0f {/Symbol t}_p'\nset xrange [0:%d]\n"
+                   "plot %g with lines dt 2 lc rgb 'black' title '{/Symbol F}_p'",
+                r->dt_ratio, r->t_meet / tau_p, r->ny, phi_p);
+        for (int p = 0; p < PROFILES; ++p)
+            fprintf(f, ", \\\n     '%s' index %d using 1:2 with steps lw 1.2 title 't = %.0f {/Symbol t}_p%s'", data,
+                    b * PROFILES + p, r->profile_t[p] / tau_p, p == PROFILES - 1 ? " (end)" : "");
+        fprintf(f, "\n");
+        b++;
+    }
+    fprintf(f, "unset multiplot\n");
     fclose(f);
     if (plot) run_gnuplot(dir, name);
 }
@@ -590,14 +618,11 @@ static void plot_fluidised(const char *dir, const bed_result *beds, int count, d
 }
 
 /* dense-fluidised-history and -profiles (.dat/.gp/.png): the monitor's top against time and the
- * final phi against height, for the runs at the first dt */
+ * final phi against height, one panel per dt */
 static void plot_fluidised_runs(const char *dir, const bed_result *beds, int count, int plot) {
-    const double dt0 = beds[0].dt_ratio;
     FILE *h = open_in(dir, "dense-fluidised-history.dat"), *p = open_in(dir, "dense-fluidised-profiles.dat");
-    int blocks = 0;
     for (int k = 0; k < count; ++k) {
         const bed_result *r = &beds[k];
-        if (r->dt_ratio != dt0) continue;
         fprintf(h, "# u/v_t = %g, dt/tau_p = %g: t/tau_p, monitor top/dy (h_1/2 at the theory's phi + dy/2), "
                    "theory H/dy\n", r->u_ratio, r->dt_ratio);
         for (int s = 0; s < r->samples; ++s)
@@ -607,50 +632,60 @@ static void plot_fluidised_runs(const char *dir, const bed_result *beds, int cou
                 r->dt_ratio, r->steps * r->dt_ratio, r->phi_theory);
         for (int j = 0; j < r->ny && j < 256; ++j) fprintf(p, "%g %.9g\n", j + 0.5, r->profile[j]);
         fprintf(p, "\n\n");
-        blocks++;
     }
     fclose(h);
     fclose(p);
+    double dts[8];
+    int ndt = 0;
+    for (int k = 0; k < count; ++k) {
+        int seen = 0;
+        for (int d = 0; d < ndt; ++d) seen |= dts[d] == beds[k].dt_ratio;
+        if (!seen && ndt < 8) dts[ndt++] = beds[k].dt_ratio;
+    }
     static const char *colours[] = {"#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"};
-    FILE *f = open_in(dir, "dense-fluidised-history.gp");
-    fprintf(f, "set terminal pngcairo size 900,600 font ',10'\nset output 'dense-fluidised-history.png'\n"
-               "set xlabel 't / {/Symbol t}_p'\nset ylabel 'top / {/Symbol D}y (h_{1/2} at the theory''s {/Symbol f}, + {/Symbol D}y/2)'\n"
-               "set title 'Fluidised bed, {/Symbol D}t = %g {/Symbol t}_p: the top against time; dashed: the theory''s H'\n"
-               "set key outside right\nset grid\nset yrange [0:%d]\nplot ", dt0, beds[0].ny);
-    int b = 0;
-    for (int k = 0; k < count; ++k) {
-        const bed_result *r = &beds[k];
-        if (r->dt_ratio != dt0) continue;
-        fprintf(f, "%s'dense-fluidised-history.dat' index %d using 1:2 with lines lw 1.5 lc rgb '%s' title 'u = %.3g v_t', "
-                   "'' index %d using 1:3 with lines dt 2 lc rgb '%s' notitle",
-                b ? ", \\\n     " : "", b, colours[b % 7], r->u_ratio, b, colours[b % 7]);
-        b++;
-    }
-    fprintf(f, "\n");
-    fclose(f);
-    f = open_in(dir, "dense-fluidised-profiles.gp");
-    fprintf(f, "set terminal pngcairo size 900,600 font ',10'\nset output 'dense-fluidised-profiles.png'\n"
-               "set xlabel 'height / {/Symbol D}y'\nset ylabel 'volume fraction {/Symbol f} (mean of the row)'\n"
-               "set title 'Fluidised bed, {/Symbol D}t = %g {/Symbol t}_p: {/Symbol f} against height at the end; "
-               "dashed: the theory''s {/Symbol f} up to its H'\n"
-               "set key outside right\nset grid\nset yrange [0:0.7]\nset xrange [0:%d]\nplot ", dt0, beds[0].ny);
-    b = 0;
-    for (int k = 0; k < count; ++k) {
-        const bed_result *r = &beds[k];
-        if (r->dt_ratio != dt0) continue;
-        fprintf(f, "%s'dense-fluidised-profiles.dat' index %d using 1:2 with steps lw 1.5 lc rgb '%s' title 'u = %.3g v_t'",
-                b ? ", \\\n     " : "", b, colours[b % 7], r->u_ratio);
-        if (r->kind != 2)
-            fprintf(f, ", (x <= %.9g ? %.9g : 1/0) with lines dt 2 lc rgb '%s' notitle", r->height_theory / dx,
-                    r->phi_theory, colours[b % 7]);
-        b++;
-    }
-    fprintf(f, "\n");
-    fclose(f);
-    (void)blocks;
-    if (plot) {
-        run_gnuplot(dir, "dense-fluidised-history.gp");
-        run_gnuplot(dir, "dense-fluidised-profiles.gp");
+    for (int which = 0; which < 2; ++which) {
+        const char *stem = which ? "dense-fluidised-profiles" : "dense-fluidised-history";
+        char name[64];
+        snprintf(name, sizeof name, "%s.gp", stem);
+        FILE *f = open_in(dir, name);
+        fprintf(f, "set terminal pngcairo size 1000,%d font ',9'\nset output '%s.png'\nset multiplot layout %d,1\n"
+                   "set key outside right\nset grid\n", 330 * ndt, stem, ndt);
+        if (which)
+            fprintf(f, "set xlabel 'height / {/Symbol D}y'\nset ylabel '{/Symbol f} (mean of the row)'\n"
+                       "set yrange [0:0.7]\nset xrange [0:%d]\n", beds[0].ny);
+        else
+            fprintf(f, "set xlabel 't / {/Symbol t}_p'\nset ylabel 'top / {/Symbol D}y'\nset yrange [0:%d]\n", beds[0].ny);
+        for (int d = 0; d < ndt; ++d) {
+            if (which)
+                fprintf(f, "set title 'Fluidised bed, {/Symbol D}t = %g {/Symbol t}_p: {/Symbol f} against height at the "
+                           "end; dashed: the theory''s {/Symbol f} up to its H'\nplot ", dts[d]);
+            else
+                fprintf(f, "set title 'Fluidised bed, {/Symbol D}t = %g {/Symbol t}_p: the top (h_{1/2} at the theory''s "
+                           "{/Symbol f}, + {/Symbol D}y/2) against time; dashed: the theory''s H'\nplot ", dts[d]);
+            int b = 0;
+            for (int k = 0; k < count; ++k) {
+                const bed_result *r = &beds[k];
+                if (r->dt_ratio != dts[d]) continue;
+                const char *c = colours[b % 7];
+                if (which) {
+                    fprintf(f, "%s'%s.dat' index %d using 1:2 with steps lw 1.5 lc rgb '%s' title 'u = %.3g v_t'",
+                            b ? ", \\\n     " : "", stem, k, c, r->u_ratio);
+                    if (r->kind != 2)
+                        fprintf(f, ", (x <= %.9g ? %.9g : 1/0) with lines dt 2 lc rgb '%s' notitle", r->height_theory / dx,
+                                r->phi_theory, c);
+                } else {
+                    fprintf(f, "%s'%s.dat' index %d using 1:2 with lines lw 1.5 lc rgb '%s' title 'u = %.3g v_t'",
+                            b ? ", \\\n     " : "", stem, k, c, r->u_ratio);
+                    if (r->kind != 2)
+                        fprintf(f, ", '' index %d using 1:3 with lines dt 2 lc rgb '%s' notitle", k, c);
+                }
+                b++;
+            }
+            fprintf(f, "\n");
+        }
+        fprintf(f, "unset multiplot\n");
+        fclose(f);
+        if (plot) run_gnuplot(dir, name);
     }
 }
 
@@ -732,11 +767,16 @@ static void write_results(FILE *md, const char *docs, const char *dir, const col
                 "- **limit**: the largest `volume_fraction` of any cell after any step, as phi_max/Phi_p - 1 "
                 "(must be <= 1e-12).\n"
                 "- **mass**: (sum of `count` - scalar `particles`) / `particles` at the end (must be "
-                "<= 1e-9).\n\n");
+                "<= 1e-9).\n"
+                "- **suspension** (reported, not a check): the largest |phi/phi0 - 1| of a row's mean phi "
+                "in the suspension, the rows at least 3 cells above the theory's bed (U t) and below the "
+                "theory's front (H - v_s t), read every sample up to t_meet; and the first time it exceeds "
+                "1 %%. In Kynch's picture the suspension stays uniform at phi0 until the front and the bed "
+                "meet.\n\n");
     fprintf(md, "| phi0 | dt/tau_p | steps | v_s (m/s) | t_meet/tau_p | fit window t/tau_p | points | v/v_s - 1 | "
                 "bed (dy) | theory (dy) | below: max abs(phi/Phi_p - 1) | above: max phi | rest at step (t/tau_p) | "
-                "after | phi_max/Phi_p - 1 | mass | result |\n"
-                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+                "after | phi_max/Phi_p - 1 | mass | suspension: max abs(phi/phi0 - 1) | above 1 %% from t/tau_p | result |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (int k = 0; k < count; ++k) {
         const column_result *r = &runs[k];
         char rest[64];
@@ -744,21 +784,25 @@ static void write_results(FILE *md, const char *docs, const char *dir, const col
             snprintf(rest, sizeof rest, "%d (%.1f)", r->ke_rest_step, r->ke_rest_step * r->dt_ratio);
         else
             snprintf(rest, sizeof rest, "never");
+        char onset[32] = "never";
+        if (r->onset >= 0) snprintf(onset, sizeof onset, "%.1f", r->onset / tau_p);
         fprintf(md, "| %g | %g | %d | %.6g | %.1f | %.1f-%.1f | %d | %+.2e %s | %.4f %s | %.4f | %.1e %s | %.1e | "
-                    "%s %s | %.1e | %+.1e %s | %+.1e %s | %s |\n",
+                    "%s %s | %.1e | %+.1e %s | %+.1e %s | %.2e | %s | %s |\n",
                 r->phi0, r->dt_ratio, r->steps, r->speed_theory, r->t_meet / tau_p, r->t0 / tau_p, r->t1 / tau_p,
                 r->fit_points, r->speed_error, yes(column_speed_ok(r)), r->bed / dx, yes(column_bed_ok(r)),
                 r->bed_theory / dx, r->below_worst, yes(column_packed_ok(r)), r->above_max, rest,
                 yes(column_rest_ok(r)), r->ke_after, r->phi_max / phi_p - 1, yes(limit_ok(r->phi_max)),
-                (r->count_sum - r->ledger) / r->ledger, yes(column_mass_ok(r)), column_ok(r) ? "pass" : "**FAIL**");
+                (r->count_sum - r->ledger) / r->ledger, yes(column_mass_ok(r)), r->suspension_dev, onset,
+                column_ok(r) ? "pass" : "**FAIL**");
     }
     fprintf(md, "\n");
     for (int k = 0; k < count; ++k)
-        if (runs[k].dt_ratio == 1)
+        if (!k || runs[k - 1].phi0 != runs[k].phi0)
             fprintf(md, "![phi against height, phi0 = %g](%s/dense-kynch-phi%03d.png)\n\n", runs[k].phi0, link,
                     (int)lround(100 * runs[k].phi0));
-    fprintf(md, "The Kynch picture (dt = tau_p): the mean phi of each row at six times from 0 to t_meet. "
-                "Data: `%s/dense-kynch-phi*.dat`.\n\n", link);
+    fprintf(md, "The Kynch picture, one panel per dt: the mean phi of each row at 0, 1/4, 1/2, 3/4 and 1 "
+                "t_meet and at the end of the run. Theory: a uniform suspension at phi0 between a clear "
+                "layer above and the bed at Phi_p below. Data: `%s/dense-kynch-phi*.dat`.\n\n", link);
     fprintf(md, "![top fronts against time](%s/dense-fronts.png)\n\n", link);
     fprintf(md, "The top front h_1/2(phi0) of every run against time, with the Richardson-Zaki line "
                 "H - dy/2 - v_s t up to t_meet (dashed). Data: `%s/dense-fronts.dat`.\n\n", link);
@@ -822,9 +866,9 @@ static void write_results(FILE *md, const char *docs, const char *dir, const col
                 "u_min). Data: `%s/dense-fluidised.dat`.\n\n", link);
     fprintf(md, "![the top against time](%s/dense-fluidised-history.png)\n\n"
                 "![phi against height at the end](%s/dense-fluidised-profiles.png)\n\n"
-                "At dt = %g tau_p: the monitor's top against time, and the mean phi of each row at the end of "
+                "For each dt: the monitor's top against time, and the mean phi of each row at the end of "
                 "each run, with the theory's phi up to its H (dashed). Data: `%s/dense-fluidised-history.dat`, "
-                "`%s/dense-fluidised-profiles.dat`.\n\n", link, link, beds[0].dt_ratio, link, link);
+                "`%s/dense-fluidised-profiles.dat`.\n\n", link, link, link, link);
     fprintf(md, "### Summary\n\n");
     if (!failures) fprintf(md, "Every check above passed.\n\n");
     else {
@@ -909,10 +953,12 @@ int main(int argc, char **argv) {
             settle(phis[p], dts[d], ny_column, r);
             const int ok = column_ok(r);
             failures += !ok;
-            printf("%-5g %-7g %7d %+10.2e %10.4f %8.4f %9.2e %9.2e %+10.1e %9d %11.3e %9.2e %5s %7.2f\n", r->phi0,
+            printf("%-5g %-7g %7d %+10.2e %10.4f %8.4f %9.2e %9.2e %+10.1e %9d %11.3e %9.2e %5s %7.2f  "
+                   "suspension %.2e, > 1 %% from t/tau_p = %.1f (-1: never)\n", r->phi0,
                    r->dt_ratio, r->steps, r->speed_error, r->bed / dx, r->bed_theory / dx, r->below_worst,
                    r->above_max, r->phi_max / phi_p - 1, r->ke_rest_step, r->ke_after,
-                   (r->count_sum - r->ledger) / r->ledger, ok ? "pass" : "FAIL", r->seconds);
+                   (r->count_sum - r->ledger) / r->ledger, ok ? "pass" : "FAIL", r->seconds, r->suspension_dev,
+                   r->onset < 0 ? -1 : r->onset / tau_p);
             fflush(stdout);
         }
 
@@ -965,8 +1011,7 @@ int main(int argc, char **argv) {
         make_directory(dir);
         const int plot = have_gnuplot();
         if (!plot) fprintf(stderr, "dense_beds: gnuplot not found, no PNGs (apt-get install gnuplot-nox)\n");
-        for (int k = 0; k < count; ++k)
-            if (runs[k].dt_ratio == 1) plot_kynch(dir, &runs[k], plot);
+        for (int p = 0; p < 2; ++p) plot_kynch(dir, runs, count, phis[p], plot);
         plot_fronts(dir, runs, count, plot);
         plot_fluidised(dir, beds, nbeds, u_min_ratio, plot);
         plot_fluidised_runs(dir, beds, nbeds, plot);
