@@ -964,7 +964,7 @@ int main(int argc, char **argv) {
 
     /* 2. the fluidised bed */
     const int bed_ny = quick ? 48 : 128, bed_rows = quick ? 8 : 16;
-    static const double full_bed_dts[] = {1, 0.1, 10}, quick_bed_dts[] = {10};
+    static const double full_bed_dts[] = {1, 0.1, 10}, quick_bed_dts[] = {1};
     const double *bed_dts = quick ? quick_bed_dts : full_bed_dts;
     const int nbed_dt = quick ? 1 : 3;
     static const double full_us[] = {0.15, 0.3, 0.5, 0.7}, quick_us[] = {0.3};
