@@ -388,7 +388,7 @@ static void fluidise(double u_ratio, int kind, int ny, int rows, double dt_ratio
         if (kind == 2) {
             double out;
             CHECK(lpm_sim_get_real(sim, "particles_out", &out));
-            if (out >= (1 - 1e-6) * r->added) { r->steps = s; break; }
+            if (out >= (1 - 1e-4) * r->added) { r->steps = s; break; } /* the check asks 0.999 */
         }
     }
     CHECK(lpm_sim_get_real(sim, "particles_out", &r->out));
@@ -819,7 +819,7 @@ static void write_results(FILE *md, const char *docs, const char *dir, const col
                 "A monitor reads the top every 50 tau_p with the theory's phi (h_1/2(phi) + dy/2). The runs "
                 "between u_min and v_t stop at equilibrium: from 2000 tau_p on, once the monitor moved less "
                 "than 0.05 dy over the last 1000 tau_p (at most %.0f tau_p; 'steps' says when each stopped). "
-                "The one at 0.5 u_min lasts %.0f tau_p; the one at 1.2 v_t stops when everything is out "
+                "The one at 0.5 u_min lasts %.0f tau_p; the one at 1.2 v_t stops when 0.9999 of the particles are out "
                 "(at most %.0f tau_p).\n\n",
             NX, b0->ny, b0->rows, b0->rows, u_min_ratio, max_duration / tau_p, (double)b0->steps * b0->dt_ratio,
             out_duration / tau_p);
@@ -989,7 +989,7 @@ int main(int argc, char **argv) {
             const int ok = bed_ok(r);
             failures += !ok;
             if (r->kind == 2)
-                printf("%-8.5g %-6g %6d carried out (the run stops when all are out)   %10s %9s %9s %+10.1e %9.6f %5s %6.2f\n",
+                printf("%-8.5g %-6g %6d carried out (the run stops at 0.9999 out)      %10s %9s %9s %+10.1e %9.6f %5s %6.2f\n",
                        r->u_ratio, r->dt_ratio, r->steps, "", "", "", r->phi_max / phi_p - 1, r->out / r->added, yes(ok),
                        r->seconds);
             else
