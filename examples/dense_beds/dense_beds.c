@@ -48,6 +48,8 @@ static void physics(void) {
 }
 
 static double particle_area(void) { return M_PI * diameter * diameter / 4; }
+/* The kinematic-wave speed of a bed fluidised at phi (u = v_t eps^n): d/dphi of phi (u - v_t eps^n). */
+static double wave_speed(double phi) { return phi * v_t * exponent * (2.0 / 3.0) * pow(1 - 2.0 / 3.0 * phi, exponent - 1); }
 static double rz_speed(double phi) { return v_t * pow(1 - 2.0 / 3.0 * phi, exponent); } /* v_t eps_3D^n */
 
 static void die(const char *what) {
@@ -830,30 +832,35 @@ static void write_results(FILE *md, const char *docs, const char *dir, const col
                 "how far the monitor moved over the last 1000 tau_p (in dy); a run that did not reach "
                 "equilibrium (|drift| >= 0.05 dy at the end) fails. 'rise' is the monitor's mean speed "
                 "(least squares) over the first 1000 tau_p, in v_t: how fast the top leaves the packed "
-                "height (a packed lump lifted whole by the drag would rise at u - u_min).\n"
+                "height (a packed lump lifted whole by the drag would rise at u - u_min). 'c dt/dy' is the "
+                "Courant number of the kinematic waves of the expanded bed, c = d/dphi [phi (u - v_t eps^n)] "
+                "= (2/3) n phi v_t eps^(n-1) at the theory's phi: the explicit closure (phi at the start of "
+                "the step) is expected to keep the bed uniform only while it is small.\n"
                 "- at 0.5 u_min: the bed must stay exactly as placed (top = %d dy, largest total kinetic energy "
                 "0 after every step).\n"
                 "- at 1.2 v_t: `particles_out` / `particles_added` at the end, at least 0.999.\n"
                 "- every run: the largest `volume_fraction` after any step, phi_max/Phi_p - 1 <= 1e-12.\n\n",
             b0->rows);
     fprintf(md, "| u/v_t | dt/tau_p | steps | top (dy) | theory H (dy) | top/H - 1 | from phi_in (dy) | phi_in | "
-                "theory phi | phi_in/phi - 1 | drift (dy) | rise (v_t) | phi_max/Phi_p - 1 | out / added | result |\n"
-                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+                "theory phi | phi_in/phi - 1 | drift (dy) | rise (v_t) | c dt/dy | phi_max/Phi_p - 1 | out / added | result |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (int k = 0; k < nbeds; ++k) {
         const bed_result *r = &beds[k];
         const int ok = bed_ok(r);
-        char from_phi[32] = "-";
+        char from_phi[32] = "-", courant[32] = "-";
+        if (r->kind == 1)
+            snprintf(courant, sizeof courant, "%.3f", wave_speed(r->phi_theory) * r->dt_ratio * tau_p / dx);
         if (isfinite(r->height_from_phi)) snprintf(from_phi, sizeof from_phi, "%.4f", r->height_from_phi / dx);
         if (r->kind == 2)
-            fprintf(md, "| %g | %g | %d | - | - | - | - | - | - | - | - | %+.4f | %+.1e | %.6f | %s |\n", r->u_ratio,
+            fprintf(md, "| %g | %g | %d | - | - | - | - | - | - | - | - | %+.4f | - | %+.1e | %.6f | %s |\n", r->u_ratio,
                     r->dt_ratio, r->steps, r->rise / v_t, r->phi_max / phi_p - 1, r->out / r->added,
                     ok ? "pass" : "**FAIL**");
         else
-            fprintf(md, "| %.6g%s | %g | %d | %.4f | %.4f | %+.2e | %s | %.6f | %.6f | %+.2e | %+.3f | %+.4f | %+.1e | "
+            fprintf(md, "| %.6g%s | %g | %d | %.4f | %.4f | %+.2e | %s | %.6f | %.6f | %+.2e | %+.3f | %+.4f | %s | %+.1e | "
                         "%.6f | %s |\n",
                     r->u_ratio, r->kind == 0 ? " (0.5 u_min)" : "", r->dt_ratio, r->steps, r->top / dx,
                     r->height_theory / dx, r->top / r->height_theory - 1, from_phi, r->phi_interior,
-                    r->phi_theory, r->phi_interior / r->phi_theory - 1, r->drift / dx, r->rise / v_t,
+                    r->phi_theory, r->phi_interior / r->phi_theory - 1, r->drift / dx, r->rise / v_t, courant,
                     r->phi_max / phi_p - 1, r->out / r->added, ok ? "pass" : "**FAIL**");
     }
     fprintf(md, "\n");
