@@ -774,11 +774,11 @@ static void write_results(FILE *md, const char *docs, const char *dir, const col
                 "in the suspension, the rows at least 3 cells above the theory's bed (U t) and below the "
                 "theory's front (H - v_s t), read every sample up to t_meet; and the first time it exceeds "
                 "1 %%. In Kynch's picture the suspension stays uniform at phi0 until the front and the bed "
-                "meet.\n\n");
-    fprintf(md, "| phi0 | dt/tau_p | steps | v_s (m/s) | t_meet/tau_p | fit window t/tau_p | points | v/v_s - 1 | "
+                "meet. 'v_s dt/dy' is how far the suspension settles in one step, in cells.\n\n");
+    fprintf(md, "| phi0 | dt/tau_p | steps | v_s (m/s) | v_s dt/dy | t_meet/tau_p | fit window t/tau_p | points | v/v_s - 1 | "
                 "bed (dy) | theory (dy) | below: max abs(phi/Phi_p - 1) | above: max phi | rest at step (t/tau_p) | "
                 "after | phi_max/Phi_p - 1 | mass | suspension: max abs(phi/phi0 - 1) | above 1 %% from t/tau_p | result |\n"
-                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (int k = 0; k < count; ++k) {
         const column_result *r = &runs[k];
         char rest[64];
@@ -788,9 +788,9 @@ static void write_results(FILE *md, const char *docs, const char *dir, const col
             snprintf(rest, sizeof rest, "never");
         char onset[32] = "never";
         if (r->onset >= 0) snprintf(onset, sizeof onset, "%.1f", r->onset / tau_p);
-        fprintf(md, "| %g | %g | %d | %.6g | %.1f | %.1f-%.1f | %d | %+.2e %s | %.4f %s | %.4f | %.1e %s | %.1e | "
+        fprintf(md, "| %g | %g | %d | %.6g | %.2g | %.1f | %.1f-%.1f | %d | %+.2e %s | %.4f %s | %.4f | %.1e %s | %.1e | "
                     "%s %s | %.1e | %+.1e %s | %+.1e %s | %.2e | %s | %s |\n",
-                r->phi0, r->dt_ratio, r->steps, r->speed_theory, r->t_meet / tau_p, r->t0 / tau_p, r->t1 / tau_p,
+                r->phi0, r->dt_ratio, r->steps, r->speed_theory, r->speed_theory * r->dt_ratio * tau_p / dx, r->t_meet / tau_p, r->t0 / tau_p, r->t1 / tau_p,
                 r->fit_points, r->speed_error, yes(column_speed_ok(r)), r->bed / dx, yes(column_bed_ok(r)),
                 r->bed_theory / dx, r->below_worst, yes(column_packed_ok(r)), r->above_max, rest,
                 yes(column_rest_ok(r)), r->ke_after, r->phi_max / phi_p - 1, yes(limit_ok(r->phi_max)),
