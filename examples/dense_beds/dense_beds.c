@@ -71,7 +71,6 @@ static lpm_sim *make_sim(int ny, double dt, int open_top) {
         {"threads", 1}};
     const struct { const char *name, *value; } texts[] = {
         {"gravity", "on"}, {"drag", "hindered"}, {"packing", "on"}, {"integrator", "exponential"},
-        {"dispersion", "conservative"},  /* momentum and covariance kept: see docs/dense-beds.md */
         {"boundary.xlo", "periodic"}, {"boundary.xhi", "periodic"}, {"boundary.ylo", "wall"},
         {"boundary.yhi", open_top ? "open" : "wall"}};
     for (size_t i = 0; i < sizeof reals / sizeof *reals; ++i) CHECK(lpm_scene_set_real(scene, reals[i].name, reals[i].value));
@@ -735,7 +734,7 @@ static void write_results(FILE *md, const char *docs, const char *dir, const col
     fprintf(md, "Both studies use a 2-D box %d cells wide, x periodic, a wall below, `gravity = on` (g = %g m/s^2), "
                 "`drag = hindered` (n = `drag.exponent` = %g, eps = eps_3D = 1 - (2/3) phi of the cell), "
                 "`packing = on` with `packing.limit` unset, so Phi_p = `collision.max_packing` = %g, "
-                "`integrator = exponential`, `dispersion = conservative`, no collisions, `threads = 1`. Particles: d = %g m, rho_p = %g kg/m^3, "
+                "`integrator = exponential`, no collisions, `threads = 1`. Particles: d = %g m, rho_p = %g kg/m^3, "
                 "in water (rho_f = %g kg/m^3, mu = %g Pa s): tau_p = rho_p d^2 / (18 mu) = %.6g s, "
                 "v_t = tau_p (1 - rho_f/rho_p) g = %.6g m/s. Square cells of dx = dy = 10 v_t tau_p = %.6g m, "
                 "so that at dt = 10 tau_p a suspension settling at v_t eps0^n moves eps0^n of a cell per step. "
