@@ -161,6 +161,17 @@ static inline void assert_unchanged(const lpm_sim *sim, double *before, size_t l
 }
 
 /* Deterministic uniform numbers in [0, 1) for test data (splitmix64). */
+/* The simulation's checkpoint bytes (lpm_sim_save), in a buffer the caller frees. */
+static inline unsigned char *save(const lpm_sim *sim, size_t *size) {
+    OK(lpm_sim_save(sim, NULL, 0, size));
+    unsigned char *buffer = malloc(*size);
+    assert_non_null(buffer);
+    size_t written = 0;
+    OK(lpm_sim_save(sim, buffer, *size, &written));
+    assert_int_equal(written, *size);
+    return buffer;
+}
+
 static inline double test_random(uint64_t *state) {
     uint64_t z = (*state += 0x9E3779B97F4A7C15ull);
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;

@@ -36,16 +36,6 @@ static lpm_sim *busy_sim(void) {
     return sim;
 }
 
-static unsigned char *save(const lpm_sim *sim, size_t *size) {
-    OK(lpm_sim_save(sim, NULL, 0, size));
-    unsigned char *buffer = malloc(*size);
-    assert_non_null(buffer);
-    size_t written = 0;
-    OK(lpm_sim_save(sim, buffer, *size, &written));
-    assert_int_equal(written, *size);
-    return buffer;
-}
-
 static void test_restart_is_bit_identical(void **state) {
     (void)state;
     lpm_sim *straight = busy_sim();

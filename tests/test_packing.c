@@ -118,16 +118,6 @@ static void assert_fields_unchanged(const lpm_sim *sim, double *before, size_t l
     free(before);
 }
 
-static unsigned char *save(const lpm_sim *sim, size_t *size) {
-    OK(lpm_sim_save(sim, NULL, 0, size));
-    unsigned char *buffer = malloc(*size);
-    assert_non_null(buffer);
-    size_t written = 0;
-    OK(lpm_sim_save(sim, buffer, *size, &written));
-    assert_int_equal(written, *size);
-    return buffer;
-}
-
 /* ---- never above the limit ------------------------------------------------------------------- */
 
 /* A settling suspension in a closed box (walls of restitution 0.5) over the step lengths, drag

@@ -572,16 +572,22 @@ static void plot_fronts(const char *dir, const column_result *runs, int count, i
     if (plot) run_gnuplot(dir, "dense-fronts.gp");
 }
 
-/* dense-fluidised.dat/.gp/.png: the expanded height against u, one block per dt */
-static void plot_fluidised(const char *dir, const bed_result *beds, int count, double u_min_ratio, int plot) {
-    FILE *f = open_in(dir, "dense-fluidised.dat");
-    double dts[8];
+/* The distinct dt/tau_p of the fluidised runs, in run order (at most 8). */
+static int distinct_steps(const bed_result *beds, int count, double dts[8]) {
     int ndt = 0;
     for (int k = 0; k < count; ++k) {
         int seen = 0;
         for (int d = 0; d < ndt; ++d) seen |= dts[d] == beds[k].dt_ratio;
         if (!seen && ndt < 8) dts[ndt++] = beds[k].dt_ratio;
     }
+    return ndt;
+}
+
+/* dense-fluidised.dat/.gp/.png: the expanded height against u, one block per dt */
+static void plot_fluidised(const char *dir, const bed_result *beds, int count, double u_min_ratio, int plot) {
+    FILE *f = open_in(dir, "dense-fluidised.dat");
+    double dts[8];
+    const int ndt = distinct_steps(beds, count, dts);
     for (int d = 0; d < ndt; ++d) {
         fprintf(f, "# dt/tau_p = %g: u/v_t, top (h_1/2 + dy/2)/dy, theory/dy, solids/(phi_interior width)/dy, "
                    "phi_interior, phi_theory\n", dts[d]);
@@ -638,12 +644,7 @@ static void plot_fluidised_runs(const char *dir, const bed_result *beds, int cou
     fclose(h);
     fclose(p);
     double dts[8];
-    int ndt = 0;
-    for (int k = 0; k < count; ++k) {
-        int seen = 0;
-        for (int d = 0; d < ndt; ++d) seen |= dts[d] == beds[k].dt_ratio;
-        if (!seen && ndt < 8) dts[ndt++] = beds[k].dt_ratio;
-    }
+    const int ndt = distinct_steps(beds, count, dts);
     static const char *colours[] = {"#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"};
     for (int which = 0; which < 2; ++which) {
         const char *stem = which ? "dense-fluidised-profiles" : "dense-fluidised-history";
