@@ -265,8 +265,8 @@ private:
     // position straddles a cell face, each side's part lands as a piece of its own, at the
     // centroid of that part (mass and centroid are kept).
     template <class Emit>
-    LPM_COLD void land_slab(const Source& source, const Vec<D>& displacement, const Vec<D>& velocity, double particles,
-                   CellTotals<D>& totals, Emit& emit) const {
+    LPM_COLD void land_slab(const Source& source, const Vec<D>& displacement, const Vec<D>& velocity,
+                            double particles, CellTotals<D>& totals, Emit& emit) const {
         std::array<SlabParts, D> parts;
         int split_axes = 0;
         for (int a = 0; a < D; ++a) {

@@ -4,14 +4,15 @@
 //  - a pass computes every overfull cell's transfers from the counts at the start of the pass
 //    (so the result does not depend on the order cells are visited), then applies them, each
 //    target summing its own lump and what arrives, by source cell;
-//  - an overfull cell fills its neighbours' room lowest first (along the gravity-buoyancy
-//    acceleration; level neighbours share in proportion to their room); what no neighbour has
+//  - an overfull cell fills its neighbours' room most downstream first (along the drift of its
+//    resting particles, model/packing.hpp; level neighbours share in proportion to their room);
+//    what no neighbour has
 //    room for goes to the neighbours closest to room (a breadth-first distance, computed only
 //    in a pass that needs it), so each pass brings every excess one cell nearer to room.
 // A pass reads only face neighbours (a halo of one cell). Most steps need no pass; a bed filling
 // from above needs one. The passes end when no cell is over its capacity (beyond round-off,
-// model/packing.hpp), or the step fails
-// (rolled back) when the packed region has no room left (sealed by walls and solid cells).
+// model/packing.hpp), or the step fails (rolled back) when the packed region has no room left
+// (sealed by walls and solid cells).
 #pragma once
 
 #include "base/error.hpp"
@@ -36,7 +37,7 @@ template <int D>
 class Packer {
 public:
     Packer(const Config& config, const Lattice<D>& lattice, const HostFields<D>& host)
-        : config_(config), lattice_(lattice), host_(host), dispersion_(config.dispersion) {
+        : config_(config), lattice_(lattice), host_(host) {
         if (!config.packing) return;
         capacity_ = packing_capacity<D>(config.packing_limit, config.diameter, lattice.cell_volume());
         for (int a = 0; a < D; ++a) acceleration_[a] = config.acceleration[a];
@@ -75,6 +76,13 @@ private:
         int dir = 0;
         double room = 0;
         double climb = 0;  // potential change of the move
+    };
+    // An overfull cell, what its neighbours had no room for, and its sides as plan() found them.
+    struct Pending {
+        long cell;
+        double remaining;
+        double margin;
+        std::array<Side, 2 * D> sides;
     };
 
     // The face neighbours that can take particles, in a fixed order (axis, then lower/upper), and
@@ -132,7 +140,7 @@ private:
             for (int i = 0; i < 2 * D; ++i) order[i] = i;
             std::stable_sort(order.begin(), order.end(),
                              [&](int a, int b) { return sides[a].climb < sides[b].climb; });
-            // fill the room lowest first, level neighbours in proportion to their room
+            // fill the room most downstream first, level neighbours in proportion to their room
             for (int first = 0; first < 2 * D && remaining > 0;) {
                 int last = first;
                 double room = 0;
@@ -149,33 +157,30 @@ private:
                 }
                 first = last;
             }
-            if (remaining > 0) pending_.push_back({cell, remaining});
+            if (remaining > 0) pending_.push_back({cell, remaining, margin, sides});
         }
         if (pending_.empty()) return;
         distances(next);
-        for (const auto& [cell, remaining] : pending_) {
-            double margin = 0;
-            const std::array<Side, 2 * D> sides = sides_of(cell, next, margin);
-            // the neighbours one cell nearer to room; of those, the lowest ones share equally
+        for (const Pending& left : pending_) {
+            // the neighbours one cell nearer to room; of those, the most downstream share equally
             long nearest = kFar;
-            for (const Side& side : sides)
+            for (const Side& side : left.sides)
                 if (side.cell >= 0) nearest = std::min(nearest, distance_[side.cell]);
-            if (nearest == kFar || nearest >= distance_[cell])
-                fail(Errc::invalid_value, "packing: cell ", cell, " holds ", next.count[cell],
+            if (nearest == kFar || nearest >= distance_[left.cell])
+                fail(Errc::invalid_value, "packing: cell ", left.cell, " holds ", next.count[left.cell],
                      " particles, more than its capacity of ", capacity_,
                      ", and no cell connected to it has room (walls and solid cells enclose a full region); "
                      "step ", step_number, " was rolled back");
             double lowest = INFINITY;
-            for (const Side& side : sides)
+            for (const Side& side : left.sides)
                 if (side.cell >= 0 && distance_[side.cell] == nearest) lowest = std::min(lowest, side.climb);
-            int sharing = 0;
-            for (const Side& side : sides)
-                sharing += side.cell >= 0 && distance_[side.cell] == nearest && side.climb <= lowest + margin;
-            for (int i = 0; i < 2 * D; ++i) {
-                const Side& side = sides[i];
-                if (side.cell >= 0 && distance_[side.cell] == nearest && side.climb <= lowest + margin)
-                    transfers_.push_back(transfer(cell, i, side, remaining / sharing, next));
-            }
+            auto shares = [&](const Side& side) {
+                return side.cell >= 0 && distance_[side.cell] == nearest && side.climb <= lowest + left.margin;
+            };
+            const int sharing = static_cast<int>(std::count_if(left.sides.begin(), left.sides.end(), shares));
+            for (int i = 0; i < 2 * D; ++i)
+                if (shares(left.sides[i]))
+                    transfers_.push_back(transfer(left.cell, i, left.sides[i], left.remaining / sharing, next));
         }
     }
 
@@ -230,7 +235,7 @@ private:
                 sums.add_lump(piece.count, piece.mean, piece.covariance, piece.offset);
             }
             const LumpMoments<D> lump = finish(sums, half);
-            next.store(cell, lump, disperse(dispersion_, lump), normal);
+            next.store(cell, lump, disperse(config_.dispersion, lump), normal);
             if (!held) joined_.push_back(cell);
             if (is_over(lump.count, capacity_)) overfull_.push_back(cell);
             first = last;
@@ -248,12 +253,11 @@ private:
     const Config config_;
     const Lattice<D>& lattice_;
     const HostFields<D>& host_;
-    Dispersion dispersion_;
     double capacity_ = 0;
     Vec<D> acceleration_ = Vec<D>::Zero();
     std::vector<long> overfull_;
     std::vector<Transfer> transfers_;
-    std::vector<std::pair<long, double>> pending_;  // overfull cells and what their neighbours had no room for
+    std::vector<Pending> pending_;
     std::vector<long> distance_;
     std::vector<long> queue_;
     std::vector<long> joined_;

@@ -1,13 +1,15 @@
-// Dense packing (packing = on; docs/dense-beds.md): no cell holds more than the packing limit
-// Phi_p. Two parts, both local to a cell and its face neighbours:
+// Dense packing (packing = on; docs/model.md §8, docs/dense-beds.md): no cell holds more than
+// the packing limit Phi_p. The rules, each local to a cell and its face neighbours:
 //  - contact, in the displacement stage: a side of a cell that leads into a packed cell (or, for
 //    a packed cell, into a wall or a solid cell) is closed to the cell's particles; their
 //    centroid stops where a layer of that fill resting on the side has its centroid, and their
-//    velocity towards the side is removed (a perfectly inelastic contact whose reaction the
-//    packed region carries to its support);
+//    velocity towards the side is cut to the side's own (a perfectly inelastic contact that
+//    stops the approach only);
+//  - slab: a piece lands as a slab of its lump's width, split where it straddles a face;
+//  - a packed cell's quasi-particles move as one body;
 //  - overflow, after the recombination: what a cell holds above the limit moves to face
-//    neighbours with room, the lowest (along the gravity-buoyancy acceleration) first, carrying
-//    its own momentum (engine/packer.hpp).
+//    neighbours with room, the most downstream (along the drift of resting particles) first,
+//    carrying its own momentum (engine/packer.hpp).
 #pragma once
 
 #include "base/vec.hpp"
