@@ -88,6 +88,9 @@ add_test(NAME unit_names COMMAND unit_names)
 add_executable(unit_steady_state unit_steady_state.cpp)
 target_link_libraries(unit_steady_state PRIVATE lpm_objects PkgConfig::CMOCKA lpm_warnings)
 add_test(NAME unit_steady_state COMMAND unit_steady_state)
+add_executable(unit_settling_flux unit_settling_flux.cpp)
+target_link_libraries(unit_settling_flux PRIVATE lpm_objects PkgConfig::CMOCKA lpm_warnings)
+add_test(NAME unit_settling_flux COMMAND unit_settling_flux)
 
 # The installed library in a scratch non-system prefix: header, shared (SONAME, only lpm_* exported)
 # and static libraries, pkg-config file and CMake package, the Fortran module and the Python

@@ -248,14 +248,14 @@ static void test_contact_stops_at_the_resting_offset(void **state) {
 /* ---- packing = off, threads ------------------------------------------------------------------ */
 
 /* A settling bed with a solid block and a fluid flow: every stage of the packing at work. */
-static lpm_sim *suspension_scene(const char *packing, double limit, int threads, double phi) {
+static lpm_sim *suspension_scene_with(const char *packing, double limit, int threads, double phi, const char *drag) {
     lpm_scene *scene = make_scene(NX, NY, H, H, 0.005);
     set_real(scene, "particle.diameter", D);
     if (packing) set_text(scene, "packing", packing);
     if (limit > 0) set_real(scene, "packing.limit", limit);
     set_sides(scene, "wall", "wall", "wall", "open");
     set_text(scene, "gravity", "on");
-    set_text(scene, "drag", "schiller-naumann");
+    set_text(scene, "drag", drag);
     set_text(scene, "dispersion", "conservative");
     set_real(scene, "threads", threads);
     lpm_sim *sim = make_sim(scene);
@@ -272,6 +272,9 @@ static lpm_sim *suspension_scene(const char *packing, double limit, int threads,
     return sim;
 }
 
+static lpm_sim *suspension_scene(const char *packing, double limit, int threads, double phi) {
+    return suspension_scene_with(packing, limit, threads, phi, "schiller-naumann");
+}
 static lpm_sim *bed_scene(const char *packing, int threads) { return suspension_scene(packing, 0, threads, 0.35); }
 
 static void test_packing_off_changes_nothing(void **state) {
@@ -321,10 +324,11 @@ static void test_packing_on_leaves_dilute_flow_alone(void **state) {
     lpm_sim_destroy(on);
 }
 
-static void test_thread_count_changes_no_bit(void **state) {
-    (void)state;
-    lpm_sim *one = bed_scene("on", 1);
-    lpm_sim *many[2] = {bed_scene("on", 2), bed_scene("on", 3)};
+/* With either drag basis of the packing rules (a slab or a point for Schiller-Naumann, Kynch's
+ * face fluxes and fans for the hindered closure). */
+static void thread_count_changes_no_bit(const char *drag) {
+    lpm_sim *one = suspension_scene_with("on", 0, 1, 0.35, drag);
+    lpm_sim *many[2] = {suspension_scene_with("on", 0, 2, 0.35, drag), suspension_scene_with("on", 0, 3, 0.35, drag)};
     for (int k = 0; k < 12; ++k) {
         OK(lpm_sim_step(one, 10));
         for (int m = 0; m < 2; ++m) {
@@ -338,6 +342,12 @@ static void test_thread_count_changes_no_bit(void **state) {
     lpm_sim_destroy(one);
     lpm_sim_destroy(many[0]);
     lpm_sim_destroy(many[1]);
+}
+
+static void test_thread_count_changes_no_bit(void **state) {
+    (void)state;
+    thread_count_changes_no_bit("schiller-naumann");
+    thread_count_changes_no_bit("hindered");
 }
 
 /* A packing run saved while the bed forms and loaded again continues bit-identically (the
@@ -517,6 +527,89 @@ static void test_bed_lifted_by_the_fluid(void **state) {
         assert_true(height / total > 12); /* the bed has left the bottom */
         assert_true(top >= 0.99 * NX * capacity(0.64)); /* and packs under the top wall */
     }
+    lpm_sim_destroy(sim);
+}
+
+/* ---- the hindered suspension: Kynch's face fluxes (model/settling_flux.hpp) ------------------- */
+
+/* Water, d = 1 mm, rho_p = 2630: tau_p and v_t of one particle (Stokes). */
+static double test_tau_p(void) { return 2630 * D * D / (18 * 1e-3); }
+static double test_v_t(void) { return test_tau_p() * (1 - 1000.0 / 2630) * 9.81; }
+static double hindered_speed(double phi) { return test_v_t() * pow(1 - 2.0 / 3.0 * phi, 4.65); }
+
+static lpm_sim *hindered_column(int nx, int ny, double dt) {
+    lpm_scene *scene = packing_scene(nx, ny, dt);
+    set_sides(scene, "periodic", "periodic", "wall", "wall");
+    set_text(scene, "gravity", "on");
+    set_text(scene, "drag", "hindered");
+    lpm_sim *sim = make_sim(scene);
+    lpm_scene_destroy(scene);
+    return sim;
+}
+
+static double row_fraction(const double *phi, int nx, int j) {
+    double sum = 0;
+    for (int i = 0; i < nx; ++i) sum += phi[i + nx * j];
+    return sum / nx;
+}
+
+/* A uniform suspension at phi0 = 0.3 settling in a closed column stays uniform between the bed
+ * and the top front (Kynch): past the maximum of phi v(phi) the kinematic waves run upwards, and a
+ * donor cell made the rows cluster (by 27 % in 6 tau_p, before the face fluxes). Every row that
+ * the theory still has in the suspension, 3 cells clear of the bed and 4 of the front, is at phi0
+ * within 0.5 % after 6 tau_p at dt = tau_p / 20 (the rows far from the front, within 1e-5; the
+ * front's own transient reaches a few cells below it). */
+static void test_hindered_suspension_settles_uniformly(void **state) {
+    (void)state;
+    const int nx = 2, ny = 128, steps = 120;
+    const double phi0 = 0.3, dt = 0.05 * test_tau_p();
+    lpm_sim *sim = hindered_column(nx, ny, dt);
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) add_lump(sim, i, j, phi0 / phi_of_one(), 0, 0);
+    double worst_ratio = 0, worst_mass = 0;
+    run_checked(sim, steps, 0.64, "uniform hindered suspension", &worst_ratio, &worst_mass);
+    const double v_s = hindered_speed(phi0), t = steps * dt, rise = phi0 * v_s / (0.64 - phi0);
+    const int lowest = (int)ceil(rise * t / H) + 3, highest = (int)floor(ny - v_s * t / H) - 4;
+    double *phi = get_field(sim, "volume_fraction"), worst = 0;
+    for (int j = lowest; j <= highest; ++j) worst = fmax(worst, fabs(row_fraction(phi, nx, j) / phi0 - 1));
+    free(phi);
+    print_message("uniform hindered suspension: rows %d-%d after %d steps (%.1f cells a step), "
+                  "max |phi/phi0 - 1| = %.3g\n", lowest, highest, steps, v_s * dt / H, worst);
+    assert_true(highest - lowest > 40);
+    assert_true(worst <= 5e-3);
+    lpm_sim_destroy(sim);
+}
+
+/* A layer at phi = 0.3 held by an upward fluid velocity equal to its own hindered settling speed
+ * has no drift, but its dilute lower edge does: in Kynch's picture the layer rains out of its
+ * bottom (a rarefaction fan), and its top stays (a shock at rest). After 40 steps most of the
+ * layer has left through its lower face, none of it through its upper face. */
+static void test_layer_held_by_the_fluid_rains_out(void **state) {
+    (void)state;
+    const int nx = 2, ny = 40, row = 30, steps = 40;
+    const double phi0 = 0.3;
+    lpm_sim *sim = hindered_column(nx, ny, 0.005);
+    const size_t n = (size_t)nx * ny;
+    double *u = calloc(n, sizeof *u), *w = malloc(n * sizeof *w);
+    for (size_t c = 0; c < n; ++c) w[c] = hindered_speed(phi0);
+    OK(lpm_sim_set_fluid_velocity(sim, n, u, w, NULL));
+    free(u);
+    free(w);
+    for (int i = 0; i < nx; ++i) add_lump(sim, i, row, phi0 / phi_of_one(), 0, 0);
+    double worst_ratio = 0, worst_mass = 0;
+    run_checked(sim, steps, 0.64, "layer held by the fluid", &worst_ratio, &worst_mass);
+    double *count = get_field(sim, "count"), below = 0, above = 0, total = 0;
+    for (size_t c = 0; c < n; ++c) {
+        const int j = (int)(c / nx);
+        total += count[c];
+        below += j < row ? count[c] : 0;
+        above += j > row ? count[c] : 0;
+    }
+    free(count);
+    print_message("layer held by the fluid: after %d steps %.3g of it below, %.3g above\n", steps, below / total,
+                  above / total);
+    assert_true(below / total > 0.5);
+    assert_true(above == 0);
     lpm_sim_destroy(sim);
 }
 
@@ -793,6 +886,8 @@ int main(void) {
         cmocka_unit_test(test_settled_column_stays_at_rest),
         cmocka_unit_test(test_limit_next_to_the_walls),
         cmocka_unit_test(test_bed_lifted_by_the_fluid),
+        cmocka_unit_test(test_hindered_suspension_settles_uniformly),
+        cmocka_unit_test(test_layer_held_by_the_fluid_rains_out),
         cmocka_unit_test(test_overflow_carries_momentum),
         cmocka_unit_test(test_arrivals_spread_along_the_bed),
         cmocka_unit_test(test_limit_above_max_packing_is_refused),

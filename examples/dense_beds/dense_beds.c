@@ -927,12 +927,17 @@ static void write_docs(const char *docs, const char *dir, const column_result *r
 /* ------------------------------------------------------------------------------------------------ */
 int main(int argc, char **argv) {
     const char *docs = NULL, *dir = NULL;
+    const char *part = NULL;
+    double only_dt = 0, only_phi = 0;
     int quick = 0;
     program_options o = options_start(argc, argv, "dense_beds", usage);
     for (const char *arg; (arg = options_next(&o));) {
         if (!strcmp(arg, "--quick")) quick = 1;
         else if (!strcmp(arg, "--docs")) docs = options_value(&o);
         else if (!strcmp(arg, "--out")) dir = options_value(&o);
+        else if (!strcmp(arg, "--part")) part = options_value(&o);
+        else if (!strcmp(arg, "--dt")) only_dt = atof(options_value(&o));
+        else if (!strcmp(arg, "--phi0")) only_phi = atof(options_value(&o));
         else options_unknown(&o);
     }
     if (docs && !dir) options_fail(&o, "--docs needs --out DIR for its plots");
@@ -957,6 +962,9 @@ int main(int argc, char **argv) {
            "v/v_RZ-1", "bed/dy", "theory", "below", "above", "phi_max-1", "rest", "KE after", "mass", "ok", "s");
     for (int p = 0; p < 2; ++p)
         for (int d = 0; d < ndt; ++d) {
+            if ((part && strcmp(part, "column")) || (only_dt > 0 && dts[d] != only_dt) ||
+                (only_phi > 0 && phis[p] != only_phi))
+                continue;
             column_result *r = &runs[count++];
             settle(phis[p], dts[d], ny_column, r);
             const int ok = column_ok(r);
@@ -988,6 +996,7 @@ int main(int argc, char **argv) {
            "theory/dy", "top err", "phi_in", "phi theory", "phi err", "drift/dy", "phi_max-1", "out", "ok", "s");
     printf("(rise: the top's mean speed over the first 1000 tau_p, in v_t)\n");
     for (int d = 0; d < nbed_dt; ++d) {
+        if ((part && strcmp(part, "bed")) || (only_dt > 0 && bed_dts[d] != only_dt)) continue;
         const int first = nbeds;
         fluidise(0.5 * u_min_ratio, 0, bed_ny, bed_rows, bed_dts[d], (quick ? 200 : 1000) * tau_p, &beds[nbeds++]);
         for (int k = 0; k < nu; ++k) fluidise(us[k], 1, bed_ny, bed_rows, bed_dts[d], duration, &beds[nbeds++]);

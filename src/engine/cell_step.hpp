@@ -10,6 +10,7 @@
 #include "engine/diagnostics.hpp"
 #include "engine/host_fields.hpp"
 #include "engine/lump_state.hpp"
+#include "engine/packing_step.hpp"
 #include "engine/totals.hpp"
 #include "model/boundaries.hpp"
 #include "model/collisions.hpp"
@@ -32,13 +33,10 @@ public:
     CellStep(const Config& config, const Lattice<D>& lattice, const HostFields<D>& host,
              const Boundaries<D>& boundaries)
         : config_(config), lattice_(lattice), host_(host), boundaries_(boundaries),
-          law_(config.restitution, config.tangential_restitution, config.friction) {
-        for (int a = 0; a < D; ++a) acceleration_[a] = config.acceleration[a];
+          law_(config.restitution, config.tangential_restitution, config.friction),
+          acceleration_(acceleration_of(config)), packing_(config_, lattice, host, acceleration_) {
         if (!config.tau_varies())  // off or Stokes: one tau for the whole run
             constant_drag_ = drag_step(config.integrator, relaxation_time(config, 0.0, 0.0), config.dt);
-        if (config.packing) {
-            capacity_ = packing_capacity<D>(config.packing_limit, config.diameter, lattice.cell_volume());
-        }
         for (int a = 0; a < D; ++a)  // [MODEL §5] variance 2 D_B dt per axis, in cells^2
             stencil_[a] = diffusion_stencil(2.0 * config.diffusion_coefficient * config.dt /
                                             (lattice.spacing[a] * lattice.spacing[a]));
@@ -61,7 +59,7 @@ public:
                 diagnostics.collision_work_excess[cell] = std::max(-outcome.work - energy_before, 0.0);
             totals.collision_work = outcome.work;
         }
-        if (config_.packing && source.packed) move_as_one(source.quasi);  // model/packing.hpp
+        if (config_.packing && source.packing.packed) move_as_one(source.quasi);  // model/packing.hpp
         DragStep drag = config_.tau_varies() ? drag_step(config_.integrator, source.lump_tau, config_.dt) : constant_drag_;
         Vec<D> fluid_force = Vec<D>::Zero();
         for (int k = 0; k < source.quasi.size; ++k) {
@@ -72,7 +70,9 @@ public:
             const Kick<D> kicked = push(source, c, particles, cell, step_number, drag, totals, fluid_force);
             // 3. displacement [2.10] and boundaries [MODEL §6]
             if (config_.packing) {  // a dense lump lands as a slab (model/packing.hpp)
-                land_slab(source, kicked.displacement, c + kicked.velocity_change, particles, totals, emit);
+                const double staying = source.packing.any_fan ? land_fans(source, kicked, c, particles, totals, emit)
+                                                              : particles;
+                land_slab(source, kicked.displacement, c + kicked.velocity_change, staying, totals, emit);
                 continue;
             }
             land_piece(source, kicked.displacement, c + kicked.velocity_change, particles, totals, emit);
@@ -93,9 +93,7 @@ private:
         double phi;       // only for the hindered closure
         double lump_tau;  // tau_p at the lump's slip velocity (INFINITY without drag)
         QuasiParticles<D> quasi;
-        Contact<D> contact;  // only with packing = on
-        Vec<D> slab;         // packing = on: the lump's width per axis, f h (model/packing.hpp)
-        bool packed;         // packing = on: the cell is at the limit
+        SourcePacking<D> packing;  // only with packing = on (engine/packing_step.hpp)
     };
 
     LPM_HOT_INLINE Source load(long cell, const LumpState<D>& from) const {
@@ -109,7 +107,7 @@ private:
         source.lump_tau = config_.drag != Drag::Off
                               ? relaxation_time(config_, (source.lump_velocity - source.fluid).norm(), source.phi)
                               : INFINITY;
-        if (config_.packing) prepare_packing(source, from);  // out of line: off costs a branch
+        if (config_.packing) prepare_packing(source, from);
         source.quasi.size = from.slots;
         for (int k = 0; k < from.slots; ++k) {
             source.quasi.fraction[k] = from.fraction[from.slot(cell, k)];
@@ -118,76 +116,15 @@ private:
         return source;
     }
 
-    // packing = on: the source's contact and slab (model/packing.hpp)
+    static Vec<D> acceleration_of(const Config& config) {
+        Vec<D> acceleration;
+        for (int a = 0; a < D; ++a) acceleration[a] = config.acceleration[a];
+        return acceleration;
+    }
+
+    // packing = on: out of line, so that off costs a branch
     LPM_COLD void prepare_packing(Source& source, const LumpState<D>& from) const {
-        source.contact = contact_of(source.coordinates, source.count, source.fluid, from);
-        source.packed = is_packed(source.count, capacity_);
-        if (config_.drag == Drag::Hindered && !source.contact.any) {
-            // a free lump under the hindered closure (which gives every particle of a cell the
-            // cell's mean phi) is its cell's uniform suspension: a slab one cell wide
-            source.slab = lattice_.spacing;
-        } else if (source.contact.any) {
-            // a lump at a contact is a compact layer, f h wide, that lies in its cell: its
-            // centroid at most (1 - f) h / 2 from the centre (a packed cell's at the centre)
-            source.slab = slab_width(source.count, capacity_) * lattice_.spacing;
-            for (int a = 0; a < D; ++a)
-                source.offset[a] = std::min(std::max(source.offset[a], -source.contact.resting[a]),
-                                            source.contact.resting[a]);
-        } else {
-            // otherwise a packed lump fills its cell and any other is a point, as without packing
-            source.slab = source.packed ? Vec<D>(lattice_.spacing) : Vec<D>::Zero();
-        }
-    }
-
-    // Packing contact (model/packing.hpp), from the counts at the start of the step: a side into a
-    // packed neighbour is closed unless that neighbour has room downstream next to it (then the
-    // particles pass on, and the overflow takes them downhill: a bed is filled level, not in one
-    // column); a wall or solid side is closed to a packed cell; open sides never close.
-    Contact<D> contact_of(const std::array<long, D>& at, double count, const Vec<D>& fluid,
-                          const LumpState<D>& from) const {
-        Contact<D> contact;
-        contact.any = false;
-        const bool packed = is_packed(count, capacity_);
-        const Vec<D> drift = resting_drift<D>(config_, fluid, fraction_of(std::min(count, capacity_)), acceleration_);
-        for (int a = 0; a < D; ++a) {
-            contact.resting[a] = resting_offset(count, capacity_, lattice_.spacing[a]);
-            for (int end = 0; end < 2; ++end) {
-                const int dir = end ? 1 : -1;
-                const long next = lattice_.neighbour(at, a, dir);
-                contact.recede[a][end] = 0;
-                bool closed;
-                if (next < 0) closed = packed && lattice_.side[a][end] == Side::Wall;
-                else if (host_.solid[next]) closed = packed;
-                else {
-                    closed = is_packed(from.count[next], capacity_) && !room_below(at, a, dir, drift, from);
-                    if (closed)  // a packed neighbour moving away along this axis makes room as it goes
-                        contact.recede[a][end] = std::max(dir * from.mean_velocity[a][next], 0.0);
-                }
-                contact.closed[a][end] = closed;
-                contact.any = contact.any || closed;
-            }
-        }
-        return contact;
-    }
-
-    // Whether the neighbour one step along (axis, dir) of `at` has a face neighbour with room
-    // that lies downstream of `at` along the drift of `at`'s particles (model/packing.hpp).
-    bool room_below(const std::array<long, D>& at, int axis, int dir, const Vec<D>& drift,
-                    const LumpState<D>& from) const {
-        const double margin = 1e-9 * drift.norm() * lattice_.spacing.minCoeff();
-        const long middle = lattice_.neighbour(at, axis, dir);
-        const std::array<long, D> mid = lattice_.coordinates(middle);
-        for (int b = 0; b < D; ++b)
-            for (int dir2 = -1; dir2 <= 1; dir2 += 2) {
-                if (b == axis && dir2 == -dir) continue;  // back to the source
-                std::array<int, D> steps{};
-                steps[axis] += dir;
-                steps[b] += dir2;
-                if (!(potential_change<D>(drift, lattice_.spacing, steps) < -margin)) continue;
-                const long beyond = lattice_.neighbour(mid, b, dir2);
-                if (beyond >= 0 && !host_.solid[beyond] && !is_packed(from.count[beyond], capacity_)) return true;
-            }
-        return false;
+        packing_.prepare(source.packing, source.coordinates, source.count, source.fluid, source.offset, from);
     }
 
     double fraction_of(double count) const {
@@ -223,10 +160,14 @@ private:
         if (!(tau == drag.tau)) drag = drag_step(config.integrator, tau, dt);
         Kick<D> kicked = kick<D>(config.integrator, c, quasi_basis ? c : source.lump_velocity, source.fluid,
                                  acceleration_, drag, dt);
-        if (config.packing && source.contact.any) {  // the packed side stops the path (model/packing.hpp)
-            Vec<D> velocity = c + kicked.velocity_change;
-            stop_at_contact(source.contact, source.offset, dt, kicked.displacement, velocity);
-            kicked.velocity_change = velocity - c;
+        if (config.packing) {
+            if (source.packing.contact.any) {  // the packed side stops the path (model/packing.hpp)
+                Vec<D> velocity = c + kicked.velocity_change;
+                stop_at_contact(source.packing.contact, source.offset, dt, kicked.displacement, velocity);
+                kicked.velocity_change = velocity - c;
+            } else if (config.drag == Drag::Hindered) {  // a free suspension crosses at the face's flux
+                for (int a = 0; a < D; ++a) kicked.displacement[a] *= source.packing.face_scale[a][kicked.displacement[a] > 0];
+            }
         }
         if (drag_on) {
             // [4.3] W = -(m_p M / tau_p) (c - u) . s, with s full or its force-driven part (A6)
@@ -270,7 +211,7 @@ private:
         std::array<SlabParts, D> parts;
         int split_axes = 0;
         for (int a = 0; a < D; ++a) {
-            parts[a] = slab_parts(source.offset[a] + displacement[a], source.slab[a], lattice_.spacing[a]);
+            parts[a] = slab_parts(source.offset[a] + displacement[a], source.packing.slab[a], lattice_.spacing[a]);
             split_axes += parts[a].count == 2;
         }
         if (split_axes == 0) return land_piece(source, displacement, velocity, particles, totals, emit);
@@ -290,6 +231,27 @@ private:
             }
             if (a == D) break;
         }
+    }
+
+    // packing = on, hindered closure: the lump's shares that leave as fans (engine/packing_step.hpp)
+    // each land just across their face, with the quasi-particle's velocity and its displacement
+    // along the other axes; returns the particles that stay with the lump.
+    template <class Emit>
+    LPM_COLD double land_fans(const Source& source, const Kick<D>& kicked, const Vec<D>& c, double particles,
+                              CellTotals<D>& totals, Emit& emit) const {
+        double left = particles;
+        for (int a = 0; a < D; ++a)
+            for (int end = 0; end < 2; ++end) {
+                const double share = source.packing.fan[a][end];
+                if (!(share > 0)) continue;
+                // the crossed part of a uniform slab: share h wide, just past the face
+                Vec<D> displacement = kicked.displacement;
+                const double h = lattice_.spacing[a];
+                displacement[a] = (end ? 1 : -1) * 0.5 * (1.0 + share) * h - source.offset[a];
+                land_piece(source, displacement, c + kicked.velocity_change, particles * share, totals, emit);
+                left -= particles * share;
+            }
+        return std::max(left, 0.0);
     }
 
     // Stage 4: the landed piece spread over whole-cell shifts, each shift moved like any
@@ -328,7 +290,7 @@ private:
     Vec<D> acceleration_;                      // (1 - rho_f/rho_p) g [2.1], or 0
     DragStep constant_drag_;                   // drag off or Stokes: what every quasi-particle's step needs
     std::array<DiffusionStencil, D> stencil_;  // per axis, when diffusion is on
-    double capacity_ = 0;                      // particles a cell holds at the packing limit
+    PackingStep<D> packing_;                   // packing = on
 };
 
 }  // namespace lpm
