@@ -4,7 +4,7 @@
 #   bench/profile_step.sh [BUILD_DIR] [N] [STEPS]
 #
 # For each effect set of bench/step_benchmark (advection, +drag+gravity, +collisions, +diffusion,
-# +drag+gravity+packing)
+# +drag+gravity+packing, +hindered drag+gravity+packing)
 # on an N x N lattice (default 256), every cell occupied, one thread: the instructions of all
 # lpm_sim_step calls (one warm-up step and STEPS timed ones, default 5) per cell update, and the
 # functions with the largest shares (inlined code counts in the function it was inlined into).
@@ -27,8 +27,9 @@ command -v valgrind >/dev/null || { echo "profile_step: valgrind is needed" >&2;
 [ -x "$bench" ] || { echo "profile_step: no $bench (build the default preset first)" >&2; exit 1; }
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-names=("advection" "+drag+gravity" "+collisions" "+diffusion" "+drag+gravity+packing")
-for set in 0 1 2 3 4; do
+names=("advection" "+drag+gravity" "+collisions" "+diffusion" "+drag+gravity+packing"
+       "+hindered drag+gravity+packing")
+for set in 0 1 2 3 4 5; do
     valgrind --tool=callgrind --toggle-collect=lpm_sim_step --callgrind-out-file="$out/cg.$set" \
         "$bench" --case "$n,$set,1,1" --steps "$steps" >/dev/null 2>&1
     total=$(callgrind_annotate "$out/cg.$set" 2>/dev/null | awk '/PROGRAM TOTALS/ {gsub(",", "", $1); print $1}')

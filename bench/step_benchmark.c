@@ -3,10 +3,10 @@
  *   step_benchmark [--sizes 256,1024,2048] [--repeats R] [--steps S] [--docs FILE] [--smoke]
  *   step_benchmark --case N,SET,THREADS,OCCUPANCY [--steps S]   (one case, for a profiler;
  *                  SET 0 advection, 1 +drag+gravity, 2 +collisions, 3 +diffusion,
- *                  4 +drag+gravity+packing)
+ *                  4 +drag+gravity+packing, 5 +hindered drag+gravity+packing)
  *
  * For each lattice size, occupancy (100 % and 1 %) and effect set ({advection}, {+drag+gravity},
- * {+collisions}, {+diffusion}, {+drag+gravity+packing}), with 1 thread and with all cores: cell updates per second (median
+ * {+collisions}, {+diffusion}, {+drag+gravity+packing}, {+hindered drag+gravity+packing}), with 1 thread and with all cores: cell updates per second (median
  * of R repeats of S steps), the stage costs as differences between effect sets, and the cost of
  * effects that are switched off (a scene naming every disabled effect's parameters against the
  * bare scene). In the same run: the machine's memory bandwidth (STREAM triad), the bytes a step
@@ -58,9 +58,10 @@ static double triad_bandwidth(void) {
     return best;
 }
 
-enum { ADVECTION, DRAG, COLLISIONS, DIFFUSION, PACKING, OFF_NAMED, SETS };
+enum { ADVECTION, DRAG, COLLISIONS, DIFFUSION, PACKING, HINDERED_PACKING, OFF_NAMED, SETS };
 static const char *set_names[SETS] = {"advection", "+drag+gravity", "+collisions", "+diffusion",
-                                      "+drag+gravity+packing", "advection, others named but off"};
+                                      "+drag+gravity+packing", "+hindered drag+gravity+packing",
+                                      "advection, others named but off"};
 
 static lpm_sim *make(int n, int set, int threads, double occupancy) {
     lpm_scene *scene = NULL;
@@ -81,7 +82,8 @@ static lpm_sim *make(int n, int set, int threads, double occupancy) {
         CHECK(lpm_scene_set_real(scene, "gravity.y", -0.5));
     }
     if (set == COLLISIONS || set == DIFFUSION) CHECK(lpm_scene_set(scene, "collisions", "on"));
-    if (set == PACKING) CHECK(lpm_scene_set(scene, "packing", "on"));
+    if (set == PACKING || set == HINDERED_PACKING) CHECK(lpm_scene_set(scene, "packing", "on"));
+    if (set == HINDERED_PACKING) CHECK(lpm_scene_set(scene, "drag", "hindered")); /* Kynch's face fluxes */
     if (set == DIFFUSION) {
         CHECK(lpm_scene_set(scene, "diffusion", "on"));
         CHECK(lpm_scene_set_real(scene, "diffusion.coefficient", 0.2 * 1e-4 / 0.01)); /* D dt/dx^2 = 0.2 */
@@ -189,7 +191,8 @@ static const char usage[] =
     "\n"
     "  --smoke  tiny sizes, one repeat, the report on stdout (for CI)\n"
     "  --case   one case, timed once, for a profiler (bench/profile_step.sh): SET 0 advection,\n"
-    "           1 +drag+gravity, 2 +collisions, 3 +diffusion, 4 +drag+gravity+packing; THREADS 0 all\n"
+    "           1 +drag+gravity, 2 +collisions, 3 +diffusion, 4 +drag+gravity+packing,\n"
+    "           5 +hindered drag+gravity+packing; THREADS 0 all\n"
     "           cores; OCCUPANCY in (0, 1]\n";
 
 int main(int argc, char **argv) {
@@ -289,10 +292,10 @@ int main(int argc, char **argv) {
                 if (n == 2048 && occ == 0 && set == COLLISIONS) speedup_2048 = ratio;
             }
             fprintf(md, "| %d² | %g %% | stage costs, 1 thread: drag+gravity %.3g s, collisions %.3g s, diffusion %.3g s, "
-                        "packing %.3g s; disabled effects named (against a bare run interleaved with it): %+.1f %% | | | | | | |\n",
+                        "packing %.3g s (the hindered closure with packing and its face fluxes, against Stokes drag+gravity: %.3g s); disabled effects named (against a bare run interleaved with it): %+.1f %% | | | | | | |\n",
                     n, 100 * occupancy, t_set[DRAG][0] - t_set[ADVECTION][0], t_set[COLLISIONS][0] - t_set[DRAG][0],
                     t_set[DIFFUSION][0] - t_set[COLLISIONS][0], t_set[PACKING][0] - t_set[DRAG][0],
-                    100 * (t_set[OFF_NAMED][0] / t_bare - 1));
+                    t_set[HINDERED_PACKING][0] - t_set[DRAG][0], 100 * (t_set[OFF_NAMED][0] / t_bare - 1));
         }
     }
     /* the speed-up target, measured once more with more pairs: 2048², every cell, collisions */
