@@ -24,11 +24,11 @@ static void assert_close(double value, double expected, double tolerance, const 
 // A concave flux g = p (1 - p), its maximum 1/4 at p = 1/2: towards a denser state Godunov's
 // flux is the smaller end's value (a shock), towards a lighter one across the maximum it is the
 // maximum (a transonic rarefaction), and between equal states the state's own flux.
-static void test_concave_flux(void**) {
+static void test_concave_flux(void**) {  // an interior extremum to ~1e-10 (golden sections)
     const auto g = [](double p) { return p * (1 - p); };
     assert_close(godunov_flux(g, 0.2, 0.8), 0.16, 1e-15, "shock 0.2 -> 0.8");
     assert_close(godunov_flux(g, 0.1, 0.3), 0.09, 1e-15, "0.1 -> 0.3: min at the left end");
-    assert_close(godunov_flux(g, 0.8, 0.2), 0.25, 1e-15, "rarefaction across the maximum");
+    assert_close(godunov_flux(g, 0.8, 0.2), 0.25, 1e-10, "rarefaction across the maximum");
     assert_close(godunov_flux(g, 0.3, 0.1), 0.21, 1e-15, "0.3 -> 0.1: max at the left end");
     assert_close(godunov_flux(g, 0.4, 0.4), 0.24, 1e-15, "equal states");
 }
@@ -37,9 +37,9 @@ static void test_concave_flux(void**) {
 // 1/2): the extremum is found whichever sample it lies near.
 static void test_non_convex_flux(void**) {
     const auto g = [](double p) { return std::sin(3 * M_PI * p); };
-    assert_close(godunov_flux(g, 0.0, 1.0), -1.0, 1e-12, "min over [0, 1]");
-    assert_close(godunov_flux(g, 1.0, 0.0), 1.0, 1e-12, "max over [0, 1]");
-    assert_close(godunov_flux(g, 0.6, 0.05), 1.0, 1e-12, "max near 1/6");
+    assert_close(godunov_flux(g, 0.0, 1.0), -1.0, 1e-10, "min over [0, 1]");
+    assert_close(godunov_flux(g, 1.0, 0.0), 1.0, 1e-10, "max over [0, 1]");
+    assert_close(godunov_flux(g, 0.6, 0.05), 1.0, 1e-10, "max near 1/6");
     assert_close(godunov_flux(g, 0.61, 0.99), std::sin(3 * M_PI * 0.61), 1e-15, "min at an end");
 }
 
@@ -48,7 +48,7 @@ static void test_non_convex_flux(void**) {
 static void test_face_flux_scale(void**) {
     const auto g = [](double p) { return p * (1 - p); };
     assert_close(face_flux_scale(g, 0.8, 0.9, 0.5), 0.09 / 0.16, 1e-15, "towards a denser cell past the maximum");
-    assert_close(face_flux_scale(g, 0.8, 0.2, 0.5), 0.25 / 0.16, 1e-15, "towards a lighter cell");
+    assert_close(face_flux_scale(g, 0.8, 0.2, 0.5), 0.25 / 0.16, 1e-9, "towards a lighter cell");
     assert_close(face_flux_scale(g, 0.8, 0.2, 0.9), 1 / 0.9, 1e-15, "capped at one cell");
     assert_close(face_flux_scale(g, 0.8, 0.2, 1.0), 1.0, 0, "beyond a cell a step: no change");
     assert_close(face_flux_scale(g, 0.5, 0.5, 0.5), 1.0, 0, "equal states: the lump's own flux");
@@ -62,7 +62,7 @@ static void test_face_flux_scale(void**) {
 // the sign that makes dilute particles leave) sends Godunov's flux, the maximum 1/16 at 1/4.
 static void test_fan_share(void**) {
     const auto g = [](double p) { return p * (0.5 - p); };
-    assert_close(fan_share(g, 0.5, 0.0, 2.0), 2.0 / 16, 1e-15, "a layer at rest over a void");
+    assert_close(fan_share(g, 0.5, 0.0, 2.0), 2.0 / 16, 1e-10, "a layer at rest over a void");
     assert_close(fan_share(g, 0.5, 0.0, 100.0), 1.0, 0, "at most the whole lump");
     const auto up = [](double p) { return -p * (0.5 - p); };
     assert_close(fan_share(up, 0.5, 0.0, 2.0), 0.0, 0, "nothing leaves against the drift of dilute particles");

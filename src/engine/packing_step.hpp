@@ -90,6 +90,7 @@ private:
                 const long next = lattice_.neighbour(at, a, dir);
                 if (next < 0 || host_.solid[next] || packing.contact.closed[a][end] || !(phi > 0)) continue;
                 const Vec<D> face_fluid = 0.5 * (fluid + from.get(host_.fluid_velocity, next));
+                if (face_fluid[a] == 0 && acceleration_[a] == 0) continue;  // no flux along this axis
                 const auto flux = [&](double p) { return dir * drift_flux<D>(config_, face_fluid, acceleration_, p, a); };
                 const double next_phi = fraction_of(std::min(from.count[next], capacity_));
                 const double own = flux(phi);

@@ -30,8 +30,9 @@ double drift_flux(const Config& config, const Vec<D>& fluid, const Vec<D>& accel
 
 // Godunov's flux from a state at `from` to one at `to` for a flux g(phi) (positive: from -> to).
 // g is any smooth function; its extremum over the interval is found by sampling it at
-// kSamples points and refining the best interior sample by golden sections (to ~1e-10 of the
-// interval), so the result is deterministic and exact to far below the scheme's own error.
+// kSamples points and refining the best interior sample by 24 golden sections (the bracket
+// shrinks to 1e-5 of its width; g is flat at its extremum, so its value is found to ~1e-10 of
+// its scale): deterministic, and exact to far below the scheme's own error.
 template <class Flux>
 double godunov_flux(Flux&& g, double from, double to) {
     const bool lowest = from <= to;  // the min over [from, to], else the max over [to, from]
@@ -54,7 +55,7 @@ double godunov_flux(Flux&& g, double from, double to) {
     double a = lo + (best_at - 1) * step, b = lo + (best_at + 1) * step;
     double x1 = b - kGolden * (b - a), x2 = a + kGolden * (b - a);
     double g1 = g(x1), g2 = g(x2);
-    for (int it = 0; it < 40; ++it) {
+    for (int it = 0; it < 24; ++it) {
         if (better(g1, g2)) {
             b = x2;
             x2 = x1;
