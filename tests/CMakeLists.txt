@@ -17,7 +17,8 @@ set(LPM_API_TESTS
   accuracy
   same_bits
   paper_accounting
-  names)
+  names
+  three_d)
 foreach(name ${LPM_API_TESTS})
   add_executable(test_${name} test_${name}.c)
   target_link_libraries(test_${name} PRIVATE lpm PkgConfig::CMOCKA m Threads::Threads lpm_warnings)

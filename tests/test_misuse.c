@@ -173,7 +173,7 @@ static void test_scene_values_refused(void **state) {
     REFUSED(LPM_ERROR_INVALID_VALUE, "collision.restitution", lpm_scene_set_real(scene, "collision.restitution", 1.5));
     REFUSED(LPM_ERROR_INVALID_VALUE, "one of", lpm_scene_set(scene, "drag", "newton"));
     REFUSED(LPM_ERROR_INVALID_VALUE, "choice", lpm_scene_set_real(scene, "drag", 1));
-    REFUSED(LPM_ERROR_UNKNOWN_NAME, "lattice.nz", lpm_scene_set(scene, "lattice.nz", "4"));
+    REFUSED(LPM_ERROR_UNKNOWN_NAME, "lattice.nw", lpm_scene_set(scene, "lattice.nw", "4"));
     REFUSED(LPM_ERROR_UNKNOWN_NAME, "Time.dt", lpm_scene_set_real(scene, "Time.dt", 1));
     /* nothing above changed the scene */
     assert_string_equal(scene_text(scene, "time.dt"), "0.01");
@@ -234,7 +234,7 @@ static void test_scene_files(void **state) {
     /* every malformed file leaves the scene exactly as it was, even its good lines */
     struct { const char *text, *word; lpm_status status; } bad[] = {
         {"time.dt = 0.5\njust some words\n", ":2:", LPM_ERROR_PARSE},
-        {"time.dt = 0.5\nlattice.nz = 3\n", "lattice.nz", LPM_ERROR_UNKNOWN_NAME},
+        {"time.dt = 0.5\nlattice.nw = 3\n", "lattice.nw", LPM_ERROR_UNKNOWN_NAME},
         {"time.dt = 0.5\ndrag = sometimes\n", ":2:", LPM_ERROR_PARSE},
         {"time.dt = -0.5\n", "time.dt", LPM_ERROR_PARSE},
         {"time.dt = \n", ":1:", LPM_ERROR_PARSE},

@@ -23,8 +23,10 @@
  *     lpm_last_error() then returns a human-readable message naming what was wrong.
  *   - Arrays are owned by the caller; the library copies what it keeps and never holds on to a
  *     caller's pointer after the call returns.
- *   - Cell (i, j), 0 <= i < nx, 0 <= j < ny, is array element i + nx*j (x fastest), so a
- *     Fortran array u(nx, ny) passes as it is. Vector fields are one array per component.
+ *   - A scene is 2-D unless `lattice.nz` is set (then 3-D). Cell (i, j), 0 <= i < nx,
+ *     0 <= j < ny, is array element i + nx*j (x fastest); in 3-D cell (i, j, k) is element
+ *     i + nx*(j + ny*k). So a Fortran array u(nx, ny) or u(nx, ny, nz) passes as it is, and a
+ *     NumPy array is (ny, nx) or (nz, ny, nx). Vector fields are one array per component.
  *   - Distinct simulations (and scenes) may be used from different threads at the same time;
  *     one object must not be used by two threads at once. Error messages are per thread.
  *   - Units are SI throughout.
@@ -219,9 +221,9 @@ LPM_API void lpm_sim_destroy(lpm_sim *sim);
  *  @param sim   the simulation
  *  @param count the number of particles; 0 is a no-op (the arrays may then be NULL)
  *  @param x, y  positions, m (count values each)
- *  @param z     for 3-D lattices (to come): must be NULL on a 2-D lattice
+ *  @param z     positions along z, m: required on a 3-D lattice, must be NULL on a 2-D one
  *  @param vx, vy velocities, m/s
- *  @param vz    for 3-D lattices (to come): must be NULL on a 2-D lattice
+ *  @param vz    velocities along z: required on a 3-D lattice, must be NULL on a 2-D one
  *  @return #LPM_OK; #LPM_ERROR_NULL_ARGUMENT, #LPM_ERROR_INVALID_VALUE, #LPM_ERROR_OUTSIDE_LATTICE,
  *  #LPM_ERROR_NUMERICAL (velocities too large to square) */
 LPM_API lpm_status lpm_sim_add_particles(lpm_sim *sim, size_t count, const double *x,
@@ -233,8 +235,8 @@ LPM_API lpm_status lpm_sim_add_particles(lpm_sim *sim, size_t count, const doubl
  *  parcels' weights.
  *  @param sim    the simulation
  *  @param count  the number of parcels
- *  @param x, y, z positions (z NULL on a 2-D lattice)
- *  @param vx, vy, vz velocities (vz NULL on a 2-D lattice)
+ *  @param x, y, z positions (z required on a 3-D lattice, NULL on a 2-D one)
+ *  @param vx, vy, vz velocities (vz required on a 3-D lattice, NULL on a 2-D one)
  *  @param weight real particles per parcel; NULL means 1 each
  *  @return as lpm_sim_add_particles(); #LPM_ERROR_INVALID_VALUE for a weight that is not finite
  *  and > 0 */
@@ -244,9 +246,9 @@ LPM_API lpm_status lpm_sim_add_parcels(lpm_sim *sim, size_t count, const double 
 
 /** Sets the fluid velocity of every cell, kept until changed. It starts at 0 everywhere.
  *  @param sim    the simulation
- *  @param ncells the number of cells, nx*ny
+ *  @param ncells the number of cells, nx*ny (nx*ny*nz in 3-D)
  *  @param ux, uy the components, m/s (ncells values each)
- *  @param uz     NULL on a 2-D lattice
+ *  @param uz     required on a 3-D lattice, NULL on a 2-D one
  *  @return #LPM_OK; #LPM_ERROR_NULL_ARGUMENT, #LPM_ERROR_SIZE_MISMATCH, #LPM_ERROR_INVALID_VALUE */
 LPM_API lpm_status lpm_sim_set_fluid_velocity(lpm_sim *sim, size_t ncells, const double *ux,
                                               const double *uy, const double *uz);
@@ -254,8 +256,8 @@ LPM_API lpm_status lpm_sim_set_fluid_velocity(lpm_sim *sim, size_t ncells, const
 /** Sets a host-given field.
  *  @param sim    the simulation
  *  @param field  "solid" (1 = solid cell, 0 = fluid; a cell that holds particles cannot be made
- *                solid), "fluid_velocity_x" or "fluid_velocity_y"
- *  @param ncells the number of cells, nx*ny
+ *                solid), "fluid_velocity_x", "fluid_velocity_y" or (3-D) "fluid_velocity_z"
+ *  @param ncells the number of cells, nx*ny (nx*ny*nz in 3-D)
  *  @param values ncells values
  *  @return #LPM_OK; #LPM_ERROR_NULL_ARGUMENT, #LPM_ERROR_UNKNOWN_NAME, #LPM_ERROR_SIZE_MISMATCH,
  *  #LPM_ERROR_INVALID_VALUE */
@@ -277,8 +279,11 @@ LPM_API lpm_status lpm_sim_step(lpm_sim *sim, int nsteps);
  *                last step), collision_work_excess (J, >= 0: how far |collision_work| exceeds the
  *                kinetic energy the cell held before its collisions; nonzero only under
  *                collision_work.accounting = estimate), fluid_force_x, fluid_force_y,
- *                kinetic_energy, solid, fluid_velocity_x or fluid_velocity_y
- *  @param ncells the number of cells, nx*ny
+ *                kinetic_energy, solid, fluid_velocity_x or fluid_velocity_y; in 3-D also
+ *                velocity_z, mean_velocity_z, offset_z, sigma_z, fluid_force_z and
+ *                fluid_velocity_z (in 2-D the _z names are unknown). volume_fraction is the
+ *                area fraction N pi d^2 / (4 dx dy) in 2-D, N pi d^3 / (6 dx dy dz) in 3-D
+ *  @param ncells the number of cells, nx*ny (nx*ny*nz in 3-D)
  *  @param[out] out receives ncells values
  *  @return #LPM_OK; #LPM_ERROR_NULL_ARGUMENT, #LPM_ERROR_UNKNOWN_NAME, #LPM_ERROR_SIZE_MISMATCH */
 LPM_API lpm_status lpm_sim_get_field(const lpm_sim *sim, const char *field, size_t ncells,
@@ -289,8 +294,9 @@ LPM_API lpm_status lpm_sim_get_field(const lpm_sim *sim, const char *field, size
  *  @param name time, steps, particles (in the lattice: particles_added - particles_out, kept
  *              as a ledger, so whole particles read back whole; the count field sums to it
  *              within round-off), particles_added, particles_out (and per side
- *              particles_out_xlo, _xhi, _ylo, _yhi), kinetic_energy, momentum_x, momentum_y,
- *              collision_work_total, drag_work_total, nx, ny or ncells
+ *              particles_out_xlo, _xhi, _ylo, _yhi; in 3-D _zlo, _zhi), kinetic_energy,
+ *              momentum_x, momentum_y (in 3-D momentum_z), collision_work_total,
+ *              drag_work_total, nx, ny (in 3-D nz) or ncells
  *  @param[out] value receives the value
  *  @return #LPM_OK; #LPM_ERROR_NULL_ARGUMENT, #LPM_ERROR_UNKNOWN_NAME */
 LPM_API lpm_status lpm_sim_get_real(const lpm_sim *sim, const char *name, double *value);

@@ -42,7 +42,9 @@ std::unique_ptr<AnySimulation> make_of_dimension(const Scene& scene, const Confi
         if (state) simulation->load_state(*state);
         return simulation;
     }
-    fail(Errc::unsupported, "only 2-D lattices are supported in this version");
+    auto simulation = std::make_unique<SimulationOf<3>>(scene, config);
+    if (state) simulation->load_state(*state);
+    return simulation;
 }
 
 }  // namespace

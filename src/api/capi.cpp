@@ -207,6 +207,10 @@ static lpm_status add_parcels(const char* function, lpm_sim* sim, size_t count, 
         require(y, "y");
         require(vx, "vx");
         require(vy, "vy");
+        if (sim->impl->dimension() == 3) {
+            require(z, "z");
+            require(vz, "vz");
+        }
         const double* position[] = {x, y, z};
         const double* velocity[] = {vx, vy, vz};
         sim->impl->add_particles(count, position, velocity, weight);
@@ -231,18 +235,21 @@ lpm_status lpm_sim_set_fluid_velocity(lpm_sim* sim, size_t ncells, const double*
         require(sim, "sim");
         require(ux, "ux");
         require(uy, "uy");
-        if (sim->impl->dimension() == 2 && uz)
-            lpm::fail(lpm::Errc::invalid_value, "uz must be NULL on a 2-D lattice");
+        const int dimension = sim->impl->dimension();
+        if (dimension == 2 && uz) lpm::fail(lpm::Errc::invalid_value, "uz must be NULL on a 2-D lattice");
+        if (dimension == 3) require(uz, "uz");
         require_cells(sim, ncells);
-        // check both before changing either, so a bad uy leaves ux as it was
+        // check every component before changing any, so a bad uy leaves ux as it was
         const long cells = sim->impl->cell_count();
-        for (const double* u : {ux, uy})
+        const double* components[] = {ux, uy, uz};
+        const char* names[] = {"ux", "uy", "uz"};
+        for (int a = 0; a < dimension; ++a)
             for (long c = 0; c < cells; ++c)
-                if (!std::isfinite(u[c]))
-                    lpm::fail(lpm::Errc::invalid_value, "fluid velocity ", u == ux ? "ux" : "uy", "[", c,
-                              "] = ", u[c], " is not finite");
-        sim->impl->set_field("fluid_velocity_x", ux);
-        sim->impl->set_field("fluid_velocity_y", uy);
+                if (!std::isfinite(components[a][c]))
+                    lpm::fail(lpm::Errc::invalid_value, "fluid velocity ", names[a], "[", c, "] = ", components[a][c],
+                              " is not finite");
+        const char* fields[] = {"fluid_velocity_x", "fluid_velocity_y", "fluid_velocity_z"};
+        for (int a = 0; a < dimension; ++a) sim->impl->set_field(fields[a], components[a]);
     });
 }
 

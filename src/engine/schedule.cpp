@@ -182,5 +182,6 @@ void Schedule<D>::run(const LumpState<D>& from, double step_number, const CellSt
 }
 
 template class Schedule<2>;
+template class Schedule<3>;
 
 }  // namespace lpm

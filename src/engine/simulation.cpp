@@ -153,5 +153,6 @@ void Simulation<D>::restore(SimulationState<D>&& state, HostFields<D>&& host) {
 }
 
 template class Simulation<2>;
+template class Simulation<3>;
 
 }  // namespace lpm

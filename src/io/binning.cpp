@@ -93,5 +93,7 @@ void add_particles(Simulation<D>& simulation, std::size_t count, const double* c
 
 template void add_particles<2>(Simulation<2>&, std::size_t, const double* const*, const double* const*,
                                const double*);
+template void add_particles<3>(Simulation<3>&, std::size_t, const double* const*, const double* const*,
+                               const double*);
 
 }  // namespace lpm

@@ -146,5 +146,7 @@ std::vector<std::uint8_t> save_checkpoint(const Simulation<D>& simulation) {
 
 template std::vector<std::uint8_t> save_checkpoint<2>(const Simulation<2>&);
 template void read_state<2>(Simulation<2>&, ByteReader&);
+template std::vector<std::uint8_t> save_checkpoint<3>(const Simulation<3>&);
+template void read_state<3>(Simulation<3>&, ByteReader&);
 
 }  // namespace lpm

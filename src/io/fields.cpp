@@ -177,4 +177,11 @@ template void set_field<2>(Simulation<2>&, const std::string&, const double*);
 template void get_field<2>(const Simulation<2>&, const std::string&, double*);
 template double get_real<2>(const Simulation<2>&, const std::string&);
 
+template const std::vector<std::string>& field_names<3>();
+template const std::vector<std::string>& host_field_names<3>();
+template const std::vector<std::string>& scalar_names<3>();
+template void set_field<3>(Simulation<3>&, const std::string&, const double*);
+template void get_field<3>(const Simulation<3>&, const std::string&, double*);
+template double get_real<3>(const Simulation<3>&, const std::string&);
+
 }  // namespace lpm

@@ -51,9 +51,10 @@ inline double relaxation_time(const Config& config, double slip_speed, double ph
             return config.tau_stokes * 24.0 / (0.44 * reynolds);
         }
         case Drag::Hindered: {
-            // C_D = C_D,single eps^-n with eps = eps_3D [4.7], phi clamped at Phi
+            // C_D = C_D,single eps^-n, phi clamped at Phi: in 2-D eps = eps_3D = 1 - (2/3) phi, the
+            // pseudo-3-D voidage of an area fraction [4.7]; in 3-D phi is a volume fraction, eps = 1 - phi
             const double clamped = std::min(std::max(phi, 0.0), config.max_packing);
-            const double voidage = 1.0 - (2.0 / 3.0) * clamped;
+            const double voidage = 1.0 - (config.dim == 3 ? 1.0 : 2.0 / 3.0) * clamped;
             return config.tau_stokes * std::pow(voidage, config.hindered_exponent);
         }
     }

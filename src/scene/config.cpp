@@ -22,12 +22,20 @@ bool on(const Scene& scene, const char* name) { return scene.choice(name) == "on
 
 Config make_config(const Scene& scene) {
     Config config;
-    config.dim = 2;
-    const char* cell_names[] = {"lattice.nx", "lattice.ny"};
-    const char* spacing_names[] = {"lattice.dx", "lattice.dy"};
-    const char* origin_names[] = {"lattice.x0", "lattice.y0"};
-    const char* side_names[][2] = {{"boundary.xlo", "boundary.xhi"}, {"boundary.ylo", "boundary.yhi"}};
-    const char* gravity_names[] = {"gravity.x", "gravity.y"};
+    // a scene is 3-D when lattice.nz is set; a 2-D scene refuses the z names
+    config.dim = scene.is_set("lattice.nz") ? 3 : 2;
+    const char* cell_names[] = {"lattice.nx", "lattice.ny", "lattice.nz"};
+    const char* spacing_names[] = {"lattice.dx", "lattice.dy", "lattice.dz"};
+    const char* origin_names[] = {"lattice.x0", "lattice.y0", "lattice.z0"};
+    const char* side_names[][2] = {
+        {"boundary.xlo", "boundary.xhi"}, {"boundary.ylo", "boundary.yhi"}, {"boundary.zlo", "boundary.zhi"}};
+    const char* gravity_names[] = {"gravity.x", "gravity.y", "gravity.z"};
+    if (config.dim == 2)
+        for (const char* name : {"lattice.dz", "lattice.z0", "boundary.zlo", "boundary.zhi", "gravity.z"})
+            if (scene.is_set(name))
+                fail(Errc::incompatible, name, " is for 3-D scenes; set lattice.nz to make the scene 3-D");
+    if (config.dim == 3 && !scene.is_set("lattice.dz"))
+        fail(Errc::missing_parameter, "a 3-D scene (lattice.nz set) needs lattice.dz");
     for (int axis = 0; axis < config.dim; ++axis) {
         config.cells[axis] = static_cast<long>(scene.number(cell_names[axis]));
         config.spacing[axis] = scene.number(spacing_names[axis]);
@@ -38,9 +46,14 @@ Config make_config(const Scene& scene) {
                  " must both be periodic or neither");
     }
     constexpr long kMaxCells = 1L << 31;
-    if (config.cells[0] > kMaxCells / config.cells[1])
-        fail(Errc::invalid_value, "lattice of ", config.cells[0], " x ", config.cells[1],
+    if (config.cells[0] > kMaxCells / config.cells[1] ||
+        config.cells[0] * config.cells[1] > kMaxCells / config.cells[2]) {
+        if (config.dim == 2)
+            fail(Errc::invalid_value, "lattice of ", config.cells[0], " x ", config.cells[1],
+                 " cells is larger than the supported 2^31 cells");
+        fail(Errc::invalid_value, "lattice of ", config.cells[0], " x ", config.cells[1], " x ", config.cells[2],
              " cells is larger than the supported 2^31 cells");
+    }
     config.wall_restitution = scene.number("boundary.restitution");
     config.dt = scene.number("time.dt");
 
@@ -53,8 +66,11 @@ Config make_config(const Scene& scene) {
     config.gravity = on(scene, "gravity");
     if (config.gravity) {
         const double buoyancy = 1.0 - config.fluid_density / config.particle_density;  // [2.1]
-        for (int axis = 0; axis < config.dim; ++axis)
-            config.acceleration[axis] = buoyancy * scene.number(gravity_names[axis]);
+        for (int axis = 0; axis < config.dim; ++axis) {
+            // gravity points down the last axis by default: (0, -9.81) in 2-D, (0, 0, -9.81) in 3-D
+            const bool defaulted_y = axis == 1 && config.dim == 3 && !scene.is_set("gravity.y");
+            config.acceleration[axis] = defaulted_y ? 0.0 : buoyancy * scene.number(gravity_names[axis]);
+        }
     }
 
     config.drag = pick<Drag>(scene, "drag");
@@ -102,6 +118,8 @@ Config make_config(const Scene& scene) {
     config.threads = static_cast<int>(scene.number("threads"));
     config.seed = static_cast<std::uint64_t>(scene.number("seed"));
 
+    if (config.collisions && config.dim == 3)  // TEMPORARY until the 3-D collisions land
+        fail(Errc::unsupported, "collisions = on is not yet available on 3-D lattices");
     if (config.collisions && config.collision_model == CollisionModel::Paper &&
         config.dispersion == Dispersion::Conservative)
         fail(Errc::incompatible,

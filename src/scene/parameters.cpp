@@ -30,12 +30,15 @@ ParamSpec choice(const char* name, std::vector<const char*> choices, const char*
 std::vector<ParamSpec> make_table() {
     const std::vector<const char*> side{"open", "wall", "periodic"};
     return {
-        integer("lattice.nx", 1, 1 << 30, false, 0, "cells along x (nx * ny <= 2^31)"),
-        integer("lattice.ny", 1, 1 << 30, false, 0, "cells along y (nx * ny <= 2^31)"),
+        integer("lattice.nx", 1, 1 << 30, false, 0, "cells along x (nx * ny * nz <= 2^31)"),
+        integer("lattice.ny", 1, 1 << 30, false, 0, "cells along y (nx * ny * nz <= 2^31)"),
+        integer("lattice.nz", 1, 1 << 30, false, 0, "cells along z; set: the scene is 3-D (unset: 2-D)"),
         real("lattice.dx", 0, true, kInf, false, 0, "cell spacing along x, m"),
         real("lattice.dy", 0, true, kInf, false, 0, "cell spacing along y, m"),
-        real("lattice.x0", -kInf, false, kInf, true, 0, "lower-left corner x, m"),
-        real("lattice.y0", -kInf, false, kInf, true, 0, "lower-left corner y, m"),
+        real("lattice.dz", 0, true, kInf, false, 0, "cell spacing along z, m (3-D only, needed there)"),
+        real("lattice.x0", -kInf, false, kInf, true, 0, "lower corner x, m"),
+        real("lattice.y0", -kInf, false, kInf, true, 0, "lower corner y, m"),
+        real("lattice.z0", -kInf, false, kInf, true, 0, "lower corner z, m (3-D only)"),
         real("time.dt", 0, true, kInf, false, 0, "time step, s"),
         real("particle.diameter", 0, true, kInf, false, 0, "particle diameter, m"),
         real("particle.density", 0, true, kInf, false, 0, "particle density, kg/m^3"),
@@ -43,7 +46,8 @@ std::vector<ParamSpec> make_table() {
         real("fluid.viscosity", 0, true, kInf, true, 1e-3, "fluid dynamic viscosity, Pa s"),
         choice("gravity", {"off", "on"}, "gravity and buoyancy"),
         real("gravity.x", -kInf, false, kInf, true, 0, "gravity x, m/s^2"),
-        real("gravity.y", -kInf, false, kInf, true, -9.81, "gravity y, m/s^2"),
+        real("gravity.y", -kInf, false, kInf, true, -9.81, "gravity y, m/s^2 (default -9.81 in 2-D, 0 in 3-D)"),
+        real("gravity.z", -kInf, false, kInf, true, -9.81, "gravity z, m/s^2 (3-D only)"),
         choice("drag", {"off", "stokes", "schiller-naumann", "hindered"}, "drag law"),
         real("drag.tau", 0, true, kInf, false, 0,
              "particle relaxation time tau_p, s; unset: rho_p d^2 / (18 mu) (Stokes); not with "
@@ -75,6 +79,8 @@ std::vector<ParamSpec> make_table() {
         choice("boundary.xhi", side, "upper x side (periodic only with boundary.xlo)"),
         choice("boundary.ylo", side, "lower y side (periodic only with boundary.yhi)"),
         choice("boundary.yhi", side, "upper y side (periodic only with boundary.ylo)"),
+        choice("boundary.zlo", side, "lower z side (3-D only; periodic only with boundary.zhi)"),
+        choice("boundary.zhi", side, "upper z side (3-D only; periodic only with boundary.zlo)"),
         real("boundary.restitution", 0, false, 1, true, 1, "wall restitution"),
         integer("threads", 0, 4096, true, 0, "threads inside a call, 0 = all cores"),
         integer("seed", 0, kMaxInteger, true, 0, "seed for anything random"),

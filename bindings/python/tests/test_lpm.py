@@ -51,7 +51,7 @@ class SceneTest(unittest.TestCase):
             self.assertEqual(caught.exception.status, lpm.Status.ERROR_INVALID_VALUE)
             self.assertIn("time.dt", caught.exception.message)
             with self.assertRaises(lpm.LpmError) as caught:
-                scene.set("lattice.nz", 3)
+                scene.set("lattice.nw", 3)
             self.assertEqual(caught.exception.status, lpm.Status.ERROR_UNKNOWN_NAME)
             self.assertEqual(scene.get("time.dt"), 0.05)  # unchanged
             with self.assertRaises(TypeError):
@@ -86,7 +86,7 @@ class SceneTest(unittest.TestCase):
             for value in re.findall(r'"([^"]*)"', values):
                 with self.assertRaises(ValueError, msg=value):
                     float(value)
-        with lpm.Scene(BASE) as scene:
+        with lpm.Scene(BASE, **{"lattice.nz": 2}) as scene:  # lattice.nz has no default
             for name, kind in kinds.items():
                 value = scene.get(name)
                 if kind == "integer":
