@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <new>
 #include <string>
 #include <vector>
@@ -52,15 +53,22 @@ struct Setting {
     const char* values;  // "key=value;key=value"
 };
 
-// Every cell holds two parcels moving apart, on a periodic lattice (occupancy stays full).
-static lpm_sim* make(const Setting& setting, int threads) {
+// Every cell holds two parcels moving apart, on a periodic lattice (occupancy stays full): 48 x 48
+// in 2-D, 16 x 16 x 12 in 3-D.
+static lpm_sim* make(const Setting& setting, int threads, int dim) {
     lpm_scene* scene = nullptr;
     CHECK(lpm_scene_create(&scene));
-    const int n = 48;
+    const int n = dim == 3 ? 16 : 48, layers = dim == 3 ? 12 : 1;
     CHECK(lpm_scene_set_real(scene, "lattice.nx", n));
     CHECK(lpm_scene_set_real(scene, "lattice.ny", n));
     CHECK(lpm_scene_set_real(scene, "lattice.dx", 0.01));
     CHECK(lpm_scene_set_real(scene, "lattice.dy", 0.01));
+    if (dim == 3) {
+        CHECK(lpm_scene_set_real(scene, "lattice.nz", layers));
+        CHECK(lpm_scene_set_real(scene, "lattice.dz", 0.01));
+        CHECK(lpm_scene_set(scene, "boundary.zlo", "periodic"));
+        CHECK(lpm_scene_set(scene, "boundary.zhi", "periodic"));
+    }
     CHECK(lpm_scene_set_real(scene, "time.dt", 0.01));
     CHECK(lpm_scene_set_real(scene, "particle.diameter", 1e-3));
     CHECK(lpm_scene_set_real(scene, "particle.density", 2500));
@@ -79,15 +87,20 @@ static lpm_sim* make(const Setting& setting, int threads) {
     lpm_sim* sim = nullptr;
     CHECK(lpm_sim_create(scene, &sim));
     lpm_scene_destroy(scene);
-    std::vector<double> x, y, vx, vy;
-    for (int c = 0; c < n * n; ++c)
+    std::vector<double> x, y, z, vx, vy, vz;
+    for (int c = 0; c < n * n * layers; ++c)
         for (int k = 0; k < 2; ++k) {
             x.push_back((c % n + 0.3 + 0.4 * k) * 0.01);
-            y.push_back((c / n + 0.5) * 0.01);
+            y.push_back((c / n % n + 0.5) * 0.01);
+            z.push_back((c / (n * n) + 0.5) * 0.01);
             vx.push_back(k ? 0.25 : 0.35);
             vy.push_back(k ? -0.1 : 0.1);
+            vz.push_back(k ? 0.05 : -0.15);
         }
-    CHECK(lpm_sim_add_particles(sim, x.size(), x.data(), y.data(), nullptr, vx.data(), vy.data(), nullptr));
+    if (dim == 3)
+        CHECK(lpm_sim_add_particles(sim, x.size(), x.data(), y.data(), z.data(), vx.data(), vy.data(), vz.data()));
+    else
+        CHECK(lpm_sim_add_particles(sim, x.size(), x.data(), y.data(), nullptr, vx.data(), vy.data(), nullptr));
     return sim;
 }
 
@@ -100,24 +113,31 @@ static void test_no_allocation_in_steady_state(void**) {
         {"kinetic collisions", "collisions=on;collision.model=kinetic"},
         {"conservative dispersion", "dispersion=conservative;drag=stokes"},
         {"diffusion", "diffusion=on;diffusion.coefficient=0.002"},
+        {"packing, hindered closure", "drag=hindered;gravity=on;packing=on"},
     };
-    for (const Setting& setting : settings)
-        for (int threads : {1, 2, 3}) {
-            lpm_sim* sim = make(setting, threads);
-            // warm-up: each of the three state buffers (the third holds the start of a multi-step
-            // call) is written once, and the scratch reaches its size
-            CHECK(lpm_sim_step(sim, 4));
-            CHECK(lpm_sim_step(sim, 1));
-            CHECK(lpm_sim_step(sim, 4));
-            const long before = allocations.load();
-            counting = true;
-            CHECK(lpm_sim_step(sim, 1));
-            CHECK(lpm_sim_step(sim, 3));
-            counting = false;
-            const long made = allocations.load() - before;
-            if (made != 0) fail_msg("%s, %d threads: %ld allocations in 4 steady steps", setting.name, threads, made);
-            lpm_sim_destroy(sim);
-        }
+    for (int dim : {2, 3})
+        for (const Setting& setting : settings)
+            for (int threads : {1, 2, 3}) {
+                if (dim == 3 && std::strstr(setting.values, "collisions=on")) continue;  // not yet in 3-D
+                lpm_sim* sim = make(setting, threads, dim);
+                // warm-up: each of the three state buffers (the third holds the start of a multi-step
+                // call) is written once, and the scratch reaches its size
+                CHECK(lpm_sim_step(sim, 4));
+                CHECK(lpm_sim_step(sim, 1));
+                CHECK(lpm_sim_step(sim, 4));
+                // and the pieces filed between blocks reach their steady count (in 3-D the lumps take
+                // some 20 steps to spread into their neighbours along z, 256 cells away)
+                CHECK(lpm_sim_step(sim, 20));
+                const long before = allocations.load();
+                counting = true;
+                CHECK(lpm_sim_step(sim, 1));
+                CHECK(lpm_sim_step(sim, 3));
+                counting = false;
+                const long made = allocations.load() - before;
+                if (made != 0)
+                    fail_msg("%s, %d-D, %d threads: %ld allocations in 4 steady steps", setting.name, dim, threads, made);
+                lpm_sim_destroy(sim);
+            }
 }
 
 int main() {

@@ -1,5 +1,6 @@
-/* Dense beds with packing = on (docs/dense-beds.md): two studies of the packing limit Phi_p in a
- * narrow 2-D box (x periodic), hindered drag, gravity, the exponential integrator.
+/* Dense beds with packing = on (docs/dense-beds.md, and docs/dense-beds-3d.md with --dim 3): two
+ * studies of the packing limit Phi_p in a narrow box (periodic across: 4 cells wide in 2-D, 2 x 2
+ * in 3-D), hindered drag, gravity, the exponential integrator.
  *
  * 1. Settling column: a uniform suspension at rest (phi0 = 0.1, 0.3) in a closed box settles
  *    into a packed bed. Checked: the speed of the top front (mass-defined) against
@@ -25,12 +26,13 @@
 #include <time.h>
 
 static const char usage[] =
-    "usage: dense_beds [--quick] [--docs FILE] [--out DIR]\n"
+    "usage: dense_beds [--quick] [--dim 2|3] [--docs FILE] [--out DIR] [--part column|bed] [--dt R] [--phi0 P]\n"
     "Dense beds with packing = on (docs/dense-beds.md): a settling column (phi0 = 0.1, 0.3;\n"
     "dt/tau_p = 0.01, 0.1, 1, 10) and a fluidised bed (u/v_t from 0.5 u_min to 1.2), each checked\n"
     "against its tolerance; prints a summary and exits 1 if a check fails. --docs FILE writes the\n"
     "results as markdown (it needs --out DIR for the plots, written there: dense-*.dat, .gp, .png).\n"
-    "--quick: a short smoke run (a low column, a few Delta t), no docs.\n";
+    "--quick: a short smoke run (a low column, a few Delta t), no docs. --dim 3: the same studies in a\n"
+    "3-D box (z up, eps = 1 - phi). --part, --dt, --phi0: only those runs (for a look, not for --docs).\n";
 
 /* ------------------------------------------------------------------------------------------------
  * The physics: water, sand-like particles; the cell is sized so that at dt = 10 tau_p a free
@@ -38,8 +40,15 @@ static const char usage[] =
  * ---------------------------------------------------------------------------------------------- */
 static const double diameter = 5e-4, rho_p = 2500, rho_f = 1000, mu = 1e-3, g = 9.81;
 static const double exponent = 4.65, phi_p = 0.64; /* drag.exponent, collision.max_packing (defaults) */
-enum { NX = 4 };
+enum { NX = 4, NX_3D = 2 };
+static int dim = 2;     /* --dim: 2 (x across, y up) or 3 (x, y across, z up) */
+static int cols = NX;   /* cells in one row (a horizontal layer): NX in 2-D, NX_3D^2 in 3-D */
 static double tau_p, v_t, dx;
+/* the closure's voidage: eps_3D = 1 - (2/3) phi of the 2-D area fraction [4.7]; 1 - phi in 3-D */
+static double shrink(void) { return dim == 3 ? 1.0 : 2.0 / 3.0; }
+static double voidage(double phi) { return 1 - shrink() * phi; }
+static const char *voidage_text(void) { return dim == 3 ? "1 - phi" : "1 - (2/3) phi"; }
+static const char *up_name(void) { return dim == 3 ? "z" : "y"; }
 
 static void physics(void) {
     tau_p = rho_p * diameter * diameter / (18 * mu);
@@ -47,10 +56,26 @@ static void physics(void) {
     dx = 10 * v_t * tau_p;
 }
 
-static double particle_area(void) { return M_PI * diameter * diameter / 4; }
+/* a particle's share of a cell: its equatorial disk (2-D area fraction) or its volume (3-D) */
+static double particle_measure(void) { return dim == 3 ? M_PI * pow(diameter, 3) / 6 : M_PI * diameter * diameter / 4; }
+static double cell_measure(void) { return pow(dx, dim); }
 /* The kinematic-wave speed of a bed fluidised at phi (u = v_t eps^n): d/dphi of phi (u - v_t eps^n). */
-static double wave_speed(double phi) { return phi * v_t * exponent * (2.0 / 3.0) * pow(1 - 2.0 / 3.0 * phi, exponent - 1); }
-static double rz_speed(double phi) { return v_t * pow(1 - 2.0 / 3.0 * phi, exponent); } /* v_t eps_3D^n */
+static double wave_speed(double phi) { return phi * v_t * exponent * shrink() * pow(voidage(phi), exponent - 1); }
+static double rz_speed(double phi) { return v_t * pow(voidage(phi), exponent); } /* v_t eps^n */
+/* How fast the lower edge of the uniform suspension rises in Kynch's solution over a bed at Phi_p
+ * (whose flux is 0): the first chord of the lower convex envelope of the flux f(phi) = phi v_s(phi)
+ * (downwards) from phi0 towards the bed, W = -min over phi in (phi0, Phi_p] of
+ * (f(phi) - f(phi0)) / (phi - phi0) with f(Phi_p) = 0. W = U = f(phi0) / (Phi_p - phi0) when the bed's
+ * shock is admissible; larger when a rarefaction fan leads the bed. */
+static double lower_edge_speed(double phi0) {
+    const double f0 = phi0 * rz_speed(phi0);
+    double slope = -f0 / (phi_p - phi0); /* the chord to the bed: -U */
+    for (int k = 1; k < 100000; ++k) {
+        const double phi = phi0 + (phi_p - phi0) * k / 100000.0;
+        slope = fmin(slope, (phi * rz_speed(phi) - f0) / (phi - phi0));
+    }
+    return -slope;
+}
 
 static void die(const char *what) {
     fprintf(stderr, "dense_beds: %s: %s\n", what, lpm_last_error());
@@ -61,20 +86,38 @@ static void die(const char *what) {
         if ((call) != LPM_OK) die(#call);                    \
     } while (0)
 
-static lpm_sim *make_sim(int ny, double dt, int open_top) {
+/* rows: the cells up the column (y in 2-D, z in 3-D) */
+static lpm_sim *make_sim(int rows, double dt, int open_top) {
     lpm_scene *scene = NULL;
     CHECK(lpm_scene_create(&scene));
     const struct { const char *name; double value; } reals[] = {
-        {"lattice.nx", NX}, {"lattice.ny", ny}, {"lattice.dx", dx}, {"lattice.dy", dx}, {"time.dt", dt},
+        {"lattice.dx", dx}, {"lattice.dy", dx}, {"time.dt", dt},
         {"particle.diameter", diameter}, {"particle.density", rho_p}, {"fluid.density", rho_f},
-        {"fluid.viscosity", mu}, {"gravity.y", -g}, {"drag.exponent", exponent}, {"collision.max_packing", phi_p},
+        {"fluid.viscosity", mu}, {"drag.exponent", exponent}, {"collision.max_packing", phi_p},
         {"threads", 1}};
     const struct { const char *name, *value; } texts[] = {
         {"gravity", "on"}, {"drag", "hindered"}, {"packing", "on"}, {"integrator", "exponential"},
-        {"boundary.xlo", "periodic"}, {"boundary.xhi", "periodic"}, {"boundary.ylo", "wall"},
-        {"boundary.yhi", open_top ? "open" : "wall"}};
+        {"boundary.xlo", "periodic"}, {"boundary.xhi", "periodic"}};
     for (size_t i = 0; i < sizeof reals / sizeof *reals; ++i) CHECK(lpm_scene_set_real(scene, reals[i].name, reals[i].value));
     for (size_t i = 0; i < sizeof texts / sizeof *texts; ++i) CHECK(lpm_scene_set(scene, texts[i].name, texts[i].value));
+    const char *top = open_top ? "open" : "wall";
+    if (dim == 3) {
+        CHECK(lpm_scene_set_real(scene, "lattice.nx", NX_3D));
+        CHECK(lpm_scene_set_real(scene, "lattice.ny", NX_3D));
+        CHECK(lpm_scene_set_real(scene, "lattice.nz", rows));
+        CHECK(lpm_scene_set_real(scene, "lattice.dz", dx));
+        CHECK(lpm_scene_set_real(scene, "gravity.z", -g));
+        CHECK(lpm_scene_set(scene, "boundary.ylo", "periodic"));
+        CHECK(lpm_scene_set(scene, "boundary.yhi", "periodic"));
+        CHECK(lpm_scene_set(scene, "boundary.zlo", "wall"));
+        CHECK(lpm_scene_set(scene, "boundary.zhi", top));
+    } else {
+        CHECK(lpm_scene_set_real(scene, "lattice.nx", NX));
+        CHECK(lpm_scene_set_real(scene, "lattice.ny", rows));
+        CHECK(lpm_scene_set_real(scene, "gravity.y", -g));
+        CHECK(lpm_scene_set(scene, "boundary.ylo", "wall"));
+        CHECK(lpm_scene_set(scene, "boundary.yhi", top));
+    }
     lpm_sim *sim = NULL;
     CHECK(lpm_sim_create(scene, &sim));
     lpm_scene_destroy(scene);
@@ -83,23 +126,27 @@ static lpm_sim *make_sim(int ny, double dt, int open_top) {
 
 /* One parcel at each cell centre of rows [0, rows) with volume fraction phi, at rest. */
 static void fill_rows(lpm_sim *sim, int rows, double phi) {
-    const size_t n = (size_t)NX * rows;
-    double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *v = calloc(n, sizeof *v), *w = malloc(n * sizeof *w);
-    if (!x || !y || !v || !w) die("out of memory");
+    const size_t n = (size_t)cols * rows;
+    double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *z = malloc(n * sizeof *z),
+           *v = calloc(n, sizeof *v), *w = malloc(n * sizeof *w);
+    if (!x || !y || !z || !v || !w) die("out of memory");
     for (int j = 0; j < rows; ++j)
-        for (int i = 0; i < NX; ++i) {
-            const size_t p = (size_t)j * NX + i;
-            x[p] = (i + 0.5) * dx;
-            y[p] = (j + 0.5) * dx;
-            w[p] = phi * dx * dx / particle_area();
+        for (int i = 0; i < cols; ++i) {
+            const size_t p = (size_t)j * cols + i;
+            const int across = dim == 3 ? NX_3D : NX;
+            x[p] = (i % across + 0.5) * dx;
+            y[p] = dim == 3 ? (i / across + 0.5) * dx : (j + 0.5) * dx;
+            z[p] = (j + 0.5) * dx;
+            w[p] = phi * cell_measure() / particle_measure();
         }
-    CHECK(lpm_sim_add_parcels(sim, n, x, y, NULL, v, v, NULL, w));
-    free(x); free(y); free(v); free(w);
+    if (dim == 3) CHECK(lpm_sim_add_parcels(sim, n, x, y, z, v, v, v, w));
+    else CHECK(lpm_sim_add_parcels(sim, n, x, y, NULL, v, v, NULL, w));
+    free(x); free(y); free(z); free(v); free(w);
 }
 
 /* ------------------------------------------------------------------------------------------------
  * Reading a column by mass: each cell's solids spread uniformly over one cell height centred at
- * its centroid (cell centre + offset_y).
+ * its centroid (cell centre + offset along the column: offset_y in 2-D, offset_z in 3-D).
  * ---------------------------------------------------------------------------------------------- */
 typedef struct column {
     int ny;
@@ -107,7 +154,7 @@ typedef struct column {
 } column;
 
 static column column_make(int ny) {
-    const size_t n = (size_t)NX * ny;
+    const size_t n = (size_t)cols * ny;
     column c = {ny, malloc(n * sizeof(double)), malloc(n * sizeof(double)), malloc(n * sizeof(double)),
                 malloc(n * sizeof(double)), malloc(n * sizeof(double))};
     if (!c.phi || !c.oy || !c.ke || !c.count || !c.vy) die("out of memory");
@@ -116,24 +163,24 @@ static column column_make(int ny) {
 static void column_free(column *c) { free(c->phi); free(c->oy); free(c->ke); free(c->count); free(c->vy); }
 
 static void column_read(lpm_sim *sim, column *c) {
-    const size_t n = (size_t)NX * c->ny;
+    const size_t n = (size_t)cols * c->ny;
     CHECK(lpm_sim_get_field(sim, "volume_fraction", n, c->phi));
-    CHECK(lpm_sim_get_field(sim, "offset_y", n, c->oy));
+    CHECK(lpm_sim_get_field(sim, dim == 3 ? "offset_z" : "offset_y", n, c->oy));
     CHECK(lpm_sim_get_field(sim, "kinetic_energy", n, c->ke));
 }
 
-/* Solids above height h per unit width (phi times length): sum of phi * overlap / NX. */
+/* Solids above height h per unit width (phi times length): sum of phi * overlap / cols. */
 static double amount_above(const column *c, double h) {
     double sum = 0;
     for (int j = 0; j < c->ny; ++j)
-        for (int i = 0; i < NX; ++i) {
-            const size_t k = (size_t)j * NX + i;
+        for (int i = 0; i < cols; ++i) {
+            const size_t k = (size_t)j * cols + i;
             if (c->phi[k] <= 0) continue;
             const double top = (j + 1) * dx + c->oy[k];  /* centroid + dx/2 */
             const double overlap = top - h;
             sum += c->phi[k] * (overlap <= 0 ? 0 : overlap >= dx ? dx : overlap);
         }
-    return sum / NX;
+    return sum / cols;
 }
 
 /* The height above which `target` (phi times length per unit width) lies. */
@@ -159,8 +206,8 @@ static double max_of(const double *v, size_t n) {
 }
 static double row_phi(const column *c, int j) {
     double s = 0;
-    for (int i = 0; i < NX; ++i) s += c->phi[(size_t)j * NX + i];
-    return s / NX;
+    for (int i = 0; i < cols; ++i) s += c->phi[(size_t)j * cols + i];
+    return s / cols;
 }
 
 static void fit_line(const double *x, const double *y, int n, double *a, double *b) {
@@ -182,6 +229,7 @@ typedef struct column_result {
     double phi0, dt_ratio;
     int ny, steps;
     double t_meet, t0, t1;            /* theory's meeting time; the fit window */
+    double rise_theory;               /* how fast the suspension's lower edge rises: U, or a fan's */
     double speed, speed_theory, speed_error;
     int fit_points;
     double bed, bed_theory;           /* the bed's top (h_1/2 + dy/2) and solids / (Phi_p width) */
@@ -209,6 +257,8 @@ static void settle(double phi0, double dt_ratio, int ny, column_result *r) {
     r->dt_ratio = dt_ratio;
     r->ny = ny;
     const double dt = dt_ratio * tau_p, H = ny * dx, vs = rz_speed(phi0), U = phi0 * vs / (phi_p - phi0);
+    const double rise = lower_edge_speed(phi0); /* U, or faster where a fan leads the bed */
+    r->rise_theory = rise;
     r->speed_theory = vs;
     r->t_meet = H / (vs + U);
     r->bed_theory = phi0 * H / phi_p;
@@ -217,13 +267,13 @@ static void settle(double phi0, double dt_ratio, int ny, column_result *r) {
     r->steps = (int)ceil(t_end / dt);
     /* the fit window: after the transient (20 tau_p eps0^n, at least 3 steps, the front 4 cells
      * down) and while the theory's front is more than 8 cells above the theory's bed */
-    const double relax = tau_p * pow(1 - 2.0 / 3.0 * phi0, exponent);
+    const double relax = tau_p * pow(voidage(phi0), exponent);
     r->t0 = fmax(fmax(20 * relax, 3 * dt), 4 * dx / vs);
-    r->t1 = r->t_meet - 8 * dx / (vs + U);
+    r->t1 = H / (vs + rise) - 8 * dx / (vs + rise);
     lpm_sim *sim = make_sim(ny, dt, 0);
     fill_rows(sim, ny, phi0);
     column c = column_make(ny);
-    const size_t n = (size_t)NX * ny;
+    const size_t n = (size_t)cols * ny;
     const int every = r->steps / 2000 > 1 ? r->steps / 2000 : 1;
     r->ts = malloc(MAX_SAMPLES * sizeof(double));
     r->hs = malloc(MAX_SAMPLES * sizeof(double));
@@ -243,7 +293,7 @@ static void settle(double phi0, double dt_ratio, int ny, column_result *r) {
             r->hs[r->samples] = height_above(&c, 0.5 * phi0 * dx);
             r->samples++;
             /* the suspension between the theory's bed and front, 3 cells clear of each */
-            const double lo = U * t + 3 * dx, hi = H - vs * t - 3 * dx;
+            const double lo = rise * t + 3 * dx, hi = H - vs * t - 3 * dx;
             for (int j = (int)ceil(lo / dx); (j + 1) * dx <= hi && j < ny; ++j) {
                 const double dev = fabs(row_phi(&c, j) / phi0 - 1);
                 if (dev > r->suspension_dev) r->suspension_dev = dev;
@@ -281,8 +331,8 @@ static void settle(double phi0, double dt_ratio, int ny, column_result *r) {
     r->bed_top_row = (int)floor(r->bed / dx - 1e-9);
     if (r->bed_top_row >= ny) r->bed_top_row = ny - 1;
     for (int j = 0; j < ny; ++j)
-        for (int i = 0; i < NX; ++i) {
-            const double phi = c.phi[(size_t)j * NX + i];
+        for (int i = 0; i < cols; ++i) {
+            const double phi = c.phi[(size_t)j * cols + i];
             if (j < r->bed_top_row) {
                 const double d = fabs(phi / phi_p - 1);
                 if (d > r->below_worst) r->below_worst = d;
@@ -350,17 +400,18 @@ static void fluidise(double u_ratio, int kind, int ny, int rows, double dt_ratio
     r->ny = ny;
     r->rows = rows;
     const double dt = dt_ratio * tau_p, u = u_ratio * v_t, solids = rows * phi_p * dx; /* per unit width */
-    r->phi_theory = kind == 1 ? 1.5 * (1 - pow(u_ratio, 1 / exponent)) : kind == 0 ? phi_p : 0;
+    r->phi_theory = kind == 1 ? (1 - pow(u_ratio, 1 / exponent)) / shrink() : kind == 0 ? phi_p : 0;
     r->height_theory = kind == 1 ? solids / r->phi_theory : kind == 0 ? rows * dx : 0;
     r->steps = (int)ceil(duration / dt);
     lpm_sim *sim = make_sim(ny, dt, 1);
     fill_rows(sim, rows, phi_p);
-    const size_t n = (size_t)NX * ny;
-    double *ux = calloc(n, sizeof *ux), *uy = malloc(n * sizeof *uy);
-    if (!ux || !uy) die("out of memory");
-    for (size_t k = 0; k < n; ++k) uy[k] = u;
-    CHECK(lpm_sim_set_fluid_velocity(sim, n, ux, uy, NULL));
-    free(ux); free(uy);
+    const size_t n = (size_t)cols * ny;
+    double *across = calloc(n, sizeof *across), *up = malloc(n * sizeof *up);
+    if (!across || !up) die("out of memory");
+    for (size_t k = 0; k < n; ++k) up[k] = u;
+    if (dim == 3) CHECK(lpm_sim_set_fluid_velocity(sim, n, across, across, up));
+    else CHECK(lpm_sim_set_fluid_velocity(sim, n, across, up, NULL));
+    free(across); free(up);
     column c = column_make(ny);
     CHECK(lpm_sim_get_real(sim, "particles_added", &r->added));
     /* runs between u_min and v_t stop at equilibrium: from min_duration on, once the monitor moved
@@ -371,7 +422,7 @@ static void fluidise(double u_ratio, int kind, int ny, int rows, double dt_ratio
     for (int s = 1; s <= r->steps; ++s) {
         CHECK(lpm_sim_step(sim, 1));
         column_read(sim, &c);
-        CHECK(lpm_sim_get_field(sim, "velocity_y", n, c.vy));
+        CHECK(lpm_sim_get_field(sim, dim == 3 ? "velocity_z" : "velocity_y", n, c.vy));
         const double m = max_of(c.phi, n), e = sum_of(c.ke, n);
         if (m > r->phi_max) r->phi_max = m;
         if (e > r->ke_max) r->ke_max = e;
@@ -609,10 +660,10 @@ static void plot_fluidised(const char *dir, const bed_result *beds, int count, d
                "set title 'Fluidised bed (%d packed rows at {/Symbol F}_p = %g): expanded height against the fluid velocity'\n"
                "set key top left\nset grid\nset xrange [0:1]\nset yrange [0:%d]\nset samples 400\n"
                "set datafile missing '?'\n"
-               "n = %g\nphi(u) = u < %.9g ? %g : 1.5 * (1 - u**(1/n))\n"
+               "n = %g\nphi(u) = u < %.9g ? %g : (1 - u**(1/n)) / %.17g\n"
                "plot %d * %g / phi(x) with lines lw 2 lc rgb 'black' title 'theory: v_t {/Symbol e}^n = u, "
                "H = solids / ({/Symbol f} width)'",
-            rows, phi_p, beds[0].ny, exponent, u_min_ratio, phi_p, rows, phi_p);
+            rows, phi_p, beds[0].ny, exponent, u_min_ratio, phi_p, shrink(), rows, phi_p);
     static const int points[] = {7, 5, 9, 11};
     for (int d = 0; d < ndt; ++d)
         fprintf(f, ", \\\n     'dense-fluidised.dat' index %d using 1:2 with points pt %d ps 1.3 lc rgb '#c03020' "
@@ -732,34 +783,44 @@ static void write_results(FILE *md, const char *docs, const char *dir, const col
                 "by hand: the program rewrites the text between the markers and keeps the rest of the file.\n\n",
             docs, dir, seconds, lpm_version_string());
     fprintf(md, "### The scenes\n\n");
-    fprintf(md, "Both studies use a 2-D box %d cells wide, x periodic, a wall below, `gravity = on` (g = %g m/s^2), "
-                "`drag = hindered` (n = `drag.exponent` = %g, eps = eps_3D = 1 - (2/3) phi of the cell), "
+    char box[96];
+    if (dim == 3) snprintf(box, sizeof box, "a 3-D box %d x %d cells across, x and y periodic, z up", NX_3D, NX_3D);
+    else snprintf(box, sizeof box, "a 2-D box %d cells wide, x periodic, y up", NX);
+    fprintf(md, "Both studies use %s, a wall below, `gravity = on` (g = %g m/s^2), "
+                "`drag = hindered` (n = `drag.exponent` = %g, eps = %s of the cell), "
                 "`packing = on` with `packing.limit` unset, so Phi_p = `collision.max_packing` = %g, "
                 "`integrator = exponential`, no collisions, `threads = 1`. Particles: d = %g m, rho_p = %g kg/m^3, "
                 "in water (rho_f = %g kg/m^3, mu = %g Pa s): tau_p = rho_p d^2 / (18 mu) = %.6g s, "
                 "v_t = tau_p (1 - rho_f/rho_p) g = %.6g m/s. Square cells of dx = dy = 10 v_t tau_p = %.6g m, "
                 "so that at dt = 10 tau_p a suspension settling at v_t eps0^n moves eps0^n of a cell per step. "
                 "The particles are placed with `lpm_sim_add_parcels`, one parcel at rest at each cell centre "
-                "with weight phi dx dy / (pi d^2 / 4). Heights below are in cells (dy).\n\n",
-            NX, g, exponent, phi_p, diameter, rho_p, rho_f, mu, tau_p, v_t, dx);
-    fprintf(md, "**Reading a column by mass.** From the fields `volume_fraction` and `offset_y`, each cell's "
-                "solids (phi dx dy) are taken as spread uniformly over one cell height centred at the cell's "
-                "centroid (cell centre + `offset_y`). h_1/2(a) is the height above which a dy of solids per "
+                "with weight %s. Heights below are in cells (dy; dz in 3-D, where dz = dy = dx).\n\n",
+            box, g, exponent, voidage_text(), phi_p, diameter, rho_p, rho_f, mu, tau_p, v_t, dx,
+            dim == 3 ? "phi dx dy dz / (pi d^3 / 6)" : "phi dx dy / (pi d^2 / 4)");
+    fprintf(md, "**Reading a column by mass.** From the fields `volume_fraction` and `offset_%s`, each cell's "
+                "solids are taken as spread uniformly over one cell height centred at the cell's "
+                "centroid (cell centre + `offset_%s`). h_1/2(a) is the height above which a dy of solids per "
                 "unit width lies (half a cell's worth at volume fraction a). A sharp surface at height H over "
-                "a layer at a has h_1/2(a) = H - dy/2, so a bed's top is read as h_1/2(a) + dy/2.\n\n");
+                "a layer at a has h_1/2(a) = H - dy/2, so a bed's top is read as h_1/2(a) + dy/2.\n\n",
+            up_name(), up_name());
 
     /* ---- the settling column ---- */
     const column_result *r0 = &runs[0];
     fprintf(md, "### 1. Settling column\n\n");
-    fprintf(md, "%d x %d cells, walls below and above, fluid at rest; a uniform suspension at rest of phi0 in "
-                "every cell. Theory (Kynch, Richardson-Zaki): the top front falls at v_s = v_t eps0^n, "
-                "eps0 = 1 - (2/3) phi0; the bed rises at U = phi0 v_s / (Phi_p - phi0); they meet at "
+    fprintf(md, "%d cells a row, %d rows, walls below and above, fluid at rest; a uniform suspension at rest "
+                "of phi0 in every cell. Theory (Kynch, Richardson-Zaki): the top front falls at v_s = v_t eps0^n, "
+                "eps0 = %s0; the bed rises at U = phi0 v_s / (Phi_p - phi0); they meet at "
                 "t_meet = H / (v_s + U); the final bed is phi0 H / Phi_p high. Each run lasts "
-                "1.5 t_meet + 40 tau_p.\n\n", NX, r0->ny);
+                "1.5 t_meet + 40 tau_p. Kynch's solution need not be that single shock from phi0 to Phi_p: "
+                "the suspension's lower edge rises at W = -(the first chord slope of the lower convex "
+                "envelope of the flux f = phi v_t eps^n from phi0 to the bed, with f = 0 in the bed), which "
+                "is U when that shock is admissible and larger when a shock and a rarefaction fan lead the "
+                "bed (in 3-D at phi0 = 0.3); the uniform suspension ends at W t and the top front meets "
+                "its lower edge at H / (v_s + W).\n\n", cols, r0->ny, voidage_text());
     fprintf(md, "- **front**: the top front is h_1/2(phi0); its speed is the least-squares slope of h_1/2 "
                 "against t over t0 <= t <= t1, with t0 the largest of 20 tau_p eps0^n (the transient), 3 dt "
                 "and the time to fall 4 cells, and t1 the time at which the theory's front is 8 cells above "
-                "the theory's bed. Tolerance: |v/v_s - 1| <= 2 %%.\n"
+                "the suspension's lower edge (W t). Tolerance: |v/v_s - 1| <= 2 %%.\n"
                 "- **bed**: the final top h_1/2(Phi_p) + dy/2 against phi0 H / Phi_p, tolerance one cell; "
                 "every cell of the rows below the bed's top cell (the row holding the top) at Phi_p within "
                 "1 %% (the column gives the largest |phi/Phi_p - 1|); 'above' is the largest phi left in the "
@@ -772,14 +833,14 @@ static void write_results(FILE *md, const char *docs, const char *dir, const col
                 "- **mass**: (sum of `count` - scalar `particles`) / `particles` at the end (must be "
                 "<= 1e-9).\n"
                 "- **suspension** (reported, not a check): the largest |phi/phi0 - 1| of a row's mean phi "
-                "in the suspension, the rows at least 3 cells above the theory's bed (U t) and below the "
+                "in the suspension, the rows at least 3 cells above its lower edge (W t) and below the "
                 "theory's front (H - v_s t), read every sample up to t_meet; and the first time it exceeds "
                 "1 %%. In Kynch's picture the suspension stays uniform at phi0 until the front and the bed "
                 "meet. 'v_s dt/dy' is how far the suspension settles in one step, in cells.\n\n");
-    fprintf(md, "| phi0 | dt/tau_p | steps | v_s (m/s) | v_s dt/dy | t_meet/tau_p | fit window t/tau_p | points | v/v_s - 1 | "
+    fprintf(md, "| phi0 | dt/tau_p | steps | v_s (m/s) | W/U | v_s dt/dy | t_meet/tau_p | fit window t/tau_p | points | v/v_s - 1 | "
                 "bed (dy) | theory (dy) | below: max abs(phi/Phi_p - 1) | above: max phi | rest at step (t/tau_p) | "
                 "after | phi_max/Phi_p - 1 | mass | suspension: max abs(phi/phi0 - 1) | above 1 %% from t/tau_p | result |\n"
-                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (int k = 0; k < count; ++k) {
         const column_result *r = &runs[k];
         char rest[64];
@@ -789,9 +850,10 @@ static void write_results(FILE *md, const char *docs, const char *dir, const col
             snprintf(rest, sizeof rest, "never");
         char onset[32] = "never";
         if (r->onset >= 0) snprintf(onset, sizeof onset, "%.1f", r->onset / tau_p);
-        fprintf(md, "| %g | %g | %d | %.6g | %.2g | %.1f | %.1f-%.1f | %d | %+.2e %s | %.4f %s | %.4f | %.1e %s | %.1e | "
+        fprintf(md, "| %g | %g | %d | %.6g | %.4g | %.2g | %.1f | %.1f-%.1f | %d | %+.2e %s | %.4f %s | %.4f | %.1e %s | %.1e | "
                     "%s %s | %.1e | %+.1e %s | %+.1e %s | %.2e | %s | %s |\n",
-                r->phi0, r->dt_ratio, r->steps, r->speed_theory, r->speed_theory * r->dt_ratio * tau_p / dx, r->t_meet / tau_p, r->t0 / tau_p, r->t1 / tau_p,
+                r->phi0, r->dt_ratio, r->steps, r->speed_theory,
+                r->rise_theory / (r->phi0 * r->speed_theory / (phi_p - r->phi0)), r->speed_theory * r->dt_ratio * tau_p / dx, r->t_meet / tau_p, r->t0 / tau_p, r->t1 / tau_p,
                 r->fit_points, r->speed_error, yes(column_speed_ok(r)), r->bed / dx, yes(column_bed_ok(r)),
                 r->bed_theory / dx, r->below_worst, yes(column_packed_ok(r)), r->above_max, rest,
                 yes(column_rest_ok(r)), r->ke_after, r->phi_max / phi_p - 1, yes(limit_ok(r->phi_max)),
@@ -813,18 +875,19 @@ static void write_results(FILE *md, const char *docs, const char *dir, const col
     /* ---- the fluidised bed ---- */
     const bed_result *b0 = &beds[0];
     fprintf(md, "### 2. Fluidised bed\n\n");
-    fprintf(md, "%d x %d cells, a wall below, the top open (`boundary.yhi = open`); %d rows packed at Phi_p "
-                "on the wall, at rest; a uniform upward fluid velocity u (`lpm_sim_set_fluid_velocity`). "
-                "Theory: the bed expands to the voidage where v_t eps^n = u, phi = (3/2)(1 - (u/v_t)^(1/n)), "
+    fprintf(md, "%d cells a row, %d rows, a wall below, the top open (`boundary.%shi = open`); %d rows packed "
+                "at Phi_p on the wall, at rest; a uniform upward fluid velocity u (`lpm_sim_set_fluid_velocity`). "
+                "Theory: the bed expands to the voidage where v_t eps^n = u, phi = %s(1 - (u/v_t)^(1/n)), "
                 "and to the height H = (solids per unit width) / phi = %d Phi_p dy / phi. The closure's "
-                "smallest fluidising velocity is u_min = v_t (1 - (2/3) Phi_p)^n = %.6f v_t; below it the bed "
+                "smallest fluidising velocity is u_min = v_t (%s)^n = %.6f v_t (at phi = Phi_p); below it the bed "
                 "must stay packed and at rest, above v_t it must be carried out through the open top. "
                 "A monitor reads the top every 50 tau_p with the theory's phi (h_1/2(phi) + dy/2). The runs "
                 "between u_min and v_t stop at equilibrium: from 2000 tau_p on, once the monitor moved less "
                 "than 0.05 dy over the last 1000 tau_p (at most %.0f tau_p; 'steps' says when each stopped). "
                 "The one at 0.5 u_min lasts %.0f tau_p; the one at 1.2 v_t stops when 0.9999 of the particles are out "
                 "(at most %.0f tau_p).\n\n",
-            NX, b0->ny, b0->rows, b0->rows, u_min_ratio, max_duration / tau_p, (double)b0->steps * b0->dt_ratio,
+            cols, b0->ny, up_name(), b0->rows, dim == 3 ? "" : "(3/2)", b0->rows, voidage_text(), u_min_ratio,
+            max_duration / tau_p, (double)b0->steps * b0->dt_ratio,
             out_duration / tau_p);
     fprintf(md, "- **top**: h_1/2(phi_in) + dy/2 at the end, with phi_in the mean phi of the rows from the "
                 "second to three below the top (the top first read with the theory's phi); tolerance 2 %% "
@@ -835,13 +898,12 @@ static void write_results(FILE *md, const char *docs, const char *dir, const col
                 "(least squares) over the first 1000 tau_p, in v_t: how fast the top leaves the packed "
                 "height (a packed lump lifted whole by the drag would rise at u - u_min). 'c dt/dy' is the "
                 "Courant number of the kinematic waves of the expanded bed, c = d/dphi [phi (u - v_t eps^n)] "
-                "= (2/3) n phi v_t eps^(n-1) at the theory's phi: the explicit closure (phi at the start of "
-                "the step) is expected to keep the bed uniform only while it is small.\n"
+                "= %sn phi v_t eps^(n-1) at the theory's phi.\n"
                 "- at 0.5 u_min: the bed must stay exactly as placed (top = %d dy, largest total kinetic energy "
                 "0 after every step).\n"
                 "- at 1.2 v_t: `particles_out` / `particles_added` at the end, at least 0.999.\n"
                 "- every run: the largest `volume_fraction` after any step, phi_max/Phi_p - 1 <= 1e-12.\n\n",
-            b0->rows);
+            dim == 3 ? "" : "(2/3) ", b0->rows);
     fprintf(md, "| u/v_t | dt/tau_p | steps | top (dy) | theory H (dy) | top/H - 1 | from phi_in (dy) | phi_in | "
                 "theory phi | phi_in/phi - 1 | drift (dy) | rise (v_t) | c dt/dy | phi_max/Phi_p - 1 | out / added | result |\n"
                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
@@ -867,8 +929,8 @@ static void write_results(FILE *md, const char *docs, const char *dir, const col
     fprintf(md, "\n");
     for (int k = 0; k < nbeds; ++k)
         if (beds[k].kind == 0)
-            fprintf(md, "At 0.5 u_min, dt = %g tau_p: largest total kinetic energy %.3e J/m, largest |velocity_y| "
-                        "%.3e m/s over the run.\n\n", beds[k].dt_ratio, beds[k].ke_max, beds[k].vy_max);
+            fprintf(md, "At 0.5 u_min, dt = %g tau_p: largest total kinetic energy %.3e J, largest |velocity_%s| "
+                        "%.3e m/s over the run.\n\n", beds[k].dt_ratio, beds[k].ke_max, up_name(), beds[k].vy_max);
     fprintf(md, "![expanded height against u](%s/dense-fluidised.png)\n\n", link);
     fprintf(md, "The expanded height against u/v_t with the theory's curve (flat at the packed height below "
                 "u_min). Data: `%s/dense-fluidised.dat`.\n\n", link);
@@ -936,15 +998,21 @@ int main(int argc, char **argv) {
         else if (!strcmp(arg, "--docs")) docs = options_value(&o);
         else if (!strcmp(arg, "--out")) dir = options_value(&o);
         else if (!strcmp(arg, "--part")) part = options_value(&o);
+        else if (!strcmp(arg, "--dim")) {
+            dim = atoi(options_value(&o));
+            if (dim != 2 && dim != 3) options_fail(&o, "--dim is 2 or 3");
+        }
         else if (!strcmp(arg, "--dt")) only_dt = atof(options_value(&o));
         else if (!strcmp(arg, "--phi0")) only_phi = atof(options_value(&o));
         else options_unknown(&o);
     }
     if (docs && !dir) options_fail(&o, "--docs needs --out DIR for its plots");
     if (docs && quick) options_fail(&o, "--docs is for the full run, not --quick");
+    if (docs && (part || only_dt > 0 || only_phi > 0)) options_fail(&o, "--docs is for the full run, not --part, --dt or --phi0");
+    cols = dim == 3 ? NX_3D * NX_3D : NX;
     physics();
     const clock_t start = clock();
-    const double u_min_ratio = pow(1 - 2.0 / 3.0 * phi_p, exponent);
+    const double u_min_ratio = pow(voidage(phi_p), exponent);
     printf("lumped %s: dense beds with packing = on (docs/dense-beds.md)\n", lpm_version_string());
     printf("d = %g m, rho_p = %g, rho_f = %g, mu = %g: tau_p = %.6g s, v_t = %.6g m/s; dx = dy = 10 v_t tau_p = %.6g m; "
            "n = %g, Phi_p = %g, u_min/v_t = %.6f\n",
@@ -957,7 +1025,7 @@ int main(int argc, char **argv) {
     const int ndt = quick ? 2 : 4, ny_column = quick ? 32 : 128;
     column_result runs[8];
     int count = 0, failures = 0;
-    printf("\nsettling column: %d x %d cells, walls below and above\n", NX, ny_column);
+    printf("\nsettling column (%d-D): %d cells a row, %d rows, walls below and above\n", dim, cols, ny_column);
     printf("%-5s %-7s %7s %10s %10s %8s %9s %9s %10s %9s %11s %9s %5s %7s\n", "phi0", "dt/tau", "steps",
            "v/v_RZ-1", "bed/dy", "theory", "below", "above", "phi_max-1", "rest", "KE after", "mass", "ok", "s");
     for (int p = 0; p < 2; ++p)
@@ -991,7 +1059,8 @@ int main(int argc, char **argv) {
     const double duration = (quick ? 3000 : 30000) * tau_p; /* at most: the runs stop at equilibrium */
     max_duration = duration;
     out_duration = (quick ? 3000 : 20000) * tau_p;
-    printf("\nfluidised bed: %d x %d cells, %d packed rows, wall below, open top\n", NX, bed_ny, bed_rows);
+    printf("\nfluidised bed (%d-D): %d cells a row, %d rows, %d packed rows, wall below, open top\n", dim, cols,
+           bed_ny, bed_rows);
     printf("%-8s %-6s %6s %10s %10s %10s %10s %10s %9s %9s %10s %9s %5s %6s\n", "u/v_t", "dt/tau", "steps", "top/dy",
            "theory/dy", "top err", "phi_in", "phi theory", "phi err", "drift/dy", "phi_max-1", "out", "ok", "s");
     printf("(rise: the top's mean speed over the first 1000 tau_p, in v_t)\n");
@@ -1016,7 +1085,7 @@ int main(int argc, char **argv) {
                        r->phi_interior / r->phi_theory - 1, r->drift / dx, r->phi_max / phi_p - 1,
                        r->out / r->added, yes(ok), r->seconds, r->rise / v_t, r->kind == 0 ? "  (0.5 u_min)" : "");
             if (r->kind == 0)
-                printf("         at 0.5 u_min: largest total KE %.3e J/m, largest |velocity_y| %.3e m/s\n", r->ke_max,
+                printf("         at 0.5 u_min: largest total KE %.3e J/m, largest |vertical velocity| %.3e m/s\n", r->ke_max,
                        r->vy_max);
         }
         fflush(stdout);
