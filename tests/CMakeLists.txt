@@ -18,7 +18,8 @@ set(LPM_API_TESTS
   same_bits
   paper_accounting
   names
-  three_d)
+  three_d
+  hard_cases_3d)
 foreach(name ${LPM_API_TESTS})
   add_executable(test_${name} test_${name}.c)
   target_link_libraries(test_${name} PRIVATE lpm PkgConfig::CMOCKA m Threads::Threads lpm_warnings)
