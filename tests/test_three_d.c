@@ -459,6 +459,50 @@ static void test_refusals(void **state) {
     lpm_sim_destroy(flat_sim);
 }
 
+/* The misuse suite's refusals on a 3-D simulation, each changing nothing (every field and scalar
+ * compared bit for bit): NULL arrays, wrong cell counts, non-finite values in z components,
+ * particles outside along z (the whole call refused), a solid mask over particles, unknown names. */
+static void test_misuse_changes_nothing(void **state) {
+    (void)state;
+    lpm_sim *sim = busy_scene(1);
+    OK(lpm_sim_step(sim, 3));
+    const size_t n = cell_count(sim);
+    size_t length = 0;
+    double *before = snapshot_3d(sim, &length);
+    double *a = calloc(n + 1, sizeof *a), value = 0;
+    REFUSED(LPM_ERROR_NULL_ARGUMENT, "x", lpm_sim_add_particles(sim, 1, NULL, a, a, a, a, a));
+    REFUSED(LPM_ERROR_NULL_ARGUMENT, "z", lpm_sim_add_parcels(sim, 1, a, a, NULL, a, a, a, NULL));
+    REFUSED(LPM_ERROR_NULL_ARGUMENT, "uz", lpm_sim_set_fluid_velocity(sim, n, a, a, NULL));
+    REFUSED(LPM_ERROR_SIZE_MISMATCH, "ncells", lpm_sim_set_field(sim, "fluid_velocity_z", n + 1, a));
+    REFUSED(LPM_ERROR_SIZE_MISMATCH, "ncells", lpm_sim_get_field(sim, "velocity_z", n - 1, a));
+    double x[3] = {0.01, 0.02, 0.03}, y[3] = {0.01, 0.02, 0.03}, z[3] = {0.01, 0.02, NAN}, v[3] = {0};
+    REFUSED(LPM_ERROR_INVALID_VALUE, "finite", lpm_sim_add_particles(sim, 3, x, y, z, v, v, v));
+    z[2] = 0.0700001; /* just above the top face at nz dz = 0.07 */
+    REFUSED(LPM_ERROR_OUTSIDE_LATTICE, "particle 2", lpm_sim_add_particles(sim, 3, x, y, z, v, v, v));
+    z[2] = 0.03;
+    v[1] = INFINITY;
+    REFUSED(LPM_ERROR_INVALID_VALUE, "finite", lpm_sim_add_parcels(sim, 3, x, y, z, v, v, v, NULL));
+    v[1] = 0;
+    double *u = calloc(n, sizeof *u);
+    u[n - 1] = -INFINITY;
+    REFUSED(LPM_ERROR_INVALID_VALUE, "uz", lpm_sim_set_fluid_velocity(sim, n, a, a, u));
+    REFUSED(LPM_ERROR_INVALID_VALUE, "finite", lpm_sim_set_field(sim, "fluid_velocity_z", n, u));
+    double *count = get_field(sim, "count");
+    for (size_t c = 0; c < n; ++c) u[c] = count[c] > 0;
+    REFUSED(LPM_ERROR_INVALID_VALUE, "cannot be made solid", lpm_sim_set_field(sim, "solid", n, u));
+    REFUSED(LPM_ERROR_UNKNOWN_NAME, "velocity_w", lpm_sim_get_field(sim, "velocity_w", n, a));
+    REFUSED(LPM_ERROR_UNKNOWN_NAME, "momentum_w", lpm_sim_get_real(sim, "momentum_w", &value));
+    REFUSED(LPM_ERROR_UNKNOWN_NAME, "velocity_z", lpm_sim_set_field(sim, "velocity_z", n, a));
+    REFUSED(LPM_ERROR_INVALID_VALUE, "nsteps", lpm_sim_step(sim, -1));
+    free(count); free(u); free(a);
+    size_t after_length = 0;
+    double *after = snapshot_3d(sim, &after_length);
+    assert_int_equal(after_length, length);
+    assert_memory_equal(before, after, length * sizeof *before);
+    free(before); free(after);
+    lpm_sim_destroy(sim);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_translation_along_each_axis),
@@ -472,6 +516,7 @@ int main(void) {
         cmocka_unit_test(test_restart_is_bit_identical),
         cmocka_unit_test(test_packing_holds_the_limit),
         cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_misuse_changes_nothing),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
