@@ -212,6 +212,43 @@ static void test_hindered_closure_uses_the_volume_fraction(void **state) {
     lpm_sim_destroy(sim);
 }
 
+/* Richardson-Zaki in 3-D: identical lumps at phi in every cell of a periodic box settle together
+ * at v_t (1 - phi)^n, to round-off, with packing off and on (between equal cells the face fluxes
+ * change nothing). */
+static void test_identical_lumps_settle_at_richardson_zaki(void **state) {
+    (void)state;
+    const double h = 0.01, d = 1e-3, phi = 0.3;
+    for (int packing = 0; packing < 2; ++packing) {
+        lpm_scene *scene = scene_3d(4, 4, 4, h, h, h, 0.02);
+        set_real(scene, "particle.diameter", d);
+        set_text(scene, "drag", "hindered");
+        set_text(scene, "gravity", "on");
+        set_text(scene, "packing", packing ? "on" : "off");
+        set_sides_3d(scene, "periodic", "periodic", "periodic");
+        lpm_sim *sim = make_sim(scene);
+        lpm_scene_destroy(scene);
+        double x[64], y[64], z[64], v[64] = {0}, w[64];
+        for (int c = 0; c < 64; ++c) {
+            x[c] = (c % 4 + 0.5) * h;
+            y[c] = (c / 4 % 4 + 0.5) * h;
+            z[c] = (c / 16 + 0.5) * h;
+            w[c] = phi * h * h * h / (M_PI * d * d * d / 6);
+        }
+        OK(lpm_sim_add_parcels(sim, 64, x, y, z, v, v, v, w));
+        OK(lpm_sim_step(sim, 200)); /* 80 hindered relaxation times */
+        const double tau = 2630 * d * d / (18 * 1e-3), v_t = tau * (1 - 1000.0 / 2630) * 9.81;
+        const double law = -v_t * pow(1 - phi, 4.65);
+        const double mean = get_real(sim, "momentum_z") / (2630 * M_PI * d * d * d / 6 * get_real(sim, "particles"));
+        double *phi_now = get_field(sim, "volume_fraction");
+        for (int c = 0; c < 64; ++c) ASSERT_NEAR(phi_now[c], phi, 1e-12);
+        free(phi_now);
+        print_message("identical lumps in 3-D, packing %s: %.15g m/s against v_t (1 - phi)^n = %.15g\n",
+                      packing ? "on" : "off", mean, law);
+        ASSERT_NEAR(mean, law, 1e-12 * v_t);
+        lpm_sim_destroy(sim);
+    }
+}
+
 /* ---- recombination and the audit ----------------------------------------------------------- */
 
 /* Two lumps of different velocities meeting in one cell (conservative dispersion): N and the
@@ -509,6 +546,7 @@ int main(void) {
         cmocka_unit_test(test_translation_along_a_diagonal),
         cmocka_unit_test(test_exponential_settling_is_exact),
         cmocka_unit_test(test_hindered_closure_uses_the_volume_fraction),
+        cmocka_unit_test(test_identical_lumps_settle_at_richardson_zaki),
         cmocka_unit_test(test_recombination_keeps_count_and_energy),
         cmocka_unit_test(test_audit_with_every_kind_of_side),
         cmocka_unit_test(test_solid_cells_reflect),
