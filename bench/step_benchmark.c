@@ -25,6 +25,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include <time.h>
 
 
@@ -63,13 +64,20 @@ static const char *set_names[SETS] = {"advection", "+drag+gravity", "+collisions
                                       "+drag+gravity+packing", "+hindered drag+gravity+packing",
                                       "advection, others named but off"};
 
-static lpm_sim *make(int n, int set, int threads, double occupancy) {
+/* An n x n lattice (n x n x n when dim = 3), every side periodic. */
+static lpm_sim *make_lattice(int n, int set, int threads, double occupancy, int dim) {
     lpm_scene *scene = NULL;
     CHECK(lpm_scene_create(&scene));
     CHECK(lpm_scene_set_real(scene, "lattice.nx", n));
     CHECK(lpm_scene_set_real(scene, "lattice.ny", n));
     CHECK(lpm_scene_set_real(scene, "lattice.dx", 0.01));
     CHECK(lpm_scene_set_real(scene, "lattice.dy", 0.01));
+    if (dim == 3) {
+        CHECK(lpm_scene_set_real(scene, "lattice.nz", n));
+        CHECK(lpm_scene_set_real(scene, "lattice.dz", 0.01));
+        CHECK(lpm_scene_set(scene, "boundary.zlo", "periodic"));
+        CHECK(lpm_scene_set(scene, "boundary.zhi", "periodic"));
+    }
     CHECK(lpm_scene_set_real(scene, "time.dt", 0.01));
     CHECK(lpm_scene_set_real(scene, "particle.diameter", 1e-3));
     CHECK(lpm_scene_set_real(scene, "particle.density", 2500));
@@ -79,7 +87,7 @@ static lpm_sim *make(int n, int set, int threads, double occupancy) {
     if (set >= DRAG && set != OFF_NAMED) {
         CHECK(lpm_scene_set(scene, "drag", "stokes"));
         CHECK(lpm_scene_set(scene, "gravity", "on"));
-        CHECK(lpm_scene_set_real(scene, "gravity.y", -0.5));
+        CHECK(lpm_scene_set_real(scene, dim == 3 ? "gravity.z" : "gravity.y", -0.5));
     }
     if (set == COLLISIONS || set == DIFFUSION) CHECK(lpm_scene_set(scene, "collisions", "on"));
     if (set == PACKING || set == HINDERED_PACKING) CHECK(lpm_scene_set(scene, "packing", "on"));
@@ -104,27 +112,33 @@ static lpm_sim *make(int n, int set, int threads, double occupancy) {
     lpm_scene_destroy(scene);
     /* two parcels per occupied cell with different velocities (so sigma > 0 and collisions
      * happen), moving about 0.3 cells per step */
-    const size_t cells = (size_t)n * n;
+    const size_t cells = dim == 3 ? (size_t)n * n * n : (size_t)n * n;
     size_t occupied = 0;
-    double *x = malloc(2 * cells * sizeof *x), *y = malloc(2 * cells * sizeof *y);
+    double *x = malloc(2 * cells * sizeof *x), *y = malloc(2 * cells * sizeof *y), *z = malloc(2 * cells * sizeof *z);
     double *vx = malloc(2 * cells * sizeof *vx), *vy = malloc(2 * cells * sizeof *vy), *w = malloc(2 * cells * sizeof *w);
+    double *vz = malloc(2 * cells * sizeof *vz);
+    if (!x || !y || !z || !vx || !vy || !vz || !w) exit(1);
     uint64_t seed = 5;
     for (size_t c = 0; c < cells; ++c) {
         seed = seed * 6364136223846793005ull + 1442695040888963407ull;
         if ((double)(seed >> 11) * 0x1.0p-53 >= occupancy) continue;
         for (int k = 0; k < 2; ++k) {
             x[occupied] = ((double)(c % n) + 0.3 + 0.4 * k) * 0.01;
-            y[occupied] = ((double)(c / n) + 0.5) * 0.01;
+            y[occupied] = ((double)(c / n % n) + 0.5) * 0.01;
+            z[occupied] = ((double)(c / n / n) + 0.5) * 0.01;
             vx[occupied] = k ? 0.25 : 0.35;
             vy[occupied] = k ? -0.1 : 0.1;
+            vz[occupied] = k ? 0.05 : -0.15;
             w[occupied] = 3.0;
             ++occupied;
         }
     }
-    CHECK(lpm_sim_add_parcels(sim, occupied, x, y, NULL, vx, vy, NULL, w));
-    free(x); free(y); free(vx); free(vy); free(w);
+    if (dim == 3) CHECK(lpm_sim_add_parcels(sim, occupied, x, y, z, vx, vy, vz, w));
+    else CHECK(lpm_sim_add_parcels(sim, occupied, x, y, NULL, vx, vy, NULL, w));
+    free(x); free(y); free(z); free(vx); free(vy); free(vz); free(w);
     return sim;
 }
+static lpm_sim *make(int n, int set, int threads, double occupancy) { return make_lattice(n, set, threads, occupancy, 2); }
 
 /* Resident memory of this process, bytes (Linux /proc/self/statm). */
 static double resident_bytes(void) {
@@ -137,12 +151,15 @@ static double resident_bytes(void) {
 }
 
 /* Cells holding particles now. */
-static double occupied_cells(lpm_sim *sim, int n) {
-    double *count = malloc((size_t)n * n * sizeof *count);
+static double occupied_cells(lpm_sim *sim) {
+    double cells_read = 0;
+    CHECK(lpm_sim_get_real(sim, "ncells", &cells_read));
+    const size_t cells = (size_t)cells_read;
+    double *count = malloc(cells * sizeof *count);
     if (!count) exit(1);
-    CHECK(lpm_sim_get_field(sim, "count", (size_t)n * n, count));
+    CHECK(lpm_sim_get_field(sim, "count", cells, count));
     double occupied = 0;
-    for (size_t c = 0; c < (size_t)n * n; ++c) occupied += count[c] > 0;
+    for (size_t c = 0; c < cells; ++c) occupied += count[c] > 0;
     free(count);
     return occupied;
 }
@@ -178,8 +195,62 @@ static double time_steps(lpm_sim *sim, int repeats, int steps) {
     return median(t, repeats);
 }
 
+/* 3-D lattices of n^3 cells, every cell occupied: each effect set on 1 thread and all cores
+ * (interleaved), the resident memory each adds per cell, and the largest lattice this machine's
+ * memory holds with room to spare (40 % of the physical memory for the costliest set measured),
+ * timed for advection and drag+gravity. */
+static void write_3d(FILE *md, const int *sizes, int repeats, int steps, int smoke) {
+    const int sets[] = {ADVECTION, DRAG, COLLISIONS, DIFFUSION, PACKING, HINDERED_PACKING};
+    const int nsets = sizeof sets / sizeof *sets;
+    fprintf(md, "\n## 3-D lattices\n\nn³ cells, every side periodic, every cell occupied (two parcels each), the "
+                "same effect sets (gravity along z); 1 thread and all cores interleaved as above. 'bytes per cell': "
+                "the resident memory the 1-thread simulation adds from before `lpm_sim_create` to after two "
+                "steps, per cell (at small sizes the allocator may reuse memory the run freed before, and read low).\n\n| lattice | effects | threads | s/step | Mcell-updates/s | speed-up | bytes per cell |\n"
+                "|---|---|---|---|---|---|---|\n");
+    double most_per_cell = 0;
+    int largest_measured = 0;
+    for (int si = 0; si < 4 && sizes[si] > 0; ++si) {
+        const int n = sizes[si];
+        largest_measured = n > largest_measured ? n : largest_measured;
+        for (int k = 0; k < nsets; ++k) {
+            const double before = resident_bytes();
+            lpm_sim *one = make_lattice(n, sets[k], 1, 1.0, 3);
+            CHECK(lpm_sim_step(one, 2)); /* every buffer and the scratch touched */
+            const double per_cell = (resident_bytes() - before) / ((double)n * n * n);
+            lpm_sim *all = make_lattice(n, sets[k], 0, 1.0, 3);
+            double t1 = 0, tall = 0, ratio = 1;
+            time_pair(one, all, repeats, steps, &t1, &tall, &ratio);
+            lpm_sim_destroy(one);
+            lpm_sim_destroy(all);
+            most_per_cell = per_cell > most_per_cell ? per_cell : most_per_cell;
+            const double cells = (double)n * n * n;
+            fprintf(md, "| %d³ | %s | 1 | %.4g | %.2f | | %.0f |\n| | | all | %.4g | %.2f | %.2f× | |\n", n,
+                    set_names[sets[k]], t1, cells / t1 / 1e6, per_cell, tall, cells / tall / 1e6, ratio);
+            fprintf(stderr, "3-D %d %s: %.4g s/step (1), %.4g (all)\n", n, set_names[sets[k]], t1, tall);
+            fflush(md);
+        }
+    }
+    if (smoke || !(most_per_cell > 0)) return;
+    const double memory = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGESIZE);
+    int n = (int)floor(cbrt(0.4 * memory / most_per_cell) / 16) * 16;
+    if (n <= largest_measured) return;
+    fprintf(md, "| %d³ | (the largest: %.3g GB at %.0f bytes per cell, of %.3g GB) | | | | | |\n", n,
+            most_per_cell * n * n * (double)n / 1e9, most_per_cell, memory / 1e9);
+    for (int k = 0; k < 2; ++k) {
+        lpm_sim *one = make_lattice(n, sets[k], 1, 1.0, 3), *all = make_lattice(n, sets[k], 0, 1.0, 3);
+        double t1 = 0, tall = 0, ratio = 1;
+        time_pair(one, all, repeats, steps, &t1, &tall, &ratio);
+        lpm_sim_destroy(one);
+        lpm_sim_destroy(all);
+        const double cells = (double)n * n * n;
+        fprintf(md, "| %d³ | %s | 1 | %.4g | %.2f | | |\n| | | all | %.4g | %.2f | %.2f× | |\n", n, set_names[sets[k]],
+                t1, cells / t1 / 1e6, tall, cells / tall / 1e6, ratio);
+        fflush(md);
+    }
+}
+
 static const char usage[] =
-    "usage: step_benchmark [--sizes N,N,N] [--repeats R] [--steps S] [--docs FILE] [--smoke]\n"
+    "usage: step_benchmark [--sizes N,N,N] [--sizes-3d N,N] [--repeats R] [--steps S] [--docs FILE] [--smoke]\n"
     "       step_benchmark --case N,SET,THREADS,OCCUPANCY [--steps S]\n"
     "\n"
     "The step benchmark: cell updates per second for lattices of N x N cells (default 256,1024,2048),\n"
@@ -189,6 +260,7 @@ static const char usage[] =
     "To regenerate docs/performance.md, from the repository's root:\n"
     "  step_benchmark --repeats 5 --steps 2 --docs docs/performance.md\n"
     "\n"
+    "  --sizes-3d  3-D lattices of N^3 cells (default 64,128, then the largest that fits; 0: none)\n"
     "  --smoke  tiny sizes, one repeat, the report on stdout (for CI)\n"
     "  --case   one case, timed once, for a profiler (bench/profile_step.sh): SET 0 advection,\n"
     "           1 +drag+gravity, 2 +collisions, 3 +diffusion, 4 +drag+gravity+packing,\n"
@@ -197,6 +269,7 @@ static const char usage[] =
 
 int main(int argc, char **argv) {
     int sizes[3] = {256, 1024, 2048}, nsizes = 3, repeats = 5, steps = 5, smoke = 0;
+    int sizes_3d[5] = {64, 128, 0, 0, 0};
     const char *docs = NULL, *one_case = NULL;
     program_options o = options_start(argc, argv, "step_benchmark", usage);
     for (const char *arg; (arg = options_next(&o));) {
@@ -205,7 +278,18 @@ int main(int argc, char **argv) {
         else if (!strcmp(arg, "--repeats")) repeats = (int)options_long(&o, 1, 16);
         else if (!strcmp(arg, "--steps")) steps = (int)options_long(&o, 1, 1000000);
         else if (!strcmp(arg, "--docs")) docs = options_value(&o);
-        else if (!strcmp(arg, "--sizes")) {
+        else if (!strcmp(arg, "--sizes-3d")) {
+            char *list = (char *)options_value(&o), *end = list;
+            int count = 0;
+            for (; count < 4 && *end;) {
+                const long n = strtol(end, &end, 10);
+                if (n < 0 || n > 1024 || (*end && *end != ',')) break;
+                sizes_3d[count++] = (int)n;
+                if (*end) ++end;
+            }
+            if (count == 0 || *end) options_fail(&o, "--sizes-3d takes 1 to 4 sizes, e.g. 64,128 (0: none), not '%s'", list);
+            sizes_3d[count] = 0;
+        } else if (!strcmp(arg, "--sizes")) {
             char *list = (char *)options_value(&o), *end = list;
             for (nsizes = 0; nsizes < 3 && *end;) {
                 const long n = strtol(end, &end, 10);
@@ -227,7 +311,7 @@ int main(int argc, char **argv) {
         lpm_sim_destroy(sim);
         return 0;
     }
-    if (smoke) { sizes[0] = 64; nsizes = 1; repeats = 1; steps = 2; }
+    if (smoke) { sizes[0] = 64; nsizes = 1; repeats = 1; steps = 2; sizes_3d[0] = 12; sizes_3d[1] = 0; }
     if (repeats > 16) repeats = 16;
     const int cores = 0; /* threads = 0: all cores */
     const double bandwidth = smoke ? 1 : triad_bandwidth();
@@ -240,6 +324,12 @@ int main(int argc, char **argv) {
     int at = snprintf(command, sizeof command, "--repeats %d --steps %d --sizes ", repeats, steps);
     for (int si = 0; si < nsizes && at > 0 && (size_t)at < sizeof command; ++si)
         at += snprintf(command + at, sizeof command - (size_t)at, "%s%d", si ? "," : "", sizes[si]);
+    if (at > 0 && (size_t)at < sizeof command)
+        at += snprintf(command + at, sizeof command - (size_t)at, " --sizes-3d ");
+    for (int si = 0; si < 4 && sizes_3d[si] > 0 && at > 0 && (size_t)at < sizeof command; ++si)
+        at += snprintf(command + at, sizeof command - (size_t)at, "%s%d", si ? "," : "", sizes_3d[si]);
+    if (sizes_3d[0] == 0 && at > 0 && (size_t)at < sizeof command)
+        at += snprintf(command + at, sizeof command - (size_t)at, "0");
     fprintf(md, "# Performance\n\nGenerated by `step_benchmark %s%s%s` (bench/step_benchmark.c) "
                 "on this project's 2-core machine; do not edit. Medians of %d repeats of %d steps, after one warm-up step; "
                 "the 1-thread and all-core runs of a row pair are interleaved repeat by repeat.\n\n",
@@ -265,7 +355,7 @@ int main(int argc, char **argv) {
                 lpm_sim *second = make(n, set, set == OFF_NAMED ? 1 : cores, occupancy);
                 double t_first = 0, t_second = 0, ratio = 1;
                 time_pair(first, second, repeats, steps, &t_first, &t_second, &ratio);
-                const double occupied[2] = {occupied_cells(first, n), occupied_cells(second, n)};
+                const double occupied[2] = {occupied_cells(first), occupied_cells(second)};
                 lpm_sim_destroy(first);
                 lpm_sim_destroy(second);
                 if (set == OFF_NAMED) {
@@ -330,6 +420,7 @@ int main(int argc, char **argv) {
                 fflush(md);
             }
     }
+    if (!smoke || sizes_3d[0] > 0) write_3d(md, sizes_3d, repeats, steps, smoke);
     /* the roofline: bytes per cell update, from the state layout (3 quasi-particle slots, doubles) */
     const double state = 8.0 * (1 + 2 + 2 + 2 + 3 + 3 + 6);      /* N, ds, v-bar, V, Sigma, q_k, c_k */
     const double state_read = 8.0 * (1 + 2 + 2 + 3 + 6);         /* what advancing a cell reads: N, ds, V, q_k, c_k */
