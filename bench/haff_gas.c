@@ -21,6 +21,10 @@ static double gaussian(uint64_t *state) {
 }
 
 static double radial_function(const char *radial, double phi, double packing) {
+    if (!strcmp(radial, "g0_cs")) { /* Carnahan-Starling, spheres */
+        const double p = fmin(phi, 1 - 1e-6);
+        return (1 - p / 2) / ((1 - p) * (1 - p) * (1 - p));
+    }
     if (!strcmp(radial, "g0_h")) {
         const double p = fmin(phi, 1 - 1e-6);
         return (1 - 7 * p / 16) / ((1 - p) * (1 - p));
@@ -34,9 +38,14 @@ static double radial_function(const char *radial, double phi, double packing) {
     return !strcmp(radial, "g0_b") ? 0.6 * g : g;
 }
 
-double haff_theory_t0(const char *radial, double phi, double max_packing, double diameter, double density,
+double haff_theory_t0(int dim, const char *radial, double phi, double max_packing, double diameter, double density,
                       double theta, double restitution) {
-    const double omega = 2 * sqrt(M_PI) * density * diameter * radial_function(radial, phi, max_packing) * sqrt(theta);
+    const double g0 = radial_function(radial, phi, max_packing);
+    if (dim == 3) {
+        const double omega = 4 * sqrt(M_PI) * density * diameter * diameter * g0 * sqrt(theta);
+        return 2 / ((1 - restitution * restitution) * omega / 3);
+    }
+    const double omega = 2 * sqrt(M_PI) * density * diameter * g0 * sqrt(theta);
     const double mean_loss = (2.0 / 3.0) * (1 - restitution * restitution); /* frictionless */
     return 2 / (0.75 * mean_loss * omega);
 }
@@ -62,44 +71,59 @@ static lpm_status temperature(const lpm_sim *sim, size_t n, double *count, doubl
 }
 
 lpm_status haff_run(const haff_case *hc, haff_result *result, FILE *trace) {
-    const int per_cell = hc->phi > 0.2 ? 48 : 16; /* particles per cell, even: pairs (v, -v) */
-    const double area = cell_size * cell_size;
-    const double diameter = sqrt(hc->phi * 4 * area / (M_PI * per_cell)); /* phi = N pi d^2 / (4 A) */
-    const size_t n = (size_t)hc->cells * (size_t)hc->cells, count = n * (size_t)per_cell;
+    const int dim = hc->dim == 3 ? 3 : 2;
+    const int per_cell = hc->per_cell > 0 ? hc->per_cell : hc->phi > 0.2 ? 48 : 16; /* even: pairs (v, -v) */
+    const double volume = pow(cell_size, dim); /* a cell's area in 2-D */
+    const double diameter = dim == 3 ? cbrt(hc->phi * 6 * volume / (M_PI * per_cell)) /* phi = N pi d^3 / (6 V) */
+                                     : sqrt(hc->phi * 4 * volume / (M_PI * per_cell)); /* phi = N pi d^2 / (4 A) */
+    const size_t side = (size_t)hc->cells;
+    const size_t n = dim == 3 ? side * side * side : side * side, count = n * (size_t)per_cell;
     lpm_scene *scene = NULL;
     lpm_sim *sim = NULL;
-    double *x = malloc(count * sizeof *x), *y = malloc(count * sizeof *y);
-    double *vx = malloc(count * sizeof *vx), *vy = malloc(count * sizeof *vy);
+    double *position[3], *velocity[3], *pattern[6];
+    for (int a = 0; a < 3; ++a) {
+        position[a] = malloc(count * sizeof *position[a]);
+        velocity[a] = malloc(count * sizeof *velocity[a]);
+    }
+    for (int a = 0; a < 6; ++a) pattern[a] = malloc((size_t)per_cell * sizeof *pattern[a]);
     double *cnt = malloc(n * sizeof *cnt), *theta = malloc(n * sizeof *theta);
     lpm_status status = LPM_ERROR_OUT_OF_MEMORY;
     memset(result, 0, sizeof *result);
-    if (!x || !y || !vx || !vy || !cnt || !theta) goto done;
-    /* the gas: in every cell per_cell/2 pairs with opposite velocities (mean exactly zero) */
+    for (int a = 0; a < 3; ++a)
+        if (!position[a] || !velocity[a]) goto done;
+    for (int a = 0; a < 6; ++a)
+        if (!pattern[a]) goto done;
+    if (!cnt || !theta) goto done;
+    /* the gas: in every cell per_cell/2 pairs with opposite velocities (mean exactly zero);
+     * pattern[0..2] positions within the cell, pattern[3..5] velocities */
     uint64_t seed = hc->seed;
-    double pattern_x[48], pattern_y[48], pattern_vx[48], pattern_vy[48];
     size_t p = 0;
     for (size_t cell = 0; cell < n; ++cell) {
         if (cell == 0 || !hc->identical_cells) {
             for (int k = 0; k < per_cell; k += 2) {
-                for (int m = 0; m < 2; ++m) {
-                    pattern_x[k + m] = (0.02 + 0.96 * uniform(&seed)) * cell_size;
-                    pattern_y[k + m] = (0.02 + 0.96 * uniform(&seed)) * cell_size;
+                for (int m = 0; m < 2; ++m)
+                    for (int a = 0; a < dim; ++a) pattern[a][k + m] = (0.02 + 0.96 * uniform(&seed)) * cell_size;
+                for (int a = 0; a < dim; ++a) {
+                    pattern[3 + a][k] = speed * gaussian(&seed);
+                    pattern[3 + a][k + 1] = -pattern[3 + a][k];
                 }
-                pattern_vx[k] = speed * gaussian(&seed);
-                pattern_vy[k] = speed * gaussian(&seed);
-                pattern_vx[k + 1] = -pattern_vx[k];
-                pattern_vy[k + 1] = -pattern_vy[k];
             }
         }
-        const double cx = (double)(cell % (size_t)hc->cells) * cell_size, cy = (double)(cell / (size_t)hc->cells) * cell_size;
-        for (int k = 0; k < per_cell; ++k, ++p) {
-            x[p] = cx + pattern_x[k];
-            y[p] = cy + pattern_y[k];
-            vx[p] = pattern_vx[k];
-            vy[p] = pattern_vy[k];
-        }
+        const size_t index[3] = {cell % side, cell / side % side, cell / (side * side)};
+        for (int k = 0; k < per_cell; ++k, ++p)
+            for (int a = 0; a < dim; ++a) {
+                position[a][p] = (double)index[a] * cell_size + pattern[a][k];
+                velocity[a][p] = pattern[3 + a][k];
+            }
     }
+    double *const z = dim == 3 ? position[2] : NULL, *const vz = dim == 3 ? velocity[2] : NULL;
     TRY(lpm_scene_create(&scene));
+    if (dim == 3) {
+        TRY(lpm_scene_set_real(scene, "lattice.nz", hc->cells));
+        TRY(lpm_scene_set_real(scene, "lattice.dz", cell_size));
+        TRY(lpm_scene_set(scene, "boundary.zlo", "periodic"));
+        TRY(lpm_scene_set(scene, "boundary.zhi", "periodic"));
+    }
     const struct { const char *name; double value; } reals[] = {
         {"lattice.nx", hc->cells}, {"lattice.ny", hc->cells}, {"lattice.dx", cell_size}, {"lattice.dy", cell_size},
         {"time.dt", 1.0}, {"particle.diameter", diameter}, {"particle.density", 2500},
@@ -113,16 +137,16 @@ lpm_status haff_run(const haff_case *hc, haff_result *result, FILE *trace) {
     /* the step is a fraction of the theory's t0, which needs theta0 of the binned gas: bin once in
      * a probe simulation, then build the real one with the step set */
     TRY(lpm_sim_create(scene, &sim));
-    TRY(lpm_sim_add_particles(sim, count, x, y, NULL, vx, vy, NULL));
+    TRY(lpm_sim_add_particles(sim, count, position[0], position[1], z, velocity[0], velocity[1], vz));
     TRY(temperature(sim, n, cnt, theta, &result->theta0));
     lpm_sim_destroy(sim);
     sim = NULL;
-    const double density = per_cell / area;
-    result->t0_theory = haff_theory_t0(hc->radial, hc->phi, 0.64, diameter, density, result->theta0, hc->restitution);
+    const double density = per_cell / volume;
+    result->t0_theory = haff_theory_t0(dim, hc->radial, hc->phi, 0.64, diameter, density, result->theta0, hc->restitution);
     const double dt = hc->dt_over_t0 * result->t0_theory;
     TRY(lpm_scene_set_real(scene, "time.dt", dt));
     TRY(lpm_sim_create(scene, &sim));
-    TRY(lpm_sim_add_particles(sim, count, x, y, NULL, vx, vy, NULL));
+    TRY(lpm_sim_add_particles(sim, count, position[0], position[1], z, velocity[0], velocity[1], vz));
     int steps = (int)ceil(hc->duration / hc->dt_over_t0);
     if (steps < 5) steps = 5;
     double sxy = 0, sxx = 0;
@@ -152,6 +176,11 @@ lpm_status haff_run(const haff_case *hc, haff_result *result, FILE *trace) {
 done:
     lpm_sim_destroy(sim);
     lpm_scene_destroy(scene);
-    free(x); free(y); free(vx); free(vy); free(cnt); free(theta);
+    for (int a = 0; a < 3; ++a) {
+        free(position[a]);
+        free(velocity[a]);
+    }
+    for (int a = 0; a < 6; ++a) free(pattern[a]);
+    free(cnt); free(theta);
     return status;
 }

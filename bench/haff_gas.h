@@ -9,7 +9,7 @@
 #include <stdio.h>
 
 typedef struct haff_case {
-    const char *radial;      /* g0_a, g0_b, g0_c, g0_h */
+    const char *radial;      /* g0_a, g0_b, g0_c, g0_h, g0_cs */
     const char *model;       /* kinetic, paper */
     const char *rate;        /* paper model only: paper, kinetic */
     const char *dispersion;  /* conservative (kinetic model), paper */
@@ -17,22 +17,26 @@ typedef struct haff_case {
     double phi;              /* 0.1 or 0.3 */
     double dt_over_t0;       /* time step in units of the Enskog t0 */
     int identical_cells;     /* 1: every cell holds the same particles; 0: random gas */
-    int cells;               /* n x n lattice */
+    int cells;               /* n x n lattice (n x n x n in 3-D) */
     double duration;         /* in units of t0 */
     uint64_t seed;
+    int dim;                 /* 3: a 3-D box; 2 (or 0, unset): 2-D */
+    int per_cell;            /* particles per cell, even; 0: 16 (phi = 0.1) or 48 (phi = 0.3) */
 } haff_case;
 
 typedef struct haff_result {
     double theta0;           /* count-weighted granular temperature at t = 0, m^2/s^2 */
-    double t0_theory;        /* 2 / zeta(theta0), 2-D Enskog with the scene's g0 */
+    double t0_theory;        /* 2 / zeta(theta0), Enskog in the box's dimension with the scene's g0 */
     double t0_measured;      /* fitted to T(t) = T0 / (1 + t/t0)^2 */
     double worst_deviation;  /* max |T/T_Haff - 1| over the run, T_Haff with the theory's t0 */
     int steps;
     int finite;              /* every T finite and positive */
 } haff_result;
 
-/* The 2-D Enskog cooling time of docs/model.md §4.2, with its own g0 formulas. */
-double haff_theory_t0(const char *radial, double phi, double max_packing, double diameter, double density,
+/* The Enskog cooling time of docs/model.md §4.2 (frictionless), with its own g0 formulas: in 2-D
+ * omega = 2 sqrt(pi) n d g0 sqrt(theta), zeta = (1 - e^2) omega / 2; in 3-D omega = 4 sqrt(pi) n d^2 g0
+ * sqrt(theta), zeta = (1 - e^2) omega / 3; t0 = 2 / zeta. n is per area (2-D) or per volume (3-D). */
+double haff_theory_t0(int dim, const char *radial, double phi, double max_packing, double diameter, double density,
                       double theta, double restitution);
 
 /* Runs one case; writes "t/t0 T/T0 T_Haff/T0" lines to trace when it is not NULL. */

@@ -78,7 +78,7 @@ static void test_haff_uniform_gas(void **state) {
         for (int i = 0; i < 2; ++i)
             for (int j = 0; j < 2; ++j)
                 for (int k = 0; k < 3; ++k) {
-                    haff_case c = {radials[g], "kinetic", "paper", "conservative", es[i], phis[j], steps[k], 1, 3, 20, 3};
+                    haff_case c = {radials[g], "kinetic", "paper", "conservative", es[i], phis[j], steps[k], 1, 3, 20, 3, 2, 0};
                     haff_result r;
                     OK(haff_run(&c, &r, NULL));
                     assert_true(r.finite);
@@ -97,7 +97,7 @@ static void test_haff_paper_procedure_cools(void **state) {
     const char *rates[] = {"paper", "kinetic"};
     for (int q = 0; q < 2; ++q)
         for (int k = 0; k < 2; ++k) {
-            haff_case c = {"g0_a", "paper", rates[q], "paper", 0.8, 0.3, k ? 10 : 0.1, 0, 4, 20, 3};
+            haff_case c = {"g0_a", "paper", rates[q], "paper", 0.8, 0.3, k ? 10 : 0.1, 0, 4, 20, 3, 2, 0};
             haff_result r;
             OK(haff_run(&c, &r, NULL));
             assert_true(r.finite && r.t0_measured > 0);
