@@ -125,14 +125,14 @@ int main(int argc, char **argv) {
         fprintf(md, "\nIn 3-D the paper's collision number [3.8] per unit volume is the Enskog rate itself, so the "
                     "two readings of A2 are one formula and their rows agree.\n");
     else
-    fprintf(md, "\nWith `collision.rate = paper` the collision number [3.13] is the Enskog one times 2d/(1 m) "
-                "(%.2g and %.2g here, for phi = 0.1 and 0.3), so the gas cools hundreds of times too slowly. "
-                "With `kinetic` the paper's procedure cools somewhat faster than Haff's law at small steps: "
-                "its colliding pair (c1, c2) has the relative speed of about 2 sigma of the whole lump. At "
-                "steps of about t0 and beyond, N_c reaches the cap N (A3) and the procedure cannot "
-                "dissipate more per step than one collision per particle, so it falls behind; it stays "
-                "finite and never heats the gas.\n",
-            2 * sqrt(0.1 * 4 * 1e-4 / (M_PI * 16)), 2 * sqrt(0.3 * 4 * 1e-4 / (M_PI * 48)));
+        fprintf(md, "\nWith `collision.rate = paper` the collision number [3.13] is the Enskog one times 2d/(1 m) "
+                    "(%.2g and %.2g here, for phi = 0.1 and 0.3), so the gas cools hundreds of times too slowly. "
+                    "With `kinetic` the paper's procedure cools somewhat faster than Haff's law at small steps: "
+                    "its colliding pair (c1, c2) has the relative speed of about 2 sigma of the whole lump. At "
+                    "steps of about t0 and beyond, N_c reaches the cap N (A3) and the procedure cannot "
+                    "dissipate more per step than one collision per particle, so it falls behind; it stays "
+                    "finite and never heats the gas.\n",
+                2 * sqrt(0.1 * 4 * 1e-4 / (M_PI * 16)), 2 * sqrt(0.3 * 4 * 1e-4 / (M_PI * 48)));
     int plotted = 0;
     const char *link = dir;
     if (dir) { /* one plot: T/T0 against t/t0 */
