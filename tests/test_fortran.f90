@@ -3,7 +3,7 @@
 ! refusals (a short value buffer, mismatched array sizes); default kinds (a default-real literal is
 ! the decimal it spells, 64-bit integers, default-real host and field arrays) and error messages
 ! that name elements by Fortran subscripts (ux(3,3), not C's ux[18]). Exits non-zero on the first
-! failure.
+! failure. Then a 3-D scene (three_d_scene).
 program test_fortran
   ! (exact real comparisons are intended: a restart must give the same bits)
   use, intrinsic :: iso_c_binding, only: c_double, c_int8_t, c_int64_t, c_float
@@ -129,9 +129,109 @@ program test_fortran
        call die("stale Fortran message after another failure: " // message)
   call lpm_sim_destroy(sim)
   deallocate(bytes, message)  ! a main program's allocatables live to its end: valgrind would call it lost
+  call three_d_scene()
   print *, "test_fortran: all checks passed"
 
 contains
+
+  !> A 3-D scene: particles with z and vz, rank-3 host fields (uz), solid mask and fields, default
+  !> reals, refusals in the library's words (the 2-D forms on a 3-D lattice, z on a 2-D one) and
+  !> refused elements named by three subscripts.
+  subroutine three_d_scene()
+    integer, parameter :: nx = 4, ny = 3, nz = 5
+    type(lpm_scene_t) :: scene3
+    type(lpm_sim_t) :: sim3, flat
+    real(c_double) :: u(nx, ny, nz), v(nx, ny, nz), w(nx, ny, nz), field(nx, ny, nz), cells(nx * ny * nz)
+    real(c_float) :: field_f(nx, ny, nz)
+    real(c_double) :: px(2), py(2), pz(2), pvx(2), pvy(2), pvz(2), value
+    integer :: i, j, k
+    call check(lpm_scene_create(scene3), "3-D scene_create")
+    call check(lpm_scene_set(scene3, "lattice.nx", nx), "3-D nx")
+    call check(lpm_scene_set(scene3, "lattice.ny", ny), "3-D ny")
+    call check(lpm_scene_set(scene3, "lattice.dx", 0.1_c_double), "3-D dx")
+    call check(lpm_scene_set(scene3, "lattice.dy", 0.1_c_double), "3-D dy")
+    call check(lpm_scene_set(scene3, "time.dt", 0.01_c_double), "3-D dt")
+    call check(lpm_scene_set(scene3, "particle.diameter", 1.0e-3_c_double), "3-D diameter")
+    call check(lpm_scene_set(scene3, "particle.density", 2500.0_c_double), "3-D density")
+    call check(lpm_scene_set(scene3, "drag", "stokes"), "3-D drag")
+    call check(lpm_scene_set(scene3, "gravity", "on"), "3-D gravity")
+    call check(lpm_sim_create(scene3, flat), "a 2-D sim for the refusals")
+    call check(lpm_scene_set(scene3, "lattice.nz", nz), "nz")
+    call check(lpm_scene_set(scene3, "lattice.dz", 0.1_c_double), "dz")
+    call check(lpm_sim_create(scene3, sim3), "3-D sim_create")
+    call lpm_scene_destroy(scene3)
+    call check(lpm_sim_get_real(sim3, "nz", value), "nz scalar")
+    if (value /= nz) call die("3-D: nz scalar")
+
+    px = [0.15_c_double, 0.35_c_double]
+    py = [0.25_c_double, 0.05_c_double]
+    pz = [0.35_c_double, 0.45_c_double]
+    pvx = 0
+    pvy = 0
+    pvz = [0.0_c_double, 0.1_c_double]
+    ! the 2-D forms pass no z: the library refuses them on a 3-D lattice, and adds nothing
+    call expect_error(lpm_sim_add_particles(sim3, px, py, pvx, pvy), LPM_ERROR_NULL_ARGUMENT, &
+         "lpm_sim_add_particles: z is NULL", "2-D add_particles on a 3-D lattice")
+    call expect_error(lpm_sim_add_parcels(sim3, px, py, pvx, pvy, [1.0_c_double, 1.0_c_double]), &
+         LPM_ERROR_NULL_ARGUMENT, "lpm_sim_add_parcels: z is NULL", "2-D add_parcels on a 3-D lattice")
+    if (lpm_sim_add_particles(sim3, px, py, pz(1:1), pvx, pvy, pvz) /= LPM_ERROR_SIZE_MISMATCH) &
+         call die("3-D: a short z must be refused")
+    call check(lpm_sim_add_particles(sim3, px(1:1), py(1:1), pz(1:1), pvx(1:1), pvy(1:1), pvz(1:1)), "3-D add_particles")
+    call check(lpm_sim_add_parcels(sim3, px(2:2), py(2:2), pz(2:2), pvx(2:2), pvy(2:2), pvz(2:2), [2.5_c_double]), &
+         "3-D add_parcels")
+    call check(lpm_sim_get_field(sim3, "count", field), "3-D count")
+    ! (0.15, 0.25, 0.35) is cell (1, 2, 3) from 0: element (2, 3, 4); (0.35, 0.05, 0.45) element (4, 1, 5)
+    if (field(2, 3, 4) /= 1 .or. field(4, 1, 5) /= 2.5_c_double .or. sum(field) /= 3.5_c_double) &
+         call die("3-D: particles not in their cells' elements")
+    call expect_error(lpm_sim_add_particles(flat, px, py, pz, pvx, pvy, pvz), LPM_ERROR_INVALID_VALUE, &
+         "lpm_sim_add_particles: z and vz must be NULL on a 2-D lattice", "3-D add_particles on a 2-D lattice")
+
+    do k = 1, nz
+       do j = 1, ny
+          do i = 1, nx
+             u(i, j, k) = i
+             v(i, j, k) = 10 * j
+             w(i, j, k) = 100 * k + i
+          end do
+       end do
+    end do
+    call expect_error(lpm_sim_set_fluid_velocity(sim3, u, v), LPM_ERROR_NULL_ARGUMENT, &
+         "lpm_sim_set_fluid_velocity: uz is NULL", "3-D fluid velocity without uz")
+    call expect_error(lpm_sim_set_fluid_velocity(flat, u(:, :, 1), v(:, :, 1), w(:, :, 1)), LPM_ERROR_INVALID_VALUE, &
+         "lpm_sim_set_fluid_velocity: uz must be NULL on a 2-D lattice", "uz on a 2-D lattice")
+    if (lpm_sim_set_fluid_velocity(sim3, u, v, w(:, :, 1:2)) /= LPM_ERROR_SIZE_MISMATCH) call die("3-D: a short uz")
+    call check(lpm_sim_set_fluid_velocity(sim3, u, v, w), "3-D fluid velocity")
+    call check(lpm_sim_get_field(sim3, "fluid_velocity_z", field), "fluid_velocity_z")
+    if (any(field /= w)) call die("3-D: fluid_velocity_z differs from uz(nx, ny, nz)")
+    call check(lpm_sim_get_field(sim3, "fluid_velocity_y", cells), "rank-1 fluid_velocity_y")
+    if (any(cells /= reshape(v, [nx * ny * nz]))) call die("3-D: rank-1 field differs")
+    call check(lpm_sim_set_fluid_velocity(sim3, real(u, c_float), real(v, c_float), real(w, c_float)), &
+         "3-D default-real fluid velocity")
+    call check(lpm_sim_get_field(sim3, "fluid_velocity_x", field_f), "3-D field into default reals")
+    if (any(field_f /= real(u, c_float))) call die("3-D: default-real fluid_velocity_x")
+    w(3, 2, 4) = ieee_value(w(3, 2, 4), ieee_quiet_nan)
+    call expect_error(lpm_sim_set_fluid_velocity(sim3, u, v, w), LPM_ERROR_INVALID_VALUE, &
+         "lpm_sim_set_fluid_velocity: fluid velocity uz(3,2,4) = nan is not finite", "uz(3,2,4) = nan")
+    w(3, 2, 4) = 0
+
+    ! the solid mask as a rank-3 array; a refused value named by three subscripts
+    field = 0
+    field(1, 1, 1) = 1
+    call check(lpm_sim_set_field(sim3, "solid", field), "3-D solid")
+    field(1, 1, 1) = 0
+    call check(lpm_sim_get_field(sim3, "solid", field), "3-D solid read back")
+    if (field(1, 1, 1) /= 1 .or. sum(field) /= 1) call die("3-D: solid cell not where it was set")
+    field(4, 3, 2) = 2
+    call expect_error(lpm_sim_set_field(sim3, "solid", field), LPM_ERROR_INVALID_VALUE, &
+         "lpm_sim_set_field: field 'solid' takes 0 or 1, got 2 at values(4,3,2)", "solid(4,3,2) = 2")
+    call check(lpm_sim_set_field(sim3, "fluid_velocity_z", real(field * 0, c_float)), "3-D default-real set_field")
+
+    call check(lpm_sim_step(sim3, 5), "3-D step")
+    call check(lpm_sim_get_real(sim3, "momentum_z", value), "momentum_z")
+    if (.not. (value < 0)) call die("3-D: gravity (0, 0, -9.81) must pull the particles down")
+    call lpm_sim_destroy(sim3)
+    call lpm_sim_destroy(flat)
+  end subroutine three_d_scene
 
   subroutine check(status, what)
     integer, intent(in) :: status

@@ -4,7 +4,13 @@
 !> (trailing blanks trimmed); every function returns the C status as a default integer (LPM_OK = 0,
 !> lpm_last_error() tells why a call failed). Field access COPIES into a caller array: fields are
 !> computed from the library's internal state and a caller array can be any contiguous
-!> real(c_double) array of nx*ny elements, e.g. count(nx, ny) (element (i, j) is cell i-1, j-1).
+!> real(c_double) array of nx*ny elements, e.g. count(nx, ny) (element (i, j) is cell i-1, j-1),
+!> or in 3-D of nx*ny*nz elements, e.g. count(nx, ny, nz) (element (i, j, k) is cell i-1, j-1, k-1).
+!>
+!> 3-D lattices: lpm_sim_add_particles(sim, x, y, z, vx, vy, vz) and lpm_sim_add_parcels(sim, x, y,
+!> z, vx, vy, vz, weight) take the z components in C's order; lpm_sim_set_fluid_velocity(sim, ux,
+!> uy, uz) takes uz (optional: the library requires it in 3-D and refuses it in 2-D, with its own
+!> message); fields and the solid mask pass as rank-1, rank-2 or rank-3 arrays.
 !>
 !> Kinds: lpm_scene_set takes default (c_float) reals as the decimal number they spell (0.1 means
 !> 0.1, not the float's 0.100000001490116) and 32- or 64-bit integers; the host-field and field
@@ -51,16 +57,25 @@ module lpm
      module procedure scene_set_text, scene_set_real, scene_set_float, scene_set_integer, scene_set_int64
   end interface lpm_scene_set
 
-  !> Host fields and readable fields, for rank-1 and rank-2 arrays of real(c_double) or
+  !> Particles on a 2-D lattice (x, y, vx, vy) or a 3-D one (x, y, z, vx, vy, vz: C's order).
+  interface lpm_sim_add_particles
+     module procedure add_particles_2d, add_particles_3d
+  end interface lpm_sim_add_particles
+  interface lpm_sim_add_parcels
+     module procedure add_parcels_2d, add_parcels_3d
+  end interface lpm_sim_add_parcels
+
+  !> Host fields and readable fields, for rank-1, rank-2 and rank-3 arrays of real(c_double) or
   !> real(c_float) (default real).
   interface lpm_sim_set_fluid_velocity
-     module procedure set_fluid_velocity_1, set_fluid_velocity_2, set_fluid_velocity_1f, set_fluid_velocity_2f
+     module procedure set_fluid_velocity_1, set_fluid_velocity_2, set_fluid_velocity_3, &
+                      set_fluid_velocity_1f, set_fluid_velocity_2f, set_fluid_velocity_3f
   end interface lpm_sim_set_fluid_velocity
   interface lpm_sim_set_field
-     module procedure set_field_1, set_field_2, set_field_1f, set_field_2f
+     module procedure set_field_1, set_field_2, set_field_3, set_field_1f, set_field_2f, set_field_3f
   end interface lpm_sim_set_field
   interface lpm_sim_get_field
-     module procedure get_field_1, get_field_2, get_field_1f, get_field_2f
+     module procedure get_field_1, get_field_2, get_field_3, get_field_1f, get_field_2f, get_field_3f
   end interface lpm_sim_get_field
 
   ! The last C message a wrapper rewrote in Fortran subscripts, and the rewrite: lpm_last_error()
@@ -434,105 +449,194 @@ contains
   end subroutine lpm_sim_destroy
 
   !> Bins particles (x(p), y(p)) with velocities (vx(p), vy(p)) into lumps (2-D lattice).
-  integer function lpm_sim_add_particles(sim, x, y, vx, vy) result(status)
+  integer function add_particles_2d(sim, x, y, vx, vy) result(status)
     type(lpm_sim_t), intent(in) :: sim
     real(c_double), intent(in), contiguous :: x(:), y(:), vx(:), vy(:)
-    if (size(y) /= size(x) .or. size(vx) /= size(x) .or. size(vy) /= size(x)) then
-       status = LPM_ERROR_SIZE_MISMATCH
-       return
-    end if
+    status = LPM_ERROR_SIZE_MISMATCH
+    if (any([size(y), size(vx), size(vy)] /= size(x))) return
     status = c_sim_add_particles(sim%handle, int(size(x), c_size_t), x, y, c_null_ptr, vx, vy, c_null_ptr)
-  end function lpm_sim_add_particles
+  end function add_particles_2d
+
+  !> The same at (x(p), y(p), z(p)) with velocities (vx(p), vy(p), vz(p)) (3-D lattice).
+  integer function add_particles_3d(sim, x, y, z, vx, vy, vz) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    real(c_double), intent(in), contiguous :: x(:), y(:), vx(:), vy(:)
+    real(c_double), intent(in), contiguous, target :: z(:), vz(:)
+    status = LPM_ERROR_SIZE_MISMATCH
+    if (any([size(y), size(z), size(vx), size(vy), size(vz)] /= size(x))) return
+    status = c_sim_add_particles(sim%handle, int(size(x), c_size_t), x, y, c_loc(z), vx, vy, c_loc(vz))
+  end function add_particles_3d
 
   !> The same with statistical weights: parcel p stands for weight(p) > 0 real particles.
-  integer function lpm_sim_add_parcels(sim, x, y, vx, vy, weight) result(status)
+  integer function add_parcels_2d(sim, x, y, vx, vy, weight) result(status)
     type(lpm_sim_t), intent(in) :: sim
     real(c_double), intent(in), contiguous :: x(:), y(:), vx(:), vy(:), weight(:)
-    if (size(y) /= size(x) .or. size(vx) /= size(x) .or. size(vy) /= size(x) .or. size(weight) /= size(x)) then
-       status = LPM_ERROR_SIZE_MISMATCH
-       return
-    end if
+    status = LPM_ERROR_SIZE_MISMATCH
+    if (any([size(y), size(vx), size(vy), size(weight)] /= size(x))) return
     status = c_sim_add_parcels(sim%handle, int(size(x), c_size_t), x, y, c_null_ptr, vx, vy, c_null_ptr, weight)
-  end function lpm_sim_add_parcels
+  end function add_parcels_2d
 
-  integer function set_fluid_velocity_1(sim, ux, uy) result(status)
+  integer function add_parcels_3d(sim, x, y, z, vx, vy, vz, weight) result(status)
     type(lpm_sim_t), intent(in) :: sim
-    real(c_double), intent(in), contiguous :: ux(:), uy(:)
-    if (size(uy) /= size(ux)) then
-       status = LPM_ERROR_SIZE_MISMATCH
-       return
-    end if
-    status = c_sim_set_fluid_velocity(sim%handle, int(size(ux), c_size_t), ux, uy, c_null_ptr)
-    if (status /= LPM_OK) call rewrite_fluid_velocity(shape(ux))
-  end function set_fluid_velocity_1
+    real(c_double), intent(in), contiguous :: x(:), y(:), vx(:), vy(:), weight(:)
+    real(c_double), intent(in), contiguous, target :: z(:), vz(:)
+    status = LPM_ERROR_SIZE_MISMATCH
+    if (any([size(y), size(z), size(vx), size(vy), size(vz), size(weight)] /= size(x))) return
+    status = c_sim_add_parcels(sim%handle, int(size(x), c_size_t), x, y, c_loc(z), vx, vy, c_loc(vz), weight)
+  end function add_parcels_3d
 
-  integer function set_fluid_velocity_2(sim, ux, uy) result(status)
+  !> The C call behind every rank and kind: n values per component, uz absent in 2-D; dims is the
+  !> caller's shape, for a refused element's Fortran subscripts.
+  integer function pass_fluid_velocity(sim, n, ux, uy, uz, dims) result(status)
     type(lpm_sim_t), intent(in) :: sim
-    real(c_double), intent(in), contiguous :: ux(:, :), uy(:, :)
-    if (size(uy) /= size(ux)) then
-       status = LPM_ERROR_SIZE_MISMATCH
-       return
-    end if
-    status = c_sim_set_fluid_velocity(sim%handle, int(size(ux), c_size_t), ux, uy, c_null_ptr)
-    if (status /= LPM_OK) call rewrite_fluid_velocity(shape(ux))
-  end function set_fluid_velocity_2
+    integer, intent(in) :: n, dims(:)
+    real(c_double), intent(in) :: ux(n), uy(n)
+    real(c_double), intent(in), target, optional :: uz(n)
+    type(c_ptr) :: uz_address
+    uz_address = c_null_ptr
+    if (present(uz)) uz_address = c_loc(uz)
+    status = c_sim_set_fluid_velocity(sim%handle, int(n, c_size_t), ux, uy, uz_address)
+    if (status /= LPM_OK) call rewrite_fluid_velocity(dims)
+  end function pass_fluid_velocity
 
   !> C says "fluid velocity ux[18] = ..."; Fortran "fluid velocity ux(3,3) = ...".
   subroutine rewrite_fluid_velocity(dims)
     integer, intent(in) :: dims(:)
     call rewrite_index("fluid velocity ux[", "]", "fluid velocity ux", dims)
     call rewrite_index("fluid velocity uy[", "]", "fluid velocity uy", dims)
+    call rewrite_index("fluid velocity uz[", "]", "fluid velocity uz", dims)
   end subroutine rewrite_fluid_velocity
 
-  integer function set_fluid_velocity_1f(sim, ux, uy) result(status)
+  !> uz is for 3-D lattices (the library requires it there and refuses it in 2-D).
+  integer function set_fluid_velocity_1(sim, ux, uy, uz) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    real(c_double), intent(in), contiguous :: ux(:), uy(:)
+    real(c_double), intent(in), contiguous, optional :: uz(:)
+    status = LPM_ERROR_SIZE_MISMATCH
+    if (size(uy) /= size(ux)) return
+    if (present(uz)) then
+       if (size(uz) /= size(ux)) return
+    end if
+    status = pass_fluid_velocity(sim, size(ux), ux, uy, uz, shape(ux))
+  end function set_fluid_velocity_1
+
+  integer function set_fluid_velocity_2(sim, ux, uy, uz) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    real(c_double), intent(in), contiguous :: ux(:, :), uy(:, :)
+    real(c_double), intent(in), contiguous, optional :: uz(:, :)
+    status = LPM_ERROR_SIZE_MISMATCH
+    if (size(uy) /= size(ux)) return
+    if (present(uz)) then
+       if (size(uz) /= size(ux)) return
+    end if
+    status = pass_fluid_velocity(sim, size(ux), ux, uy, uz, shape(ux))
+  end function set_fluid_velocity_2
+
+  integer function set_fluid_velocity_3(sim, ux, uy, uz) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    real(c_double), intent(in), contiguous :: ux(:, :, :), uy(:, :, :)
+    real(c_double), intent(in), contiguous, optional :: uz(:, :, :)
+    status = LPM_ERROR_SIZE_MISMATCH
+    if (size(uy) /= size(ux)) return
+    if (present(uz)) then
+       if (size(uz) /= size(ux)) return
+    end if
+    status = pass_fluid_velocity(sim, size(ux), ux, uy, uz, shape(ux))
+  end function set_fluid_velocity_3
+
+  integer function set_fluid_velocity_1f(sim, ux, uy, uz) result(status)
     type(lpm_sim_t), intent(in) :: sim
     real(c_float), intent(in), contiguous :: ux(:), uy(:)
-    if (size(uy) /= size(ux)) then
-       status = LPM_ERROR_SIZE_MISMATCH
-       return
+    real(c_float), intent(in), contiguous, optional :: uz(:)
+    status = LPM_ERROR_SIZE_MISMATCH
+    if (size(uy) /= size(ux)) return
+    if (.not. present(uz)) then
+       status = pass_fluid_velocity(sim, size(ux), real(ux, c_double), real(uy, c_double), dims=shape(ux))
+    else if (size(uz) == size(ux)) then
+       status = pass_fluid_velocity(sim, size(ux), real(ux, c_double), real(uy, c_double), real(uz, c_double), &
+                                    shape(ux))
     end if
-    status = set_fluid_velocity_1(sim, real(ux, c_double), real(uy, c_double))
   end function set_fluid_velocity_1f
 
-  integer function set_fluid_velocity_2f(sim, ux, uy) result(status)
+  integer function set_fluid_velocity_2f(sim, ux, uy, uz) result(status)
     type(lpm_sim_t), intent(in) :: sim
     real(c_float), intent(in), contiguous :: ux(:, :), uy(:, :)
-    if (size(uy) /= size(ux)) then
-       status = LPM_ERROR_SIZE_MISMATCH
-       return
+    real(c_float), intent(in), contiguous, optional :: uz(:, :)
+    status = LPM_ERROR_SIZE_MISMATCH
+    if (size(uy) /= size(ux)) return
+    if (.not. present(uz)) then
+       status = pass_fluid_velocity(sim, size(ux), real(ux, c_double), real(uy, c_double), dims=shape(ux))
+    else if (size(uz) == size(ux)) then
+       status = pass_fluid_velocity(sim, size(ux), real(ux, c_double), real(uy, c_double), real(uz, c_double), &
+                                    shape(ux))
     end if
-    status = set_fluid_velocity_2(sim, real(ux, c_double), real(uy, c_double))
   end function set_fluid_velocity_2f
+
+  integer function set_fluid_velocity_3f(sim, ux, uy, uz) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    real(c_float), intent(in), contiguous :: ux(:, :, :), uy(:, :, :)
+    real(c_float), intent(in), contiguous, optional :: uz(:, :, :)
+    status = LPM_ERROR_SIZE_MISMATCH
+    if (size(uy) /= size(ux)) return
+    if (.not. present(uz)) then
+       status = pass_fluid_velocity(sim, size(ux), real(ux, c_double), real(uy, c_double), dims=shape(ux))
+    else if (size(uz) == size(ux)) then
+       status = pass_fluid_velocity(sim, size(ux), real(ux, c_double), real(uy, c_double), real(uz, c_double), &
+                                    shape(ux))
+    end if
+  end function set_fluid_velocity_3f
+
+  !> The C call behind every rank and kind of lpm_sim_set_field (dims: the caller's shape).
+  integer function pass_field(sim, field, n, values, dims) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    character(len=*), intent(in) :: field
+    integer, intent(in) :: n, dims(:)
+    real(c_double), intent(in) :: values(n)
+    status = c_sim_set_field(sim%handle, c_string(field), int(n, c_size_t), values)
+    if (status /= LPM_OK) call rewrite_index(" at cell ", "", " at values", dims)
+  end function pass_field
 
   integer function set_field_1(sim, field, values) result(status)
     type(lpm_sim_t), intent(in) :: sim
     character(len=*), intent(in) :: field
     real(c_double), intent(in), contiguous :: values(:)
-    status = c_sim_set_field(sim%handle, c_string(field), int(size(values), c_size_t), values)
-    if (status /= LPM_OK) call rewrite_index(" at cell ", "", " at values", shape(values))
+    status = pass_field(sim, field, size(values), values, shape(values))
   end function set_field_1
 
   integer function set_field_2(sim, field, values) result(status)
     type(lpm_sim_t), intent(in) :: sim
     character(len=*), intent(in) :: field
     real(c_double), intent(in), contiguous :: values(:, :)
-    status = c_sim_set_field(sim%handle, c_string(field), int(size(values), c_size_t), values)
-    if (status /= LPM_OK) call rewrite_index(" at cell ", "", " at values", shape(values))
+    status = pass_field(sim, field, size(values), values, shape(values))
   end function set_field_2
+
+  integer function set_field_3(sim, field, values) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    character(len=*), intent(in) :: field
+    real(c_double), intent(in), contiguous :: values(:, :, :)
+    status = pass_field(sim, field, size(values), values, shape(values))
+  end function set_field_3
 
   integer function set_field_1f(sim, field, values) result(status)
     type(lpm_sim_t), intent(in) :: sim
     character(len=*), intent(in) :: field
     real(c_float), intent(in), contiguous :: values(:)
-    status = set_field_1(sim, field, real(values, c_double))
+    status = pass_field(sim, field, size(values), real(values, c_double), shape(values))
   end function set_field_1f
 
   integer function set_field_2f(sim, field, values) result(status)
     type(lpm_sim_t), intent(in) :: sim
     character(len=*), intent(in) :: field
     real(c_float), intent(in), contiguous :: values(:, :)
-    status = set_field_2(sim, field, real(values, c_double))
+    status = pass_field(sim, field, size(values), real(values, c_double), shape(values))
   end function set_field_2f
+
+  integer function set_field_3f(sim, field, values) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    character(len=*), intent(in) :: field
+    real(c_float), intent(in), contiguous :: values(:, :, :)
+    status = pass_field(sim, field, size(values), real(values, c_double), shape(values))
+  end function set_field_3f
 
   integer function lpm_sim_step(sim, nsteps) result(status)
     type(lpm_sim_t), intent(in) :: sim
@@ -540,20 +644,36 @@ contains
     status = c_sim_step(sim%handle, int(nsteps, c_int))
   end function lpm_sim_step
 
-  !> Copies a field into values (nx*ny elements); values is unchanged when the call fails.
+  !> Copies a field into values (nx*ny elements, nx*ny*nz in 3-D); values is unchanged when the
+  !> call fails.
+  integer function get_field_into(sim, field, n, values) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    character(len=*), intent(in) :: field
+    integer, intent(in) :: n
+    real(c_double), intent(inout) :: values(n)
+    status = c_sim_get_field(sim%handle, c_string(field), int(n, c_size_t), values)
+  end function get_field_into
+
   integer function get_field_1(sim, field, values) result(status)
     type(lpm_sim_t), intent(in) :: sim
     character(len=*), intent(in) :: field
     real(c_double), intent(inout), contiguous :: values(:)
-    status = c_sim_get_field(sim%handle, c_string(field), int(size(values), c_size_t), values)
+    status = get_field_into(sim, field, size(values), values)
   end function get_field_1
 
   integer function get_field_2(sim, field, values) result(status)
     type(lpm_sim_t), intent(in) :: sim
     character(len=*), intent(in) :: field
     real(c_double), intent(inout), contiguous :: values(:, :)
-    status = c_sim_get_field(sim%handle, c_string(field), int(size(values), c_size_t), values)
+    status = get_field_into(sim, field, size(values), values)
   end function get_field_2
+
+  integer function get_field_3(sim, field, values) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    character(len=*), intent(in) :: field
+    real(c_double), intent(inout), contiguous :: values(:, :, :)
+    status = get_field_into(sim, field, size(values), values)
+  end function get_field_3
 
   !> Into default-real arrays: each value rounded to real(c_float); unchanged when the call fails.
   integer function get_field_1f(sim, field, values) result(status)
@@ -562,7 +682,7 @@ contains
     real(c_float), intent(inout), contiguous :: values(:)
     real(c_double), allocatable :: double(:)
     allocate(double(size(values)))
-    status = get_field_1(sim, field, double)
+    status = get_field_into(sim, field, size(values), double)
     if (status == LPM_OK) values = real(double, c_float)
   end function get_field_1f
 
@@ -570,11 +690,21 @@ contains
     type(lpm_sim_t), intent(in) :: sim
     character(len=*), intent(in) :: field
     real(c_float), intent(inout), contiguous :: values(:, :)
-    real(c_double), allocatable :: double(:, :)
-    allocate(double(size(values, 1), size(values, 2)))
-    status = get_field_2(sim, field, double)
-    if (status == LPM_OK) values = real(double, c_float)
+    real(c_double), allocatable :: double(:)
+    allocate(double(size(values)))
+    status = get_field_into(sim, field, size(values), double)
+    if (status == LPM_OK) values = reshape(real(double, c_float), shape(values))
   end function get_field_2f
+
+  integer function get_field_3f(sim, field, values) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    character(len=*), intent(in) :: field
+    real(c_float), intent(inout), contiguous :: values(:, :, :)
+    real(c_double), allocatable :: double(:)
+    allocate(double(size(values)))
+    status = get_field_into(sim, field, size(values), double)
+    if (status == LPM_OK) values = reshape(real(double, c_float), shape(values))
+  end function get_field_3f
 
   integer function lpm_sim_get_real(sim, name, value) result(status)
     type(lpm_sim_t), intent(in) :: sim
