@@ -8,12 +8,16 @@
         sim.step(10)
         count = sim.field("count")        # numpy array of shape (ny, nx) when NumPy is present
 
+A scene with lattice.nz (and lattice.dz) is 3-D: add_particles(x, y, vx, vy, z=z, vz=vz) and
+set_fluid_velocity(ux, uy, uz) then need the z components (the library refuses them in 2-D), and
+fields are (nz, ny, nx) arrays.
+
 Every failing call raises lpm.LpmError carrying the status and lpm_last_error()'s message; the
 simulation or scene is unchanged after a failed call. With NumPy, float64 C-contiguous arrays
 are passed to the library without a copy, and fields are written straight into the returned
 array (or into `out=`). NumPy arrays of one value per cell are (ny, nx), x fastest (cell (i, j)
-is element [j, i]), or flat with nx*ny values; any other shape, an (nx, ny) one included, is
-refused rather than read the wrong way round.
+is element [j, i]), in 3-D (nz, ny, nx) (cell (i, j, k) is element [k, j, i]), or flat with ncells
+values; any other shape, an (nx, ny) one included, is refused rather than read the wrong way round.
 
 The shared library: the path in the LPM_LIBRARY environment variable when it is set (and nothing
 else then); else the liblpm.so.0 installed with this package (`cmake --install` records its
@@ -174,10 +178,15 @@ def version():
 class _Doubles:
     """A read-only view of a sequence as a C double array: zero-copy for float64 C-contiguous
     NumPy arrays (and array('d')), a copy otherwise. Keeps what it points to alive. With `cells`
-    (a Simulation), a NumPy array must be flat or of shape (ny, nx)."""
+    (a Simulation), a NumPy array must be flat or of the lattice's shape, (ny, nx) or (nz, ny, nx).
+    With `optional`, None stays None (NULL): the library says whether that argument may be absent."""
 
-    def __init__(self, values, name, cells=None):
+    def __init__(self, values, name, cells=None, optional=False):
         self.keep = None
+        if values is None and optional:
+            self.length = None
+            self.pointer = None
+            return
         if _np is not None and isinstance(values, _np.ndarray):
             if cells is not None:
                 cells._require_cell_shape(values, name)
@@ -302,44 +311,58 @@ class Simulation(_Handle):
             self._handle = handle
         self.nx = int(self.get("nx"))
         self.ny = int(self.get("ny"))
-        self.ncells = self.nx * self.ny
+        try:  # the scalar nz exists on a 3-D lattice only
+            self.nz = int(self.get("nz"))
+        except LpmError:
+            self.nz = None
+        self.dimension = 2 if self.nz is None else 3
+        self.shape = (self.ny, self.nx) if self.nz is None else (self.nz, self.ny, self.nx)
+        self.ncells = self.nx * self.ny * (self.nz or 1)
 
     def _require_cell_shape(self, values, name):
-        """A NumPy array of one value per cell is flat or (ny, nx): an (nx, ny) array would be read
-        the wrong way round."""
-        if values.ndim != 1 and values.shape != (self.ny, self.nx):
+        """A NumPy array of one value per cell is flat or (ny, nx), in 3-D (nz, ny, nx): an
+        (nx, ny) array would be read the wrong way round."""
+        if values.ndim != 1 and values.shape != self.shape:
+            axes = "(ny, nx)" if self.nz is None else "(nz, ny, nx)"
             raise LpmError(Status.ERROR_SIZE_MISMATCH,
-                           "%s: expected an array of shape (ny, nx) = (%d, %d) (x fastest, C order) or a flat one "
-                           "of %d values, got shape %s" % (name, self.ny, self.nx, self.ncells, values.shape))
+                           "%s: expected an array of shape %s = %s (x fastest, C order) or a flat one of %d values, "
+                           "got shape %s" % (name, axes, self.shape, self.ncells, values.shape))
 
     # --- input ---------------------------------------------------------------------------
-    def add_particles(self, x, y, vx, vy, weight=None):
+    def add_particles(self, x, y, vx, vy, weight=None, *, z=None, vz=None):
         """Bins particles at (x, y) with velocities (vx, vy) into lumps; with `weight`, parcel p
-        stands for weight[p] > 0 real particles (lpm_sim_add_parcels). Errors name add_particles."""
+        stands for weight[p] > 0 real particles (lpm_sim_add_parcels). On a 3-D lattice z and vz
+        are required (and refused on a 2-D one, by the library). Errors name add_particles."""
         self._require()
-        named = [(x, "x"), (y, "y"), (vx, "vx"), (vy, "vy")] + ([(weight, "weight")] if weight is not None else [])
-        arrays = [_Doubles(v, "add_particles: " + n) for v, n in named]
-        count = arrays[0].length
-        if any(a.length != count for a in arrays):
-            raise LpmError(Status.ERROR_SIZE_MISMATCH, "add_particles: x, y, vx, vy%s must have the same length, got %s"
-                           % (" and weight" if weight is not None else "", ", ".join(str(a.length) for a in arrays)))
-        x_, y_, vx_, vy_ = (a.pointer for a in arrays[:4])
+        named = [(x, "x"), (y, "y"), (z, "z"), (vx, "vx"), (vy, "vy"), (vz, "vz"), (weight, "weight")]
+        arrays = dict((n, _Doubles(v, "add_particles: " + n, optional=n in ("z", "vz", "weight"))) for v, n in named)
+        given = [n for _, n in named if arrays[n].length is not None]
+        count = arrays["x"].length
+        if any(arrays[n].length != count for n in given):
+            raise LpmError(Status.ERROR_SIZE_MISMATCH, "add_particles: %s must have the same length, got %s"
+                           % (", ".join(given), ", ".join(str(arrays[n].length) for n in given)))
+        x_, y_, z_, vx_, vy_, vz_ = (arrays[n].pointer for n in ("x", "y", "z", "vx", "vy", "vz"))
         if weight is None:
-            status = _sim_add_particles(self._handle, count, x_, y_, None, vx_, vy_, None)
+            status = _sim_add_particles(self._handle, count, x_, y_, z_, vx_, vy_, vz_)
         else:
-            status = _sim_add_parcels(self._handle, count, x_, y_, None, vx_, vy_, None, arrays[4].pointer)
+            status = _sim_add_parcels(self._handle, count, x_, y_, z_, vx_, vy_, vz_, arrays["weight"].pointer)
         _check(status, "add_particles")
 
-    def set_fluid_velocity(self, ux, uy):
-        """The fluid velocity per cell (nx*ny values each, element i + nx*j; (ny, nx) arrays)."""
+    def set_fluid_velocity(self, ux, uy, uz=None):
+        """The fluid velocity per cell (ncells values each, element i + nx*j (+ nx*ny*k); arrays of
+        the lattice's shape). uz is required on a 3-D lattice and refused on a 2-D one."""
         self._require()
-        u, w = _Doubles(ux, "set_fluid_velocity: ux", self), _Doubles(uy, "set_fluid_velocity: uy", self)
-        if u.length != w.length:
-            raise LpmError(Status.ERROR_SIZE_MISMATCH, "set_fluid_velocity: ux has %d values, uy %d" % (u.length, w.length))
-        _check(_sim_set_fluid_velocity(self._handle, u.length, u.pointer, w.pointer, None))
+        names = ("ux", "uy", "uz")
+        components = [_Doubles(v, "set_fluid_velocity: " + n, self, optional=n == "uz") for v, n in zip((ux, uy, uz), names)]
+        given = [(n, c) for n, c in zip(names, components) if c.length is not None]
+        if any(c.length != components[0].length for _, c in given):
+            raise LpmError(Status.ERROR_SIZE_MISMATCH, "set_fluid_velocity: %s have %s values"
+                           % (", ".join(n for n, _ in given), ", ".join(str(c.length) for _, c in given)))
+        _check(_sim_set_fluid_velocity(self._handle, components[0].length, *(c.pointer for c in components)))
 
     def set_field(self, name, values):
-        """A host-given field: 'solid', 'fluid_velocity_x', 'fluid_velocity_y'."""
+        """A host-given field: 'solid', 'fluid_velocity_x', 'fluid_velocity_y' ('fluid_velocity_z'
+        in 3-D)."""
         self._require()
         v = _Doubles(values, "set_field: %s" % name, self)
         _check(_sim_set_field(self._handle, _text(name), v.length, v.pointer))
@@ -352,12 +375,12 @@ class Simulation(_Handle):
 
     # --- output --------------------------------------------------------------------------
     def field(self, name, out=None):
-        """A field: with NumPy an (ny, nx) float64 array written by the library in place (or
-        into `out`, a float64 C-contiguous array of shape (ny, nx) or nx*ny flat); else an
-        array('d')."""
+        """A field: with NumPy an (ny, nx) float64 array ((nz, ny, nx) in 3-D) written by the
+        library in place (or into `out`, a float64 C-contiguous array of that shape or ncells
+        flat); else an array('d')."""
         self._require()
         if out is None:
-            out = _np.empty((self.ny, self.nx)) if _np is not None else array.array("d", bytes(8 * self.ncells))
+            out = _np.empty(self.shape) if _np is not None else array.array("d", bytes(8 * self.ncells))
         if _np is not None and isinstance(out, _np.ndarray):
             if out.dtype != _np.float64 or not out.flags["C_CONTIGUOUS"] or not out.flags["WRITEABLE"]:
                 raise TypeError("out must be a writeable, C-contiguous float64 array")

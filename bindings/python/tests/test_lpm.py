@@ -236,6 +236,119 @@ class SimulationTest(unittest.TestCase):
             self.assertIn("unstable", caught.exception.message)
 
 
+BASE_3D = dict(BASE, **{"lattice.nz": 5, "lattice.dz": 0.1})  # 12 x 8 x 5 cells: arrays are (5, 8, 12)
+
+
+def cloud_3d(count=200):
+    x, y, vx, vy = cloud(count)
+    z = [0.05 + 0.4 * ((p * 0.4142135623730950) % 1.0) for p in range(count)]
+    vz = [0.2 * (((p * 0.2360679774997897) % 1.0) - 0.5) for p in range(count)]
+    return x, y, z, vx, vy, vz
+
+
+class ThreeDTest(unittest.TestCase):
+    def make(self, base=BASE_3D, **more):
+        with lpm.Scene(dict(base, **more)) as scene:
+            return lpm.Simulation(scene)
+
+    def test_lattice_shape(self):
+        with self.make() as sim:
+            self.assertEqual((sim.nx, sim.ny, sim.nz, sim.ncells, sim.dimension), (12, 8, 5, 480, 3))
+            self.assertEqual(sim.shape, (5, 8, 12))
+        with self.make(BASE) as flat:
+            self.assertEqual((flat.nz, flat.dimension, flat.shape, flat.ncells), (None, 2, (8, 12), 96))
+
+    def test_particle_lands_in_its_cell(self):
+        with self.make() as sim:
+            sim.add_particles([0.15], [0.25], [0.0], [0.0], z=[0.35], vz=[0.0])  # cell (1, 2, 3)
+            count = sim.field("count")
+            flat = count.ravel() if np is not None else count
+            self.assertEqual(flat[1 + 12 * (2 + 8 * 3)], 1.0)
+            self.assertEqual(sum(flat), 1.0)
+            if np is not None:
+                self.assertEqual(count.shape, (5, 8, 12))
+                self.assertEqual(count[3, 2, 1], 1.0)
+
+    def test_z_components_required_in_3d_refused_in_2d(self):
+        x, y, z, vx, vy, vz = cloud_3d(3)
+        with self.make() as sim:
+            for call, missing in ((lambda: sim.add_particles(x, y, vx, vy), "z"),
+                                  (lambda: sim.add_particles(x, y, vx, vy, z=z), "vz"),
+                                  (lambda: sim.add_particles(x, y, vx, vy, weight=[1.0] * 3, vz=vz), "z")):
+                with self.assertRaises(lpm.LpmError) as caught:
+                    call()
+                self.assertEqual(caught.exception.status, lpm.Status.ERROR_NULL_ARGUMENT)
+                self.assertTrue(caught.exception.message.startswith("add_particles: "), caught.exception.message)
+                self.assertIn(missing, caught.exception.message)
+            with self.assertRaises(lpm.LpmError) as caught:
+                sim.set_fluid_velocity([0.0] * 480, [0.0] * 480)
+            self.assertEqual(caught.exception.status, lpm.Status.ERROR_NULL_ARGUMENT)
+            self.assertIn("uz", caught.exception.message)
+            with self.assertRaises(lpm.LpmError) as caught:
+                sim.add_particles(x, y, vx, vy, z=z, vz=vz[:2])
+            self.assertEqual(caught.exception.status, lpm.Status.ERROR_SIZE_MISMATCH)
+            self.assertIn("x, y, z, vx, vy, vz", caught.exception.message)
+            self.assertEqual(sim.get("particles_added"), 0)
+        with self.make(BASE) as flat:
+            with self.assertRaises(lpm.LpmError) as caught:
+                flat.add_particles(x, y, vx, vy, z=z, vz=vz)
+            self.assertEqual(caught.exception.status, lpm.Status.ERROR_INVALID_VALUE)
+            self.assertIn("must be NULL on a 2-D lattice", caught.exception.message)
+            with self.assertRaises(lpm.LpmError) as caught:
+                flat.set_fluid_velocity([0.0] * 96, [0.0] * 96, [0.0] * 96)
+            self.assertEqual(caught.exception.status, lpm.Status.ERROR_INVALID_VALUE)
+            self.assertEqual(flat.get("particles_added"), 0)
+
+    def test_settling_weights_and_checkpoint(self):
+        with self.make(drag="stokes", gravity="on", **{"boundary.zlo": "wall"}) as sim:
+            x, y, z, vx, vy, vz = cloud_3d()
+            sim.add_particles(x, y, vx, vy, weight=[2.0] * len(x), z=z, vz=vz)
+            self.assertAlmostEqual(sim.get("particles"), 400, places=9)
+            sim.set_fluid_velocity([0.0] * 480, [0.0] * 480, [0.01] * 480)
+            sim.step(4)
+            self.assertLess(sim.get("momentum_z"), 0)  # gravity is (0, 0, -9.81) in 3-D
+            with lpm.Simulation.load(sim.save()) as copy:
+                self.assertEqual(copy.shape, (5, 8, 12))
+                sim.step(3)
+                copy.step(3)
+                for name in ("count", "velocity_z", "offset_z", "fluid_velocity_z"):
+                    self.assertEqual(bytes(copy.field(name)), bytes(sim.field(name)), name)
+
+    @unittest.skipIf(np is None, "NumPy is not installed")
+    def test_numpy_arrays_are_nz_ny_nx(self):
+        with self.make(drag="stokes") as sim:
+            k, j, i = np.meshgrid(np.arange(5), np.arange(8), np.arange(12), indexing="ij")
+            ux, uy, uz = 0.01 * i, 0.01 * j, 0.01 * k + 0.001 * i
+            self.assertIs(lpm._Doubles(uz, "uz", sim).keep, uz)  # float64, C order: not copied
+            sim.set_fluid_velocity(ux, uy, uz)
+            self.assertTrue(np.array_equal(sim.field("fluid_velocity_z"), uz))
+            self.assertEqual(sim.field("fluid_velocity_z")[4, 7, 11], 0.01 * 4 + 0.001 * 11)
+            out = np.zeros(sim.shape)
+            self.assertIs(sim.field("fluid_velocity_x", out=out), out)
+            self.assertTrue(np.array_equal(out, ux))
+            solid = np.zeros(sim.shape)
+            solid[4, 0, 3] = 1  # cell (3, 0, 4)
+            sim.set_field("solid", solid)
+            self.assertEqual(sim.field("solid").ravel()[3 + 12 * (0 + 8 * 4)], 1.0)
+            with self.assertRaises(lpm.LpmError) as caught:
+                sim.add_particles(np.array([0.35]), np.array([0.05]), np.zeros(1), np.zeros(1),
+                                  z=np.array([0.45]), vz=np.zeros(1))
+            self.assertEqual(caught.exception.status, lpm.Status.ERROR_OUTSIDE_LATTICE)
+            before = bytes(sim.field("fluid_velocity_x"))
+            for call in (lambda: sim.set_fluid_velocity(np.zeros((12, 8, 5)), uy, uz),
+                         lambda: sim.set_fluid_velocity(ux, uy, np.zeros((8, 12))),
+                         lambda: sim.set_field("fluid_velocity_z", np.zeros((1, 5, 8, 12))),
+                         lambda: sim.field("count", out=np.zeros((12, 8, 5)))):
+                with self.assertRaises(lpm.LpmError) as caught:
+                    call()
+                self.assertEqual(caught.exception.status, lpm.Status.ERROR_SIZE_MISMATCH)
+                self.assertIn("(nz, ny, nx) = (5, 8, 12)", caught.exception.message)
+            self.assertEqual(bytes(sim.field("fluid_velocity_x")), before)
+            flat = np.zeros(sim.ncells)
+            self.assertIs(sim.field("fluid_velocity_z", out=flat), flat)
+            self.assertTrue(np.array_equal(flat, uz.ravel()))
+
+
 class LoaderTest(unittest.TestCase):
     """How the package finds liblpm.so.0 (each case in a fresh interpreter, in a copy of the package
     with its own lpm/_install.py, as `cmake --install` writes it)."""
