@@ -174,16 +174,21 @@ contains
          "lpm_sim_add_particles: z is NULL", "2-D add_particles on a 3-D lattice")
     call expect_error(lpm_sim_add_parcels(sim3, px, py, pvx, pvy, [1.0_c_double, 1.0_c_double]), &
          LPM_ERROR_NULL_ARGUMENT, "lpm_sim_add_parcels: z is NULL", "2-D add_parcels on a 3-D lattice")
-    if (lpm_sim_add_particles(sim3, px, py, pz(1:1), pvx, pvy, pvz) /= LPM_ERROR_SIZE_MISMATCH) &
+    call expect_error(lpm_sim_add_particles(sim3, px, py, pvx, pvy, z=pz), LPM_ERROR_NULL_ARGUMENT, &
+         "lpm_sim_add_particles: vz is NULL", "3-D add_particles without vz")
+    if (lpm_sim_add_particles(sim3, px, py, pvx, pvy, z=pz(1:1), vz=pvz) /= LPM_ERROR_SIZE_MISMATCH) &
          call die("3-D: a short z must be refused")
-    call check(lpm_sim_add_particles(sim3, px(1:1), py(1:1), pz(1:1), pvx(1:1), pvy(1:1), pvz(1:1)), "3-D add_particles")
-    call check(lpm_sim_add_parcels(sim3, px(2:2), py(2:2), pz(2:2), pvx(2:2), pvy(2:2), pvz(2:2), [2.5_c_double]), &
-         "3-D add_parcels")
+    if (lpm_sim_add_parcels(sim3, px, py, pvx, pvy, [1.0_c_double, 1.0_c_double], z=pz, vz=pvz(2:2)) &
+         /= LPM_ERROR_SIZE_MISMATCH) call die("3-D: a short vz must be refused")
+    call check(lpm_sim_add_particles(sim3, px(1:1), py(1:1), pvx(1:1), pvy(1:1), z=pz(1:1), vz=pvz(1:1)), &
+         "3-D add_particles")
+    call check(lpm_sim_add_parcels(sim3, px(2:2), py(2:2), pvx(2:2), pvy(2:2), [2.5_c_double], z=pz(2:2), &
+         vz=pvz(2:2)), "3-D add_parcels")
     call check(lpm_sim_get_field(sim3, "count", field), "3-D count")
     ! (0.15, 0.25, 0.35) is cell (1, 2, 3) from 0: element (2, 3, 4); (0.35, 0.05, 0.45) element (4, 1, 5)
     if (field(2, 3, 4) /= 1 .or. field(4, 1, 5) /= 2.5_c_double .or. sum(field) /= 3.5_c_double) &
          call die("3-D: particles not in their cells' elements")
-    call expect_error(lpm_sim_add_particles(flat, px, py, pz, pvx, pvy, pvz), LPM_ERROR_INVALID_VALUE, &
+    call expect_error(lpm_sim_add_particles(flat, px, py, pvx, pvy, z=pz, vz=pvz), LPM_ERROR_INVALID_VALUE, &
          "lpm_sim_add_particles: z and vz must be NULL on a 2-D lattice", "3-D add_particles on a 2-D lattice")
 
     do k = 1, nz

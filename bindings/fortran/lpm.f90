@@ -7,10 +7,10 @@
 !> real(c_double) array of nx*ny elements, e.g. count(nx, ny) (element (i, j) is cell i-1, j-1),
 !> or in 3-D of nx*ny*nz elements, e.g. count(nx, ny, nz) (element (i, j, k) is cell i-1, j-1, k-1).
 !>
-!> 3-D lattices: lpm_sim_add_particles(sim, x, y, z, vx, vy, vz) and lpm_sim_add_parcels(sim, x, y,
-!> z, vx, vy, vz, weight) take the z components in C's order; lpm_sim_set_fluid_velocity(sim, ux,
-!> uy, uz) takes uz (optional: the library requires it in 3-D and refuses it in 2-D, with its own
-!> message); fields and the solid mask pass as rank-1, rank-2 or rank-3 arrays.
+!> 3-D lattices: the z components are optional arguments, lpm_sim_add_particles(sim, x, y, vx, vy,
+!> z=z, vz=vz), lpm_sim_add_parcels(sim, x, y, vx, vy, weight, z=z, vz=vz) and
+!> lpm_sim_set_fluid_velocity(sim, ux, uy, uz); the library requires them in 3-D and refuses them in
+!> 2-D, with its own message. Fields and the solid mask pass as rank-1, rank-2 or rank-3 arrays.
 !>
 !> Kinds: lpm_scene_set takes default (c_float) reals as the decimal number they spell (0.1 means
 !> 0.1, not the float's 0.100000001490116) and 32- or 64-bit integers; the host-field and field
@@ -56,14 +56,6 @@ module lpm
   interface lpm_scene_set
      module procedure scene_set_text, scene_set_real, scene_set_float, scene_set_integer, scene_set_int64
   end interface lpm_scene_set
-
-  !> Particles on a 2-D lattice (x, y, vx, vy) or a 3-D one (x, y, z, vx, vy, vz: C's order).
-  interface lpm_sim_add_particles
-     module procedure add_particles_2d, add_particles_3d
-  end interface lpm_sim_add_particles
-  interface lpm_sim_add_parcels
-     module procedure add_parcels_2d, add_parcels_3d
-  end interface lpm_sim_add_parcels
 
   !> Host fields and readable fields, for rank-1, rank-2 and rank-3 arrays of real(c_double) or
   !> real(c_float) (default real).
@@ -448,42 +440,45 @@ contains
     sim%handle = c_null_ptr
   end subroutine lpm_sim_destroy
 
-  !> Bins particles (x(p), y(p)) with velocities (vx(p), vy(p)) into lumps (2-D lattice).
-  integer function add_particles_2d(sim, x, y, vx, vy) result(status)
+  !> The address of an optional argument, C's NULL when it is absent.
+  function address_of(values) result(address)
+    real(c_double), intent(in), contiguous, target, optional :: values(:)
+    type(c_ptr) :: address
+    address = c_null_ptr
+    if (present(values)) address = c_loc(values)
+  end function address_of
+
+  !> Whether an optional argument is present with n values.
+  pure logical function absent_or_sized(values, n)
+    real(c_double), intent(in), optional :: values(:)
+    integer, intent(in) :: n
+    absent_or_sized = .true.
+    if (present(values)) absent_or_sized = size(values) == n
+  end function absent_or_sized
+
+  !> Bins particles (x(p), y(p)) with velocities (vx(p), vy(p)) into lumps; z and vz (keywords:
+  !> z=, vz=) are for a 3-D lattice, where the library requires them (and refuses them in 2-D).
+  integer function lpm_sim_add_particles(sim, x, y, vx, vy, z, vz) result(status)
     type(lpm_sim_t), intent(in) :: sim
     real(c_double), intent(in), contiguous :: x(:), y(:), vx(:), vy(:)
+    real(c_double), intent(in), contiguous, target, optional :: z(:), vz(:)
     status = LPM_ERROR_SIZE_MISMATCH
     if (any([size(y), size(vx), size(vy)] /= size(x))) return
-    status = c_sim_add_particles(sim%handle, int(size(x), c_size_t), x, y, c_null_ptr, vx, vy, c_null_ptr)
-  end function add_particles_2d
-
-  !> The same at (x(p), y(p), z(p)) with velocities (vx(p), vy(p), vz(p)) (3-D lattice).
-  integer function add_particles_3d(sim, x, y, z, vx, vy, vz) result(status)
-    type(lpm_sim_t), intent(in) :: sim
-    real(c_double), intent(in), contiguous :: x(:), y(:), vx(:), vy(:)
-    real(c_double), intent(in), contiguous, target :: z(:), vz(:)
-    status = LPM_ERROR_SIZE_MISMATCH
-    if (any([size(y), size(z), size(vx), size(vy), size(vz)] /= size(x))) return
-    status = c_sim_add_particles(sim%handle, int(size(x), c_size_t), x, y, c_loc(z), vx, vy, c_loc(vz))
-  end function add_particles_3d
+    if (.not. (absent_or_sized(z, size(x)) .and. absent_or_sized(vz, size(x)))) return
+    status = c_sim_add_particles(sim%handle, int(size(x), c_size_t), x, y, address_of(z), vx, vy, address_of(vz))
+  end function lpm_sim_add_particles
 
   !> The same with statistical weights: parcel p stands for weight(p) > 0 real particles.
-  integer function add_parcels_2d(sim, x, y, vx, vy, weight) result(status)
+  integer function lpm_sim_add_parcels(sim, x, y, vx, vy, weight, z, vz) result(status)
     type(lpm_sim_t), intent(in) :: sim
     real(c_double), intent(in), contiguous :: x(:), y(:), vx(:), vy(:), weight(:)
+    real(c_double), intent(in), contiguous, target, optional :: z(:), vz(:)
     status = LPM_ERROR_SIZE_MISMATCH
     if (any([size(y), size(vx), size(vy), size(weight)] /= size(x))) return
-    status = c_sim_add_parcels(sim%handle, int(size(x), c_size_t), x, y, c_null_ptr, vx, vy, c_null_ptr, weight)
-  end function add_parcels_2d
-
-  integer function add_parcels_3d(sim, x, y, z, vx, vy, vz, weight) result(status)
-    type(lpm_sim_t), intent(in) :: sim
-    real(c_double), intent(in), contiguous :: x(:), y(:), vx(:), vy(:), weight(:)
-    real(c_double), intent(in), contiguous, target :: z(:), vz(:)
-    status = LPM_ERROR_SIZE_MISMATCH
-    if (any([size(y), size(z), size(vx), size(vy), size(vz), size(weight)] /= size(x))) return
-    status = c_sim_add_parcels(sim%handle, int(size(x), c_size_t), x, y, c_loc(z), vx, vy, c_loc(vz), weight)
-  end function add_parcels_3d
+    if (.not. (absent_or_sized(z, size(x)) .and. absent_or_sized(vz, size(x)))) return
+    status = c_sim_add_parcels(sim%handle, int(size(x), c_size_t), x, y, address_of(z), vx, vy, address_of(vz), &
+                               weight)
+  end function lpm_sim_add_parcels
 
   !> The C call behind every rank and kind: n values per component, uz absent in 2-D; dims is the
   !> caller's shape, for a refused element's Fortran subscripts.
@@ -498,6 +493,19 @@ contains
     status = c_sim_set_fluid_velocity(sim%handle, int(n, c_size_t), ux, uy, uz_address)
     if (status /= LPM_OK) call rewrite_fluid_velocity(dims)
   end function pass_fluid_velocity
+
+  !> The same from default reals, converted to real(c_double).
+  integer function pass_fluid_velocity_f(sim, n, ux, uy, uz, dims) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    integer, intent(in) :: n, dims(:)
+    real(c_float), intent(in) :: ux(n), uy(n)
+    real(c_float), intent(in), optional :: uz(n)
+    if (present(uz)) then
+       status = pass_fluid_velocity(sim, n, real(ux, c_double), real(uy, c_double), real(uz, c_double), dims)
+    else
+       status = pass_fluid_velocity(sim, n, real(ux, c_double), real(uy, c_double), dims=dims)
+    end if
+  end function pass_fluid_velocity_f
 
   !> C says "fluid velocity ux[18] = ..."; Fortran "fluid velocity ux(3,3) = ...".
   subroutine rewrite_fluid_velocity(dims)
@@ -550,12 +558,10 @@ contains
     real(c_float), intent(in), contiguous, optional :: uz(:)
     status = LPM_ERROR_SIZE_MISMATCH
     if (size(uy) /= size(ux)) return
-    if (.not. present(uz)) then
-       status = pass_fluid_velocity(sim, size(ux), real(ux, c_double), real(uy, c_double), dims=shape(ux))
-    else if (size(uz) == size(ux)) then
-       status = pass_fluid_velocity(sim, size(ux), real(ux, c_double), real(uy, c_double), real(uz, c_double), &
-                                    shape(ux))
+    if (present(uz)) then
+       if (size(uz) /= size(ux)) return
     end if
+    status = pass_fluid_velocity_f(sim, size(ux), ux, uy, uz, shape(ux))
   end function set_fluid_velocity_1f
 
   integer function set_fluid_velocity_2f(sim, ux, uy, uz) result(status)
@@ -564,12 +570,10 @@ contains
     real(c_float), intent(in), contiguous, optional :: uz(:, :)
     status = LPM_ERROR_SIZE_MISMATCH
     if (size(uy) /= size(ux)) return
-    if (.not. present(uz)) then
-       status = pass_fluid_velocity(sim, size(ux), real(ux, c_double), real(uy, c_double), dims=shape(ux))
-    else if (size(uz) == size(ux)) then
-       status = pass_fluid_velocity(sim, size(ux), real(ux, c_double), real(uy, c_double), real(uz, c_double), &
-                                    shape(ux))
+    if (present(uz)) then
+       if (size(uz) /= size(ux)) return
     end if
+    status = pass_fluid_velocity_f(sim, size(ux), ux, uy, uz, shape(ux))
   end function set_fluid_velocity_2f
 
   integer function set_fluid_velocity_3f(sim, ux, uy, uz) result(status)
@@ -578,12 +582,10 @@ contains
     real(c_float), intent(in), contiguous, optional :: uz(:, :, :)
     status = LPM_ERROR_SIZE_MISMATCH
     if (size(uy) /= size(ux)) return
-    if (.not. present(uz)) then
-       status = pass_fluid_velocity(sim, size(ux), real(ux, c_double), real(uy, c_double), dims=shape(ux))
-    else if (size(uz) == size(ux)) then
-       status = pass_fluid_velocity(sim, size(ux), real(ux, c_double), real(uy, c_double), real(uz, c_double), &
-                                    shape(ux))
+    if (present(uz)) then
+       if (size(uz) /= size(ux)) return
     end if
+    status = pass_fluid_velocity_f(sim, size(ux), ux, uy, uz, shape(ux))
   end function set_fluid_velocity_3f
 
   !> The C call behind every rank and kind of lpm_sim_set_field (dims: the caller's shape).
