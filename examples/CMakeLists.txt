@@ -2,6 +2,10 @@
 add_library(program_options STATIC common/options.c)
 target_include_directories(program_options PUBLIC common)
 target_link_libraries(program_options PUBLIC lpm PRIVATE lpm_warnings)
+# VTK ImageData files of cell fields, for ParaView.
+add_library(vti_writer STATIC common/vti.c)
+target_include_directories(vti_writer PUBLIC common)
+target_link_libraries(vti_writer PRIVATE lpm_warnings)
 
 add_executable(settling_cloud settling_cloud.c)
 target_link_libraries(settling_cloud PRIVATE lpm program_options m lpm_warnings)
@@ -23,7 +27,7 @@ endif()
 add_executable(minimal minimal.c)
 target_link_libraries(minimal PRIVATE lpm program_options lpm_warnings)
 add_executable(coupling_vtk coupling_vtk.c)
-target_link_libraries(coupling_vtk PRIVATE lpm program_options m lpm_warnings)
+target_link_libraries(coupling_vtk PRIVATE lpm program_options vti_writer m lpm_warnings)
 
 # Dense beds with packing = on (docs/dense-beds.md): a settling column and a fluidised bed.
 add_executable(dense_beds dense_beds/dense_beds.c)

@@ -4,6 +4,7 @@
  *
  *   coupling_vtk [--steps N] [--every K] [--out DIR]      (default 400, 40, coupling-out) */
 #include "options.h"
+#include "vti.h"
 
 #include <lpm/lpm.h>
 
@@ -26,22 +27,6 @@
 
 enum { NX = 120, NY = 60 };
 static const double DX = 0.01, DT = 0.005;
-
-static void write_vti(const char *path, const char *const *names, double *const *fields, int count) {
-    FILE *f = fopen(path, "w");
-    if (!f) { perror(path); exit(1); }
-    fprintf(f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
-               "  <ImageData WholeExtent=\"0 %d 0 %d 0 0\" Origin=\"0 0 0\" Spacing=\"%g %g 1\">\n"
-               "    <Piece Extent=\"0 %d 0 %d 0 0\">\n      <CellData Scalars=\"%s\">\n",
-            NX, NY, DX, DX, NX, NY, names[0]);
-    for (int k = 0; k < count; ++k) {
-        fprintf(f, "        <DataArray type=\"Float64\" Name=\"%s\" format=\"ascii\">\n", names[k]);
-        for (int c = 0; c < NX * NY; ++c) fprintf(f, "%.9g%c", fields[k][c], (c + 1) % NX ? ' ' : '\n');
-        fprintf(f, "        </DataArray>\n");
-    }
-    fprintf(f, "      </CellData>\n    </Piece>\n  </ImageData>\n</VTKFile>\n");
-    if (fclose(f) != 0) { perror(path); exit(1); }
-}
 
 /* --- a PNG writer with stored (uncompressed) deflate blocks: no zlib needed ---------------- */
 static uint32_t crc_table[256];
@@ -168,7 +153,7 @@ int main(int argc, char **argv) {
     static double fields[6][NX * NY];
     const char *names[6] = {"count", "volume_fraction", "velocity_x", "velocity_y", "granular_temperature",
                             "fluid_force_y"};
-    double *pointers[6];
+    const double *pointers[6];
     for (int k = 0; k < 6; ++k) pointers[k] = fields[k];
     uint64_t seed = 3;
     for (int step = 0; step < steps; ++step) {
@@ -196,7 +181,11 @@ int main(int argc, char **argv) {
             for (int f = 0; f < 6; ++f) CHECK(lpm_sim_get_field(sim, names[f], NX * NY, fields[f]));
             char path[1024];
             snprintf(path, sizeof path, "%s/particles_%05d.vti", dir, step + 1);
-            write_vti(path, names, pointers, 6);
+            static const double spacing[3] = {DX, DX, 1}, origin[3] = {0, 0, 0};
+            if (write_vti(path, NX, NY, 0, spacing, origin, names, pointers, 6) != 0) {
+                perror(path);
+                return 1;
+            }
         }
     }
     char path[1024];
