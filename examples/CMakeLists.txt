@@ -20,8 +20,11 @@ target_link_libraries(hindered_settling PRIVATE hindered_experiment program_opti
 add_executable(rotating_flow rotating_flow.c)
 target_link_libraries(rotating_flow PRIVATE lpm program_options m lpm_warnings)
 if(LPM_HAVE_FORTRAN)
+  # what the Fortran hosts share: their command line, stopping on a failed call
+  add_library(example_host_f STATIC fortran/example_host.f90)
+  target_link_libraries(example_host_f PUBLIC lpm_fortran)
   add_executable(rotating_flow_f fortran/rotating_flow.f90)
-  target_link_libraries(rotating_flow_f PRIVATE lpm_fortran)
+  target_link_libraries(rotating_flow_f PRIVATE example_host_f)
 endif()
 
 add_executable(minimal minimal.c)

@@ -4,8 +4,8 @@
 ! scene as examples/rotating_flow.c. Usage: rotating_flow_f OUTPUT_FILE
 program rotating_flow
   use, intrinsic :: iso_c_binding, only: c_double
-  use, intrinsic :: iso_fortran_env, only: error_unit, output_unit
   use lpm
+  use example_host, only: read_output_file, check, frac
   implicit none
   integer, parameter :: nx = 40, ny = 30, particles = 3000, steps = 100
   real(c_double), parameter :: dx = 0.05_c_double, xc = 1.0_c_double, yc = 0.75_c_double
@@ -13,24 +13,15 @@ program rotating_flow
   type(lpm_sim_t) :: sim
   real(c_double) :: x(particles), y(particles), vx(particles), vy(particles)
   real(c_double) :: u(nx, ny), v(nx, ny), count(nx, ny), velocity(nx, ny), omega, total
-  character(len=1024) :: path, arg
-  integer :: p, i, j, step, unit, length
-  ! the format of the messages, NUL-terminated inside its buffer: under AddressSanitizer,
-  ! libgfortran's format parser reads a literal format one byte past its end
-  character(len=4) :: lines = '(a)' // achar(0)
+  character(len=1024) :: path
+  integer :: p, i, j, step, unit
 
-  path = ''
-  do i = 1, command_argument_count()
-     call get_command_argument(i, arg, length)
-     if (arg == '--help' .or. arg == '-h') then
-        call usage(output_unit)
-        stop
-     end if
-     if (arg(1:1) == '-' .and. length > 1) call usage_error('unknown option ' // trim(arg))
-     if (len_trim(path) > 0) call usage_error('unexpected argument ' // trim(arg))
-     path = arg
-  end do
-  if (len_trim(path) == 0) call usage_error('no OUTPUT_FILE')
+  call read_output_file('rotating_flow_f', [character(len=93) :: &
+       'usage: rotating_flow_f OUTPUT_FILE', &
+       '', &
+       '3000 particles with Stokes drag and collisions in a walled box, stepped 100 times through a', &
+       'rotating flow whose rate changes every step. Writes the count and velocity_x fields after the', &
+       'last step to OUTPUT_FILE as raw doubles (the same as rotating_flow and rotating_flow.py).'], path)
 
   call check(lpm_scene_create(scene), 'scene_create')
   call check(lpm_scene_set(scene, 'lattice.nx', nx), 'lattice.nx')
@@ -77,36 +68,5 @@ program rotating_flow
   call check(lpm_sim_get_real(sim, 'particles', total), 'get_real')
   print '(a, i0, a, f0.6, a)', 'rotating_flow (Fortran): ', steps, ' steps, ', total, ' particles in the box'
   call lpm_sim_destroy(sim)
-
-contains
-
-  subroutine usage(unit)
-    integer, intent(in) :: unit
-    write(unit, lines(1:3)) 'usage: rotating_flow_f OUTPUT_FILE', '', &
-         '3000 particles with Stokes drag and collisions in a walled box, stepped 100 times through a', &
-         'rotating flow whose rate changes every step. Writes the count and velocity_x fields after the', &
-         'last step to OUTPUT_FILE as raw doubles (the same as rotating_flow and rotating_flow.py).'
-  end subroutine usage
-
-  subroutine usage_error(what)  ! what is wrong and the usage on stderr, exit status 2
-    character(len=*), intent(in) :: what
-    write(error_unit, lines(1:3)) 'rotating_flow_f: ' // what
-    call usage(error_unit)
-    stop 2, quiet=.true.
-  end subroutine usage_error
-
-  pure real(c_double) function frac(a)
-    real(c_double), intent(in) :: a
-    frac = a - aint(a)  ! a >= 0 here, so this is a - floor(a)
-  end function frac
-
-  subroutine check(status, what)
-    integer, intent(in) :: status
-    character(len=*), intent(in) :: what
-    if (status /= LPM_OK) then
-       write(*, '(a)') 'rotating_flow: ' // what // ': ' // lpm_status_name(status) // ' (' // lpm_last_error() // ')'
-       error stop 1
-    end if
-  end subroutine check
 
 end program rotating_flow

@@ -5,9 +5,7 @@ rotating flow whose rate changes every step. Writes the count and velocity_x fie
 step to OUTPUT_FILE as raw doubles (the same as rotating_flow and rotating_flow_f).
 Usage: python3 rotating_flow.py OUTPUT_FILE   (LPM_LIBRARY=path/to/liblpm.so if not installed)
 """
-import argparse
 import math
-import sys
 
 NX, NY, PARTICLES, STEPS = 40, 30, 3000, 100
 DX, XC, YC = 0.05, 1.0, 0.75
@@ -43,13 +41,6 @@ def main(path):
 
 
 if __name__ == "__main__":
-    parser = argparse.ArgumentParser(description=__doc__.split("\nUsage:")[0],
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("output", metavar="OUTPUT_FILE", help="where the two fields go")
-    parser.add_argument("--list-parameters", action="store_true",
-                        help="list every scene parameter the library knows, then exit")
-    if "--list-parameters" in sys.argv[1:]:
-        import lpm
-        lpm.print_parameters()
-        sys.exit(0)
-    main(parser.parse_args().output)
+    import example_host  # beside this file
+
+    example_host.run(__doc__, main)
