@@ -35,3 +35,12 @@ target_link_libraries(coupling_vtk PRIVATE lpm program_options vti_writer m lpm_
 # Dense beds with packing = on (docs/dense-beds.md): a settling column and a fluidised bed.
 add_executable(dense_beds dense_beds/dense_beds.c)
 target_link_libraries(dense_beds PRIVATE lpm program_options m lpm_warnings)
+
+# A 3-D host: particles settling through an ABC flow (VTK files, a slice picture); its Fortran
+# and Python counterparts run the same scene.
+add_executable(settling_3d settling_3d.c)
+target_link_libraries(settling_3d PRIVATE lpm program_options vti_writer m lpm_warnings)
+if(LPM_HAVE_FORTRAN)
+  add_executable(settling_3d_f fortran/settling_3d.f90)
+  target_link_libraries(settling_3d_f PRIVATE example_host_f)
+endif()

@@ -150,17 +150,20 @@ if(TARGET lpm_fortran)
   endif()
 endif()
 
-# The same scene from C, Fortran and Python: identical fields.
+# The same scenes from C, Fortran and Python, a 2-D and a 3-D one: identical fields.
 if(LPM_BUILD_EXAMPLES AND Python3_Interpreter_FOUND AND NOT LPM_SANITIZE)
   if(LPM_HAVE_FORTRAN)
-    set(fortran_host $<TARGET_FILE:rotating_flow_f>)
+    set(fortran_hosts $<TARGET_FILE:rotating_flow_f> $<TARGET_FILE:settling_3d_f>)
   else()
-    set(fortran_host -)
+    set(fortran_hosts - -)
   endif()
+  list(GET fortran_hosts 0 rotating_fortran)
+  list(GET fortran_hosts 1 settling_fortran)
   add_test(NAME hosts_agree
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compare_hosts.sh $<TARGET_FILE:rotating_flow> ${fortran_host}
-            ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/rotating_flow.py $<TARGET_FILE:lpm>
-            ${PROJECT_SOURCE_DIR}/bindings/python)
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compare_hosts.sh ${Python3_EXECUTABLE} $<TARGET_FILE:lpm>
+            ${PROJECT_SOURCE_DIR}/bindings/python
+            $<TARGET_FILE:rotating_flow> ${rotating_fortran} ${PROJECT_SOURCE_DIR}/examples/python/rotating_flow.py
+            $<TARGET_FILE:settling_3d> ${settling_fortran} ${PROJECT_SOURCE_DIR}/examples/python/settling_3d.py)
   set_tests_properties(hosts_agree PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 endif()
 
@@ -170,6 +173,15 @@ if(LPM_BUILD_EXAMPLES)
   add_test(NAME example_settling_cloud COMMAND settling_cloud --steps 300)
   add_test(NAME example_coupling_vtk COMMAND coupling_vtk --steps 60 --every 20 --out ${CMAKE_CURRENT_BINARY_DIR}/coupling-out)
   add_test(NAME example_hindered_settling COMMAND hindered_settling --realisations 3 --no-plot --out ${CMAKE_CURRENT_BINARY_DIR}/hindered-out)
+  # the 3-D host into a scratch directory: its .vti files (16^3 cells), the slice's data and, where
+  # gnuplot is installed, its PNG
+  add_test(NAME example_settling_3d
+    COMMAND sh -c "out=$(mktemp -d) && trap 'rm -rf \"$out\"' EXIT && \"$0\" --steps 40 --every 20 --out \"$out\" &&
+                   for f in particles_00020.vti particles_00040.vti; do
+                     grep -q 'WholeExtent=\"0 16 0 16 0 16\"' \"$out/$f\" && grep -q 'Name=\"velocity_z\"' \"$out/$f\" || exit 1;
+                   done && test -s \"$out/volume_fraction_slice.dat\" &&
+                   { test -s \"$out/volume_fraction_slice.png\" || ! command -v gnuplot >/dev/null; }"
+            $<TARGET_FILE:settling_3d>)
 endif()
 
 # Every example and study program: --help (usage on stdout, exit 0), an unknown option (usage on
@@ -178,22 +190,23 @@ if(LPM_BUILD_EXAMPLES)
   set(programs $<TARGET_FILE:minimal> $<TARGET_FILE:settling_cloud> $<TARGET_FILE:coupling_vtk>
       $<TARGET_FILE:hindered_settling>
       $<TARGET_FILE:rotating_flow> $<TARGET_FILE:haff_cooling> $<TARGET_FILE:step_benchmark>
-      $<TARGET_FILE:accuracy_cost> $<TARGET_FILE:dense_beds> ${PROJECT_SOURCE_DIR}/bench/profile_step.sh)
+      $<TARGET_FILE:accuracy_cost> $<TARGET_FILE:dense_beds> $<TARGET_FILE:settling_3d>
+      ${PROJECT_SOURCE_DIR}/bench/profile_step.sh)
   if(LPM_HAVE_FORTRAN)
-    list(APPEND programs $<TARGET_FILE:rotating_flow_f>)
+    list(APPEND programs $<TARGET_FILE:rotating_flow_f> $<TARGET_FILE:settling_3d_f>)
   endif()
   if(Python3_Interpreter_FOUND AND NOT LPM_SANITIZE)  # an ASan library cannot load into a plain python3
     list(APPEND programs ${PROJECT_SOURCE_DIR}/examples/python/rotating_flow.py
-         ${PROJECT_SOURCE_DIR}/examples/python/reference_scene.py)
+         ${PROJECT_SOURCE_DIR}/examples/python/reference_scene.py ${PROJECT_SOURCE_DIR}/examples/python/settling_3d.py)
     set(python ${Python3_EXECUTABLE})
   else()
     set(python -)
   endif()
   add_test(NAME programs_behave COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs_behave.sh ${python} ${programs})
-  # ... and each lists every scene parameter (--list-parameters); not the Fortran one, nor the
+  # ... and each lists every scene parameter (--list-parameters); not the Fortran ones, nor the
   # profiling script, which have no access to the list
   set(listing ${programs})
-  list(FILTER listing EXCLUDE REGEX "rotating_flow_f|profile_step")
+  list(FILTER listing EXCLUDE REGEX "rotating_flow_f|settling_3d_f|profile_step")
   add_test(NAME programs_list_parameters
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/list_parameters_option.sh $<TARGET_FILE:list_parameters> ${python} ${listing})
   set_tests_properties(programs_behave programs_list_parameters PROPERTIES ENVIRONMENT
