@@ -1047,7 +1047,8 @@ int main(int argc, char **argv) {
         }
 
     /* 2. the fluidised bed */
-    const int bed_ny = quick ? 48 : 128, bed_rows = quick ? 8 : 16;
+    /* 3-D beds expand further (eps = 1 - phi): 12 packed rows keep the one at 0.7 v_t in the box */
+    const int bed_ny = quick ? 48 : 128, bed_rows = quick ? 8 : dim == 3 ? 12 : 16;
     static const double full_bed_dts[] = {1, 0.1, 10}, quick_bed_dts[] = {1};
     const double *bed_dts = quick ? quick_bed_dts : full_bed_dts;
     const int nbed_dt = quick ? 1 : 3;
