@@ -1,9 +1,10 @@
-// Collisions [3.1-3.19], [MODEL §4]: radial distribution functions, Walton's impulse, the paper's
-// split of a lump into colliding quasi-particles (§4.1) and the kinetic moment form (§4.2).
-// Binary collisions of spheres, angular velocity neglected.
+// Collisions [3.1-3.19], [MODEL §4]: the paper's split of a lump into colliding quasi-particles
+// (§4.1) and the kinetic moment form (§4.2). The law of one impact (radial functions, Walton's
+// impulse, its mean loss) is in model/collision_law.hpp.
 #pragma once
 
 #include "scene/config.hpp"
+#include "model/collision_law.hpp"
 #include "model/dispersion.hpp"
 #include "base/vec.hpp"
 
@@ -11,79 +12,6 @@
 #include <cmath>
 
 namespace lpm {
-
-// Radial distribution function at contact, evaluated at a clamped phi so that it is finite and
-// positive for any phi, overpacked cells included [3.5-3.7].
-inline double radial_distribution(Radial radial, double phi, double max_packing) {
-    phi = std::max(phi, 0.0);
-    switch (radial) {
-        case Radial::A:
-        case Radial::B: {
-            const double p = std::min(phi, (1.0 - 1e-6) * max_packing);
-            const double g = 1.0 / (1.0 - std::cbrt(p / max_packing));  // [3.5]
-            return radial == Radial::A ? g : 0.6 * g;                   // [3.6]
-        }
-        case Radial::C: {  // [3.7] as printed: 1 + 4 phi g0,Ma-Ahmadi (a compressibility factor)
-            const double p = std::min(phi, (1.0 - 1e-6) * max_packing);
-            const double r = p / max_packing;
-            return 1.0 + 4.0 * p * (1.0 + 2.5 * p + 4.5904 * p * p + 4.515439 * p * p * p) /
-                             std::pow(1.0 - r * r * r, 0.67802);
-        }
-        case Radial::H: {  // Henderson, hard disks: (1 - 7 phi/16) / (1 - phi)^2
-            const double p = std::min(phi, 1.0 - 1e-6);
-            return (1.0 - 7.0 * p / 16.0) / ((1.0 - p) * (1.0 - p));
-        }
-    }
-    return 1.0;
-}
-
-// The restitution law of one binary impact, with what follows from it once.
-struct CollisionLaw {
-    double restitution = 0.8;             // e
-    double tangential_restitution = 0.1;  // beta
-    double friction = 0.1;                // mu_c
-    double critical_tangent = 0;          // tan gamma_0 = 7 mu_c (1 + e) / (2 (1 + beta)) [3.14]
-    double mean_loss = 0;                 // lambda-bar: Walton's loss averaged over impact parameter
-
-    CollisionLaw() = default;
-    CollisionLaw(double e, double beta, double mu);
-};
-
-// lambda-bar in 2-D, sin(gamma) uniform on [-1, 1] [MODEL §4.1 step 4].
-inline double mean_walton_loss_2d(double e, double beta, double mu) {
-    const double t = 7.0 * mu * (1.0 + e) / (2.0 * (1.0 + beta));
-    const double s0 = t / std::sqrt(1.0 + t * t);
-    const double a = mu * (1.0 + e), b = (5.0 - 2.0 * beta) / 7.0;
-    const double s3 = s0 * s0 * s0;
-    return 1.0 - 2.0 * e * e / 3.0 - b * b * s3 / 3.0 - (1.0 - s3) / 3.0 +
-           (2.0 * a / 3.0) * std::pow(1.0 - s0 * s0, 1.5) - a * a * ((1.0 - s0) - (1.0 - s3) / 3.0);
-}
-
-inline CollisionLaw::CollisionLaw(double e, double beta, double mu)
-    : restitution(e), tangential_restitution(beta), friction(mu),
-      critical_tangent(7.0 * mu * (1.0 + e) / (2.0 * (1.0 + beta))),
-      mean_loss(std::min(std::max(mean_walton_loss_2d(e, beta, mu), 0.0), 1.0)) {}
-
-// Walton's impulse on particle 1 for relative velocity g = v1 - v2 and unit normal n (A4, A7):
-// sliding J = -(m/2)(1+e) g_n - (m/2) mu (1+e) |g.n| t, sticking J = -(m/2)(1+e) g_n - (m/7)(1+beta) g_t.
-// Even in n, applied whatever the sign of g.n; g = 0 gives J = 0.
-template <int D>
-Vec<D> walton_impulse(const Vec<D>& g, const Vec<D>& n, double mass, const CollisionLaw& law) {
-    const double e = law.restitution;
-    const double gn = g.dot(n);
-    const Vec<D> normal_part = gn * n;
-    const Vec<D> tangential = g - normal_part;
-    const double gt = tangential.norm();
-    Vec<D> impulse = -(0.5 * mass) * (1.0 + e) * normal_part;
-    if (gt > 0) {
-        // gamma > gamma_0  <=>  |g_t| > tan(gamma_0) |g.n|  [3.14]
-        if (gt > law.critical_tangent * std::fabs(gn))
-            impulse -= (0.5 * mass) * law.friction * (1.0 + e) * std::fabs(gn) * (tangential / gt);  // [3.15, 3.17]
-        else
-            impulse -= (mass / 7.0) * (1.0 + law.tangential_restitution) * tangential;  // [3.18]
-    }
-    return impulse;
-}
 
 template <int D>
 struct Pair {
