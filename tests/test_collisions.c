@@ -119,9 +119,9 @@ static void test_kinetic_form_keeps_momentum(void **state) {
  * stays finite, no count goes negative, nothing is lost. */
 static void test_overpacked_cells_stay_defined(void **state) {
     (void)state;
-    const char *radials[] = {"g0_a", "g0_b", "g0_c", "g0_h"};
+    const char *radials[] = {"g0_a", "g0_b", "g0_c", "g0_h", "g0_cs"};
     const char *models[] = {"paper", "kinetic"};
-    for (int r = 0; r < 4; ++r)
+    for (int r = 0; r < 5; ++r)
         for (int m = 0; m < 2; ++m) {
             lpm_scene *scene = make_scene(4, 4, 0.01, 0.01, 0.01); /* 1 cm cells */
             set_all_sides(scene, "periodic");
@@ -140,8 +140,15 @@ static void test_overpacked_cells_stay_defined(void **state) {
                 vy[p] = test_random(&seed) - 0.5;
             }
             OK(lpm_sim_add_particles(sim, COUNT, x, y, NULL, vx, vy, NULL));
+            /* the most colliding particles of a cell over the steps: a stiff g0 (g0_cs reaches
+             * 5e17 at its clamp) cools a cell to theta = 0 exactly within a step, and a cold cell
+             * has no collisions in the steps that follow */
+            double most = 0;
             for (int step = 0; step < 5; ++step) {
                 OK(lpm_sim_step(sim, 1));
+                double *colliding = get_field(sim, "collision_count");
+                for (int c = 0; c < 16; ++c) if (colliding[c] > most) most = colliding[c];
+                free(colliding);
                 for (size_t f = 0; f < ALL_FIELDS_COUNT; ++f) {
                     double *values = get_field(sim, all_fields[f]);
                     for (int c = 0; c < 16; ++c) {
@@ -152,11 +159,7 @@ static void test_overpacked_cells_stay_defined(void **state) {
                 }
                 ASSERT_NEAR(get_real(sim, "particles"), COUNT, 1e-12 * COUNT);
             }
-            double *colliding = get_field(sim, "collision_count"), *count = get_field(sim, "count");
-            double most = 0;
-            for (int c = 0; c < 16; ++c) if (colliding[c] > most) most = colliding[c];
             if (!(most > 0)) fail_msg("%s/%s: no collisions", radials[r], models[m]);
-            free(colliding); free(count);
             lpm_sim_destroy(sim);
             lpm_scene_destroy(scene);
         }

@@ -123,11 +123,11 @@ static void test_drag_beyond_schiller_naumann(void **state) {
 
 static void test_dense_cells(void **state) {
     (void)state;
-    const char *radials[] = {"g0_a", "g0_b", "g0_c", "g0_h"}, *models[] = {"paper", "kinetic"};
+    const char *radials[] = {"g0_a", "g0_b", "g0_c", "g0_h", "g0_cs"}, *models[] = {"paper", "kinetic"};
     /* N for phi = Phi (1 - 1e-9), Phi, 1.5 Phi, 50 Phi in a 1 cm cell of 1 mm particles */
     const double phi_of_one = M_PI * 1e-6 / (4 * 1e-4);
     const double phis[] = {0.64 * (1 - 1e-9), 0.64, 0.96, 32};
-    for (int r = 0; r < 4; ++r)
+    for (int r = 0; r < 5; ++r)
         for (int m = 0; m < 2; ++m) {
             lpm_scene *scene = make_scene(4, 1, 0.01, 0.01, 1.0); /* long step: N_c >> N */
             walls(scene, 0.5);

@@ -107,7 +107,7 @@ static void test_averaged_loses_exactly_mean_loss(void**) {
 }
 
 static void test_radial_functions_finite(void**) {
-    for (Radial radial : {Radial::A, Radial::B, Radial::C, Radial::H}) {
+    for (Radial radial : {Radial::A, Radial::B, Radial::C, Radial::H, Radial::CS}) {
         double previous = 0;
         for (double phi : {0.0, 0.1, 0.3, 0.5, 0.63, 0.64, 0.7, 0.99, 1.0, 5.0, 1e6}) {
             const double g = radial_distribution(radial, phi, 0.64);
@@ -120,6 +120,20 @@ static void test_radial_functions_finite(void**) {
     assert_true(std::fabs(radial_distribution(Radial::C, 0.4, 0.64) - 6.85) < 0.01);
     assert_true(std::fabs(radial_distribution(Radial::H, 0.4, 0.64) - (1 - 0.175) / 0.36) < 1e-15);
     assert_true(std::fabs(radial_distribution(Radial::B, 0.3, 0.64) / radial_distribution(Radial::A, 0.3, 0.64) - 0.6) < 1e-15);
+}
+
+// Carnahan-Starling (1 - phi/2)/(1 - phi)^3 for spheres, clamped at 1 - 1e-6 like g0_h.
+static void test_carnahan_starling(void**) {
+    const double cases[][2] = {{0.0, 1.0}, {0.1, 0.95 / 0.729}, {0.3, 0.85 / 0.343}, {0.4, 0.8 / 0.216}, {0.5, 6.0}};
+    for (const auto& c : cases) {
+        assert_true(std::fabs(radial_distribution(Radial::CS, c[0], 0.64) - c[1]) < 1e-14 * c[1]);
+        // it does not depend on the maximum packing
+        assert_true(radial_distribution(Radial::CS, c[0], 0.3) == radial_distribution(Radial::CS, c[0], 0.64));
+    }
+    const double clamp = radial_distribution(Radial::CS, 1.0 - 1e-6, 0.64);
+    assert_true(std::isfinite(clamp) && clamp > 4e17 && clamp < 6e17);  // finite, as g0_h is
+    for (double phi : {1.0, 2.0, 1e6}) assert_true(radial_distribution(Radial::CS, phi, 0.64) == clamp);
+    assert_true(radial_distribution(Radial::CS, -0.5, 0.64) == 1.0);
 }
 
 static QuasiParticles<2> paper_lump(const V2& v, const V2& sigma) {
@@ -213,6 +227,7 @@ int main(void) {
         cmocka_unit_test(test_mean_loss_matches_walton_average),
         cmocka_unit_test(test_averaged_loses_exactly_mean_loss),
         cmocka_unit_test(test_radial_functions_finite),
+        cmocka_unit_test(test_carnahan_starling),
         cmocka_unit_test(test_paper_split_caps_and_conserves_counts),
         cmocka_unit_test(test_kinetic_form_exact_haff_factor),
     };

@@ -32,6 +32,11 @@ inline double radial_distribution(Radial radial, double phi, double max_packing)
             const double p = std::min(phi, 1.0 - 1e-6);
             return (1.0 - 7.0 * p / 16.0) / ((1.0 - p) * (1.0 - p));
         }
+        case Radial::CS: {  // Carnahan-Starling, hard spheres: (1 - phi/2) / (1 - phi)^3
+            const double p = std::min(phi, 1.0 - 1e-6);
+            const double hole = 1.0 - p;
+            return (1.0 - 0.5 * p) / (hole * hole * hole);
+        }
     }
     return 1.0;
 }

@@ -15,7 +15,7 @@ enum class Integrator { Exponential, Euler, Verlet };
 enum class Dispersion { Paper, Conservative };
 enum class Side { Open, Wall, Periodic };
 enum class CollisionModel { Paper, Kinetic };
-enum class Radial { A, B, C, H };
+enum class Radial { A, B, C, H, CS };  // g0_h: disks; g0_cs: spheres
 enum class CollisionRate { Paper, Kinetic };
 enum class ImpactNormal { Paper, Averaged };
 enum class DragWorkDisplacement { Full, Drag };

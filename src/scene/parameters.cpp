@@ -62,7 +62,7 @@ std::vector<ParamSpec> make_table() {
         real("collision.tangential_restitution", 0, false, 1, true, 0.1,
              "tangential restitution beta"),
         real("collision.friction", 0, false, kInf, true, 0.1, "Coulomb friction mu_c"),
-        choice("collision.radial", {"g0_a", "g0_b", "g0_c", "g0_h"}, "radial distribution function"),
+        choice("collision.radial", {"g0_a", "g0_b", "g0_c", "g0_h", "g0_cs"}, "radial distribution function"),
         real("collision.max_packing", 0, true, 1, true, 0.64, "maximum packing fraction Phi"),
         choice("collision.rate", {"paper", "kinetic"}, "collision number reading (A2)"),
         choice("collision.normal", {"paper", "averaged"}, "impact normal reading (A5)"),
