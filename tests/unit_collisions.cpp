@@ -25,7 +25,7 @@ static void test_impacts_conserve_momentum_and_never_gain_energy(void**) {
     std::normal_distribution<double> normal(0, 1);
     long impacts = 0, sticking = 0, sliding = 0;
     for (int i = 0; i < 120000; ++i) {
-        const CollisionLaw law(unit(random), unit(random), i % 5 == 0 ? 0.0 : 2.0 * unit(random));
+        const CollisionLaw law(unit(random), unit(random), i % 5 == 0 ? 0.0 : 2.0 * unit(random), 2);
         V2 c1(normal(random), normal(random)), c2(normal(random), normal(random));
         V2 n(normal(random), normal(random));
         switch (i % 6) {
@@ -57,7 +57,7 @@ static void test_impacts_conserve_momentum_and_never_gain_energy(void**) {
 static void test_elastic_frictionless_keeps_energy(void**) {
     std::mt19937_64 random(11);
     std::normal_distribution<double> normal(0, 1);
-    const CollisionLaw law(1.0, 0.3, 0.0);
+    const CollisionLaw law(1.0, 0.3, 0.0, 2);
     for (int i = 0; i < 100000; ++i) {
         const V2 c1(normal(random), normal(random)), c2(normal(random), normal(random)), n(normal(random), normal(random));
         const Pair<2> after = collide_with_normal<2>(c1, c2, n, law);
@@ -84,22 +84,22 @@ static double quadrature_mean_loss(const CollisionLaw& law) {
 }
 
 static void test_mean_loss_matches_walton_average(void**) {
-    const CollisionLaw paper(0.8, 0.1, 0.1);
+    const CollisionLaw paper(0.8, 0.1, 0.1, 2);
     print_message("lambda-bar(e=0.8, beta=0.1, mu=0.1) = %.6f, quadrature %.6f\n", paper.mean_loss,
                   quadrature_mean_loss(paper));
     assert_true(std::fabs(paper.mean_loss - 0.3333) < 5e-5);
     std::mt19937_64 random(12);
     std::uniform_real_distribution<double> unit(0, 1);
     for (int i = 0; i < 40; ++i) {
-        const CollisionLaw law(unit(random), unit(random), 1.5 * unit(random));
+        const CollisionLaw law(unit(random), unit(random), 1.5 * unit(random), 2);
         assert_true(std::fabs(law.mean_loss - quadrature_mean_loss(law)) < 1e-6);
     }
     // frictionless: (2/3)(1 - e^2)
-    assert_true(std::fabs(CollisionLaw(0.9, 0.5, 0.0).mean_loss - (2.0 / 3.0) * (1 - 0.81)) < 1e-15);
+    assert_true(std::fabs(CollisionLaw(0.9, 0.5, 0.0, 2).mean_loss - (2.0 / 3.0) * (1 - 0.81)) < 1e-15);
 }
 
 static void test_averaged_loses_exactly_mean_loss(void**) {
-    const CollisionLaw law(0.8, 0.1, 0.1);
+    const CollisionLaw law(0.8, 0.1, 0.1, 2);
     const V2 c1(0.3, -1.2), c2(-0.7, 0.4);
     const Pair<2> after = collide_averaged<2>(c1, c2, law);
     const double before = (c1 - c2).squaredNorm(), now = (after.first - after.second).squaredNorm();
@@ -159,7 +159,7 @@ static Config collision_config(CollisionRate rate, ImpactNormal normal) {
 }
 
 static void test_paper_split_caps_and_conserves_counts(void**) {
-    const CollisionLaw law(0.8, 0.1, 0.1);
+    const CollisionLaw law(0.8, 0.1, 0.1, 2);
     for (double density : {1.0, 1e3, 1e9}) {  // from few collisions to N_c >> N (capped)
         for (ImpactNormal normal : {ImpactNormal::Paper, ImpactNormal::Averaged}) {
             QuasiParticles<2> quasi = paper_lump(V2(0.1, 0.02), V2(0.03, 0.05));
@@ -190,7 +190,7 @@ static void test_paper_split_caps_and_conserves_counts(void**) {
 }
 
 static void test_kinetic_form_exact_haff_factor(void**) {
-    const CollisionLaw law(0.9, 0.1, 0.0);
+    const CollisionLaw law(0.9, 0.1, 0.0, 2);
     std::mt19937_64 random(13);
     std::normal_distribution<double> normal(0, 1);
     for (double dt : {1e-3, 1.0, 1e3}) {

@@ -33,7 +33,7 @@ public:
     CellStep(const Config& config, const Lattice<D>& lattice, const HostFields<D>& host,
              const Boundaries<D>& boundaries)
         : config_(config), lattice_(lattice), host_(host), boundaries_(boundaries),
-          law_(config.restitution, config.tangential_restitution, config.friction),
+          law_(config.restitution, config.tangential_restitution, config.friction, D),
           acceleration_(acceleration_of(config)), packing_(config_, lattice, host, acceleration_) {
         if (!config.tau_varies())  // off or Stokes: one tau for the whole run
             constant_drag_ = drag_step(config.integrator, relaxation_time(config, 0.0, 0.0), config.dt);
