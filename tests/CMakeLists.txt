@@ -119,6 +119,10 @@ add_executable(unit_collisions unit_collisions.cpp)
 target_link_libraries(unit_collisions PRIVATE lpm_objects PkgConfig::CMOCKA lpm_warnings)
 add_test(NAME unit_collisions COMMAND unit_collisions)
 
+add_executable(unit_collisions_3d unit_collisions_3d.cpp)
+target_link_libraries(unit_collisions_3d PRIVATE lpm_objects PkgConfig::CMOCKA lpm_warnings)
+add_test(NAME unit_collisions_3d COMMAND unit_collisions_3d)
+
 # The reference scenes of the collision issue (needs the example and study code they share).
 if(LPM_BUILD_EXAMPLES)
   add_executable(test_reference_scenes test_reference_scenes.c)

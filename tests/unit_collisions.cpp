@@ -1,5 +1,5 @@
 // Unit tests of the collision stage [MODEL §4]: Walton's impulse, the averaged loss, the radial
-// functions, the paper's split and the kinetic moment form.
+// functions, the paper's split and the kinetic moment form (2-D; 3-D in unit_collisions_3d.cpp).
 #include "model/collisions.hpp"
 
 #include <cmath>

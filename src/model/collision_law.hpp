@@ -1,6 +1,6 @@
-// The law of one binary impact [3.5-3.7], [3.14-3.18], [MODEL §4]: radial distribution functions at
-// contact, Walton's impulse and its loss averaged over the impact geometry of a 2-D or 3-D gas.
-// Spheres, angular velocity neglected.
+// The law of one binary impact [3.5-3.7], [3.14-3.18], [docs/model.md §4]: radial distribution
+// functions at contact, Walton's impulse and its loss averaged over the impact geometry of a 2-D
+// or 3-D gas. Spheres, angular velocity neglected.
 #pragma once
 
 #include "scene/config.hpp"

@@ -1,6 +1,6 @@
-// Collisions [3.1-3.19], [MODEL §4]: the paper's split of a lump into colliding quasi-particles
-// (§4.1) and the kinetic moment form (§4.2). The law of one impact (radial functions, Walton's
-// impulse, its mean loss) is in model/collision_law.hpp.
+// Collisions [3.1-3.19], [docs/model.md §4]: the paper's split of a lump into colliding
+// quasi-particles (§4.1) and the kinetic moment form (§4.2), in 2-D and 3-D. The law of one impact
+// (radial functions, Walton's impulse, its mean loss) is in model/collision_law.hpp.
 #pragma once
 
 #include "scene/config.hpp"
@@ -56,24 +56,48 @@ struct CollisionOutcome {
     double work = 0;       // W_c <= 0, J (as collision_work.accounting says)
 };
 
-// 2-D Enskog collision frequency per particle, omega = 2 sqrt(pi) n d g0 sqrt(theta).
+// 2-D Enskog collision frequency per particle, omega = 2 sqrt(pi) n d g0 sqrt(theta): n g0 times
+// the cross-section 2d times the mean relative speed sqrt(pi theta), n per unit area.
 inline double enskog_frequency_2d(double density, double diameter, double radial, double theta) {
     return 2.0 * std::sqrt(M_PI) * density * diameter * radial * std::sqrt(theta);
 }
 
-// The paper's procedure [MODEL §4.1] on the cell's quasi-particles (c0, c1, c2 in slots 0-2;
-// c6, c7 written to slots 3, 4).
+// 3-D Enskog collision frequency per particle, omega = 4 sqrt(pi) n d^2 g0 sqrt(theta): n g0 times
+// the cross-section pi d^2 times the mean relative speed 4 sqrt(theta/pi), n per unit volume.
+inline double enskog_frequency_3d(double density, double diameter, double radial, double theta) {
+    return 4.0 * std::sqrt(M_PI) * density * diameter * diameter * radial * std::sqrt(theta);
+}
+
+template <int D>
+double enskog_frequency(double density, double diameter, double radial, double theta) {
+    static_assert(D == 2 || D == 3, "collisions are written for a 2-D or 3-D gas");
+    return D == 2 ? enskog_frequency_2d(density, diameter, radial, theta)
+                  : enskog_frequency_3d(density, diameter, radial, theta);
+}
+
+// Haff's cooling rate zeta = (D+1)/(2D) lambda-bar omega: a pair loses lambda-bar of its relative
+// energy |g|^2/4 per unit mass, and the collision-weighted mean of |g|^2 of a Maxwellian is
+// 2 (D+1) theta (6 theta in 2-D, 8 theta in 3-D) [docs/model.md §4.3]. 3/4 in 2-D, 2/3 in 3-D.
+template <int D>
+double cooling_rate(double mean_loss, double omega) {
+    return (D + 1.0) / (2.0 * D) * mean_loss * omega;
+}
+
+// The paper's procedure [docs/model.md §4.1] on the cell's quasi-particles (c0, c1, c2 in slots
+// 0-2; c6, c7 written to slots 3, 4).
 template <int D>
 CollisionOutcome paper_collisions(QuasiParticles<D>& quasi, const CollisionCell<D>& cell, const Config& config,
                                   const CollisionLaw& law, double cell_volume) {
-    static_assert(D == 2, "the 3-D collision rate [3.8] is not written yet");
+    static_assert(D == 2 || D == 3, "collisions are written for a 2-D or 3-D gas");
     CollisionOutcome outcome;
-    const double theta = cell.covariance->trace() / D;  // (sigma_x^2 + sigma_y^2) / 2 [3.11]
+    const double theta = cell.covariance->trace() / D;  // [3.11]: (sigma_x^2 + sigma_y^2) / 2 in 2-D
     if (!(theta > 0) || !(cell.count > 0)) return outcome;
     const double n2 = cell.density * cell.density;
     const double d = config.diameter;
     double rate;  // colliding particles per unit volume and time
-    if (config.collision_rate == CollisionRate::Paper)
+    if (D == 3)  // [3.8] with n per volume is n omega of 3-D Enskog: `paper` and `kinetic` agree (A2)
+        rate = 4.0 * n2 * d * d * cell.radial * std::sqrt(M_PI * theta);  // [3.8]
+    else if (config.collision_rate == CollisionRate::Paper)
         rate = 2.0 * n2 * d * d * cell.radial * std::sqrt(2.0 * M_PI * (2.0 * theta));  // [3.12]
     else
         rate = 2.0 * std::sqrt(M_PI) * n2 * d * cell.radial * std::sqrt(theta);  // 2-D Enskog (A2)
@@ -101,12 +125,12 @@ CollisionOutcome paper_collisions(QuasiParticles<D>& quasi, const CollisionCell<
     return outcome;
 }
 
-// The kinetic moment form [MODEL §4.2]: deviations about c-bar contracted so that theta follows
-// Haff's law exactly over the step, theta+ = theta / (1 + zeta dt / 2)^2.
+// The kinetic moment form [docs/model.md §4.2]: deviations about c-bar contracted so that theta
+// follows Haff's law exactly over the step, theta+ = theta / (1 + zeta dt / 2)^2.
 template <int D>
 CollisionOutcome kinetic_collisions(QuasiParticles<D>& quasi, const CollisionCell<D>& cell, const Config& config,
                                     const CollisionLaw& law) {
-    static_assert(D == 2, "the 3-D Enskog frequency and mean loss are not written yet");
+    static_assert(D == 2 || D == 3, "collisions are written for a 2-D or 3-D gas");
     CollisionOutcome outcome;
     if (!(cell.count > 0)) return outcome;
     // c-bar = sum q_k c_k, summed about the first quasi-particle so that identical ones give
@@ -121,8 +145,8 @@ CollisionOutcome kinetic_collisions(QuasiParticles<D>& quasi, const CollisionCel
     for (int k = 0; k < quasi.size; ++k) theta += quasi.fraction[k] * (quasi.velocity[k] - mean).squaredNorm();
     theta /= D;
     if (!(theta > 0)) return outcome;
-    const double omega = enskog_frequency_2d(cell.density, config.diameter, cell.radial, theta);
-    const double zeta = 0.75 * law.mean_loss * omega;  // (D+1)/(2D) lambda-bar omega
+    const double omega = enskog_frequency<D>(cell.density, config.diameter, cell.radial, theta);
+    const double zeta = cooling_rate<D>(law.mean_loss, omega);
     const double factor = 1.0 / (1.0 + 0.5 * zeta * config.dt);
     if (factor == 1.0) return outcome;
     for (int k = 0; k < quasi.size; ++k) quasi.velocity[k] = mean + factor * (quasi.velocity[k] - mean);
