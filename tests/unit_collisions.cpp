@@ -1,6 +1,7 @@
 // Unit tests of the collision stage [MODEL §4]: Walton's impulse, the averaged loss, the radial
 // functions, the paper's split and the kinetic moment form (2-D; 3-D in unit_collisions_3d.cpp).
 #include "model/collisions.hpp"
+#include "unit_collisions_support.hpp"
 
 #include <cmath>
 #include <random>
@@ -145,17 +146,6 @@ static QuasiParticles<2> paper_lump(const V2& v, const V2& sigma) {
     lump.covariance(1, 1) = sigma[1] * sigma[1];
     lump.rms_speed = std::sqrt(v.squaredNorm() + lump.covariance.trace());
     return paper_dispersion(lump);
-}
-
-static Config collision_config(CollisionRate rate, ImpactNormal normal) {
-    Config config;
-    config.diameter = 0.004;
-    config.particle_mass = 2630 * M_PI * std::pow(0.004, 3) / 6;
-    config.dt = 1.0;
-    config.collisions = true;
-    config.collision_rate = rate;
-    config.impact_normal = normal;
-    return config;
 }
 
 static void test_paper_split_caps_and_conserves_counts(void**) {

@@ -3,6 +3,7 @@
 // kinetic moment form on the 7 quasi-particles of the conservative dispersion, the paper's split
 // and the impact normal from 3-D offsets.
 #include "model/collisions.hpp"
+#include "unit_collisions_support.hpp"
 
 #include <cmath>
 #include <random>
@@ -189,17 +190,6 @@ static void test_averaged_loses_exactly_mean_loss_3d(void**) {
         const double before = (c1 - c2).squaredNorm(), now = (after.first - after.second).squaredNorm();
         assert_true(std::fabs(1.0 - now / before - law.mean_loss) < 1e-14);
     }
-}
-
-static Config collision_config(CollisionRate rate, ImpactNormal normal) {
-    Config config;
-    config.diameter = 0.004;
-    config.particle_mass = 2630 * M_PI * std::pow(0.004, 3) / 6;
-    config.dt = 1.0;
-    config.collisions = true;
-    config.collision_rate = rate;
-    config.impact_normal = normal;
-    return config;
 }
 
 static LumpMoments<3> random_lump(std::mt19937_64& random, double count) {
