@@ -1,6 +1,7 @@
 // Unit tests of the collision stage [MODEL §4]: Walton's impulse, the averaged loss, the radial
-// functions, the paper's split and the kinetic moment form.
+// functions, the paper's split and the kinetic moment form (2-D; 3-D in unit_collisions_3d.cpp).
 #include "model/collisions.hpp"
+#include "unit_collisions_support.hpp"
 
 #include <cmath>
 #include <random>
@@ -25,7 +26,7 @@ static void test_impacts_conserve_momentum_and_never_gain_energy(void**) {
     std::normal_distribution<double> normal(0, 1);
     long impacts = 0, sticking = 0, sliding = 0;
     for (int i = 0; i < 120000; ++i) {
-        const CollisionLaw law(unit(random), unit(random), i % 5 == 0 ? 0.0 : 2.0 * unit(random));
+        const CollisionLaw law(unit(random), unit(random), i % 5 == 0 ? 0.0 : 2.0 * unit(random), 2);
         V2 c1(normal(random), normal(random)), c2(normal(random), normal(random));
         V2 n(normal(random), normal(random));
         switch (i % 6) {
@@ -57,7 +58,7 @@ static void test_impacts_conserve_momentum_and_never_gain_energy(void**) {
 static void test_elastic_frictionless_keeps_energy(void**) {
     std::mt19937_64 random(11);
     std::normal_distribution<double> normal(0, 1);
-    const CollisionLaw law(1.0, 0.3, 0.0);
+    const CollisionLaw law(1.0, 0.3, 0.0, 2);
     for (int i = 0; i < 100000; ++i) {
         const V2 c1(normal(random), normal(random)), c2(normal(random), normal(random)), n(normal(random), normal(random));
         const Pair<2> after = collide_with_normal<2>(c1, c2, n, law);
@@ -84,22 +85,22 @@ static double quadrature_mean_loss(const CollisionLaw& law) {
 }
 
 static void test_mean_loss_matches_walton_average(void**) {
-    const CollisionLaw paper(0.8, 0.1, 0.1);
+    const CollisionLaw paper(0.8, 0.1, 0.1, 2);
     print_message("lambda-bar(e=0.8, beta=0.1, mu=0.1) = %.6f, quadrature %.6f\n", paper.mean_loss,
                   quadrature_mean_loss(paper));
     assert_true(std::fabs(paper.mean_loss - 0.3333) < 5e-5);
     std::mt19937_64 random(12);
     std::uniform_real_distribution<double> unit(0, 1);
     for (int i = 0; i < 40; ++i) {
-        const CollisionLaw law(unit(random), unit(random), 1.5 * unit(random));
+        const CollisionLaw law(unit(random), unit(random), 1.5 * unit(random), 2);
         assert_true(std::fabs(law.mean_loss - quadrature_mean_loss(law)) < 1e-6);
     }
     // frictionless: (2/3)(1 - e^2)
-    assert_true(std::fabs(CollisionLaw(0.9, 0.5, 0.0).mean_loss - (2.0 / 3.0) * (1 - 0.81)) < 1e-15);
+    assert_true(std::fabs(CollisionLaw(0.9, 0.5, 0.0, 2).mean_loss - (2.0 / 3.0) * (1 - 0.81)) < 1e-15);
 }
 
 static void test_averaged_loses_exactly_mean_loss(void**) {
-    const CollisionLaw law(0.8, 0.1, 0.1);
+    const CollisionLaw law(0.8, 0.1, 0.1, 2);
     const V2 c1(0.3, -1.2), c2(-0.7, 0.4);
     const Pair<2> after = collide_averaged<2>(c1, c2, law);
     const double before = (c1 - c2).squaredNorm(), now = (after.first - after.second).squaredNorm();
@@ -107,7 +108,7 @@ static void test_averaged_loses_exactly_mean_loss(void**) {
 }
 
 static void test_radial_functions_finite(void**) {
-    for (Radial radial : {Radial::A, Radial::B, Radial::C, Radial::H}) {
+    for (Radial radial : {Radial::A, Radial::B, Radial::C, Radial::H, Radial::CS}) {
         double previous = 0;
         for (double phi : {0.0, 0.1, 0.3, 0.5, 0.63, 0.64, 0.7, 0.99, 1.0, 5.0, 1e6}) {
             const double g = radial_distribution(radial, phi, 0.64);
@@ -122,6 +123,20 @@ static void test_radial_functions_finite(void**) {
     assert_true(std::fabs(radial_distribution(Radial::B, 0.3, 0.64) / radial_distribution(Radial::A, 0.3, 0.64) - 0.6) < 1e-15);
 }
 
+// Carnahan-Starling (1 - phi/2)/(1 - phi)^3 for spheres, clamped at 1 - 1e-6 like g0_h.
+static void test_carnahan_starling(void**) {
+    const double cases[][2] = {{0.0, 1.0}, {0.1, 0.95 / 0.729}, {0.3, 0.85 / 0.343}, {0.4, 0.8 / 0.216}, {0.5, 6.0}};
+    for (const auto& c : cases) {
+        assert_true(std::fabs(radial_distribution(Radial::CS, c[0], 0.64) - c[1]) < 1e-14 * c[1]);
+        // it does not depend on the maximum packing
+        assert_true(radial_distribution(Radial::CS, c[0], 0.3) == radial_distribution(Radial::CS, c[0], 0.64));
+    }
+    const double clamp = radial_distribution(Radial::CS, 1.0 - 1e-6, 0.64);
+    assert_true(std::isfinite(clamp) && clamp > 4e17 && clamp < 6e17);  // finite, as g0_h is
+    for (double phi : {1.0, 2.0, 1e6}) assert_true(radial_distribution(Radial::CS, phi, 0.64) == clamp);
+    assert_true(radial_distribution(Radial::CS, -0.5, 0.64) == 1.0);
+}
+
 static QuasiParticles<2> paper_lump(const V2& v, const V2& sigma) {
     LumpMoments<2> lump;
     lump.count = 10;
@@ -133,19 +148,8 @@ static QuasiParticles<2> paper_lump(const V2& v, const V2& sigma) {
     return paper_dispersion(lump);
 }
 
-static Config collision_config(CollisionRate rate, ImpactNormal normal) {
-    Config config;
-    config.diameter = 0.004;
-    config.particle_mass = 2630 * M_PI * std::pow(0.004, 3) / 6;
-    config.dt = 1.0;
-    config.collisions = true;
-    config.collision_rate = rate;
-    config.impact_normal = normal;
-    return config;
-}
-
 static void test_paper_split_caps_and_conserves_counts(void**) {
-    const CollisionLaw law(0.8, 0.1, 0.1);
+    const CollisionLaw law(0.8, 0.1, 0.1, 2);
     for (double density : {1.0, 1e3, 1e9}) {  // from few collisions to N_c >> N (capped)
         for (ImpactNormal normal : {ImpactNormal::Paper, ImpactNormal::Averaged}) {
             QuasiParticles<2> quasi = paper_lump(V2(0.1, 0.02), V2(0.03, 0.05));
@@ -176,7 +180,7 @@ static void test_paper_split_caps_and_conserves_counts(void**) {
 }
 
 static void test_kinetic_form_exact_haff_factor(void**) {
-    const CollisionLaw law(0.9, 0.1, 0.0);
+    const CollisionLaw law(0.9, 0.1, 0.0, 2);
     std::mt19937_64 random(13);
     std::normal_distribution<double> normal(0, 1);
     for (double dt : {1e-3, 1.0, 1e3}) {
@@ -213,6 +217,7 @@ int main(void) {
         cmocka_unit_test(test_mean_loss_matches_walton_average),
         cmocka_unit_test(test_averaged_loses_exactly_mean_loss),
         cmocka_unit_test(test_radial_functions_finite),
+        cmocka_unit_test(test_carnahan_starling),
         cmocka_unit_test(test_paper_split_caps_and_conserves_counts),
         cmocka_unit_test(test_kinetic_form_exact_haff_factor),
     };
