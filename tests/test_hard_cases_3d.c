@@ -1,7 +1,7 @@
 /* The hard-case catalogue's rows that have a 3-D meaning (docs/hard-cases.md), on 3-D lattices:
  * stiff drag, all particles in one cell, huge velocities through every kind of side, bounces out
  * of the 8 corners, tiny lattices, a NaN/Inf arising in a step (rolled back), and dense packing
- * (100 Phi_p in one cell, a bed hit at 10 m/s). Collisions are left out: 3-D has none yet. */
+ * (100 Phi_p in one cell, a bed hit at 10 m/s, packing with collisions in both models). */
 #include "support.h"
 
 static int quick(void) { return getenv("LPM_TEST_QUICK") != NULL; } /* shorter runs, under valgrind */
@@ -75,12 +75,12 @@ static void test_stiff_drag(void **state) {
     }
 }
 
-/* 20 000 particles in one cell of a closed box, Stokes drag: nothing non-finite, the energy never
- * grows, the ledger holds. */
-static void test_all_particles_in_one_cell(void **state) {
-    (void)state;
+/* 20 000 particles in one cell of a closed box, collisions in either model: nothing non-finite,
+ * the energy never grows, the ledger holds. */
+static void all_particles_in_one_cell(const char *model) {
     lpm_scene *scene = scene_3d(6, 6, 6, 0.01, 0.01, "wall");
-    set_text(scene, "drag", "stokes");
+    set_text(scene, "collisions", "on");
+    set_text(scene, "collision.model", model);
     lpm_sim *sim = make_sim(scene);
     lpm_scene_destroy(scene);
     enum { COUNT = 20000 };
@@ -103,6 +103,12 @@ static void test_all_particles_in_one_cell(void **state) {
     lpm_sim_destroy(sim);
 }
 
+static void test_all_particles_in_one_cell(void **state) {
+    (void)state;
+    all_particles_in_one_cell("paper");
+    all_particles_in_one_cell("kinetic");
+}
+
 /* 10^6 m/s (10^8 cells a step) through periodic, wall and open sides, with a denormal. */
 static void test_huge_velocities(void **state) {
     (void)state;
@@ -111,6 +117,7 @@ static void test_huge_velocities(void **state) {
         lpm_scene *scene = scene_3d(7, 6, 5, 0.01, 0.01, sides[s]);
         set_real(scene, "boundary.restitution", s == 1 ? 0.999 : 1.0);
         set_text(scene, "drag", "stokes");
+        set_text(scene, "collisions", "on");
         lpm_sim *sim = make_sim(scene);
         lpm_scene_destroy(scene);
         double x[4] = {0.005, 0.005, 0.015, 0.01}, y[4] = {0.005, 0.005, 0.012, 0.01}, z[4] = {0.03, 0.01, 0.04, 0.02};
@@ -263,6 +270,39 @@ static void test_packing_bed_hit_at_10_m_per_s(void **state) {
     }
 }
 
+/* A suspension at phi = 0.35 settling onto the bottom wall with collisions, in both models
+ * (the paper's with paper dispersion, the kinetic form with conservative dispersion). */
+static void test_packing_with_collisions(void **state) {
+    (void)state;
+    const char *models[] = {"paper", "kinetic"}, *dispersions[] = {"paper", "conservative"};
+    for (int m = 0; m < 2; ++m) {
+        lpm_scene *scene = packing_scene_3d(5, 5, 12, 0.004);
+        set_text(scene, "gravity", "on");
+        set_text(scene, "drag", "schiller-naumann");
+        set_real(scene, "boundary.restitution", 0.8);
+        set_text(scene, "collisions", "on");
+        set_text(scene, "collision.model", models[m]);
+        set_text(scene, "dispersion", dispersions[m]);
+        lpm_sim *sim = make_sim(scene);
+        lpm_scene_destroy(scene);
+        enum { COUNT = 5 * 5 * 6 * 4 };
+        double p[6][COUNT], w[COUNT];
+        uint64_t seed = 17;
+        for (int q = 0; q < COUNT; ++q) {
+            const int cell = q / 4;
+            p[0][q] = (cell % 5 + 0.02 + 0.96 * test_random(&seed)) * 0.01;
+            p[1][q] = (cell / 5 % 5 + 0.02 + 0.96 * test_random(&seed)) * 0.01;
+            p[2][q] = (cell / 25 + 6 + 0.02 + 0.96 * test_random(&seed)) * 0.01;
+            for (int a = 3; a < 6; ++a) p[a][q] = 0.4 * (test_random(&seed) - 0.5);
+            w[q] = 0.35 / 0.64 * capacity_3d() / 4;
+        }
+        OK(lpm_sim_add_parcels(sim, COUNT, p[0], p[1], p[2], p[3], p[4], p[5], w));
+        run_packed_3d(sim, quick() ? 30 : 150, models[m]);
+        assert_true(get_real(sim, "collision_work_total") < 0);
+        lpm_sim_destroy(sim);
+    }
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_stiff_drag),
@@ -273,6 +313,7 @@ int main(void) {
         cmocka_unit_test(test_overflow_rolls_back),
         cmocka_unit_test(test_packing_hundred_times_the_limit),
         cmocka_unit_test(test_packing_bed_hit_at_10_m_per_s),
+        cmocka_unit_test(test_packing_with_collisions),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -356,6 +356,7 @@ static lpm_sim *busy_scene(int threads) {
     set_text(scene, "gravity", "on");
     set_text(scene, "diffusion", "on");
     set_real(scene, "diffusion.coefficient", 2e-3);
+    set_text(scene, "collisions", "on"); /* the paper's procedure, with its impact normal [3.19] */
     set_real(scene, "threads", threads);
     lpm_sim *sim = make_sim(scene);
     lpm_scene_destroy(scene);

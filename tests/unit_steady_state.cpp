@@ -118,7 +118,6 @@ static void test_no_allocation_in_steady_state(void**) {
     for (int dim : {2, 3})
         for (const Setting& setting : settings)
             for (int threads : {1, 2, 3}) {
-                if (dim == 3 && std::strstr(setting.values, "collisions=on")) continue;  // not yet in 3-D
                 lpm_sim* sim = make(setting, threads, dim);
                 // warm-up: each of the three state buffers (the third holds the start of a multi-step
                 // call) is written once, and the scratch reaches its size

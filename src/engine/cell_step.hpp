@@ -137,12 +137,9 @@ private:
         CollisionCell<D> input{count, count / lattice_.cell_volume(),
                                radial_distribution(config_.radial, fraction_of(count), config_.max_packing),
                                from.has_normal() ? from.get(from.impact_normal, cell) : Vec<D>::Zero(), &covariance};
-        if constexpr (D == 2) {  // TEMPORARY until the 3-D collisions land (refused in config.cpp)
-            if (config_.collision_model == CollisionModel::Paper)
-                return paper_collisions<D>(quasi, input, config_, law_, lattice_.cell_volume());
-            return kinetic_collisions<D>(quasi, input, config_, law_);
-        }
-        return CollisionOutcome{};
+        if (config_.collision_model == CollisionModel::Paper)
+            return paper_collisions<D>(quasi, input, config_, law_, lattice_.cell_volume());
+        return kinetic_collisions<D>(quasi, input, config_, law_);
     }
 
     // Stage 2 for one quasi-particle of velocity c: its kick, the drag work it does [4.3] and

@@ -118,8 +118,6 @@ Config make_config(const Scene& scene) {
     config.threads = static_cast<int>(scene.number("threads"));
     config.seed = static_cast<std::uint64_t>(scene.number("seed"));
 
-    if (config.collisions && config.dim == 3)  // TEMPORARY until the 3-D collisions land
-        fail(Errc::unsupported, "collisions = on is not yet available on 3-D lattices");
     if (config.collisions && config.collision_model == CollisionModel::Paper &&
         config.dispersion == Dispersion::Conservative)
         fail(Errc::incompatible,
