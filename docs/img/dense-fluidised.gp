@@ -10,7 +10,7 @@ set yrange [0:128]
 set samples 400
 set datafile missing '?'
 n = 4.65
-phi(u) = u < 0.0752650655 ? 0.64 : 1.5 * (1 - u**(1/n))
+phi(u) = u < 0.0752650655 ? 0.64 : (1 - u**(1/n)) / 0.66666666666666663
 plot 16 * 0.64 / phi(x) with lines lw 2 lc rgb 'black' title 'theory: v_t {/Symbol e}^n = u, H = solids / ({/Symbol f} width)', \
      'dense-fluidised.dat' index 0 using 1:2 with points pt 7 ps 1.3 lc rgb '#c03020' title 'mass-defined top, {/Symbol D}t = 1 {/Symbol t}_p', \
      'dense-fluidised.dat' index 0 using 1:4 with points pt 6 ps 1.8 lc rgb '#20508a' title 'solids / (interior {/Symbol f} width), {/Symbol D}t = 1 {/Symbol t}_p', \
