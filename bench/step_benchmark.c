@@ -197,8 +197,8 @@ static double time_steps(lpm_sim *sim, int repeats, int steps) {
 
 /* 3-D lattices of n^3 cells, every cell occupied: each effect set on 1 thread and all cores
  * (interleaved), the resident memory each adds per cell, and the largest lattice this machine's
- * memory holds with room to spare (40 % of the physical memory for the costliest set measured),
- * timed for advection and drag+gravity. */
+ * memory holds with room to spare (two such simulations, timed side by side, in 40 % of the
+ * physical memory at the costliest set's bytes per cell), timed for advection and drag+gravity. */
 static void write_3d(FILE *md, const int *sizes, int repeats, int steps, int smoke) {
     const int sets[] = {ADVECTION, DRAG, COLLISIONS, DIFFUSION, PACKING, HINDERED_PACKING};
     const int nsets = sizeof sets / sizeof *sets;
@@ -232,9 +232,10 @@ static void write_3d(FILE *md, const int *sizes, int repeats, int steps, int smo
     }
     if (smoke || !(most_per_cell > 0)) return;
     const double memory = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGESIZE);
-    int n = (int)floor(cbrt(0.4 * memory / most_per_cell) / 16) * 16;
+    /* two simulations live side by side while a pair is timed: each gets 20 % */
+    int n = (int)floor(cbrt(0.2 * memory / most_per_cell) / 16) * 16;
     if (n <= largest_measured) return;
-    fprintf(md, "| %d³ | (the largest: %.3g GB at %.0f bytes per cell, of %.3g GB) | | | | | |\n", n,
+    fprintf(md, "| %d³ | (the largest: two simulations of %.3g GB each at %.0f bytes per cell, of %.3g GB) | | | | | |\n", n,
             most_per_cell * n * n * (double)n / 1e9, most_per_cell, memory / 1e9);
     for (int k = 0; k < 2; ++k) {
         lpm_sim *one = make_lattice(n, sets[k], 1, 1.0, 3), *all = make_lattice(n, sets[k], 0, 1.0, 3);
@@ -260,7 +261,8 @@ static const char usage[] =
     "To regenerate docs/performance.md, from the repository's root:\n"
     "  step_benchmark --repeats 5 --steps 2 --docs docs/performance.md\n"
     "\n"
-    "  --sizes-3d  3-D lattices of N^3 cells (default 64,128, then the largest that fits; 0: none)\n"
+    "  --sizes-3d  3-D lattices of N^3 cells (default 64,128, then the largest of which two fit in\n"
+    "           40 % of the memory; 0: none)\n"
     "  --smoke  tiny sizes, one repeat, the report on stdout (for CI)\n"
     "  --case   one case, timed once, for a profiler (bench/profile_step.sh): SET 0 advection,\n"
     "           1 +drag+gravity, 2 +collisions, 3 +diffusion, 4 +drag+gravity+packing,\n"
