@@ -80,9 +80,16 @@ int main(int argc, char **argv) {
     fprintf(md, "## Kinetic collision model, conservative dispersion\n\n"
                 "*identical*: every cell holds the same gas, so the box stays uniform; *random*: each cell "
                 "its own random gas (cells differ, the mean velocities of cells fluctuate as pieces move).\n\n"
+                "'random, whole gas' fits the whole gas's temperature 2 KE / (D N m_p) instead of the cells' "
+                "count-weighted theta: the same energy plus that of the cells' mean velocities, which in a gas "
+                "at rest are noise (about 1/N of the energy) and which the transport fills and empties: "
+                "pieces that travel about a cell a step land sorted by velocity (part of each cell's theta "
+                "becomes a difference between the cells' mean velocities), and the recombination mixes them "
+                "back.\n\n"
                 "| g0 | e | phi | dt/t0 | t0 theory (s) | t0/t0_theory, identical | worst \\|T/T_Haff - 1\\| | "
-                "t0/t0_theory, random | worst \\|T/T_Haff - 1\\| |\n|---|---|---|---|---|---|---|---|---|\n");
-    double worst_identical = 0, worst_random = 0;
+                "t0/t0_theory, random | worst \\|T/T_Haff - 1\\| | t0/t0_theory, random, whole gas | "
+                "sqrt(T0) dt/dx |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+    double worst_identical = 0, worst_random = 0, worst_total = 0;
     for (int g = 0; g < nradials; ++g)
         for (int i = 0; i < 2; ++i)
             for (int j = 0; j < 2; ++j)
@@ -95,18 +102,27 @@ int main(int argc, char **argv) {
                     const double ra = a.t0_measured / a.t0_theory, rb = b.t0_measured / b.t0_theory;
                     if (fabs(ra - 1) > worst_identical) worst_identical = fabs(ra - 1);
                     if (fabs(rb - 1) > worst_random) worst_random = fabs(rb - 1);
-                    fprintf(md, "| %s | %g | %g | %g | %.4g | %.6f | %.2e | %.4f | %.3f |\n", radials[g], es[i], phis[j],
-                            steps[k], a.t0_theory, ra, a.worst_deviation, rb, b.worst_deviation);
+                    const double rt = b.t0_total / b.t0_theory;
+                    if (fabs(rt - 1) > worst_total) worst_total = fabs(rt - 1);
+                    /* how far a thermal piece travels in a step, in cells of 1 cm */
+                    const double courant = sqrt(b.theta0) * steps[k] * b.t0_theory / 0.01;
+                    fprintf(md, "| %s | %g | %g | %g | %.4g | %.6f | %.2e | %.4f | %.3f | %.4f | %.3g |\n", radials[g],
+                            es[i], phis[j], steps[k], a.t0_theory, ra, a.worst_deviation, rb, b.worst_deviation, rt,
+                            courant);
                     if (isatty(STDERR_FILENO))
                         fprintf(stderr, "\rkinetic %s e=%g phi=%g dt/t0=%g   ", radials[g], es[i], phis[j], steps[k]);
                 }
     if (isatty(STDERR_FILENO)) fprintf(stderr, "\n");
-    fprintf(md, "\nLargest |t0/t0_theory - 1|: %.2e with identical cells, %.4f with the random gas (the "
-                "criterion is 10%%). With identical cells the kinetic form is exact over a step of any "
+    fprintf(md, "\nLargest |t0/t0_theory - 1|: %.2e with identical cells, %.4f with the random gas (%.4f "
+                "for the whole gas's temperature; the criterion is %s). With identical cells the kinetic form is exact over a step of any "
                 "length (θ+ = θ/(1 + ζΔt/2)^2 composes exactly), so only round-off remains; in the random "
                 "gas part of the energy sits in the fluctuating mean velocities of cells, which the "
-                "collisions do not cool.\n\n",
-            worst_identical, worst_random);
+                "collisions do not cool: where a thermal piece travels about a cell a step or more (the last "
+                "column near or above 1), the transport sorts each cell's particles by velocity into its "
+                "neighbours, the cells' mean velocities take a share of the energy, and both readings of T "
+                "depart from Haff's law (the cells' theta cooling faster, the whole gas slower); where it "
+                "travels a fraction of a cell, both follow it.\n\n",
+            worst_identical, worst_random, worst_total, dim == 3 ? "0.5 % with identical cells, 2 % for the random gas" : "10 %");
     /* the paper's procedure on the same gas (paper dispersion) */
     fprintf(md, "## The paper's procedure on the same gas\n\n"
                 "`collision.model = paper` with `dispersion = paper` and `collision.normal = averaged`, both "

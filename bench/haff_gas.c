@@ -149,7 +149,11 @@ lpm_status haff_run(const haff_case *hc, haff_result *result, FILE *trace) {
     TRY(lpm_sim_add_particles(sim, count, position[0], position[1], z, velocity[0], velocity[1], vz));
     int steps = (int)ceil(hc->duration / hc->dt_over_t0);
     if (steps < 5) steps = 5;
-    double sxy = 0, sxx = 0;
+    double sxy = 0, sxx = 0, sxy_total = 0;
+    /* the whole gas's temperature: its kinetic energy per particle and degree of freedom (the mean
+     * velocity of the box is zero), so T_total / T_total(0) = KE / KE(0) */
+    double energy0 = 0;
+    TRY(lpm_sim_get_real(sim, "kinetic_energy", &energy0));
     result->finite = 1;
     if (trace) fprintf(trace, "0 1 1\n");
     for (int s = 1; s <= steps; ++s) {
@@ -168,10 +172,14 @@ lpm_status haff_run(const haff_case *hc, haff_result *result, FILE *trace) {
         const double yv = sqrt(result->theta0 / T) - 1;
         sxy += t * yv;
         sxx += t * t;
+        double energy = 0;
+        TRY(lpm_sim_get_real(sim, "kinetic_energy", &energy));
+        sxy_total += t * (sqrt(energy0 / energy) - 1);
         if (trace) fprintf(trace, "%.6g %.9g %.9g\n", t / result->t0_theory, T / result->theta0, haff);
     }
     result->steps = steps;
     result->t0_measured = sxy > 0 ? sxx / sxy : INFINITY;
+    result->t0_total = sxy_total > 0 ? sxx / sxy_total : INFINITY;
     status = LPM_OK;
 done:
     lpm_sim_destroy(sim);

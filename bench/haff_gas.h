@@ -28,6 +28,9 @@ typedef struct haff_result {
     double theta0;           /* count-weighted granular temperature at t = 0, m^2/s^2 */
     double t0_theory;        /* 2 / zeta(theta0), Enskog in the box's dimension with the scene's g0 */
     double t0_measured;      /* fitted to T(t) = T0 / (1 + t/t0)^2 */
+    double t0_total;         /* the same fit of the whole gas's temperature, 2 KE / (D N m_p): the
+                              * energy of the cells' mean velocities included (they are noise of a
+                              * gas at rest, moved into and out of the cells' theta by the transport) */
     double worst_deviation;  /* max |T/T_Haff - 1| over the run, T_Haff with the theory's t0 */
     int steps;
     int finite;              /* every T finite and positive */
