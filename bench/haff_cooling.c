@@ -129,17 +129,29 @@ int main(int argc, char **argv) {
                 "collision-number readings (A2), random gas, g0_a, e = 0.8:\n\n"
                 "| phi | rate (A2) | dt/t0 | t0/t0_theory | worst \\|T/T_Haff - 1\\| |\n|---|---|---|---|---|\n");
     const char *rates[] = {"paper", "kinetic"};
+    double small_lo = INFINITY, small_hi = 0, large_lo = INFINITY; /* t0 ratios at dt <= 0.1 t0, >= t0 */
     for (int j = 0; j < 2; ++j)
         for (int q = 0; q < 2; ++q)
             for (int k = 0; k < 4; ++k) {
                 haff_case c = {"g0_a", "paper", rates[q], "paper", 0.8, phis[j], steps[k], 0, cells, 20, 7, dim, per_cell[j]};
                 const haff_result r = run(c, NULL);
-                fprintf(md, "| %g | %s | %g | %.4g | %.3f |\n", phis[j], rates[q], steps[k],
-                        r.t0_measured / r.t0_theory, r.worst_deviation);
+                const double ratio = r.t0_measured / r.t0_theory;
+                if (steps[k] <= 0.1) {
+                    small_lo = fmin(small_lo, ratio);
+                    small_hi = fmax(small_hi, ratio);
+                } else large_lo = fmin(large_lo, ratio);
+                fprintf(md, "| %g | %s | %g | %.4g | %.3f |\n", phis[j], rates[q], steps[k], ratio, r.worst_deviation);
             }
     if (dim == 3)
         fprintf(md, "\nIn 3-D the paper's collision number [3.8] per unit volume is the Enskog rate itself, so the "
-                    "two readings of A2 are one formula and their rows agree.\n");
+                    "two readings of A2 are one formula and their rows agree. At steps of 0.01 and 0.1 t0 the "
+                    "procedure cools faster than Haff's law (its t0 is %.3f-%.3f of Enskog's): its one colliding "
+                    "pair (c1, c2) = V +- sigma meets at |g|^2 = 4 tr Sigma = 12 theta, where the collisions of a "
+                    "Maxwellian average 8 theta (docs/model.md §4.3), so each of the Enskog number of collisions "
+                    "takes out 1.5 times too much and t0 comes out near 2/3 of Enskog's. From dt = t0 on, N_c reaches the cap N (A3) and the step cannot dissipate "
+                    "more than one collision per particle, so it falls behind (t0 at least %.2f of Enskog's, "
+                    "slower cooling); it stays finite and never heats the gas.\n",
+                small_lo, small_hi, large_lo);
     else
         fprintf(md, "\nWith `collision.rate = paper` the collision number [3.13] is the Enskog one times 2d/(1 m) "
                     "(%.2g and %.2g here, for phi = 0.1 and 0.3), so the gas cools hundreds of times too slowly. "

@@ -207,12 +207,23 @@ static void write_3d(FILE *md, const int *sizes, int repeats, int steps, int smo
                 "the resident memory the 1-thread simulation adds from before `lpm_sim_create` to after two "
                 "steps, per cell (at small sizes the allocator may reuse memory the run freed before, and read low).\n\n| lattice | effects | threads | s/step | Mcell-updates/s | speed-up | bytes per cell |\n"
                 "|---|---|---|---|---|---|---|\n");
-    double most_per_cell = 0;
+    double most_per_cell = 0, per_cell_of[8] = {0};
     int largest_measured = 0;
+    const double memory = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGESIZE);
     for (int si = 0; si < 4 && sizes[si] > 0; ++si) {
         const int n = sizes[si];
         largest_measured = n > largest_measured ? n : largest_measured;
         for (int k = 0; k < nsets; ++k) {
+            /* two simulations side by side: from the bytes per cell measured at a smaller size, a
+             * set that would need more than 25 % of the memory is left out (the step's memory is
+             * not bounded yet: wide diffusion in 3-D files (2K+1)^3 pieces per piece) */
+            const double needed = 2 * per_cell_of[k] * (double)n * n * n;
+            if (needed > 0.25 * memory) {
+                fprintf(md, "| %d³ | %s | | left out: two simulations would need about %.3g GB (%.0f bytes per cell "
+                            "at the smaller size), more than 25 %% of the %.3g GB | | | |\n",
+                        n, set_names[sets[k]], needed / 1e9, per_cell_of[k], memory / 1e9);
+                continue;
+            }
             const double before = resident_bytes();
             lpm_sim *one = make_lattice(n, sets[k], 1, 1.0, 3);
             CHECK(lpm_sim_step(one, 2)); /* every buffer and the scratch touched */
@@ -223,6 +234,7 @@ static void write_3d(FILE *md, const int *sizes, int repeats, int steps, int smo
             lpm_sim_destroy(one);
             lpm_sim_destroy(all);
             most_per_cell = per_cell > most_per_cell ? per_cell : most_per_cell;
+            per_cell_of[k] = per_cell > per_cell_of[k] ? per_cell : per_cell_of[k];
             const double cells = (double)n * n * n;
             fprintf(md, "| %d³ | %s | 1 | %.4g | %.2f | | %.0f |\n| | | all | %.4g | %.2f | %.2f× | |\n", n,
                     set_names[sets[k]], t1, cells / t1 / 1e6, per_cell, tall, cells / tall / 1e6, ratio);
@@ -231,7 +243,6 @@ static void write_3d(FILE *md, const int *sizes, int repeats, int steps, int smo
         }
     }
     if (smoke || !(most_per_cell > 0)) return;
-    const double memory = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGESIZE);
     /* two simulations live side by side while a pair is timed: each gets 20 % */
     int n = (int)floor(cbrt(0.2 * memory / most_per_cell) / 16) * 16;
     if (n <= largest_measured) return;

@@ -82,6 +82,21 @@ static inline void set_sides(lpm_scene *scene, const char *xlo, const char *xhi,
 }
 static inline void set_all_sides(lpm_scene *scene, const char *kind) { set_sides(scene, kind, kind, kind, kind); }
 
+/* A 3-D scene: make_scene's with lattice.nz and lattice.dz. */
+static inline lpm_scene *make_scene_3d(int nx, int ny, int nz, double dx, double dy, double dz, double dt) {
+    lpm_scene *scene = make_scene(nx, ny, dx, dy, dt);
+    set_real(scene, "lattice.nz", nz);
+    set_real(scene, "lattice.dz", dz);
+    return scene;
+}
+
+/* The six sides of a 3-D lattice, both ends of an axis alike. */
+static inline void set_sides_3d(lpm_scene *scene, const char *x, const char *y, const char *z) {
+    set_sides(scene, x, x, y, y);
+    set_text(scene, "boundary.zlo", z);
+    set_text(scene, "boundary.zhi", z);
+}
+
 static inline lpm_sim *make_sim(const lpm_scene *scene) {
     lpm_sim *sim = NULL;
     OK(lpm_sim_create(scene, &sim));

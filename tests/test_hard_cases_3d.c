@@ -11,13 +11,10 @@ static const char *const fields_3d[] = {"count", "volume_fraction", "velocity_x"
                                         "granular_temperature", "drag_work", "fluid_force_z", "kinetic_energy"};
 enum { FIELDS_3D = sizeof fields_3d / sizeof fields_3d[0] };
 
+/* A cubic-celled 3-D scene with every side of one kind. */
 static lpm_scene *scene_3d(int nx, int ny, int nz, double h, double dt, const char *sides) {
-    lpm_scene *scene = make_scene(nx, ny, h, h, dt);
-    set_real(scene, "lattice.nz", nz);
-    set_real(scene, "lattice.dz", h);
-    set_all_sides(scene, sides);
-    set_text(scene, "boundary.zlo", sides);
-    set_text(scene, "boundary.zhi", sides);
+    lpm_scene *scene = make_scene_3d(nx, ny, nz, h, h, h, dt);
+    set_sides_3d(scene, sides, sides, sides);
     return scene;
 }
 
@@ -162,12 +159,8 @@ static void test_tiny_lattices(void **state) {
     const char *kinds[] = {"periodic", "wall", "open"};
     for (int s = 0; s < 4; ++s)
         for (int k = 0; k < 3; ++k) {
-            lpm_scene *scene = make_scene(shapes[s][0], shapes[s][1], 0.1, 0.1, 0.05);
-            set_real(scene, "lattice.nz", shapes[s][2]);
-            set_real(scene, "lattice.dz", 0.1);
-            set_sides(scene, kinds[k], kinds[k], kinds[(k + 1) % 3], kinds[(k + 1) % 3]);
-            set_text(scene, "boundary.zlo", kinds[(k + 2) % 3]);
-            set_text(scene, "boundary.zhi", kinds[(k + 2) % 3]);
+            lpm_scene *scene = make_scene_3d(shapes[s][0], shapes[s][1], shapes[s][2], 0.1, 0.1, 0.1, 0.05);
+            set_sides_3d(scene, kinds[k], kinds[(k + 1) % 3], kinds[(k + 2) % 3]);
             set_text(scene, "drag", "stokes");
             set_text(scene, "gravity", "on");
             set_text(scene, "diffusion", "on");

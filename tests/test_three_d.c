@@ -17,18 +17,6 @@ static const char *const scalars_3d[] = {"time", "steps", "particles", "particle
                                          "particles_out_zhi"};
 enum { SCALARS_3D = sizeof scalars_3d / sizeof scalars_3d[0] };
 
-static lpm_scene *scene_3d(int nx, int ny, int nz, double dx, double dy, double dz, double dt) {
-    lpm_scene *scene = make_scene(nx, ny, dx, dy, dt);
-    set_real(scene, "lattice.nz", nz);
-    set_real(scene, "lattice.dz", dz);
-    return scene;
-}
-
-static void set_sides_3d(lpm_scene *scene, const char *x, const char *y, const char *z) {
-    set_sides(scene, x, x, y, y);
-    set_text(scene, "boundary.zlo", z);
-    set_text(scene, "boundary.zhi", z);
-}
 
 /* Every field and scalar of a 3-D simulation, concatenated. */
 static double *snapshot_3d(const lpm_sim *sim, size_t *length) {
@@ -86,7 +74,7 @@ static void add_random_3d(lpm_sim *sim, int nx, int ny, int k0, int k1, double h
 static void translate_3d(double cx, double cy, double cz) {
     const int nx = 37, ny = 23, nz = 19, steps = getenv("LPM_TEST_QUICK") ? 60 : 300;
     const double h[3] = {0.05, 0.04, 0.03}, dt = 0.5, origin[3] = {-1.25, 3.5, 0.75};
-    lpm_scene *scene = scene_3d(nx, ny, nz, h[0], h[1], h[2], dt);
+    lpm_scene *scene = make_scene_3d(nx, ny, nz, h[0], h[1], h[2], dt);
     set_real(scene, "lattice.x0", origin[0]);
     set_real(scene, "lattice.y0", origin[1]);
     set_real(scene, "lattice.z0", origin[2]);
@@ -160,7 +148,7 @@ static void test_translation_along_a_diagonal(void **state) {
 static void test_exponential_settling_is_exact(void **state) {
     (void)state;
     const double tau = 0.02, dt = 0.013;
-    lpm_scene *scene = scene_3d(3, 3, 400, 0.01, 0.01, 0.01, dt);
+    lpm_scene *scene = make_scene_3d(3, 3, 400, 0.01, 0.01, 0.01, dt);
     set_text(scene, "drag", "stokes");
     set_real(scene, "drag.tau", tau);
     set_text(scene, "gravity", "on");
@@ -189,7 +177,7 @@ static void test_exponential_settling_is_exact(void **state) {
 static void test_hindered_closure_uses_the_volume_fraction(void **state) {
     (void)state;
     const double h = 0.01, d = 1e-3, phi = 0.2;
-    lpm_scene *scene = scene_3d(1, 1, 200, h, h, h, 0.05);
+    lpm_scene *scene = make_scene_3d(1, 1, 200, h, h, h, 0.05);
     set_real(scene, "particle.diameter", d);
     set_text(scene, "drag", "hindered");
     set_text(scene, "gravity", "on");
@@ -219,7 +207,7 @@ static void test_identical_lumps_settle_at_richardson_zaki(void **state) {
     (void)state;
     const double h = 0.01, d = 1e-3, phi = 0.3;
     for (int packing = 0; packing < 2; ++packing) {
-        lpm_scene *scene = scene_3d(4, 4, 4, h, h, h, 0.02);
+        lpm_scene *scene = make_scene_3d(4, 4, 4, h, h, h, 0.02);
         set_real(scene, "particle.diameter", d);
         set_text(scene, "drag", "hindered");
         set_text(scene, "gravity", "on");
@@ -255,7 +243,7 @@ static void test_identical_lumps_settle_at_richardson_zaki(void **state) {
  * kinetic energy are kept to round-off. */
 static void test_recombination_keeps_count_and_energy(void **state) {
     (void)state;
-    lpm_scene *scene = scene_3d(5, 5, 5, 0.1, 0.1, 0.1, 1.0);
+    lpm_scene *scene = make_scene_3d(5, 5, 5, 0.1, 0.1, 0.1, 1.0);
     set_text(scene, "dispersion", "conservative");
     set_sides_3d(scene, "periodic", "periodic", "periodic");
     lpm_sim *sim = make_sim(scene);
@@ -282,7 +270,7 @@ static void test_recombination_keeps_count_and_energy(void **state) {
  * hold particles_added - particles_out to round-off, and what left went out through open sides. */
 static void audit(const char *x, const char *y, const char *z) {
     const int steps = getenv("LPM_TEST_QUICK") ? 300 : 10000;
-    lpm_scene *scene = scene_3d(4, 4, 4, 0.01, 0.01, 0.01, 0.002);
+    lpm_scene *scene = make_scene_3d(4, 4, 4, 0.01, 0.01, 0.01, 0.002);
     set_sides_3d(scene, x, y, z);
     set_text(scene, "drag", "stokes");
     set_text(scene, "gravity", "on");
@@ -328,7 +316,7 @@ static void test_audit_with_every_kind_of_side(void **state) {
  * enters a solid cell and keeps its speed. */
 static void test_solid_cells_reflect(void **state) {
     (void)state;
-    lpm_scene *scene = scene_3d(3, 3, 10, 0.01, 0.01, 0.01, 0.01);
+    lpm_scene *scene = make_scene_3d(3, 3, 10, 0.01, 0.01, 0.01, 0.01);
     set_sides_3d(scene, "wall", "wall", "wall");
     lpm_sim *sim = make_sim(scene);
     lpm_scene_destroy(scene);
@@ -350,7 +338,7 @@ static void test_solid_cells_reflect(void **state) {
 /* ---- bits: restart and threads ------------------------------------------------------------- */
 
 static lpm_sim *busy_scene(int threads) {
-    lpm_scene *scene = scene_3d(6, 5, 7, 0.01, 0.01, 0.01, 0.003);
+    lpm_scene *scene = make_scene_3d(6, 5, 7, 0.01, 0.01, 0.01, 0.003);
     set_sides_3d(scene, "periodic", "wall", "open");
     set_text(scene, "drag", "schiller-naumann");
     set_text(scene, "gravity", "on");
@@ -410,7 +398,7 @@ static void test_restart_is_bit_identical(void **state) {
 static void test_packing_holds_the_limit(void **state) {
     (void)state;
     const double h = 0.01, d = 1e-3;
-    lpm_scene *scene = scene_3d(3, 3, 12, h, h, h, 0.01);
+    lpm_scene *scene = make_scene_3d(3, 3, 12, h, h, h, 0.01);
     set_real(scene, "particle.diameter", d);
     set_sides_3d(scene, "periodic", "periodic", "wall");
     set_text(scene, "drag", "hindered");
