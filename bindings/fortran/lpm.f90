@@ -440,32 +440,28 @@ contains
     sim%handle = c_null_ptr
   end subroutine lpm_sim_destroy
 
-  !> The address of an optional argument, C's NULL when it is absent.
-  function address_of(values) result(address)
-    real(c_double), intent(in), contiguous, target, optional :: values(:)
-    type(c_ptr) :: address
-    address = c_null_ptr
-    if (present(values)) address = c_loc(values)
-  end function address_of
-
-  !> Whether an optional argument is present with n values.
-  pure logical function absent_or_sized(values, n)
-    real(c_double), intent(in), optional :: values(:)
-    integer, intent(in) :: n
-    absent_or_sized = .true.
-    if (present(values)) absent_or_sized = size(values) == n
-  end function absent_or_sized
-
   !> Bins particles (x(p), y(p)) with velocities (vx(p), vy(p)) into lumps; z and vz (keywords:
   !> z=, vz=) are for a 3-D lattice, where the library requires them (and refuses them in 2-D).
   integer function lpm_sim_add_particles(sim, x, y, vx, vy, z, vz) result(status)
     type(lpm_sim_t), intent(in) :: sim
     real(c_double), intent(in), contiguous :: x(:), y(:), vx(:), vy(:)
     real(c_double), intent(in), contiguous, target, optional :: z(:), vz(:)
+    type(c_ptr) :: z_address, vz_address
     status = LPM_ERROR_SIZE_MISMATCH
     if (any([size(y), size(vx), size(vy)] /= size(x))) return
-    if (.not. (absent_or_sized(z, size(x)) .and. absent_or_sized(vz, size(x)))) return
-    status = c_sim_add_particles(sim%handle, int(size(x), c_size_t), x, y, address_of(z), vx, vy, address_of(vz))
+    if (present(z)) then
+      if (size(z) /= size(x)) return
+    end if
+    if (present(vz)) then
+      if (size(vz) /= size(x)) return
+    end if
+    ! sizes and addresses are read here, not through another optional dummy: passing an absent
+    ! assumed-shape argument on makes gfortran read its null descriptor (UBSan: a null load)
+    z_address = c_null_ptr
+    vz_address = c_null_ptr
+    if (present(z)) z_address = c_loc(z)
+    if (present(vz)) vz_address = c_loc(vz)
+    status = c_sim_add_particles(sim%handle, int(size(x), c_size_t), x, y, z_address, vx, vy, vz_address)
   end function lpm_sim_add_particles
 
   !> The same with statistical weights: parcel p stands for weight(p) > 0 real particles.
@@ -473,11 +469,20 @@ contains
     type(lpm_sim_t), intent(in) :: sim
     real(c_double), intent(in), contiguous :: x(:), y(:), vx(:), vy(:), weight(:)
     real(c_double), intent(in), contiguous, target, optional :: z(:), vz(:)
+    type(c_ptr) :: z_address, vz_address
     status = LPM_ERROR_SIZE_MISMATCH
     if (any([size(y), size(vx), size(vy), size(weight)] /= size(x))) return
-    if (.not. (absent_or_sized(z, size(x)) .and. absent_or_sized(vz, size(x)))) return
-    status = c_sim_add_parcels(sim%handle, int(size(x), c_size_t), x, y, address_of(z), vx, vy, address_of(vz), &
-                               weight)
+    if (present(z)) then
+      if (size(z) /= size(x)) return
+    end if
+    if (present(vz)) then
+      if (size(vz) /= size(x)) return
+    end if
+    z_address = c_null_ptr
+    vz_address = c_null_ptr
+    if (present(z)) z_address = c_loc(z)
+    if (present(vz)) vz_address = c_loc(vz)
+    status = c_sim_add_parcels(sim%handle, int(size(x), c_size_t), x, y, z_address, vx, vy, vz_address, weight)
   end function lpm_sim_add_parcels
 
   !> The C call behind every rank and kind: n values per component, uz absent in 2-D; dims is the
@@ -525,7 +530,11 @@ contains
     if (present(uz)) then
        if (size(uz) /= size(ux)) return
     end if
-    status = pass_fluid_velocity(sim, size(ux), ux, uy, uz, shape(ux))
+    if (present(uz)) then  ! an absent uz is not passed on (gfortran would read its null descriptor)
+       status = pass_fluid_velocity(sim, size(ux), ux, uy, uz, shape(ux))
+    else
+       status = pass_fluid_velocity(sim, size(ux), ux, uy, dims=shape(ux))
+    end if
   end function set_fluid_velocity_1
 
   integer function set_fluid_velocity_2(sim, ux, uy, uz) result(status)
@@ -537,7 +546,11 @@ contains
     if (present(uz)) then
        if (size(uz) /= size(ux)) return
     end if
-    status = pass_fluid_velocity(sim, size(ux), ux, uy, uz, shape(ux))
+    if (present(uz)) then  ! an absent uz is not passed on (gfortran would read its null descriptor)
+       status = pass_fluid_velocity(sim, size(ux), ux, uy, uz, shape(ux))
+    else
+       status = pass_fluid_velocity(sim, size(ux), ux, uy, dims=shape(ux))
+    end if
   end function set_fluid_velocity_2
 
   integer function set_fluid_velocity_3(sim, ux, uy, uz) result(status)
@@ -549,7 +562,11 @@ contains
     if (present(uz)) then
        if (size(uz) /= size(ux)) return
     end if
-    status = pass_fluid_velocity(sim, size(ux), ux, uy, uz, shape(ux))
+    if (present(uz)) then  ! an absent uz is not passed on (gfortran would read its null descriptor)
+       status = pass_fluid_velocity(sim, size(ux), ux, uy, uz, shape(ux))
+    else
+       status = pass_fluid_velocity(sim, size(ux), ux, uy, dims=shape(ux))
+    end if
   end function set_fluid_velocity_3
 
   integer function set_fluid_velocity_1f(sim, ux, uy, uz) result(status)
@@ -561,7 +578,11 @@ contains
     if (present(uz)) then
        if (size(uz) /= size(ux)) return
     end if
-    status = pass_fluid_velocity_f(sim, size(ux), ux, uy, uz, shape(ux))
+    if (present(uz)) then  ! an absent uz is not passed on (gfortran would read its null descriptor)
+       status = pass_fluid_velocity_f(sim, size(ux), ux, uy, uz, shape(ux))
+    else
+       status = pass_fluid_velocity_f(sim, size(ux), ux, uy, dims=shape(ux))
+    end if
   end function set_fluid_velocity_1f
 
   integer function set_fluid_velocity_2f(sim, ux, uy, uz) result(status)
@@ -573,7 +594,11 @@ contains
     if (present(uz)) then
        if (size(uz) /= size(ux)) return
     end if
-    status = pass_fluid_velocity_f(sim, size(ux), ux, uy, uz, shape(ux))
+    if (present(uz)) then  ! an absent uz is not passed on (gfortran would read its null descriptor)
+       status = pass_fluid_velocity_f(sim, size(ux), ux, uy, uz, shape(ux))
+    else
+       status = pass_fluid_velocity_f(sim, size(ux), ux, uy, dims=shape(ux))
+    end if
   end function set_fluid_velocity_2f
 
   integer function set_fluid_velocity_3f(sim, ux, uy, uz) result(status)
@@ -585,7 +610,11 @@ contains
     if (present(uz)) then
        if (size(uz) /= size(ux)) return
     end if
-    status = pass_fluid_velocity_f(sim, size(ux), ux, uy, uz, shape(ux))
+    if (present(uz)) then  ! an absent uz is not passed on (gfortran would read its null descriptor)
+       status = pass_fluid_velocity_f(sim, size(ux), ux, uy, uz, shape(ux))
+    else
+       status = pass_fluid_velocity_f(sim, size(ux), ux, uy, dims=shape(ux))
+    end if
   end function set_fluid_velocity_3f
 
   !> The C call behind every rank and kind of lpm_sim_set_field (dims: the caller's shape).
