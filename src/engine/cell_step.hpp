@@ -34,7 +34,7 @@ public:
              const Boundaries<D>& boundaries)
         : config_(config), lattice_(lattice), host_(host), boundaries_(boundaries),
           law_(config.restitution, config.tangential_restitution, config.friction, D),
-          acceleration_(acceleration_of(config)), packing_(config_, lattice, host, acceleration_) {
+          acceleration_(acceleration_of<D>(config)), packing_(config_, lattice, host, acceleration_) {
         if (!config.tau_varies())  // off or Stokes: one tau for the whole run
             constant_drag_ = drag_step(config.integrator, relaxation_time(config, 0.0, 0.0), config.dt);
         for (int a = 0; a < D; ++a)  // [MODEL §5] variance 2 D_B dt per axis, in cells^2
@@ -114,12 +114,6 @@ private:
             source.quasi.velocity[k] = from.quasi(cell, k);
         }
         return source;
-    }
-
-    static Vec<D> acceleration_of(const Config& config) {
-        Vec<D> acceleration;
-        for (int a = 0; a < D; ++a) acceleration[a] = config.acceleration[a];
-        return acceleration;
     }
 
     // packing = on: out of line, so that off costs a branch

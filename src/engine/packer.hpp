@@ -40,7 +40,7 @@ public:
         : config_(config), lattice_(lattice), host_(host) {
         if (!config.packing) return;
         capacity_ = packing_capacity<D>(config.packing_limit, config.diameter, lattice.cell_volume());
-        for (int a = 0; a < D; ++a) acceleration_[a] = config.acceleration[a];
+        acceleration_ = acceleration_of<D>(config);
     }
 
     double capacity() const { return capacity_; }

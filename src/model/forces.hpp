@@ -34,6 +34,14 @@ inline RelaxationFactors relaxation_factors(double x) {
     return f;
 }
 
+// The gravity-buoyancy acceleration (1 - rho_f/rho_p) g [2.1] of the config, as a D-vector.
+template <int D>
+Vec<D> acceleration_of(const Config& config) {
+    Vec<D> acceleration;
+    for (int a = 0; a < D; ++a) acceleration[a] = config.acceleration[a];
+    return acceleration;
+}
+
 // Drag relaxation time tau_p for a quasi-particle (or lump) slipping at `slip_speed` through
 // fluid, in a cell of volume fraction `phi` [2.3-2.6], [MODEL §2.1].
 inline double relaxation_time(const Config& config, double slip_speed, double phi) {

@@ -13,7 +13,7 @@
 #pragma once
 
 #include "base/vec.hpp"
-#include "model/forces.hpp"
+#include "model/packing.hpp"
 #include "scene/config.hpp"
 
 #include <algorithm>
@@ -22,10 +22,11 @@
 namespace lpm {
 
 // Kynch's flux along `axis` (m/s, a volume fraction times a speed) of a suspension at phi in the
-// fluid velocity `fluid`: phi times the terminal velocity u + tau_p(|u|, phi) a of its particles.
+// fluid velocity `fluid`: phi times the terminal velocity u + tau_p(|u|, phi) a of its particles
+// (the resting drift of model/packing.hpp).
 template <int D>
 double drift_flux(const Config& config, const Vec<D>& fluid, const Vec<D>& acceleration, double phi, int axis) {
-    return phi * (fluid[axis] + relaxation_time(config, fluid.norm(), phi) * acceleration[axis]);
+    return phi * resting_drift<D>(config, fluid, phi, acceleration)[axis];
 }
 
 // Godunov's flux from a state at `from` to one at `to` for a flux g(phi) (positive: from -> to).
