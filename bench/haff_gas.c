@@ -131,7 +131,8 @@ lpm_status haff_run(const haff_case *hc, haff_result *result, FILE *trace) {
     for (size_t i = 0; i < sizeof reals / sizeof *reals; ++i) TRY(lpm_scene_set_real(scene, reals[i].name, reals[i].value));
     const char *texts[][2] = {{"collisions", "on"}, {"collision.model", hc->model}, {"collision.radial", hc->radial},
                               {"collision.rate", hc->rate}, {"collision.normal", "averaged"},
-                              {"dispersion", hc->dispersion}, {"boundary.xlo", "periodic"},
+                              {"dispersion", hc->dispersion}, {"dispersion.axes", hc->axes ? hc->axes : "principal"},
+                              {"boundary.xlo", "periodic"},
                               {"boundary.xhi", "periodic"}, {"boundary.ylo", "periodic"}, {"boundary.yhi", "periodic"}};
     for (size_t i = 0; i < sizeof texts / sizeof *texts; ++i) TRY(lpm_scene_set(scene, texts[i][0], texts[i][1]));
     /* the step is a fraction of the theory's t0, which needs theta0 of the binned gas: bin once in

@@ -22,6 +22,7 @@ typedef struct haff_case {
     uint64_t seed;
     int dim;                 /* 3: a 3-D box; 2 (or 0, unset): 2-D */
     int per_cell;            /* particles per cell, even; 0: 16 (phi = 0.1) or 48 (phi = 0.3) */
+    const char *axes;        /* dispersion.axes: principal (NULL) or symmetric */
 } haff_case;
 
 typedef struct haff_result {

@@ -228,31 +228,36 @@ static void test_uniform_flow_centroid_orders(void **state) {
     }
 }
 
+/* Both readings of dispersion.axes keep momentum and kinetic energy over 100 steps. */
 static void test_conservative_dispersion_keeps_moments(void **state) {
     (void)state;
-    lpm_scene *scene = make_scene(24, 24, 0.05, 0.05, 0.02);
-    set_all_sides(scene, "periodic");
-    set_text(scene, "dispersion", "conservative");
-    lpm_sim *sim = make_sim(scene);
-    enum { COUNT = 5000 };
-    static double x[COUNT], y[COUNT], vx[COUNT], vy[COUNT];
-    uint64_t seed = 21;
-    for (int p = 0; p < COUNT; ++p) {
-        x[p] = 1.2 * test_random(&seed);
-        y[p] = 1.2 * test_random(&seed);
-        vx[p] = 0.3 + test_random(&seed) - 0.5;
-        vy[p] = -0.1 + 0.5 * (test_random(&seed) - 0.5) + 0.3 * (vx[p] - 0.3); /* correlated */
+    const char *axes[] = {"principal", "symmetric"};
+    for (int a = 0; a < 2; ++a) {
+        lpm_scene *scene = make_scene(24, 24, 0.05, 0.05, 0.02);
+        set_all_sides(scene, "periodic");
+        set_text(scene, "dispersion", "conservative");
+        set_text(scene, "dispersion.axes", axes[a]);
+        lpm_sim *sim = make_sim(scene);
+        enum { COUNT = 5000 };
+        static double x[COUNT], y[COUNT], vx[COUNT], vy[COUNT];
+        uint64_t seed = 21;
+        for (int p = 0; p < COUNT; ++p) {
+            x[p] = 1.2 * test_random(&seed);
+            y[p] = 1.2 * test_random(&seed);
+            vx[p] = 0.3 + test_random(&seed) - 0.5;
+            vy[p] = -0.1 + 0.5 * (test_random(&seed) - 0.5) + 0.3 * (vx[p] - 0.3); /* correlated */
+        }
+        OK(lpm_sim_add_particles(sim, COUNT, x, y, NULL, vx, vy, NULL));
+        const double px = get_real(sim, "momentum_x"), py = get_real(sim, "momentum_y"), e = get_real(sim, "kinetic_energy");
+        for (int step = 0; step < 100; ++step) {
+            OK(lpm_sim_step(sim, 1));
+            ASSERT_NEAR(get_real(sim, "momentum_x"), px, 1e-13 * fabs(px));
+            ASSERT_NEAR(get_real(sim, "momentum_y"), py, 1e-12 * fabs(px));
+            ASSERT_NEAR(get_real(sim, "kinetic_energy"), e, 1e-13 * e);
+        }
+        lpm_sim_destroy(sim);
+        lpm_scene_destroy(scene);
     }
-    OK(lpm_sim_add_particles(sim, COUNT, x, y, NULL, vx, vy, NULL));
-    const double px = get_real(sim, "momentum_x"), py = get_real(sim, "momentum_y"), e = get_real(sim, "kinetic_energy");
-    for (int step = 0; step < 100; ++step) {
-        OK(lpm_sim_step(sim, 1));
-        ASSERT_NEAR(get_real(sim, "momentum_x"), px, 1e-13 * fabs(px));
-        ASSERT_NEAR(get_real(sim, "momentum_y"), py, 1e-12 * fabs(px));
-        ASSERT_NEAR(get_real(sim, "kinetic_energy"), e, 1e-13 * e);
-    }
-    lpm_sim_destroy(sim);
-    lpm_scene_destroy(scene);
 }
 
 static void test_huge_steps_bounded(void **state) {

@@ -78,7 +78,7 @@ static void test_haff_uniform_gas(void **state) {
         for (int i = 0; i < 2; ++i)
             for (int j = 0; j < 2; ++j)
                 for (int k = 0; k < 3; ++k) {
-                    haff_case c = {radials[g], "kinetic", "paper", "conservative", es[i], phis[j], steps[k], 1, 3, 20, 3, 2, 0};
+                    haff_case c = {radials[g], "kinetic", "paper", "conservative", es[i], phis[j], steps[k], 1, 3, 20, 3, 2, 0, NULL};
                     haff_result r;
                     OK(haff_run(&c, &r, NULL));
                     assert_true(r.finite);
@@ -97,13 +97,33 @@ static void test_haff_paper_procedure_cools(void **state) {
     const char *rates[] = {"paper", "kinetic"};
     for (int q = 0; q < 2; ++q)
         for (int k = 0; k < 2; ++k) {
-            haff_case c = {"g0_a", "paper", rates[q], "paper", 0.8, 0.3, k ? 10 : 0.1, 0, 4, 20, 3, 2, 0};
+            haff_case c = {"g0_a", "paper", rates[q], "paper", 0.8, 0.3, k ? 10 : 0.1, 0, 4, 20, 3, 2, 0, NULL};
             haff_result r;
             OK(haff_run(&c, &r, NULL));
             assert_true(r.finite && r.t0_measured > 0);
             print_message("paper procedure, rate %s, dt/t0 = %g: t0/t0_theory = %.3f\n", rates[q], c.dt_over_t0,
                           r.t0_measured / r.t0_theory);
         }
+}
+
+/* A random gas in 3-D (each cell its own 4096 particles) at dt = t0, where the thermal sigma points
+ * travel about a cell a step: with dispersion.axes = symmetric it follows Haff's law within 2 %
+ * (docs/haff-3d.md); the eigenvector axes of the default send the points of neighbouring cells in
+ * unrelated directions and the cells' theta cools about 30 % too fast (printed, not asserted). */
+static void test_haff_random_gas_3d(void **state) {
+    (void)state;
+    const char *axes[] = {"symmetric", "principal"};
+    for (int a = 0; a < 2; ++a) {
+        haff_case c = {"g0_cs", "kinetic", "paper", "conservative", 0.9, 0.1, 1, 0, 4, 20, 7, 3, 4096, axes[a]};
+        haff_result r;
+        OK(haff_run(&c, &r, NULL));
+        assert_true(r.finite);
+        const double ratio = r.t0_measured / r.t0_theory, whole = r.t0_total / r.t0_theory;
+        print_message("Haff, random 3-D gas, dispersion.axes = %s: t0/t0_theory = %.4f (whole gas %.4f)\n", axes[a],
+                      ratio, whole);
+        if (a == 0 && !(fabs(ratio - 1) < 0.02 && fabs(whole - 1) < 0.02))
+            fail_msg("symmetric axes: t0/t0_theory = %.4f, whole gas %.4f (criterion 2 %%)", ratio, whole);
+    }
 }
 
 int main(void) {
@@ -113,6 +133,7 @@ int main(void) {
         cmocka_unit_test(test_hindered_mean_over_realisations),
         cmocka_unit_test(test_haff_uniform_gas),
         cmocka_unit_test(test_haff_paper_procedure_cools),
+        cmocka_unit_test(test_haff_random_gas_3d),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -298,7 +298,8 @@ static void test_conservative_dispersion_moments(void**) {
         for (int i = 0; i < 2 + trial % 9; ++i)
             sums.add(std::exp(normal(random)), v2(normal(random), 0.5 * normal(random) + normal(random)), v2(0, 0));
         const LumpMoments<2> lump = finish(sums, kHalf);
-        const QuasiParticles<2> quasi = conservative_dispersion(lump);
+        const QuasiParticles<2> quasi =
+            conservative_dispersion(lump, trial % 2 ? SigmaAxes::Symmetric : SigmaAxes::Principal);
         assert_int_equal(quasi.size, 5);
         V2 mean = V2::Zero();
         Mat<2> covariance = Mat<2>::Zero();
@@ -311,6 +312,26 @@ static void test_conservative_dispersion_moments(void**) {
         assert_true((mean - lump.mean).norm() < 1e-14 * std::sqrt(scale));
         assert_true((covariance - lump.covariance).norm() < 1e-13 * scale);
     }
+}
+
+// dispersion.axes = symmetric: the points follow Sigma^(1/2), which is continuous in Sigma: two
+// nearly isotropic spreads that differ by 1e-9 give points 1e-9 apart (their eigenvectors differ by
+// an arbitrary rotation), and a diagonal Sigma gives points on the lattice axes.
+static void test_symmetric_sigma_points(void**) {
+    LumpMoments<2> a{}, b{};
+    a.count = b.count = 10;
+    a.mean = b.mean = v2(0.3, -0.1);
+    a.covariance << 1.0, 1e-9, 1e-9, 1.0 + 1e-9;
+    b.covariance << 1.0 + 1e-9, -1e-9, -1e-9, 1.0;
+    const QuasiParticles<2> qa = conservative_dispersion(a, SigmaAxes::Symmetric);
+    const QuasiParticles<2> qb = conservative_dispersion(b, SigmaAxes::Symmetric);
+    for (int k = 0; k < 5; ++k) assert_true((qa.velocity[k] - qb.velocity[k]).norm() < 1e-8);
+    LumpMoments<2> diagonal = a;
+    diagonal.covariance << 4.0, 0.0, 0.0, 0.25;
+    const QuasiParticles<2> q = conservative_dispersion(diagonal, SigmaAxes::Symmetric);
+    const double s = std::sqrt(2.5);  // sqrt((2D+1)/2)
+    assert_true((q.velocity[1] - diagonal.mean - v2(2 * s, 0)).norm() < 1e-14);
+    assert_true((q.velocity[3] - diagonal.mean - v2(0, 0.5 * s)).norm() < 1e-14);
 }
 
 // ---- forces [2.8, 2.9] ------------------------------------------------------------------------
@@ -347,6 +368,7 @@ int main(void) {
         cmocka_unit_test(test_vanishing_direction),
         cmocka_unit_test(test_paper_dispersion_keeps_energy),
         cmocka_unit_test(test_conservative_dispersion_moments),
+        cmocka_unit_test(test_symmetric_sigma_points),
         cmocka_unit_test(test_relaxation_factors),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);

@@ -235,7 +235,7 @@ private:
                 sums.add_lump(piece.count, piece.mean, piece.covariance, piece.offset);
             }
             const LumpMoments<D> lump = finish(sums, half);
-            next.store(cell, lump, disperse(config_.dispersion, lump), normal);
+            next.store(cell, lump, disperse(config_.dispersion, config_.sigma_axes, lump), normal);
             if (!held) joined_.push_back(cell);
             if (is_over(lump.count, capacity_)) overfull_.push_back(cell);
             first = last;

@@ -22,9 +22,11 @@ template <int D>
 class Recombiner {
 public:
     // `track_normal`: collision.normal = paper also keeps the impact normal of [3.19].
-    Recombiner(long cells, bool track_normal, const Vec<D>& half_spacing, Dispersion dispersion)
+    Recombiner(long cells, bool track_normal, const Vec<D>& half_spacing, Dispersion dispersion,
+               SigmaAxes sigma_axes)
         : sums_(static_cast<std::size_t>(cells)), reached_((static_cast<std::size_t>(cells) + 63) / 64, 0),
-          track_normal_(track_normal), half_spacing_(half_spacing), dispersion_(dispersion) {
+          track_normal_(track_normal), half_spacing_(half_spacing), dispersion_(dispersion),
+          sigma_axes_(sigma_axes) {
         if (track_normal_) normal_sums_.assign(static_cast<std::size_t>(cells), NormalSums<D>{});
     }
 
@@ -76,7 +78,7 @@ private:
             !lump.covariance.allFinite() || !lump.offset.allFinite())
             fail(Errc::numerical, "a non-finite value arose in cell ", cell, " during step ", step_number,
                  " (the step was rolled back)");
-        next.store(cell, lump, disperse(dispersion_, lump),
+        next.store(cell, lump, disperse(dispersion_, sigma_axes_, lump),
                    track_normal_ ? normal_sums_[cell].normal(sums) : Vec<D>::Zero());
     }
 
@@ -86,6 +88,7 @@ private:
     bool track_normal_;
     Vec<D> half_spacing_;
     Dispersion dispersion_;
+    SigmaAxes sigma_axes_;
 };
 
 }  // namespace lpm

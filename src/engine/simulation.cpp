@@ -26,7 +26,7 @@ template <int D>
 Simulation<D>::Simulation(const Scene& scene, const Config& config, std::unique_ptr<Transport<D>> transport)
     : scene_(scene), config_(config), lattice_(config), track_normal_(tracks_impact_normal(config)),
       boundaries_(lattice_, host_.solid, host_.solid_cells), cell_step_(config_, lattice_, host_, boundaries_),
-      recombiner_(lattice_.size(), track_normal_, 0.5 * lattice_.spacing, config.dispersion),
+      recombiner_(lattice_.size(), track_normal_, 0.5 * lattice_.spacing, config.dispersion, config.sigma_axes),
       packer_(config_, lattice_, host_),
       schedule_(lattice_.size(), config.threads), transport_(std::move(transport)) {
     host_.resize(lattice_.size());
@@ -112,7 +112,7 @@ void Simulation<D>::place_lumps(const std::vector<PlacedLump<D>>& placed, double
     occupied.insert(occupied.end(), held, lumps.occupied.end());
     // nothing can fail from here on
     for (const PlacedLump<D>& result : placed)
-        lumps.store(result.cell, result.lump, disperse(config_.dispersion, result.lump), result.normal);
+        lumps.store(result.cell, result.lump, disperse(config_.dispersion, config_.sigma_axes, result.lump), result.normal);
     lumps.occupied.swap(occupied);
     buffers_.now.totals.particles_added += particles_added;
 }

@@ -72,9 +72,13 @@ LPM_HOT_INLINE QuasiParticles<D> paper_dispersion(const LumpMoments<D>& lump) {
 }
 
 // `conservative`: 2D+1 sigma points with equal weights that keep mass, momentum, kinetic energy
-// and the full velocity covariance: c0 = v-bar, v-bar +- sqrt((2D+1) lambda_i / 2) e_i.
+// and the full velocity covariance: c0 = v-bar, v-bar +- sqrt((2D+1)/2) a_i for the columns a_i of
+// a square root A A^T = Sigma. `principal`: a_i = sqrt(lambda_i) e_i (the eigenpairs of Sigma);
+// `symmetric`: A = Sigma^(1/2), the symmetric root, which is continuous in Sigma where the
+// eigenvectors are not (a nearly isotropic Sigma has almost arbitrary ones, the root's columns lie
+// near the lattice axes), docs/model.md §3.
 template <int D>
-QuasiParticles<D> conservative_dispersion(const LumpMoments<D>& lump) {
+QuasiParticles<D> conservative_dispersion(const LumpMoments<D>& lump, SigmaAxes axes = SigmaAxes::Principal) {
     QuasiParticles<D> quasi;
     quasi.size = 2 * D + 1;
     if (!(lump.count > 0)) return quasi;
@@ -86,19 +90,25 @@ QuasiParticles<D> conservative_dispersion(const LumpMoments<D>& lump) {
     }
     if (lump.covariance.diagonal().sum() == 0) return quasi;  // sigma = 0: identical points
     Eigen::SelfAdjointEigenSolver<Mat<D>> eigen(lump.covariance);
+    Vec<D> lambda;  // >= 0: a rank-deficient Sigma can give a slightly negative eigenvalue
+    for (int i = 0; i < D; ++i) lambda[i] = std::max(eigen.eigenvalues()[i], 0.0);
+    Mat<D> steps;  // column i: the offset of the pair of points i
+    if (axes == SigmaAxes::Symmetric)
+        steps = std::sqrt((2 * D + 1) / 2.0) *
+                (eigen.eigenvectors() * lambda.cwiseSqrt().asDiagonal() * eigen.eigenvectors().transpose());
+    else
+        for (int i = 0; i < D; ++i) steps.col(i) = std::sqrt((2 * D + 1) * lambda[i] / 2.0) * eigen.eigenvectors().col(i);
     for (int i = 0; i < D; ++i) {
-        const double lambda = std::max(eigen.eigenvalues()[i], 0.0);  // rank-deficient Sigma
-        const Vec<D> step = std::sqrt((2 * D + 1) * lambda / 2.0) * eigen.eigenvectors().col(i);
-        quasi.velocity[1 + 2 * i] = lump.mean + step;
-        quasi.velocity[2 + 2 * i] = lump.mean - step;
+        quasi.velocity[1 + 2 * i] = lump.mean + steps.col(i);
+        quasi.velocity[2 + 2 * i] = lump.mean - steps.col(i);
     }
     return quasi;
 }
 
 // The quasi-particles of a lump under the scene's dispersion reading.
 template <int D>
-QuasiParticles<D> disperse(Dispersion dispersion, const LumpMoments<D>& lump) {
-    return dispersion == Dispersion::Conservative ? conservative_dispersion(lump) : paper_dispersion(lump);
+QuasiParticles<D> disperse(Dispersion dispersion, SigmaAxes axes, const LumpMoments<D>& lump) {
+    return dispersion == Dispersion::Conservative ? conservative_dispersion(lump, axes) : paper_dispersion(lump);
 }
 
 }  // namespace lpm

@@ -89,6 +89,7 @@ Config make_config(const Scene& scene) {
     config.hindered_exponent = scene.number("drag.exponent");
     config.integrator = pick<Integrator>(scene, "integrator");
     config.dispersion = pick<Dispersion>(scene, "dispersion");
+    config.sigma_axes = pick<SigmaAxes>(scene, "dispersion.axes");
 
     config.collisions = on(scene, "collisions");
     config.collision_model = pick<CollisionModel>(scene, "collision.model");

@@ -13,6 +13,7 @@ enum class Drag { Off, Stokes, SchillerNaumann, Hindered };
 enum class DragBasis { Lump, Quasi };
 enum class Integrator { Exponential, Euler, Verlet };
 enum class Dispersion { Paper, Conservative };
+enum class SigmaAxes { Principal, Symmetric };  // conservative sigma points: eigenvectors or Sigma^(1/2)
 enum class Side { Open, Wall, Periodic };
 enum class CollisionModel { Paper, Kinetic };
 enum class Radial { A, B, C, H, CS };  // g0_h: disks; g0_cs: spheres
@@ -52,6 +53,7 @@ struct Config {
     double hindered_exponent = 4.65;
     Integrator integrator = Integrator::Exponential;
     Dispersion dispersion = Dispersion::Paper;
+    SigmaAxes sigma_axes = SigmaAxes::Principal;
 
     bool collisions = false;
     CollisionModel collision_model = CollisionModel::Paper;

@@ -56,6 +56,9 @@ std::vector<ParamSpec> make_table() {
         choice("drag.basis", {"lump", "quasi"}, "velocity the drag acts on"),
         choice("integrator", {"exponential", "euler", "verlet"}, "time integrator of the forces"),
         choice("dispersion", {"paper", "conservative"}, "quasi-particles of a lump"),
+        choice("dispersion.axes", {"principal", "symmetric"},
+               "directions of the conservative sigma points: the eigenvectors of Sigma, or the columns of "
+               "its symmetric square root (dispersion = paper ignores it)"),
         choice("collisions", {"off", "on"}, "particle-particle collisions"),
         choice("collision.model", {"paper", "kinetic"}, "collision procedure (paper needs dispersion = paper)"),
         real("collision.restitution", 0, false, 1, true, 0.8, "normal restitution e"),
