@@ -198,7 +198,8 @@ static double time_steps(lpm_sim *sim, int repeats, int steps) {
 /* 3-D lattices of n^3 cells, every cell occupied: each effect set on 1 thread and all cores
  * (interleaved), the resident memory each adds per cell, and the largest lattice this machine's
  * memory holds with room to spare (two such simulations, timed side by side, in 40 % of the
- * physical memory at the costliest set's bytes per cell), timed for advection and drag+gravity. */
+ * physical memory at the costliest of the sets timed there), timed for advection, drag+gravity and
+ * collisions. */
 static void write_3d(FILE *md, const int *sizes, int repeats, int steps, int smoke) {
     const int sets[] = {ADVECTION, DRAG, COLLISIONS, DIFFUSION, PACKING, HINDERED_PACKING};
     const int nsets = sizeof sets / sizeof *sets;
@@ -207,7 +208,7 @@ static void write_3d(FILE *md, const int *sizes, int repeats, int steps, int smo
                 "the resident memory the 1-thread simulation adds from before `lpm_sim_create` to after two "
                 "steps, per cell (at small sizes the allocator may reuse memory the run freed before, and read low).\n\n| lattice | effects | threads | s/step | Mcell-updates/s | speed-up | bytes per cell |\n"
                 "|---|---|---|---|---|---|---|\n");
-    double most_per_cell = 0, per_cell_of[8] = {0};
+    double per_cell_of[8] = {0};
     int largest_measured = 0;
     const double memory = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGESIZE);
     for (int si = 0; si < 4 && sizes[si] > 0; ++si) {
@@ -233,7 +234,6 @@ static void write_3d(FILE *md, const int *sizes, int repeats, int steps, int smo
             time_pair(one, all, repeats, steps, &t1, &tall, &ratio);
             lpm_sim_destroy(one);
             lpm_sim_destroy(all);
-            most_per_cell = per_cell > most_per_cell ? per_cell : most_per_cell;
             per_cell_of[k] = per_cell > per_cell_of[k] ? per_cell : per_cell_of[k];
             const double cells = (double)n * n * n;
             fprintf(md, "| %d³ | %s | 1 | %.4g | %.2f | | %.0f |\n| | | all | %.4g | %.2f | %.2f× | |\n", n,
@@ -242,13 +242,19 @@ static void write_3d(FILE *md, const int *sizes, int repeats, int steps, int smo
             fflush(md);
         }
     }
-    if (smoke || !(most_per_cell > 0)) return;
+    /* the largest is timed for the first three sets (advection, drag+gravity, collisions): its
+     * size comes from the most memory per cell any of them needed at the smaller sizes */
+    const int largest_sets = 3;
+    double largest_per_cell = 0;
+    for (int k = 0; k < largest_sets; ++k) largest_per_cell = per_cell_of[k] > largest_per_cell ? per_cell_of[k] : largest_per_cell;
+    if (smoke || !(largest_per_cell > 0)) return;
     /* two simulations live side by side while a pair is timed: each gets 20 % */
-    int n = (int)floor(cbrt(0.2 * memory / most_per_cell) / 16) * 16;
+    int n = (int)floor(cbrt(0.2 * memory / largest_per_cell) / 16) * 16;
     if (n <= largest_measured) return;
-    fprintf(md, "| %d³ | (the largest: two simulations of %.3g GB each at %.0f bytes per cell, of %.3g GB) | | | | | |\n", n,
-            most_per_cell * n * n * (double)n / 1e9, most_per_cell, memory / 1e9);
-    for (int k = 0; k < 2; ++k) {
+    fprintf(md, "| %d³ | (the largest: two simulations of %.3g GB each at %.0f bytes per cell, of %.3g GB; "
+                "the sets that need more memory per cell are not run here) | | | | | |\n", n,
+            largest_per_cell * n * n * (double)n / 1e9, largest_per_cell, memory / 1e9);
+    for (int k = 0; k < largest_sets; ++k) {
         lpm_sim *one = make_lattice(n, sets[k], 1, 1.0, 3), *all = make_lattice(n, sets[k], 0, 1.0, 3);
         double t1 = 0, tall = 0, ratio = 1;
         time_pair(one, all, repeats, steps, &t1, &tall, &ratio);
