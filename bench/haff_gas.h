@@ -23,6 +23,7 @@ typedef struct haff_case {
     int dim;                 /* 3: a 3-D box; 2 (or 0, unset): 2-D */
     int per_cell;            /* particles per cell, even; 0: 16 (phi = 0.1) or 48 (phi = 0.3) */
     const char *axes;        /* dispersion.axes: principal (NULL) or symmetric */
+    const char *transport;   /* collision.transport: ballistic (NULL) or collisional */
 } haff_case;
 
 typedef struct haff_result {

@@ -62,16 +62,21 @@ static double sum_field(const lpm_sim *sim, const char *name) {
  * E(after) - E(before) = sum of collision_work, every step, for every model and reading. */
 static void test_collision_work_is_energy_lost(void **state) {
     (void)state;
-    const char *settings[][4] = {{"paper", "paper", "paper", "paper"},   {"paper", "kinetic", "paper", "paper"},
-                                 {"paper", "paper", "averaged", "paper"}, {"kinetic", "paper", "paper", "paper"},
-                                 {"kinetic", "paper", "paper", "conservative"}};
-    for (int s = 0; s < 5; ++s) {
+    const char *settings[][5] = {{"paper", "paper", "paper", "paper", "ballistic"},
+                                 {"paper", "kinetic", "paper", "paper", "ballistic"},
+                                 {"paper", "paper", "averaged", "paper", "ballistic"},
+                                 {"kinetic", "paper", "paper", "paper", "ballistic"},
+                                 {"kinetic", "paper", "paper", "conservative", "ballistic"},
+                                 {"kinetic", "paper", "paper", "conservative", "collisional"},
+                                 {"kinetic", "paper", "paper", "paper", "collisional"}};
+    for (int s = 0; s < 7; ++s) {
         lpm_scene *scene = cloud_scene(0.05);
         set_text(scene, "collisions", "on");
         set_text(scene, "collision.model", settings[s][0]);
         set_text(scene, "collision.rate", settings[s][1]);
         set_text(scene, "collision.normal", settings[s][2]);
         set_text(scene, "dispersion", settings[s][3]);
+        set_text(scene, "collision.transport", settings[s][4]);
         lpm_sim *sim = make_sim(scene);
         add_cloud(sim, 20000, 0.2, 4);
         double lost = 0;
@@ -87,8 +92,8 @@ static void test_collision_work_is_energy_lost(void **state) {
         }
         ASSERT_NEAR(get_real(sim, "collision_work_total"), lost, 1e-12 * fabs(lost));
         assert_true(lost < 0);
-        print_message("%s model, rate %s, normal %s, %s dispersion: %.3g J lost in 30 steps\n",
-                      settings[s][0], settings[s][1], settings[s][2], settings[s][3], -lost);
+        print_message("%s model, rate %s, normal %s, %s dispersion, %s transport: %.3g J lost in 30 steps\n",
+                      settings[s][0], settings[s][1], settings[s][2], settings[s][3], settings[s][4], -lost);
         lpm_sim_destroy(sim);
         lpm_scene_destroy(scene);
     }
@@ -112,6 +117,94 @@ static void test_kinetic_form_keeps_momentum(void **state) {
         ASSERT_NEAR(get_real(sim, "momentum_y"), py, 1e-12 * scale);
     }
     lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+}
+
+/* collision.transport = collisional draws each quasi-particle's displacement towards the cell's
+ * mean one by sqrt(2 (x - 1 + e^-x)) / x, x = (1 + e) omega dt / D (docs/model.md §3). One hot,
+ * collisional cell (e = 1 and no friction, so theta is not cooled) in an open lattice, one step:
+ * its 2D+1 pieces land in cells of their own, so the mass's second moment about its centroid is
+ * exactly the pieces' spread: the collisional one is the ballistic one times the factor squared,
+ * the centroid and the momentum are the same. A paper-model scene is refused. */
+static void cloud_moments(const lpm_sim *sim, double h, double centroid[2], double *spread) {
+    double *count = get_field(sim, "count"), *ox = get_field(sim, "offset_x"), *oy = get_field(sim, "offset_y");
+    const size_t nx = (size_t)get_real(sim, "nx");
+    double n = 0, sx = 0, sy = 0;
+    for (size_t c = 0; c < cell_count(sim); ++c) {
+        n += count[c];
+        sx += count[c] * ((double)(c % nx) * h + ox[c]);
+        sy += count[c] * ((double)(c / nx) * h + oy[c]);
+    }
+    centroid[0] = sx / n;
+    centroid[1] = sy / n;
+    double sxx = 0;
+    for (size_t c = 0; c < cell_count(sim); ++c) {
+        const double x = (double)(c % nx) * h + ox[c] - centroid[0], y = (double)(c / nx) * h + oy[c] - centroid[1];
+        sxx += count[c] * (x * x + y * y);
+    }
+    *spread = sxx / n;
+    free(count); free(ox); free(oy);
+}
+
+static void test_collisional_transport(void **state) {
+    (void)state;
+    const char *transports[] = {"ballistic", "collisional"};
+    const double h = 0.01, e = 1.0;
+    enum { COUNT = 1000, SIDE = 81 };
+    static double x[COUNT], y[COUNT], vx[COUNT], vy[COUNT];
+    uint64_t seed = 17;
+    for (int p = 0; p < COUNT; ++p) { /* in the centre cell, velocity spread about 1 m/s */
+        x[p] = (SIDE / 2 + 0.05 + 0.9 * test_random(&seed)) * h;
+        y[p] = (SIDE / 2 + 0.05 + 0.9 * test_random(&seed)) * h;
+        vx[p] = 0.2 + 3.4 * (test_random(&seed) - 0.5);
+        vy[p] = -0.1 + 3.4 * (test_random(&seed) - 0.5);
+    }
+    double centroid[2][2], spread[2], colliding = 0, momentum[2] = {0, 0};
+    for (int t = 0; t < 2; ++t) {
+        lpm_scene *scene = make_scene(SIDE, SIDE, h, h, 0.2);
+        set_all_sides(scene, "open");
+        set_real(scene, "particle.diameter", 1e-4);
+        set_text(scene, "collisions", "on");
+        set_text(scene, "collision.model", "kinetic");
+        set_real(scene, "collision.restitution", e);
+        set_real(scene, "collision.friction", 0);
+        set_text(scene, "dispersion", "conservative");
+        set_text(scene, "collision.transport", transports[t]);
+        lpm_sim *sim = make_sim(scene);
+        OK(lpm_sim_add_particles(sim, COUNT, x, y, NULL, vx, vy, NULL));
+        OK(lpm_sim_step(sim, 1));
+        ASSERT_NEAR(cells_total(sim), COUNT, 1e-9); /* nothing left the lattice */
+        double *count = get_field(sim, "collision_count"), total = 0;
+        for (size_t c = 0; c < cell_count(sim); ++c) total += count[c];
+        free(count);
+        if (t == 1) ASSERT_NEAR(total, colliding, 1e-12 * colliding); /* the same collision stage */
+        colliding = total;
+        cloud_moments(sim, h, centroid[t], &spread[t]);
+        if (t == 1) {
+            ASSERT_NEAR(get_real(sim, "momentum_x"), momentum[0], 1e-13 * fabs(momentum[0]));
+            ASSERT_NEAR(get_real(sim, "momentum_y"), momentum[1], 1e-13 * fabs(momentum[1]));
+        }
+        momentum[0] = get_real(sim, "momentum_x");
+        momentum[1] = get_real(sim, "momentum_y");
+        lpm_sim_destroy(sim);
+        lpm_scene_destroy(scene);
+    }
+    const double xx = (1 + e) / 2 * colliding / COUNT; /* omega dt = N_c / N in the kinetic model */
+    const double factor = sqrt(2 * (xx - 1 + exp(-xx))) / xx;
+    print_message("omega_D dt = %.4g: spread %.6g m^2 (ballistic), %.6g (collisional), ratio %.12f against %.12f\n", xx,
+                  spread[0], spread[1], spread[1] / spread[0], factor * factor);
+    assert_true(xx > 10 && factor < 0.5); /* a collisional cell: the test means something */
+    ASSERT_NEAR(spread[1] / spread[0], factor * factor, 1e-9);
+    ASSERT_NEAR(centroid[1][0], centroid[0][0], 1e-13);
+    ASSERT_NEAR(centroid[1][1], centroid[0][1], 1e-13);
+    lpm_scene *scene = cloud_scene(0.05);
+    set_text(scene, "collisions", "on");
+    set_text(scene, "collision.model", "paper");
+    set_text(scene, "collision.transport", "collisional");
+    lpm_sim *sim = NULL;
+    assert_int_equal(lpm_sim_create(scene, &sim), LPM_ERROR_INCOMPATIBLE);
+    assert_non_null(strstr(lpm_last_error(), "collision.transport"));
+    assert_null(sim);
     lpm_scene_destroy(scene);
 }
 
@@ -187,6 +280,7 @@ int main(void) {
         cmocka_unit_test(test_no_collisions_is_bit_identical),
         cmocka_unit_test(test_collision_work_is_energy_lost),
         cmocka_unit_test(test_kinetic_form_keeps_momentum),
+        cmocka_unit_test(test_collisional_transport),
         cmocka_unit_test(test_overpacked_cells_stay_defined),
         cmocka_unit_test(test_repeatable),
     };

@@ -78,7 +78,7 @@ static void test_haff_uniform_gas(void **state) {
         for (int i = 0; i < 2; ++i)
             for (int j = 0; j < 2; ++j)
                 for (int k = 0; k < 3; ++k) {
-                    haff_case c = {radials[g], "kinetic", "paper", "conservative", es[i], phis[j], steps[k], 1, 3, 20, 3, 2, 0, NULL};
+                    haff_case c = {radials[g], "kinetic", "paper", "conservative", es[i], phis[j], steps[k], 1, 3, 20, 3, 2, 0, NULL, NULL};
                     haff_result r;
                     OK(haff_run(&c, &r, NULL));
                     assert_true(r.finite);
@@ -97,7 +97,7 @@ static void test_haff_paper_procedure_cools(void **state) {
     const char *rates[] = {"paper", "kinetic"};
     for (int q = 0; q < 2; ++q)
         for (int k = 0; k < 2; ++k) {
-            haff_case c = {"g0_a", "paper", rates[q], "paper", 0.8, 0.3, k ? 10 : 0.1, 0, 4, 20, 3, 2, 0, NULL};
+            haff_case c = {"g0_a", "paper", rates[q], "paper", 0.8, 0.3, k ? 10 : 0.1, 0, 4, 20, 3, 2, 0, NULL, NULL};
             haff_result r;
             OK(haff_run(&c, &r, NULL));
             assert_true(r.finite && r.t0_measured > 0);
@@ -106,23 +106,24 @@ static void test_haff_paper_procedure_cools(void **state) {
         }
 }
 
-/* A random gas in 3-D (each cell its own 4096 particles) at dt = t0, where the thermal sigma points
- * travel about a cell a step: with dispersion.axes = symmetric it follows Haff's law within 2 %
- * (docs/haff-3d.md); the eigenvector axes of the default send the points of neighbouring cells in
- * unrelated directions and the cells' theta cools about 30 % too fast (printed, not asserted). */
+/* A random gas in 3-D (each cell its own 1024 particles) at dt = t0, where the thermal sigma points
+ * travel about a cell a step: with collision.transport = collisional (their travel limited by the
+ * collisions, docs/model.md §3) it follows Haff's law within 2 % (docs/haff-3d.md); with the
+ * ballistic transport of the paper, part of the cells' theta becomes cell mean velocities and it
+ * cools about 20 % too fast (printed, not asserted). */
 static void test_haff_random_gas_3d(void **state) {
     (void)state;
-    const char *axes[] = {"symmetric", "principal"};
-    for (int a = 0; a < 2; ++a) {
-        haff_case c = {"g0_cs", "kinetic", "paper", "conservative", 0.9, 0.1, 1, 0, 4, 20, 7, 3, 4096, axes[a]};
+    const char *transports[] = {"collisional", "ballistic"};
+    for (int t = 0; t < 2; ++t) {
+        haff_case c = {"g0_cs", "kinetic", "paper", "conservative", 0.9, 0.1, 1, 0, 4, 20, 7, 3, 1024, NULL, transports[t]};
         haff_result r;
         OK(haff_run(&c, &r, NULL));
         assert_true(r.finite);
         const double ratio = r.t0_measured / r.t0_theory, whole = r.t0_total / r.t0_theory;
-        print_message("Haff, random 3-D gas, dispersion.axes = %s: t0/t0_theory = %.4f (whole gas %.4f)\n", axes[a],
-                      ratio, whole);
-        if (a == 0 && !(fabs(ratio - 1) < 0.02 && fabs(whole - 1) < 0.02))
-            fail_msg("symmetric axes: t0/t0_theory = %.4f, whole gas %.4f (criterion 2 %%)", ratio, whole);
+        print_message("Haff, random 3-D gas, collision.transport = %s: t0/t0_theory = %.4f (whole gas %.4f)\n",
+                      transports[t], ratio, whole);
+        if (t == 0 && !(fabs(ratio - 1) < 0.02 && fabs(whole - 1) < 0.02))
+            fail_msg("collisional transport: t0/t0_theory = %.4f, whole gas %.4f (criterion 2 %%)", ratio, whole);
     }
 }
 

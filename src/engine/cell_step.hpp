@@ -49,6 +49,7 @@ public:
                           Emit&& emit) const {
         CellTotals<D> totals;
         Source source = load(cell, from);
+        double spread_scale = 1;  // collision.transport = collisional: < 1 where the particles collide
         if (config_.collisions) {  // 1. collisions [MODEL §4]: rewrite the cell's quasi-particles
             const double energy_before =  // the cell's kinetic energy, as the kinetic_energy field reads it
                 config_.tracks_work_excess() ? 0.5 * config_.particle_mass * source.count * from.mean_square_speed(cell) : 0.0;
@@ -58,16 +59,27 @@ public:
             if (config_.tracks_work_excess())  // the estimate's excess over what the cell held
                 diagnostics.collision_work_excess[cell] = std::max(-outcome.work - energy_before, 0.0);
             totals.collision_work = outcome.work;
+            if (config_.collision_transport == CollisionTransport::Collisional && source.count > 0)
+                // [MODEL §3] the velocity persists for 1/omega_D, omega_D = (1 + e) omega / D (Enskog
+                // self-diffusion); outcome.colliding = N omega dt in the kinetic model
+                spread_scale = collisional_spread_scale((1.0 + config_.restitution) / D * outcome.colliding / source.count);
         }
         if (config_.packing && source.packing.packed) move_as_one(source.quasi);  // model/packing.hpp
         DragStep drag = config_.tau_varies() ? drag_step(config_.integrator, source.lump_tau, config_.dt) : constant_drag_;
         Vec<D> fluid_force = Vec<D>::Zero();
+        std::array<Kick<D>, QuasiParticles<D>::kMax> kicks;
+        for (int k = 0; k < source.quasi.size; ++k) {
+            const double particles = source.count * source.quasi.fraction[k];
+            if (!(particles > 0)) continue;
+            // 2. forces [2.1-2.9], with the drag work [4.3] and the force on the fluid
+            kicks[k] = push(source, source.quasi.velocity[k], particles, cell, step_number, drag, totals, fluid_force);
+        }
+        if (spread_scale < 1) contract_spread(source, spread_scale, kicks);
         for (int k = 0; k < source.quasi.size; ++k) {
             const double particles = source.count * source.quasi.fraction[k];
             if (!(particles > 0)) continue;
             const Vec<D> c = source.quasi.velocity[k];
-            // 2. forces [2.1-2.9], with the drag work [4.3] and the force on the fluid
-            const Kick<D> kicked = push(source, c, particles, cell, step_number, drag, totals, fluid_force);
+            const Kick<D>& kicked = kicks[k];
             // 3. displacement [2.10] and boundaries [MODEL §6]
             if (config_.packing) {  // a dense lump lands as a slab (model/packing.hpp)
                 const double staying = source.packing.any_fan ? land_fans(source, kicked, c, particles, totals, emit)
@@ -114,6 +126,23 @@ private:
             source.quasi.velocity[k] = from.quasi(cell, k);
         }
         return source;
+    }
+
+    // collision.transport = collisional: every quasi-particle's displacement drawn towards the
+    // cell's mean displacement (the fraction-weighted mean, which the contraction keeps, so the
+    // lump's centroid moves as before) by `scale`; the velocities stay.
+    LPM_COLD void contract_spread(const Source& source, double scale,
+                                  std::array<Kick<D>, QuasiParticles<D>::kMax>& kicks) const {
+        Vec<D> mean = Vec<D>::Zero();
+        double total = 0;
+        for (int k = 0; k < source.quasi.size; ++k) {
+            if (!(source.quasi.fraction[k] > 0)) continue;
+            mean += source.quasi.fraction[k] * kicks[k].displacement;
+            total += source.quasi.fraction[k];
+        }
+        mean /= total;
+        for (int k = 0; k < source.quasi.size; ++k)
+            if (source.quasi.fraction[k] > 0) kicks[k].displacement = mean + scale * (kicks[k].displacement - mean);
     }
 
     // packing = on: out of line, so that off costs a branch

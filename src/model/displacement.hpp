@@ -62,4 +62,17 @@ inline AxisLanding displace_axis(double ds, double s, double h) {
     return displace_axis_general(ds, s, h);
 }
 
+// collision.transport = collisional [MODEL §3]: a particle whose velocity persists for a mean time
+// 1/omega_D (Ornstein-Uhlenbeck) strays from the lump's mean path by the root-mean-square distance
+// sigma sqrt(2 (x - 1 + e^-x)) / omega_D over the step, x = omega_D dt, where a ballistic one goes
+// sigma dt: the factor on each quasi-particle's departure from the mean displacement is
+// sqrt(2 (x - 1 + e^-x)) / x (1 at x = 0, sqrt(2/x) for x >> 1).
+inline double collisional_spread_scale(double x) {
+    if (!(x > 0)) return 1.0;
+    if (x < 1e-2) {  // the series of 2 (x - 1 + e^-x) / x^2, free of the cancellation
+        return std::sqrt(1.0 - x / 3.0 + x * x / 12.0 - x * x * x / 60.0 + x * x * x * x / 360.0);
+    }
+    return std::sqrt(2.0 * (x + std::expm1(-x))) / x;
+}
+
 }  // namespace lpm

@@ -100,6 +100,7 @@ Config make_config(const Scene& scene) {
     config.max_packing = scene.number("collision.max_packing");
     config.collision_rate = pick<CollisionRate>(scene, "collision.rate");
     config.impact_normal = pick<ImpactNormal>(scene, "collision.normal");
+    config.collision_transport = pick<CollisionTransport>(scene, "collision.transport");
     config.drag_work_displacement = pick<DragWorkDisplacement>(scene, "drag_work.displacement");
     config.collision_work_accounting = pick<CollisionWorkAccounting>(scene, "collision_work.accounting");
 
@@ -125,6 +126,11 @@ Config make_config(const Scene& scene) {
              "collision.model = paper needs dispersion = paper (it splits the quasi-particles "
              "c1 = V + sigma and c2 = V - sigma, which conservative dispersion does not have); use "
              "collision.model = kinetic");
+    if (config.collisions && config.collision_model == CollisionModel::Paper &&
+        config.collision_transport == CollisionTransport::Collisional)
+        fail(Errc::incompatible,
+             "collision.transport = collisional needs collision.model = kinetic (it limits the spread's "
+             "travel by the kinetic model's collision frequency)");
     if (config.collision_work_accounting == CollisionWorkAccounting::Estimate &&
         config.collision_model == CollisionModel::Kinetic)
         fail(Errc::incompatible,

@@ -69,6 +69,10 @@ std::vector<ParamSpec> make_table() {
         real("collision.max_packing", 0, true, 1, true, 0.64, "maximum packing fraction Phi"),
         choice("collision.rate", {"paper", "kinetic"}, "collision number reading (A2)"),
         choice("collision.normal", {"paper", "averaged"}, "impact normal reading (A5)"),
+        choice("collision.transport", {"ballistic", "collisional"},
+               "how far the quasi-particles spread about their mean in a step: each at its own velocity "
+               "(ballistic), or as far as the collisions let them (collisional: Enskog self-diffusion, "
+               "collision.model = kinetic)"),
         choice("drag_work.displacement", {"full", "drag"}, "displacement in drag_work (A6)"),
         choice("collision_work.accounting", {"applied", "estimate"},
                "collision_work: energy removed, or the paper's uncapped pair estimate"),
