@@ -17,28 +17,23 @@
  * dt and dx from successive halvings (log2 of error ratios).
  * Case 4, Richardson-Zaki: a homogeneous suspension settling with `drag = hindered`, the measured
  * mean settling velocity against v_t eps^n for several phi.
+ * 3-D (accuracy_cost_3d.c): case 3a in a periodic cube, with orders in dt and dx, and case 4 in a
+ * box of cubic cells (eps = 1 - phi).
  * Time: median of R repeats, one thread, binning and stepping. The report goes to FILE (default:
  * stdout), the plots to DIR (only with --out). --smoke: every case at a tiny size, the report on
  * stdout. No timing is asserted anywhere. */
+#include "accuracy_cost.h"
 #include "options.h"
 #include "timing.h"
 #include "tracker.h"
 
-#include <lpm/lpm.h>
-
 #include <errno.h>
 #include <math.h>
-#include <stdint.h>
-#include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
 
-static const double L = 1.0, T = 1.0;                                    /* box (m), end time (s) */
-static const double RHO_P = 2500, RHO_F = 1000, DIAMETER = 1e-4, G = -9.81; /* glass in water */
-static const double U0 = 0.5;                                            /* Taylor-Green amplitude, m/s */
-static const double UX = 0.3, UY = 0.3;                                  /* the uniform stream, m/s */
+static const double U0 = 0.5; /* Taylor-Green amplitude, m/s */
 
 static void taylor_green(double x, double y, double *ux, double *uy) { /* steady cells of L/2 */
     const double k = 2 * M_PI / L;
@@ -63,23 +58,24 @@ static const scenario TAYLOR_GREEN = {"Taylor-Green", taylor_green, 0.05, 0, 0.3
 static const scenario UNIFORM = {"uniform", uniform_stream, 0.1, 1, 0.3, 0.65, 0.05, 0.1};
 
 static double buoyant_g(const scenario *s) { return s->gravity ? (1 - RHO_F / RHO_P) * G : 0; }
-static double particle_mass(void) { return RHO_P * M_PI * DIAMETER * DIAMETER * DIAMETER / 6; }
+double particle_mass(void) { return RHO_P * M_PI * DIAMETER * DIAMETER * DIAMETER / 6; }
 
 static uint64_t state_;
-static double uniform(void) {
+void seed_random(uint64_t seed) { state_ = seed; }
+double uniform(void) {
     uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
     return (double)((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
 }
-static double gaussian(void) { return sqrt(-2 * log(1 - uniform())) * cos(2 * M_PI * uniform()); }
+double gaussian(void) { return sqrt(-2 * log(1 - uniform())) * cos(2 * M_PI * uniform()); }
 
 /* The cloud: n particles around the case's centre, velocity = fluid + a Gaussian spread. */
 static tracker make_cloud(const scenario *s, size_t n, uint64_t seed) {
     tracker t = {n, malloc(n * sizeof(double)), malloc(n * sizeof(double)), malloc(n * sizeof(double)),
                  malloc(n * sizeof(double)), s->tau, 0, buoyant_g(s)};
     if (!t.x || !t.y || !t.vx || !t.vy) exit(1);
-    state_ = seed;
+    seed_random(seed);
     for (size_t p = 0; p < n; ++p) {
         t.x[p] = s->cx + s->sd * gaussian();
         t.y[p] = s->cy + s->sd * gaussian();
@@ -100,8 +96,6 @@ static tracker copy_cloud(const tracker *t) {
 }
 static void free_cloud(tracker *t) { free(t->x); free(t->y); free(t->vx); free(t->vy); }
 
-static double wrap(double x) { return x - L * floor(x / L); }
-static double nearest_image(double x, double centre) { return x - L * floor((x - centre) / L + 0.5); }
 
 /* Concentration (fraction of particles) per cell on an n x n lattice. */
 static void bin(const tracker *t, int n, double *c) {
@@ -119,7 +113,7 @@ static double *binned(const tracker *t, int n) {
     bin(t, n, c);
     return c;
 }
-static double l1(const double *a, const double *b, int cells) {
+double l1(const double *a, const double *b, int cells) {
     double sum = 0;
     for (int c = 0; c < cells; ++c) sum += fabs(a[c] - b[c]);
     return sum;
@@ -173,7 +167,7 @@ static gaussian_cloud uniform_truth(const scenario *s) {
     return g;
 }
 /* mass of N(mean, sd^2) in [a, b) of the periodic box (the nearest images) */
-static double interval_mass(double a, double b, double mean, double sd) {
+double interval_mass(double a, double b, double mean, double sd) {
     double sum = 0;
     for (int k = -2; k <= 2; ++k)
         sum += 0.5 * (erf((b + k * L - mean) / (M_SQRT2 * sd)) - erf((a + k * L - mean) / (M_SQRT2 * sd)));
@@ -192,15 +186,6 @@ static double *truth_binned(const gaussian_cloud *g, int n) {
     return c;
 }
 
-#define CHECK(call)                                                                      \
-    do {                                                                                 \
-        if ((call) != LPM_OK) { fprintf(stderr, "accuracy_cost: %s: %s\n", #call, lpm_last_error()); exit(1); } \
-    } while (0)
-
-enum { COARSE = 16 }; /* a common analysis lattice: L1 at the cloud's scale, for every model */
-static const double ROUNDOFF = 1e-12; /* errors below this (m, m/s) are round-off: no order is fitted */
-
-typedef struct scheme { const char *integrator, *basis, *dispersion; } scheme;
 /* What a lumped run is compared with. */
 typedef struct reference {
     const double *coarse; /* the reference concentration on the 16^2 analysis lattice */
@@ -320,13 +305,13 @@ static run lumped(const scenario *sc, int n, int steps, scheme s, const tracker 
 
 static const char *INTEGRATORS[] = {"euler", "verlet", "exponential"}, *BASES[] = {"lump", "quasi"},
                   *DISPERSIONS[] = {"paper", "conservative"};
-static const scheme BEST = {"exponential", "quasi", "conservative"}, PAPER = {"euler", "lump", "paper"};
-enum { SCHEMES = 12, MAX_RUNS = 512 };
-static scheme scheme_of(int k) {
+const scheme BEST = {"exponential", "quasi", "conservative"}, PAPER = {"euler", "lump", "paper"};
+enum { MAX_RUNS = 512 };
+scheme scheme_of(int k) {
     scheme s = {INTEGRATORS[k / 4], BASES[(k / 2) % 2], DISPERSIONS[k % 2]};
     return s;
 }
-static int same_scheme(scheme a, scheme b) {
+int same_scheme(scheme a, scheme b) {
     return !strcmp(a.integrator, b.integrator) && !strcmp(a.basis, b.basis) && !strcmp(a.dispersion, b.dispersion);
 }
 
@@ -425,13 +410,13 @@ static double metric_own_coarse(const run *r) { return r->own_coarse; }
 static double metric_own_variance(const run *r) { return r->own_variance; }
 
 /* one error with the order measured from the previous (coarser) one: log2 of their ratio */
-static void print_with_order(FILE *md, double previous, double error) {
+void print_with_order(FILE *md, double previous, double error) {
     if (error < 0) fprintf(md, " - |");
     else if (previous < 0) fprintf(md, " %.2e |", error);
     else if (error < ROUNDOFF && previous < ROUNDOFF) fprintf(md, " %.1e (round-off) |", error);
     else fprintf(md, " %.2e (%.2f) |", error, log2(previous / error));
 }
-static double order_between(double previous, double error) {
+double order_between(double previous, double error) {
     return previous > 0 && error > 0 ? log2(previous / error) : NAN;
 }
 
@@ -566,27 +551,38 @@ static const run *most_accurate(const study *st, int truth, size_t sample) {
 
 /* ---- case 4: Richardson-Zaki ----------------------------------------------------------------- */
 
-static const double RZ_DX = 2e-3, RZ_EXPONENT = 4.65, RZ_PACKING = 0.64;
-static double stokes_tau(void) { return RHO_P * DIAMETER * DIAMETER / (18 * 1e-3); } /* [2.3], water */
-static double settling_law(double phi) { /* v_t eps^n, eps = eps_3D [4.7], v_t = (1 - rho_f/rho_p) g tau_p */
-    return (1 - RHO_F / RHO_P) * G * stokes_tau() * pow(1 - 2.0 / 3.0 * phi, RZ_EXPONENT);
+static const double RZ_DX = 2e-3; /* the 2-D box's cells */
+double stokes_tau(void) { return RHO_P * DIAMETER * DIAMETER / (18 * 1e-3); } /* [2.3], water */
+/* v_t eps^n, v_t = (1 - rho_f/rho_p) g tau_p; in 2-D eps = eps_3D [4.7] of the area fraction, in 3-D
+ * eps = 1 - phi of the volume fraction (MODEL §1) */
+double settling_law(double phi, box b) {
+    return (1 - RHO_F / RHO_P) * G * stokes_tau() * pow(b.nz ? 1 - phi : 1 - 2.0 / 3.0 * phi, RZ_EXPONENT);
+}
+static size_t box_cells(box b) { return (size_t)b.nx * b.ny * (b.nz ? b.nz : 1); }
+/* what one particle adds to its cell's phi: pi d^2 / (4 dx dy), or pi d^3 / (6 dx dy dz) (MODEL §1) */
+static double phi_of_one(box b) {
+    return b.nz ? M_PI * DIAMETER * DIAMETER * DIAMETER / (6 * b.dx * b.dx * b.dx) : M_PI * DIAMETER * DIAMETER / (4 * b.dx * b.dx);
 }
 
-static lpm_sim *suspension(int nx, int ny) {
+static lpm_sim *suspension(box b) {
     lpm_scene *scene = NULL;
     lpm_sim *sim = NULL;
     CHECK(lpm_scene_create(&scene));
-    CHECK(lpm_scene_set_real(scene, "lattice.nx", nx));
-    CHECK(lpm_scene_set_real(scene, "lattice.ny", ny));
-    CHECK(lpm_scene_set_real(scene, "lattice.dx", RZ_DX));
-    CHECK(lpm_scene_set_real(scene, "lattice.dy", RZ_DX));
+    CHECK(lpm_scene_set_real(scene, "lattice.nx", b.nx));
+    CHECK(lpm_scene_set_real(scene, "lattice.ny", b.ny));
+    CHECK(lpm_scene_set_real(scene, "lattice.dx", b.dx));
+    CHECK(lpm_scene_set_real(scene, "lattice.dy", b.dx));
+    if (b.nz) {
+        CHECK(lpm_scene_set_real(scene, "lattice.nz", b.nz));
+        CHECK(lpm_scene_set_real(scene, "lattice.dz", b.dx));
+    }
     CHECK(lpm_scene_set_real(scene, "time.dt", stokes_tau()));
     CHECK(lpm_scene_set_real(scene, "particle.diameter", DIAMETER));
     CHECK(lpm_scene_set_real(scene, "particle.density", RHO_P));
     CHECK(lpm_scene_set_real(scene, "fluid.density", RHO_F));
     CHECK(lpm_scene_set_real(scene, "fluid.viscosity", 1e-3));
     CHECK(lpm_scene_set(scene, "gravity", "on"));
-    CHECK(lpm_scene_set_real(scene, "gravity.y", G));
+    CHECK(lpm_scene_set_real(scene, b.nz ? "gravity.z" : "gravity.y", G)); /* the settling axis */
     CHECK(lpm_scene_set(scene, "drag", "hindered"));
     CHECK(lpm_scene_set_real(scene, "drag.exponent", RZ_EXPONENT));
     CHECK(lpm_scene_set_real(scene, "collision.max_packing", RZ_PACKING));
@@ -594,38 +590,34 @@ static lpm_sim *suspension(int nx, int ny) {
     CHECK(lpm_scene_set(scene, "drag.basis", BEST.basis));
     CHECK(lpm_scene_set(scene, "dispersion", BEST.dispersion));
     CHECK(lpm_scene_set_real(scene, "threads", 1));
-    const char *sides[] = {"boundary.xlo", "boundary.xhi", "boundary.ylo", "boundary.yhi"};
-    for (int k = 0; k < 4; ++k) CHECK(lpm_scene_set(scene, sides[k], "periodic"));
+    const char *sides[] = {"boundary.xlo", "boundary.xhi", "boundary.ylo", "boundary.yhi", "boundary.zlo", "boundary.zhi"};
+    for (int k = 0; k < (b.nz ? 6 : 4); ++k) CHECK(lpm_scene_set(scene, sides[k], "periodic"));
     CHECK(lpm_sim_create(scene, &sim));
     lpm_scene_destroy(scene);
     return sim;
 }
-static double settling_velocity(const lpm_sim *sim) { /* mean vertical velocity of the particles */
+static double settling_velocity(const lpm_sim *sim, box b) { /* mean vertical velocity of the particles */
     double py, particles;
-    CHECK(lpm_sim_get_real(sim, "momentum_y", &py));
+    CHECK(lpm_sim_get_real(sim, b.nz ? "momentum_z" : "momentum_y", &py));
     CHECK(lpm_sim_get_real(sim, "particles", &particles));
     return py / (particle_mass() * particles);
 }
 
-/* One placement of the suspension: the mean settling velocity after 20 tau_p and averaged over the
- * second half of the run, and at its end the fraction of cells holding a lump and the largest phi. */
-typedef struct settled { double phi, law, early, late, occupied, phi_max; } settled;
-typedef struct settling { double phi, per_cell; settled lumps, jittered, random; int steps; } settling;
-
-static settled settle(lpm_sim *sim, int nx, int ny, int steps) {
+static settled settle(lpm_sim *sim, box b, int steps) {
     settled r;
-    const size_t ncells = (size_t)nx * ny;
+    const size_t ncells = box_cells(b);
     double particles;
     CHECK(lpm_sim_get_real(sim, "particles", &particles));
-    r.phi = particles * M_PI * DIAMETER * DIAMETER / (4 * ncells * RZ_DX * RZ_DX); /* the suspension's mean phi */
-    r.law = settling_law(r.phi);
+    r.phi = b.nz ? particles * phi_of_one(b) / ncells /* the suspension's mean phi */
+                 : particles * M_PI * DIAMETER * DIAMETER / (4 * ncells * b.dx * b.dx);
+    r.law = settling_law(r.phi, b);
     CHECK(lpm_sim_step(sim, 20));
-    r.early = settling_velocity(sim);
+    r.early = settling_velocity(sim, b);
     double sum = 0;
     int samples = 0;
     for (int step = 21; step <= steps; ++step) {
         CHECK(lpm_sim_step(sim, 1));
-        if (step > steps / 2) { sum += settling_velocity(sim); ++samples; }
+        if (step > steps / 2) { sum += settling_velocity(sim, b); ++samples; }
     }
     r.late = samples ? sum / samples : r.early;
     double *count = malloc(ncells * sizeof *count), *phi = malloc(ncells * sizeof *phi);
@@ -641,43 +633,55 @@ static settled settle(lpm_sim *sim, int nx, int ny, int steps) {
     return r;
 }
 
-/* A homogeneous suspension at phi in a periodic nx x ny box, from rest, run for the time it takes
- * to settle `cells` cells at v_t eps^n, placed three ways: identical lumps (one parcel of phi's
- * particles at every cell centre); the same whole number of particles in every cell at random
- * places within it; the same number of particles at random in the whole box. */
-static settling richardson_zaki(double phi, int nx, int ny, double cells, uint64_t seed) {
+/* A homogeneous suspension at phi in a periodic box, from rest, run for the time it takes to settle
+ * `cells` cells at v_t eps^n, placed three ways: identical lumps (one parcel of phi's particles at
+ * every cell centre); the same whole number of particles in every cell at random places within
+ * it; the same number of particles at random in the whole box. */
+settling richardson_zaki(double phi, box b, double cells, uint64_t seed) {
     settling r;
-    const int ncells = nx * ny;
+    const size_t ncells = box_cells(b), nx = (size_t)b.nx, ny = (size_t)b.ny;
+    const double dx = b.dx;
     r.phi = phi;
-    r.per_cell = phi * 4 * RZ_DX * RZ_DX / (M_PI * DIAMETER * DIAMETER); /* phi = N pi d^2 / (4 dx dy) (MODEL §1) */
-    r.steps = (int)ceil(cells * RZ_DX / fabs(settling_law(phi)) / stokes_tau());
-    double *x = malloc((size_t)ncells * sizeof *x), *y = malloc((size_t)ncells * sizeof *y),
-           *w = malloc((size_t)ncells * sizeof *w), *v = calloc((size_t)ncells, sizeof *v);
-    if (!x || !y || !w || !v) exit(1);
-    for (int c = 0; c < ncells; ++c) { x[c] = (c % nx + 0.5) * RZ_DX; y[c] = (c / nx + 0.5) * RZ_DX; w[c] = r.per_cell; }
-    lpm_sim *sim = suspension(nx, ny);
-    CHECK(lpm_sim_add_parcels(sim, (size_t)ncells, x, y, NULL, v, v, NULL, w));
-    r.lumps = settle(sim, nx, ny, r.steps);
-    free(x); free(y); free(w); free(v);
+    r.per_cell = b.nz ? phi / phi_of_one(b) : phi * 4 * dx * dx / (M_PI * DIAMETER * DIAMETER); /* MODEL §1 */
+    r.steps = (int)ceil(cells * dx / fabs(settling_law(phi, b)) / stokes_tau());
+    double *x = malloc(ncells * sizeof *x), *y = malloc(ncells * sizeof *y), *z = malloc(ncells * sizeof *z),
+           *w = malloc(ncells * sizeof *w), *v = calloc(ncells, sizeof *v);
+    if (!x || !y || !z || !w || !v) exit(1);
+    for (size_t c = 0; c < ncells; ++c) {
+        x[c] = ((double)(c % nx) + 0.5) * dx;
+        y[c] = ((double)(c / nx % ny) + 0.5) * dx;
+        z[c] = ((double)(c / (nx * ny)) + 0.5) * dx;
+        w[c] = r.per_cell;
+    }
+    lpm_sim *sim = suspension(b);
+    CHECK(lpm_sim_add_parcels(sim, ncells, x, y, b.nz ? z : NULL, v, v, b.nz ? v : NULL, w));
+    r.lumps = settle(sim, b, r.steps);
+    free(x); free(y); free(z); free(w); free(v);
 
     const size_t whole = (size_t)llround(r.per_cell), count = (size_t)llround(r.per_cell * ncells);
     const size_t most = whole * ncells > count ? whole * ncells : count;
-    x = malloc(most * sizeof *x); y = malloc(most * sizeof *y); v = calloc(most, sizeof *v);
-    if (!x || !y || !v) exit(1);
-    state_ = seed;
+    x = malloc(most * sizeof *x); y = malloc(most * sizeof *y); z = b.nz ? malloc(most * sizeof *z) : NULL;
+    v = calloc(most, sizeof *v);
+    if (!x || !y || (b.nz && !z) || !v) exit(1);
+    seed_random(seed);
     for (size_t p = 0; p < whole * ncells; ++p) {
-        const size_t c = p % (size_t)ncells;
-        x[p] = ((double)(c % nx) + uniform()) * RZ_DX;
-        y[p] = ((double)(c / nx) + uniform()) * RZ_DX;
+        const size_t c = p % ncells;
+        x[p] = ((double)(c % nx) + uniform()) * dx;
+        y[p] = ((double)(c / nx % ny) + uniform()) * dx;
+        if (z) z[p] = ((double)(c / (nx * ny)) + uniform()) * dx;
     }
-    sim = suspension(nx, ny);
-    CHECK(lpm_sim_add_particles(sim, whole * ncells, x, y, NULL, v, v, NULL));
-    r.jittered = settle(sim, nx, ny, r.steps);
-    for (size_t p = 0; p < count; ++p) { x[p] = uniform() * nx * RZ_DX; y[p] = uniform() * ny * RZ_DX; }
-    sim = suspension(nx, ny);
-    CHECK(lpm_sim_add_particles(sim, count, x, y, NULL, v, v, NULL));
-    r.random = settle(sim, nx, ny, r.steps);
-    free(x); free(y); free(v);
+    sim = suspension(b);
+    CHECK(lpm_sim_add_particles(sim, whole * ncells, x, y, z, v, v, z ? v : NULL));
+    r.jittered = settle(sim, b, r.steps);
+    for (size_t p = 0; p < count; ++p) {
+        x[p] = uniform() * b.nx * dx;
+        y[p] = uniform() * b.ny * dx;
+        if (z) z[p] = uniform() * b.nz * dx;
+    }
+    sim = suspension(b);
+    CHECK(lpm_sim_add_particles(sim, count, x, y, z, v, v, z ? v : NULL));
+    r.random = settle(sim, b, r.steps);
+    free(x); free(y); free(z); free(v);
     return r;
 }
 
@@ -827,10 +831,11 @@ static const char usage[] =
     "usage: accuracy_cost [--repeats R] [--docs FILE] [--out DIR] [--smoke]\n"
     "\n"
     "What accuracy costs: the lumped model's errors and run times against particle tracking, in a\n"
-    "Taylor-Green flow, a uniform stream and a settling suspension (Richardson-Zaki); times are\n"
-    "medians of R repeats (1 to 9, default 3). Writes the report (Markdown) to FILE, or to stdout\n"
-    "without --docs; with --out, the plots DIR/accuracy-cost*.png and their data and scripts (needs\n"
-    "gnuplot). Progress on stderr. The full study takes minutes; to regenerate docs/accuracy-cost.md,\n"
+    "Taylor-Green flow, a uniform stream and a settling suspension (Richardson-Zaki), the last two in\n"
+    "2-D and 3-D; times are medians of R repeats (1 to 9, default 3). Writes the report (Markdown) to\n"
+    "FILE, or to stdout without --docs; with --out, the plots DIR/accuracy-cost*.png and their data\n"
+    "and scripts (needs gnuplot). Progress on stderr. The full study takes minutes; to regenerate\n"
+    "docs/accuracy-cost.md,\n"
     "from the repository's root:\n"
     "  accuracy_cost --repeats 3 --docs docs/accuracy-cost.md --out docs/img\n"
     "\n"
@@ -993,9 +998,13 @@ int main(int argc, char **argv) {
     const int nphi = smoke ? 2 : 6, rz_nx = smoke ? 4 : 16, rz_ny = smoke ? 8 : 32, settle_cells = smoke ? 1 : 5;
     settling rz[6];
     for (int k = 0; k < nphi; ++k) {
-        rz[k] = richardson_zaki(smoke ? smoke_fractions[k] : fractions[k], rz_nx, rz_ny, settle_cells, 31 + k);
+        const box b = {rz_nx, rz_ny, 0, RZ_DX};
+        rz[k] = richardson_zaki(smoke ? smoke_fractions[k] : fractions[k], b, settle_cells, 31 + k);
         fprintf(stderr, "Richardson-Zaki: phi %.2f: %.4g (random) against %.4g m/s\n", rz[k].phi, rz[k].random.late, rz[k].random.law);
     }
+
+    /* ---- the 3-D cases (accuracy_cost_3d.c) ---- */
+    study_3d *three = run_3d(smoke, repeats);
 
     /* ---- the document ---- */
     FILE *md = docs ? fopen(docs, "w") : stdout;
@@ -1022,7 +1031,8 @@ int main(int argc, char **argv) {
                 "mass and centroid [2.14], the `conservative` dispersion conserves momentum, and the exponential update is "
                 "exact per quasi-particle, so a centroid error is the integrator's or the `paper` dispersion's (which does not "
                 "conserve momentum).\n"
-                "- **Case 4, Richardson-Zaki.** A homogeneous suspension settling from rest with `drag = hindered`.\n\n"
+                "- **Case 4, Richardson-Zaki.** A homogeneous suspension settling from rest with `drag = hindered`.\n"
+                "- **3-D.** Cases 3a and 4 on 3-D lattices: the section *3-D* below.\n\n"
                 "Errors: L1 of the concentration against the reference binned on the same lattice (0 = identical, 2 = disjoint), "
                 "the same on a common 16² analysis lattice (the lumps' mass placed at their centroids: the error at the "
                 "cloud's scale), centroid distance (m), relative error of the cloud's variance (second moment about the "
@@ -1224,6 +1234,8 @@ int main(int argc, char **argv) {
             densest > M_PI / (2 * sqrt(3.0)) ? " (beyond the densest packing of disks, 0.907)" : densest > RZ_PACKING ? " (beyond Φ)" : "",
             100 * worst_late);
 
+    report_3d(md, three);
+
     /* the full tables */
     fprintf(md, "\n## All runs, case 3 (Taylor-Green)\n\nErrors against the %zu-particle reference.\n\n", reference_count);
     runs_table(md, &tg, 0);
@@ -1253,7 +1265,9 @@ int main(int argc, char **argv) {
                     "Case 3a, uniform stream: error against cost, at T = 1 s",
                     "L1 error against the exact cloud (16^2 analysis lattice)");
     }
+    runs_3d(md, three);
     if (md != stdout) fclose(md);
+    free_3d(three);
     free(un_truth);
     free_cloud(&reference); free_cloud(&initial); free_cloud(&own_tracked);
     free_cloud(&un_initial); free_cloud(&un_exact);
