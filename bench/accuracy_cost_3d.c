@@ -447,14 +447,15 @@ void report_3d(FILE *md, const study_3d *st) {
                     "velocity, `verlet` %.2f and %.2f, and `exponential` %s with either drag basis (its largest centroid "
                     "or mean-velocity error over every lattice and step here: %.1e). With `paper` dispersion the rescaling "
                     "[2.13]/[2.18] changes the momentum of every cell with a spread: `exponential`/`paper` is %.2e to %.2e m "
-                    "off at every step and lattice. Against the exact cloud `exponential`/`conservative` is %.2e to %.2e m "
-                    "off in centroid, the sample's own offset.\n",
+                    "off at every step and lattice. Against the exact cloud `exponential`/`conservative` is off in centroid by "
+                    "the sample's own offset, %.2e m (%.2e to %.2e over its runs).\n",
                 st->steps[last - 1], st->steps[last],
                 order_between(error3(st, st->on, st->steps[last - 1], euler, c), error3(st, st->on, st->steps[last], euler, c)),
                 order_between(error3(st, st->on, st->steps[last - 1], euler, v), error3(st, st->on, st->steps[last], euler, v)),
                 order_between(error3(st, st->on, st->steps[last - 1], verlet, c), error3(st, st->on, st->steps[last], verlet, c)),
                 order_between(error3(st, st->on, st->steps[last - 1], verlet, v), error3(st, st->on, st->steps[last], verlet, v)),
-                worst < ROUNDOFF ? "is exact" : "is not exact", worst, paper_low, paper_high, floor_low, floor_high);
+                worst < ROUNDOFF ? "is exact" : "is not exact", worst, paper_low, paper_high, distance(st->own.c, st->exact.m.c),
+                floor_low, floor_high);
     }
 
     fprintf(md, "\n### Case 3a in 3-D: orders in dx\n\nAt a fixed step, the best scheme and the paper's; errors against the "
@@ -469,6 +470,24 @@ void report_3d(FILE *md, const study_3d *st) {
             st->input.count * pow(L / st->sizes[st->nsizes - 1], 3) / pow(sqrt(2 * M_PI) * g->sd, 3), st->input.count);
     dx_table(md, st, BEST);
     dx_table(md, st, PAPER);
+    {
+        const int fine = st->sizes[st->nsizes - 1], coarser = st->sizes[st->nsizes - 2], at = st->dx_steps;
+        const double lattice_order = order_between(error3(st, coarser, at, BEST, metric_l1), error3(st, fine, at, BEST, metric_l1));
+        double worst = 0; /* the best scheme's centroid and mean velocity over the lattices */
+        for (int k = 0; k < st->nsizes; ++k)
+            worst = fmax(worst, fmax(error3(st, st->sizes[k], at, BEST, metric_centroid), error3(st, st->sizes[k], at, BEST, metric_velocity)));
+        fprintf(md, "\nAt the last halving (%d³ → %d³) `%s`/`%s`/`%s` has order %.2f in the L1 on 16³ (%.2f against the "
+                    "exact cloud) and %.2f in the variance, while its L1 on the lattice itself %s (%.2f): the "
+                    "lumps stay fewer than the cells the particles fill. Its centroid and mean velocity are %s on every "
+                    "lattice (at most %.1e; momentum-conserving dispersion and the exact update), while the centroid of "
+                    "`%s`/`%s`/`%s` stays at its step's and the `paper` dispersion's error (%.2e m at %d³).\n",
+                coarser, fine, BEST.integrator, BEST.basis, BEST.dispersion,
+                order_between(error3(st, coarser, at, BEST, metric_coarse), error3(st, fine, at, BEST, metric_coarse)),
+                order_between(error3(st, coarser, at, BEST, metric_coarse_exact), error3(st, fine, at, BEST, metric_coarse_exact)),
+                order_between(error3(st, coarser, at, BEST, metric_variance), error3(st, fine, at, BEST, metric_variance)),
+                lattice_order < 0.25 ? "does not fall" : "falls", lattice_order, worst < ROUNDOFF ? "exact" : "not exact", worst, PAPER.integrator,
+                PAPER.basis, PAPER.dispersion, error3(st, fine, at, PAPER, metric_centroid), fine);
+    }
 
     /* Richardson-Zaki */
     const box b = st->rz_box;
@@ -511,7 +530,7 @@ void report_3d(FILE *md, const study_3d *st) {
     fprintf(md, "\nIdentical lumps settle at v_t (1 − φ)ⁿ to %.1e (relative, averaged over the run; %.1e after 20 tau_p, "
                 "what is left of the start from rest). A random suspension starts at the law to %.1f %% (each lump "
                 "at the law of its own cell's φ)%s: the largest φ of a cell reaches %.2f%s, and the "
-                "mean settling velocity departs from the law by up to %.0f %%.\n",
+                "mean settling velocity departs from the law by up to %.0f %%. `packing` is off here, as in 2-D (MODEL §8).\n",
             worst_lumps, worst_start, 100 * worst_early,
             worst_late > 0.05 ? " and then clusters, as in 2-D (merged lumps are denser and settle more slowly under hindered "
                                 "drag, and the lumps above catch up with them)" : "",
