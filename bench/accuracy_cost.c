@@ -96,7 +96,6 @@ static tracker copy_cloud(const tracker *t) {
 }
 static void free_cloud(tracker *t) { free(t->x); free(t->y); free(t->vx); free(t->vy); }
 
-
 /* Concentration (fraction of particles) per cell on an n x n lattice. */
 static void bin(const tracker *t, int n, double *c) {
     memset(c, 0, (size_t)n * n * sizeof *c);
