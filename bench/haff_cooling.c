@@ -95,7 +95,7 @@ int main(int argc, char **argv) {
             for (int j = 0; j < 2; ++j)
                 for (int k = 0; k < 4; ++k) {
                     haff_case c = {radials[g], "kinetic", "paper", "conservative", es[i], phis[j], steps[k], 1, cells, 20, 7,
-                                   dim, per_cell[j]};
+                                   dim, per_cell[j], 0};
                     const haff_result a = run(c, NULL);
                     c.identical_cells = 0;
                     const haff_result b = run(c, NULL);
@@ -133,7 +133,7 @@ int main(int argc, char **argv) {
     for (int j = 0; j < 2; ++j)
         for (int q = 0; q < 2; ++q)
             for (int k = 0; k < 4; ++k) {
-                haff_case c = {"g0_a", "paper", rates[q], "paper", 0.8, phis[j], steps[k], 0, cells, 20, 7, dim, per_cell[j]};
+                haff_case c = {"g0_a", "paper", rates[q], "paper", 0.8, phis[j], steps[k], 0, cells, 20, 7, dim, per_cell[j], 0};
                 const haff_result r = run(c, NULL);
                 const double ratio = r.t0_measured / r.t0_theory;
                 if (steps[k] <= 0.1) {
@@ -167,9 +167,9 @@ int main(int argc, char **argv) {
         char path[3][1024];
         const char *labels[3] = {"kinetic model, identical cells", "kinetic model, random gas",
                                  "paper procedure (rate kinetic), random gas"};
-        haff_case plots[3] = {{"g0_a", "kinetic", "paper", "conservative", 0.8, 0.1, 0.1, 1, cells, 20, 7, dim, per_cell[0]},
-                              {"g0_a", "kinetic", "paper", "conservative", 0.8, 0.1, 0.1, 0, cells, 20, 7, dim, per_cell[0]},
-                              {"g0_a", "paper", "kinetic", "paper", 0.8, 0.1, 0.1, 0, cells, 20, 7, dim, per_cell[0]}};
+        haff_case plots[3] = {{"g0_a", "kinetic", "paper", "conservative", 0.8, 0.1, 0.1, 1, cells, 20, 7, dim, per_cell[0], 0},
+                              {"g0_a", "kinetic", "paper", "conservative", 0.8, 0.1, 0.1, 0, cells, 20, 7, dim, per_cell[0], 0},
+                              {"g0_a", "paper", "kinetic", "paper", 0.8, 0.1, 0.1, 0, cells, 20, 7, dim, per_cell[0], 0}};
         for (int p = 0; p < 3; ++p) {
             snprintf(path[p], sizeof path[p], "%s/haff-%d.dat", dir, p);
             FILE *trace = fopen(path[p], "w");

@@ -38,16 +38,36 @@ static double radial_function(const char *radial, double phi, double packing) {
     return !strcmp(radial, "g0_b") ? 0.6 * g : g;
 }
 
-double haff_theory_t0(int dim, const char *radial, double phi, double max_packing, double diameter, double density,
-                      double theta, double restitution) {
-    const double g0 = radial_function(radial, phi, max_packing);
-    if (dim == 3) {
-        const double omega = 4 * sqrt(M_PI) * density * diameter * diameter * g0 * sqrt(theta);
-        return 2 / ((1 - restitution * restitution) * omega / 3);
+/* tan gamma_0 = 7 mu (1 + e) / (2 (1 + beta)) [3.14]: sticking below, sliding above. */
+double haff_mean_loss(int dim, double e, double beta, double mu) {
+    const double gamma0 = atan(7 * mu * (1 + e) / (2 * (1 + beta)));
+    const double a = mu * (1 + e), b = (5 - 2 * beta) / 7;
+    double loss;
+    if (dim == 3) { /* u = sin^2 gamma uniform on [0, 1] */
+        const double u0 = sin(gamma0) * sin(gamma0), r = 1 - u0;
+        /* int_0^u0 (1 - e^2 (1 - u) - b^2 u) du */
+        const double sticking = u0 - e * e * (u0 - u0 * u0 / 2) - b * b * u0 * u0 / 2;
+        /* int_u0^1 sqrt(u (1 - u)) du = int_gamma0^(pi/2) 2 sin^2 cos^2 = [x/4 - sin(4x)/16] */
+        const double cross = (M_PI / 2 - gamma0) / 4 + sin(4 * gamma0) / 16;
+        /* int_u0^1 (1 - e^2 (1 - u) - (sqrt(u) - a sqrt(1 - u))^2) du */
+        const double sliding = (1 - e * e - a * a) * r * r / 2 + 2 * a * cross;
+        loss = sticking + sliding;
+    } else { /* s = sin gamma uniform on [0, 1] (on [-1, 1], even) */
+        const double s0 = sin(gamma0), c0 = cos(gamma0);
+        const double sticking = s0 * (1 - e * e) + (e * e - b * b) * s0 * s0 * s0 / 3;
+        const double sliding = (1 - e * e - a * a) * ((1 - s0) - (1 - s0 * s0 * s0) / 3) + 2 * a * c0 * c0 * c0 / 3;
+        loss = sticking + sliding;
     }
-    const double omega = 2 * sqrt(M_PI) * density * diameter * g0 * sqrt(theta);
-    const double mean_loss = (2.0 / 3.0) * (1 - restitution * restitution); /* frictionless */
-    return 2 / (0.75 * mean_loss * omega);
+    return fmin(fmax(loss, 0.0), 1.0);
+}
+
+double haff_theory_t0(int dim, const char *radial, double phi, double max_packing, double diameter, double density,
+                      double theta, double restitution, double tangential, double friction) {
+    const double g0 = radial_function(radial, phi, max_packing);
+    const double omega = dim == 3 ? 4 * sqrt(M_PI) * density * diameter * diameter * g0 * sqrt(theta)
+                                  : 2 * sqrt(M_PI) * density * diameter * g0 * sqrt(theta);
+    const double zeta = (dim + 1.0) / (2.0 * dim) * haff_mean_loss(dim, restitution, tangential, friction) * omega;
+    return 2 / zeta;
 }
 
 #define TRY(call)                        \
@@ -127,7 +147,7 @@ lpm_status haff_run(const haff_case *hc, haff_result *result, FILE *trace) {
     const struct { const char *name; double value; } reals[] = {
         {"lattice.nx", hc->cells}, {"lattice.ny", hc->cells}, {"lattice.dx", cell_size}, {"lattice.dy", cell_size},
         {"time.dt", 1.0}, {"particle.diameter", diameter}, {"particle.density", 2500},
-        {"collision.restitution", hc->restitution}, {"collision.friction", 0.0}};
+        {"collision.restitution", hc->restitution}, {"collision.friction", hc->friction}};
     for (size_t i = 0; i < sizeof reals / sizeof *reals; ++i) TRY(lpm_scene_set_real(scene, reals[i].name, reals[i].value));
     const char *texts[][2] = {{"collisions", "on"}, {"collision.model", hc->model}, {"collision.radial", hc->radial},
                               {"collision.rate", hc->rate}, {"collision.normal", "averaged"},
@@ -142,7 +162,11 @@ lpm_status haff_run(const haff_case *hc, haff_result *result, FILE *trace) {
     lpm_sim_destroy(sim);
     sim = NULL;
     const double density = per_cell / volume;
-    result->t0_theory = haff_theory_t0(dim, hc->radial, hc->phi, 0.64, diameter, density, result->theta0, hc->restitution);
+    char beta[64];
+    TRY(lpm_scene_get(scene, "collision.tangential_restitution", beta, sizeof beta, NULL));
+    result->tangential = strtod(beta, NULL);
+    result->t0_theory = haff_theory_t0(dim, hc->radial, hc->phi, 0.64, diameter, density, result->theta0, hc->restitution,
+                                       result->tangential, hc->friction);
     const double dt = hc->dt_over_t0 * result->t0_theory;
     TRY(lpm_scene_set_real(scene, "time.dt", dt));
     TRY(lpm_sim_create(scene, &sim));

@@ -13,7 +13,7 @@ typedef struct haff_case {
     const char *model;       /* kinetic, paper */
     const char *rate;        /* paper model only: paper, kinetic */
     const char *dispersion;  /* conservative (kinetic model), paper */
-    double restitution;      /* e; frictionless (mu_c = 0) */
+    double restitution;      /* e */
     double phi;              /* 0.1 or 0.3 */
     double dt_over_t0;       /* time step in units of the Enskog t0 */
     int identical_cells;     /* 1: every cell holds the same particles; 0: random gas */
@@ -22,11 +22,16 @@ typedef struct haff_case {
     uint64_t seed;
     int dim;                 /* 3: a 3-D box; 2 (or 0, unset): 2-D */
     int per_cell;            /* particles per cell, even; 0: 16 (phi = 0.1) or 48 (phi = 0.3) */
+    double friction;         /* Coulomb mu_c (collision.friction); 0: frictionless. The tangential
+                              * restitution beta is the scene's default (collision.tangential_restitution,
+                              * read back from the scene for the theory) */
 } haff_case;
 
 typedef struct haff_result {
     double theta0;           /* count-weighted granular temperature at t = 0, m^2/s^2 */
-    double t0_theory;        /* 2 / zeta(theta0), Enskog in the box's dimension with the scene's g0 */
+    double t0_theory;        /* 2 / zeta(theta0), Enskog in the box's dimension with the scene's g0 and
+                              * Walton's lambda-bar at the case's e, beta and mu_c */
+    double tangential;       /* beta, read back from the scene */
     double t0_measured;      /* fitted to T(t) = T0 / (1 + t/t0)^2 */
     double t0_total;         /* the same fit of the whole gas's temperature, 2 KE / (D N m_p): the
                               * energy of the cells' mean velocities included (they are noise of a
@@ -36,11 +41,18 @@ typedef struct haff_result {
     int finite;              /* every T finite and positive */
 } haff_result;
 
-/* The Enskog cooling time of docs/model.md §4.2 (frictionless), with its own g0 formulas: in 2-D
- * omega = 2 sqrt(pi) n d g0 sqrt(theta), zeta = (1 - e^2) omega / 2; in 3-D omega = 4 sqrt(pi) n d^2 g0
- * sqrt(theta), zeta = (1 - e^2) omega / 3; t0 = 2 / zeta. n is per area (2-D) or per volume (3-D). */
+/* Walton's loss averaged over the impact geometry of a dim-D gas (docs/model.md §4 and §4.3),
+ * written here from the integrals, not taken from the library: lambda(gamma) = 1 - e^2 cos^2 - b^2 sin^2
+ * sticking, 1 - e^2 cos^2 - (sin - a cos)^2 sliding (a = mu (1 + e), b = (5 - 2 beta)/7), averaged over
+ * sin gamma uniform on [0, 1] (2-D) or sin^2 gamma uniform on [0, 1] (3-D). Frictionless: (2/3)(1 - e^2)
+ * in 2-D, (1 - e^2)/2 in 3-D. */
+double haff_mean_loss(int dim, double restitution, double tangential, double friction);
+
+/* The Enskog cooling time of docs/model.md §4.2-4.3, with its own g0 formulas and lambda-bar:
+ * zeta = (D + 1)/(2D) lambda-bar omega, in 2-D omega = 2 sqrt(pi) n d g0 sqrt(theta), in 3-D
+ * omega = 4 sqrt(pi) n d^2 g0 sqrt(theta); t0 = 2 / zeta. n is per area (2-D) or per volume (3-D). */
 double haff_theory_t0(int dim, const char *radial, double phi, double max_packing, double diameter, double density,
-                      double theta, double restitution);
+                      double theta, double restitution, double tangential, double friction);
 
 /* Runs one case; writes "t/t0 T/T0 T_Haff/T0" lines to trace when it is not NULL. */
 lpm_status haff_run(const haff_case *c, haff_result *result, FILE *trace);

@@ -4,7 +4,8 @@
  *   a tolerance that follows from the measured spread;
  * - homogeneous cooling (Haff's law), coarse: with the kinetic model the count-weighted granular
  *   temperature of a uniform gas follows T0/(1 + t/t0)^2 with Enskog's t0, for every radial
- *   function, e in {0.8, 0.9}, phi in {0.1, 0.3} and dt from 0.01 t0 to 10 t0. */
+ *   function, e in {0.8, 0.9}, phi in {0.1, 0.3} and dt from 0.01 t0 to 10 t0; with Coulomb friction
+ *   mu_c = 0.1 in 2-D and 3-D, against the t0 of Walton's lambda-bar with friction (bench/haff_gas.c). */
 #include "support.h"
 
 #include "experiment.h"
@@ -78,7 +79,7 @@ static void test_haff_uniform_gas(void **state) {
         for (int i = 0; i < 2; ++i)
             for (int j = 0; j < 2; ++j)
                 for (int k = 0; k < 3; ++k) {
-                    haff_case c = {radials[g], "kinetic", "paper", "conservative", es[i], phis[j], steps[k], 1, 3, 20, 3, 2, 0};
+                    haff_case c = {radials[g], "kinetic", "paper", "conservative", es[i], phis[j], steps[k], 1, 3, 20, 3, 2, 0, 0};
                     haff_result r;
                     OK(haff_run(&c, &r, NULL));
                     assert_true(r.finite);
@@ -91,13 +92,45 @@ static void test_haff_uniform_gas(void **state) {
     print_message("Haff, uniform gas: largest |t0/t0_theory - 1| = %.3g\n", worst);
 }
 
+/* With friction (mu_c = 0.1, beta at the scene's default), identical cells in 2-D and 3-D: the fitted t0 is
+ * the theory's with Walton's lambda-bar of that dimension, within 0.5 %. Without the friction in the
+ * library's lambda-bar the ratio would be the frictionless lambda-bar over the frictional one (checked
+ * here to be more than 5 % away from 1), so the test would fail. */
+static void test_haff_friction(void **state) {
+    (void)state;
+    const char *radials[2][2] = {{"g0_h", "g0_a"}, {"g0_cs", "g0_a"}};
+    const double es[] = {0.8, 0.9}, phis[] = {0.1, 0.3}, steps[] = {0.01, 1, 10};
+    double worst = 0;
+    for (int dim = 3; dim >= 2; --dim)
+        for (int g = 0; g < 2; ++g)
+            for (int i = 0; i < 2; ++i)
+                for (int j = 0; j < 2; ++j)
+                    for (int k = 0; k < 3; ++k) {
+                        haff_case c = {radials[dim - 2][g], "kinetic", "paper", "conservative", es[i], phis[j], steps[k], 1,
+                                       dim == 3 ? 2 : 3, 20, 3, dim, 0, 0.1};
+                        haff_result r;
+                        OK(haff_run(&c, &r, NULL));
+                        assert_true(r.finite);
+                        assert_true(r.tangential == 0.1); /* the scene's default */
+                        const double frictionless = haff_mean_loss(dim, es[i], r.tangential, 0);
+                        assert_true(haff_mean_loss(dim, es[i], r.tangential, 0.1) / frictionless > 1.05);
+                        const double error = fabs(r.t0_measured / r.t0_theory - 1);
+                        if (error > worst) worst = error;
+                        if (!(error < 0.005 && r.worst_deviation < 1e-9))
+                            fail_msg("%d-D %s e=%g phi=%g dt/t0=%g, mu_c = 0.1: t0/t0_theory = %.6f, worst deviation %.3g",
+                                     dim, radials[dim - 2][g], es[i], phis[j], steps[k], r.t0_measured / r.t0_theory,
+                                     r.worst_deviation);
+                    }
+    print_message("Haff with friction, uniform gas: largest |t0/t0_theory - 1| = %.3g\n", worst);
+}
+
 /* The paper's procedure on the same gas cools too, stays finite and never heats it. */
 static void test_haff_paper_procedure_cools(void **state) {
     (void)state;
     const char *rates[] = {"paper", "kinetic"};
     for (int q = 0; q < 2; ++q)
         for (int k = 0; k < 2; ++k) {
-            haff_case c = {"g0_a", "paper", rates[q], "paper", 0.8, 0.3, k ? 10 : 0.1, 0, 4, 20, 3, 2, 0};
+            haff_case c = {"g0_a", "paper", rates[q], "paper", 0.8, 0.3, k ? 10 : 0.1, 0, 4, 20, 3, 2, 0, 0};
             haff_result r;
             OK(haff_run(&c, &r, NULL));
             assert_true(r.finite && r.t0_measured > 0);
@@ -112,6 +145,7 @@ int main(void) {
         cmocka_unit_test(test_hindered_covered_classes),
         cmocka_unit_test(test_hindered_mean_over_realisations),
         cmocka_unit_test(test_haff_uniform_gas),
+        cmocka_unit_test(test_haff_friction),
         cmocka_unit_test(test_haff_paper_procedure_cools),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
