@@ -2,7 +2,7 @@
 add_library(haff_gas STATIC haff_gas.c)
 target_include_directories(haff_gas PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(haff_gas PUBLIC lpm m PRIVATE lpm_warnings)
-add_executable(haff_cooling haff_cooling.c)
+add_executable(haff_cooling haff_cooling.c rough_spheres.c)
 target_link_libraries(haff_cooling PRIVATE haff_gas program_options lpm_warnings)
 
 add_library(tracker STATIC tracker.c)
