@@ -43,8 +43,8 @@ static const char usage[] =
     "  haff_cooling --docs docs/haff.md --out docs/img\n"
     "Then mu_c = 0.1 on identical cells (kinetic model and paper procedure), and the share of the\n"
     "translational loss that rough spheres would put into their spins, with a spin-carrying estimate.\n"
-    "--dim 3: the same in a periodic box of N x N x N cells (default 8) with 256 (phi = 0.1) or 512\n"
-    "(phi = 0.3) particles per cell, g0_cs and g0_a, against 3-D Enskog theory; docs/haff-3d.md is\n"
+    "--dim 3: the same in a periodic box of N x N x N cells (default 8) with 1024 particles per cell\n"
+    "(phi = 0.1 and 0.3), g0_cs and g0_a, against 3-D Enskog theory; docs/haff-3d.md is\n"
     "  haff_cooling --dim 3 --docs docs/haff-3d.md --out docs/img/haff3d\n";
 
 int main(int argc, char **argv) {
@@ -65,7 +65,7 @@ int main(int argc, char **argv) {
     const char *radials_2d[] = {"g0_a", "g0_b", "g0_c", "g0_h"}, *radials_3d[] = {"g0_cs", "g0_a"};
     const char **radials = dim == 3 ? radials_3d : radials_2d;
     const int nradials = dim == 3 ? 2 : 4;
-    const int per_cell[2] = {dim == 3 ? 256 : 16, dim == 3 ? 512 : 48}; /* phi = 0.1, 0.3 */
+    const int per_cell[2] = {dim == 3 ? 1024 : 16, dim == 3 ? 1024 : 48}; /* phi = 0.1, 0.3 */
     char shape[64];
     if (dim == 3) snprintf(shape, sizeof shape, "%d x %d x %d", cells, cells, cells);
     else snprintf(shape, sizeof shape, "%d x %d", cells, cells);
@@ -85,50 +85,95 @@ int main(int argc, char **argv) {
                      : "zeta = (3/4) lambda-bar omega, omega = 2 sqrt(pi) n d g0 sqrt(T0), lambda-bar = (2/3)(1 - e^2)");
     fprintf(md, "## Kinetic collision model, conservative dispersion\n\n"
                 "*identical*: every cell holds the same gas, so the box stays uniform; *random*: each cell "
-                "its own random gas (cells differ, the mean velocities of cells fluctuate as pieces move).\n\n"
-                "'random, whole gas' fits the whole gas's temperature 2 KE / (D N m_p) instead of the cells' "
+                "its own random gas (cells differ, the mean velocities of cells fluctuate as pieces move). "
+                "The random gas runs with both readings of `collision.transport` (docs/model.md §3): "
+                "*ballistic* (the default, the paper's: every quasi-particle at its own velocity for the whole "
+                "step) and *collisional* (the quasi-particles' departures from the mean path limited by the "
+                "collisions, Enskog self-diffusion).\n\n"
+                "'whole gas' fits the whole gas's temperature 2 KE / (D N m_p) instead of the cells' "
                 "count-weighted theta: the same energy plus that of the cells' mean velocities, which in a gas "
                 "at rest are noise (about 1/N of the energy) and which the transport fills and empties: "
-                "pieces that travel about a cell a step land sorted by velocity (part of each cell's theta "
-                "becomes a difference between the cells' mean velocities), and the recombination mixes them "
-                "back.\n\n"
+                "pieces that travel a sizeable part of a cell a step land whole in the cell their end point "
+                "falls in, so a cell receives an uneven set of its neighbours' pieces and part of its theta "
+                "becomes a difference between the cells' mean velocities, which the collisions do not cool. "
+                "The last column is how far a thermal piece would travel in a step at the initial spread, in "
+                "cells.\n\n"
                 "| g0 | e | phi | dt/t0 | t0 theory (s) | t0/t0_theory, identical | worst \\|T/T_Haff - 1\\| | "
-                "t0/t0_theory, random | worst \\|T/T_Haff - 1\\| | t0/t0_theory, random, whole gas | "
-                "sqrt(T0) dt/dx |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
-    double worst_identical = 0, worst_random = 0, worst_total = 0;
+                "random, ballistic | worst | random, ballistic, whole gas | random, collisional | worst | "
+                "random, collisional, whole gas | sqrt(T0) dt/dx |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    const double kinetic_steps[] = {0.01, 0.1, 0.3, 1, 3, 10};
+    const int nkinetic = (int)(sizeof kinetic_steps / sizeof *kinetic_steps);
+    double worst_identical = 0, worst_ballistic = 0, worst_collisional = 0, worst_collisional_total = 0;
     for (int g = 0; g < nradials; ++g)
         for (int i = 0; i < 2; ++i)
             for (int j = 0; j < 2; ++j)
-                for (int k = 0; k < 4; ++k) {
-                    haff_case c = {radials[g], "kinetic", "paper", "conservative", es[i], phis[j], steps[k], 1, cells, 20, 7,
-                                   dim, per_cell[j], 0, NULL, NULL};
+                for (int k = 0; k < nkinetic; ++k) {
+                    haff_case c = {radials[g], "kinetic", "paper", "conservative", es[i], phis[j], kinetic_steps[k], 1,
+                                   cells, 20, 7, dim, per_cell[j], 0, NULL, NULL};
                     const haff_result a = run(c, NULL);
                     c.identical_cells = 0;
                     const haff_result b = run(c, NULL);
+                    c.transport = "collisional";
+                    const haff_result q = run(c, NULL);
                     const double ra = a.t0_measured / a.t0_theory, rb = b.t0_measured / b.t0_theory;
-                    if (fabs(ra - 1) > worst_identical) worst_identical = fabs(ra - 1);
-                    if (fabs(rb - 1) > worst_random) worst_random = fabs(rb - 1);
-                    const double rt = b.t0_total / b.t0_theory;
-                    if (fabs(rt - 1) > worst_total) worst_total = fabs(rt - 1);
+                    const double rbt = b.t0_total / b.t0_theory, rq = q.t0_measured / q.t0_theory;
+                    const double rqt = q.t0_total / q.t0_theory;
+                    worst_identical = fmax(worst_identical, fabs(ra - 1));
+                    worst_ballistic = fmax(worst_ballistic, fmax(fabs(rb - 1), fabs(rbt - 1)));
+                    worst_collisional = fmax(worst_collisional, fabs(rq - 1));
+                    worst_collisional_total = fmax(worst_collisional_total, fabs(rqt - 1));
                     /* how far a thermal piece travels in a step, in cells of 1 cm */
-                    const double courant = sqrt(b.theta0) * steps[k] * b.t0_theory / 0.01;
-                    fprintf(md, "| %s | %g | %g | %g | %.4g | %.6f | %.2e | %.4f | %.3f | %.4f | %.3g |\n", radials[g],
-                            es[i], phis[j], steps[k], a.t0_theory, ra, a.worst_deviation, rb, b.worst_deviation, rt,
-                            courant);
+                    const double courant = sqrt(b.theta0) * kinetic_steps[k] * b.t0_theory / 0.01;
+                    fprintf(md, "| %s | %g | %g | %g | %.4g | %.6f | %.2e | %.4f | %.3f | %.4f | %.4f | %.3f | %.4f | %.3g |\n",
+                            radials[g], es[i], phis[j], kinetic_steps[k], a.t0_theory, ra, a.worst_deviation, rb,
+                            b.worst_deviation, rbt, rq, q.worst_deviation, rqt, courant);
                     if (isatty(STDERR_FILENO))
-                        fprintf(stderr, "\rkinetic %s e=%g phi=%g dt/t0=%g   ", radials[g], es[i], phis[j], steps[k]);
+                        fprintf(stderr, "\rkinetic %s e=%g phi=%g dt/t0=%g   ", radials[g], es[i], phis[j], kinetic_steps[k]);
                 }
     if (isatty(STDERR_FILENO)) fprintf(stderr, "\n");
-    fprintf(md, "\nLargest |t0/t0_theory - 1|: %.2e with identical cells, %.4f with the random gas (%.4f "
-                "for the whole gas's temperature; the criterion is %s). With identical cells the kinetic form is exact over a step of any "
-                "length (θ+ = θ/(1 + ζΔt/2)^2 composes exactly), so only round-off remains; in the random "
-                "gas part of the energy sits in the fluctuating mean velocities of cells, which the "
-                "collisions do not cool: where a thermal piece travels about a cell a step or more (the last "
-                "column near or above 1), the transport sorts each cell's particles by velocity into its "
-                "neighbours, the cells' mean velocities take a share of the energy, and both readings of T "
-                "depart from Haff's law (the cells' theta cooling faster, the whole gas slower); where it "
-                "travels a fraction of a cell, both follow it.\n\n",
-            worst_identical, worst_random, worst_total, dim == 3 ? "0.5 % with identical cells, 2 % for the random gas" : "10 %");
+    fprintf(md, "\nLargest |t0/t0_theory - 1|: %.2e with identical cells; with the random gas %.4f under the "
+                "ballistic transport (either reading of T) and %.2e under the collisional one (%.2e for the "
+                "whole gas's temperature); the criterion is %s. With identical cells the kinetic form is exact "
+                "over a step of any length (θ+ = θ/(1 + ζΔt/2)^2 composes exactly), so only round-off remains. "
+                "With the ballistic transport the random gas follows Haff's law where a thermal piece travels "
+                "a small fraction of a cell a step, and departs from it (the cells' theta cooling faster, the "
+                "whole gas's energy slower) where the pieces cross faces. The collisional transport keeps the "
+                "pieces of a gas that collides many times a step within sqrt(2/(omega_D dt)) of their ballistic "
+                "spread, about the distance its particles really stray%s\n\n",
+            worst_identical, worst_ballistic, worst_collisional, worst_collisional_total,
+            dim == 3 ? "0.5 % with identical cells, 2 % for the random gas" : "10 %",
+            worst_collisional < (dim == 3 ? 0.02 : 0.1)
+                ? ", and the random gas then follows Haff's law as the identical one does."
+                : "; with this few particles per cell its pieces still cross faces at steps of about t0 and "
+                  "the random gas stays off Haff's law there (the next table has more particles per cell).");
+    { /* the random gas at another number of particles per cell */
+        const int other = 256;
+        fprintf(md, "### %s particles per cell\n\n"
+                    "The same random gas with %d particles per cell (phi = 0.1, %s, e = 0.9): the particles are "
+                    "%s, and t0 is %s against the cell size.\n\n| dt/t0 | random, ballistic | whole gas | "
+                    "random, collisional | whole gas | sqrt(T0) dt/dx |\n|---|---|---|---|---|---|\n",
+                dim == 3 ? "Fewer" : "More", other, radials[0], dim == 3 ? "larger" : "smaller",
+                dim == 3 ? "longer" : "shorter");
+        double worst_other = 0;
+        for (int k = 0; k < nkinetic; ++k) {
+            haff_case c = {radials[0], "kinetic", "paper", "conservative", 0.9, 0.1, kinetic_steps[k], 0, cells, 20, 7,
+                           dim, other, 0, NULL, NULL};
+            const haff_result b = run(c, NULL);
+            c.transport = "collisional";
+            const haff_result q = run(c, NULL);
+            worst_other = fmax(worst_other, fmax(fabs(q.t0_measured / q.t0_theory - 1), fabs(q.t0_total / q.t0_theory - 1)));
+            fprintf(md, "| %g | %.4f | %.4f | %.4f | %.4f | %.3g |\n", kinetic_steps[k], b.t0_measured / b.t0_theory,
+                    b.t0_total / b.t0_theory, q.t0_measured / q.t0_theory, q.t0_total / q.t0_theory,
+                    sqrt(b.theta0) * kinetic_steps[k] * b.t0_theory / 0.01);
+        }
+        fprintf(md, "\nWith %d particles per cell the collisional transport is within %.4f of Haff's law%s\n\n", other,
+                worst_other,
+                worst_other > (dim == 3 ? 0.02 : 0.1)
+                    ? " only where its pieces travel a small part of a cell a step; where they still cross faces "
+                      "they land unevenly, as the ballistic ones do."
+                    : " at every step.");
+    }
     /* the paper's procedure on the same gas (paper dispersion) */
     fprintf(md, "## The paper's procedure on the same gas\n\n"
                 "`collision.model = paper` with `dispersion = paper` and `collision.normal = averaged`, both "
@@ -395,7 +440,7 @@ int main(int argc, char **argv) {
     if (plotted) fprintf(md, "\n![T/T0 against t/t0](%s/haff.png)\n", link);
     if (docs) {
         fclose(md);
-        printf("wrote %s (largest t0 error: %.2e identical cells, %.4f random gas)\n", docs, worst_identical, worst_random);
+        printf("wrote %s (largest t0 error: %.2e identical cells, %.4f random gas, ballistic, %.2e collisional)\n", docs, worst_identical, worst_ballistic, worst_collisional);
     }
     return 0;
 }
