@@ -228,8 +228,8 @@ int main(int argc, char **argv) {
     if (isatty(STDERR_FILENO)) fprintf(stderr, "\n");
     fprintf(md, "\nLargest |t0/t0_theory - 1| of the kinetic model with friction: %.2e (worst |T/T_Haff - 1| %.2e): "
                 "the library's lambda-bar is the bench's to round-off, and the kinetic form is exact over any step as "
-                "without friction. Had the friction been left out of lambda-bar, the ratio would be the column 't0 "
-                "theory / frictionless'. The paper's procedure with friction: t0 is %.4f-%.4f of the theory's at "
+                "without friction. Had the friction been left out of the library's lambda-bar, the ratio would be "
+                "the inverse of the column 't0 theory / frictionless'. The paper's procedure with friction: t0 is %.4f-%.4f of the theory's at "
                 "dt <= 0.1 t0 (its one pair meets at |g|^2 = 4 tr Sigma = %d theta against the %d theta of a "
                 "Maxwellian's collisions, as without friction; lambda-bar is the same in both), and at least %.3f of "
                 "it from dt = t0 on, where N_c reaches the cap N (A3).\n",
