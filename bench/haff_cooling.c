@@ -174,6 +174,41 @@ int main(int argc, char **argv) {
                       "they land unevenly, as the ballistic ones do."
                     : " at every step.");
     }
+    if (dim == 3) { /* particles placed at random over the whole box: the cells' counts fluctuate too */
+        fprintf(md, "### Particles placed anywhere in the box\n\n"
+                    "The random gas's particles (1024 per cell on average, the same velocities in pairs) placed "
+                    "uniformly at random over the whole box instead of %d to each cell: the cells' counts are "
+                    "those of a random placement (Poisson, 1/sqrt(N) = %.1f %% apart) and each cell's mean velocity is noise. "
+                    "g0_cs. The last column is how far a cell's mean velocity noise, sigma/sqrt(N) per axis, would "
+                    "carry its lump over the run of 20 t0, in cells.\n\n| e | phi | dt/t0 | random, ballistic | whole gas | "
+                    "random, collisional | whole gas | drift of the noise over the run (cells) |\n"
+                    "|---|---|---|---|---|---|---|---|\n", per_cell[0], 100 / sqrt(per_cell[0]));
+        double worst_box = 0;
+        for (int i = 0; i < 2; ++i)
+            for (int j = 0; j < 2; ++j)
+                for (int k = 0; k < nkinetic; ++k) {
+                    haff_case c = {"g0_cs", "kinetic", "paper", "conservative", es[i], phis[j], kinetic_steps[k], 2,
+                                   cells, 20, 7, dim, per_cell[j], 0, NULL, NULL};
+                    const haff_result b = run(c, NULL);
+                    c.transport = "collisional";
+                    const haff_result q = run(c, NULL);
+                    worst_box = fmax(worst_box, fmax(fabs(q.t0_measured / q.t0_theory - 1), fabs(q.t0_total / q.t0_theory - 1)));
+                    const double drift = sqrt(b.theta0 / per_cell[j]) * 20 * b.t0_theory / 0.01;
+                    fprintf(md, "| %g | %g | %g | %.4f | %.4f | %.4f | %.4f | %.3g |\n", es[i], phis[j], kinetic_steps[k],
+                            b.t0_measured / b.t0_theory, b.t0_total / b.t0_theory, q.t0_measured / q.t0_theory,
+                            q.t0_total / q.t0_theory, drift);
+                }
+        fprintf(md, "\nLargest |t0/t0_theory - 1| of the collisional transport with the particles placed anywhere: "
+                    "%.4f (either reading of T; the criterion is 2 %%)%s\n\n", worst_box,
+                worst_box > 0.02
+                    ? ": not met. The departure does not depend much on the step and is there at the smallest "
+                      "one; it is largest where the cells' noise mean velocities carry their lumps a sizeable part "
+                      "of a cell over the run (last column). A lump moves at its mean velocity until its pieces "
+                      "cross a face, with nothing below the cell size that pushes back, so the noise makes cells "
+                      "merge and empty, and the collision rate, which goes as n^2, changes; the whole gas's "
+                      "energy also keeps the noise's kinetic energy, which collisions do not cool. Not resolved."
+                    : ".");
+    }
     /* the paper's procedure on the same gas (paper dispersion) */
     fprintf(md, "## The paper's procedure on the same gas\n\n"
                 "`collision.model = paper` with `dispersion = paper` and `collision.normal = averaged`, both "

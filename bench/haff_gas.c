@@ -136,6 +136,9 @@ lpm_status haff_run(const haff_case *hc, haff_result *result, FILE *trace) {
                 velocity[a][p] = pattern[3 + a][k];
             }
     }
+    if (hc->identical_cells == 2) /* the same velocities, each particle anywhere in the box */
+        for (size_t q = 0; q < count; ++q)
+            for (int a = 0; a < dim; ++a) position[a][q] = uniform(&seed) * (double)side * cell_size;
     double *const z = dim == 3 ? position[2] : NULL, *const vz = dim == 3 ? velocity[2] : NULL;
     TRY(lpm_scene_create(&scene));
     if (dim == 3) {

@@ -16,7 +16,9 @@ typedef struct haff_case {
     double restitution;      /* e */
     double phi;              /* 0.1 or 0.3 */
     double dt_over_t0;       /* time step in units of the Enskog t0 */
-    int identical_cells;     /* 1: every cell holds the same particles; 0: random gas */
+    int identical_cells;     /* 1: every cell holds the same particles; 0: random gas, each cell its own
+                              * per_cell particles; 2: the same particles placed anywhere in the box
+                              * (cell counts of a random placement) */
     int cells;               /* n x n lattice (n x n x n in 3-D) */
     double duration;         /* in units of t0 */
     uint64_t seed;
