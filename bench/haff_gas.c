@@ -7,7 +7,7 @@
 static const double cell_size = 0.01;  /* m */
 static const double speed = 0.1;       /* velocity standard deviation per axis, m/s */
 
-static double uniform(uint64_t *state) {
+double haff_uniform(uint64_t *state) {
     uint64_t z = (*state += 0x9E3779B97F4A7C15ull);
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
@@ -15,8 +15,8 @@ static double uniform(uint64_t *state) {
     return (double)(z >> 11) * 0x1.0p-53;
 }
 
-static double gaussian(uint64_t *state) {
-    const double u = uniform(state), v = uniform(state);
+double haff_gaussian(uint64_t *state) {
+    const double u = haff_uniform(state), v = haff_uniform(state);
     return sqrt(-2.0 * log(1.0 - u)) * cos(2.0 * M_PI * v);
 }
 
@@ -122,9 +122,9 @@ lpm_status haff_run(const haff_case *hc, haff_result *result, FILE *trace) {
         if (cell == 0 || !hc->identical_cells) {
             for (int k = 0; k < per_cell; k += 2) {
                 for (int m = 0; m < 2; ++m)
-                    for (int a = 0; a < dim; ++a) pattern[a][k + m] = (0.02 + 0.96 * uniform(&seed)) * cell_size;
+                    for (int a = 0; a < dim; ++a) pattern[a][k + m] = (0.02 + 0.96 * haff_uniform(&seed)) * cell_size;
                 for (int a = 0; a < dim; ++a) {
-                    pattern[3 + a][k] = speed * gaussian(&seed);
+                    pattern[3 + a][k] = speed * haff_gaussian(&seed);
                     pattern[3 + a][k + 1] = -pattern[3 + a][k];
                 }
             }
@@ -138,7 +138,7 @@ lpm_status haff_run(const haff_case *hc, haff_result *result, FILE *trace) {
     }
     if (hc->identical_cells == 2) /* the same velocities, each particle anywhere in the box */
         for (size_t q = 0; q < count; ++q)
-            for (int a = 0; a < dim; ++a) position[a][q] = uniform(&seed) * (double)side * cell_size;
+            for (int a = 0; a < dim; ++a) position[a][q] = haff_uniform(&seed) * (double)side * cell_size;
     double *const z = dim == 3 ? position[2] : NULL, *const vz = dim == 3 ? velocity[2] : NULL;
     TRY(lpm_scene_create(&scene));
     if (dim == 3) {

@@ -58,6 +58,10 @@ double haff_mean_loss(int dim, double restitution, double tangential, double fri
 double haff_theory_t0(int dim, const char *radial, double phi, double max_packing, double diameter, double density,
                       double theta, double restitution, double tangential, double friction);
 
+/* The study's random numbers (splitmix64): uniform on [0, 1), and a standard normal (Box-Muller). */
+double haff_uniform(uint64_t *state);
+double haff_gaussian(uint64_t *state);
+
 /* Runs one case; writes "t/t0 T/T0 T_Haff/T0" lines to trace when it is not NULL. */
 lpm_status haff_run(const haff_case *c, haff_result *result, FILE *trace);
 

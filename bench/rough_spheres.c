@@ -1,23 +1,12 @@
 #include "rough_spheres.h"
 
+#include "haff_gas.h"
+
 #include <math.h>
 #include <stdlib.h>
 
 /* the moment of inertia of a solid sphere, m d^2 / 10, with m = d = 1 */
 static const double inertia = 0.1;
-
-static double uniform(uint64_t *state) {
-    uint64_t z = (*state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    return (double)(z >> 11) * 0x1.0p-53;
-}
-
-static double gaussian(uint64_t *state) {
-    const double u = uniform(state), v = uniform(state);
-    return sqrt(-2.0 * log(1.0 - u)) * cos(2.0 * M_PI * v);
-}
 
 static double dot(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
@@ -39,39 +28,39 @@ static void draw(int dim, uint64_t *seed, impact *s) {
     if (dim == 3) {
         double norm;
         do {
-            for (int a = 0; a < 3; ++a) dir[a] = gaussian(seed);
+            for (int a = 0; a < 3; ++a) dir[a] = haff_gaussian(seed);
             norm = sqrt(dot(dir, dir));
         } while (norm < 1e-12);
         for (int a = 0; a < 3; ++a) dir[a] /= norm;
         /* |g|-weighted Maxwellian (2 theta per axis): x = |g|^2/4 has density x e^-x, Gamma(2) */
-        x = -log(1.0 - uniform(seed)) - log(1.0 - uniform(seed));
+        x = -log(1.0 - haff_uniform(seed)) - log(1.0 - haff_uniform(seed));
         const double axis[3] = {fabs(dir[0]) < 0.6 ? 1.0 : 0.0, fabs(dir[0]) < 0.6 ? 0.0 : 1.0, 0.0};
         cross(dir, axis, p);
         norm = sqrt(dot(p, p));
         for (int a = 0; a < 3; ++a) p[a] /= norm;
         cross(dir, p, q);
         /* the impact point uniform over the disc of radius d normal to g: sin gamma = r */
-        const double r = sqrt(uniform(seed)), phi = 2 * M_PI * uniform(seed);
+        const double r = sqrt(haff_uniform(seed)), phi = 2 * M_PI * haff_uniform(seed);
         for (int a = 0; a < 3; ++a) s->n[a] = sqrt(1 - r * r) * dir[a] + r * (cos(phi) * p[a] + sin(phi) * q[a]);
         for (int a = 0; a < 3; ++a) {
-            s->z1[a] = gaussian(seed);
-            s->z2[a] = gaussian(seed);
+            s->z1[a] = haff_gaussian(seed);
+            s->z2[a] = haff_gaussian(seed);
         }
     } else {
-        const double angle = 2 * M_PI * uniform(seed);
+        const double angle = 2 * M_PI * haff_uniform(seed);
         dir[0] = cos(angle);
         dir[1] = sin(angle);
         p[0] = -dir[1];
         p[1] = dir[0];
         /* in 2-D x = |g|^2/4 has density sqrt(x) e^-x, Gamma(3/2) = Gamma(1/2) + Gamma(1) */
-        const double z = gaussian(seed);
-        x = z * z / 2 - log(1.0 - uniform(seed));
+        const double z = haff_gaussian(seed);
+        x = z * z / 2 - log(1.0 - haff_uniform(seed));
         /* the impact point uniform over the segment of half-width d: sin gamma = s */
-        const double sg = 2 * uniform(seed) - 1;
+        const double sg = 2 * haff_uniform(seed) - 1;
         for (int a = 0; a < 3; ++a) s->n[a] = sqrt(1 - sg * sg) * dir[a] + sg * p[a];
         s->z1[0] = s->z1[1] = s->z2[0] = s->z2[1] = 0; /* in the plane the spins point along z */
-        s->z1[2] = gaussian(seed);
-        s->z2[2] = gaussian(seed);
+        s->z1[2] = haff_gaussian(seed);
+        s->z2[2] = haff_gaussian(seed);
     }
     const double speed = 2 * sqrt(x);
     for (int a = 0; a < 3; ++a) s->g[a] = speed * dir[a];
