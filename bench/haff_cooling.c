@@ -181,9 +181,9 @@ int main(int argc, char **argv) {
                     "those of a random placement (Poisson, 1/sqrt(N) = %.1f %% apart) and each cell's mean velocity is noise. "
                     "g0_cs. The last column is how far a cell's mean velocity noise, sigma/sqrt(N) per axis, would "
                     "carry its lump over the run of 20 t0, in cells.\n\n| e | phi | dt/t0 | random, ballistic | whole gas | "
-                    "random, collisional | whole gas | drift of the noise over the run (cells) |\n"
-                    "|---|---|---|---|---|---|---|---|\n", per_cell[0], 100 / sqrt(per_cell[0]));
-        double worst_box = 0;
+                    "random, collisional | whole gas | drift of the noise over the run (cells) | cells at rest, collisional "
+                    "| whole gas |\n|---|---|---|---|---|---|---|---|---|---|\n", per_cell[0], 100 / sqrt(per_cell[0]));
+        double worst_box = 0, worst_rest = 0;
         for (int i = 0; i < 2; ++i)
             for (int j = 0; j < 2; ++j)
                 for (int k = 0; k < nkinetic; ++k) {
@@ -193,20 +193,26 @@ int main(int argc, char **argv) {
                     c.transport = "collisional";
                     const haff_result q = run(c, NULL);
                     worst_box = fmax(worst_box, fmax(fabs(q.t0_measured / q.t0_theory - 1), fabs(q.t0_total / q.t0_theory - 1)));
+                    c.identical_cells = 3;
+                    const haff_result r = run(c, NULL);
+                    worst_rest = fmax(worst_rest, fmax(fabs(r.t0_measured / r.t0_theory - 1), fabs(r.t0_total / r.t0_theory - 1)));
                     const double drift = sqrt(b.theta0 / per_cell[j]) * 20 * b.t0_theory / 0.01;
-                    fprintf(md, "| %g | %g | %g | %.4f | %.4f | %.4f | %.4f | %.3g |\n", es[i], phis[j], kinetic_steps[k],
-                            b.t0_measured / b.t0_theory, b.t0_total / b.t0_theory, q.t0_measured / q.t0_theory,
-                            q.t0_total / q.t0_theory, drift);
+                    fprintf(md, "| %g | %g | %g | %.4f | %.4f | %.4f | %.4f | %.3g | %.4f | %.4f |\n", es[i], phis[j],
+                            kinetic_steps[k], b.t0_measured / b.t0_theory, b.t0_total / b.t0_theory,
+                            q.t0_measured / q.t0_theory, q.t0_total / q.t0_theory, drift, r.t0_measured / r.t0_theory,
+                            r.t0_total / r.t0_theory);
                 }
         fprintf(md, "\nLargest |t0/t0_theory - 1| of the collisional transport with the particles placed anywhere: "
-                    "%.4f (either reading of T; the criterion is 2 %%)%s\n\n", worst_box,
+                    "%.4f (either reading of T; the criterion is 2 %%), and %.4f with the same cell counts and every "
+                    "cell's mean velocity taken out of its particles (the last two columns)%s\n\n", worst_box, worst_rest,
                 worst_box > 0.02
                     ? ": not met. The departure does not depend much on the step and is there at the smallest "
                       "one; it is largest where the cells' noise mean velocities carry their lumps a sizeable part "
                       "of a cell over the run (last column). A lump moves at its mean velocity until its pieces "
                       "cross a face, with nothing below the cell size that pushes back, so the noise makes cells "
                       "merge and empty, and the collision rate, which goes as n^2, changes; the whole gas's "
-                      "energy also keeps the noise's kinetic energy, which collisions do not cool. Not resolved."
+                      "energy also keeps the noise's kinetic energy, which collisions do not cool. The cells' "
+                      "random counts alone do not do it (the last two columns). Not resolved."
                     : ".");
     }
     /* the paper's procedure on the same gas (paper dispersion) */

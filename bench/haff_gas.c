@@ -70,6 +70,34 @@ double haff_theory_t0(int dim, const char *radial, double phi, double max_packin
     return 2 / zeta;
 }
 
+/* identical_cells = 3: every cell's mean velocity taken out of its particles (the cells at rest,
+ * their counts those of the random placement); 0 when out of memory. */
+static int remove_cell_means(int dim, size_t side, size_t count, double *const *position, double *const *velocity) {
+    const size_t cells = dim == 3 ? side * side * side : side * side;
+    double *sum = calloc(cells * 4, sizeof *sum); /* per cell: count, then the velocity sums */
+    size_t *owner = malloc(count * sizeof *owner);
+    if (!sum || !owner) {
+        free(sum);
+        free(owner);
+        return 0;
+    }
+    for (size_t q = 0; q < count; ++q) {
+        size_t cell = 0, stride = 1;
+        for (int a = 0; a < dim; ++a, stride *= side) {
+            size_t i = (size_t)(position[a][q] / cell_size);
+            cell += stride * (i < side ? i : side - 1);
+        }
+        owner[q] = cell;
+        sum[4 * cell] += 1;
+        for (int a = 0; a < dim; ++a) sum[4 * cell + 1 + (size_t)a] += velocity[a][q];
+    }
+    for (size_t q = 0; q < count; ++q)
+        for (int a = 0; a < dim; ++a) velocity[a][q] -= sum[4 * owner[q] + 1 + (size_t)a] / sum[4 * owner[q]];
+    free(sum);
+    free(owner);
+    return 1;
+}
+
 #define TRY(call)                        \
     do {                                 \
         status = (call);                 \
@@ -136,9 +164,10 @@ lpm_status haff_run(const haff_case *hc, haff_result *result, FILE *trace) {
                 velocity[a][p] = pattern[3 + a][k];
             }
     }
-    if (hc->identical_cells == 2) /* the same velocities, each particle anywhere in the box */
+    if (hc->identical_cells >= 2) /* the same velocities, each particle anywhere in the box */
         for (size_t q = 0; q < count; ++q)
             for (int a = 0; a < dim; ++a) position[a][q] = haff_uniform(&seed) * (double)side * cell_size;
+    if (hc->identical_cells == 3 && !remove_cell_means(dim, side, count, position, velocity)) goto done;
     double *const z = dim == 3 ? position[2] : NULL, *const vz = dim == 3 ? velocity[2] : NULL;
     TRY(lpm_scene_create(&scene));
     if (dim == 3) {

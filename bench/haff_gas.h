@@ -18,7 +18,8 @@ typedef struct haff_case {
     double dt_over_t0;       /* time step in units of the Enskog t0 */
     int identical_cells;     /* 1: every cell holds the same particles; 0: random gas, each cell its own
                               * per_cell particles; 2: the same particles placed anywhere in the box
-                              * (cell counts of a random placement) */
+                              * (cell counts of a random placement); 3: as 2 with every cell's mean
+                              * velocity taken out (the cells at rest) */
     int cells;               /* n x n lattice (n x n x n in 3-D) */
     double duration;         /* in units of t0 */
     uint64_t seed;
