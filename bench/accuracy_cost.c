@@ -215,29 +215,8 @@ static run lumped(const scenario *sc, int n, int steps, scheme s, const tracker 
     for (int j = 0; j < n; ++j)
         for (int i = 0; i < n; ++i) sc->flow((i + 0.5) * L / n, (j + 0.5) * L / n, &ux[i + n * j], &uy[i + n * j]);
     for (int rep = 0; rep < repeats; ++rep) {
-        lpm_scene *scene = NULL;
         lpm_sim *sim = NULL;
-        CHECK(lpm_scene_create(&scene));
-        CHECK(lpm_scene_set_real(scene, "lattice.nx", n));
-        CHECK(lpm_scene_set_real(scene, "lattice.ny", n));
-        CHECK(lpm_scene_set_real(scene, "lattice.dx", L / n));
-        CHECK(lpm_scene_set_real(scene, "lattice.dy", L / n));
-        CHECK(lpm_scene_set_real(scene, "time.dt", T / steps));
-        CHECK(lpm_scene_set_real(scene, "particle.diameter", DIAMETER));
-        CHECK(lpm_scene_set_real(scene, "particle.density", RHO_P));
-        CHECK(lpm_scene_set_real(scene, "fluid.density", RHO_F));
-        CHECK(lpm_scene_set(scene, "drag", "stokes"));
-        CHECK(lpm_scene_set_real(scene, "drag.tau", sc->tau));
-        if (sc->gravity) {
-            CHECK(lpm_scene_set(scene, "gravity", "on"));
-            CHECK(lpm_scene_set_real(scene, "gravity.y", G));
-        }
-        CHECK(lpm_scene_set(scene, "integrator", s.integrator));
-        CHECK(lpm_scene_set(scene, "drag.basis", s.basis));
-        CHECK(lpm_scene_set(scene, "dispersion", s.dispersion));
-        CHECK(lpm_scene_set_real(scene, "threads", 1));
-        const char *sides[] = {"boundary.xlo", "boundary.xhi", "boundary.ylo", "boundary.yhi"};
-        for (int k = 0; k < 4; ++k) CHECK(lpm_scene_set(scene, sides[k], "periodic"));
+        lpm_scene *scene = cloud_scene(2, n, steps, sc->tau, sc->gravity ? G : 0, s);
         if (lpm_sim_create(scene, &sim) != LPM_OK) { /* e.g. euler beyond 2 tau */
             lpm_scene_destroy(scene);
             r.seconds = -1;
@@ -415,6 +394,37 @@ void print_with_order(FILE *md, double previous, double error) {
     else if (error < ROUNDOFF && previous < ROUNDOFF) fprintf(md, " %.1e (round-off) |", error);
     else fprintf(md, " %.2e (%.2f) |", error, log2(previous / error));
 }
+void set_periodic(lpm_scene *scene, int dim) {
+    const char *sides[] = {"boundary.xlo", "boundary.xhi", "boundary.ylo", "boundary.yhi", "boundary.zlo", "boundary.zhi"};
+    for (int k = 0; k < 2 * dim; ++k) CHECK(lpm_scene_set(scene, sides[k], "periodic"));
+}
+
+lpm_scene *cloud_scene(int dim, int n, int steps, double tau, double gravity, scheme s) {
+    lpm_scene *scene = NULL;
+    CHECK(lpm_scene_create(&scene));
+    const char *lattice[] = {"lattice.nx", "lattice.ny", "lattice.nz", "lattice.dx", "lattice.dy", "lattice.dz"};
+    for (int a = 0; a < dim; ++a) {
+        CHECK(lpm_scene_set_real(scene, lattice[a], n));
+        CHECK(lpm_scene_set_real(scene, lattice[a + 3], L / n));
+    }
+    CHECK(lpm_scene_set_real(scene, "time.dt", T / steps));
+    CHECK(lpm_scene_set_real(scene, "particle.diameter", DIAMETER));
+    CHECK(lpm_scene_set_real(scene, "particle.density", RHO_P));
+    CHECK(lpm_scene_set_real(scene, "fluid.density", RHO_F));
+    CHECK(lpm_scene_set(scene, "drag", "stokes"));
+    CHECK(lpm_scene_set_real(scene, "drag.tau", tau));
+    if (gravity != 0) {
+        CHECK(lpm_scene_set(scene, "gravity", "on"));
+        CHECK(lpm_scene_set_real(scene, dim == 3 ? "gravity.z" : "gravity.y", gravity));
+    }
+    CHECK(lpm_scene_set(scene, "integrator", s.integrator));
+    CHECK(lpm_scene_set(scene, "drag.basis", s.basis));
+    CHECK(lpm_scene_set(scene, "dispersion", s.dispersion));
+    CHECK(lpm_scene_set_real(scene, "threads", 1));
+    set_periodic(scene, dim);
+    return scene;
+}
+
 double order_between(double previous, double error) {
     return previous > 0 && error > 0 ? log2(previous / error) : NAN;
 }
@@ -589,8 +599,7 @@ static lpm_sim *suspension(box b) {
     CHECK(lpm_scene_set(scene, "drag.basis", BEST.basis));
     CHECK(lpm_scene_set(scene, "dispersion", BEST.dispersion));
     CHECK(lpm_scene_set_real(scene, "threads", 1));
-    const char *sides[] = {"boundary.xlo", "boundary.xhi", "boundary.ylo", "boundary.yhi", "boundary.zlo", "boundary.zhi"};
-    for (int k = 0; k < (b.nz ? 6 : 4); ++k) CHECK(lpm_scene_set(scene, sides[k], "periodic"));
+    set_periodic(scene, b.nz ? 3 : 2);
     CHECK(lpm_sim_create(scene, &sim));
     lpm_scene_destroy(scene);
     return sim;

@@ -33,6 +33,11 @@ extern const scheme BEST, PAPER;
 scheme scheme_of(int k); /* k < SCHEMES: integrator, basis, dispersion, the last fastest */
 int same_scheme(scheme a, scheme b);
 
+/* The scene of cases 3 and 3a: n cells a side over the periodic box (n^2 or n^3), dt = T/steps,
+ * Stokes drag with tau, gravity along the last axis (0: off), the scheme, one thread. */
+lpm_scene *cloud_scene(int dim, int n, int steps, double tau, double gravity, scheme s);
+void set_periodic(lpm_scene *scene, int dim); /* every side of the lattice */
+
 void seed_random(uint64_t seed);
 double uniform(void);  /* on [0, 1) */
 double gaussian(void); /* N(0, 1) */

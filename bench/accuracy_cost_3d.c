@@ -176,28 +176,8 @@ static run3 lumped3(const study_3d *st, int n, int steps, scheme s) {
         for (size_t c = 0; c < cells; ++c) u[a][c] = stream(a);
     }
     for (int rep = 0; rep < st->repeats; ++rep) {
-        lpm_scene *scene = NULL;
         lpm_sim *sim = NULL;
-        CHECK(lpm_scene_create(&scene));
-        const char *lattice[] = {"lattice.nx", "lattice.ny", "lattice.nz", "lattice.dx", "lattice.dy", "lattice.dz"};
-        for (int a = 0; a < 3; ++a) {
-            CHECK(lpm_scene_set_real(scene, lattice[a], n));
-            CHECK(lpm_scene_set_real(scene, lattice[a + 3], L / n));
-        }
-        CHECK(lpm_scene_set_real(scene, "time.dt", T / steps));
-        CHECK(lpm_scene_set_real(scene, "particle.diameter", DIAMETER));
-        CHECK(lpm_scene_set_real(scene, "particle.density", RHO_P));
-        CHECK(lpm_scene_set_real(scene, "fluid.density", RHO_F));
-        CHECK(lpm_scene_set(scene, "drag", "stokes"));
-        CHECK(lpm_scene_set_real(scene, "drag.tau", TAU));
-        CHECK(lpm_scene_set(scene, "gravity", "on"));
-        CHECK(lpm_scene_set_real(scene, "gravity.z", G));
-        CHECK(lpm_scene_set(scene, "integrator", s.integrator));
-        CHECK(lpm_scene_set(scene, "drag.basis", s.basis));
-        CHECK(lpm_scene_set(scene, "dispersion", s.dispersion));
-        CHECK(lpm_scene_set_real(scene, "threads", 1));
-        const char *sides[] = {"boundary.xlo", "boundary.xhi", "boundary.ylo", "boundary.yhi", "boundary.zlo", "boundary.zhi"};
-        for (int k = 0; k < 6; ++k) CHECK(lpm_scene_set(scene, sides[k], "periodic"));
+        lpm_scene *scene = cloud_scene(3, n, steps, TAU, G, s);
         if (lpm_sim_create(scene, &sim) != LPM_OK) { /* e.g. euler beyond 2 tau */
             lpm_scene_destroy(scene);
             r.seconds = -1;
