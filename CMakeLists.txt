@@ -45,8 +45,10 @@ endif()
 set(LPM_SOURCES
   src/api/any_simulation.cpp
   src/api/capi.cpp
+  src/api/distributed_hook.cpp
   src/api/status.cpp
   src/base/names.cpp
+  src/engine/distributed_transport.cpp
   src/engine/schedule.cpp
   src/engine/simulation.cpp
   src/io/binning.cpp

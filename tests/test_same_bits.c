@@ -6,7 +6,13 @@
  *
  * A change that is allowed to change the bits (a new summation order, say) re-records them with
  *   test_same_bits --print
- * and says why in its commit. Any other change must leave every hash as it is. */
+ * and says why in its commit. Any other change must leave every hash as it is.
+ *
+ * Re-recorded once (issue 15, MPI): the step's totals (drag and collision work, particles out)
+ * and the kinetic_energy and momentum scalars became exact sums (base/exact_sum.hpp), so that
+ * any tiling over MPI ranks gives the same bits; every field kept its bits (checked against the
+ * previous library with the scalars left out of the hash), the scalars and the checkpoints'
+ * totals changed in their last bits. */
 #include "support.h"
 
 typedef struct bits_case {
@@ -22,25 +28,25 @@ static bits_case cases[] = {
     {"paper collisions, paper normal, Schiller-Naumann, walls and solids",
      "collisions=on;collision.model=paper;drag=schiller-naumann;gravity=on;boundary.ylo=wall;"
      "boundary.xlo=wall;boundary.xhi=open;threads=2",
-     1, 0, 0xb78d91f643491f12ull, 0xcc829905c389fed3ull},
+     1, 0, 0x9fbf08013ca96d0aull, 0xb819857990caee45ull},
     {"paper collisions, averaged normal, kinetic rate, g0_c, drag work of the drag displacement",
      "collisions=on;collision.model=paper;collision.normal=averaged;collision.rate=kinetic;"
      "collision.radial=g0_c;drag=stokes;drag_work.displacement=drag;gravity=on;boundary.ylo=wall;"
      "boundary.xlo=periodic;boundary.xhi=periodic;threads=3",
-     0, 1, 0x603832a7396e941cull, 0x1e94adc624d6ef46ull},
+     0, 1, 0xc97c7e0610cc569full, 0x0da31262276bf1f7ull},
     {"kinetic collisions, hindered drag, verlet, quasi basis, periodic box",
      "collisions=on;collision.model=kinetic;collision.radial=g0_h;drag=hindered;drag.basis=quasi;"
      "integrator=verlet;gravity=on;boundary.xlo=periodic;boundary.xhi=periodic;"
      "boundary.ylo=periodic;boundary.yhi=periodic;threads=1",
-     0, 0, 0x98b72e78c26891aaull, 0x7bec4f1f92c25be5ull},
+     0, 0, 0x09699a57c0355c85ull, 0x8750adddbb5864a5ull},
     {"conservative dispersion, diffusion, euler, inelastic walls, open top",
      "dispersion=conservative;diffusion=on;diffusion.coefficient=2e-4;drag=stokes;integrator=euler;"
      "gravity=on;boundary.ylo=wall;boundary.xlo=wall;boundary.xhi=wall;boundary.restitution=0.7;"
      "threads=2",
-     1, 1, 0x3d8b6ba92e8944b5ull, 0xe15e681c65d890c9ull},
+     1, 1, 0x41c78743d7cecf6aull, 0xc61de4b5ddc8c04dull},
     {"no forces at all: free flight through open sides",
      "boundary.xlo=open;boundary.xhi=open;boundary.ylo=open;boundary.yhi=open", 0, 0,
-     0xa4261c41e7f65d6bull, 0x3261777182c1bc89ull},
+     0x3ee7da4d129ea99full, 0x3261777182c1bc89ull},
     /* packing = on: 12 mm beads (14.1 per cell at Phi_p), the weighted cloud starts above the
      * limit (overflow) and falls onto the bottom wall and the solid wall (contact): 343 cells at
      * the limit after the steps; threads 1, 2 and 3 give the same field bits (the checkpoints
@@ -48,15 +54,15 @@ static bits_case cases[] = {
     {"packing, a bed settling on the bottom wall and a solid wall, 1 thread",
      "packing=on;particle.diameter=0.012;drag=stokes;gravity=on;boundary.ylo=wall;boundary.xlo=wall;"
      "boundary.xhi=wall;threads=1",
-     1, 1, 0xc43f5bba401eaf21ull, 0x0aaaf2fb1c1e173cull},
+     1, 1, 0xe2c60d8336c2bd8full, 0x12922a5e500893e9ull},
     {"packing, a bed settling on the bottom wall and a solid wall, 2 threads",
      "packing=on;particle.diameter=0.012;drag=stokes;gravity=on;boundary.ylo=wall;boundary.xlo=wall;"
      "boundary.xhi=wall;threads=2",
-     1, 1, 0xc43f5bba401eaf21ull, 0xf7ac73f7cfcacb35ull},
+     1, 1, 0xe2c60d8336c2bd8full, 0x5d75de29f8685ba8ull},
     {"packing, a bed settling on the bottom wall and a solid wall, 3 threads",
      "packing=on;particle.diameter=0.012;drag=stokes;gravity=on;boundary.ylo=wall;boundary.xlo=wall;"
      "boundary.xhi=wall;threads=3",
-     1, 1, 0xc43f5bba401eaf21ull, 0x003540488c5fa20bull},
+     1, 1, 0xe2c60d8336c2bd8full, 0x4890ee02cd7d549cull},
 };
 #define CASE_COUNT (sizeof cases / sizeof cases[0])
 

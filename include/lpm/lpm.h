@@ -301,6 +301,16 @@ LPM_API lpm_status lpm_sim_get_field(const lpm_sim *sim, const char *field, size
  *  @return #LPM_OK; #LPM_ERROR_NULL_ARGUMENT, #LPM_ERROR_UNKNOWN_NAME */
 LPM_API lpm_status lpm_sim_get_real(const lpm_sim *sim, const char *name, double *value);
 
+/** The box of the global lattice this simulation holds: cells lo[a] <= index < hi[a] on each
+ *  axis (the third entries are 0 and 1 in 2-D). A serial simulation holds the whole lattice;
+ *  one made by lpm_sim_create_mpi() (lpm/lpm_mpi.h) holds its rank's box, and its fields and
+ *  `ncells` are that box's.
+ *  @param sim the simulation
+ *  @param[out] lo receives the first cell of the box on each axis (3 entries)
+ *  @param[out] hi receives one past the last cell on each axis (3 entries)
+ *  @return #LPM_OK; #LPM_ERROR_NULL_ARGUMENT */
+LPM_API lpm_status lpm_sim_get_box(const lpm_sim *sim, long lo[3], long hi[3]);
+
 /* ---------------------------------------------------------------------------------------------
  * Checkpoints: the scene and the whole state, in a versioned, self-describing format with a
  * checksum (docs/checkpoint.md). A simulation loaded from a checkpoint continues exactly as the

@@ -2,6 +2,7 @@
 // exception crosses it; each failure becomes a status and a thread-local message.
 #include "lpm/lpm.h"
 
+#include "api/guarded.hpp"
 #include "api/handles.hpp"
 #include "api/status.hpp"
 #include "base/error.hpp"
@@ -15,48 +16,16 @@
 #include <string>
 #include <vector>
 
+namespace lpm::api {
+thread_local std::string last_error_message;
+}  // namespace lpm::api
+
 namespace {
 
-thread_local std::string last_error_message;
-
-// Keeps the message of a failure for lpm_last_error(); never throws (if even this allocation
-// fails, the previous message stays).
-void remember(const char* function, const char* kind, const char* what) noexcept {
-    try {
-        last_error_message = std::string(function) + ": " + kind + what;
-    } catch (...) {
-    }
-}
-
-template <class Body>
-lpm_status guarded(const char* function, Body&& body) noexcept {
-    try {
-        body();
-        return LPM_OK;
-    } catch (const lpm::Error& error) {
-        remember(function, "", error.what());
-        return lpm::to_status(error.code());
-    } catch (const std::bad_alloc&) {
-        remember(function, "", "out of memory");
-        return LPM_ERROR_OUT_OF_MEMORY;
-    } catch (const std::exception& error) {
-        remember(function, "internal error: ", error.what());
-        return LPM_ERROR_INTERNAL;
-    } catch (...) {
-        remember(function, "internal error", "");
-        return LPM_ERROR_INTERNAL;
-    }
-}
-
-void require(const void* pointer, const char* what) {
-    if (!pointer) lpm::fail(lpm::Errc::null_argument, what, " is NULL");
-}
-
-void require_cells(const lpm_sim* sim, std::size_t ncells) {
-    const long cells = sim->impl->cell_count();
-    if (ncells != static_cast<std::size_t>(cells))
-        lpm::fail(lpm::Errc::size_mismatch, "ncells = ", ncells, " but the lattice has ", cells, " cells");
-}
+using lpm::api::checked_everywhere;
+using lpm::api::guarded;
+using lpm::api::require;
+using lpm::api::require_cells;
 
 // What lpm_scene_parameter_info hands out beyond the table's own static strings: built once,
 // kept for the life of the library.
@@ -105,7 +74,7 @@ const char* lpm_status_name(lpm_status status) {
     return "UNKNOWN_STATUS";
 }
 
-const char* lpm_last_error(void) { return last_error_message.c_str(); }
+const char* lpm_last_error(void) { return lpm::api::last_error_message.c_str(); }
 
 lpm_status lpm_scene_create(lpm_scene** scene) {
     return guarded("lpm_scene_create", [&] {
@@ -200,17 +169,20 @@ static lpm_status add_parcels(const char* function, lpm_sim* sim, size_t count, 
                               const double* weight) {
     return guarded(function, [&] {
         require(sim, "sim");
-        if (sim->impl->dimension() == 2 && (z || vz))
-            lpm::fail(lpm::Errc::invalid_value, "z and vz must be NULL on a 2-D lattice");
-        if (count == 0) return;
-        require(x, "x");
-        require(y, "y");
-        require(vx, "vx");
-        require(vy, "vy");
-        if (sim->impl->dimension() == 3) {
-            require(z, "z");
-            require(vz, "vz");
-        }
+        checked_everywhere(sim, [&] {
+            if (sim->impl->dimension() == 2 && (z || vz))
+                lpm::fail(lpm::Errc::invalid_value, "z and vz must be NULL on a 2-D lattice");
+            if (count == 0) return;
+            require(x, "x");
+            require(y, "y");
+            require(vx, "vx");
+            require(vy, "vy");
+            if (sim->impl->dimension() == 3) {
+                require(z, "z");
+                require(vz, "vz");
+            }
+        });
+        if (count == 0 && !sim->impl->distributed()) return;  // collective: every rank takes part
         const double* position[] = {x, y, z};
         const double* velocity[] = {vx, vy, vz};
         sim->impl->add_particles(count, position, velocity, weight);
@@ -256,9 +228,14 @@ lpm_status lpm_sim_set_fluid_velocity(lpm_sim* sim, size_t ncells, const double*
 lpm_status lpm_sim_set_field(lpm_sim* sim, const char* field, size_t ncells, const double* values) {
     return guarded("lpm_sim_set_field", [&] {
         require(sim, "sim");
-        require(field, "field");
-        require(values, "values");
-        require_cells(sim, ncells);
+        auto checks = [&] {
+            require(field, "field");
+            require(values, "values");
+            require_cells(sim, ncells);
+        };
+        // `solid` is collective; the fluid velocity is each rank's own
+        if (field && std::strcmp(field, "solid") == 0) checked_everywhere(sim, checks);
+        else checks();
         sim->impl->set_field(field, values);
     });
 }
@@ -289,19 +266,27 @@ lpm_status lpm_sim_get_real(const lpm_sim* sim, const char* name, double* value)
     });
 }
 
+lpm_status lpm_sim_get_box(const lpm_sim* sim, long lo[3], long hi[3]) {
+    return guarded("lpm_sim_get_box", [&] {
+        require(sim, "sim");
+        require(lo, "lo");
+        require(hi, "hi");
+        sim->impl->box(lo, hi);
+    });
+}
+
 lpm_status lpm_sim_save(const lpm_sim* sim, void* buffer, size_t capacity, size_t* size) {
     return guarded("lpm_sim_save", [&] {
         require(sim, "sim");
-        require(size, "size");
-        const std::vector<std::uint8_t> bytes = sim->impl->save();
-        if (!buffer) {
-            *size = bytes.size();
-            return;
-        }
-        if (capacity < bytes.size())
-            lpm::fail(lpm::Errc::size_mismatch, "buffer of ", capacity, " bytes is too small: the checkpoint needs ",
-                      bytes.size(), " (ask with buffer = NULL)");
-        std::memcpy(buffer, bytes.data(), bytes.size());
+        lpm_sim* shared = const_cast<lpm_sim*>(sim);  // agreement only: nothing of the state changes
+        checked_everywhere(shared, [&] { require(size, "size"); });
+        const std::vector<std::uint8_t> bytes = sim->impl->save();  // distributed: on rank 0 only
+        checked_everywhere(shared, [&] {
+            if (buffer && capacity < bytes.size())
+                lpm::fail(lpm::Errc::size_mismatch, "buffer of ", capacity,
+                          " bytes is too small: the checkpoint needs ", bytes.size(), " (ask with buffer = NULL)");
+        });
+        if (buffer) std::memcpy(buffer, bytes.data(), bytes.size());
         *size = bytes.size();
     });
 }
@@ -319,8 +304,13 @@ lpm_status lpm_sim_load(const void* buffer, size_t size, lpm_sim** sim) {
 lpm_status lpm_sim_save_file(const lpm_sim* sim, const char* path) {
     return guarded("lpm_sim_save_file", [&] {
         require(sim, "sim");
-        require(path, "path");
-        lpm::write_file_atomically(path, sim->impl->save());
+        lpm_sim* shared = const_cast<lpm_sim*>(sim);  // agreement only: nothing of the state changes
+        checked_everywhere(shared, [&] { require(path, "path"); });
+        const std::vector<std::uint8_t> bytes = sim->impl->save();
+        // one file, written by rank 0
+        checked_everywhere(shared, [&] {
+            if (!sim->impl->distributed() || sim->impl->rank() == 0) lpm::write_file_atomically(path, bytes);
+        });
     });
 }
 

@@ -7,6 +7,7 @@
 
 #include "base/error.hpp"
 #include "base/vec.hpp"
+#include "engine/box.hpp"
 #include "engine/diagnostics.hpp"
 #include "engine/host_fields.hpp"
 #include "engine/lump_state.hpp"
@@ -30,9 +31,10 @@ namespace lpm {
 template <int D>
 class CellStep {
 public:
-    CellStep(const Config& config, const Lattice<D>& lattice, const HostFields<D>& host,
+    // `lattice` is the global one; `box` the cells of it this simulation holds.
+    CellStep(const Config& config, const Lattice<D>& lattice, const Box<D>& box, const HostFields<D>& host,
              const Boundaries<D>& boundaries)
-        : config_(config), lattice_(lattice), host_(host), boundaries_(boundaries),
+        : config_(config), lattice_(lattice), box_(box), host_(host), boundaries_(boundaries),
           law_(config.restitution, config.tangential_restitution, config.friction, D),
           acceleration_(acceleration_of<D>(config)), packing_(config_, lattice, host, acceleration_) {
         if (!config.tau_varies())  // off or Stokes: one tau for the whole run
@@ -72,7 +74,7 @@ public:
             const double particles = source.count * source.quasi.fraction[k];
             if (!(particles > 0)) continue;
             // 2. forces [2.1-2.9], with the drag work [4.3] and the force on the fluid
-            kicks[k] = push(source, source.quasi.velocity[k], particles, cell, step_number, drag, totals, fluid_force);
+            kicks[k] = push(source, source.quasi.velocity[k], particles, step_number, drag, totals, fluid_force);
         }
         if (spread_scale < 1) contract_spread(source, spread_scale, kicks);
         for (int k = 0; k < source.quasi.size; ++k) {
@@ -98,7 +100,8 @@ private:
     // What every quasi-particle of a source cell shares.
     struct Source {
         double count;
-        std::array<long, D> coordinates;
+        long global;  // the cell's global index (error messages name it)
+        std::array<long, D> coordinates;  // in the global lattice
         Vec<D> offset;
         Vec<D> lump_velocity;
         Vec<D> fluid;
@@ -111,7 +114,8 @@ private:
     LPM_HOT_INLINE Source load(long cell, const LumpState<D>& from) const {
         Source source;
         source.count = from.count[cell];
-        source.coordinates = lattice_.coordinates(cell);
+        source.global = box_.global_index(cell);
+        source.coordinates = box_.whole ? lattice_.coordinates(cell) : box_.global_coordinates(cell);
         source.offset = from.get(from.offset, cell);
         source.lump_velocity = from.get(from.velocity, cell);
         source.fluid = from.get(host_.fluid_velocity, cell);
@@ -167,9 +171,8 @@ private:
 
     // Stage 2 for one quasi-particle of velocity c: its kick, the drag work it does [4.3] and
     // the force it puts on the fluid, after the checks that make a bad step fail cleanly.
-    LPM_HOT_INLINE Kick<D> push(const Source& source, const Vec<D>& c, double particles, long cell,
-                                double step_number, DragStep& drag, CellTotals<D>& totals,
-                                Vec<D>& fluid_force) const {
+    LPM_HOT_INLINE Kick<D> push(const Source& source, const Vec<D>& c, double particles, double step_number,
+                                DragStep& drag, CellTotals<D>& totals, Vec<D>& fluid_force) const {
         const Config& config = config_;
         const double dt = config.dt;
         const bool drag_on = config.drag != Drag::Off;
@@ -178,7 +181,7 @@ private:
                                                   : source.lump_tau;
         if (config.integrator == Integrator::Euler && config.tau_varies() && dt > 2.0 * tau)
             fail(Errc::unstable, "integrator = euler is unstable here: time.dt = ", dt,
-                 " s > 2 tau_p = ", 2.0 * tau, " s in cell ", cell,
+                 " s > 2 tau_p = ", 2.0 * tau, " s in cell ", source.global,
                  " (tau_p depends on the slip velocity); use integrator = exponential or a smaller step");
         if (!(tau == drag.tau)) drag = drag_step(config.integrator, tau, dt);
         Kick<D> kicked = kick<D>(config.integrator, c, quasi_basis ? c : source.lump_velocity, source.fluid,
@@ -202,12 +205,12 @@ private:
             fluid_force -= mass * particles * kicked.drag_impulse / dt;
         }
         if (!kicked.displacement.allFinite() || !kicked.velocity_change.allFinite())
-            fail(Errc::numerical, "a non-finite velocity or displacement arose in cell ", cell, " during step ",
+            fail(Errc::numerical, "a non-finite velocity or displacement arose in cell ", source.global, " during step ",
                  step_number, " (the step was rolled back)");
         for (int a = 0; a < D; ++a)  // cell counts beyond 2^52 are not representable
             if (!(std::fabs(kicked.displacement[a]) < kMaxJumpCells * lattice_.spacing[a]))
                 fail(Errc::numerical, "a displacement of ", kicked.displacement[a],
-                     " m (more than 2^52 cells) arose in cell ", cell, " during step ", step_number,
+                     " m (more than 2^52 cells) arose in cell ", source.global, " during step ", step_number,
                      " (the step was rolled back)");
         return kicked;
     }
@@ -307,6 +310,7 @@ private:
 
     const Config config_;  // a copy: read on every piece, kept next to the rest
     const Lattice<D>& lattice_;
+    const Box<D>& box_;
     const HostFields<D>& host_;
     const Boundaries<D>& boundaries_;
     CollisionLaw law_;

@@ -7,16 +7,17 @@
 
 namespace lpm {
 
-// Fields the host gives.
+// Fields the host gives: the fluid velocity of the box's cells; the solid mask of the whole
+// lattice (a piece's walk around solid cells beyond the box is the serial walk).
 template <int D>
 struct HostFields {
-    std::array<std::vector<double>, D> fluid_velocity;
-    std::vector<std::uint8_t> solid;
-    long solid_cells = 0;
+    std::array<std::vector<double>, D> fluid_velocity;  // [axis][box cell]
+    std::vector<std::uint8_t> solid;                    // [global cell]
+    long solid_cells = 0;                               // in the whole lattice
 
-    void resize(long cells) {
+    void resize(long cells, long lattice_cells) {
         for (auto& a : fluid_velocity) a.assign(cells, 0.0);
-        solid.assign(cells, 0);
+        solid.assign(lattice_cells, 0);
         solid_cells = 0;
     }
 };

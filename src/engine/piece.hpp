@@ -8,10 +8,11 @@ namespace lpm {
 
 template <int D>
 struct Piece {
-    long cell;         // the target cell (this box's index)
+    long cell;         // the target cell (this box's index; the global one while it travels)
     double particles;  // N of the piece
     Vec<D> velocity;   // after the forces (and walls)
     Vec<D> offset;     // ds in the target cell [2.10]
+    long source;       // the global index of the cell it left (the canonical order's key)
 };
 
 }  // namespace lpm

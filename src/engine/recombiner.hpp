@@ -6,6 +6,7 @@
 
 #include "base/error.hpp"
 #include "base/vec.hpp"
+#include "engine/box.hpp"
 #include "engine/lump_state.hpp"
 #include "model/dispersion.hpp"
 #include "model/recombination.hpp"
@@ -22,12 +23,12 @@ template <int D>
 class Recombiner {
 public:
     // `track_normal`: collision.normal = paper also keeps the impact normal of [3.19].
-    Recombiner(long cells, bool track_normal, const Vec<D>& half_spacing, Dispersion dispersion,
+    Recombiner(const Box<D>& box, bool track_normal, const Vec<D>& half_spacing, Dispersion dispersion,
                SigmaAxes sigma_axes)
-        : sums_(static_cast<std::size_t>(cells)), reached_((static_cast<std::size_t>(cells) + 63) / 64, 0),
+        : box_(box), sums_(static_cast<std::size_t>(box.size())), reached_((static_cast<std::size_t>(box.size()) + 63) / 64, 0),
           track_normal_(track_normal), half_spacing_(half_spacing), dispersion_(dispersion),
           sigma_axes_(sigma_axes) {
-        if (track_normal_) normal_sums_.assign(static_cast<std::size_t>(cells), NormalSums<D>{});
+        if (track_normal_) normal_sums_.assign(static_cast<std::size_t>(box.size()), NormalSums<D>{});
     }
 
     // A piece for `cell` enters its sums and marks the cell as reached. Two threads may call
@@ -41,9 +42,10 @@ public:
     // Recombines the cells [begin, end) of `next` (begin a multiple of 64): the cells that held a
     // lump and that no piece reaches are emptied; each reached cell gets its new lump, its sums
     // are reset, and it joins `occupied` (ascending). `stale` lists the cells of `next` that still
-    // hold a lump from two steps ago, ascending, within [begin, end).
+    // hold a lump from two steps ago, ascending, within [begin, end). `at`: the cell it is at
+    // (where it failed, when it throws).
     void recombine_range(long begin, long end, const long* stale, const long* stale_end, LumpState<D>& next,
-                         std::vector<long>& occupied, double step_number) {
+                         std::vector<long>& occupied, double step_number, long& at) {
         for (; stale != stale_end; ++stale)
             if (!is_reached(*stale)) next.clear_cell(*stale);
         occupied.clear();
@@ -52,6 +54,7 @@ public:
         for (std::size_t w = first_word; w < last_word; ++w) {
             for (std::uint64_t bits = reached_[w]; bits != 0; bits &= bits - 1) {
                 const long cell = static_cast<long>(w * 64 + static_cast<std::size_t>(__builtin_ctzll(bits)));
+                at = cell;
                 recombine_cell(cell, next, step_number);
                 sums_[cell] = PieceSums<D>{};
                 if (track_normal_) normal_sums_[cell] = NormalSums<D>{};
@@ -76,12 +79,13 @@ private:
         const LumpMoments<D> lump = finish(sums, half_spacing_);
         if (!std::isfinite(lump.count) || !std::isfinite(lump.rms_speed) || !lump.mean.allFinite() ||
             !lump.covariance.allFinite() || !lump.offset.allFinite())
-            fail(Errc::numerical, "a non-finite value arose in cell ", cell, " during step ", step_number,
+            fail(Errc::numerical, "a non-finite value arose in cell ", box_.global_index(cell), " during step ", step_number,
                  " (the step was rolled back)");
         next.store(cell, lump, disperse(dispersion_, sigma_axes_, lump),
                    track_normal_ ? normal_sums_[cell].normal(sums) : Vec<D>::Zero());
     }
 
+    Box<D> box_;
     std::vector<PieceSums<D>> sums_;
     std::vector<NormalSums<D>> normal_sums_;  // only for collision.normal = paper
     std::vector<std::uint64_t> reached_;      // a bit per cell: its sums hold a piece

@@ -37,117 +37,200 @@ int resolve_threads(int requested) {
 }
 
 template <int D>
-Schedule<D>::Schedule(long cells, int threads)
-    : cells_(cells), threads_(resolve_threads(threads)),
+Schedule<D>::Schedule(const Box<D>& box, long lattice_cells, int threads)
+    : box_(box), distributed_(!box.whole), cells_(box.size()), threads_(resolve_threads(threads)),
       // fixed by the lattice alone: multiples of 64 cells, about 128 of them on a large lattice
-      block_(std::min(32768L, std::max(64L, (cells / 128) & ~63L))) {
-    block_totals_.resize(static_cast<std::size_t>((cells + block_ - 1) / block_));
+      block_(std::min(32768L, std::max(64L, (lattice_cells / 128) & ~63L))),
+      blocks_((cells_ + block_ - 1) / block_) {
     const std::size_t bands = static_cast<std::size_t>(threads_);  // allocated once; the files grow to their need
     pieces_.resize(bands * bands);
+    band_sums_.resize(bands);
     band_occupied_.resize(bands);
     failure_.resize(bands);
+    failure_key_.resize(bands);
+    leaving_.resize(bands);
+    order_.resize(bands);
+    if (distributed_) {
+        const long lattice_blocks = (lattice_cells + block_ - 1) / block_;
+        clean_band_.assign(static_cast<std::size_t>(lattice_blocks), -1);
+        for (long b = 0; b < lattice_blocks; ++b) {
+            const long first = b * block_, end = std::min(first + block_, lattice_cells);
+            if (box_.count_below(end) - box_.count_below(first) != end - first) continue;  // not all in the box
+            const std::size_t band = band_of(box_.local_index(first));
+            if (band == band_of(box_.local_index(end - 1))) clean_band_[static_cast<std::size_t>(b)] = static_cast<int>(band);
+        }
+    }
+}
+
+template <int D>
+long Schedule<D>::band_begin(long band) const {
+    if (distributed_) {
+        const long words = (cells_ + 63) / 64;
+        return std::min(cells_, (words * band / threads_) * 64);
+    }
+    return std::min(cells_, (blocks_ * band / threads_) * block_);
+}
+
+template <int D>
+std::size_t Schedule<D>::band_of(long cell) const {
+    // the t with band_begin(t) <= cell < band_begin(t + 1)
+    long band = distributed_ ? (cell / 64 * threads_) / ((cells_ + 63) / 64) : (cell / block_ * threads_) / blocks_;
+    while (band + 1 < threads_ && band_begin(band + 1) <= cell) ++band;
+    while (band > 0 && band_begin(band) > cell) --band;
+    return static_cast<std::size_t>(band);
+}
+
+template <int D>
+StepSums<D> Schedule<D>::step_sums() const {
+    StepSums<D> sums;
+    for (const auto& band : band_sums_) sums.add(band.value);
+    return sums;
+}
+
+template <int D>
+void Schedule<D>::keep_failure(std::size_t band, long key) {
+    failure_[band].value = current_failure();
+    failure_key_[band].value = key;
+}
+
+// Stages 1-4 of the occupied cells of band t.
+template <int D>
+template <bool Distributed>
+void Schedule<D>::advance_band(int t, const LumpState<D>& from, double step_number, const CellStep<D>& cell_step,
+                               Recombiner<D>& recombiner, StepDiagnostics<D>& diagnostics) {
+    const std::size_t mine = static_cast<std::size_t>(t);
+    const std::size_t bands = static_cast<std::size_t>(threads_);
+    for (std::size_t u = 0; u < bands; ++u) pieces_[mine * bands + u].value.clear();
+    leaving_[mine].value.clear();
+    StepSums<D>& sums = band_sums_[mine].value;
+    sums = StepSums<D>{};
+    auto slice = [&](const std::vector<long>& list, long band) {
+        return std::lower_bound(list.begin(), list.end(), band_begin(band)) - list.begin();
+    };
+    long current = -1;
+    try {
+        // the diagnostics of the step before last, then this step's sources, of band t
+        const std::vector<long>& written = diagnostics.written;
+        diagnostics.clear(written.begin() + slice(written, t), written.begin() + slice(written, t + 1));
+        long block_first = -1, block_end = -1;  // whole box: the source's block
+        long source = -1, source_block = -1;    // the source's global cell and block
+        auto emit = [&](const Landing<D>& landing, double particles) LPM_HOT_LAMBDA {
+            if (!Distributed) {
+                if (landing.cell >= block_first && landing.cell < block_end)
+                    recombiner.collect(landing.cell, particles, landing.velocity, landing.offset);
+                else
+                    pieces_[mine * bands + band_of(landing.cell)].value.push_back(
+                        {landing.cell, particles, landing.velocity, landing.offset, source});
+                return;
+            }
+            const long target = box_.local_index(landing.cell);
+            if (target < 0)
+                leaving_[mine].value.push_back({landing.cell, particles, landing.velocity, landing.offset, source});
+            else if (landing.cell / block_ == source_block && clean_band_[static_cast<std::size_t>(source_block)] == t)
+                recombiner.collect(target, particles, landing.velocity, landing.offset);
+            else
+                pieces_[mine * bands + band_of(target)].value.push_back(
+                    {target, particles, landing.velocity, landing.offset, source});
+        };
+        const long* first = from.occupied.data() + slice(from.occupied, t);
+        const long* last = from.occupied.data() + slice(from.occupied, t + 1);
+        for (const long* cell = first; cell != last; ++cell) {
+            current = *cell;
+            if (Distributed) {
+                source = box_.global_index(*cell);
+                source_block = source / block_;
+            } else {
+                source = *cell;
+                if (*cell >= block_end) {
+                    block_first = *cell / block_ * block_;
+                    block_end = block_first + block_;
+                }
+            }
+            sums.add(cell_step.advance(*cell, from, step_number, diagnostics, emit));
+        }
+    } catch (...) {
+        keep_failure(mine, current < 0 ? -1 : box_.global_index(current));
+    }
+}
+
+// Stage 5 of band t: the filed pieces added in the canonical order, then the band recombined.
+template <int D>
+void Schedule<D>::recombine_band(int t, double step_number, Recombiner<D>& recombiner, LumpState<D>& next) {
+    const std::size_t mine = static_cast<std::size_t>(t);
+    const std::size_t bands = static_cast<std::size_t>(threads_);
+    long at = band_begin(t);
+    try {
+        if (!distributed_) {
+            for (std::size_t source = 0; source < bands; ++source)
+                for (const Piece<D>& piece : pieces_[source * bands + mine].value)
+                    recombiner.collect(piece.cell, piece.particles, piece.velocity, piece.offset);
+        } else {
+            std::vector<Keyed>& order = order_[mine].value;
+            order.clear();
+            std::size_t sequence = 0;
+            auto file = [&](const Piece<D>& piece) {
+                const long target = box_.global_index(piece.cell);
+                order.push_back({piece.cell, target / block_ != piece.source / block_, piece.source, sequence++, &piece});
+            };
+            for (std::size_t source = 0; source < bands; ++source)
+                for (const Piece<D>& piece : pieces_[source * bands + mine].value) file(piece);
+            for (const Piece<D>& piece : arriving_)
+                if (band_of(piece.cell) == mine) file(piece);
+            std::sort(order.begin(), order.end());
+            for (const Keyed& keyed : order)
+                recombiner.collect(keyed.target, keyed.piece->particles, keyed.piece->velocity, keyed.piece->offset);
+        }
+        auto slice = [&](const std::vector<long>& list, long band) {
+            return std::lower_bound(list.begin(), list.end(), band_begin(band)) - list.begin();
+        };
+        const long* stale = next.occupied.data();
+        recombiner.recombine_range(band_begin(t), band_begin(t + 1), stale + slice(next.occupied, t),
+                                   stale + slice(next.occupied, t + 1), next, band_occupied_[mine].value,
+                                   step_number, at);
+    } catch (...) {
+        keep_failure(mine, box_.global_index(at));
+    }
 }
 
 template <int D>
 void Schedule<D>::run(const LumpState<D>& from, double step_number, const CellStep<D>& cell_step,
                       Recombiner<D>& recombiner, LumpState<D>& next, StepDiagnostics<D>& diagnostics,
                       Transport<D>& transport) {
-    const long cells = cells_;
     const int threads = threads_;
-    const std::size_t bands = static_cast<std::size_t>(threads);
-    const long blocks = (cells + block_ - 1) / block_;
-    auto band_begin = [&](long band) { return std::min(cells, (blocks * band / threads) * block_); };
-    // the band of a cell: the t with band_begin(t) <= cell < band_begin(t + 1)
-    auto band_of = [&](long cell) {
-        const long block = cell / block_;
-        long band = (block * threads) / blocks;
-        while (band + 1 < threads && band_begin(band + 1) <= cell) ++band;
-        while (band > 0 && band_begin(band) > cell) --band;
-        return static_cast<std::size_t>(band);
-    };
-    // where each band starts in an ascending cell list
-    auto slice = [&](const std::vector<long>& list, long band) {
-        return std::lower_bound(list.begin(), list.end(), band_begin(band)) - list.begin();
-    };
-    std::fill(block_totals_.begin(), block_totals_.end(), CellTotals<D>{});
     for (auto& f : failure_) f.value.reset();
-    auto keep_failure = [&](std::size_t band) {
-        try {
-            throw;
-        } catch (const Error& error) {
-            failure_[band].value = std::make_unique<Error>(error);
-        } catch (...) {
-            failure_[band].value = std::make_unique<Error>(Errc::internal, "a thread of the step failed");
-        }
-    };
-
-    // stages 1-4 of the occupied cells of band t
-    auto advance_band = [&](int t) {
-        const std::size_t mine = static_cast<std::size_t>(t);
-        for (std::size_t u = 0; u < bands; ++u) pieces_[mine * bands + u].value.clear();
-        try {
-            // the diagnostics of the step before last, then this step's sources, of band t
-            const std::vector<long>& written = diagnostics.written;
-            diagnostics.clear(written.begin() + slice(written, t), written.begin() + slice(written, t + 1));
-            long block_first = -1, block_end = -1;
-            CellTotals<D> block_sum;  // of the current block, stored when the block ends
-            auto emit = [&](const Landing<D>& landing, double particles) LPM_HOT_LAMBDA {
-                if (landing.cell >= block_first && landing.cell < block_end)
-                    recombiner.collect(landing.cell, particles, landing.velocity, landing.offset);
-                else
-                    pieces_[mine * bands + band_of(landing.cell)].value.push_back(
-                        {landing.cell, particles, landing.velocity, landing.offset});
-            };
-            const long* first = from.occupied.data() + slice(from.occupied, t);
-            const long* last = from.occupied.data() + slice(from.occupied, t + 1);
-            for (const long* cell = first; cell != last; ++cell) {
-                if (*cell >= block_end) {
-                    if (block_first >= 0) block_totals_[static_cast<std::size_t>(block_first / block_)] = block_sum;
-                    block_first = *cell / block_ * block_;
-                    block_end = block_first + block_;
-                    block_sum = CellTotals<D>{};
-                }
-                block_sum.add(cell_step.advance(*cell, from, step_number, diagnostics, emit));
-            }
-            if (block_first >= 0) block_totals_[static_cast<std::size_t>(block_first / block_)] = block_sum;
-        } catch (...) {
-            keep_failure(mine);
-        }
-    };
-    // stage 5 of band t: the filed pieces added in source order, then those from other boxes
-    auto recombine_band = [&](int t) {
-        const std::size_t mine = static_cast<std::size_t>(t);
-        try {
-            for (std::size_t source = 0; source < bands; ++source)
-                for (const Piece<D>& piece : pieces_[source * bands + mine].value)
-                    recombiner.collect(piece.cell, piece.particles, piece.velocity, piece.offset);
-            for (const Piece<D>& piece : arriving_)
-                if (band_of(piece.cell) == mine)
-                    recombiner.collect(piece.cell, piece.particles, piece.velocity, piece.offset);
-            const long* stale = next.occupied.data();
-            recombiner.recombine_range(band_begin(t), band_begin(t + 1), stale + slice(next.occupied, t),
-                                       stale + slice(next.occupied, t + 1), next, band_occupied_[mine].value,
-                                       step_number);
-        } catch (...) {
-            keep_failure(mine);
-        }
+    auto advance = [&](int band) {
+        if (distributed_) advance_band<true>(band, from, step_number, cell_step, recombiner, diagnostics);
+        else advance_band<false>(band, from, step_number, cell_step, recombiner, diagnostics);
     };
     // the first failure in cell order: bands are in cell order
-    auto first_failure = [&]() -> const Error* {
-        for (const auto& f : failure_)
-            if (f.value) return f.value.get();
+    auto first_failure = [&](long& key) -> const Error* {
+        for (std::size_t b = 0; b < failure_.size(); ++b)
+            if (failure_[b].value) {
+                key = failure_key_[b].value;
+                return failure_[b].value.get();
+            }
         return nullptr;
     };
     // between the stages: agree on success with the other boxes, hand over the leaving pieces
     bool failed = false;
     auto hand_over = [&] {
-        failed = transport.agree(first_failure()) != nullptr;
-        if (!failed) transport.exchange_pieces(leaving_, arriving_);
+        long key = 0;
+        const Error* local = first_failure(key);
+        failed = transport.agree(local, key) != nullptr;
+        if (failed) return;
+        all_leaving_.clear();
+        for (const auto& band : leaving_) all_leaving_.insert(all_leaving_.end(), band.value.begin(), band.value.end());
+        transport.exchange_pieces(all_leaving_, arriving_);
     };
     if (threads == 1) {
-        advance_band(0);
-        hand_over();
-        if (!failed) recombine_band(0);
+        advance(0);
+        try {
+            hand_over();
+        } catch (...) {
+            keep_failure(0, -1);
+            failed = true;
+        }
+        if (!failed) recombine_band(0, step_number, recombiner, next);
     } else {
         // OpenMP may grant fewer threads than asked (OMP_THREAD_LIMIT, OMP_DYNAMIC, a call from
         // inside the host's own parallel region): each thread then takes every team-th band, so
@@ -155,22 +238,24 @@ void Schedule<D>::run(const LumpState<D>& from, double step_number, const CellSt
         #pragma omp parallel num_threads(threads)
         {
             const int t = thread_index(), team = team_size();
-            for (int band = t; band < threads; band += team) advance_band(band);
+            for (int band = t; band < threads; band += team) advance(band);
             #pragma omp barrier
             #pragma omp single
             {
                 try {
                     hand_over();
                 } catch (...) {
-                    keep_failure(0);
+                    keep_failure(0, -1);
                     failed = true;
                 }
             }  // (implicit barrier)
             if (!failed)
-                for (int band = t; band < threads; band += team) recombine_band(band);
+                for (int band = t; band < threads; band += team) recombine_band(band, step_number, recombiner, next);
         }
     }
-    if (const Error* failure = transport.agree(first_failure())) throw *failure;
+    long key = 0;
+    const Error* local = first_failure(key);
+    if (const Error* failure = transport.agree(local, key)) throw Error(*failure);
     diagnostics.written.assign(from.occupied.begin(), from.occupied.end());
     if (threads == 1) {
         next.occupied.swap(band_occupied_[0].value);

@@ -1,19 +1,31 @@
 // The parallel schedule of a step: which thread does which cells, and the canonical order in
-// which a cell receives its pieces, so that any thread count gives the same bits.
+// which a cell receives its pieces, so that any thread count, rank count and tiling give the
+// same bits.
 //
-// The order is fixed by the lattice alone: the lattice is cut into blocks of consecutive cells
-// (multiples of 64, about 128 of them on a large lattice); a target cell first receives the
-// pieces from sources in its own block, by source cell (then quasi-particle, then diffusion
-// shift), then the pieces from other blocks, by source cell. A band is a run of whole blocks,
-// one per thread (so no two threads share a word of the recombiner's marks): thread t advances
-// the occupied cells of band t in cell order; a piece that stays in its block goes straight into
-// the sums, which only thread t touches; a piece that leaves its block is filed under the band
-// of its target. After a barrier, thread u adds the pieces filed for band u, those of band 0's
-// sources first, then band 1's, ... (source order), and recombines its band. Totals are summed
-// per block. The first failure in cell order is the one reported.
+// The order is fixed by the global lattice alone: the lattice is cut into blocks of consecutive
+// cells (multiples of 64, about 128 of them on a large lattice); a target cell first receives
+// the pieces from sources in its own block, by source cell (then quasi-particle, then diffusion
+// shift), then the pieces from other blocks, by source cell. The step's totals are exact sums
+// (base/exact_sum.hpp), so their order does not matter. The first failure in cell order is the
+// one reported.
+//
+// On a box that is the whole lattice, a band is a run of whole blocks, one per thread (so no
+// two threads share a word of the recombiner's marks): thread t advances the occupied cells of
+// band t in cell order; a piece that stays in its block goes straight into the sums, which only
+// thread t touches; a piece that leaves its block is filed under the band of its target. After
+// a barrier, thread u adds the pieces filed for band u, those of band 0's sources first, then
+// band 1's, ... (source order), and recombines its band.
+//
+// On a box of a distributed lattice the bands are runs of 64 of the box's cells, and a piece
+// goes straight into the sums only where its target's whole block lies in the thread's band
+// (then every piece of the first kind comes from that thread, in order); every other piece is
+// filed with its source, the pieces that leave the box go to their owners (the transport), and
+// before recombining, each band sorts what it received by (target, own block first, source)
+// (a source's pieces to one target stay in the order it sent them).
 #pragma once
 
 #include "base/error.hpp"
+#include "engine/box.hpp"
 #include "engine/cell_step.hpp"
 #include "engine/diagnostics.hpp"
 #include "engine/lump_state.hpp"
@@ -33,7 +45,8 @@ int resolve_threads(int requested);
 template <int D>
 class Schedule {
 public:
-    Schedule(long cells, int threads);
+    // `box`: the cells this schedule steps, of a lattice of `lattice_cells` cells.
+    Schedule(const Box<D>& box, long lattice_cells, int threads);
 
     // Stages 1-4 for every occupied cell of `from`, the pieces that leave the box handed to
     // `transport`, then stage 5 into `next`; the diagnostics of the step go to `diagnostics`.
@@ -41,8 +54,8 @@ public:
     void run(const LumpState<D>& from, double step_number, const CellStep<D>& cell_step, Recombiner<D>& recombiner,
              LumpState<D>& next, StepDiagnostics<D>& diagnostics, Transport<D>& transport);
 
-    // The last run's totals, per block, in block order.
-    const std::vector<CellTotals<D>>& block_totals() const { return block_totals_; }
+    // The last run's exact sums of its source cells' totals (this box's part).
+    StepSums<D> step_sums() const;
     int threads() const { return threads_; }
 
 private:
@@ -53,14 +66,45 @@ private:
         T value;
     };
 
-    long cells_;
+    // The band of each thread, and in which band a cell lies.
+    long band_begin(long band) const;
+    std::size_t band_of(long cell) const;
+    template <bool Distributed>
+    void advance_band(int t, const LumpState<D>& from, double step_number, const CellStep<D>& cell_step,
+                      Recombiner<D>& recombiner, StepDiagnostics<D>& diagnostics);
+    void recombine_band(int t, double step_number, Recombiner<D>& recombiner, LumpState<D>& next);
+    void keep_failure(std::size_t band, long key);
+
+    // A filed piece in the order a distributed box adds it (engine/schedule.hpp, above).
+    struct Keyed {
+        long target;
+        int foreign;  // 0: its source lies in the target's block
+        long source;
+        std::size_t sequence;
+        const Piece<D>* piece;
+        bool operator<(const Keyed& o) const {
+            if (target != o.target) return target < o.target;
+            if (foreign != o.foreign) return foreign < o.foreign;
+            if (source != o.source) return source < o.source;
+            return sequence < o.sequence;
+        }
+    };
+
+    Box<D> box_;
+    bool distributed_;  // the box is part of a distributed lattice
+    long cells_;        // the box's cells
     int threads_;
-    long block_;  // cells per block of the canonical piece order
+    long block_;        // global cells per block of the canonical piece order
+    long blocks_;       // blocks of the box (whole lattice) used for its bands
+    std::vector<int> clean_band_;  // distributed: [global block] the band that holds all of it, or -1
     std::vector<Padded<std::vector<Piece<D>>>> pieces_;     // [source band][target band]: pieces leaving their block
-    std::vector<CellTotals<D>> block_totals_;               // [block]: its source cells' totals, in cell order
+    std::vector<Padded<StepSums<D>>> band_sums_;            // [band]: its source cells' totals
     std::vector<Padded<std::vector<long>>> band_occupied_;  // [band]: the next occupied cells
     std::vector<Padded<std::unique_ptr<Error>>> failure_;   // [band]: the first failure of its thread
-    std::vector<Piece<D>> leaving_;                         // pieces for other boxes (none on a serial lattice)
+    std::vector<Padded<long>> failure_key_;                 // [band]: the global cell it failed at
+    std::vector<Padded<std::vector<Piece<D>>>> leaving_;    // [band]: pieces for other boxes
+    std::vector<Padded<std::vector<Keyed>>> order_;         // [band]: distributed: what it adds, sorted
+    std::vector<Piece<D>> all_leaving_;                     // every band's, in band order
     std::vector<Piece<D>> arriving_;                        // pieces from other boxes
 };
 

@@ -23,14 +23,24 @@ bool tracks_impact_normal(const Config& config) {
 }  // namespace
 
 template <int D>
-Simulation<D>::Simulation(const Scene& scene, const Config& config, std::unique_ptr<Transport<D>> transport)
-    : scene_(scene), config_(config), lattice_(config), track_normal_(tracks_impact_normal(config)),
-      boundaries_(lattice_, host_.solid, host_.solid_cells), cell_step_(config_, lattice_, host_, boundaries_),
-      recombiner_(lattice_.size(), track_normal_, 0.5 * lattice_.spacing, config.dispersion, config.sigma_axes),
-      packer_(config_, lattice_, host_),
-      schedule_(lattice_.size(), config.threads), transport_(std::move(transport)) {
-    host_.resize(lattice_.size());
-    buffers_.resize(lattice_.size(), slots_for(config_, D), track_normal_, config_.tracks_work_excess());
+Simulation<D>::Simulation(const Scene& scene, const Config& config, std::unique_ptr<Transport<D>> transport,
+                          const Box<D>* box)
+    : scene_(scene), config_(config), lattice_(config), box_(box ? *box : Box<D>::of_lattice(lattice_)),
+      track_normal_(tracks_impact_normal(config)), boundaries_(lattice_, host_.solid, host_.solid_cells),
+      cell_step_(config_, lattice_, box_, host_, boundaries_),
+      recombiner_(box_, track_normal_, 0.5 * lattice_.spacing, config.dispersion, config.sigma_axes),
+      packer_(config_, lattice_, host_), schedule_(box_, lattice_.size(), config.threads),
+      transport_(std::move(transport)) {
+    if (!box_.whole && config_.packing)
+        fail(Errc::unsupported, "packing = on is not available on a distributed lattice in this version");
+    host_.resize(box_.size(), lattice_.size());
+    buffers_.resize(box_.size(), slots_for(config_, D), track_normal_, config_.tracks_work_excess());
+}
+
+template <int D>
+std::vector<Box<D>> Simulation<D>::boxes() const {
+    if (const std::vector<Box<D>>* all = transport_->boxes()) return *all;
+    return {box_};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -52,7 +62,13 @@ void Simulation<D>::step_once() {
         buffers_.clear_next();
         throw;
     }
-    transport_->reduce_totals(schedule_.block_totals(), totals);
+    StepSums<D> sums = schedule_.step_sums();
+    if (transport_->distributed()) {  // every box's exact sums: an integer sum, the same bits anywhere
+        std::vector<std::int64_t> words = sums.words();
+        transport_->sum_words(words);
+        sums.set_words(words);
+    }
+    accumulate(totals, sums);
     if (!std::isfinite(totals.drag_work) || !std::isfinite(totals.collision_work)) {
         recombiner_.reset();
         buffers_.clear_next();
@@ -119,27 +135,44 @@ void Simulation<D>::place_lumps(const std::vector<PlacedLump<D>>& placed, double
 
 template <int D>
 void Simulation<D>::set_solid(const double* values) {
-    const long cells = lattice_.size();
+    const long cells = box_.size();
     const LumpState<D>& lumps = buffers_.now.lumps;
-    long solid_cells = 0;
-    for (long c = 0; c < cells; ++c) {
-        if (values[c] != 0 && values[c] != 1)
-            fail(Errc::invalid_value, "field 'solid' takes 0 or 1, got ", values[c], " at cell ", c);
-        if (values[c] == 1 && lumps.count[c] > 0)
-            fail(Errc::invalid_value, "cell ", c, " holds ", lumps.count[c], " particles and cannot be made solid");
-        solid_cells += values[c] == 1;
+    std::vector<std::uint8_t> mine(static_cast<std::size_t>(cells));
+    collectively(*transport_, [&] {
+        for (long c = 0; c < cells; ++c) {
+            if (values[c] != 0 && values[c] != 1)
+                fail(Errc::invalid_value, "field 'solid' takes 0 or 1, got ", values[c], " at cell ", box_.global_index(c));
+            if (values[c] == 1 && lumps.count[c] > 0)
+                fail(Errc::invalid_value, "cell ", box_.global_index(c), " holds ", lumps.count[c],
+                     " particles and cannot be made solid");
+            mine[static_cast<std::size_t>(c)] = values[c] == 1 ? 1 : 0;
+        }
+    });
+    // the whole lattice's mask: every box's part, in rank order
+    std::vector<std::uint8_t> solid;
+    if (!transport_->distributed()) {
+        solid = std::move(mine);
+    } else {
+        std::vector<std::uint8_t> all;
+        transport_->all_gather(mine, all, nullptr);
+        solid.assign(static_cast<std::size_t>(lattice_.size()), 0);
+        std::size_t at = 0;
+        for (const Box<D>& box : boxes())
+            for (long c = 0; c < box.size(); ++c) solid[static_cast<std::size_t>(box.global_index(c))] = all[at++];
     }
+    long solid_cells = 0;
+    for (std::uint8_t flag : solid) solid_cells += flag;
     const Totals& totals = buffers_.now.totals;
     check_capacity(totals.particles_added - totals.particles_out_total(), solid_cells,
                    "this solid mask is refused");
     // in place: the boundaries hold references to these members
-    for (long c = 0; c < cells; ++c) host_.solid[c] = values[c] == 1 ? 1 : 0;
+    std::copy(solid.begin(), solid.end(), host_.solid.begin());
     host_.solid_cells = solid_cells;
 }
 
 template <int D>
 void Simulation<D>::set_fluid_velocity(int axis, const double* values) {
-    std::copy(values, values + lattice_.size(), host_.fluid_velocity[axis].begin());
+    std::copy(values, values + box_.size(), host_.fluid_velocity[axis].begin());
 }
 
 template <int D>

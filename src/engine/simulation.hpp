@@ -9,6 +9,7 @@
 #pragma once
 
 #include "base/vec.hpp"
+#include "engine/box.hpp"
 #include "engine/cell_step.hpp"
 #include "engine/host_fields.hpp"
 #include "engine/packer.hpp"
@@ -39,14 +40,20 @@ struct PlacedLump {
 template <int D>
 class Simulation {
 public:
+    // `box`: the part of the lattice this simulation holds, with `transport` to the others
+    // (default: the whole lattice, alone).
     Simulation(const Scene& scene, const Config& config,
-               std::unique_ptr<Transport<D>> transport = std::make_unique<SerialTransport<D>>());
+               std::unique_ptr<Transport<D>> transport = std::make_unique<SerialTransport<D>>(),
+               const Box<D>* box = nullptr);
     Simulation(const Simulation&) = delete;
     Simulation& operator=(const Simulation&) = delete;
 
     const Scene& scene() const { return scene_; }
     const Config& config() const { return config_; }
-    const Lattice<D>& lattice() const { return lattice_; }
+    const Lattice<D>& lattice() const { return lattice_; }  // the global lattice
+    const Box<D>& box() const { return box_; }
+    // every rank's box, in rank order (one: this box, on a serial lattice)
+    std::vector<Box<D>> boxes() const;
     const HostFields<D>& host() const { return host_; }
     const SimulationState<D>& state() const { return buffers_.now; }
     // the impact normal of [3.19] is part of the state (collision.normal = paper)
@@ -55,10 +62,11 @@ public:
 
     // `steps` steps; on failure the state is the one before the call.
     void step(int steps);
-    // New lumps, ascending by cell, for cells that are not solid, and the particles they add.
+    // New lumps, ascending by (box) cell, for cells that are not solid, and the particles they
+    // add to the whole lattice.
     void place_lumps(const std::vector<PlacedLump<D>>& placed, double particles_added);
-    // The host's fields: `solid` takes 0 or 1 per cell, and no cell that holds particles may
-    // become solid; `fluid_velocity` is component `axis` of u, per cell.
+    // The host's fields, per cell of the box: `solid` takes 0 or 1 per cell, and no cell that
+    // holds particles may become solid (collective); `fluid_velocity` is component `axis` of u.
     void set_solid(const double* values);
     void set_fluid_velocity(int axis, const double* values);
     // A checked state (io/checkpoint_state.cpp) replaces the current one.
@@ -72,6 +80,7 @@ private:
     Scene scene_;
     Config config_;
     Lattice<D> lattice_;
+    Box<D> box_;
     HostFields<D> host_;
     bool track_normal_;
     Boundaries<D> boundaries_;

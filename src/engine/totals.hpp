@@ -1,8 +1,13 @@
-// The run's cumulative totals (the conservation audit, [MODEL §6]) and what one source cell, or
-// one block of cells, adds to them in one step.
+// The run's cumulative totals (the conservation audit, [MODEL §6]), what one source cell adds
+// to them in one step, and the step's sums over cells: exact (base/exact_sum.hpp), so that
+// they have the same bits for any thread count, rank count and tiling.
 #pragma once
 
+#include "base/exact_sum.hpp"
+
 #include <array>
+#include <cstdint>
+#include <vector>
 
 namespace lpm {
 
@@ -22,28 +27,51 @@ struct Totals {
     }
 };
 
-// What one source cell adds to the run's totals in one step (and, summed, one block of cells).
+// What one source cell adds to the run's totals in one step.
 template <int D>
 struct CellTotals {
     double drag_work = 0;
     double collision_work = 0;
     std::array<std::array<double, 2>, D> out{};  // [axis][lower/upper]: particles that left
+};
 
-    void add(const CellTotals& cell) {
-        drag_work += cell.drag_work;
-        collision_work += cell.collision_work;
+// What a step adds to the run's totals, summed exactly over its source cells.
+template <int D>
+struct StepSums {
+    static constexpr int kSums = 2 + 2 * D;
+    std::array<ExactSum, kSums> sum;  // drag work, collision work, then out [axis][end]
+
+    void add(const CellTotals<D>& cell) {
+        sum[0].add(cell.drag_work);
+        sum[1].add(cell.collision_work);
         for (int a = 0; a < D; ++a)
-            for (int e = 0; e < 2; ++e) out[a][e] += cell.out[a][e];
+            for (int e = 0; e < 2; ++e) sum[2 + 2 * a + e].add(cell.out[a][e]);
+    }
+    void add(const StepSums& other) {
+        for (int k = 0; k < kSums; ++k) sum[k].add(other.sum[k]);
+    }
+    // every sum's words, one after the other (for a sum across processes)
+    std::vector<std::int64_t> words() const {
+        std::vector<std::int64_t> all;
+        all.reserve(kSums * ExactSum::kWords);
+        for (const ExactSum& s : sum) {
+            const auto w = s.words();
+            all.insert(all.end(), w.begin(), w.end());
+        }
+        return all;
+    }
+    void set_words(const std::vector<std::int64_t>& all) {
+        for (int k = 0; k < kSums; ++k) sum[k] = ExactSum::from_words(all.data() + k * ExactSum::kWords);
     }
 };
 
-// A block's totals into the run's totals (in block order, whatever the thread count).
+// The step's sums into the run's totals.
 template <int D>
-void accumulate(Totals& totals, const CellTotals<D>& block) {
-    totals.drag_work += block.drag_work;
-    totals.collision_work += block.collision_work;
+void accumulate(Totals& totals, const StepSums<D>& step) {
+    totals.drag_work += step.sum[0].value();
+    totals.collision_work += step.sum[1].value();
     for (int a = 0; a < D; ++a)
-        for (int e = 0; e < 2; ++e) totals.particles_out[a][e] += block.out[a][e];
+        for (int e = 0; e < 2; ++e) totals.particles_out[a][e] += step.sum[2 + 2 * a + e].value();
 }
 
 }  // namespace lpm

@@ -1,15 +1,19 @@
 // Everything that crosses the box of a lattice goes through a Transport: the pieces that leave
-// the box, the step's totals, the agreement on whether a step succeeded, and the state gathered
-// for a checkpoint. A serial lattice is the whole lattice, so SerialTransport hands nothing over
-// and reduces in place; a distributed lattice (the MPI library) plugs in its own, and nothing
-// else in the engine needs to know how many boxes there are.
+// the box, the step's exact sums, the agreement on whether a call succeeded, and the bytes that
+// collective calls gather (particles, the solid mask, checkpoints). A serial lattice is the
+// whole lattice, so SerialTransport hands nothing over; a distributed lattice plugs in
+// DistributedTransport (engine/distributed_transport.hpp) over a Communicator that the MPI
+// library supplies, and nothing else in the engine needs to know how many boxes there are.
 #pragma once
 
 #include "base/error.hpp"
+#include "engine/box.hpp"
 #include "engine/piece.hpp"
-#include "engine/totals.hpp"
 
+#include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <new>
 #include <vector>
 
 namespace lpm {
@@ -18,33 +22,81 @@ template <int D>
 class Transport {
 public:
     virtual ~Transport() = default;
-    // Hands over the pieces that left this box (`leaving`, in canonical order, target cells in
-    // the global lattice's numbering) and fills `arriving` with the pieces other boxes sent here
-    // (target cells in this box's numbering), in the canonical order of their sources.
+    // More than one box: the schedule then keys every piece by its source (engine/schedule.hpp).
+    virtual bool distributed() const = 0;
+    virtual int rank() const = 0;
+    virtual int ranks() const = 0;
+    // Hands over the pieces that left this box (`leaving`, in the order of their sources, target
+    // cells in the global lattice's numbering) and fills `arriving` with the pieces other boxes
+    // sent here (target cells in this box's numbering).
     virtual void exchange_pieces(std::vector<Piece<D>>& leaving, std::vector<Piece<D>>& arriving) = 0;
-    // Adds the step's per-block totals of every box to `totals`, block by block in the global
-    // lattice's order, so the sum has the same bits for any tiling.
-    virtual void reduce_totals(const std::vector<CellTotals<D>>& blocks, Totals& totals) = 0;
-    // Whether every box's part of a phase of the step succeeded: returns the failure that every
-    // box reports (that of the lowest cell of the global lattice), or nullptr.
-    virtual const Error* agree(const Error* local) = 0;
-    // Turns this box's checkpoint payload into the whole lattice's (on the box that writes it).
-    virtual void gather(std::vector<std::uint8_t>& payload) = 0;
+    // The words of exact sums (base/exact_sum.hpp), summed word by word over every box.
+    virtual void sum_words(std::vector<std::int64_t>& words) = 0;
+    // Whether every box's part of a collective call succeeded: returns the failure that every
+    // box then reports (that with the lowest `key`, a global cell, then the lowest rank), or
+    // nullptr. The pointer stays valid until the next call.
+    virtual const Error* agree(const Error* local, long key) = 0;
+    // Every box's bytes, concatenated in rank order, on every box; `sizes` (if given): each box's.
+    virtual void all_gather(const std::vector<std::uint8_t>& mine, std::vector<std::uint8_t>& all,
+                            std::vector<std::size_t>* sizes) = 0;
+    // Every box's bytes, concatenated in rank order, on rank 0 only (elsewhere: empty).
+    virtual void gather(const std::vector<std::uint8_t>& mine, std::vector<std::uint8_t>& all,
+                        std::vector<std::size_t>* sizes) = 0;
+    // Rank 0's bytes to every box.
+    virtual void broadcast(std::vector<std::uint8_t>& bytes) = 0;
+    // Every rank's box in rank order (nullptr: one box, the whole lattice).
+    virtual const std::vector<Box<D>>* boxes() const { return nullptr; }
 };
 
 template <int D>
 class SerialTransport final : public Transport<D> {
 public:
+    bool distributed() const override { return false; }
+    int rank() const override { return 0; }
+    int ranks() const override { return 1; }
     void exchange_pieces(std::vector<Piece<D>>& leaving, std::vector<Piece<D>>& arriving) override {
         // the boundaries keep every piece inside the one box (or count it out of an open side)
         if (!leaving.empty()) fail(Errc::internal, "a piece left a serial lattice's box");
         arriving.clear();
     }
-    void reduce_totals(const std::vector<CellTotals<D>>& blocks, Totals& totals) override {
-        for (const CellTotals<D>& block : blocks) accumulate(totals, block);
+    void sum_words(std::vector<std::int64_t>&) override {}
+    const Error* agree(const Error* local, long) override { return local; }
+    void all_gather(const std::vector<std::uint8_t>& mine, std::vector<std::uint8_t>& all,
+                    std::vector<std::size_t>* sizes) override {
+        all = mine;
+        if (sizes) sizes->assign(1, mine.size());
     }
-    const Error* agree(const Error* local) override { return local; }
-    void gather(std::vector<std::uint8_t>&) override {}
+    void gather(const std::vector<std::uint8_t>& mine, std::vector<std::uint8_t>& all,
+                std::vector<std::size_t>* sizes) override {
+        all_gather(mine, all, sizes);
+    }
+    void broadcast(std::vector<std::uint8_t>&) override {}
 };
+
+// The failure a caught exception stands for (an allocation failure keeps its kind).
+inline std::unique_ptr<Error> current_failure() {
+    try {
+        throw;
+    } catch (const Error& error) {
+        return std::make_unique<Error>(error);
+    } catch (const std::bad_alloc&) {
+        return std::make_unique<Error>(Errc::out_of_memory, "an allocation failed");
+    } catch (...) {
+        return std::make_unique<Error>(Errc::internal, "an unexpected exception");
+    }
+}
+
+// Runs `work` on every box and fails on every box if it failed on one (with the agreed failure).
+// `work` must change nothing when it throws; what may change state comes after this returns.
+template <int D, class Work>
+void collectively(Transport<D>& transport, Work&& work) {
+    std::unique_ptr<Error> local;
+    try {
+        work();
+    } catch (...) {
+        local = current_failure();
+    }
+    if (const Error* agreed = transport.agree(local.get(), 0)) throw Error(*agreed);
+}
 
 }  // namespace lpm

@@ -3,6 +3,7 @@
 #include "base/error.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <array>
 #include <cmath>
 #include <numeric>
@@ -10,11 +11,15 @@
 
 namespace lpm {
 
+namespace {
+
+// The lumps that host particles make in this box's cells (every particle is checked; those of
+// other boxes are left to them), and how many particles they add to the whole lattice.
 template <int D>
-void add_particles(Simulation<D>& simulation, std::size_t count, const double* const* position,
-                   const double* const* velocity, const double* weight) {
-    if (count == 0) return;
+std::vector<PlacedLump<D>> bin(const Simulation<D>& simulation, std::size_t count, const double* const* position,
+                               const double* const* velocity, const double* weight, double& added) {
     const Lattice<D>& lattice = simulation.lattice();
+    const Box<D>& box = simulation.box();
     const bool track_normal = simulation.tracks_normal();
     struct Placed {
         long cell;
@@ -24,7 +29,7 @@ void add_particles(Simulation<D>& simulation, std::size_t count, const double* c
     };
     std::vector<Placed> placed(count);
     const char* axis_name = "xyz";
-    double added = 0;
+    added = 0;
     for (std::size_t p = 0; p < count; ++p) {
         placed[p].weight = weight ? weight[p] : 1.0;
         if (!(std::isfinite(placed[p].weight) && placed[p].weight > 0))
@@ -52,20 +57,23 @@ void add_particles(Simulation<D>& simulation, std::size_t count, const double* c
             placed[p].offset[a] = offset;
             placed[p].velocity[a] = v;
         }
-        placed[p].cell = lattice.index(cell);
-        if (simulation.host().solid[placed[p].cell])
-            fail(Errc::outside_lattice, "particle ", p, " is in solid cell ", placed[p].cell);
+        const long global = lattice.index(cell);
+        if (simulation.host().solid[static_cast<std::size_t>(global)])
+            fail(Errc::outside_lattice, "particle ", p, " is in solid cell ", global);
+        placed[p].cell = box.local_index(global);  // -1: another box's
     }
     // group by cell, keeping input order within a cell
-    std::vector<std::size_t> order(count);
-    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::vector<std::size_t> order;
+    for (std::size_t p = 0; p < count; ++p)
+        if (placed[p].cell >= 0) order.push_back(p);
+    const std::size_t mine = order.size();
     std::stable_sort(order.begin(), order.end(),
                      [&](std::size_t a, std::size_t b) { return placed[a].cell < placed[b].cell; });
 
     std::vector<PlacedLump<D>> results;
     const Vec<D> half = 0.5 * lattice.spacing;
     const LumpState<D>& lumps = simulation.state().lumps;
-    for (std::size_t first = 0; first < count;) {
+    for (std::size_t first = 0; first < mine;) {
         const long cell = placed[order[first]].cell;
         PieceSums<D> sums;
         NormalSums<D> normal;
@@ -77,17 +85,67 @@ void add_particles(Simulation<D>& simulation, std::size_t count, const double* c
             if (track_normal) normal.add(particles, held_offset);
         }
         std::size_t last = first;
-        for (; last < count && placed[order[last]].cell == cell; ++last) {
+        for (; last < mine && placed[order[last]].cell == cell; ++last) {
             const Placed& piece = placed[order[last]];
             sums.add(piece.weight, piece.velocity, piece.offset);
             if (track_normal) normal.add(piece.weight, piece.offset);
         }
         const LumpMoments<D> lump = finish(sums, half);
         if (!std::isfinite(lump.rms_speed) || !lump.covariance.allFinite() || !std::isfinite(lump.count))
-            fail(Errc::numerical, "binning the particles of cell ", cell, " overflows (velocities too large to square)");
+            fail(Errc::numerical, "binning the particles of cell ", box.global_index(cell),
+                 " overflows (velocities too large to square)");
         results.push_back({cell, lump, track_normal ? normal.normal(sums) : Vec<D>::Zero()});
         first = last;
     }
+    return results;
+}
+
+}  // namespace
+
+template <int D>
+void add_particles(Simulation<D>& simulation, std::size_t count, const double* const* position,
+                   const double* const* velocity, const double* weight) {
+    Transport<D>& transport = simulation.transport();
+    if (!transport.distributed()) {
+        if (count == 0) return;
+        double added = 0;
+        const std::vector<PlacedLump<D>> results = bin(simulation, count, position, velocity, weight, added);
+        return simulation.place_lumps(results, added);
+    }
+    // collective: the serial call on every rank's particles, concatenated in rank order
+    std::vector<double> mine;
+    mine.reserve(count * (2 * D + 1));
+    for (int a = 0; a < D; ++a) mine.insert(mine.end(), position[a], position[a] + count);
+    for (int a = 0; a < D; ++a) mine.insert(mine.end(), velocity[a], velocity[a] + count);
+    for (std::size_t p = 0; p < count; ++p) mine.push_back(weight ? weight[p] : 1.0);
+    std::vector<std::uint8_t> bytes(mine.size() * sizeof(double)), all;
+    if (!mine.empty()) std::memcpy(bytes.data(), mine.data(), bytes.size());
+    std::vector<std::size_t> sizes;
+    transport.all_gather(bytes, all, &sizes);
+    std::size_t total = 0;
+    for (std::size_t size : sizes) total += size / sizeof(double) / (2 * D + 1);
+    if (total == 0) return;
+    // column by column: positions, velocities, weights, each over every rank's particles
+    std::vector<double> columns((2 * D + 1) * total);
+    std::size_t at = 0, offset = 0;
+    for (std::size_t size : sizes) {
+        const std::size_t n = size / sizeof(double) / (2 * D + 1);
+        for (int k = 0; k < 2 * D + 1; ++k)
+            std::memcpy(columns.data() + static_cast<std::size_t>(k) * total + at,
+                        all.data() + offset + static_cast<std::size_t>(k) * n * sizeof(double), n * sizeof(double));
+        at += n;
+        offset += size;
+    }
+    const double* positions[3] = {nullptr, nullptr, nullptr};
+    const double* velocities[3] = {nullptr, nullptr, nullptr};
+    for (int a = 0; a < D; ++a) {
+        positions[a] = columns.data() + static_cast<std::size_t>(a) * total;
+        velocities[a] = columns.data() + static_cast<std::size_t>(D + a) * total;
+    }
+    const double* weights = columns.data() + static_cast<std::size_t>(2 * D) * total;
+    double added = 0;
+    std::vector<PlacedLump<D>> results;
+    collectively(transport, [&] { results = bin(simulation, total, positions, velocities, weights, added); });
     simulation.place_lumps(results, added);
 }
 

@@ -4,6 +4,9 @@
 #include "scene/config.hpp"
 
 #include <cmath>
+#include <cstring>
+#include <memory>
+#include <type_traits>
 #include <utility>
 
 namespace lpm {
@@ -26,10 +29,30 @@ Scene read_checkpoint_scene(ByteReader& in, Config& config) {
 
 namespace {
 
+// Every per-cell array of a state and the host's fluid velocity, in the payload's order
+// (`visit(array)`; an array holds `slots` or 1 entries per cell, or none where unused).
+template <int D, class State, class Host, class Visit>
+void for_each_cell_array(State& now, Host& host, Visit&& visit) {
+    auto& lumps = now.lumps;
+    visit(lumps.count);
+    for (auto& a : lumps.offset) visit(a);
+    for (auto& a : lumps.mean_velocity) visit(a);
+    for (auto& a : lumps.velocity) visit(a);
+    for (auto& a : lumps.covariance) visit(a);
+    visit(lumps.fraction);
+    for (auto& a : lumps.quasi_velocity) visit(a);
+    visit(now.diagnostics.drag_work);
+    visit(now.diagnostics.collision_work);
+    visit(now.diagnostics.collision_count);
+    for (auto& a : lumps.impact_normal) visit(a);
+    for (auto& a : now.diagnostics.fluid_force) visit(a);
+    visit(now.diagnostics.collision_work_excess);
+    for (auto& a : host.fluid_velocity) visit(a);
+}
+
+// The whole lattice's state (`now` and `host` sized for it) as the checkpoint's payload.
 template <int D>
-void write_state(const Simulation<D>& simulation, ByteWriter& out) {
-    const SimulationState<D>& now = simulation.state();
-    const HostFields<D>& host = simulation.host();
+void write_state(const SimulationState<D>& now, const HostFields<D>& host, ByteWriter& out) {
     const LumpState<D>& lumps = now.lumps;
     out.put<std::uint32_t>(D);
     out.put<std::uint64_t>(static_cast<std::uint64_t>(lumps.cells));
@@ -53,12 +76,85 @@ void write_state(const Simulation<D>& simulation, ByteWriter& out) {
     out.put(now.totals);
 }
 
+// A state and host fields sized for `cells` cells like `like`'s (solid: the whole lattice's).
+template <int D>
+void size_like(const Simulation<D>& like, long cells, SimulationState<D>& state, HostFields<D>& host) {
+    const SimulationState<D>& model = like.state();
+    state.lumps.resize(cells, model.lumps.slots, model.lumps.has_normal());
+    state.diagnostics.resize(cells, model.diagnostics.has_excess());
+    host.resize(cells, like.lattice().size());
+}
+
+// The arrays of for_each_cell_array, as a list.
+template <int D, class State, class Host>
+auto cell_arrays(State& now, Host& host) {
+    using Array = std::remove_reference_t<decltype((now.lumps.count))>;  // const where the state is
+    std::vector<Array*> list;
+    for_each_cell_array<D>(now, host, [&](Array& a) { list.push_back(&a); });
+    return list;
+}
+
+// The global index of each cell of `box`.
+template <int D>
+std::vector<long> global_cells(const Box<D>& box) {
+    std::vector<long> global(static_cast<std::size_t>(box.size()));
+    for (long c = 0; c < box.size(); ++c) global[static_cast<std::size_t>(c)] = box.global_index(c);
+    return global;
+}
+
+// A box's cells of a lattice-sized state (`whole`) into a box-sized one (`part`).
+template <int D>
+void take_box(const Box<D>& box, const SimulationState<D>& whole, const HostFields<D>& whole_host,
+              SimulationState<D>& part, HostFields<D>& part_host) {
+    const auto from = cell_arrays<D>(whole, whole_host);
+    const auto to = cell_arrays<D>(part, part_host);
+    const std::vector<long> global = global_cells(box);
+    const std::size_t cells = global.size(), lattice_cells = static_cast<std::size_t>(whole.lumps.cells);
+    for (std::size_t i = 0; i < from.size(); ++i) {
+        const std::size_t per_cell = from[i]->size() / lattice_cells;
+        for (std::size_t k = 0; k < per_cell; ++k)
+            for (std::size_t c = 0; c < cells; ++c)
+                (*to[i])[k * cells + c] = (*from[i])[k * lattice_cells + static_cast<std::size_t>(global[c])];
+    }
+    part_host.solid = whole_host.solid;
+    part_host.solid_cells = whole_host.solid_cells;
+    part.totals = whole.totals;
+}
+
+// A box's state as bytes (every array's entries, in for_each_cell_array's order).
+template <int D>
+std::vector<std::uint8_t> box_bytes(const SimulationState<D>& part, const HostFields<D>& host) {
+    std::vector<std::uint8_t> bytes;
+    for (const std::vector<double>* array : cell_arrays<D>(part, host)) {
+        const auto* data = reinterpret_cast<const std::uint8_t*>(array->data());
+        bytes.insert(bytes.end(), data, data + array->size() * sizeof(double));
+    }
+    return bytes;
+}
+
+// box_bytes of `box` into the cells it holds of a lattice-sized state.
+template <int D>
+void put_box_bytes(const Box<D>& box, const std::uint8_t* bytes, SimulationState<D>& whole, HostFields<D>& host) {
+    const std::vector<long> global = global_cells(box);
+    const std::size_t cells = global.size(), lattice_cells = static_cast<std::size_t>(whole.lumps.cells);
+    for (std::vector<double>* array : cell_arrays<D>(whole, host)) {
+        const std::size_t per_cell = array->size() / lattice_cells;
+        for (std::size_t k = 0; k < per_cell; ++k)
+            for (std::size_t c = 0; c < cells; ++c) {
+                std::memcpy(&(*array)[k * lattice_cells + static_cast<std::size_t>(global[c])], bytes, sizeof(double));
+                bytes += sizeof(double);
+            }
+    }
+}
+
 }  // namespace
 
 template <int D>
 void read_state(Simulation<D>& simulation, ByteReader& in) {
-    SimulationState<D> state = simulation.state();  // sized for this scene; filled, checked, then taken
-    HostFields<D> host = simulation.host();
+    // the whole lattice's state, filled and checked, then (the box's part of it) taken
+    SimulationState<D> state;
+    HostFields<D> host;
+    size_like(simulation, simulation.lattice().size(), state, host);
     if (in.get<std::uint32_t>() != static_cast<std::uint32_t>(D) ||
         in.get<std::uint64_t>() != static_cast<std::uint64_t>(state.lumps.cells) ||
         in.get<std::uint32_t>() != static_cast<std::uint32_t>(state.lumps.slots))
@@ -132,16 +228,51 @@ void read_state(Simulation<D>& simulation, ByteReader& in) {
     if (!totals_ok) fail(Errc::corrupt, "checkpoint holds invalid totals (time, steps, counts or work)");
     host.solid_cells = solid_cells;
     if (in.left() != 0) fail(Errc::corrupt, "checkpoint has ", in.left(), " unexpected bytes at its end");
-    simulation.restore(std::move(state), std::move(host));
+    if (simulation.box().whole) return simulation.restore(std::move(state), std::move(host));
+    SimulationState<D> part;
+    HostFields<D> part_host;
+    size_like(simulation, simulation.box().size(), part, part_host);
+    take_box(simulation.box(), state, host, part, part_host);
+    simulation.restore(std::move(part), std::move(part_host));
 }
 
 template <int D>
 std::vector<std::uint8_t> save_checkpoint(const Simulation<D>& simulation) {
     ByteWriter out;
     out.put_text(simulation.scene().to_text());
-    write_state(simulation, out);
-    simulation.transport().gather(out.bytes());
-    return frame_checkpoint(out.bytes());
+    Transport<D>& transport = simulation.transport();
+    if (!transport.distributed()) {
+        write_state(simulation.state(), simulation.host(), out);
+        return frame_checkpoint(out.bytes());
+    }
+    // an ordered gather: rank 0 puts every box's cells into the whole lattice's state and writes
+    // it as the serial library would (the same bytes)
+    std::vector<std::uint8_t> all;
+    std::vector<std::size_t> sizes;
+    transport.gather(box_bytes(simulation.state(), simulation.host()), all, &sizes);
+    std::vector<std::uint8_t> framed;
+    std::unique_ptr<Error> local;
+    if (transport.rank() == 0) {
+        try {
+            SimulationState<D> whole;
+            HostFields<D> host;
+            size_like(simulation, simulation.lattice().size(), whole, host);
+            const std::vector<Box<D>> boxes = simulation.boxes();
+            std::size_t at = 0;
+            for (std::size_t r = 0; r < boxes.size(); ++r) {
+                put_box_bytes(boxes[r], all.data() + at, whole, host);
+                at += sizes[r];
+            }
+            host.solid = simulation.host().solid;
+            whole.totals = simulation.state().totals;
+            write_state(whole, host, out);
+            framed = frame_checkpoint(out.bytes());
+        } catch (...) {
+            local = current_failure();
+        }
+    }
+    if (const Error* agreed = transport.agree(local.get(), 0)) throw Error(*agreed);
+    return framed;
 }
 
 template std::vector<std::uint8_t> save_checkpoint<2>(const Simulation<2>&);

@@ -1,6 +1,7 @@
 #include "io/fields.hpp"
 
 #include "base/error.hpp"
+#include "base/exact_sum.hpp"
 #include "base/names.hpp"
 
 #include <algorithm>
@@ -65,11 +66,18 @@ const std::vector<std::string>& scalar_names() {
 
 template <int D>
 void set_field(Simulation<D>& simulation, const std::string& name, const double* values) {
-    const long cells = simulation.lattice().size();
-    for (long c = 0; c < cells; ++c)
-        if (!std::isfinite(values[c]))
-            fail(Errc::invalid_value, "field '", name, "': value ", values[c], " at cell ", c, " is not finite");
-    if (name == "solid") return simulation.set_solid(values);
+    const long cells = simulation.box().size();
+    auto check_finite = [&] {
+        for (long c = 0; c < cells; ++c)
+            if (!std::isfinite(values[c]))
+                fail(Errc::invalid_value, "field '", name, "': value ", values[c], " at cell ",
+                     simulation.box().global_index(c), " is not finite");
+    };
+    if (name == "solid") {  // collective: every rank checks its box first
+        collectively(simulation.transport(), check_finite);
+        return simulation.set_solid(values);
+    }
+    check_finite();
     const char* velocity_names[] = {"fluid_velocity_x", "fluid_velocity_y", "fluid_velocity_z"};
     for (int a = 0; a < D; ++a)
         if (name == velocity_names[a]) return simulation.set_fluid_velocity(a, values);
@@ -84,7 +92,7 @@ template <int D>
 void get_field(const Simulation<D>& simulation, const std::string& name, double* out) {
     if (!listed(name, field_names<D>()))
         fail(Errc::unknown_name, "unknown field '", name, "'", did_you_mean(name, field_names<D>()));
-    const long cells = simulation.lattice().size();
+    const long cells = simulation.box().size();
     const LumpState<D>& lumps = simulation.state().lumps;
     const StepDiagnostics<D>& diagnostics = simulation.state().diagnostics;
     const HostFields<D>& host = simulation.host();
@@ -111,7 +119,7 @@ void get_field(const Simulation<D>& simulation, const std::string& name, double*
         return std::fill(out, out + cells, 0.0);
     }
     if (name == "solid") {
-        for (long c = 0; c < cells; ++c) out[c] = host.solid[c];
+        for (long c = 0; c < cells; ++c) out[c] = host.solid[static_cast<std::size_t>(simulation.box().global_index(c))];
         return;
     }
     for (int a = 0; a < D; ++a) {
@@ -143,7 +151,7 @@ double get_real(const Simulation<D>& simulation, const std::string& name) {
     if (name == "particles_out") return totals.particles_out_total();
     if (name == "drag_work_total") return totals.drag_work;
     if (name == "collision_work_total") return totals.collision_work;
-    if (name == "ncells") return static_cast<double>(lattice.size());
+    if (name == "ncells") return static_cast<double>(simulation.box().size());  // this box's
     const char* axes = "xyz";
     const char* ends[] = {"lo", "hi"};
     for (int a = 0; a < D; ++a) {
@@ -153,19 +161,29 @@ double get_real(const Simulation<D>& simulation, const std::string& name) {
             if (name == "particles_out_" + axis + ends[e]) return totals.particles_out[a][e];
     }
     if (name == "kinetic_energy" || name.rfind("momentum_", 0) == 0) {
-        double energy = 0;
-        Vec<D> momentum = Vec<D>::Zero();
+        // exact sums (base/exact_sum.hpp): the same bits for any tiling of the lattice
+        std::array<ExactSum, 1 + D> sums;  // sum N q |c|^2, then sum N q c per axis
         for (const long c : lumps.occupied) {
             for (int k = 0; k < lumps.slots; ++k) {
                 const double particles = lumps.count[c] * lumps.fraction[lumps.slot(c, k)];
                 const Vec<D> v = lumps.quasi(c, k);
-                energy += particles * v.squaredNorm();
-                momentum += particles * v;
+                sums[0].add(particles * v.squaredNorm());
+                for (int a = 0; a < D; ++a) sums[1 + static_cast<std::size_t>(a)].add(particles * v[a]);
             }
         }
-        if (name == "kinetic_energy") return 0.5 * simulation.config().particle_mass * energy;
+        if (simulation.transport().distributed()) {
+            std::vector<std::int64_t> words;
+            for (const ExactSum& sum : sums) {
+                const auto w = sum.words();
+                words.insert(words.end(), w.begin(), w.end());
+            }
+            simulation.transport().sum_words(words);
+            for (std::size_t k = 0; k < sums.size(); ++k) sums[k] = ExactSum::from_words(words.data() + k * ExactSum::kWords);
+        }
+        if (name == "kinetic_energy") return 0.5 * simulation.config().particle_mass * sums[0].value();
         for (int a = 0; a < D; ++a)
-            if (name == std::string("momentum_") + axes[a]) return simulation.config().particle_mass * momentum[a];
+            if (name == std::string("momentum_") + axes[a])
+                return simulation.config().particle_mass * sums[1 + static_cast<std::size_t>(a)].value();
     }
     fail(Errc::internal, "scalar '", name, "' is listed in scalar_names but not read");
 }

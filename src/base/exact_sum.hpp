@@ -1,0 +1,130 @@
+// An exact, order-independent sum of doubles: every double is a multiple of 2^-1074 below
+// 2^1024, so the sum is kept as one fixed-point integer (32-bit digits in 64-bit words, so
+// that carries can wait) and rounded to the nearest double only when read. Any grouping or
+// order of the same terms (threads, blocks, MPI ranks) gives the same integer, hence the same
+// bits: the reproducible summation the step's totals need on a distributed lattice. The digits
+// of two sums add digit by digit, so a distributed sum is an integer MPI_SUM of the words.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+
+namespace lpm {
+
+class ExactSum {
+public:
+    // 32-bit digits from 2^-1074 up to 2^1102: the largest double and 2^78 more for carries
+    static constexpr int kDigits = 68;
+    // the words a sum travels as: the digits, then the counts of +inf, -inf and NaN terms
+    static constexpr int kWords = kDigits + 3;
+
+    void add(double x) {
+        if (x == 0) return;
+        if (!std::isfinite(x)) {
+            word_[std::isnan(x) ? kDigits + 2 : (x > 0 ? kDigits : kDigits + 1)] += 1;
+            return;
+        }
+        int exponent = 0;
+        const double fraction = std::frexp(std::fabs(x), &exponent);  // |x| = fraction 2^exponent
+        std::uint64_t mantissa = static_cast<std::uint64_t>(std::ldexp(fraction, 53));  // exact
+        int lsb = exponent - 53 + kBias;  // the bit of 2^-1074 units where the mantissa starts
+        if (lsb < 0) {  // a subnormal: its mantissa ends in at least -lsb zero bits
+            mantissa >>= -lsb;
+            lsb = 0;
+        }
+        // the mantissa shifted by lsb % 32 spans three digits (53 + 31 bits)
+        const int shift = lsb % 32;
+        const std::uint64_t mask = 0xffffffffu;
+        const std::uint64_t parts[3] = {(mantissa << shift) & mask,
+                                        (shift == 0 ? mantissa >> 32 : mantissa >> (32 - shift)) & mask,
+                                        shift == 0 ? 0 : mantissa >> (64 - shift)};
+        const int digit = lsb / 32;
+        const std::int64_t sign = x < 0 ? -1 : 1;
+        for (int d = 0; d < 3; ++d) word_[digit + d] += sign * static_cast<std::int64_t>(parts[d]);
+        if (++pending_ >= kPendingLimit) normalise();
+    }
+
+    void add(const ExactSum& other) {
+        ExactSum copy = other;
+        copy.normalise();
+        normalise();
+        for (int w = 0; w < kWords; ++w) word_[w] += copy.word_[w];
+        pending_ = 1;
+    }
+
+    // The words, digits carried (each in [0, 2^32) but the top one, which is signed), for a sum
+    // across processes: summing the words of several sums is the sum of their values.
+    std::array<std::int64_t, kWords> words() const {
+        ExactSum copy = *this;
+        copy.normalise();
+        return copy.word_;
+    }
+    // Words summed over at most 2^30 carried sums.
+    static ExactSum from_words(const std::int64_t* words) {
+        ExactSum sum;
+        for (int w = 0; w < kWords; ++w) sum.word_[w] = words[w];
+        sum.pending_ = 1;
+        sum.normalise();
+        return sum;
+    }
+
+    // The sum rounded to the nearest double (ties to even); inf or NaN where the terms were.
+    double value() const {
+        const std::int64_t positive_inf = word_[kDigits], negative_inf = word_[kDigits + 1];
+        if (word_[kDigits + 2] > 0 || (positive_inf > 0 && negative_inf > 0)) return NAN;
+        if (positive_inf > 0) return INFINITY;
+        if (negative_inf > 0) return -INFINITY;
+        ExactSum magnitude = *this;
+        magnitude.normalise();
+        const bool negative = magnitude.word_[kDigits - 1] < 0;
+        if (negative) {
+            for (int d = 0; d < kDigits; ++d) magnitude.word_[d] = -magnitude.word_[d];
+            magnitude.normalise();
+        }
+        const double rounded = magnitude.round_magnitude();
+        return negative ? -rounded : rounded;
+    }
+
+private:
+    static constexpr int kBias = 1074;
+    static constexpr int kPendingLimit = 1 << 30;  // each add moves a word by < 2^32
+
+    // Carries every digit into [0, 2^32), the top one keeping the sign.
+    void normalise() {
+        std::int64_t carry = 0;
+        for (int d = 0; d < kDigits - 1; ++d) {
+            const std::int64_t v = word_[d] + carry;
+            carry = v >> 32;  // arithmetic: the floor of v / 2^32
+            word_[d] = v - carry * (std::int64_t{1} << 32);
+        }
+        word_[kDigits - 1] += carry;
+        pending_ = 0;
+    }
+
+    // A normalised, non-negative sum to the nearest double.
+    double round_magnitude() const {
+        int top = kDigits - 1;
+        while (top >= 0 && word_[top] == 0) --top;
+        if (top < 0) return 0.0;
+        auto digit = [&](int d) { return d >= 0 ? static_cast<std::uint64_t>(word_[d]) : std::uint64_t{0}; };
+        const int bits = 32 * top + (64 - __builtin_clzll(digit(top)));  // bit length of the integer
+        if (bits <= 53)  // exact: the integer has at most two digits and fits a double
+            return std::ldexp(static_cast<double>(digit(1) << 32 | digit(0)), -kBias);
+        // the top 64 bits of the integer, and whether any bit below them is set
+        const int lead = bits - 32 * top;  // 1..32: the bits of the top digit
+        const std::uint64_t high = digit(top) << (64 - lead) | digit(top - 1) << (32 - lead) | digit(top - 2) >> lead;
+        bool sticky = (digit(top - 2) & ((std::uint64_t{1} << lead) - 1)) != 0;
+        for (int d = top - 3; d >= 0 && !sticky; --d) sticky = word_[d] != 0;
+        std::uint64_t mantissa = high >> 11;
+        const std::uint64_t rest = high & 0x7ff;
+        if (rest > 0x400 || (rest == 0x400 && (sticky || (mantissa & 1)))) ++mantissa;
+        return std::ldexp(static_cast<double>(mantissa), bits - 53 - kBias);
+    }
+
+    std::array<std::int64_t, kWords> word_{};
+    int pending_ = 0;
+};
+
+}  // namespace lpm
