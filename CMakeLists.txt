@@ -136,8 +136,37 @@ endforeach()
 add_library(lpm::lpm ALIAS lpm)
 add_library(lpm::lpm_static ALIAS lpm_static)
 
+# ---- the MPI library (when CMake finds MPI): liblpm_mpi, lpm/lpm_mpi.h, lpm-mpi ---------------
+# MPI stays in this library (docs/mpi.md): it implements the engine's Communicator over MPI and
+# reaches the engine through liblpm's versioned hook, so liblpm and lpm/lpm.h never need MPI.
+find_package(MPI COMPONENTS C)
+if(MPI_C_FOUND)
+  set(LPM_MPI_EXPORT_MAP ${PROJECT_SOURCE_DIR}/src/mpi/lpm_mpi.map)
+  add_library(lpm_mpi SHARED src/mpi/mpi_communicator.cpp)
+  target_include_directories(lpm_mpi PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(lpm_mpi PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+  target_link_libraries(lpm_mpi PUBLIC lpm MPI::MPI_C PRIVATE lpm_warnings)
+  target_link_options(lpm_mpi PRIVATE "LINKER:--version-script=${LPM_MPI_EXPORT_MAP}")
+  set_target_properties(lpm_mpi PROPERTIES
+    VERSION ${PROJECT_VERSION}
+    SOVERSION ${PROJECT_VERSION_MAJOR}
+    CXX_VISIBILITY_PRESET hidden
+    LINK_DEPENDS ${LPM_MPI_EXPORT_MAP}
+    INSTALL_RPATH "$ORIGIN")
+  add_library(lpm::lpm_mpi ALIAS lpm_mpi)
+  set(LPM_HAVE_MPI ON)
+  message(STATUS "MPI found (${MPI_C_LIBRARIES}): building liblpm_mpi")
+else()
+  message(STATUS "MPI not found: liblpm_mpi is not built and its tests are skipped")
+endif()
+
 # ---- install: header, libraries, pkg-config, CMake package --------------------------------
 install(FILES include/lpm/lpm.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lpm)
+if(LPM_HAVE_MPI)
+  install(FILES include/lpm/lpm_mpi.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lpm)
+  install(TARGETS lpm_mpi EXPORT lpmMpiTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(EXPORT lpmMpiTargets NAMESPACE lpm:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lpm)
+endif()
 install(TARGETS lpm lpm_static EXPORT lpmTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
@@ -159,6 +188,19 @@ set(LPM_PC_LIBDIR "\${prefix}/${CMAKE_INSTALL_LIBDIR}")
 set(LPM_PC_INCLUDEDIR "\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}")
 configure_file(cmake/lpm.pc.in ${PROJECT_BINARY_DIR}/lpm.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/lpm.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+if(LPM_HAVE_MPI)
+  # MPI's own flags as CMake found them (an MPI host usually compiles with mpicc anyway)
+  set(LPM_PC_MPI_CFLAGS "")
+  foreach(dir IN LISTS MPI_C_INCLUDE_DIRS)
+    string(APPEND LPM_PC_MPI_CFLAGS " -I${dir}")
+  endforeach()
+  set(LPM_PC_MPI_LIBS "")
+  foreach(lib IN LISTS MPI_C_LIBRARIES)
+    string(APPEND LPM_PC_MPI_LIBS " ${lib}")
+  endforeach()
+  configure_file(cmake/lpm-mpi.pc.in ${PROJECT_BINARY_DIR}/lpm-mpi.pc @ONLY)
+  install(FILES ${PROJECT_BINARY_DIR}/lpm-mpi.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+endif()
 
 # ---- Fortran module (when a Fortran compiler is found) --------------------------------------
 include(CheckLanguage)

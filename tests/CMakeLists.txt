@@ -249,3 +249,29 @@ endif()
 if(LPM_BUILD_EXAMPLES)
   add_test(NAME dense_beds_smoke COMMAND sh -c "\"$0\" --quick; [ $? -le 1 ]" $<TARGET_FILE:dense_beds>)
 endif()
+
+# ---- MPI: liblpm_mpi against the serial library, byte for byte, on 1-4 ranks (docs/mpi.md) -----
+if(LPM_HAVE_MPI)
+  add_executable(test_mpi mpi/test_mpi.c)
+  target_link_libraries(test_mpi PRIVATE lpm_mpi m lpm_warnings)
+  # Open MPI runs more ranks than cores only when asked, and as root only when allowed
+  execute_process(COMMAND ${MPIEXEC_EXECUTABLE} --version OUTPUT_VARIABLE lpm_mpiexec_version ERROR_QUIET)
+  set(lpm_mpi_flags "")
+  if(lpm_mpiexec_version MATCHES "Open MPI|OpenRTE")
+    set(lpm_mpi_flags --oversubscribe)
+  endif()
+  foreach(ranks 1 2 3 4)
+    add_test(NAME mpi_np${ranks}
+             COMMAND ${MPIEXEC_EXECUTABLE} ${lpm_mpi_flags} ${MPIEXEC_NUMPROC_FLAG} ${ranks} ${MPIEXEC_PREFLAGS}
+                     $<TARGET_FILE:test_mpi> ${MPIEXEC_POSTFLAGS})
+    # under the sanitizers, Open MPI's own allocations kept until exit are not this library's leaks
+    set(lpm_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+    if(LPM_SANITIZE)
+      string(APPEND lpm_mpi_env ";ASAN_OPTIONS=detect_leaks=0")
+    endif()
+    set_tests_properties(mpi_np${ranks} PROPERTIES ENVIRONMENT "${lpm_mpi_env}" RESOURCE_LOCK mpi TIMEOUT 900)
+  endforeach()
+else()
+  add_test(NAME mpi_skipped COMMAND ${CMAKE_COMMAND} -E echo
+           "MPI was not found when this build was configured: liblpm_mpi and its tests (mpi_np1..4) are skipped")
+endif()

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The source layout's rules (docs/architecture.md), checked over src/:
 
-  * every file sits in one of the parts: api, io, engine, model, scene, base;
+  * every file sits in one of the parts: api, mpi, io, engine, model, scene, base;
   * a part includes the project's headers only from the parts it may use:
         base   -> base
         scene  -> base, scene
@@ -9,7 +9,10 @@
         engine -> base, scene, model, engine
         io     -> base, scene, model, engine, io
         api    -> everything, and the public header lpm/lpm.h
-  * only api/ knows the C API: no other part includes lpm/lpm.h or names lpm_status or a status;
+        mpi    -> mpi, api/distributed_hook.hpp and engine/communicator.hpp only, and the
+                  public headers (it is liblpm_mpi: MPI stays there)
+  * only the C boundaries (api/, mpi/) know the C API: no other part includes a public header
+    or names lpm_status or a status; only mpi/ names MPI;
   * model/ knows nothing of threads, blocks, ranks or transports;
   * no file is longer than 400 lines.
 
@@ -25,17 +28,20 @@ import shutil
 import sys
 import tempfile
 
-PARTS = ["api", "io", "engine", "model", "scene", "base"]
+PARTS = ["api", "mpi", "io", "engine", "model", "scene", "base"]
+C_BOUNDARIES = {"api", "mpi"}
 MAY_USE = {
     "base": {"base"},
     "scene": {"base", "scene"},
     "model": {"base", "model"},
     "engine": {"base", "scene", "model", "engine"},
     "io": {"base", "scene", "model", "engine", "io"},
-    "api": set(PARTS),
+    "api": set(PARTS) - {"mpi"},
+    "mpi": {"mpi"},
 }
 # single headers a part may use from a part it otherwise may not
-EXTRA_HEADERS = {"model": {"scene/config.hpp"}}
+EXTRA_HEADERS = {"model": {"scene/config.hpp"}, "mpi": {"api/distributed_hook.hpp", "engine/communicator.hpp"}}
+MPI_NAME = re.compile(r"\bMPI_\w+|#\s*include\s*<mpi\.h>")
 MAX_LINES = 400
 INCLUDE = re.compile(r'^\s*#\s*include\s*"([^"]+)"', re.M)
 C_API = re.compile(r"\blpm_status\b|\bLPM_OK\b|\bLPM_ERROR_\w+")
@@ -67,9 +73,9 @@ def check(src):
         if lines > MAX_LINES:
             breaches.append(f"{relative}: {lines} lines, more than {MAX_LINES}")
         for header in INCLUDE.findall(text):
-            if header == "lpm/lpm.h":
-                if part != "api":
-                    breaches.append(f"{relative}: includes the public C header; only api/ may")
+            if header.startswith("lpm/"):
+                if part not in C_BOUNDARIES:
+                    breaches.append(f"{relative}: includes the public C header; only api/ and mpi/ may")
                 continue
             used = header.split("/")[0]
             if used not in PARTS:
@@ -78,7 +84,9 @@ def check(src):
                 breaches.append(f"{relative}: {part}/ includes \"{header}\"; {part}/ may use only "
                                 + ", ".join(sorted(MAY_USE[part] | EXTRA_HEADERS.get(part, set()))))
         code = strip_comments(text)
-        if part != "api" and C_API.search(code):
+        if part != "mpi" and MPI_NAME.search(code):
+            breaches.append(f"{relative}: names MPI ({MPI_NAME.search(code).group(0)}); only mpi/ may")
+        if part not in C_BOUNDARIES and C_API.search(code):
             breaches.append(f"{relative}: names the C API's status ({C_API.search(code).group(0)}); "
                             "only api/ maps the library's errors to lpm_status")
         if part == "model" and MODEL_FORBIDDEN.search(code):
@@ -121,6 +129,7 @@ def self_test(src):
 
 ROLES = {
     "api": "api/\\nthe C boundary: entry points,\\nhandles, status codes",
+    "mpi": "mpi/ (liblpm_mpi)\\nthe MPI entry points,\\nthe Communicator over MPI",
     "io": "io/\\nfields and scalars by name,\\nbinning, checkpoints",
     "engine": "engine/\\nstate buffers, step pipeline,\\nschedule, rollback, transport",
     "model": "model/\\none header per stage:\\nforces ... boundaries",
@@ -147,6 +156,8 @@ def dot():
     for user, used in chain:
         assert used in MAY_USE[user], (user, used)
         lines.append(f"  {user} -> {used};")
+    lines.append('  mpi_host [label="MPI host program", shape=box, style="rounded,dashed"];')
+    lines.append('  mpi_host -> mpi [label=" lpm/lpm_mpi.h", fontname="Helvetica", fontsize=10];')
     for part, headers in EXTRA_HEADERS.items():
         for header in sorted(headers):
             lines.append(f'  {part} -> {header.split("/")[0]} [style=dashed, label=" {header}", '

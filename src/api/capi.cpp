@@ -286,7 +286,7 @@ lpm_status lpm_sim_save(const lpm_sim* sim, void* buffer, size_t capacity, size_
                 lpm::fail(lpm::Errc::size_mismatch, "buffer of ", capacity,
                           " bytes is too small: the checkpoint needs ", bytes.size(), " (ask with buffer = NULL)");
         });
-        if (buffer) std::memcpy(buffer, bytes.data(), bytes.size());
+        if (buffer && !bytes.empty()) std::memcpy(buffer, bytes.data(), bytes.size());
         *size = bytes.size();
     });
 }

@@ -16,7 +16,7 @@ using lpm::api::require;
 extern "C" {
 
 // The MPI library's way in (api/distributed_hook.hpp): not part of the public interface.
-lpm_status lpm_internal_distributed_sim(int version, const char* function, void* communicator,
+lpm_status lpm_internal_distributed_sim(int version, const char* function, void* communicator, int from,
                                         const lpm_scene* scene, const void* buffer, size_t size, const char* path,
                                         const long* lo, const long* hi, lpm_sim** sim) {
     return guarded(function ? function : "lpm_sim_create_mpi", [&] {
@@ -30,8 +30,11 @@ lpm_status lpm_internal_distributed_sim(int version, const char* function, void*
         std::unique_ptr<lpm::Error> local;
         try {
             require(sim, "sim (output pointer)");
-            if (!scene && shared->rank() == 0) {  // a checkpoint: rank 0 reads it
-                if (path) {
+            if (from == LPM_INTERNAL_FROM_SCENE) {
+                require(scene, "scene");
+            } else if (shared->rank() == 0) {  // a checkpoint: rank 0 reads it
+                if (from == LPM_INTERNAL_FROM_FILE) {
+                    require(path, "path (on rank 0)");
                     bytes = lpm::read_file(path);
                 } else {
                     require(buffer, "buffer (on rank 0)");
@@ -43,7 +46,8 @@ lpm_status lpm_internal_distributed_sim(int version, const char* function, void*
         }
         if (auto agreed = lpm::agree_over(*shared, local.get(), 0)) throw lpm::Error(*agreed);
         auto created = std::make_unique<lpm_sim>();
-        created->impl = lpm::make_distributed(scene ? &scene->scene : nullptr, scene ? nullptr : &bytes, shared, lo, hi);
+        const bool fresh = from == LPM_INTERNAL_FROM_SCENE;
+        created->impl = lpm::make_distributed(fresh ? &scene->scene : nullptr, fresh ? nullptr : &bytes, shared, lo, hi);
         *sim = created.release();
     });
 }

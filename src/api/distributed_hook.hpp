@@ -12,10 +12,13 @@
 extern "C" {
 #endif
 
-// Collective over the communicator. `scene` non-NULL: a new simulation of it; else a checkpoint
-// read on rank 0 from `path`, or (path NULL) from `buffer`/`size`. lo = hi = NULL on every rank:
-// a balanced tiling. `function` names the public call in error messages.
-LPM_API lpm_status lpm_internal_distributed_sim(int version, const char* function, void* communicator,
+// How lpm_internal_distributed_sim starts the simulation.
+enum { LPM_INTERNAL_FROM_SCENE = 0, LPM_INTERNAL_FROM_BUFFER = 1, LPM_INTERNAL_FROM_FILE = 2 };
+
+// Collective over the communicator: a new simulation of `scene`, or a checkpoint read on rank 0
+// from `buffer`/`size` or from the file `path`. lo = hi = NULL on every rank: a balanced tiling.
+// `function` names the public call in error messages. Argument errors on any rank are agreed.
+LPM_API lpm_status lpm_internal_distributed_sim(int version, const char* function, void* communicator, int from,
                                                 const lpm_scene* scene, const void* buffer, size_t size,
                                                 const char* path, const long* lo, const long* hi, lpm_sim** sim);
 

@@ -79,9 +79,9 @@ void write_state(const SimulationState<D>& now, const HostFields<D>& host, ByteW
 // A state and host fields sized for `cells` cells like `like`'s (solid: the whole lattice's).
 template <int D>
 void size_like(const Simulation<D>& like, long cells, SimulationState<D>& state, HostFields<D>& host) {
-    const SimulationState<D>& model = like.state();
-    state.lumps.resize(cells, model.lumps.slots, model.lumps.has_normal());
-    state.diagnostics.resize(cells, model.diagnostics.has_excess());
+    // from the configuration, not from `like`'s arrays (an empty box's are empty either way)
+    state.lumps.resize(cells, like.state().lumps.slots, like.tracks_normal());
+    state.diagnostics.resize(cells, like.config().tracks_work_excess());
     host.resize(cells, like.lattice().size());
 }
 
