@@ -12,7 +12,11 @@
  * and the kinetic_energy and momentum scalars became exact sums (base/exact_sum.hpp), so that
  * any tiling over MPI ranks gives the same bits; every field kept its bits (checked against the
  * previous library with the scalars left out of the hash), the scalars and the checkpoints'
- * totals changed in their last bits. */
+ * totals changed in their last bits. In the same change the packing overflow's transfers got a
+ * canonical order where two of them had the same (target, source, side) (one into room next to
+ * the source, one towards the nearest room, in one pass): std::sort had left their order to its
+ * own algorithm, which a distributed lattice (other lists) does not reproduce; the three packing
+ * cases' hashes changed with it. */
 #include "support.h"
 
 typedef struct bits_case {
@@ -54,15 +58,15 @@ static bits_case cases[] = {
     {"packing, a bed settling on the bottom wall and a solid wall, 1 thread",
      "packing=on;particle.diameter=0.012;drag=stokes;gravity=on;boundary.ylo=wall;boundary.xlo=wall;"
      "boundary.xhi=wall;threads=1",
-     1, 1, 0xe2c60d8336c2bd8full, 0x12922a5e500893e9ull},
+     1, 1, 0x6e2118b28a35fa07ull, 0xd1860f657fbdd077ull},
     {"packing, a bed settling on the bottom wall and a solid wall, 2 threads",
      "packing=on;particle.diameter=0.012;drag=stokes;gravity=on;boundary.ylo=wall;boundary.xlo=wall;"
      "boundary.xhi=wall;threads=2",
-     1, 1, 0xe2c60d8336c2bd8full, 0x5d75de29f8685ba8ull},
+     1, 1, 0x6e2118b28a35fa07ull, 0x74fe7aa45bee4772ull},
     {"packing, a bed settling on the bottom wall and a solid wall, 3 threads",
      "packing=on;particle.diameter=0.012;drag=stokes;gravity=on;boundary.ylo=wall;boundary.xlo=wall;"
      "boundary.xhi=wall;threads=3",
-     1, 1, 0xe2c60d8336c2bd8full, 0x4890ee02cd7d549cull},
+     1, 1, 0x6e2118b28a35fa07ull, 0xccff778b48f897a7ull},
 };
 #define CASE_COUNT (sizeof cases / sizeof cases[0])
 

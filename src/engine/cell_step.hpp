@@ -32,11 +32,11 @@ template <int D>
 class CellStep {
 public:
     // `lattice` is the global one; `box` the cells of it this simulation holds.
-    CellStep(const Config& config, const Lattice<D>& lattice, const Box<D>& box, const HostFields<D>& host,
-             const Boundaries<D>& boundaries)
+    CellStep(const Config& config, const Lattice<D>& lattice, const Box<D>& box, const Halo<D>& halo,
+             const HostFields<D>& host, const Boundaries<D>& boundaries)
         : config_(config), lattice_(lattice), box_(box), host_(host), boundaries_(boundaries),
           law_(config.restitution, config.tangential_restitution, config.friction, D),
-          acceleration_(acceleration_of<D>(config)), packing_(config_, lattice, host, acceleration_) {
+          acceleration_(acceleration_of<D>(config)), packing_(config_, lattice, box, halo, host, acceleration_) {
         if (!config.tau_varies())  // off or Stokes: one tau for the whole run
             constant_drag_ = drag_step(config.integrator, relaxation_time(config, 0.0, 0.0), config.dt);
         for (int a = 0; a < D; ++a)  // [MODEL §5] variance 2 D_B dt per axis, in cells^2

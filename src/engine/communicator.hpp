@@ -30,6 +30,8 @@ public:
                           std::vector<std::vector<std::uint8_t>>& recv) = 0;
     // Element-wise integer sum over all ranks, in place (exact: integers).
     virtual void sum(std::int64_t* values, std::size_t count) = 0;
+    // Element-wise minimum over all ranks, in place.
+    virtual void min(std::int64_t* values, std::size_t count) = 0;
     // Rank 0's bytes to every rank.
     virtual void broadcast(std::vector<std::uint8_t>& bytes) = 0;
     // Bytes this rank sent and received, and messages it sent, since it was created.

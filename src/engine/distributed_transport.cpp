@@ -135,6 +135,11 @@ void DistributedTransport<D>::sum_words(std::vector<std::int64_t>& words) {
 }
 
 std::unique_ptr<Error> agree_over(Communicator& communicator, const Error* local, long key) {
+    // the common case in one small reduction (log P): did any rank fail?
+    std::int64_t lowest = local ? static_cast<std::int64_t>(key) : std::numeric_limits<std::int64_t>::max();
+    communicator.min(&lowest, 1);
+    if (lowest == std::numeric_limits<std::int64_t>::max()) return nullptr;
+    // a failure: every rank's record, so that every rank picks the same one (rare: O(P) is fine)
     std::vector<std::uint8_t> mine, all;
     std::vector<std::size_t> sizes;
     put(mine, static_cast<std::uint8_t>(local != nullptr));

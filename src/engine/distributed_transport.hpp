@@ -36,7 +36,12 @@ public:
     const std::vector<Box<D>>* boxes() const override { return &boxes_; }
     const Communicator& communicator() const { return *communicator_; }
     // The rank whose box holds global cell `cell`.
-    int owner(long cell) const;
+    int owner(long cell) const override;
+    void exchange_bytes(const std::vector<std::vector<std::uint8_t>>& send,
+                        std::vector<std::vector<std::uint8_t>>& recv) override {
+        communicator_->exchange(send, recv);
+    }
+    void min_words(std::vector<std::int64_t>& words) override { communicator_->min(words.data(), words.size()); }
 
 private:
     std::shared_ptr<Communicator> communicator_;

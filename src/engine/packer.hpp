@@ -10,15 +10,22 @@
 //    room for goes to the neighbours closest to room (a breadth-first distance, computed only
 //    in a pass that needs it), so each pass brings every excess one cell nearer to room.
 // A pass reads only face neighbours (a halo of one cell). Most steps need no pass; a bed filling
-// from above needs one. The passes end when no cell is over its capacity (beyond round-off,
+// from above needs one. On a box of a distributed lattice, each pass first refreshes the halo
+// (engine/halo.hpp), transfers into other boxes go to their owners, the distances are taken over
+// the whole lattice's flags of room (gathered, only in a pass that needs them), and every box
+// agrees on whether another pass is needed and on any failure; transfers are sorted by global
+// cells, so the result is the serial one. The passes end when no cell is over its capacity (beyond round-off,
 // model/packing.hpp), or the step fails (rolled back) when the packed region has no room left
 // (sealed by walls and solid cells).
 #pragma once
 
 #include "base/error.hpp"
 #include "base/vec.hpp"
+#include "engine/box.hpp"
+#include "engine/halo.hpp"
 #include "engine/host_fields.hpp"
 #include "engine/lump_state.hpp"
+#include "engine/transport.hpp"
 #include "model/dispersion.hpp"
 #include "model/lattice.hpp"
 #include "model/packing.hpp"
@@ -28,7 +35,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <memory>
+#include <sstream>
+#include <string>
 #include <vector>
 
 namespace lpm {
@@ -36,8 +47,9 @@ namespace lpm {
 template <int D>
 class Packer {
 public:
-    Packer(const Config& config, const Lattice<D>& lattice, const HostFields<D>& host)
-        : config_(config), lattice_(lattice), host_(host) {
+    Packer(const Config& config, const Lattice<D>& lattice, const Box<D>& box, Halo<D>& halo,
+           const HostFields<D>& host)
+        : config_(config), lattice_(lattice), box_(box), halo_(halo), view_{&box, &halo}, host_(host) {
         if (!config.packing) return;
         capacity_ = packing_capacity<D>(config.packing_limit, config.diameter, lattice.cell_volume());
         acceleration_ = acceleration_of<D>(config);
@@ -46,27 +58,30 @@ public:
     double capacity() const { return capacity_; }
 
     // Brings every cell of `next` to at most its capacity. Throws, having changed only `next`,
-    // when a packed region has no room left.
-    void pack(LumpState<D>& next, double step_number) {
+    // when a packed region has no room left. Collective on a distributed lattice.
+    void pack(LumpState<D>& next, double step_number, Transport<D>& transport) {
+        const bool distributed = !box_.whole;
         overfull_.clear();
         for (long cell : next.occupied)
             if (is_over(next.count[cell], capacity_)) overfull_.push_back(cell);
         const long cells = lattice_.size();
         const long max_passes = cells - host_.solid_cells + 16;
-        for (long pass = 0; !overfull_.empty(); ++pass) {
+        for (long pass = 0; distributed ? anywhere(!overfull_.empty(), transport) : !overfull_.empty(); ++pass) {
             if (pass == max_passes)
                 fail(Errc::internal, "the packing overflow did not settle in ", max_passes, " passes in step ",
                      step_number, " (the step was rolled back)");
-            plan(next, step_number);
-            apply(next);
+            if (distributed) halo_.refresh(next, host_, transport);
+            plan(next, step_number, transport);
+            apply(next, transport);
         }
     }
 
 private:
     struct Transfer {
-        long to;
+        long to;    // global cells
         long from;
-        int order;  // the neighbour's place in the source's list: the canonical order
+        int phase;  // 0: into room next to it, 1: towards the nearest room (a pass may have both)
+        int order;  // the neighbour's place in the source's list: with phase, the canonical order
         LumpMoments<D> piece;
         Vec<D> normal;
     };
@@ -79,7 +94,8 @@ private:
     };
     // An overfull cell, what its neighbours had no room for, and its sides as plan() found them.
     struct Pending {
-        long cell;
+        long cell;  // this box's
+        long global;
         double remaining;
         double margin;
         std::array<Side, 2 * D> sides;
@@ -90,7 +106,7 @@ private:
     // differences smaller than this are level.
     std::array<Side, 2 * D> sides_of(long cell, const LumpState<D>& next, double& margin) const {
         std::array<Side, 2 * D> sides;
-        const std::array<long, D> at = lattice_.coordinates(cell);
+        const std::array<long, D> at = box_.global_coordinates(cell);
         const Vec<D> drift = resting_drift<D>(
             config_, next.get(host_.fluid_velocity, cell),
             volume_fraction<D>(std::min(next.count[cell], capacity_), config_.diameter, lattice_.cell_volume()),
@@ -104,7 +120,7 @@ private:
                 const long n = lattice_.neighbour(at, a, side.dir);
                 if (n < 0 || host_.solid[n]) continue;
                 side.cell = n;
-                side.room = std::max(capacity_ - next.count[n], 0.0);
+                side.room = std::max(capacity_ - view_.count(next, n), 0.0);
                 std::array<int, D> step{};
                 step[a] = side.dir;
                 side.climb = potential_change<D>(drift, lattice_.spacing, step);
@@ -114,10 +130,12 @@ private:
 
     // The excess piece of `cell` that crosses into the neighbour `side`: the cell's moments, at
     // the target's face towards the cell.
-    Transfer transfer(long cell, int order, const Side& side, double particles, const LumpState<D>& next) const {
+    Transfer transfer(long cell, int phase, int order, const Side& side, double particles,
+                      const LumpState<D>& next) const {
         Transfer t;
+        t.phase = phase;
         t.to = side.cell;
-        t.from = cell;
+        t.from = box_.global_index(cell);
         t.order = order;
         t.piece.count = particles;
         t.piece.mean = next.get(next.mean_velocity, cell);
@@ -129,7 +147,7 @@ private:
         return t;
     }
 
-    void plan(const LumpState<D>& next, double step_number) {
+    void plan(const LumpState<D>& next, double step_number, Transport<D>& transport) {
         transfers_.clear();
         pending_.clear();
         for (long cell : overfull_) {
@@ -151,26 +169,34 @@ private:
                     for (int i = first; i < last; ++i) {
                         const Side& side = sides[order[i]];
                         if (side.cell >= 0 && side.room > 0)
-                            transfers_.push_back(transfer(cell, order[i], side, take * (side.room / room), next));
+                            transfers_.push_back(transfer(cell, 0, order[i], side, take * (side.room / room), next));
                     }
                     remaining -= take;
                 }
                 first = last;
             }
-            if (remaining > 0) pending_.push_back({cell, remaining, margin, sides});
+            if (remaining > 0) pending_.push_back({cell, box_.global_index(cell), remaining, margin, sides});
         }
-        if (pending_.empty()) return;
-        distances(next);
+        const bool distributed = !box_.whole;
+        if (distributed ? !anywhere(!pending_.empty(), transport) : pending_.empty()) return;
+        distances(next, transport);
+        std::unique_ptr<Error> failure;
+        long failed_at = 0;
         for (const Pending& left : pending_) {
             // the neighbours one cell nearer to room; of those, the most downstream share equally
             long nearest = kFar;
             for (const Side& side : left.sides)
                 if (side.cell >= 0) nearest = std::min(nearest, distance_[side.cell]);
-            if (nearest == kFar || nearest >= distance_[left.cell])
-                fail(Errc::invalid_value, "packing: cell ", left.cell, " holds ", next.count[left.cell],
-                     " particles, more than its capacity of ", capacity_,
-                     ", and no cell connected to it has room (walls and solid cells enclose a full region); "
-                     "step ", step_number, " was rolled back");
+            if (nearest == kFar || nearest >= distance_[left.global]) {
+                failure = std::make_unique<Error>(
+                    Errc::invalid_value,
+                    message("packing: cell ", left.global, " holds ", next.count[left.cell],
+                            " particles, more than its capacity of ", capacity_,
+                            ", and no cell connected to it has room (walls and solid cells enclose a full region); "
+                            "step ", step_number, " was rolled back"));
+                failed_at = left.global;
+                break;
+            }
             double lowest = INFINITY;
             for (const Side& side : left.sides)
                 if (side.cell >= 0 && distance_[side.cell] == nearest) lowest = std::min(lowest, side.climb);
@@ -180,18 +206,50 @@ private:
             const int sharing = static_cast<int>(std::count_if(left.sides.begin(), left.sides.end(), shares));
             for (int i = 0; i < 2 * D; ++i)
                 if (shares(left.sides[i]))
-                    transfers_.push_back(transfer(left.cell, i, left.sides[i], left.remaining / sharing, next));
+                    transfers_.push_back(transfer(left.cell, 1, i, left.sides[i], left.remaining / sharing, next));
+        }
+        if (distributed) {
+            if (const Error* agreed = transport.agree(failure.get(), failed_at)) throw Error(*agreed);
+        } else if (failure) {
+            throw Error(*failure);
         }
     }
 
+    template <class... Parts>
+    static std::string message(const Parts&... parts) {
+        std::ostringstream text;
+        text.precision(17);
+        (text << ... << parts);
+        return text.str();
+    }
+
+    // Whether `mine` holds on any box (collective).
+    static bool anywhere(bool mine, Transport<D>& transport) {
+        std::vector<std::int64_t> flag{mine ? 0 : 1};
+        transport.min_words(flag);
+        return flag[0] == 0;
+    }
+
     // Breadth-first distance, in face steps through cells that are not solid, to the nearest
-    // cell with room.
-    void distances(const LumpState<D>& next) {
+    // cell with room, over the whole lattice (global cells).
+    void distances(const LumpState<D>& next, Transport<D>& transport) {
         const long cells = lattice_.size();
+        room_.assign(static_cast<std::size_t>(cells), 0);
+        if (box_.whole) {
+            for (long c = 0; c < cells; ++c) room_[static_cast<std::size_t>(c)] = next.count[c] < capacity_ * (1.0 - kPackedTolerance);
+        } else {  // every box's flags, in rank order
+            std::vector<std::uint8_t> mine(static_cast<std::size_t>(box_.size())), all;
+            for (long c = 0; c < box_.size(); ++c)
+                mine[static_cast<std::size_t>(c)] = next.count[c] < capacity_ * (1.0 - kPackedTolerance);
+            transport.all_gather(mine, all, nullptr);
+            std::size_t at = 0;
+            for (const Box<D>& box : *transport.boxes())
+                for (long c = 0; c < box.size(); ++c) room_[static_cast<std::size_t>(box.global_index(c))] = all[at++];
+        }
         distance_.assign(static_cast<std::size_t>(cells), kFar);
         queue_.clear();
         for (long c = 0; c < cells; ++c)
-            if (!host_.solid[c] && next.count[c] < capacity_ * (1.0 - kPackedTolerance)) {
+            if (!host_.solid[c] && room_[static_cast<std::size_t>(c)]) {
                 distance_[c] = 0;
                 queue_.push_back(c);
             }
@@ -208,19 +266,71 @@ private:
         }
     }
 
-    void apply(LumpState<D>& next) {
+    // Transfers into other boxes to their owners; theirs into this box's list.
+    void route(Transport<D>& transport) {
+        constexpr std::size_t kDoubles = 4 + 1 + D + D * D + D + D;
+        outgoing_.assign(static_cast<std::size_t>(transport.ranks()), {});
+        std::size_t kept = 0;
+        for (const Transfer& t : transfers_) {
+            if (box_.local_index(t.to) >= 0) {
+                transfers_[kept++] = t;
+                continue;
+            }
+            double record[kDoubles];
+            double* at = record;
+            std::memcpy(at++, &t.to, sizeof(long));
+            std::memcpy(at++, &t.from, sizeof(long));
+            *at++ = t.phase;
+            *at++ = t.order;
+            *at++ = t.piece.count;
+            for (int a = 0; a < D; ++a) *at++ = t.piece.mean[a];
+            for (int a = 0; a < D; ++a)
+                for (int b = 0; b < D; ++b) *at++ = t.piece.covariance(a, b);
+            for (int a = 0; a < D; ++a) *at++ = t.piece.offset[a];
+            for (int a = 0; a < D; ++a) *at++ = t.normal[a];
+            const auto* bytes = reinterpret_cast<const std::uint8_t*>(record);
+            std::vector<std::uint8_t>& out = outgoing_[static_cast<std::size_t>(transport.owner(t.to))];
+            out.insert(out.end(), bytes, bytes + sizeof record);
+        }
+        transfers_.resize(kept);
+        transport.exchange_bytes(outgoing_, incoming_);
+        for (const auto& message : incoming_)
+            for (std::size_t offset = 0; offset + kDoubles * sizeof(double) <= message.size();
+                 offset += kDoubles * sizeof(double)) {
+                double record[kDoubles];
+                std::memcpy(record, message.data() + offset, sizeof record);
+                const double* at = record;
+                Transfer t;
+                std::memcpy(&t.to, at++, sizeof(long));
+                std::memcpy(&t.from, at++, sizeof(long));
+                t.phase = static_cast<int>(*at++);
+                t.order = static_cast<int>(*at++);
+                t.piece.count = *at++;
+                for (int a = 0; a < D; ++a) t.piece.mean[a] = *at++;
+                for (int a = 0; a < D; ++a)
+                    for (int b = 0; b < D; ++b) t.piece.covariance(a, b) = *at++;
+                for (int a = 0; a < D; ++a) t.piece.offset[a] = *at++;
+                for (int a = 0; a < D; ++a) t.normal[a] = *at++;
+                transfers_.push_back(t);
+            }
+    }
+
+    void apply(LumpState<D>& next, Transport<D>& transport) {
         // sources first: they keep their moments and exactly their capacity
         for (long cell : overfull_) next.count[cell] = capacity_;
+        if (!box_.whole) route(transport);
         std::sort(transfers_.begin(), transfers_.end(), [](const Transfer& a, const Transfer& b) {
             if (a.to != b.to) return a.to < b.to;
             if (a.from != b.from) return a.from < b.from;
+            if (a.phase != b.phase) return a.phase < b.phase;
             return a.order < b.order;
         });
         const Vec<D> half = 0.5 * lattice_.spacing;
         overfull_.clear();
         joined_.clear();
         for (std::size_t first = 0; first < transfers_.size();) {
-            const long cell = transfers_[first].to;
+            const long global = transfers_[first].to;
+            const long cell = box_.local_index(global);
             PieceSums<D> sums;
             const bool held = next.count[cell] > 0;
             if (held) {  // what the cell holds, then what arrives, by source
@@ -230,7 +340,7 @@ private:
             const Vec<D> normal = held && next.has_normal() ? next.get(next.impact_normal, cell)
                                                             : transfers_[first].normal;
             std::size_t last = first;
-            for (; last < transfers_.size() && transfers_[last].to == cell; ++last) {
+            for (; last < transfers_.size() && transfers_[last].to == global; ++last) {
                 const LumpMoments<D>& piece = transfers_[last].piece;
                 sums.add_lump(piece.count, piece.mean, piece.covariance, piece.offset);
             }
@@ -252,13 +362,18 @@ private:
 
     const Config config_;
     const Lattice<D>& lattice_;
+    const Box<D>& box_;
+    Halo<D>& halo_;
+    CellView<D> view_;
     const HostFields<D>& host_;
     double capacity_ = 0;
     Vec<D> acceleration_ = Vec<D>::Zero();
     std::vector<long> overfull_;
     std::vector<Transfer> transfers_;
     std::vector<Pending> pending_;
-    std::vector<long> distance_;
+    std::vector<long> distance_;  // [global cell]
+    std::vector<std::uint8_t> room_;  // [global cell]: has room
+    std::vector<std::vector<std::uint8_t>> outgoing_, incoming_;
     std::vector<long> queue_;
     std::vector<long> joined_;
 };

@@ -10,6 +10,8 @@
 #pragma once
 
 #include "base/vec.hpp"
+#include "engine/box.hpp"
+#include "engine/halo.hpp"
 #include "engine/host_fields.hpp"
 #include "engine/lump_state.hpp"
 #include "model/lattice.hpp"
@@ -39,8 +41,10 @@ struct SourcePacking {
 template <int D>
 class PackingStep {
 public:
-    PackingStep(const Config& config, const Lattice<D>& lattice, const HostFields<D>& host, const Vec<D>& acceleration)
-        : config_(config), lattice_(lattice), host_(host), acceleration_(acceleration) {
+    // `box` and `halo`: where the neighbours' values are (engine/halo.hpp)
+    PackingStep(const Config& config, const Lattice<D>& lattice, const Box<D>& box, const Halo<D>& halo,
+                const HostFields<D>& host, const Vec<D>& acceleration)
+        : config_(config), lattice_(lattice), view_{&box, &halo}, host_(host), acceleration_(acceleration) {
         if (config.packing)
             capacity_ = packing_capacity<D>(config.packing_limit, config.diameter, lattice.cell_volume());
     }
@@ -89,10 +93,10 @@ private:
                 const int dir = end ? 1 : -1;
                 const long next = lattice_.neighbour(at, a, dir);
                 if (next < 0 || host_.solid[next] || packing.contact.closed[a][end] || !(phi > 0)) continue;
-                const Vec<D> face_fluid = 0.5 * (fluid + from.get(host_.fluid_velocity, next));
+                const Vec<D> face_fluid = 0.5 * (fluid + view_.fluid(host_, next));
                 if (face_fluid[a] == 0 && acceleration_[a] == 0) continue;  // no flux along this axis
                 const auto flux = [&](double p) { return dir * drift_flux<D>(config_, face_fluid, acceleration_, p, a); };
-                const double next_phi = fraction_of(std::min(from.count[next], capacity_));
+                const double next_phi = fraction_of(std::min(view_.count(from, next), capacity_));
                 const double own = flux(phi);
                 const double to_cells = config_.dt / (phi * lattice_.spacing[a]);  // a flux's crossing share
                 if (own > 0) {
@@ -128,9 +132,9 @@ private:
                 if (next < 0) closed = packed && lattice_.side[a][end] == Side::Wall;
                 else if (host_.solid[next]) closed = packed;
                 else {
-                    closed = is_packed(from.count[next], capacity_) && !room_below(at, a, dir, drift, from);
+                    closed = is_packed(view_.count(from, next), capacity_) && !room_below(at, a, dir, drift, from);
                     if (closed)  // a packed neighbour moving away along this axis makes room as it goes
-                        contact.recede[a][end] = std::max(dir * from.mean_velocity[a][next], 0.0);
+                        contact.recede[a][end] = std::max(dir * view_.mean_velocity(from, a, next), 0.0);
                 }
                 contact.closed[a][end] = closed;
                 contact.any = contact.any || closed;
@@ -154,7 +158,7 @@ private:
                 steps[b] += dir2;
                 if (!(potential_change<D>(drift, lattice_.spacing, steps) < -margin)) continue;
                 const long beyond = lattice_.neighbour(mid, b, dir2);
-                if (beyond >= 0 && !host_.solid[beyond] && !is_packed(from.count[beyond], capacity_)) return true;
+                if (beyond >= 0 && !host_.solid[beyond] && !is_packed(view_.count(from, beyond), capacity_)) return true;
             }
         return false;
     }
@@ -165,6 +169,7 @@ private:
 
     const Config& config_;
     const Lattice<D>& lattice_;
+    CellView<D> view_;
     const HostFields<D>& host_;
     Vec<D> acceleration_;
     double capacity_ = 0;  // particles a cell holds at the packing limit

@@ -27,13 +27,12 @@ Simulation<D>::Simulation(const Scene& scene, const Config& config, std::unique_
                           const Box<D>* box)
     : scene_(scene), config_(config), lattice_(config), box_(box ? *box : Box<D>::of_lattice(lattice_)),
       track_normal_(tracks_impact_normal(config)), boundaries_(lattice_, host_.solid, host_.solid_cells),
-      cell_step_(config_, lattice_, box_, host_, boundaries_),
+      cell_step_(config_, lattice_, box_, halo_, host_, boundaries_),
       recombiner_(box_, track_normal_, 0.5 * lattice_.spacing, config.dispersion, config.sigma_axes),
-      packer_(config_, lattice_, host_), schedule_(box_, lattice_.size(), config.threads),
+      packer_(config_, lattice_, box_, halo_, host_), schedule_(box_, lattice_.size(), config.threads),
       transport_(std::move(transport)) {
-    if (!box_.whole && config_.packing)
-        fail(Errc::unsupported, "packing = on is not available on a distributed lattice in this version");
     host_.resize(box_.size(), lattice_.size());
+    if (!box_.whole && config_.packing) halo_.setup(lattice_, box_, *transport_);
     buffers_.resize(box_.size(), slots_for(config_, D), track_normal_, config_.tracks_work_excess());
 }
 
@@ -54,9 +53,11 @@ void Simulation<D>::step_once() {
     Totals totals = buffers_.now.totals;
     const double step_number = totals.steps + 1;  // names the step in error messages
     try {
+        // packing = on, distributed: the neighbouring boxes' cells the contact reads
+        if (config_.packing && !box_.whole) halo_.refresh(buffers_.now.lumps, host_, *transport_);
         schedule_.run(buffers_.now.lumps, step_number, cell_step_, recombiner_, buffers_.next,
                       buffers_.next_diagnostics, *transport_);
-        if (config_.packing) packer_.pack(buffers_.next, step_number);  // 6. packing (engine/packer.hpp)
+        if (config_.packing) packer_.pack(buffers_.next, step_number, *transport_);  // 6. packing (engine/packer.hpp)
     } catch (...) {
         recombiner_.reset();
         buffers_.clear_next();

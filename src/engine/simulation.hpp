@@ -11,6 +11,7 @@
 #include "base/vec.hpp"
 #include "engine/box.hpp"
 #include "engine/cell_step.hpp"
+#include "engine/halo.hpp"
 #include "engine/host_fields.hpp"
 #include "engine/packer.hpp"
 #include "engine/recombiner.hpp"
@@ -82,6 +83,7 @@ private:
     Lattice<D> lattice_;
     Box<D> box_;
     HostFields<D> host_;
+    Halo<D> halo_;  // packing = on, distributed: the neighbouring boxes' cells it reads
     bool track_normal_;
     Boundaries<D> boundaries_;
     CellStep<D> cell_step_;

@@ -46,6 +46,13 @@ public:
     virtual void broadcast(std::vector<std::uint8_t>& bytes) = 0;
     // Every rank's box in rank order (nullptr: one box, the whole lattice).
     virtual const std::vector<Box<D>>* boxes() const { return nullptr; }
+    // The rank whose box holds global cell `cell`.
+    virtual int owner(long cell) const = 0;
+    // send[r] to rank r (empty: none), recv[r] from rank r.
+    virtual void exchange_bytes(const std::vector<std::vector<std::uint8_t>>& send,
+                                std::vector<std::vector<std::uint8_t>>& recv) = 0;
+    // Element-wise integer minimum over every box, in place.
+    virtual void min_words(std::vector<std::int64_t>& words) = 0;
 };
 
 template <int D>
@@ -71,6 +78,12 @@ public:
         all_gather(mine, all, sizes);
     }
     void broadcast(std::vector<std::uint8_t>&) override {}
+    int owner(long) const override { return 0; }
+    void exchange_bytes(const std::vector<std::vector<std::uint8_t>>& send,
+                        std::vector<std::vector<std::uint8_t>>& recv) override {
+        recv = send;
+    }
+    void min_words(std::vector<std::int64_t>&) override {}
 };
 
 // The failure a caught exception stands for (an allocation failure keeps its kind).

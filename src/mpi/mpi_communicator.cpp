@@ -71,6 +71,7 @@ public:
             bytes_sent += message.size();
             messages_sent += 1;
         }
+        recv.resize(static_cast<std::size_t>(size_));
         for (auto& message : recv) message.clear();
         MPI_Request barrier = MPI_REQUEST_NULL;
         bool in_barrier = false;
@@ -103,6 +104,10 @@ public:
 
     void sum(std::int64_t* values, std::size_t count) override {
         MPI_Allreduce(MPI_IN_PLACE, values, static_cast<int>(count), MPI_INT64_T, MPI_SUM, comm_);
+    }
+
+    void min(std::int64_t* values, std::size_t count) override {
+        MPI_Allreduce(MPI_IN_PLACE, values, static_cast<int>(count), MPI_INT64_T, MPI_MIN, comm_);
     }
 
     void broadcast(std::vector<std::uint8_t>& bytes) override {

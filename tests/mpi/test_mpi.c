@@ -65,6 +65,15 @@ static const scene_case cases[] = {
      "collisions=on;collision.model=kinetic;collision.radial=g0_cs;dispersion=conservative;diffusion=on;"
      "diffusion.coefficient=1e-4;drag=stokes;gravity=on;boundary.zlo=wall;boundary.xlo=periodic;"
      "boundary.xhi=periodic;boundary.ylo=open;threads=2", 0, 1, 0},
+    {"2-D packing, a bed settling on the bottom wall and a solid wall, 2 threads", 29, 21, 0,
+     "packing=on;particle.diameter=0.012;drag=stokes;gravity=on;boundary.ylo=wall;boundary.xlo=wall;"
+     "boundary.xhi=wall;threads=2", 1, 1, 0},
+    {"2-D packing, hindered drag in a cellular flow, kinetic collisions, periodic x", 29, 21, 0,
+     "packing=on;particle.diameter=0.012;drag=hindered;gravity=on;collisions=on;collision.model=kinetic;"
+     "boundary.ylo=wall;boundary.xlo=periodic;boundary.xhi=periodic", 0, 1, 0},
+    {"3-D packing, a bed on the bottom wall, periodic x and y", 10, 8, 6,
+     "packing=on;particle.diameter=0.02;drag=stokes;gravity=on;boundary.zlo=wall;boundary.xlo=periodic;"
+     "boundary.xhi=periodic;boundary.ylo=periodic;boundary.yhi=periodic", 0, 1, 0},
     {"3-D paper collisions, solid cells, walls on every side", 10, 8, 6,
      "collisions=on;collision.model=paper;drag=schiller-naumann;gravity=on;boundary.xlo=wall;"
      "boundary.xhi=wall;boundary.ylo=wall;boundary.yhi=wall;boundary.zlo=wall;boundary.zhi=wall", 1, 0, 0},
@@ -340,11 +349,29 @@ static void same_everywhere(const char *text, const char *what) {
 }
 
 static void test_every_case_on_every_tiling(void) {
+    const char *only = getenv("LPM_TEST_SETTINGS"); /* debugging: one scene of the given settings */
     for (size_t k = 0; k < CASES; ++k) {
-        const scene_case *c = &cases[k];
+        scene_case custom = cases[k];
+        if (only) {
+            if (k > 0) break;
+            custom.settings = only;
+        }
+        const scene_case *c = &custom;
         inputs in = inputs_of(c);
         lpm_sim *serial = build(c, &in, MPI_COMM_WORLD, NULL, NULL, 0);
         OK(lpm_sim_step(serial, STEPS));
+        /* what the scene exercised, so that a reader sees it is not empty: cells at the packing
+         * limit, the largest volume fraction, particles out */
+        const long cells = cells_of(c);
+        double *phi = malloc(sizeof(double) * cells), largest = 0, out = 0;
+        OK(lpm_sim_get_field(serial, "volume_fraction", (size_t)cells, phi));
+        long at_limit = 0;
+        for (long cell = 0; cell < cells; ++cell) {
+            largest = fmax(largest, phi[cell]);
+            at_limit += phi[cell] >= 0.64 * (1 - 1e-9);
+        }
+        OK(lpm_sim_get_real(serial, "particles_out", &out));
+        free(phi);
         for (int kind = 0; kind < 4; ++kind) {
             long lo[3], hi[3];
             const int given = tiling(kind, c, rank, ranks, lo, hi);
@@ -359,7 +386,9 @@ static void test_every_case_on_every_tiling(void) {
         }
         lpm_sim_destroy(serial);
         free_inputs(&in);
-        if (rank == 0) printf("ok: %s (4 tilings, %d ranks)\n", c->name, ranks);
+        if (rank == 0)
+            printf("ok: %s (4 tilings, %d ranks; max phi %.3g, %ld cells at 0.64, %.4g particles out)\n", c->name,
+                   ranks, largest, at_limit, out);
     }
 }
 
@@ -514,11 +543,6 @@ static void test_collective_failures(void) {
                  NULL, "a solid mask of the wrong length on one rank");
     free(solid);
     lpm_sim_destroy(sim);
-    if (ranks > 1) { /* packing is not distributed yet: refused alike */
-        set(scene, "packing", "on");
-        failed_alike(lpm_sim_create_mpi(scene, MPI_COMM_WORLD, NULL, NULL, &sim), LPM_ERROR_UNSUPPORTED, NULL,
-                     "packing on a distributed lattice");
-    }
     lpm_scene_destroy(scene);
     if (rank == 0) printf("ok: refused tilings and arguments fail alike on %d ranks\n", ranks);
 }
