@@ -267,7 +267,8 @@ if(LPM_HAVE_MPI)
     # under the sanitizers, Open MPI's own allocations kept until exit are not this library's leaks
     set(lpm_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
     if(LPM_SANITIZE)
-      string(APPEND lpm_mpi_env ";ASAN_OPTIONS=detect_leaks=0")
+      # and ASan's reserved shadow memory leaves no address-space cap to test an allocation failure with
+      string(APPEND lpm_mpi_env ";ASAN_OPTIONS=detect_leaks=0;LPM_TEST_NO_RLIMIT=1")
     endif()
     set_tests_properties(mpi_np${ranks} PROPERTIES ENVIRONMENT "${lpm_mpi_env}" RESOURCE_LOCK mpi TIMEOUT 900)
   endforeach()

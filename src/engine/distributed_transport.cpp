@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <exception>
 #include <limits>
 #include <string>
 
@@ -101,17 +102,25 @@ int DistributedTransport<D>::owner(long cell) const {
 template <int D>
 void DistributedTransport<D>::exchange_pieces(std::vector<Piece<D>>& leaving, std::vector<Piece<D>>& arriving) {
     for (auto& message : send_) message.clear();
-    for (const Piece<D>& piece : leaving) {
-        const int to = owner(piece.cell);
-        if (to < 0 || to == rank()) fail(Errc::internal, "a piece for cell ", piece.cell, " has no other owner");
-        std::vector<std::uint8_t>& out = send_[static_cast<std::size_t>(to)];
-        put(out, piece.cell);
-        put(out, piece.source);
-        put(out, piece.particles);
-        for (int a = 0; a < D; ++a) put(out, piece.velocity[a]);
-        for (int a = 0; a < D; ++a) put(out, piece.offset[a]);
+    // a failure here must not keep this rank out of the exchange: the others would wait for it
+    std::exception_ptr failed;
+    try {
+        for (const Piece<D>& piece : leaving) {
+            const int to = owner(piece.cell);
+            if (to < 0 || to == rank()) fail(Errc::internal, "a piece for cell ", piece.cell, " has no other owner");
+            std::vector<std::uint8_t>& out = send_[static_cast<std::size_t>(to)];
+            put(out, piece.cell);
+            put(out, piece.source);
+            put(out, piece.particles);
+            for (int a = 0; a < D; ++a) put(out, piece.velocity[a]);
+            for (int a = 0; a < D; ++a) put(out, piece.offset[a]);
+        }
+    } catch (...) {
+        failed = std::current_exception();
+        for (auto& message : send_) std::vector<std::uint8_t>().swap(message);
     }
     communicator_->exchange(send_, receive_);
+    if (failed) std::rethrow_exception(failed);  // this rank only: the schedule agrees on it
     arriving.clear();
     const Box<D>& mine = box();
     for (const auto& message : receive_) {  // in rank order: sources ascend within each

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <array>
 #include <cstring>
+#include <exception>
 #include <vector>
 
 namespace lpm {
@@ -71,25 +72,18 @@ public:
     }
     bool active() const { return active_; }
 
-    // Collective: this box's values to the boxes that need them, theirs into this halo.
+    // Collective: this box's values to the boxes that need them, theirs into this halo. A failure
+    // may be this rank's only: callers agree on it (engine/transport.hpp, collectively).
     void refresh(const LumpState<D>& state, const HostFields<D>& host, Transport<D>& transport) {
-        outgoing_.assign(send_.size(), {});
-        for (std::size_t r = 0; r < send_.size(); ++r) {
-            std::vector<std::uint8_t>& out = outgoing_[r];
-            for (long local : send_[r]) {
-                double record[1 + kValues];
-                const long global = box_.global_index(local);
-                std::memcpy(&record[0], &global, sizeof global);
-                record[1] = state.count[static_cast<std::size_t>(local)];
-                for (int a = 0; a < D; ++a) {
-                    record[2 + a] = state.mean_velocity[a][static_cast<std::size_t>(local)];
-                    record[2 + D + a] = host.fluid_velocity[a][static_cast<std::size_t>(local)];
-                }
-                const auto* bytes = reinterpret_cast<const std::uint8_t*>(record);
-                out.insert(out.end(), bytes, bytes + sizeof record);
-            }
+        std::exception_ptr failed;  // must not keep this rank out of the exchange
+        try {
+            pack_outgoing(state, host);
+        } catch (...) {
+            failed = std::current_exception();
+            outgoing_.assign(send_.size(), {});
         }
         transport.exchange_bytes(outgoing_, incoming_);
+        if (failed) std::rethrow_exception(failed);
         entries_.clear();
         for (const auto& message : incoming_) {
             for (std::size_t at = 0; at + sizeof(Entry) <= message.size(); at += sizeof(Entry)) {
@@ -112,6 +106,25 @@ public:
     }
 
 private:
+    void pack_outgoing(const LumpState<D>& state, const HostFields<D>& host) {
+        outgoing_.assign(send_.size(), {});
+        for (std::size_t r = 0; r < send_.size(); ++r) {
+            std::vector<std::uint8_t>& out = outgoing_[r];
+            for (long local : send_[r]) {
+                double record[1 + kValues];
+                const long global = box_.global_index(local);
+                std::memcpy(&record[0], &global, sizeof global);
+                record[1] = state.count[static_cast<std::size_t>(local)];
+                for (int a = 0; a < D; ++a) {
+                    record[2 + a] = state.mean_velocity[a][static_cast<std::size_t>(local)];
+                    record[2 + D + a] = host.fluid_velocity[a][static_cast<std::size_t>(local)];
+                }
+                const auto* bytes = reinterpret_cast<const std::uint8_t*>(record);
+                out.insert(out.end(), bytes, bytes + sizeof record);
+            }
+        }
+    }
+
     struct Entry {
         long cell;
         double values[kValues];

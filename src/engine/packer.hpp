@@ -36,6 +36,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -70,7 +71,7 @@ public:
             if (pass == max_passes)
                 fail(Errc::internal, "the packing overflow did not settle in ", max_passes, " passes in step ",
                      step_number, " (the step was rolled back)");
-            if (distributed) halo_.refresh(next, host_, transport);
+            if (distributed) collectively(transport, [&] { halo_.refresh(next, host_, transport); });
             plan(next, step_number, transport);
             apply(next, transport);
         }
@@ -271,29 +272,36 @@ private:
         constexpr std::size_t kDoubles = 4 + 1 + D + D * D + D + D;
         outgoing_.assign(static_cast<std::size_t>(transport.ranks()), {});
         std::size_t kept = 0;
-        for (const Transfer& t : transfers_) {
-            if (box_.local_index(t.to) >= 0) {
-                transfers_[kept++] = t;
-                continue;
+        std::exception_ptr failed;  // must not keep this rank out of the exchange
+        try {
+            for (const Transfer& t : transfers_) {
+                if (box_.local_index(t.to) >= 0) {
+                    transfers_[kept++] = t;
+                    continue;
+                }
+                double record[kDoubles];
+                double* at = record;
+                std::memcpy(at++, &t.to, sizeof(long));
+                std::memcpy(at++, &t.from, sizeof(long));
+                *at++ = t.phase;
+                *at++ = t.order;
+                *at++ = t.piece.count;
+                for (int a = 0; a < D; ++a) *at++ = t.piece.mean[a];
+                for (int a = 0; a < D; ++a)
+                    for (int b = 0; b < D; ++b) *at++ = t.piece.covariance(a, b);
+                for (int a = 0; a < D; ++a) *at++ = t.piece.offset[a];
+                for (int a = 0; a < D; ++a) *at++ = t.normal[a];
+                const auto* bytes = reinterpret_cast<const std::uint8_t*>(record);
+                std::vector<std::uint8_t>& out = outgoing_[static_cast<std::size_t>(transport.owner(t.to))];
+                out.insert(out.end(), bytes, bytes + sizeof record);
             }
-            double record[kDoubles];
-            double* at = record;
-            std::memcpy(at++, &t.to, sizeof(long));
-            std::memcpy(at++, &t.from, sizeof(long));
-            *at++ = t.phase;
-            *at++ = t.order;
-            *at++ = t.piece.count;
-            for (int a = 0; a < D; ++a) *at++ = t.piece.mean[a];
-            for (int a = 0; a < D; ++a)
-                for (int b = 0; b < D; ++b) *at++ = t.piece.covariance(a, b);
-            for (int a = 0; a < D; ++a) *at++ = t.piece.offset[a];
-            for (int a = 0; a < D; ++a) *at++ = t.normal[a];
-            const auto* bytes = reinterpret_cast<const std::uint8_t*>(record);
-            std::vector<std::uint8_t>& out = outgoing_[static_cast<std::size_t>(transport.owner(t.to))];
-            out.insert(out.end(), bytes, bytes + sizeof record);
+        } catch (...) {
+            failed = std::current_exception();
+            outgoing_.assign(static_cast<std::size_t>(transport.ranks()), {});
         }
         transfers_.resize(kept);
         transport.exchange_bytes(outgoing_, incoming_);
+        if (failed) std::rethrow_exception(failed);
         for (const auto& message : incoming_)
             for (std::size_t offset = 0; offset + kDoubles * sizeof(double) <= message.size();
                  offset += kDoubles * sizeof(double)) {
@@ -318,7 +326,7 @@ private:
     void apply(LumpState<D>& next, Transport<D>& transport) {
         // sources first: they keep their moments and exactly their capacity
         for (long cell : overfull_) next.count[cell] = capacity_;
-        if (!box_.whole) route(transport);
+        if (!box_.whole) collectively(transport, [&] { route(transport); });
         std::sort(transfers_.begin(), transfers_.end(), [](const Transfer& a, const Transfer& b) {
             if (a.to != b.to) return a.to < b.to;
             if (a.from != b.from) return a.from < b.from;

@@ -54,7 +54,8 @@ void Simulation<D>::step_once() {
     const double step_number = totals.steps + 1;  // names the step in error messages
     try {
         // packing = on, distributed: the neighbouring boxes' cells the contact reads
-        if (config_.packing && !box_.whole) halo_.refresh(buffers_.now.lumps, host_, *transport_);
+        if (config_.packing && !box_.whole)
+            collectively(*transport_, [&] { halo_.refresh(buffers_.now.lumps, host_, *transport_); });
         schedule_.run(buffers_.now.lumps, step_number, cell_step_, recombiner_, buffers_.next,
                       buffers_.next_diagnostics, *transport_);
         if (config_.packing) packer_.pack(buffers_.next, step_number, *transport_);  // 6. packing (engine/packer.hpp)

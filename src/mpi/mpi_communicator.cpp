@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <limits>
+#include <new>
 #include <stdexcept>
 #include <vector>
 
@@ -32,8 +33,18 @@ public:
     void all_gather(const std::vector<std::uint8_t>& mine, std::vector<std::uint8_t>& all,
                     std::vector<std::size_t>& sizes) override {
         std::vector<int> counts, displacements;
-        gather_sizes(mine, sizes, counts, displacements, true);
-        all.resize(total(sizes));
+        const bool fits = gather_sizes(mine, sizes, counts, displacements, true);
+        bool allocated = fits;
+        try {
+            if (fits) all.resize(total(sizes));
+        } catch (const std::bad_alloc&) {
+            allocated = false;
+        }
+        // one rank short of memory: every rank fails alike, none waits in the gather
+        if (!everywhere(allocated)) {
+            if (!fits) throw std::length_error("a gather of more than 2 GB");
+            throw std::bad_alloc();
+        }
         MPI_Allgatherv(mine.data(), static_cast<int>(mine.size()), MPI_BYTE, all.data(), counts.data(),
                        displacements.data(), MPI_BYTE, comm_);
         bytes_sent += mine.size() * static_cast<std::uint64_t>(size_ - 1);
@@ -43,8 +54,17 @@ public:
     void gather(const std::vector<std::uint8_t>& mine, std::vector<std::uint8_t>& all,
                 std::vector<std::size_t>& sizes) override {
         std::vector<int> counts, displacements;
-        gather_sizes(mine, sizes, counts, displacements, false);
-        all.assign(rank_ == 0 ? total(sizes) : 0, 0);
+        const bool fits = gather_sizes(mine, sizes, counts, displacements, false);
+        bool allocated = fits;
+        try {
+            if (fits) all.assign(rank_ == 0 ? total(sizes) : 0, 0);
+        } catch (const std::bad_alloc&) {
+            allocated = false;
+        }
+        if (!everywhere(allocated)) {
+            if (!everywhere(fits)) throw std::length_error("a gather of more than 2 GB");
+            throw std::bad_alloc();
+        }
         MPI_Gatherv(mine.data(), static_cast<int>(mine.size()), MPI_BYTE, all.data(), counts.data(),
                     displacements.data(), MPI_BYTE, 0, comm_);
         if (rank_ != 0) {
@@ -74,7 +94,7 @@ public:
         recv.resize(static_cast<std::size_t>(size_));
         for (auto& message : recv) message.clear();
         MPI_Request barrier = MPI_REQUEST_NULL;
-        bool in_barrier = false;
+        bool in_barrier = false, short_of_memory = false;
         for (;;) {
             int arrived = 0;
             MPI_Status status;
@@ -83,8 +103,18 @@ public:
                 int count = 0;
                 MPI_Get_count(&status, MPI_BYTE, &count);
                 std::vector<std::uint8_t>& into = recv[static_cast<std::size_t>(status.MPI_SOURCE)];
-                into.resize(static_cast<std::size_t>(count));
-                MPI_Recv(into.data(), count, MPI_BYTE, status.MPI_SOURCE, tag, comm_, MPI_STATUS_IGNORE);
+                try {
+                    into.resize(static_cast<std::size_t>(count));
+                    MPI_Recv(into.data(), count, MPI_BYTE, status.MPI_SOURCE, tag, comm_, MPI_STATUS_IGNORE);
+                } catch (const std::bad_alloc&) {
+                    // no room for it: receive it into nothing (a truncation, reported, not fatal)
+                    // so that the exchange still completes everywhere, and fail after it
+                    short_of_memory = true;
+                    std::uint8_t none = 0;
+                    MPI_Comm_set_errhandler(comm_, MPI_ERRORS_RETURN);
+                    MPI_Recv(&none, 0, MPI_BYTE, status.MPI_SOURCE, tag, comm_, MPI_STATUS_IGNORE);
+                    MPI_Comm_set_errhandler(comm_, MPI_ERRORS_ARE_FATAL);
+                }
                 bytes_received += static_cast<std::uint64_t>(count);
             }
             if (!in_barrier) {
@@ -100,6 +130,7 @@ public:
                 if (done) break;
             }
         }
+        if (short_of_memory) throw std::bad_alloc();  // this rank only: the caller agrees on it
     }
 
     void sum(std::int64_t* values, std::size_t count) override {
@@ -128,24 +159,31 @@ private:
         for (std::size_t s : sizes) sum += s;
         return sum;
     }
-    // every rank's size (on every rank, or on rank 0 only), and MPI's int counts for them
-    void gather_sizes(const std::vector<std::uint8_t>& mine, std::vector<std::size_t>& sizes,
-                      std::vector<int>& counts, std::vector<int>& displacements, bool everywhere) {
+    // Whether `ok` holds on every rank.
+    bool everywhere(bool ok) {
+        int flag = ok ? 1 : 0;
+        MPI_Allreduce(MPI_IN_PLACE, &flag, 1, MPI_INT, MPI_MIN, comm_);
+        return flag == 1;
+    }
+    // every rank's size (on every rank, or on rank 0 only), and MPI's int counts for them;
+    // false where the total does not fit MPI's int counts
+    bool gather_sizes(const std::vector<std::uint8_t>& mine, std::vector<std::size_t>& sizes,
+                      std::vector<int>& counts, std::vector<int>& displacements, bool on_every_rank) {
         std::uint64_t length = mine.size();
         std::vector<std::uint64_t> lengths(static_cast<std::size_t>(size_));
-        if (everywhere) MPI_Allgather(&length, 1, MPI_UINT64_T, lengths.data(), 1, MPI_UINT64_T, comm_);
+        if (on_every_rank) MPI_Allgather(&length, 1, MPI_UINT64_T, lengths.data(), 1, MPI_UINT64_T, comm_);
         else MPI_Gather(&length, 1, MPI_UINT64_T, lengths.data(), 1, MPI_UINT64_T, 0, comm_);
         sizes.assign(lengths.begin(), lengths.end());
         counts.resize(sizes.size());
         displacements.resize(sizes.size());
         std::uint64_t at = 0;
         for (std::size_t r = 0; r < sizes.size(); ++r) {
-            if (at + sizes[r] > static_cast<std::uint64_t>(std::numeric_limits<int>::max()))
-                throw std::length_error("a gather of more than 2 GB");
+            if (at + sizes[r] > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) return false;
             counts[r] = static_cast<int>(sizes[r]);
             displacements[r] = static_cast<int>(at);
             at += sizes[r];
         }
+        return true;
     }
 
     MPI_Comm comm_ = MPI_COMM_NULL;

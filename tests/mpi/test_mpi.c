@@ -15,6 +15,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 static int rank, ranks;
@@ -542,9 +543,46 @@ static void test_collective_failures(void) {
     failed_alike(lpm_sim_set_field(sim, "solid", rank == ranks - 1 ? own + 1 : own, solid), LPM_ERROR_SIZE_MISMATCH,
                  NULL, "a solid mask of the wrong length on one rank");
     free(solid);
+    /* an allocation that fails on the last rank only (its address space capped): the addition
+     * fails on every rank with the same status, and nothing was added anywhere */
+    if (!getenv("LPM_TEST_NO_RLIMIT")) {
+        enum { MANY = 2000000 };
+        double *xs = NULL, *ys = NULL, *vs = NULL;
+        if (rank == 0) {
+            xs = malloc(sizeof(double) * MANY);
+            ys = malloc(sizeof(double) * MANY);
+            vs = calloc(MANY, sizeof(double));
+            CHECK(xs && ys && vs, "no memory for the test's own particles");
+            for (int p = 0; p < MANY; ++p) {
+                xs[p] = 0.05 + 1.3 * (p % 1000) / 1000.0;
+                ys[p] = 0.05 + 0.9 * (p / 1000 % 1000) / 1000.0;
+            }
+        }
+        struct rlimit before;
+        getrlimit(RLIMIT_AS, &before);
+        if (rank == ranks - 1) { /* room for 32 MB more, less than the gathered 80 MB */
+            long pages = 0;
+            FILE *statm = fopen("/proc/self/statm", "r");
+            CHECK(statm && fscanf(statm, "%ld", &pages) == 1, "cannot read /proc/self/statm");
+            fclose(statm);
+            struct rlimit capped = before;
+            capped.rlim_cur = (rlim_t)pages * (rlim_t)sysconf(_SC_PAGESIZE) + ((rlim_t)32 << 20);
+            CHECK(setrlimit(RLIMIT_AS, &capped) == 0, "cannot cap the address space");
+        }
+        const size_t mine = rank == 0 ? MANY : 0;
+        failed_alike(lpm_sim_add_particles(sim, mine, xs, ys, NULL, vs, vs, NULL), LPM_ERROR_OUT_OF_MEMORY, NULL,
+                     "an allocation failing on one rank");
+        if (rank == ranks - 1) CHECK(setrlimit(RLIMIT_AS, &before) == 0, "cannot lift the cap");
+        added = -1;
+        OK(lpm_sim_get_real(sim, "particles_added", &added));
+        CHECK(added == 0, "a failed addition added %g particles", added);
+        free(xs);
+        free(ys);
+        free(vs);
+    }
     lpm_sim_destroy(sim);
     lpm_scene_destroy(scene);
-    if (rank == 0) printf("ok: refused tilings and arguments fail alike on %d ranks\n", ranks);
+    if (rank == 0) printf("ok: refused tilings and arguments, and an allocation failure, fail alike on %d ranks\n", ranks);
 }
 
 int main(int argc, char **argv) {
