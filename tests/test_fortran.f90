@@ -3,7 +3,7 @@
 ! refusals (a short value buffer, mismatched array sizes); default kinds (a default-real literal is
 ! the decimal it spells, 64-bit integers, default-real host and field arrays) and error messages
 ! that name elements by Fortran subscripts (ux(3,3), not C's ux[18]). Exits non-zero on the first
-! failure. Then a 3-D scene (three_d_scene).
+! failure; lpm_sim_get_box of a serial simulation (the whole lattice). Then a 3-D scene (three_d_scene).
 program test_fortran
   ! (exact real comparisons are intended: a restart must give the same bits)
   use, intrinsic :: iso_c_binding, only: c_double, c_int8_t, c_int64_t, c_float
@@ -20,6 +20,7 @@ program test_fortran
   real(c_double) :: line(64)
   integer(c_int8_t), allocatable :: bytes(:)
   character(len=:), allocatable :: message
+  integer :: lo(3), hi(3)
 
   call check(lpm_scene_create(scene), "scene_create")
   call check(lpm_scene_set(scene, "lattice.nx", 8), "nx")
@@ -52,6 +53,11 @@ program test_fortran
 
   call check(lpm_sim_create(scene, sim), "sim_create")
   call lpm_scene_destroy(scene)
+  ! a serial simulation holds the whole lattice: cells 0 <= index < 8 in x and y, 0 <= z < 1
+  lo = -7
+  hi = -7
+  call check(lpm_sim_get_box(sim, lo, hi), "get_box")
+  if (any(lo /= [0, 0, 0]) .or. any(hi /= [8, 8, 1])) call die("2-D lpm_sim_get_box is not the whole lattice")
   x = [0.15_c_double, 0.42_c_double, 0.43_c_double]
   y = [0.35_c_double, 0.55_c_double, 0.56_c_double]
   vx = [0.1_c_double, -0.2_c_double, 0.3_c_double]
@@ -144,7 +150,7 @@ contains
     real(c_double) :: u(nx, ny, nz), v(nx, ny, nz), w(nx, ny, nz), field(nx, ny, nz), cells(nx * ny * nz)
     real(c_float) :: field_f(nx, ny, nz)
     real(c_double) :: px(2), py(2), pz(2), pvx(2), pvy(2), pvz(2), value
-    integer :: i, j, k
+    integer :: i, j, k, box_lo(3), box_hi(3)
     call check(lpm_scene_create(scene3), "3-D scene_create")
     call check(lpm_scene_set(scene3, "lattice.nx", nx), "3-D nx")
     call check(lpm_scene_set(scene3, "lattice.ny", ny), "3-D ny")
@@ -162,6 +168,8 @@ contains
     call lpm_scene_destroy(scene3)
     call check(lpm_sim_get_real(sim3, "nz", value), "nz scalar")
     if (value /= nz) call die("3-D: nz scalar")
+    call check(lpm_sim_get_box(sim3, box_lo, box_hi), "3-D get_box")
+    if (any(box_lo /= 0) .or. any(box_hi /= [nx, ny, nz])) call die("3-D lpm_sim_get_box is not the whole lattice")
 
     px = [0.15_c_double, 0.35_c_double]
     py = [0.25_c_double, 0.05_c_double]

@@ -23,7 +23,7 @@
 module lpm
   use, intrinsic :: iso_c_binding, only: c_ptr, c_null_ptr, c_associated, c_int, c_size_t, c_double, &
                                          c_char, c_null_char, c_f_pointer, c_int8_t, c_loc, c_float, &
-                                         c_int32_t, c_int64_t
+                                         c_int32_t, c_int64_t, c_long
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
   implicit none
   private
@@ -49,7 +49,8 @@ module lpm
   public :: lpm_scene_create, lpm_scene_destroy, lpm_scene_set, lpm_scene_get, lpm_scene_load
   public :: lpm_sim_create, lpm_sim_destroy, lpm_sim_add_particles, lpm_sim_add_parcels, &
             lpm_sim_set_fluid_velocity, lpm_sim_set_field, lpm_sim_step, lpm_sim_get_field, &
-            lpm_sim_get_real, lpm_sim_save, lpm_sim_load, lpm_sim_save_file, lpm_sim_load_file
+            lpm_sim_get_real, lpm_sim_get_box, lpm_sim_save, lpm_sim_load, lpm_sim_save_file, &
+            lpm_sim_load_file
 
   !> lpm_scene_set(scene, name, value): value as text, or as a real (c_double or default c_float)
   !> or integer (32- or 64-bit) number.
@@ -195,6 +196,12 @@ module lpm
        real(c_double), intent(out) :: value
        integer(c_int) :: status
      end function c_sim_get_real
+     function c_sim_get_box(sim, lo, hi) bind(C, name="lpm_sim_get_box") result(status)
+       import :: c_ptr, c_int, c_long
+       type(c_ptr), value :: sim
+       integer(c_long), intent(out) :: lo(3), hi(3)
+       integer(c_int) :: status
+     end function c_sim_get_box
      function c_sim_save(sim, buffer, capacity, size) bind(C, name="lpm_sim_save") result(status)
        import :: c_ptr, c_size_t, c_int
        type(c_ptr), value :: sim
@@ -743,6 +750,22 @@ contains
     real(c_double), intent(out) :: value
     status = c_sim_get_real(sim%handle, c_string(name), value)
   end function lpm_sim_get_real
+
+  !> The box of the global lattice this simulation holds, as in C: cells lo(a) <= index < hi(a)
+  !> (0-based, hi one past the last cell) on axes x, y, z; in 2-D lo(3) = 0 and hi(3) = 1. A serial
+  !> simulation holds the whole lattice, one of module lpm_mpi its rank's box: a host array
+  !> u(lo(1)+1:hi(1), lo(2)+1:hi(2)) then matches its fields. lo and hi are unchanged on failure.
+  integer function lpm_sim_get_box(sim, lo, hi) result(status)
+    type(lpm_sim_t), intent(in) :: sim
+    integer, intent(inout) :: lo(3), hi(3)
+    integer(c_long) :: lo_c(3), hi_c(3)
+    lo_c = 0
+    hi_c = 0
+    status = c_sim_get_box(sim%handle, lo_c, hi_c)
+    if (status /= LPM_OK) return
+    lo = int(lo_c)
+    hi = int(hi_c)
+  end function lpm_sim_get_box
 
   !> The checkpoint in memory: bytes is allocated to its exact size.
   integer function lpm_sim_save(sim, bytes) result(status)
