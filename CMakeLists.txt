@@ -231,6 +231,40 @@ if(CMAKE_Fortran_COMPILER)
   install(TARGETS lpm_fortran EXPORT lpmTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(FILES ${PROJECT_BINARY_DIR}/fortran/lpm.mod DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lpm/fortran)
   set(LPM_HAVE_FORTRAN ON)
+
+  # Module lpm_mpi (liblpm_mpi_fortran), with MPI: its own library, so that module lpm and
+  # liblpm_fortran stay free of MPI. Integer communicators need nothing of MPI's Fortran side;
+  # the type(MPI_Comm) overloads are compiled in where MPI's mpi_f08 module works with this
+  # compiler (FindMPI compiles a `use mpi_f08` to find out).
+  if(LPM_HAVE_MPI)
+    find_package(MPI COMPONENTS Fortran)
+    add_library(lpm_mpi_fortran SHARED bindings/fortran/lpm_mpi.f90 bindings/fortran/lpm_mpi_shim.c)
+    set_source_files_properties(bindings/fortran/lpm_mpi.f90 PROPERTIES Fortran_PREPROCESS ON)
+    set_target_properties(lpm_mpi_fortran PROPERTIES
+      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+      Fortran_MODULE_DIRECTORY ${PROJECT_BINARY_DIR}/fortran
+      C_VISIBILITY_PRESET hidden
+      INSTALL_RPATH "$ORIGIN")
+    target_compile_options(lpm_mpi_fortran PRIVATE
+      $<$<COMPILE_LANG_AND_ID:Fortran,GNU>:-std=f2008 -Wall -Wextra -pedantic>
+      $<$<AND:$<COMPILE_LANG_AND_ID:Fortran,GNU>,$<BOOL:${LPM_WARNINGS_AS_ERRORS}>>:-Werror>)
+    target_include_directories(lpm_mpi_fortran PUBLIC
+      $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/fortran>
+      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/lpm/fortran>)
+    target_link_libraries(lpm_mpi_fortran PUBLIC lpm_fortran lpm_mpi PRIVATE lpm_warnings)
+    if(MPI_Fortran_FOUND AND MPI_Fortran_HAVE_F08_MODULE)
+      target_compile_definitions(lpm_mpi_fortran PRIVATE LPM_HAVE_MPI_F08)
+      target_link_libraries(lpm_mpi_fortran PRIVATE MPI::MPI_Fortran)
+      set(LPM_HAVE_MPI_F08 ON)
+      message(STATUS "MPI's mpi_f08 works with this compiler: module lpm_mpi takes type(MPI_Comm) too")
+    else()
+      message(STATUS "no usable mpi_f08: module lpm_mpi takes integer communicators only")
+    endif()
+    add_library(lpm::lpm_mpi_fortran ALIAS lpm_mpi_fortran)
+    install(TARGETS lpm_mpi_fortran EXPORT lpmMpiTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+    install(FILES ${PROJECT_BINARY_DIR}/fortran/lpm_mpi.mod DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lpm/fortran)
+    set(LPM_HAVE_MPI_FORTRAN ON)
+  endif()
 endif()
 
 # ---- Python package (installed as plain files; ctypes finds the library) ------------------

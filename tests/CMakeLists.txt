@@ -271,6 +271,26 @@ if(LPM_HAVE_MPI)
     endif()
     set_tests_properties(mpi_np${ranks} PROPERTIES ENVIRONMENT "${lpm_mpi_env}" RESOURCE_LOCK mpi TIMEOUT 900)
   endforeach()
+  # Module lpm_mpi against module lpm's serial run, bit for bit, on 2 and 3 ranks (its host uses
+  # MPI's Fortran module `mpi`; the type(MPI_Comm) overloads where lpm_mpi has them)
+  if(TARGET lpm_mpi_fortran AND MPI_Fortran_FOUND)
+    add_executable(test_mpi_fortran mpi/test_mpi_fortran.f90)
+    set_source_files_properties(mpi/test_mpi_fortran.f90 PROPERTIES Fortran_PREPROCESS ON)
+    target_link_libraries(test_mpi_fortran PRIVATE lpm_mpi_fortran MPI::MPI_Fortran)
+    if(LPM_HAVE_MPI_F08)
+      target_compile_definitions(test_mpi_fortran PRIVATE LPM_HAVE_MPI_F08)
+    endif()
+    target_compile_options(test_mpi_fortran PRIVATE
+      $<$<COMPILE_LANG_AND_ID:Fortran,GNU>:-std=f2008 -Wall -Wextra -pedantic>
+      $<$<AND:$<COMPILE_LANG_AND_ID:Fortran,GNU>,$<BOOL:${LPM_WARNINGS_AS_ERRORS}>>:-Werror>)
+    foreach(ranks 2 3)
+      add_test(NAME mpi_fortran_np${ranks}
+               COMMAND ${MPIEXEC_EXECUTABLE} ${lpm_mpi_flags} ${MPIEXEC_NUMPROC_FLAG} ${ranks} ${MPIEXEC_PREFLAGS}
+                       $<TARGET_FILE:test_mpi_fortran> ${MPIEXEC_POSTFLAGS})
+      set_tests_properties(mpi_fortran_np${ranks} PROPERTIES ENVIRONMENT "${lpm_mpi_env}" RESOURCE_LOCK mpi
+                           TIMEOUT 300 PASS_REGULAR_EXPRESSION "test_mpi_fortran: ${ranks} ranks, 0 failures")
+    endforeach()
+  endif()
 else()
   add_test(NAME mpi_skipped COMMAND ${CMAKE_COMMAND} -E echo
            "MPI was not found when this build was configured: liblpm_mpi and its tests (mpi_np1..4) are skipped")
