@@ -291,6 +291,24 @@ if(LPM_HAVE_MPI)
                            TIMEOUT 300 PASS_REGULAR_EXPRESSION "test_mpi_fortran: ${ranks} ranks, 0 failures")
     endforeach()
   endif()
+  # Python's Simulation(scene, comm=, box=) against the serial Simulation, byte for byte, on 2 ranks
+  # (mpi4py and NumPy for the interpreter the tests use; `-m mpi4py` aborts the job on an uncaught
+  # exception instead of leaving the other rank waiting)
+  if(Python3_Interpreter_FOUND AND NOT LPM_SANITIZE)  # an ASan library cannot load into a plain python3
+    execute_process(COMMAND ${Python3_EXECUTABLE} -c "import mpi4py, numpy" RESULT_VARIABLE lpm_no_mpi4py
+                    OUTPUT_QUIET ERROR_QUIET)
+    if(lpm_no_mpi4py EQUAL 0)
+      add_test(NAME python_mpi_np2
+               COMMAND ${MPIEXEC_EXECUTABLE} ${lpm_mpi_flags} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS}
+                       ${Python3_EXECUTABLE} -m mpi4py ${PROJECT_SOURCE_DIR}/bindings/python/tests/mpi_simulation.py
+                       ${MPIEXEC_POSTFLAGS})
+      set_tests_properties(python_mpi_np2 PROPERTIES
+        ENVIRONMENT "${lpm_mpi_env};LPM_LIBRARY=$<TARGET_FILE:lpm>;PYTHONPATH=${PROJECT_SOURCE_DIR}/bindings/python;PYTHONDONTWRITEBYTECODE=1"
+        RESOURCE_LOCK mpi TIMEOUT 300 PASS_REGULAR_EXPRESSION "mpi_simulation: 2 ranks, 0 failures")
+    else()
+      message(STATUS "mpi4py or NumPy not importable by ${Python3_EXECUTABLE}: python_mpi_np2 is not run")
+    endif()
+  endif()
 else()
   add_test(NAME mpi_skipped COMMAND ${CMAKE_COMMAND} -E echo
            "MPI was not found when this build was configured: liblpm_mpi and its tests (mpi_np1..4) are skipped")

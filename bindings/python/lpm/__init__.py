@@ -19,14 +19,32 @@ array (or into `out=`). NumPy arrays of one value per cell are (ny, nx), x faste
 is element [j, i]), in 3-D (nz, ny, nx) (cell (i, j, k) is element [k, j, i]), or flat with ncells
 values; any other shape, an (nx, ny) one included, is refused rather than read the wrong way round.
 
+Over MPI (docs/mpi.md), with an mpi4py communicator, each rank makes the simulation of its own box
+of the global lattice:
+
+    from mpi4py import MPI
+    sim = lpm.Simulation(scene, comm=MPI.COMM_WORLD, box=((0, j0), (nx, j1)))  # or box=None
+    sim.box                      # ((x0, y0), (x1, y1)): cells x0 <= i < x1, y0 <= j < y1
+    sim.set_fluid_velocity(u[sim.slices], v[sim.slices])   # this box's part of (ny, nx) arrays
+    count = sim.field("count")   # (y1 - y0, x1 - x0), in 3-D (z1 - z0, y1 - y0, x1 - x0)
+
+box=None on every rank asks for a balanced tiling. Creating, add_particles, step, get, save and
+close are collective (every rank calls them, in the same order); field and set_fluid_velocity are
+this rank's own. save() returns the whole checkpoint on rank 0 (b"" elsewhere), and
+Simulation.load(data, comm=, box=) / load_file(path, comm=, box=) restart one on any tiling (rank
+0's data is read). Close such a simulation on every rank before MPI is finalized.
+
 The shared library: the path in the LPM_LIBRARY environment variable when it is set (and nothing
 else then); else the liblpm.so.0 installed with this package (`cmake --install` records its
 directory in lpm/_install.py, relative to the package), else liblpm.so.0 by the system's loader.
+The MPI library, loaded on the first comm=: the path in LPM_MPI_LIBRARY when it is set (and nothing
+else then); else liblpm_mpi.so.0 in the directory liblpm came from, else by the system's loader.
 """
 
 import array
 import ctypes
 import enum
+import operator
 import os
 
 try:  # NumPy is optional
@@ -117,6 +135,7 @@ _lib = _load_library()
 _double_p = ctypes.POINTER(ctypes.c_double)
 _handle = ctypes.c_void_p
 _size = ctypes.c_size_t
+_long3 = ctypes.c_long * 3
 
 
 def _declare(name, restype, *argtypes):
@@ -151,6 +170,86 @@ _sim_save = _declare("lpm_sim_save", ctypes.c_int, _handle, ctypes.c_void_p, _si
 _sim_load = _declare("lpm_sim_load", ctypes.c_int, ctypes.c_void_p, _size, ctypes.POINTER(_handle))
 _sim_save_file = _declare("lpm_sim_save_file", ctypes.c_int, _handle, ctypes.c_char_p)
 _sim_load_file = _declare("lpm_sim_load_file", ctypes.c_int, ctypes.c_char_p, ctypes.POINTER(_handle))
+_sim_get_box = _declare("lpm_sim_get_box", ctypes.c_int, _handle, _long3, _long3)
+
+# --- liblpm_mpi (lpm/lpm_mpi.h), loaded on the first comm= -------------------------------------
+_MPI_SONAME = "liblpm_mpi.so.0"
+_mpi = None
+
+
+class _Mpi:
+    """liblpm_mpi's entry points. lpm_sim_create_mpi_f takes the communicator's Fortran handle (an
+    MPI_Fint, a C int: mpi4py's comm.py2f()); the loads take a C MPI_Comm, read from the mpi4py
+    object itself (its size says whether it is an int, as in MPICH, or a pointer, as in Open MPI)."""
+
+    def __init__(self, library):
+        self.library = library
+        function = library.lpm_sim_create_mpi_f
+        function.restype = ctypes.c_int
+        function.argtypes = [_handle, ctypes.c_int, ctypes.POINTER(ctypes.c_long), ctypes.POINTER(ctypes.c_long),
+                             ctypes.POINTER(_handle)]
+        self.create_f = function
+        self.comm_type = None
+
+    def c_comm(self, comm):
+        """The C MPI_Comm of an mpi4py communicator (and the loads declared for its type)."""
+        from mpi4py import MPI
+        if self.comm_type is None:
+            self.comm_type = ctypes.c_int if MPI._sizeof(MPI.Comm) == ctypes.sizeof(ctypes.c_int) else ctypes.c_void_p
+            long_p = ctypes.POINTER(ctypes.c_long)
+            self.load = self.library.lpm_sim_load_mpi
+            self.load.restype = ctypes.c_int
+            self.load.argtypes = [ctypes.c_void_p, _size, self.comm_type, long_p, long_p, ctypes.POINTER(_handle)]
+            self.load_file = self.library.lpm_sim_load_file_mpi
+            self.load_file.restype = ctypes.c_int
+            self.load_file.argtypes = [ctypes.c_char_p, self.comm_type, long_p, long_p, ctypes.POINTER(_handle)]
+        return self.comm_type.from_address(MPI._addressof(comm))
+
+
+def _mpi_library():
+    """liblpm_mpi, loaded once: LPM_MPI_LIBRARY when set; else beside the liblpm in use, then the
+    loader's search. It needs liblpm.so.0, which the loader finds already loaded (by its SONAME)."""
+    global _mpi
+    if _mpi is not None:
+        return _mpi
+    override = os.environ.get("LPM_MPI_LIBRARY")
+    if override:
+        candidates = [override]
+    else:
+        candidates = []
+        if os.sep in _lib._name:
+            candidates.append(os.path.join(os.path.dirname(_lib._name), _MPI_SONAME))
+        candidates.append(_MPI_SONAME)
+    failures = []
+    for candidate in candidates:
+        try:
+            _mpi = _Mpi(ctypes.CDLL(candidate))
+            return _mpi
+        except (OSError, AttributeError) as error:
+            failures.append("  %s: %s" % (candidate, error))
+    raise OSError("lpm: comm= needs lumped's MPI library %s (built where CMake finds MPI), which could not be "
+                  "loaded; tried:\n%s\nSet LPM_MPI_LIBRARY to its path, or use a build of lumped with MPI."
+                  % (_MPI_SONAME, "\n".join(failures)))
+
+
+def _box_arrays(box):
+    """box=((x0, y0[, z0]), (x1, y1[, z1])) as C's lo and hi (2-D: the third entries 0 and 1), None
+    for none (a balanced tiling where every rank gives none). A malformed box is passed on as one
+    with hi < lo, which every rank then refuses: raising here, on this rank alone, would leave the
+    other ranks waiting in the collective call. Returns (lo, hi, malformed)."""
+    if box is None:
+        return None, None, False
+    try:
+        lo, hi = box
+        lo, hi = [operator.index(v) for v in lo], [operator.index(v) for v in hi]
+        if len(lo) != len(hi) or len(lo) not in (2, 3):
+            raise ValueError
+    except (TypeError, ValueError):
+        return _long3(1, 1, 1), _long3(0, 0, 0), True
+    if len(lo) == 2:
+        lo, hi = lo + [0], hi + [1]
+    return _long3(*lo), _long3(*hi), False
+
 
 
 def _check(status, method=None):
@@ -294,20 +393,31 @@ class Scene(_Handle):
 
 
 class Simulation(_Handle):
-    """The state of one lattice, created from a Scene (which is copied)."""
+    """The state of one lattice, created from a Scene (which is copied). With comm= (an mpi4py
+    communicator) this rank's box of a distributed lattice: box=((x0, y0[, z0]), (x1, y1[, z1]))
+    (cells x0 <= i < x1, ...; the boxes of all ranks tile the lattice), or None on every rank for
+    a balanced tiling; `box` then holds it, and fields are the box's."""
 
     _destroy = staticmethod(_sim_destroy)
     _what = "simulation"
 
-    def __init__(self, scene=None, *, _handle_from=None):
+    def __init__(self, scene=None, *, comm=None, box=None, _handle_from=None):
+        self._comm = comm
         if _handle_from is not None:
             self._handle = _handle_from
         else:
             if not isinstance(scene, Scene):
                 raise TypeError("Simulation needs a Scene")
+            if comm is None and box is not None:
+                raise TypeError("box= is this rank's part of a distributed lattice: it needs comm=")
             scene._require()
             handle = _handle()
-            _check(_sim_create(scene._handle, ctypes.byref(handle)))
+            if comm is None:
+                _check(_sim_create(scene._handle, ctypes.byref(handle)))
+            else:
+                mpi = _mpi_library()
+                lo, hi, malformed = _box_arrays(box)
+                _check_box(mpi.create_f(scene._handle, comm.py2f(), lo, hi, ctypes.byref(handle)), box, malformed)
             self._handle = handle
         self.nx = int(self.get("nx"))
         self.ny = int(self.get("ny"))
@@ -316,14 +426,37 @@ class Simulation(_Handle):
         except LpmError:
             self.nz = None
         self.dimension = 2 if self.nz is None else 3
-        self.shape = (self.ny, self.nx) if self.nz is None else (self.nz, self.ny, self.nx)
-        self.ncells = self.nx * self.ny * (self.nz or 1)
+        lo, hi = _long3(), _long3()
+        _check(_sim_get_box(self._handle, lo, hi))
+        self.box = (tuple(lo[: self.dimension]), tuple(hi[: self.dimension]))
+        # this rank's cells of a global (ny, nx) or (nz, ny, nx) array: u[sim.slices]
+        self.slices = tuple(slice(lo[a], hi[a]) for a in reversed(range(self.dimension)))
+        self.shape = tuple(hi[a] - lo[a] for a in reversed(range(self.dimension)))
+        self.ncells = 1
+        for extent in self.shape:
+            self.ncells *= extent
+
+    def close(self):
+        """Destroys the simulation; for one made with comm= this is collective, and after MPI is
+        finalized the handle is only dropped (MPI can free nothing then)."""
+        if getattr(self, "_handle", None) and getattr(self, "_comm", None) is not None:
+            try:
+                from mpi4py import MPI
+                finalized = MPI.Is_finalized()
+            except Exception:  # interpreter shutdown: nothing to free with
+                finalized = True
+            if finalized:
+                self._handle = None
+                return
+        super().close()
 
     def _require_cell_shape(self, values, name):
-        """A NumPy array of one value per cell is flat or (ny, nx), in 3-D (nz, ny, nx): an
-        (nx, ny) array would be read the wrong way round."""
+        """A NumPy array of one value per cell is flat or (ny, nx), in 3-D (nz, ny, nx) (of this
+        rank's box, with comm=): an (nx, ny) array would be read the wrong way round."""
         if values.ndim != 1 and values.shape != self.shape:
             axes = "(ny, nx)" if self.nz is None else "(nz, ny, nx)"
+            if self._comm is not None:
+                axes += " of this rank's box %s" % (self.box,)
             raise LpmError(Status.ERROR_SIZE_MISMATCH,
                            "%s: expected an array of shape %s = %s (x fastest, C order) or a flat one of %d values, "
                            "got shape %s" % (name, axes, self.shape, self.ncells, values.shape))
@@ -350,7 +483,8 @@ class Simulation(_Handle):
 
     def set_fluid_velocity(self, ux, uy, uz=None):
         """The fluid velocity per cell (ncells values each, element i + nx*j (+ nx*ny*k); arrays of
-        the lattice's shape). uz is required on a 3-D lattice and refused on a 2-D one."""
+        the lattice's shape, with comm= of this rank's box: sim.shape, e.g. u[sim.slices]). uz is
+        required on a 3-D lattice and refused on a 2-D one."""
         self._require()
         names = ("ux", "uy", "uz")
         components = [_Doubles(v, "set_fluid_velocity: " + n, self, optional=n == "uz") for v, n in zip((ux, uy, uz), names)]
@@ -375,8 +509,8 @@ class Simulation(_Handle):
 
     # --- output --------------------------------------------------------------------------
     def field(self, name, out=None):
-        """A field: with NumPy an (ny, nx) float64 array ((nz, ny, nx) in 3-D) written by the
-        library in place (or into `out`, a float64 C-contiguous array of that shape or ncells
+        """A field: with NumPy an (ny, nx) float64 array ((nz, ny, nx) in 3-D; with comm= this
+        rank's box, sim.shape) written by the library in place (or into `out`, a float64 C-contiguous array of that shape or ncells
         flat); else an array('d')."""
         self._require()
         if out is None:
@@ -400,7 +534,8 @@ class Simulation(_Handle):
 
     # --- checkpoints ---------------------------------------------------------------------
     def save(self):
-        """The checkpoint (scene and whole state) as bytes."""
+        """The checkpoint (scene and whole state) as bytes. With comm=: collective, the whole
+        checkpoint on rank 0 (the serial library's bytes for the same state), b"" elsewhere."""
         self._require()
         size = _size()
         _check(_sim_save(self._handle, None, 0, ctypes.byref(size)))
@@ -409,22 +544,50 @@ class Simulation(_Handle):
         return buffer.raw[: size.value]
 
     @classmethod
-    def load(cls, data):
-        """A new simulation from checkpoint bytes."""
-        data = bytes(data)
+    def load(cls, data, *, comm=None, box=None):
+        """A new simulation from checkpoint bytes; with comm= (and box=, as for Simulation) restarted
+        on that communicator and tiling from rank 0's data (other ranks may pass None)."""
         handle = _handle()
-        _check(_sim_load(data, len(data), ctypes.byref(handle)))
-        return cls(_handle_from=handle)
+        if comm is None:
+            if box is not None:
+                raise TypeError("box= needs comm=")
+            data = bytes(data)
+            _check(_sim_load(data, len(data), ctypes.byref(handle)))
+        else:
+            data = b"" if data is None else bytes(data)
+            mpi = _mpi_library()
+            c_comm = mpi.c_comm(comm)
+            lo, hi, malformed = _box_arrays(box)
+            _check_box(mpi.load(data or None, len(data), c_comm, lo, hi, ctypes.byref(handle)), box, malformed)
+        return cls(_handle_from=handle, comm=comm)
 
     def save_file(self, path):
         self._require()
         _check(_sim_save_file(self._handle, os.fsencode(path)))
 
     @classmethod
-    def load_file(cls, path):
+    def load_file(cls, path, *, comm=None, box=None):
+        """load() from a file; with comm= rank 0 reads it."""
         handle = _handle()
-        _check(_sim_load_file(os.fsencode(path), ctypes.byref(handle)))
-        return cls(_handle_from=handle)
+        if comm is None:
+            if box is not None:
+                raise TypeError("box= needs comm=")
+            _check(_sim_load_file(os.fsencode(path), ctypes.byref(handle)))
+        else:
+            mpi = _mpi_library()
+            c_comm = mpi.c_comm(comm)
+            lo, hi, malformed = _box_arrays(box)
+            _check_box(mpi.load_file(os.fsencode(path), c_comm, lo, hi, ctypes.byref(handle)), box, malformed)
+        return cls(_handle_from=handle, comm=comm)
+
+
+def _check_box(status, box, malformed):
+    """_check, where this rank's box was malformed: its own error says what a box is."""
+    if status != 0 and malformed:
+        message = _last_error().decode("utf-8", "replace")
+        raise LpmError(status, "box=%r on this rank: expected ((x0, y0[, z0]), (x1, y1[, z1])) of integers, "
+                       "refused on every rank (%s)" % (box, message))
+    _check(status)
 
 
 # --- the parameters a scene knows (lpm_scene_parameter_count, lpm_scene_parameter_info) --------

@@ -391,5 +391,39 @@ class LoaderTest(unittest.TestCase):
         self.assertIn("LPM_LIBRARY=/nonexistent/liblpm.so", result.stderr)
 
 
+class DistributedOptionsTest(unittest.TestCase):
+    """comm= and box= where they need no MPI (the MPI runs: mpi_simulation.py, ctest python_mpi_np2)."""
+
+    def test_serial_box_is_the_whole_lattice(self):
+        with lpm.Scene(BASE) as scene, lpm.Simulation(scene) as sim:
+            self.assertEqual(sim.box, ((0, 0), (12, 8)))
+            self.assertEqual(sim.slices, (slice(0, 8), slice(0, 12)))
+        with lpm.Scene(BASE_3D) as scene, lpm.Simulation(scene) as sim:
+            self.assertEqual(sim.box, ((0, 0, 0), (12, 8, 5)))
+            self.assertEqual(sim.slices, (slice(0, 5), slice(0, 8), slice(0, 12)))
+
+    def test_box_needs_comm(self):
+        with lpm.Scene(BASE) as scene:
+            with self.assertRaisesRegex(TypeError, "needs comm="):
+                lpm.Simulation(scene, box=((0, 0), (12, 8)))
+            with lpm.Simulation(scene) as sim:
+                data = sim.save()
+        with self.assertRaisesRegex(TypeError, "needs comm="):
+            lpm.Simulation.load(data, box=((0, 0), (12, 8)))
+
+    def test_comm_without_the_mpi_library(self):
+        code = ("import lpm\n"
+                "class Comm:\n"
+                "    def py2f(self):\n"
+                "        return 0\n"
+                "lpm.Simulation(lpm.Scene(%r), comm=Comm())\n" % (BASE,))
+        env = dict(os.environ, LPM_MPI_LIBRARY="/nonexistent/liblpm_mpi.so.0", PYTHONDONTWRITEBYTECODE="1")
+        result = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+        self.assertNotEqual(result.returncode, 0)
+        self.assertIn("OSError: lpm: comm= needs lumped's MPI library liblpm_mpi.so.0", result.stderr)
+        self.assertIn("/nonexistent/liblpm_mpi.so.0: ", result.stderr)
+        self.assertIn("Set LPM_MPI_LIBRARY", result.stderr)
+
+
 if __name__ == "__main__":
     unittest.main()
