@@ -44,3 +44,8 @@ if(LPM_HAVE_FORTRAN)
   add_executable(settling_3d_f fortran/settling_3d.f90)
   target_link_libraries(settling_3d_f PRIVATE example_host_f)
 endif()
+
+# MPI hosts (liblpm_mpi): examples/mpi
+if(LPM_HAVE_MPI)
+  add_subdirectory(mpi)
+endif()

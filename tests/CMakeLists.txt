@@ -309,6 +309,21 @@ if(LPM_HAVE_MPI)
       message(STATUS "mpi4py or NumPy not importable by ${Python3_EXECUTABLE}: python_mpi_np2 is not run")
     endif()
   endif()
+  # The MPI example hosts (examples/mpi) on 4 ranks, each checking itself against the serial library
+  if(LPM_BUILD_EXAMPLES)
+    set(lpm_mpi_examples settling_3d_mpi)
+    if(TARGET cellular_cloud_mpi_f)
+      list(APPEND lpm_mpi_examples cellular_cloud_mpi_f)
+    endif()
+    foreach(example IN LISTS lpm_mpi_examples)
+      add_test(NAME example_${example}_np4
+               COMMAND ${MPIEXEC_EXECUTABLE} ${lpm_mpi_flags} ${MPIEXEC_NUMPROC_FLAG} 4 ${MPIEXEC_PREFLAGS}
+                       $<TARGET_FILE:${example}> ${MPIEXEC_POSTFLAGS})
+      set_tests_properties(example_${example}_np4 PROPERTIES ENVIRONMENT "${lpm_mpi_env}" RESOURCE_LOCK mpi
+                           TIMEOUT 300 PASS_REGULAR_EXPRESSION "bit-identical to the serial run"
+                           FAIL_REGULAR_EXPRESSION "differs;MPI_ABORT")
+    endforeach()
+  endif()
 else()
   add_test(NAME mpi_skipped COMMAND ${CMAKE_COMMAND} -E echo
            "MPI was not found when this build was configured: liblpm_mpi and its tests (mpi_np1..4) are skipped")
