@@ -4,7 +4,8 @@
 # LPM_LIBRARY): each host has its own RUNPATH to the prefix's lib, as a newcomer's would.
 #   C, shared, pkg-config (-Wl,-rpath)        C, static liblpm.a, `pkg-config --static`
 #   C, find_package(lpm): lpm::lpm and lpm::lpm_static (CMake's own build RUNPATH)
-#   Fortran, lpm::lpm_fortran and plain -llpm_fortran (needs liblpm_fortran.so's $ORIGIN RUNPATH)
+#   Fortran, lpm::lpm_fortran and plain -llpm_fortran (needs liblpm_fortran.so's $ORIGIN RUNPATH);
+#   with MPI, module lpm_mpi (lpm_mpi.mod beside lpm.mod, liblpm_mpi_fortran's $ORIGIN RUNPATH)
 #   Python, the installed package (sys.path set in the script), also after the prefix is moved
 # Also checks the shared library's exported symbols and SONAME.
 # Usage: install_consumer.sh BUILD_DIR SOURCE_DIR C_COMPILER [FORTRAN_COMPILER|-] [PYTHON|-]
@@ -88,6 +89,19 @@ if [ "$fc" != - ]; then
     -o by_llpm_fortran -L"$libdir" -llpm_fortran -Wl,-rpath,"$libdir"
   if needs by_llpm_fortran | grep -qx "$soname"; then fail "by_llpm_fortran needs $soname itself: proves nothing"; fi
   run_host "Fortran, -llpm_fortran" ./by_llpm_fortran
+  # module lpm_mpi where the library was built with MPI: lpm_mpi.mod beside lpm.mod, and a host
+  # linked with -llpm_mpi_fortran -llpm_fortran runs (no MPI call) with the prefix's lib alone
+  if [ -n "$(find "$prefix" -name 'liblpm_mpi.so.*.*')" ]; then
+    mflib=$(find "$prefix" -name 'liblpm_mpi_fortran.so.*.*' | head -n 1)
+    test -n "$mflib" || fail "liblpm_mpi is installed but no liblpm_mpi_fortran.so"
+    test -f "$prefix/include/lpm/fortran/lpm_mpi.mod" || fail "no lpm_mpi.mod beside lpm.mod"
+    runpath=$(readelf -d "$mflib" | awk '/\(RUNPATH\)/ {print $5}')
+    # shellcheck disable=SC2016
+    [[ "$runpath" == *'$ORIGIN'* ]] || fail "liblpm_mpi_fortran.so has no \$ORIGIN RUNPATH ('$runpath')"
+    clean "$fc" -std=f2008 -Wall -Werror -I"$prefix/include/lpm/fortran" "$source/tests/consumer/consumer_mpi.f90" \
+      -o by_llpm_mpi_fortran -L"$libdir" -llpm_mpi_fortran -llpm_fortran -Wl,-rpath,"$libdir"
+    run_host "Fortran, module lpm_mpi, -llpm_mpi_fortran" ./by_llpm_mpi_fortran
+  fi
 fi
 
 # Python: the installed package finds the library installed beside it
