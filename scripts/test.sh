@@ -2,7 +2,8 @@
 # The whole test suite, on Debian 12 (as root: installs what is missing):
 #   1. optimised build with debug info, warnings as errors: every test (ctest), including the
 #      Fortran and Python bindings, the installed-library consumers, the ABI check, the source
-#      layout's rules and liblpm_mpi against the serial library on 1-4 ranks (Open MPI), and the
+#      layout's rules and liblpm_mpi against the serial library on 1-4 ranks (Open MPI; with module
+#      lpm_mpi, Python's comm= through mpi4py and the MPI examples), and the
 #      API reference (Doxygen: a warning fails it);
 #   2. the C API tests under valgrind memcheck;
 #   3. the same tests built with AddressSanitizer + UndefinedBehaviorSanitizer;
@@ -10,7 +11,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup-debian.sh gfortran python3 python3-numpy abigail-tools valgrind clang libclang-rt-14-dev \
-  doxygen graphviz libopenmpi-dev openmpi-bin
+  doxygen graphviz libopenmpi-dev openmpi-bin python3-mpi4py
 echo "== build (RelWithDebInfo, warnings as errors) and ctest"
 cmake --preset ci >/dev/null
 cmake --build --preset ci
@@ -21,8 +22,9 @@ echo "== C API tests under valgrind memcheck"
 # valgrind runs threads one at a time: OpenMP must sleep, not spin, while it waits
 export OMP_WAIT_POLICY=passive GOMP_SPINCOUNT=0
 for test in build/ci/tests/test_*; do
-  # the MPI test runs under mpirun (ctest mpi_np1..4), and Open MPI's own memory use is not ours
-  [ "$(basename "$test")" = test_mpi ] && continue
+  # the MPI tests run under mpirun (ctest mpi_np1..4, mpi_fortran_np2/3), and Open MPI's own
+  # memory use is not ours
+  case "$(basename "$test")" in test_mpi | test_mpi_fortran) continue ;; esac
   if ! LPM_TEST_QUICK=1 valgrind --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite -q \
       "$test" > "build/ci/$(basename "$test").valgrind.log" 2>&1; then
     cat "build/ci/$(basename "$test").valgrind.log"
