@@ -16,8 +16,10 @@
 !>
 !> As in module lpm, every function returns the C status as a default integer (LPM_OK = 0;
 !> lpm_last_error() tells why) and sim is intent(out): it must not hold a simulation. The fields
-!> of such a simulation are its box's, x fastest: lpm_sim_get_field(sim, 'count', count(ilo:ihi,
-!> jlo:jhi)). Which lpm_sim_* calls are collective: lpm/lpm_mpi.h and docs/mpi.md.
+!> of such a simulation are its box's, x fastest: lpm_sim_get_field(sim, 'count', count) into an
+!> array declared count(ilo:ihi, jlo:jhi). Which lpm_sim_* calls are collective (create, load,
+!> add_particles, step, get_real, save, set_field of "solid", destroy) and which are local
+!> (get_field, set_fluid_velocity): lpm/lpm_mpi.h and docs/mpi.md.
 module lpm_mpi
   use, intrinsic :: iso_c_binding, only: c_ptr, c_null_ptr, c_loc, c_int, c_long, c_size_t, c_char, &
                                          c_int8_t, c_null_char

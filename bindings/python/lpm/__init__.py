@@ -28,9 +28,9 @@ of the global lattice:
     sim.set_fluid_velocity(u[sim.slices], v[sim.slices])   # this box's part of (ny, nx) arrays
     count = sim.field("count")   # (y1 - y0, x1 - x0), in 3-D (z1 - z0, y1 - y0, x1 - x0)
 
-box=None on every rank asks for a balanced tiling. Creating, add_particles, step, get, save and
-close are collective (every rank calls them, in the same order); field and set_fluid_velocity are
-this rank's own. save() returns the whole checkpoint on rank 0 (b"" elsewhere), and
+box=None on every rank asks for a balanced tiling. Creating, add_particles, step, get, save,
+set_field("solid", ...) and close are collective (every rank calls them, in the same order);
+field and set_fluid_velocity are this rank's own. save() returns the whole checkpoint on rank 0 (b"" elsewhere), and
 Simulation.load(data, comm=, box=) / load_file(path, comm=, box=) restart one on any tiling (rank
 0's data is read). Close such a simulation on every rank before MPI is finalized.
 
