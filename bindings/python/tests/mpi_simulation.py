@@ -3,8 +3,8 @@ mpi4py mpi_simulation.py`; not a test_*.py, so the serial unittest run leaves it
 
 Every rank steps the serial Simulation and its box of the distributed one side by side and
 compares, byte for byte, every field of its box with the serial run's same cells (sim.slices) and
-every scalar, on a 2-D scene with uneven slabs along x given as box= and with the balanced
-tiling (box=None, whose boxes must tile the lattice), and on a 3-D scene (fields of shape
+every scalar, on a 2-D scene with uneven slabs along x given as box=, with the balanced tiling
+(box=None, whose boxes must tile the lattice) and with an empty box, and on a 3-D scene (fields of shape
 (nz_box, ny_box, nx_box)). Checkpoints: save() on all ranks gives rank 0 the serial bytes, and
 Simulation.load(comm=, box=) and load_file(comm=) restart them on another tiling and step on to
 the serial bits. A malformed box on one rank is refused on every rank (nobody waits). Each rank
@@ -185,6 +185,8 @@ slabs = None if split is None else [((0, 0), (split, 9)), ((split, 0), (nx, 9))]
 rows = ((0, rank * 9 // ranks), (nx, (rank + 1) * 9 // ranks))
 run(2, slabs, rows)
 run(2, None, slabs)
+if ranks == 2:  # an empty box on rank 0 (fields of shape (9, 0)), restarted on the slabs
+    run(2, [((0, 0), (0, 9)), ((0, 0), (nx, 9))][rank], slabs)
 run(3, None, ((0, 0, rank * 4 // ranks), (6, 5, (rank + 1) * 4 // ranks)))
 refusals()
 
