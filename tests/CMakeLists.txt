@@ -262,6 +262,59 @@ if(LPM_HAVE_MPI)
     endif()
     set_tests_properties(mpi_np${ranks} PROPERTIES ENVIRONMENT "${lpm_mpi_env}" RESOURCE_LOCK mpi TIMEOUT 900)
   endforeach()
+  # Module lpm_mpi against module lpm's serial run, bit for bit, on 2 and 3 ranks (its host uses
+  # MPI's Fortran module `mpi`; the type(MPI_Comm) overloads where lpm_mpi has them)
+  if(TARGET lpm_mpi_fortran AND MPI_Fortran_FOUND)
+    add_executable(test_mpi_fortran mpi/test_mpi_fortran.f90)
+    set_source_files_properties(mpi/test_mpi_fortran.f90 PROPERTIES Fortran_PREPROCESS ON)
+    target_link_libraries(test_mpi_fortran PRIVATE lpm_mpi_fortran MPI::MPI_Fortran)
+    if(LPM_HAVE_MPI_F08)
+      target_compile_definitions(test_mpi_fortran PRIVATE LPM_HAVE_MPI_F08)
+    endif()
+    target_compile_options(test_mpi_fortran PRIVATE
+      $<$<COMPILE_LANG_AND_ID:Fortran,GNU>:-std=f2008 -Wall -Wextra -pedantic>
+      $<$<AND:$<COMPILE_LANG_AND_ID:Fortran,GNU>,$<BOOL:${LPM_WARNINGS_AS_ERRORS}>>:-Werror>)
+    foreach(ranks 2 3)
+      add_test(NAME mpi_fortran_np${ranks}
+               COMMAND ${MPIEXEC_EXECUTABLE} ${lpm_mpi_flags} ${MPIEXEC_NUMPROC_FLAG} ${ranks} ${MPIEXEC_PREFLAGS}
+                       $<TARGET_FILE:test_mpi_fortran> ${MPIEXEC_POSTFLAGS})
+      set_tests_properties(mpi_fortran_np${ranks} PROPERTIES ENVIRONMENT "${lpm_mpi_env}" RESOURCE_LOCK mpi
+                           TIMEOUT 300 PASS_REGULAR_EXPRESSION "test_mpi_fortran: ${ranks} ranks, 0 failures")
+    endforeach()
+  endif()
+  # Python's Simulation(scene, comm=, box=) against the serial Simulation, byte for byte, on 2 ranks
+  # (mpi4py and NumPy for the interpreter the tests use; `-m mpi4py` aborts the job on an uncaught
+  # exception instead of leaving the other rank waiting)
+  if(Python3_Interpreter_FOUND AND NOT LPM_SANITIZE)  # an ASan library cannot load into a plain python3
+    execute_process(COMMAND ${Python3_EXECUTABLE} -c "import mpi4py, numpy" RESULT_VARIABLE lpm_no_mpi4py
+                    OUTPUT_QUIET ERROR_QUIET)
+    if(lpm_no_mpi4py EQUAL 0)
+      add_test(NAME python_mpi_np2
+               COMMAND ${MPIEXEC_EXECUTABLE} ${lpm_mpi_flags} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS}
+                       ${Python3_EXECUTABLE} -m mpi4py ${PROJECT_SOURCE_DIR}/bindings/python/tests/mpi_simulation.py
+                       ${MPIEXEC_POSTFLAGS})
+      set_tests_properties(python_mpi_np2 PROPERTIES
+        ENVIRONMENT "${lpm_mpi_env};LPM_LIBRARY=$<TARGET_FILE:lpm>;PYTHONPATH=${PROJECT_SOURCE_DIR}/bindings/python;PYTHONDONTWRITEBYTECODE=1"
+        RESOURCE_LOCK mpi TIMEOUT 300 PASS_REGULAR_EXPRESSION "mpi_simulation: 2 ranks, 0 failures")
+    else()
+      message(STATUS "mpi4py or NumPy not importable by ${Python3_EXECUTABLE}: python_mpi_np2 is not run")
+    endif()
+  endif()
+  # The MPI example hosts (examples/mpi) on 4 ranks, each checking itself against the serial library
+  if(LPM_BUILD_EXAMPLES)
+    set(lpm_mpi_examples settling_3d_mpi)
+    if(TARGET cellular_cloud_mpi_f)
+      list(APPEND lpm_mpi_examples cellular_cloud_mpi_f)
+    endif()
+    foreach(example IN LISTS lpm_mpi_examples)
+      add_test(NAME example_${example}_np4
+               COMMAND ${MPIEXEC_EXECUTABLE} ${lpm_mpi_flags} ${MPIEXEC_NUMPROC_FLAG} 4 ${MPIEXEC_PREFLAGS}
+                       $<TARGET_FILE:${example}> ${MPIEXEC_POSTFLAGS})
+      set_tests_properties(example_${example}_np4 PROPERTIES ENVIRONMENT "${lpm_mpi_env}" RESOURCE_LOCK mpi
+                           TIMEOUT 300 PASS_REGULAR_EXPRESSION "bit-identical to the serial run"
+                           FAIL_REGULAR_EXPRESSION "differs;MPI_ABORT")
+    endforeach()
+  endif()
 else()
   add_test(NAME mpi_skipped COMMAND ${CMAKE_COMMAND} -E echo
            "MPI was not found when this build was configured: liblpm_mpi and its tests (mpi_np1..4) are skipped")
