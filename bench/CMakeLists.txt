@@ -12,3 +12,11 @@ add_executable(step_benchmark step_benchmark.c)
 target_link_libraries(step_benchmark PRIVATE lpm hindered_experiment tracker program_options lpm_warnings)
 add_executable(accuracy_cost accuracy_cost.c accuracy_cost_3d.c)
 target_link_libraries(accuracy_cost PRIVATE lpm tracker program_options lpm_warnings)
+
+# The scaling study behind docs/scaling.md (mpirun -np 2): it defines the MPI functions that
+# liblpm_mpi calls and forwards them to PMPI_* to count them, so it exports its symbols.
+if(LPM_HAVE_MPI)
+  add_executable(mpi_scaling mpi_scaling.c)
+  target_link_libraries(mpi_scaling PRIVATE lpm_mpi program_options m lpm_warnings)
+  set_target_properties(mpi_scaling PROPERTIES ENABLE_EXPORTS ON)
+endif()

@@ -203,6 +203,9 @@ if(LPM_BUILD_EXAMPLES)
   if(LPM_HAVE_FORTRAN)
     list(APPEND programs $<TARGET_FILE:rotating_flow_f> $<TARGET_FILE:settling_3d_f>)
   endif()
+  if(LPM_HAVE_MPI)  # parses its options before MPI_Init, so it answers without mpirun
+    list(APPEND programs $<TARGET_FILE:mpi_scaling>)
+  endif()
   if(Python3_Interpreter_FOUND AND NOT LPM_SANITIZE)  # an ASan library cannot load into a plain python3
     list(APPEND programs ${PROJECT_SOURCE_DIR}/examples/python/rotating_flow.py
          ${PROJECT_SOURCE_DIR}/examples/python/reference_scene.py ${PROJECT_SOURCE_DIR}/examples/python/settling_3d.py)
@@ -271,6 +274,13 @@ if(LPM_HAVE_MPI)
     endif()
     set_tests_properties(mpi_np${ranks} PROPERTIES ENVIRONMENT "${lpm_mpi_env}" RESOURCE_LOCK mpi TIMEOUT 900)
   endforeach()
+  # the scaling study's smoke run (bench/mpi_scaling.c, docs/scaling.md) on 2 ranks, as mpi_np2
+  if(LPM_BUILD_EXAMPLES)
+    add_test(NAME mpi_scaling_smoke
+             COMMAND ${MPIEXEC_EXECUTABLE} ${lpm_mpi_flags} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS}
+                     $<TARGET_FILE:mpi_scaling> ${MPIEXEC_POSTFLAGS} --smoke)
+    set_tests_properties(mpi_scaling_smoke PROPERTIES ENVIRONMENT "${lpm_mpi_env}" RESOURCE_LOCK mpi TIMEOUT 300)
+  endif()
 else()
   add_test(NAME mpi_skipped COMMAND ${CMAKE_COMMAND} -E echo
            "MPI was not found when this build was configured: liblpm_mpi and its tests (mpi_np1..4) are skipped")
