@@ -621,6 +621,15 @@ int main(int argc, char **argv) {
         return 0;
     }
 
+    /* the counting must have reached the library: every 2-rank step sends pieces and sums */
+    for (int d = 0; d < 2 && two; ++d)
+        for (int i = 0; i < nconfigs[d]; ++i)
+            if (configs[d][i].per_step[K_SEND].calls == 0 || configs[d][i].per_step[K_ALLREDUCE].calls == 0) {
+                fprintf(stderr, "mpi_scaling: no piece messages or sums of liblpm_mpi were counted in a 2-rank run: "
+                                "the interposed MPI functions do not reach the library\n");
+                PMPI_Abort(MPI_COMM_WORLD, 1);
+            }
+
     /* the report */
     char version[MPI_MAX_LIBRARY_VERSION_STRING] = "";
     int version_length = 0;
@@ -931,8 +940,11 @@ int main(int argc, char **argv) {
             "only on failure would make it O(log P) |\n"
             "| the exchange's send and receive buffers, one per rank, looped over each step | O(P) memory and "
             "time | yes | modelled above (t_P); a list of the neighbours' ranks would make it O(neighbours) |\n"
-            "| every rank's box and the owner table over the slabs the boxes' faces cut | O(P) memory | only "
-            "a lookup per piece | small |\n"
+            "| every rank's box, and the owner table over the slabs the boxes' faces cut | O(P) memory | a "
+            "table lookup per leaving piece on a grid of boxes; on a tiling that is not a grid (its table would "
+            "pass 16 P + 4096 entries) a scan over all P boxes per leaving piece | a grid: small |\n"
+            "| creation: every rank's box all-gathered, the tiling checked for overlaps pair by pair | O(P²) "
+            "box pairs on every rank | no (once) | %.3g pairs |\n"
             "| the global solid mask (1 byte per lattice cell, on every rank) | O(global cells) memory | read by "
             "walks around solid cells | %.3g GB per rank |\n"
             "| checkpoints: gathered to rank 0 on save, broadcast whole on load | O(global cells) on rank 0 "
@@ -942,12 +954,23 @@ int main(int argc, char **argv) {
             "**So 10⁴ ranks × 10⁶ cells cannot run in this version**: the scene refuses lattices above 2³¹ "
             "= %.0f cells (at 10⁶ cells per rank, %.0f ranks), and below that the global solid "
             "mask costs a byte per lattice cell on every rank. The prediction for 10⁴ ranks is what the design "
-            "would give with both lifted: a 64-bit lattice size in the scene check, and the solid mask kept for "
+            "would give with both lifted: a larger limit in the scene check (and whatever 32-bit cell counts "
+            "it protects widened), and the solid mask kept for "
             "each box and a halo as deep as the longest jump (docs/mpi.md, \"Limits\"). Neither is in the step's "
-            "time, so the model's efficiency does not depend on them; the two O(P) terms in the step "
-            "(the agreements' all-gathers and the loops over every rank) are in the model and stay small at "
-            "10⁴ ranks.\n",
-            1e4 * 1e6 / 1e9, 2147483648.0, floor(2147483648.0 / 1e6));
+            "time, so the model's efficiency does not depend on them. The two O(P) terms in the step "
+            "(the agreements' all-gathers, inside the collectives, and the loops over every rank) are in the "
+            "model; at 10⁴ ranks they are",
+            1e4 * (1e4 - 1) / 2, 1e4 * 1e6 / 1e9, 2147483648.0, floor(2147483648.0 / 1e6));
+    for (int d = 0, first = 1; d < 2; ++d) {
+        if (!nconfigs[d]) continue;
+        const calibration *k = &cal[d];
+        const double allgathers = k->calls[K_ALLGATHER] * (stages(1e4) * kAlphaColl + (1e4 - 1) * k->bytes_per_call[K_ALLGATHER] / beta) +
+                                  k->calls[K_ALLGATHERV] * (stages(1e4) * kAlphaColl + (1e4 - 1) * k->bytes_per_call[K_ALLGATHERV] / beta);
+        fprintf(md, "%s %.3g ms and %.3g ms of a %.4g ms step (%d-D)", first ? "" : ",", 1e3 * allgathers,
+                1e3 * at_1e4[d].op, 1e3 * at_1e4[d].total, k->dim);
+        first = 0;
+    }
+    fprintf(md, ".\n");
     if (md != stdout) {
         fclose(md);
         printf("wrote %s\n", docs);
