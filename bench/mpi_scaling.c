@@ -10,7 +10,9 @@
  * it, for each axis. Each 2-rank run is interleaved step by step with a 1-rank run of the N^D
  * lattice made at the same time (rank 0 alone on MPI_COMM_SELF while rank 1 sleeps), so both see
  * the same physics at the same step and the machine's drifts alike; times are medians over the
- * timed steps, ratios medians of the per-step ratios.
+ * timed steps, ratios medians of the per-step ratios. The weak tilings are run once more with rank 1's
+ * half empty (across x and across the last axis): rank 0's compute then is that of a cut box without a
+ * second busy rank on the memory bus, which the model takes for every box of a grid decomposition.
  *
  * What crosses ranks is counted without touching the library: this executable defines the MPI
  * functions liblpm_mpi calls (MPI_Issend, MPI_Allreduce, MPI_Allgather, ...) and forwards them to
@@ -267,21 +269,22 @@ static lpm_scene *make_scene(int dim, const long lattice[3]) {
  * places in the cell and velocities depend on the cell's position modulo `period` (so a lattice
  * doubled along an axis holds two copies of the N^D one): 0.2-0.4 cells a step along x, up to
  * +-0.2 along the others, so pieces cross every face in every step. */
-static lpm_sim *make_sim(int dim, const long lattice[3], MPI_Comm comm, const long lo[3], const long hi[3], long period) {
+static lpm_sim *make_sim(int dim, const long lattice[3], MPI_Comm comm, const long lo[3], const long hi[3], long period,
+                         int empty) {
     lpm_scene *scene = make_scene(dim, lattice);
     lpm_sim *sim = NULL;
     CHECK(lpm_sim_create_mpi(scene, comm, lo, hi, &sim));
     lpm_scene_destroy(scene);
     long box_lo[3], box_hi[3];
     CHECK(lpm_sim_get_box(sim, box_lo, box_hi));
-    const size_t cells = (size_t)(box_hi[0] - box_lo[0]) * (size_t)(box_hi[1] - box_lo[1]) * (size_t)(box_hi[2] - box_lo[2]);
+    const size_t cells = empty ? 0 : (size_t)(box_hi[0] - box_lo[0]) * (size_t)(box_hi[1] - box_lo[1]) * (size_t)(box_hi[2] - box_lo[2]);
     const size_t count = 2 * cells;
     double *v[7];
     for (int k = 0; k < 7; ++k)
         if (!(v[k] = malloc((count ? count : 1) * sizeof(double)))) PMPI_Abort(MPI_COMM_WORLD, 1);
     double *x = v[0], *y = v[1], *z = v[2], *vx = v[3], *vy = v[4], *vz = v[5], *w = v[6];
     size_t at = 0;
-    for (long k = box_lo[2]; k < box_hi[2]; ++k)
+    for (long k = box_lo[2]; k < (empty ? box_lo[2] : box_hi[2]); ++k)
         for (long j = box_lo[1]; j < box_hi[1]; ++j)
             for (long i = box_lo[0]; i < box_hi[0]; ++i) {
                 const uint64_t key = (uint64_t)((k % period) * period + j % period) * (uint64_t)period + (uint64_t)(i % period);
@@ -343,6 +346,7 @@ enum { MAX_STEPS = 64 };
 /* One configuration: the 1-rank N^D run and (with 2 ranks) a 2-rank run, interleaved step by step. */
 typedef struct {
     int dim, kind; /* kind: 0 strong (lattice N^D cut across the last axis), 1 + a: weak, doubled along axis a */
+    int alone;     /* weak tiling, but rank 1's half empty: rank 0's cut box computes without a second busy rank */
     long lattice[3], box_cells, boundary_cells;
     int steps;
     double t1[MAX_STEPS];                   /* 1 rank: seconds per step */
@@ -351,6 +355,7 @@ typedef struct {
     tally per_step[KINDS];                  /* 2 ranks: the larger rank's calls, bytes and seconds, mean per step */
     tally per_step_1[KINDS];                /* 1 rank, the same */
     double t1_med, t2_med, c2_med, comm2_med, ratio_med;
+    double compute_ratio_med; /* median of the per-step ratios of the 2-rank slowest compute to the 1-rank step */
 } config;
 
 static void run_config(config *c, long n, int steps, int two) {
@@ -371,12 +376,12 @@ static void run_config(config *c, long n, int steps, int two) {
     c->boundary_cells = two ? 2 * c->box_cells / (hi[cut] - lo[cut]) : 0; /* both faces across the cut */
     lpm_sim *one = NULL, *pair = NULL;
     const double t_create = now();
-    if (world_rank == 0) one = make_sim(dim, base, MPI_COMM_SELF, NULL, NULL, n);
-    if (two) pair = make_sim(dim, lattice, MPI_COMM_WORLD, lo, hi, n);
+    if (world_rank == 0) one = make_sim(dim, base, MPI_COMM_SELF, NULL, NULL, n, 0);
+    if (two) pair = make_sim(dim, lattice, MPI_COMM_WORLD, lo, hi, n, c->alone && world_rank == 1);
     if (world_rank == 0) fprintf(stderr, "mpi_scaling: made in %.1f s; ", now() - t_create);
     memset(c->per_step, 0, sizeof c->per_step);
     memset(c->per_step_1, 0, sizeof c->per_step_1);
-    double comm2[MAX_STEPS];
+    double comm2[MAX_STEPS], compute_ratio[MAX_STEPS];
     for (int s = -1; s < steps; ++s) { /* s = -1: the warm-up step (scratch allocated, pages touched) */
         sample a = {0, 0, {{0, 0, 0}}}, b = {0, 0, {{0, 0, 0}}};
         if (world_rank == 0) a = measured_step(one, MPI_COMM_SELF);
@@ -406,6 +411,7 @@ static void run_config(config *c, long n, int steps, int two) {
             c->c2[s] = most[1];
             comm2[s] = most[0] - most[1]; /* the step of the slowest rank beyond the slowest compute */
             c->ratio[s] = a.step / most[0];
+            compute_ratio[s] = most[1] / a.step;
             for (int k = 0; k < KINDS; ++k) {
                 c->per_step[k].calls += most[3 + 3 * k] / steps;
                 c->per_step[k].bytes += most[4 + 3 * k] / steps;
@@ -427,6 +433,7 @@ static void run_config(config *c, long n, int steps, int two) {
         c->comm2_med = median(comm2, steps);
         memcpy(tmp, c->ratio, sizeof tmp);
         c->ratio_med = median(tmp, steps);
+        c->compute_ratio_med = median(compute_ratio, steps);
     }
 }
 
@@ -440,6 +447,7 @@ static const double kRanksPerNode = 64;    /* ranks sharing a node's link */
 
 typedef struct {
     double t_cell;               /* s per cell, 1 rank */
+    double t_cell_cut;           /* s per cell of a box cut across x, alone (the boxes of a grid decomposition) */
     double bytes_per_face_cell[3]; /* per axis: bytes a rank sends per step per boundary cell of a face across it */
     double calls[KINDS], bytes_per_call[KINDS]; /* per step, from the 2-rank runs */
     double jitter;               /* robust relative step-to-step spread of the 1-rank steps */
@@ -448,7 +456,7 @@ typedef struct {
 } calibration;
 
 typedef struct {
-    double compute, p2p, coll, op, jitter, total, efficiency, efficiency_jitter;
+    double compute, serial, p2p, coll, op, jitter, total, efficiency, efficiency_jitter, network_efficiency;
     double bytes, messages, global_cells;
 } prediction;
 
@@ -459,7 +467,8 @@ static prediction predict(const calibration *cal, double cells, double ranks, do
     prediction p;
     const int dim = cal->dim;
     const double side = pow(cells, 1.0 / dim), face = cells / side;
-    p.compute = cells * cal->t_cell;
+    p.compute = cells * cal->t_cell_cut;
+    p.serial = cells * cal->t_cell;
     p.bytes = 0;
     for (int a = 0; a < dim; ++a) p.bytes += cal->bytes_per_face_cell[a] * 2 * face;
     p.messages = dim == 3 ? 26 : 8;
@@ -478,8 +487,9 @@ static prediction predict(const calibration *cal, double cells, double ranks, do
     p.op = cal->op_per_rank * ranks;
     p.jitter = cal->jitter * p.compute * sqrt(2 * log(ranks));
     p.total = p.compute + p.p2p + p.coll + p.op;
-    p.efficiency = p.compute / p.total;
-    p.efficiency_jitter = p.compute / (p.total + p.jitter);
+    p.efficiency = p.serial / p.total;
+    p.network_efficiency = p.compute / p.total;
+    p.efficiency_jitter = p.serial / (p.total + p.jitter);
     p.global_cells = cells * ranks;
     return p;
 }
@@ -535,11 +545,11 @@ static void lattice_text(char *out, size_t size, const long lattice[3], int dim)
 
 static double cells_for_efficiency(const calibration *cal, double ranks, double target, double beta) {
     double lo = 1, hi = 1e9; /* efficiency grows with the cells per rank */
-    if (predict(cal, lo, ranks, kAlpha, kAlphaColl, beta).efficiency >= target) return lo;
-    if (predict(cal, hi, ranks, kAlpha, kAlphaColl, beta).efficiency < target) return INFINITY;
+    if (predict(cal, lo, ranks, kAlpha, kAlphaColl, beta).network_efficiency >= target) return lo;
+    if (predict(cal, hi, ranks, kAlpha, kAlphaColl, beta).network_efficiency < target) return INFINITY;
     for (int i = 0; i < 200; ++i) {
         const double mid = sqrt(lo * hi);
-        if (predict(cal, mid, ranks, kAlpha, kAlphaColl, beta).efficiency >= target) hi = mid;
+        if (predict(cal, mid, ranks, kAlpha, kAlphaColl, beta).network_efficiency >= target) hi = mid;
         else lo = mid;
     }
     return hi;
@@ -547,10 +557,10 @@ static double cells_for_efficiency(const calibration *cal, double ranks, double 
 
 static double alpha_for_efficiency(const calibration *cal, double cells, double ranks, double target, double beta) {
     double lo = 1e-9, hi = 1; /* efficiency falls as alpha grows */
-    if (predict(cal, cells, ranks, hi, hi, beta).efficiency >= target) return INFINITY;
+    if (predict(cal, cells, ranks, hi, hi, beta).network_efficiency >= target) return INFINITY;
     for (int i = 0; i < 200; ++i) {
         const double mid = sqrt(lo * hi);
-        if (predict(cal, cells, ranks, mid, mid, beta).efficiency >= target) lo = mid;
+        if (predict(cal, cells, ranks, mid, mid, beta).network_efficiency >= target) lo = mid;
         else hi = mid;
     }
     return lo;
@@ -602,7 +612,7 @@ int main(int argc, char **argv) {
     }
 
     /* the measurements */
-    config configs[2][4];
+    config configs[2][4], alone[2][2];
     int nconfigs[2] = {0, 0};
     for (int d = 0; d < 2; ++d) {
         const int dim = d ? 3 : 2;
@@ -617,6 +627,19 @@ int main(int argc, char **argv) {
             run_config(c, n, steps, two);
             if (world_rank == 0)
                 fprintf(stderr, "mpi_scaling: %d-D, N = %ld, %s: %.1f s\n", dim, n, kind ? "weak" : "strong", now() - t0);
+        }
+        /* the cut box alone, across x (no box holds a whole block of the global lattice) and across
+         * the last axis (boxes hold whole blocks but the ones at the cut) */
+        for (int i = 0; i < 2 && two; ++i) {
+            config *c = &alone[d][i];
+            memset(c, 0, sizeof *c);
+            c->dim = dim;
+            c->kind = 1 + (i ? dim - 1 : 0);
+            c->alone = 1;
+            const double t0 = now();
+            run_config(c, n, steps, two);
+            if (world_rank == 0)
+                fprintf(stderr, "mpi_scaling: %d-D, N = %ld, cut box alone: %.1f s\n", dim, n, now() - t0);
         }
     }
     const double op_per_rank = op_loop_cost();
@@ -753,6 +776,20 @@ int main(int argc, char **argv) {
                     c->boundary_cells, c->per_step[K_SEND].bytes, c->per_step[K_SEND].calls,
                     c->per_step[K_SEND].bytes / (double)c->boundary_cells);
         }
+        fprintf(md, "\n**The compute of a cut box.** The same weak tilings with rank 1's half left empty, so that "
+                    "rank 0 computes its full box while rank 1 has almost nothing to do (no second busy rank on the "
+                    "memory bus). The library's canonical order is fixed by blocks of consecutive cells of the "
+                    "*global* lattice (engine/schedule.hpp): a piece goes straight into the sums only where its "
+                    "target's whole block lies in the box; every other piece is filed, and sorted before the "
+                    "recombination. A box cut across x (or any axis but the last) holds no whole block, so all "
+                    "its pieces take the filed path; slabs across the last axis hold whole blocks but at the cut.\n\n"
+                    "| cut across | 1 rank s/step | the cut box's compute s/step | per-step ratio (median) |\n"
+                    "|---|---|---|---|\n");
+        for (int i = 0; i < 2; ++i) {
+            const config *c = &alone[d][i];
+            fprintf(md, "| %s | %.4g | %.4g | %.2f× |\n", axis_name(c->kind - 1), c->t1_med, c->c2_med,
+                    c->compute_ratio_med);
+        }
         fprintf(md, "\n");
     }
     if (!two) {
@@ -768,11 +805,12 @@ int main(int argc, char **argv) {
             "## The model\n\n"
             "Per step and rank, with P ranks, each holding a box of C cells (a cube of side s = C^(1/D)) of a "
             "grid decomposition with every face cut:\n\n"
-            "    T_step = C t_cell                                   compute\n"
+            "    T_step = C t_cut                                    compute of a cut box\n"
             "           + m α + B / β                                point-to-point: m messages, B bytes\n"
             "           + Σ_collectives calls × (⌈log₂ P⌉ α_c + bytes / β)   (all-gathers: (P − 1) × their bytes)\n"
             "           + P t_P                                      the exchange's loops over every rank\n\n"
-            "    weak-scaling efficiency E(P) = C t_cell / T_step\n\n"
+            "    weak-scaling efficiency E(P) = C t_cell / T_step     (t_cell: the 1-rank box's compute per cell)\n"
+            "    the network's share           C t_cut / T_step\n\n"
             "Nothing overlaps: the step advances every cell, agrees on success, exchanges the pieces, "
             "recombines, agrees again and sums the totals, so every term adds.\n\n"
             "**Calibrated from the runs above** (this machine, one thread per rank):\n\n");
@@ -793,6 +831,7 @@ int main(int argc, char **argv) {
             jitter[i] = relative_jitter(c->t1, c->steps);
         }
         k->t_cell = median(t1, m) / cells;
+        k->t_cell_cut = k->t_cell * alone[d][0].compute_ratio_med;
         k->jitter = median(jitter, nconfigs[d]);
         for (int i = 0; i < nconfigs[d]; ++i) {
             const config *c = &configs[d][i];
@@ -815,9 +854,10 @@ int main(int argc, char **argv) {
             k->bytes_per_call[q] /= weak;
         }
         k->op_per_rank = op_per_rank;
-        fprintf(md, "- %d-D: t_cell = **%.0f ns** per cell and step (median of the 1-rank steps, %.0f cells); bytes "
-                    "sent per boundary cell per step across a face normal to ",
-                dim, 1e9 * k->t_cell, cells);
+        fprintf(md, "- %d-D: t_cell = **%.0f ns** per cell and step (median of the 1-rank steps, %.0f cells); "
+                    "t_cut = **%.0f ns** (t_cell × the cut-across-x box's compute ratio, %.2f×: every box of a grid "
+                    "decomposition is cut across x); bytes sent per boundary cell per step across a face normal to ",
+                dim, 1e9 * k->t_cell, cells, 1e9 * k->t_cell_cut, alone[d][0].compute_ratio_med);
         for (int a = 0; a < dim; ++a)
             fprintf(md, "%s%s: **%.3g**", a ? (a + 1 == dim ? " and " : ", ") : "", axis_name(a),
                     k->bytes_per_face_cell[a]);
@@ -865,8 +905,8 @@ int main(int argc, char **argv) {
 
     fprintf(md, "## Predicted weak scaling: 10⁶ cells per rank\n\n"
                 "| box per rank | ranks | lattice cells | compute ms | point-to-point ms (messages, bytes) | "
-                "collectives ms | loops over ranks ms | efficiency | with jitter |\n"
-                "|---|---|---|---|---|---|---|---|---|\n");
+                "collectives ms | loops over ranks ms | efficiency E | the network's share | E with jitter |\n"
+                "|---|---|---|---|---|---|---|---|---|---|\n");
     const double ranks_list[3] = {1e2, 1e3, 1e4};
     prediction at_1e4[2];
     for (int d = 0; d < 2; ++d) {
@@ -875,10 +915,11 @@ int main(int argc, char **argv) {
         for (int r = 0; r < 3; ++r) {
             const prediction p = predict(&cal[d], 1e6, ranks_list[r], kAlpha, kAlphaColl, beta);
             if (r == 2) at_1e4[d] = p;
-            fprintf(md, "| %s | 10^%d | %.0e%s | %.4g | %.3g (%.0f, %.3g B) | %.3g | %.3g | **%.1f %%** | %.1f %% |\n",
+            fprintf(md, "| %s | 10^%d | %.0e%s | %.4g | %.3g (%.0f, %.3g B) | %.3g | %.3g | **%.1f %%** | %.1f %% | %.1f %% |\n",
                     dim == 3 ? "100³" : "1000²", 2 + r, p.global_cells,
                     p.global_cells > 2147483648.0 ? " (over the 2³¹ limit)" : "", 1e3 * p.compute, 1e3 * p.p2p,
-                    p.messages, p.bytes, 1e3 * p.coll, 1e3 * p.op, 100 * p.efficiency, 100 * p.efficiency_jitter);
+                    p.messages, p.bytes, 1e3 * p.coll, 1e3 * p.op, 100 * p.efficiency, 100 * p.network_efficiency,
+                    100 * p.efficiency_jitter);
         }
     }
     fprintf(md, "\n**Target: at least 90 %% at 10⁴ ranks.**");
@@ -890,12 +931,14 @@ int main(int argc, char **argv) {
                               : p->coll >= p->op ? "the collectives" : "the loops over every rank";
         const double alpha90 = alpha_for_efficiency(&cal[d], 1e6, 1e4, 0.9, beta);
         const double cells90 = cells_for_efficiency(&cal[d], 1e4, 0.9, beta);
-        fprintf(md, " %d-D: the model gives %.1f %% (%.1f %% with this machine's jitter); of the %.3g ms that is not "
-                    "compute, the largest part is %s (%.3g ms). It stays at 90 %% up to α = α_c = %.3g µs, and "
-                    "down to %.3g cells per rank (at the assumed α, β).",
-                dim, 100 * p->efficiency, 100 * p->efficiency_jitter, 1e3 * (p->total - p->compute), largest,
+        fprintf(md, " %d-D: the model gives **%.1f %%** (%.1f %% with this machine's jitter). Of the %.4g ms step, "
+                    "%.4g ms are the 1-rank box's compute, %.4g ms more the cut box's filed and sorted pieces, and "
+                    "%.3g ms the network, whose largest part is %s (%.3g ms); the network alone would leave %.1f %%, "
+                    "and stays at 90 %% up to α = α_c = %.3g µs, and down to %.3g cells per rank (at the assumed α, β).",
+                dim, 100 * p->efficiency, 100 * p->efficiency_jitter, 1e3 * p->total, 1e3 * p->serial,
+                1e3 * (p->compute - p->serial), 1e3 * (p->total - p->compute), largest,
                 1e3 * (p->p2p >= p->coll && p->p2p >= p->op ? p->p2p : p->coll >= p->op ? p->coll : p->op),
-                1e6 * alpha90, cells90);
+                100 * p->network_efficiency, 1e6 * alpha90, cells90);
     }
     fprintf(md, "\n\n");
     /* what dominates, from the numbers */
@@ -908,19 +951,41 @@ int main(int argc, char **argv) {
             if (cal[d].bytes_per_face_cell[a] > most_bytes) most_bytes = cal[d].bytes_per_face_cell[a];
         if (cal[d].t_cell < least_tcell) least_tcell = cal[d].t_cell;
     }
+    int network_reaches = 1;
+    for (int d = 0; d < 2; ++d)
+        if (nconfigs[d]) network_reaches = network_reaches && at_1e4[d].network_efficiency >= 0.9;
     if (all_reach)
         fprintf(md,
                 "The model reaches the target: at most %.3g bytes cross a face per boundary cell and step, against "
                 "at least %.0f ns of compute per cell, so at 10⁶ cells per rank the exchange and the collectives "
-                "are a small fraction of the step even at the assumed, pessimistic α and β. ",
+                "are a small fraction of the step even at the assumed, pessimistic α and β, and a cut box computes "
+                "close enough to the 1-rank box. ",
                 most_bytes, 1e9 * least_tcell);
+    else if (network_reaches)
+        fprintf(md,
+                "**The design misses the target, and not because of the network**: at most %.3g bytes cross a face "
+                "per boundary cell and step, against at least %.0f ns of compute per cell, so the exchange and the "
+                "collectives stay a small fraction of the step at 10⁴ ranks even at the assumed, pessimistic α and "
+                "β. What costs the efficiency is the compute of a cut box: its pieces go the filed and sorted way "
+                "because the canonical order's blocks are runs of consecutive cells of the global lattice, which "
+                "no box of a grid decomposition holds whole. To reach 90 %%, a cut box's compute per cell has to "
+                "come within about %.0f %% of the 1-rank box's. What would do it: blocks that are boxes of the "
+                "global lattice (tiles of, say, 16^D or 32^D cells, in tile order) instead of runs of consecutive "
+                "cells, so that a box made of whole tiles holds whole blocks and only the pieces that cross its "
+                "faces are filed; the canonical order, and so the serial library's bits, would change once. "
+                "Alternatively, a cheaper filed path, if the sort is what costs (this study does not separate "
+                "filing from sorting): a box makes its pieces in source order and each neighbour's message "
+                "arrives in source order, so a merge could replace the sort. ",
+                most_bytes, 1e9 * least_tcell, 100 * (1 / 0.9 - 1));
     else
         fprintf(md,
-                "The model misses the target at 10⁴ ranks; the terms above say which part would have to shrink "
-                "(fewer, larger messages; the agreements as one small all-reduce; more cells per rank). ");
+                "The model misses the target at 10⁴ ranks, and the network's share alone is below 90 %%; the terms "
+                "above say which part would have to shrink (fewer, larger messages; the agreements as one small "
+                "all-reduce; more cells per rank; and a cut box's compute per cell closer to the 1-rank box's). ");
     fprintf(md, "What the latency-bandwidth model cannot see is load imbalance and noise, which every step's "
-                "agreements turn into waiting. With independent per-rank spreads, 10⁴ ranks stay at 90 %% "
-                "only while a rank's step-to-step spread stays below");
+                "agreements turn into waiting. With independent per-rank spreads, the network's share and the "
+                "jitter together stay at 90 %% of the cut box's compute at 10⁴ ranks only while a rank's "
+                "step-to-step spread stays below");
     for (int d = 0, first = 1; d < 2; ++d) {
         if (!nconfigs[d]) continue;
         const prediction *p = &at_1e4[d];
@@ -938,7 +1003,9 @@ int main(int argc, char **argv) {
     fprintf(md, ": other work shares its two cores, so that column is a pessimistic bound for a dedicated "
                 "node, and a cluster run has to measure its own nodes' spread. ");
     fprintf(md, "The 2-rank runs on this machine are a check on the counts, not on a network: their "
-                "efficiency is set by the two ranks sharing one memory bus and the machine's other load.\n\n");
+                "efficiency is set by the cut box's compute (above), the two ranks sharing one memory bus and the "
+                "machine's other load. (Slabs across the last axis alone avoid most of the cut box's cost, as its "
+                "last-axis row shows, but at 10⁴ ranks slabs of 10⁶ cells would be 10⁴ slabs of one lattice.)\n\n");
 
     fprintf(md,
             "## What grows with P in this version\n\n"
