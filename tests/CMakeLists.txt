@@ -193,6 +193,9 @@ if(LPM_BUILD_EXAMPLES)
   if(LPM_HAVE_FORTRAN)
     list(APPEND programs $<TARGET_FILE:rotating_flow_f> $<TARGET_FILE:settling_3d_f>)
   endif()
+  if(LPM_HAVE_MPI)  # parses its options before MPI_Init, so it answers without mpirun
+    list(APPEND programs $<TARGET_FILE:mpi_scaling>)
+  endif()
   if(Python3_Interpreter_FOUND AND NOT LPM_SANITIZE)  # an ASan library cannot load into a plain python3
     list(APPEND programs ${PROJECT_SOURCE_DIR}/examples/python/rotating_flow.py
          ${PROJECT_SOURCE_DIR}/examples/python/reference_scene.py ${PROJECT_SOURCE_DIR}/examples/python/settling_3d.py)
@@ -314,6 +317,11 @@ if(LPM_HAVE_MPI)
                            TIMEOUT 300 PASS_REGULAR_EXPRESSION "bit-identical to the serial run"
                            FAIL_REGULAR_EXPRESSION "differs;MPI_ABORT")
     endforeach()
+    # the scaling study's smoke run (bench/mpi_scaling.c, docs/scaling.md) on 2 ranks, as mpi_np2
+    add_test(NAME mpi_scaling_smoke
+             COMMAND ${MPIEXEC_EXECUTABLE} ${lpm_mpi_flags} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS}
+                     $<TARGET_FILE:mpi_scaling> ${MPIEXEC_POSTFLAGS} --smoke)
+    set_tests_properties(mpi_scaling_smoke PROPERTIES ENVIRONMENT "${lpm_mpi_env}" RESOURCE_LOCK mpi TIMEOUT 300)
   endif()
 else()
   add_test(NAME mpi_skipped COMMAND ${CMAKE_COMMAND} -E echo
