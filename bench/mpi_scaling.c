@@ -764,7 +764,7 @@ int main(int argc, char **argv) {
             }
         }
         fprintf(md, "\nThe time inside a call includes waiting for the other rank: the step's first agreement "
-                    "(`MPI_Allgather`) is where the rank that finished its cells first waits for the other.\n");
+                    "(an `MPI_Allreduce`) is where the rank that finished its cells first waits for the other.\n");
         fprintf(md, "\nThe pieces that cross the cut, per boundary cell (the cells on the box's two faces across "
                     "the cut; the lattice is periodic, so both faces of each box border the other rank):\n\n"
                     "| run | cut across | boundary cells per rank | piece bytes per step | messages per step | "
@@ -1010,10 +1010,9 @@ int main(int argc, char **argv) {
     fprintf(md,
             "## What grows with P in this version\n\n"
             "| what | per rank | in the step? | at 10⁴ ranks × 10⁶ cells |\n|---|---|---|---|\n"
-            "| the agreements on failure (twice a step): `MPI_Allgather` of every rank's record length, then "
-            "`MPI_Allgatherv` of the records (1 byte each without a failure) | O(P) bytes received, ⌈log₂ P⌉ "
-            "stages | yes | modelled above (collectives); an `MPI_Allreduce` of two int64 with a broadcast "
-            "only on failure would make it O(log P) |\n"
+            "| the agreements on failure (twice a step): an `MPI_Allreduce` (minimum) of one int64, and only "
+            "when a rank failed an all-gather of the failures' records | ⌈log₂ P⌉ stages; O(P) bytes only "
+            "in a failing call | yes | modelled above (collectives) |\n"
             "| the exchange's send and receive buffers, one per rank, looped over each step | O(P) memory and "
             "time | yes | modelled above (t_P); a list of the neighbours' ranks would make it O(neighbours) |\n"
             "| every rank's box, and the owner table over the slabs the boxes' faces cut | O(P) memory | a "
@@ -1034,7 +1033,7 @@ int main(int argc, char **argv) {
             "it protects widened), and the solid mask kept for "
             "each box and a halo as deep as the longest jump (docs/mpi.md, \"Limits\"). Neither is in the step's "
             "time, so the model's efficiency does not depend on them. The two O(P) terms in the step "
-            "(the agreements' all-gathers, inside the collectives, and the loops over every rank) are in the "
+            "(the collectives' stages, and the loops over every rank) are in the "
             "model; at 10⁴ ranks they are",
             1e4 * (1e4 - 1) / 2, 1e4 * 1e6 / 1e9, 2147483648.0, floor(2147483648.0 / 1e6));
     for (int d = 0, first = 1; d < 2; ++d) {
