@@ -43,7 +43,7 @@ public:
     }
     bool distributed() const override { return simulation_.transport().distributed(); }
     int rank() const override { return simulation_.transport().rank(); }
-    void agree(const Error* local) override {
+    void agree(const Error* local) const override {
         if (const Error* agreed = simulation_.transport().agree(local, 0)) throw Error(*agreed);
     }
     void load_state(ByteReader& in) { read_state(simulation_, in); }

@@ -37,7 +37,7 @@ public:
     virtual int rank() const = 0;
     // Collective on a distributed lattice: throws the failure every box agrees on (the local one
     // on a serial lattice), if any.
-    virtual void agree(const Error* local) = 0;
+    virtual void agree(const Error* local) const = 0;
 };
 
 // A simulation of the scene (checked and typed by make_config).

@@ -278,10 +278,9 @@ lpm_status lpm_sim_get_box(const lpm_sim* sim, long lo[3], long hi[3]) {
 lpm_status lpm_sim_save(const lpm_sim* sim, void* buffer, size_t capacity, size_t* size) {
     return guarded("lpm_sim_save", [&] {
         require(sim, "sim");
-        lpm_sim* shared = const_cast<lpm_sim*>(sim);  // agreement only: nothing of the state changes
-        checked_everywhere(shared, [&] { require(size, "size"); });
+        checked_everywhere(sim, [&] { require(size, "size"); });
         const std::vector<std::uint8_t> bytes = sim->impl->save();  // distributed: on rank 0 only
-        checked_everywhere(shared, [&] {
+        checked_everywhere(sim, [&] {
             if (buffer && capacity < bytes.size())
                 lpm::fail(lpm::Errc::size_mismatch, "buffer of ", capacity,
                           " bytes is too small: the checkpoint needs ", bytes.size(), " (ask with buffer = NULL)");
@@ -304,11 +303,10 @@ lpm_status lpm_sim_load(const void* buffer, size_t size, lpm_sim** sim) {
 lpm_status lpm_sim_save_file(const lpm_sim* sim, const char* path) {
     return guarded("lpm_sim_save_file", [&] {
         require(sim, "sim");
-        lpm_sim* shared = const_cast<lpm_sim*>(sim);  // agreement only: nothing of the state changes
-        checked_everywhere(shared, [&] { require(path, "path"); });
+        checked_everywhere(sim, [&] { require(path, "path"); });
         const std::vector<std::uint8_t> bytes = sim->impl->save();
         // one file, written by rank 0
-        checked_everywhere(shared, [&] {
+        checked_everywhere(sim, [&] {
             if (!sim->impl->distributed() || sim->impl->rank() == 0) lpm::write_file_atomically(path, bytes);
         });
     });

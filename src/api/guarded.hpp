@@ -55,7 +55,7 @@ inline void require(const void* pointer, const char* what) {
 // is every rank's (with the same status and message), so no rank goes on into the collective
 // part alone.
 template <class Checks>
-void checked_everywhere(lpm_sim* sim, Checks&& checks) {
+void checked_everywhere(const lpm_sim* sim, Checks&& checks) {
     std::unique_ptr<lpm::Error> local;
     try {
         checks();

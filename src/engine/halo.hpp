@@ -33,14 +33,14 @@ public:
         box_ = box;
         send_.assign(static_cast<std::size_t>(transport.ranks()), {});
         const int me = transport.rank();
-        std::vector<int> last_added(static_cast<std::size_t>(transport.ranks()), -1);
+        std::vector<int> added;  // the ranks this cell was listed for (at most 5^D - 1)
         for (long local = 0; local < box.size(); ++local) {
             const std::array<long, D> at = box.global_coordinates(local);
             bool near_face = false;
             for (int a = 0; a < D; ++a)
                 near_face = near_face || at[a] - box.lo[a] < kDepth || box.lo[a] + box.extent[a] - 1 - at[a] < kDepth;
             if (!near_face) continue;
-            std::fill(last_added.begin(), last_added.end(), -1);
+            added.clear();
             std::array<int, D> shift;
             shift.fill(-kDepth);
             for (;;) {
@@ -56,9 +56,9 @@ public:
                 }
                 if (inside) {
                     const int r = transport.owner(lattice.index(there));
-                    if (r != me && last_added[static_cast<std::size_t>(r)] != 1) {
+                    if (r != me && std::find(added.begin(), added.end(), r) == added.end()) {
                         send_[static_cast<std::size_t>(r)].push_back(local);
-                        last_added[static_cast<std::size_t>(r)] = 1;
+                        added.push_back(r);
                     }
                 }
                 int a = 0;

@@ -235,18 +235,10 @@ private:
     // cell with room, over the whole lattice (global cells).
     void distances(const LumpState<D>& next, Transport<D>& transport) {
         const long cells = lattice_.size();
-        room_.assign(static_cast<std::size_t>(cells), 0);
-        if (box_.whole) {
-            for (long c = 0; c < cells; ++c) room_[static_cast<std::size_t>(c)] = next.count[c] < capacity_ * (1.0 - kPackedTolerance);
-        } else {  // every box's flags, in rank order
-            std::vector<std::uint8_t> mine(static_cast<std::size_t>(box_.size())), all;
-            for (long c = 0; c < box_.size(); ++c)
-                mine[static_cast<std::size_t>(c)] = next.count[c] < capacity_ * (1.0 - kPackedTolerance);
-            transport.all_gather(mine, all, nullptr);
-            std::size_t at = 0;
-            for (const Box<D>& box : *transport.boxes())
-                for (long c = 0; c < box.size(); ++c) room_[static_cast<std::size_t>(box.global_index(c))] = all[at++];
-        }
+        std::vector<std::uint8_t> mine(static_cast<std::size_t>(box_.size()));  // the box's flags of room
+        for (long c = 0; c < box_.size(); ++c)
+            mine[static_cast<std::size_t>(c)] = next.count[c] < capacity_ * (1.0 - kPackedTolerance);
+        room_ = gather_lattice_bytes(transport, mine, cells);
         distance_.assign(static_cast<std::size_t>(cells), kFar);
         queue_.clear();
         for (long c = 0; c < cells; ++c)

@@ -81,6 +81,11 @@ std::size_t Schedule<D>::band_of(long cell) const {
 }
 
 template <int D>
+std::ptrdiff_t Schedule<D>::slice(const std::vector<long>& list, long band) const {
+    return std::lower_bound(list.begin(), list.end(), band_begin(band)) - list.begin();
+}
+
+template <int D>
 StepSums<D> Schedule<D>::step_sums() const {
     StepSums<D> sums;
     for (const auto& band : band_sums_) sums.add(band.value);
@@ -104,9 +109,6 @@ void Schedule<D>::advance_band(int t, const LumpState<D>& from, double step_numb
     leaving_[mine].value.clear();
     StepSums<D>& sums = band_sums_[mine].value;
     sums = StepSums<D>{};
-    auto slice = [&](const std::vector<long>& list, long band) {
-        return std::lower_bound(list.begin(), list.end(), band_begin(band)) - list.begin();
-    };
     long current = -1;
     try {
         // the diagnostics of the step before last, then this step's sources, of band t
@@ -180,9 +182,6 @@ void Schedule<D>::recombine_band(int t, double step_number, Recombiner<D>& recom
             for (const Keyed& keyed : order)
                 recombiner.collect(keyed.target, keyed.piece->particles, keyed.piece->velocity, keyed.piece->offset);
         }
-        auto slice = [&](const std::vector<long>& list, long band) {
-            return std::lower_bound(list.begin(), list.end(), band_begin(band)) - list.begin();
-        };
         const long* stale = next.occupied.data();
         recombiner.recombine_range(band_begin(t), band_begin(t + 1), stale + slice(next.occupied, t),
                                    stale + slice(next.occupied, t + 1), next, band_occupied_[mine].value,

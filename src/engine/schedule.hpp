@@ -34,6 +34,7 @@
 #include "engine/totals.hpp"
 #include "engine/transport.hpp"
 
+#include <cstddef>
 #include <memory>
 #include <vector>
 
@@ -69,6 +70,8 @@ private:
     // The band of each thread, and in which band a cell lies.
     long band_begin(long band) const;
     std::size_t band_of(long cell) const;
+    // where band `band` starts in an ascending list of this box's cells
+    std::ptrdiff_t slice(const std::vector<long>& list, long band) const;
     template <bool Distributed>
     void advance_band(int t, const LumpState<D>& from, double step_number, const CellStep<D>& cell_step,
                       Recombiner<D>& recombiner, StepDiagnostics<D>& diagnostics);

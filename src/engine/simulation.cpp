@@ -65,11 +65,7 @@ void Simulation<D>::step_once() {
         throw;
     }
     StepSums<D> sums = schedule_.step_sums();
-    if (transport_->distributed()) {  // every box's exact sums: an integer sum, the same bits anywhere
-        std::vector<std::int64_t> words = sums.words();
-        transport_->sum_words(words);
-        sums.set_words(words);
-    }
+    sum_over_boxes(*transport_, sums.sum);  // every box's exact sums: the same bits for any tiling
     accumulate(totals, sums);
     if (!std::isfinite(totals.drag_work) || !std::isfinite(totals.collision_work)) {
         recombiner_.reset();
@@ -150,18 +146,8 @@ void Simulation<D>::set_solid(const double* values) {
             mine[static_cast<std::size_t>(c)] = values[c] == 1 ? 1 : 0;
         }
     });
-    // the whole lattice's mask: every box's part, in rank order
-    std::vector<std::uint8_t> solid;
-    if (!transport_->distributed()) {
-        solid = std::move(mine);
-    } else {
-        std::vector<std::uint8_t> all;
-        transport_->all_gather(mine, all, nullptr);
-        solid.assign(static_cast<std::size_t>(lattice_.size()), 0);
-        std::size_t at = 0;
-        for (const Box<D>& box : boxes())
-            for (long c = 0; c < box.size(); ++c) solid[static_cast<std::size_t>(box.global_index(c))] = all[at++];
-    }
+    // the whole lattice's mask: every box's part
+    const std::vector<std::uint8_t> solid = gather_lattice_bytes(*transport_, mine, lattice_.size());
     long solid_cells = 0;
     for (std::uint8_t flag : solid) solid_cells += flag;
     const Totals& totals = buffers_.now.totals;

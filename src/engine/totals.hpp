@@ -6,8 +6,6 @@
 #include "base/exact_sum.hpp"
 
 #include <array>
-#include <cstdint>
-#include <vector>
 
 namespace lpm {
 
@@ -49,19 +47,6 @@ struct StepSums {
     }
     void add(const StepSums& other) {
         for (int k = 0; k < kSums; ++k) sum[k].add(other.sum[k]);
-    }
-    // every sum's words, one after the other (for a sum across processes)
-    std::vector<std::int64_t> words() const {
-        std::vector<std::int64_t> all;
-        all.reserve(kSums * ExactSum::kWords);
-        for (const ExactSum& s : sum) {
-            const auto w = s.words();
-            all.insert(all.end(), w.begin(), w.end());
-        }
-        return all;
-    }
-    void set_words(const std::vector<std::int64_t>& all) {
-        for (int k = 0; k < kSums; ++k) sum[k] = ExactSum::from_words(all.data() + k * ExactSum::kWords);
     }
 };
 

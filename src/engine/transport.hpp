@@ -7,10 +7,12 @@
 #pragma once
 
 #include "base/error.hpp"
+#include "base/exact_sum.hpp"
 #include "engine/box.hpp"
 #include "engine/piece.hpp"
 
 #include <cstddef>
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <new>
@@ -85,6 +87,36 @@ public:
     }
     void min_words(std::vector<std::int64_t>&) override {}
 };
+
+// Exact sums (base/exact_sum.hpp) summed over every box, in place: an integer sum of their words,
+// so the result has the same bits for any tiling. Collective; nothing to do on one box.
+template <int D, std::size_t N>
+void sum_over_boxes(Transport<D>& transport, std::array<ExactSum, N>& sums) {
+    if (!transport.distributed()) return;
+    std::vector<std::int64_t> words;
+    words.reserve(N * ExactSum::kWords);
+    for (const ExactSum& sum : sums) {
+        const auto w = sum.words();
+        words.insert(words.end(), w.begin(), w.end());
+    }
+    transport.sum_words(words);
+    for (std::size_t k = 0; k < N; ++k) sums[k] = ExactSum::from_words(words.data() + k * ExactSum::kWords);
+}
+
+// A byte per cell of this box (`mine`, in the box's order) made the whole lattice's (`cells`
+// global cells) from every box's. Collective.
+template <int D>
+std::vector<std::uint8_t> gather_lattice_bytes(Transport<D>& transport, const std::vector<std::uint8_t>& mine,
+                                               long cells) {
+    const std::vector<Box<D>>* boxes = transport.boxes();
+    if (!boxes) return mine;  // one box: the whole lattice
+    std::vector<std::uint8_t> all, lattice(static_cast<std::size_t>(cells), 0);
+    transport.all_gather(mine, all, nullptr);
+    std::size_t at = 0;
+    for (const Box<D>& box : *boxes)
+        for (long c = 0; c < box.size(); ++c) lattice[static_cast<std::size_t>(box.global_index(c))] = all[at++];
+    return lattice;
+}
 
 // The failure a caught exception stands for (an allocation failure keeps its kind).
 inline std::unique_ptr<Error> current_failure() {

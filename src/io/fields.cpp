@@ -171,15 +171,7 @@ double get_real(const Simulation<D>& simulation, const std::string& name) {
                 for (int a = 0; a < D; ++a) sums[1 + static_cast<std::size_t>(a)].add(particles * v[a]);
             }
         }
-        if (simulation.transport().distributed()) {
-            std::vector<std::int64_t> words;
-            for (const ExactSum& sum : sums) {
-                const auto w = sum.words();
-                words.insert(words.end(), w.begin(), w.end());
-            }
-            simulation.transport().sum_words(words);
-            for (std::size_t k = 0; k < sums.size(); ++k) sums[k] = ExactSum::from_words(words.data() + k * ExactSum::kWords);
-        }
+        sum_over_boxes(simulation.transport(), sums);
         if (name == "kinetic_energy") return 0.5 * simulation.config().particle_mass * sums[0].value();
         for (int a = 0; a < D; ++a)
             if (name == std::string("momentum_") + axes[a])
