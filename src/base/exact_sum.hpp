@@ -6,6 +6,8 @@
 // of two sums add digit by digit, so a distributed sum is an integer MPI_SUM of the words.
 #pragma once
 
+#include "base/vec.hpp"
+
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -20,8 +22,11 @@ public:
     // the words a sum travels as: the digits, then the counts of +inf, -inf and NaN terms
     static constexpr int kWords = kDigits + 3;
 
-    void add(double x) {
-        if (x == 0) return;
+    // inline, so that the many zeros a step adds (no drag work, nothing out) cost a compare
+    LPM_HOT_INLINE void add(double x) {
+        if (x != 0) add_nonzero(x);
+    }
+    void add_nonzero(double x) {
         if (!std::isfinite(x)) {
             word_[std::isnan(x) ? kDigits + 2 : (x > 0 ? kDigits : kDigits + 1)] += 1;
             return;

@@ -69,27 +69,28 @@ public:
         if (config_.packing && source.packing.packed) move_as_one(source.quasi);  // model/packing.hpp
         DragStep drag = config_.tau_varies() ? drag_step(config_.integrator, source.lump_tau, config_.dt) : constant_drag_;
         Vec<D> fluid_force = Vec<D>::Zero();
-        std::array<Kick<D>, QuasiParticles<D>::kMax> kicks;
-        for (int k = 0; k < source.quasi.size; ++k) {
-            const double particles = source.count * source.quasi.fraction[k];
-            if (!(particles > 0)) continue;
-            // 2. forces [2.1-2.9], with the drag work [4.3] and the force on the fluid
-            kicks[k] = push(source, source.quasi.velocity[k], particles, step_number, drag, totals, fluid_force);
-        }
-        if (spread_scale < 1) contract_spread(source, spread_scale, kicks);
-        for (int k = 0; k < source.quasi.size; ++k) {
-            const double particles = source.count * source.quasi.fraction[k];
-            if (!(particles > 0)) continue;
-            const Vec<D> c = source.quasi.velocity[k];
-            const Kick<D>& kicked = kicks[k];
-            // 3. displacement [2.10] and boundaries [MODEL §6]
-            if (config_.packing) {  // a dense lump lands as a slab (model/packing.hpp)
-                const double staying = source.packing.any_fan ? land_fans(source, kicked, c, particles, totals, emit)
-                                                              : particles;
-                land_slab(source, kicked.displacement, c + kicked.velocity_change, staying, totals, emit);
-                continue;
+        if (spread_scale < 1) {  // every kick first: the contraction needs their mean
+            std::array<Kick<D>, QuasiParticles<D>::kMax> kicks;
+            for (int k = 0; k < source.quasi.size; ++k) {
+                const double particles = source.count * source.quasi.fraction[k];
+                if (!(particles > 0)) continue;
+                kicks[k] = push(source, source.quasi.velocity[k], particles, step_number, drag, totals, fluid_force);
             }
-            land_piece(source, kicked.displacement, c + kicked.velocity_change, particles, totals, emit);
+            contract_spread(source, spread_scale, kicks);
+            for (int k = 0; k < source.quasi.size; ++k) {
+                const double particles = source.count * source.quasi.fraction[k];
+                if (particles > 0) land(source, kicks[k], source.quasi.velocity[k], particles, totals, emit);
+            }
+        } else {  // each kick lands at once, so that it stays in registers (a copy through the stack
+                  // stalls on store forwarding)
+            for (int k = 0; k < source.quasi.size; ++k) {
+                const double particles = source.count * source.quasi.fraction[k];
+                if (!(particles > 0)) continue;
+                // 2. forces [2.1-2.9], with the drag work [4.3] and the force on the fluid
+                const Kick<D> kicked =
+                    push(source, source.quasi.velocity[k], particles, step_number, drag, totals, fluid_force);
+                land(source, kicked, source.quasi.velocity[k], particles, totals, emit);
+            }
         }
         diagnostics.drag_work[cell] = totals.drag_work;
         LumpState<D>::put(diagnostics.fluid_force, cell, fluid_force);
@@ -213,6 +214,19 @@ private:
                      " m (more than 2^52 cells) arose in cell ", source.global, " during step ", step_number,
                      " (the step was rolled back)");
         return kicked;
+    }
+
+    // 3. displacement [2.10] and boundaries [MODEL §6] of one kicked quasi-particle of velocity c
+    template <class Emit>
+    LPM_HOT_INLINE void land(const Source& source, const Kick<D>& kicked, const Vec<D>& c, double particles,
+                             CellTotals<D>& totals, Emit& emit) const {
+        if (config_.packing) {  // a dense lump lands as a slab (model/packing.hpp)
+            const double staying = source.packing.any_fan ? land_fans(source, kicked, c, particles, totals, emit)
+                                                          : particles;
+            land_slab(source, kicked.displacement, c + kicked.velocity_change, staying, totals, emit);
+            return;
+        }
+        land_piece(source, kicked.displacement, c + kicked.velocity_change, particles, totals, emit);
     }
 
     // Stage 3 for one piece: where it lands, then stage 4.

@@ -7,6 +7,7 @@
 // cells the path is walked cell by cell (cost proportional to the cells it crosses).
 #pragma once
 
+#include "base/cell_array.hpp"
 #include "model/displacement.hpp"
 #include "model/lattice.hpp"
 #include "base/vec.hpp"
@@ -24,8 +25,8 @@ template <int D>
 struct Landing {
     bool inside = true;
     long cell = 0;
-    Vec<D> offset = Vec<D>::Zero();
-    Vec<D> velocity = Vec<D>::Zero();
+    Vec<D> offset;    // set wherever inside (left unset here: a landing is made per piece)
+    Vec<D> velocity;
     int exit_axis = -1;  // when !inside: the open side the path left through
     int exit_end = 0;    // 0 lower, 1 upper
 };
@@ -77,7 +78,7 @@ inline AxisResult land_axis(long j, double ds, double s, double v, long n, doubl
 template <int D>
 class Boundaries {
 public:
-    Boundaries(const Lattice<D>& lattice, const std::vector<std::uint8_t>& solid, const long& solid_cells)
+    Boundaries(const Lattice<D>& lattice, const CellArray<std::uint8_t>& solid, const long& solid_cells)
         : lattice_(lattice), solid_(solid), solid_cells_(solid_cells) {}
 
     // Where a piece that starts in `source` at `offset` and moves by `s` with velocity `v` lands.
@@ -220,7 +221,7 @@ public:
 
 private:
     const Lattice<D>& lattice_;
-    const std::vector<std::uint8_t>& solid_;
+    const CellArray<std::uint8_t>& solid_;
     const long& solid_cells_;
 };
 

@@ -107,7 +107,7 @@ QuasiParticles<D> conservative_dispersion(const LumpMoments<D>& lump, SigmaAxes 
 
 // The quasi-particles of a lump under the scene's dispersion reading.
 template <int D>
-QuasiParticles<D> disperse(Dispersion dispersion, SigmaAxes axes, const LumpMoments<D>& lump) {
+LPM_HOT_INLINE QuasiParticles<D> disperse(Dispersion dispersion, SigmaAxes axes, const LumpMoments<D>& lump) {
     return dispersion == Dispersion::Conservative ? conservative_dispersion(lump, axes) : paper_dispersion(lump);
 }
 
