@@ -120,7 +120,7 @@ static void test_walk_agrees_with_axis_rule(void**) {
     const Side kinds[] = {Side::Open, Side::Wall, Side::Periodic};
     std::mt19937_64 random(2);
     std::uniform_real_distribution<double> unit(0, 1);
-    std::vector<std::uint8_t> solid(9 * 7, 0);
+    lpm::CellArray<std::uint8_t> solid(9 * 7, 0);
     const long no_solids = 0;
     long compared = 0, left = 0;
     for (Side xs : kinds)
@@ -158,7 +158,7 @@ static void test_whole_cell_shift_is_a_landing(void**) {
     const Side kinds[] = {Side::Open, Side::Wall, Side::Periodic};
     std::mt19937_64 random(5);
     std::uniform_real_distribution<double> unit(0, 1);
-    std::vector<std::uint8_t> solid(9 * 7, 0);
+    lpm::CellArray<std::uint8_t> solid(9 * 7, 0);
     const long no_solids = 0;
     for (Side xs : kinds)
         for (Side ys : kinds) {
@@ -188,7 +188,7 @@ static void test_whole_cell_shift_is_a_landing(void**) {
 static void test_solid_cell_reflects(void**) {
     const Config config = lattice_config(Side::Wall, Side::Wall, Side::Wall, Side::Wall, 1.0);
     const Lattice<2> lattice(config);
-    std::vector<std::uint8_t> solid(9 * 7, 0);
+    lpm::CellArray<std::uint8_t> solid(9 * 7, 0);
     solid[lattice.index({5, 3})] = 1;
     const long solid_cells = 1;
     const Boundaries<2> boundaries(lattice, solid, solid_cells);

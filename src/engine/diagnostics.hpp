@@ -3,6 +3,8 @@
 // io/fields.cpp (docs/architecture.md, "adding a field").
 #pragma once
 
+#include "base/cell_array.hpp"
+
 #include <array>
 #include <vector>
 
@@ -11,22 +13,23 @@ namespace lpm {
 // Per-cell results of the last step, attributed to the cell where the lump started it.
 template <int D>
 struct StepDiagnostics {
-    std::vector<double> drag_work;       // [4.3], J
-    std::vector<double> collision_work;  // <= 0, J
-    std::vector<double> collision_count;  // N_c: colliding particles during the step
-    std::array<std::vector<double>, D> fluid_force;  // N, on the fluid, averaged over the step
+    CellValues drag_work;       // [4.3], J
+    CellValues collision_work;  // <= 0, J
+    CellValues collision_count;  // N_c: colliding particles during the step
+    std::array<CellValues, D> fluid_force;  // N, on the fluid, averaged over the step
     // J >= 0: how far |W_c| exceeds the kinetic energy the cell held before its collisions; kept
     // only under collision_work.accounting = estimate (else empty, and the field reads 0)
-    std::vector<double> collision_work_excess;
+    CellValues collision_work_excess;
     // the cells whose entries may be nonzero (the sources of the step), ascending
     std::vector<long> written;
 
     void resize(long cells, bool with_excess) {
-        drag_work.assign(cells, 0.0);
-        collision_work.assign(cells, 0.0);
-        collision_count.assign(cells, 0.0);
-        for (auto& a : fluid_force) a.assign(cells, 0.0);
-        collision_work_excess.assign(with_excess ? cells : 0, 0.0);
+        const auto zeros = [](long n) { return CellValues(static_cast<std::size_t>(n)); };  // untouched pages
+        drag_work = zeros(cells);
+        collision_work = zeros(cells);
+        collision_count = zeros(cells);
+        for (auto& a : fluid_force) a = zeros(cells);
+        collision_work_excess = zeros(with_excess ? cells : 0);
         written.clear();
     }
     bool has_excess() const { return !collision_work_excess.empty(); }

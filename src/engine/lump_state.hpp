@@ -3,6 +3,7 @@
 // unchanged on a GPU and a checkpoint is a list of arrays [MODEL §1].
 #pragma once
 
+#include "base/cell_array.hpp"
 #include "base/vec.hpp"
 #include "model/dispersion.hpp"
 #include "model/recombination.hpp"
@@ -18,29 +19,32 @@ struct LumpState {
     long cells = 0;
     int slots = 0;  // quasi-particle slots per cell
 
-    std::vector<double> count;                                   // N
-    std::array<std::vector<double>, D> offset;                   // ds [2.14]
-    std::array<std::vector<double>, D> mean_velocity;            // v-bar [2.12]
-    std::array<std::vector<double>, D> velocity;                 // V [2.13] (paper), v-bar (conservative)
-    std::array<std::vector<double>, kSymmetricEntries<D>> covariance;  // Sigma [2.15], packed
-    std::vector<double> fraction;                                // q_k
-    std::array<std::vector<double>, D> quasi_velocity;           // c_k
+    CellValues count;                                   // N
+    std::array<CellValues, D> offset;                   // ds [2.14]
+    std::array<CellValues, D> mean_velocity;            // v-bar [2.12]
+    std::array<CellValues, D> velocity;                 // V [2.13] (paper), v-bar (conservative)
+    std::array<CellValues, kSymmetricEntries<D>> covariance;  // Sigma [2.15], packed
+    CellValues fraction;                                // q_k
+    std::array<CellValues, D> quasi_velocity;           // c_k
     // unit impact normal of [3.19] (zero: none); only for collision.normal = paper, else empty
-    std::array<std::vector<double>, D> impact_normal;
+    std::array<CellValues, D> impact_normal;
     // the cells with N > 0, ascending: the only cells a step visits (every other cell is all 0)
     std::vector<long> occupied;
 
     void resize(long cell_count, int slot_count, bool with_normal) {
         cells = cell_count;
         slots = slot_count;
-        count.assign(cells, 0.0);
-        for (auto& a : offset) a.assign(cells, 0.0);
-        for (auto& a : mean_velocity) a.assign(cells, 0.0);
-        for (auto& a : velocity) a.assign(cells, 0.0);
-        for (auto& a : covariance) a.assign(cells, 0.0);
-        fraction.assign(static_cast<std::size_t>(cells) * slots, 0.0);
-        for (auto& a : quasi_velocity) a.assign(static_cast<std::size_t>(cells) * slots, 0.0);
-        for (auto& a : impact_normal) a.assign(with_normal ? cells : 0, 0.0);
+        // fresh zero pages (base/cell_array.hpp): only the cells a step reaches are ever touched
+        const auto zeros = [](std::size_t n) { return CellValues(n); };
+        const std::size_t per_slot = static_cast<std::size_t>(cells) * static_cast<std::size_t>(slots);
+        count = zeros(cells);
+        for (auto& a : offset) a = zeros(cells);
+        for (auto& a : mean_velocity) a = zeros(cells);
+        for (auto& a : velocity) a = zeros(cells);
+        for (auto& a : covariance) a = zeros(cells);
+        fraction = zeros(per_slot);
+        for (auto& a : quasi_velocity) a = zeros(per_slot);
+        for (auto& a : impact_normal) a = zeros(with_normal ? cells : 0);
         occupied.clear();
     }
     // Every cell empty again, keeping the storage (after a failed step: rare, so a full pass).
@@ -60,12 +64,12 @@ struct LumpState {
         for (int a = 0; a < D; ++a) c[a] = quasi_velocity[a][slot(cell, k)];
         return c;
     }
-    Vec<D> get(const std::array<std::vector<double>, D>& field, long cell) const {
+    Vec<D> get(const std::array<CellValues, D>& field, long cell) const {
         Vec<D> v;
         for (int a = 0; a < D; ++a) v[a] = field[a][cell];
         return v;
     }
-    static void put(std::array<std::vector<double>, D>& field, long cell, const Vec<D>& v) {
+    static void put(std::array<CellValues, D>& field, long cell, const Vec<D>& v) {
         for (int a = 0; a < D; ++a) field[a][cell] = v[a];
     }
     // sum_k q_k |c_k|^2: the mean square speed of the cell's particles (its kinetic energy is

@@ -25,10 +25,10 @@ public:
     // `track_normal`: collision.normal = paper also keeps the impact normal of [3.19].
     Recombiner(const Box<D>& box, bool track_normal, const Vec<D>& half_spacing, Dispersion dispersion,
                SigmaAxes sigma_axes)
-        : box_(box), sums_(static_cast<std::size_t>(box.size())), reached_((static_cast<std::size_t>(box.size()) + 63) / 64, 0),
+        : box_(box), sums_(static_cast<std::size_t>(box.size())), reached_((static_cast<std::size_t>(box.size()) + 63) / 64),
           track_normal_(track_normal), half_spacing_(half_spacing), dispersion_(dispersion),
           sigma_axes_(sigma_axes) {
-        if (track_normal_) normal_sums_.assign(static_cast<std::size_t>(box.size()), NormalSums<D>{});
+        if (track_normal_) normal_sums_ = CellArray<NormalSums<D>>(static_cast<std::size_t>(box.size()));
     }
 
     // A piece for `cell` enters its sums and marks the cell as reached. Two threads may call
@@ -86,9 +86,10 @@ private:
     }
 
     Box<D> box_;
-    std::vector<PieceSums<D>> sums_;
-    std::vector<NormalSums<D>> normal_sums_;  // only for collision.normal = paper
-    std::vector<std::uint64_t> reached_;      // a bit per cell: its sums hold a piece
+    // zero pages until a piece lands (base/cell_array.hpp)
+    CellArray<PieceSums<D>> sums_;
+    CellArray<NormalSums<D>> normal_sums_;  // only for collision.normal = paper
+    CellArray<std::uint64_t> reached_;      // a bit per cell: its sums hold a piece
     bool track_normal_;
     Vec<D> half_spacing_;
     Dispersion dispersion_;

@@ -27,8 +27,8 @@ public:
         put<std::uint64_t>(text.size());
         bytes_.insert(bytes_.end(), text.begin(), text.end());
     }
-    template <class T>
-    void put_array(const std::vector<T>& values) {
+    template <class T, class Allocator>
+    void put_array(const std::vector<T, Allocator>& values) {
         put<std::uint64_t>(values.size());
         const auto* raw = reinterpret_cast<const std::uint8_t*>(values.data());
         bytes_.insert(bytes_.end(), raw, raw + values.size() * sizeof(T));
@@ -52,8 +52,8 @@ public:
     }
     std::string get_text();
     // fills `values` (already sized as the state needs) from an array of exactly that length
-    template <class T>
-    void get_array(std::vector<T>& values, const char* what) {
+    template <class T, class Allocator>
+    void get_array(std::vector<T, Allocator>& values, const char* what) {
         const auto count = get<std::uint64_t>();
         check_length(count, values.size(), what);
         if (count) std::memcpy(values.data(), take(count * sizeof(T)), count * sizeof(T));

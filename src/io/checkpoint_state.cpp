@@ -125,7 +125,7 @@ void take_box(const Box<D>& box, const SimulationState<D>& whole, const HostFiel
 template <int D>
 std::vector<std::uint8_t> box_bytes(const SimulationState<D>& part, const HostFields<D>& host) {
     std::vector<std::uint8_t> bytes;
-    for (const std::vector<double>* array : cell_arrays<D>(part, host)) {
+    for (const CellValues* array : cell_arrays<D>(part, host)) {
         const auto* data = reinterpret_cast<const std::uint8_t*>(array->data());
         bytes.insert(bytes.end(), data, data + array->size() * sizeof(double));
     }
@@ -137,7 +137,7 @@ template <int D>
 void put_box_bytes(const Box<D>& box, const std::uint8_t* bytes, SimulationState<D>& whole, HostFields<D>& host) {
     const std::vector<long> global = global_cells(box);
     const std::size_t cells = global.size(), lattice_cells = static_cast<std::size_t>(whole.lumps.cells);
-    for (std::vector<double>* array : cell_arrays<D>(whole, host)) {
+    for (CellValues* array : cell_arrays<D>(whole, host)) {
         const std::size_t per_cell = array->size() / lattice_cells;
         for (std::size_t k = 0; k < per_cell; ++k)
             for (std::size_t c = 0; c < cells; ++c) {
@@ -185,7 +185,7 @@ void read_state(Simulation<D>& simulation, ByteReader& in) {
     auto bad = [](const char* what, long cell) {
         fail(Errc::corrupt, "checkpoint holds an invalid ", what, " in cell ", cell);
     };
-    auto all_finite = [](const std::vector<double>& values) {
+    auto all_finite = [](const CellValues& values) {
         for (double v : values)
             if (!std::isfinite(v)) return false;
         return true;

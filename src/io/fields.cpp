@@ -100,7 +100,7 @@ void get_field(const Simulation<D>& simulation, const std::string& name, double*
     auto each = [&](auto value) {  // empty cells read 0 in every field
         for (long c = 0; c < cells; ++c) out[c] = lumps.count[c] > 0 ? value(c) : 0.0;
     };
-    auto copy = [&](const std::vector<double>& field) { std::copy(field.begin(), field.end(), out); };
+    auto copy = [&](const CellValues& field) { std::copy(field.begin(), field.end(), out); };
     const char* axes = "xyz";
     if (name == "count") return copy(lumps.count);
     if (name == "volume_fraction")

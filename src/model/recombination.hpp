@@ -3,6 +3,7 @@
 // v-bar = v exactly, and no large moment cancels against another [MODEL §3].
 #pragma once
 
+#include "base/cell_array.hpp"
 #include "base/vec.hpp"
 
 #include <algorithm>
@@ -42,6 +43,10 @@ struct PieceSums {
     }
 };
 
+// A PieceSums of zero bytes is the empty one: per-cell arrays of them start as untouched pages.
+template <int D>
+struct ZeroBytesAreValue<PieceSums<D>> : std::true_type {};
+
 // The data of the paper's impact normal [3.19]: the incoming piece with the largest N (the first
 // of equals in canonical order wins) and its offset. Kept only where collision.normal = paper.
 template <int D>
@@ -76,6 +81,9 @@ struct LumpMoments {
     Mat<D> covariance = Mat<D>::Zero();  // Sigma; its diagonal is sigma^2 of [2.15]
     Vec<D> offset = Vec<D>::Zero();    // ds [2.14]
 };
+
+template <int D>
+struct ZeroBytesAreValue<NormalSums<D>> : std::true_type {};
 
 // The lump that the pieces make; `half_spacing` keeps the offset inside [-dx/2, dx/2).
 template <int D>

@@ -1,0 +1,72 @@
+// Per-cell arrays whose storage starts as the operating system's zero pages: creating an array
+// of n cells writes nothing, and a page costs its first touch only where a step or the host
+// first writes a cell of it. A realisation of the reference scene occupies 4 % of its cells; a
+// zero-filled simulation paid for every cell of every array before its first step.
+#pragma once
+
+#include <cstddef>
+#include <cstdlib>
+#include <new>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include <sys/mman.h>
+
+namespace lpm {
+
+// Whether a T whose bytes are all zero is a value-initialised T (true of arithmetic types;
+// structs of doubles that are zero-initialised say so by specialising it).
+template <class T>
+struct ZeroBytesAreValue : std::is_arithmetic<T> {};
+
+template <class T>
+struct ZeroPageAllocator {
+    using value_type = T;
+    // below this, calloc (its small blocks come from the heap and are zeroed there)
+    static constexpr std::size_t kPages = std::size_t{64} << 10;
+
+    ZeroPageAllocator() = default;
+    template <class U>
+    ZeroPageAllocator(const ZeroPageAllocator<U>&) {}
+
+    T* allocate(std::size_t n) {
+        if (n > static_cast<std::size_t>(-1) / sizeof(T)) throw std::bad_alloc();
+        const std::size_t bytes = n * sizeof(T);
+        if (bytes >= kPages) {
+            void* p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+            if (p == MAP_FAILED) throw std::bad_alloc();
+            return static_cast<T*>(p);
+        }
+        void* p = std::calloc(n == 0 ? 1 : n, sizeof(T));
+        if (!p) throw std::bad_alloc();
+        return static_cast<T*>(p);
+    }
+    void deallocate(T* p, std::size_t n) noexcept {
+        if (n * sizeof(T) >= kPages) munmap(p, n * sizeof(T));
+        else std::free(p);
+    }
+    // value-initialisation: the storage is zero already (nothing to write, no page touched)
+    template <class U>
+    void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+        if constexpr (!ZeroBytesAreValue<U>::value) ::new (static_cast<void*>(p)) U();
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+    template <class U>
+    bool operator==(const ZeroPageAllocator<U>&) const { return true; }
+    template <class U>
+    bool operator!=(const ZeroPageAllocator<U>&) const { return false; }
+};
+
+// A per-cell array. Build a zeroed one as CellArray<T>(n) (no writes), not with assign(n, 0),
+// which writes every entry.
+template <class T>
+using CellArray = std::vector<T, ZeroPageAllocator<T>>;
+
+// The lattice's real-valued per-cell quantities.
+using CellValues = CellArray<double>;
+
+}  // namespace lpm
