@@ -1,17 +1,39 @@
 #include "io/binning.hpp"
 
 #include "base/error.hpp"
+#include "model/displacement.hpp"
 
 #include <algorithm>
 #include <cstring>
 #include <array>
 #include <cmath>
+#include <memory>
 #include <numeric>
+#include <utility>
 #include <vector>
 
 namespace lpm {
 
 namespace {
+
+// Sorts `order` by key(p) < cells, keeping the input order of equal keys: a least-significant-digit
+// radix sort, 11 bits a pass (linear in the particles, where a comparison sort took most of a
+// realisation's time).
+template <class Key>
+void sort_by_cell(std::vector<std::size_t>& order, Key key, long cells) {
+    constexpr int kBits = 11;
+    constexpr std::size_t kBuckets = std::size_t{1} << kBits;
+    std::vector<std::size_t> sorted(order.size());
+    std::vector<std::size_t> start(kBuckets);
+    for (int shift = 0; cells > 1 && (static_cast<std::size_t>(cells - 1) >> shift) != 0; shift += kBits) {
+        std::fill(start.begin(), start.end(), std::size_t{0});
+        for (std::size_t p : order) ++start[(key(p) >> shift) & (kBuckets - 1)];
+        std::size_t total = 0;
+        for (std::size_t& bucket : start) total += std::exchange(bucket, total);
+        for (std::size_t p : order) sorted[start[(key(p) >> shift) & (kBuckets - 1)]++] = p;
+        order.swap(sorted);
+    }
+}
 
 // The lumps that host particles make in this box's cells (every particle is checked; those of
 // other boxes are left to them), and how many particles they add to the whole lattice.
@@ -27,7 +49,7 @@ std::vector<PlacedLump<D>> bin(const Simulation<D>& simulation, std::size_t coun
         Vec<D> offset;
         Vec<D> velocity;
     };
-    std::vector<Placed> placed(count);
+    std::unique_ptr<Placed[]> placed(new Placed[count]);  // every entry is written below (no zeroing pass)
     const char* axis_name = "xyz";
     added = 0;
     for (std::size_t p = 0; p < count; ++p) {
@@ -47,7 +69,7 @@ std::vector<PlacedLump<D>> bin(const Simulation<D>& simulation, std::size_t coun
             if (!(x >= low && x < high))
                 fail(Errc::outside_lattice, "particle ", p, " at ", axis_name[a], " = ", x,
                      " is outside the lattice [", low, ", ", high, ")");
-            double index = std::floor((x - low) / lattice.spacing[a]);
+            double index = exact_floor((x - low) / lattice.spacing[a]);
             index = std::min(std::max(index, 0.0), static_cast<double>(lattice.cells[a] - 1));
             cell[a] = static_cast<long>(index);
             double offset = x - lattice.centre(a, cell[a]);
@@ -64,11 +86,11 @@ std::vector<PlacedLump<D>> bin(const Simulation<D>& simulation, std::size_t coun
     }
     // group by cell, keeping input order within a cell
     std::vector<std::size_t> order;
+    order.reserve(count);
     for (std::size_t p = 0; p < count; ++p)
         if (placed[p].cell >= 0) order.push_back(p);
     const std::size_t mine = order.size();
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return placed[a].cell < placed[b].cell; });
+    sort_by_cell(order, [&](std::size_t p) { return static_cast<std::size_t>(placed[p].cell); }, box.size());
 
     std::vector<PlacedLump<D>> results;
     const Vec<D> half = 0.5 * lattice.spacing;
