@@ -2,17 +2,27 @@
  *
  *   step_benchmark [--sizes 256,1024,2048] [--repeats R] [--steps S] [--docs FILE] [--smoke]
  *   step_benchmark --case N,SET,THREADS,OCCUPANCY [--steps S]   (one case, for a profiler;
- *                  SET 0 advection, 1 +drag+gravity, 2 +collisions, 3 +diffusion,
- *                  4 +drag+gravity+packing, 5 +hindered drag+gravity+packing)
+ *                  SET 0 advection, 1 +drag+gravity, 2 +collisions (paper form),
+ *                  3 +diffusion (on 2, D_B dt/dx^2 = 0.2: the 3-point stencil),
+ *                  4 +drag+gravity+packing, 5 +hindered drag+gravity+packing,
+ *                  6 advection with every other effect's parameters named but off,
+ *                  7 +kinetic collisions (on 1, collision.model = kinetic, dispersion =
+ *                  conservative), 8 +diffusion on 7 (D_B dt/dx^2 = 0.2, 3-point stencil),
+ *                  9 advection+diffusion only, D_B dt/dx^2 = 10 (the wide stencil))
  *
- * For each lattice size, occupancy (100 % and 1 %) and effect set ({advection}, {+drag+gravity},
- * {+collisions}, {+diffusion}, {+drag+gravity+packing}, {+hindered drag+gravity+packing}), with 1 thread and with all cores: cell updates per second (median
- * of R repeats of S steps), the stage costs as differences between effect sets, and the cost of
- * effects that are switched off (a scene naming every disabled effect's parameters against the
- * bare scene). In the same run: the machine's memory bandwidth (STREAM triad), the bytes a step
- * must move per cell update and the fraction of that roofline reached; the paper's reference
- * experiment per realisation; and a particle tracker on the same physics. The report goes to FILE,
- * or to stdout without --docs. --smoke: tiny sizes, one repeat, to stdout (for CI). */
+ * The report opens with the performance issue's target table (case | measured | target | met?),
+ * every measured value from this run (the instructions per cell update excepted: callgrind's,
+ * read from docs/performance-profile.md, which bench/profile_step.sh makes). Then, for each
+ * lattice size, occupancy (100 % and 1 %) and effect set 0-8, with 1 thread and with all cores:
+ * cell updates per second (median of R repeats of S steps), the stage costs as differences
+ * between effect sets, and the cost of effects that are switched off (set 6 against a bare
+ * scene). In the same run: the memory per cell; set 9 (wide diffusion) on the largest of 128²,
+ * 256², 512², 1024² that runs (at most ~60 s a step, within the memory and the library's
+ * memory.limit), its peak resident memory against the `memory_bound` scalar; 3-D lattices; the
+ * machine's memory bandwidth (STREAM triad), the bytes a step moves per cell update (counted from
+ * the state's layout) and the fraction of that roofline reached; the paper's reference experiment
+ * per realisation; and a particle tracker on the same physics. The report goes to FILE, or to
+ * stdout without --docs. --smoke: tiny sizes, one repeat, to stdout (for CI). */
 #include "experiment.h"
 #include "options.h"
 #include "timing.h"
@@ -59,13 +69,41 @@ static double triad_bandwidth(void) {
     return best;
 }
 
-enum { ADVECTION, DRAG, COLLISIONS, DIFFUSION, PACKING, HINDERED_PACKING, OFF_NAMED, SETS };
+/* The effect sets; their numbers are --case's SET (bench/profile_step.sh names them too): append,
+ * never renumber. */
+enum {
+    ADVECTION, DRAG, COLLISIONS, DIFFUSION, PACKING, HINDERED_PACKING, OFF_NAMED,
+    KINETIC, KINETIC_DIFFUSION, WIDE_DIFFUSION, SETS
+};
 static const char *set_names[SETS] = {"advection", "+drag+gravity", "+collisions", "+diffusion",
                                       "+drag+gravity+packing", "+hindered drag+gravity+packing",
-                                      "advection, others named but off"};
+                                      "advection, others named but off",
+                                      "+kinetic collisions (conservative dispersion)",
+                                      "+kinetic collisions+diffusion (3-point stencil)",
+                                      "diffusion only, D_B Δt/Δx² = 10"};
+/* D_B dt / dx^2: at most 1/2 gives the 3-point stencil (src/model/diffusion.hpp); above, a sampled
+ * Gaussian of 2K+1 points per axis, K = ceil(5 sqrt(2 D_B dt / dx^2)) (47 at 10) */
+static const double narrow_diffusion = 0.2, wide_diffusion = 10;
 
-/* An n x n lattice (n x n x n when dim = 3), every side periodic. */
-static lpm_sim *make_lattice(int n, int set, int threads, double occupancy, int dim) {
+static int has_drag(int set) {
+    return set == DRAG || set == COLLISIONS || set == DIFFUSION || set == PACKING || set == HINDERED_PACKING ||
+           set == KINETIC || set == KINETIC_DIFFUSION;
+}
+static int has_collisions(int set) {
+    return set == COLLISIONS || set == DIFFUSION || set == KINETIC || set == KINETIC_DIFFUSION;
+}
+static int is_kinetic(int set) { return set == KINETIC || set == KINETIC_DIFFUSION; }
+/* Quasi-particle slots per cell, as src/engine/simulation.cpp's slots_for: the 2D+1 sigma points
+ * of the conservative dispersion; the paper's 3, and 5 with the paper's collisions (c6, c7). */
+static int slots_of(int set, int dim) {
+    if (is_kinetic(set)) return 2 * dim + 1;
+    return set == COLLISIONS || set == DIFFUSION ? 5 : 3;
+}
+
+/* An n x n lattice (n x n x n when dim = 3), every side periodic. With `refused` given, a
+ * simulation the library will not create or fill (e.g. LPM_ERROR_OUT_OF_MEMORY: memory.limit)
+ * gives NULL and the status there; without, it ends the program. */
+static lpm_sim *make_lattice_or(int n, int set, int threads, double occupancy, int dim, lpm_status *refused) {
     lpm_scene *scene = NULL;
     CHECK(lpm_scene_create(&scene));
     CHECK(lpm_scene_set_real(scene, "lattice.nx", n));
@@ -84,17 +122,22 @@ static lpm_sim *make_lattice(int n, int set, int threads, double occupancy, int 
     CHECK(lpm_scene_set_real(scene, "threads", threads));
     const char *sides[] = {"boundary.xlo", "boundary.xhi", "boundary.ylo", "boundary.yhi"};
     for (int s = 0; s < 4; ++s) CHECK(lpm_scene_set(scene, sides[s], "periodic"));
-    if (set >= DRAG && set != OFF_NAMED) {
+    if (has_drag(set)) {
         CHECK(lpm_scene_set(scene, "drag", "stokes"));
         CHECK(lpm_scene_set(scene, "gravity", "on"));
         CHECK(lpm_scene_set_real(scene, dim == 3 ? "gravity.z" : "gravity.y", -0.5));
     }
-    if (set == COLLISIONS || set == DIFFUSION) CHECK(lpm_scene_set(scene, "collisions", "on"));
+    if (has_collisions(set)) CHECK(lpm_scene_set(scene, "collisions", "on"));
+    if (is_kinetic(set)) {
+        CHECK(lpm_scene_set(scene, "collision.model", "kinetic"));
+        CHECK(lpm_scene_set(scene, "dispersion", "conservative"));
+    }
     if (set == PACKING || set == HINDERED_PACKING) CHECK(lpm_scene_set(scene, "packing", "on"));
     if (set == HINDERED_PACKING) CHECK(lpm_scene_set(scene, "drag", "hindered")); /* Kynch's face fluxes */
-    if (set == DIFFUSION) {
+    if (set == DIFFUSION || set == KINETIC_DIFFUSION || set == WIDE_DIFFUSION) {
+        const double ratio = set == WIDE_DIFFUSION ? wide_diffusion : narrow_diffusion; /* D dt/dx^2 */
         CHECK(lpm_scene_set(scene, "diffusion", "on"));
-        CHECK(lpm_scene_set_real(scene, "diffusion.coefficient", 0.2 * 1e-4 / 0.01)); /* D dt/dx^2 = 0.2 */
+        CHECK(lpm_scene_set_real(scene, "diffusion.coefficient", ratio * 0.01 * 0.01 / 0.01));
     }
     if (set == OFF_NAMED) { /* every other effect's parameters given, the effects off */
         CHECK(lpm_scene_set(scene, "drag", "off"));
@@ -108,8 +151,13 @@ static lpm_sim *make_lattice(int n, int set, int threads, double occupancy, int 
         CHECK(lpm_scene_set_real(scene, "drag.tau", 0.1));
     }
     lpm_sim *sim = NULL;
-    CHECK(lpm_sim_create(scene, &sim));
+    const lpm_status created = lpm_sim_create(scene, &sim);
     lpm_scene_destroy(scene);
+    if (created != LPM_OK && refused) {
+        *refused = created;
+        return NULL;
+    }
+    CHECK(created);
     /* two parcels per occupied cell with different velocities (so sigma > 0 and collisions
      * happen), moving about 0.3 cells per step */
     const size_t cells = dim == 3 ? (size_t)n * n * n : (size_t)n * n;
@@ -133,10 +181,19 @@ static lpm_sim *make_lattice(int n, int set, int threads, double occupancy, int 
             ++occupied;
         }
     }
-    if (dim == 3) CHECK(lpm_sim_add_parcels(sim, occupied, x, y, z, vx, vy, vz, w));
-    else CHECK(lpm_sim_add_parcels(sim, occupied, x, y, NULL, vx, vy, NULL, w));
+    const lpm_status added = dim == 3 ? lpm_sim_add_parcels(sim, occupied, x, y, z, vx, vy, vz, w)
+                                      : lpm_sim_add_parcels(sim, occupied, x, y, NULL, vx, vy, NULL, w);
     free(x); free(y); free(z); free(vx); free(vy); free(vz); free(w);
+    if (added != LPM_OK && refused) {
+        *refused = added;
+        lpm_sim_destroy(sim);
+        return NULL;
+    }
+    CHECK(added);
     return sim;
+}
+static lpm_sim *make_lattice(int n, int set, int threads, double occupancy, int dim) {
+    return make_lattice_or(n, set, threads, occupancy, dim, NULL);
 }
 static lpm_sim *make(int n, int set, int threads, double occupancy) { return make_lattice(n, set, threads, occupancy, 2); }
 
@@ -148,6 +205,34 @@ static double resident_bytes(void) {
     if (fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
     fclose(f);
     return (double)resident * 4096.0;
+}
+
+/* Linux: the peak resident memory (VmHWM) set back to the resident memory now (writing 5 to
+ * /proc/self/clear_refs); 0 where that fails. */
+static int reset_peak_resident(void) {
+    FILE *f = fopen("/proc/self/clear_refs", "w");
+    if (!f) return 0;
+    int ok = fputs("5", f) >= 0;
+    if (fclose(f) != 0) ok = 0;
+    return ok;
+}
+
+/* The peak resident memory of this process since the last reset, bytes (VmHWM); 0 if unknown. */
+static double peak_resident_bytes(void) {
+    FILE *f = fopen("/proc/self/status", "r");
+    char line[256];
+    double kb = 0;
+    if (!f) return 0;
+    while (fgets(line, sizeof line, f))
+        if (!strncmp(line, "VmHWM:", 6)) kb = strtod(line + 6, NULL);
+    fclose(f);
+    return kb * 1024.0;
+}
+
+/* The scalar `name` (lpm_sim_get_real), or NAN where this build has no such scalar. */
+static double scalar_or_nan(const lpm_sim *sim, const char *name) {
+    double value = 0;
+    return lpm_sim_get_real(sim, name, &value) == LPM_OK ? value : NAN;
 }
 
 /* Cells holding particles now. */
@@ -199,15 +284,24 @@ static double time_steps(lpm_sim *sim, int repeats, int steps) {
  * (interleaved), the resident memory each adds per cell, and the largest lattice this machine's
  * memory holds with room to spare (two such simulations, timed side by side, in 40 % of the
  * physical memory at the costliest of the sets timed there), timed for advection, drag+gravity and
- * collisions. */
-static void write_3d(FILE *md, const int *sizes, int repeats, int steps, int smoke) {
-    const int sets[] = {ADVECTION, DRAG, COLLISIONS, DIFFUSION, PACKING, HINDERED_PACKING};
+ * collisions. The 1-thread time per quasi-particle piece (occupied cells x slots) of the kinetic
+ * and the paper's collisions goes to pieces[0] and pieces[1], at 128³ if that is run, else at the
+ * largest size run. */
+typedef struct piece_time {
+    int n;     /* lattice side; 0: not measured */
+    double ns; /* 1-thread time per step / (occupied cells x slots), ns */
+} piece_time;
+static void write_3d(FILE *md, const int *sizes, int repeats, int steps, int smoke, piece_time pieces[2]) {
+    const int sets[] = {ADVECTION, DRAG, COLLISIONS, DIFFUSION, PACKING, HINDERED_PACKING, KINETIC};
     const int nsets = sizeof sets / sizeof *sets;
     fprintf(md, "\n## 3-D lattices\n\nn³ cells, every side periodic, every cell occupied (two parcels each), the "
                 "same effect sets (gravity along z); 1 thread and all cores interleaved as above. 'bytes per cell': "
                 "the resident memory the 1-thread simulation adds from before `lpm_sim_create` to after two "
-                "steps, per cell (at small sizes the allocator may reuse memory the run freed before, and read low).\n\n| lattice | effects | threads | s/step | Mcell-updates/s | speed-up | bytes per cell |\n"
-                "|---|---|---|---|---|---|---|\n");
+                "steps, per cell (at small sizes the allocator may reuse memory the run freed before, and read low). "
+                "'ns per piece': the 1-thread time per step over the occupied cells × the quasi-particle slots "
+                "(7 with the conservative dispersion, 5 with the paper's collisions, else 3).\n\n"
+                "| lattice | effects | threads | s/step | Mcell-updates/s | speed-up | bytes per cell | ns per piece |\n"
+                "|---|---|---|---|---|---|---|---|\n");
     double per_cell_of[8] = {0};
     int largest_measured = 0;
     const double memory = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGESIZE);
@@ -221,7 +315,7 @@ static void write_3d(FILE *md, const int *sizes, int repeats, int steps, int smo
             const double needed = 2 * per_cell_of[k] * (double)n * n * n;
             if (needed > 0.25 * memory) {
                 fprintf(md, "| %d³ | %s | | left out: two simulations would need about %.3g GB (%.0f bytes per cell "
-                            "at the smaller size), more than 25 %% of the %.3g GB | | | |\n",
+                            "at the smaller size), more than 25 %% of the %.3g GB | | | | |\n",
                         n, set_names[sets[k]], needed / 1e9, per_cell_of[k], memory / 1e9);
                 continue;
             }
@@ -232,12 +326,18 @@ static void write_3d(FILE *md, const int *sizes, int repeats, int steps, int smo
             lpm_sim *all = make_lattice(n, sets[k], 0, 1.0, 3);
             double t1 = 0, tall = 0, ratio = 1;
             time_pair(one, all, repeats, steps, &t1, &tall, &ratio);
+            const double piece_ns = 1e9 * t1 / (occupied_cells(one) * slots_of(sets[k], 3));
+            for (int p = 0; p < 2; ++p)
+                if (sets[k] == (p ? COLLISIONS : KINETIC) && pieces[p].n != 128) {
+                    pieces[p].n = n;
+                    pieces[p].ns = piece_ns;
+                }
             lpm_sim_destroy(one);
             lpm_sim_destroy(all);
             per_cell_of[k] = per_cell > per_cell_of[k] ? per_cell : per_cell_of[k];
             const double cells = (double)n * n * n;
-            fprintf(md, "| %d³ | %s | 1 | %.4g | %.2f | | %.0f |\n| | | all | %.4g | %.2f | %.2f× | |\n", n,
-                    set_names[sets[k]], t1, cells / t1 / 1e6, per_cell, tall, cells / tall / 1e6, ratio);
+            fprintf(md, "| %d³ | %s | 1 | %.4g | %.2f | | %.0f | %.1f |\n| | | all | %.4g | %.2f | %.2f× | | |\n", n,
+                    set_names[sets[k]], t1, cells / t1 / 1e6, per_cell, piece_ns, tall, cells / tall / 1e6, ratio);
             fprintf(stderr, "3-D %d %s: %.4g s/step (1), %.4g (all)\n", n, set_names[sets[k]], t1, tall);
             fflush(md);
         }
@@ -252,7 +352,7 @@ static void write_3d(FILE *md, const int *sizes, int repeats, int steps, int smo
     int n = (int)floor(cbrt(0.2 * memory / largest_per_cell) / 16) * 16;
     if (n <= largest_measured) return;
     fprintf(md, "| %d³ | (the largest: two simulations of %.3g GB each at %.0f bytes per cell, of %.3g GB; "
-                "the sets that need more memory per cell are not run here) | | | | | |\n", n,
+                "the sets that need more memory per cell are not run here) | | | | | | |\n", n,
             largest_per_cell * n * n * (double)n / 1e9, largest_per_cell, memory / 1e9);
     for (int k = 0; k < largest_sets; ++k) {
         lpm_sim *one = make_lattice(n, sets[k], 1, 1.0, 3), *all = make_lattice(n, sets[k], 0, 1.0, 3);
@@ -261,30 +361,322 @@ static void write_3d(FILE *md, const int *sizes, int repeats, int steps, int smo
         lpm_sim_destroy(one);
         lpm_sim_destroy(all);
         const double cells = (double)n * n * n;
-        fprintf(md, "| %d³ | %s | 1 | %.4g | %.2f | | |\n| | | all | %.4g | %.2f | %.2f× | |\n", n, set_names[sets[k]],
+        fprintf(md, "| %d³ | %s | 1 | %.4g | %.2f | | | |\n| | | all | %.4g | %.2f | %.2f× | | |\n", n, set_names[sets[k]],
                 t1, cells / t1 / 1e6, tall, cells / tall / 1e6, ratio);
         fflush(md);
     }
+}
+
+/* Set 9, the wide diffusion (D_B dt/dx^2 = 10), every cell occupied, one thread, on 128², 256²,
+ * 512², 1024² in turn (32² for --smoke), up to the first that the library refuses
+ * (LPM_ERROR_OUT_OF_MEMORY: its memory.limit), or that the smaller's time or peak memory per cell
+ * predicts to take more than 60 s a step or more than 25 % of the physical memory. For each: its
+ * rate, the `memory_bound` scalar (the bound of the next step's heap: the larger of its readings
+ * after the parcels are added and after the steps), and the resident memory: the simulation's
+ * peak during the steps (the peak reset after the parcels are added, less the resident memory
+ * before lpm_sim_create) and the growth during the steps alone. The largest that ran goes to *out. */
+typedef struct wide_result {
+    int n;                  /* 0: none ran */
+    double seconds;         /* per step */
+    double bound;           /* memory_bound, bytes; NAN: no such scalar */
+    double footprint;       /* the simulation's peak resident memory during the steps; NAN: unknown */
+    char note[320];         /* why no larger lattice ran */
+} wide_result;
+static void write_wide(FILE *md, int smoke, int repeats, int steps, wide_result *out) {
+    static const int full_sizes[] = {128, 256, 512, 1024}, smoke_sizes[] = {32};
+    const int *sizes = smoke ? smoke_sizes : full_sizes;
+    const int count = smoke ? 1 : 4;
+    const double memory = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGESIZE);
+    const double limit_s = 60;
+    double seconds_per_cell = 0, bytes_per_cell = 0;
+    out->n = 0;
+    out->note[0] = 0;
+    fprintf(md, "\n## Wide diffusion\n\nSet 9 (advection and diffusion only, no drag or collisions; "
+                "D_B Δt/Δx² = %g, a sampled Gaussian of 2K+1 = %d points per axis), every cell occupied, one thread, "
+                "on %s in turn: up to the first that the library refuses (LPM_ERROR_OUT_OF_MEMORY, its "
+                "`memory.limit`) or that the smaller lattice's time or peak memory per cell predicts to take more "
+                "than %.0f s a step or more than 25 %% of the %.3g GB of memory. One warm-up step, then the median "
+                "of at most 3 repeats of at most 2 steps. `memory_bound`: the scalar (the bound of the next step's "
+                "heap; the larger of its readings after the parcels are added and after the steps). 'peak': the "
+                "simulation's peak resident memory during the steps (VmHWM, reset after the parcels are added, "
+                "less the resident memory before `lpm_sim_create`); 'growth': that peak less the resident memory "
+                "just before the steps.\n\n"
+                "| lattice | s/step | Mcell-updates/s | memory_bound | memory_limit | peak | growth | peak within the bound? |\n"
+                "|---|---|---|---|---|---|---|---|\n",
+            wide_diffusion, 2 * (int)ceil(5 * sqrt(2 * wide_diffusion)) + 1,
+            smoke ? "32²" : "128², 256², 512², 1024²", limit_s, memory / 1e9);
+    for (int i = 0; i < count; ++i) {
+        const int n = sizes[i];
+        const double cells = (double)n * n;
+        if (seconds_per_cell * cells > limit_s) {
+            snprintf(out->note, sizeof out->note, "%d² left out: about %.3g s a step predicted from %d²", n,
+                     seconds_per_cell * cells, sizes[i - 1]);
+            break;
+        }
+        if (bytes_per_cell * cells > 0.25 * memory) {
+            snprintf(out->note, sizeof out->note, "%d² left out: about %.3g GB predicted from %d², more than 25 %% of "
+                     "the %.3g GB", n, bytes_per_cell * cells / 1e9, sizes[i - 1], memory / 1e9);
+            break;
+        }
+        const double before = resident_bytes();
+        lpm_status refused = LPM_OK;
+        lpm_sim *sim = make_lattice_or(n, WIDE_DIFFUSION, 1, 1.0, 2, &refused);
+        if (!sim && refused != LPM_ERROR_OUT_OF_MEMORY) {
+            fprintf(stderr, "step_benchmark: wide diffusion on %d²: %s\n", n, lpm_last_error());
+            exit(1);
+        }
+        if (!sim) {
+            snprintf(out->note, sizeof out->note, "%d² refused by the library (%s: %.200s)", n,
+                     lpm_status_name(refused), lpm_last_error());
+            break;
+        }
+        double bound = scalar_or_nan(sim, "memory_bound");
+        const double limit = scalar_or_nan(sim, "memory_limit");
+        const int have_peak = reset_peak_resident();
+        const double start = resident_bytes();
+        double t[3];
+        int timed = 0;
+        lpm_status failed = LPM_OK;
+        const double t0 = now();
+        failed = lpm_sim_step(sim, 1); /* warm-up */
+        const double warm_up = now() - t0;
+        const int nsteps = smoke || warm_up > 10 ? 1 : steps < 2 ? steps : 2;
+        const int nrepeats = smoke || warm_up > 2 ? 1 : repeats < 3 ? repeats : 3;
+        for (; failed == LPM_OK && timed < nrepeats; ++timed) {
+            const double t1 = now();
+            failed = lpm_sim_step(sim, nsteps);
+            t[timed] = (now() - t1) / nsteps;
+        }
+        const double peak = have_peak ? peak_resident_bytes() : 0;
+        if (failed != LPM_OK && failed != LPM_ERROR_OUT_OF_MEMORY) {
+            fprintf(stderr, "step_benchmark: wide diffusion on %d²: %s\n", n, lpm_last_error());
+            exit(1);
+        }
+        if (failed != LPM_OK) {
+            snprintf(out->note, sizeof out->note, "%d² refused by the library at a step (%s: %.200s)", n,
+                     lpm_status_name(failed), lpm_last_error());
+            lpm_sim_destroy(sim);
+            break;
+        }
+        const double after = scalar_or_nan(sim, "memory_bound");
+        if (after > bound) bound = after;
+        const double held = resident_bytes() - before;
+        lpm_sim_destroy(sim);
+        const double seconds = median(t, timed);
+        const double footprint = peak > 0 ? peak - before : NAN;
+        char bound_text[64], limit_text[64], peak_text[64], growth_text[64];
+        if (isnan(bound)) snprintf(bound_text, sizeof bound_text, "n/a (no memory_bound scalar)");
+        else snprintf(bound_text, sizeof bound_text, "%.4g MB", bound / 1e6);
+        if (isnan(limit)) snprintf(limit_text, sizeof limit_text, "n/a (no memory_limit scalar)");
+        else snprintf(limit_text, sizeof limit_text, "%.4g MB", limit / 1e6);
+        if (isnan(footprint)) {
+            snprintf(peak_text, sizeof peak_text, "n/a (no VmHWM reset)");
+            snprintf(growth_text, sizeof growth_text, "n/a");
+        } else {
+            snprintf(peak_text, sizeof peak_text, "%.4g MB", footprint / 1e6);
+            snprintf(growth_text, sizeof growth_text, "%.4g MB", (peak - start) / 1e6);
+        }
+        fprintf(md, "| %d² | %.4g | %.3f | %s | %s | %s | %s | %s |\n", n, seconds, cells / seconds / 1e6, bound_text,
+                limit_text, peak_text, growth_text,
+                isnan(bound) || isnan(footprint) ? "n/a" : footprint <= bound ? "yes" : "no");
+        fprintf(stderr, "wide diffusion %d: %.4g s/step, peak %.4g MB\n", n, seconds, footprint / 1e6);
+        fflush(md);
+        out->n = n;
+        out->seconds = seconds;
+        out->bound = bound;
+        out->footprint = footprint;
+        /* the next lattice's predictions, from this one's (warm-up included: the first step may cost more) */
+        seconds_per_cell = (seconds > warm_up ? seconds : warm_up) / cells;
+        bytes_per_cell = (isnan(footprint) ? held : footprint) / cells;
+    }
+    if (out->note[0]) fprintf(md, "\n%s.\n", out->note);
+}
+
+/* Bytes per cell update, counted from the state's layout (src/engine/lump_state.hpp and
+ * recombiner.hpp, doubles and longs of 8 bytes), each read or write of an entry counted once (no
+ * write-allocate reads, no reuse between cells): a count, not a measurement. */
+typedef struct traffic {
+    double state;      /* one cell's state: N, ds, v-bar, V, Sigma (packed), q_k, c_k */
+    double state_read; /* what advancing a cell reads: N, ds, V, q_k, c_k */
+    double minimum;    /* that, the fluid velocity, the next state and the drag work and force written */
+    double sums;       /* one cell's recombination sums (PieceSums) */
+    double moved;      /* the minimum, the diagnostics of the step before last cleared, the sums 4 times,
+                          the cell lists (sources, next occupied, diagnostics written) */
+} traffic;
+static traffic traffic_of(int dim, int slots) {
+    traffic t;
+    const double symmetric = dim * (dim + 1) / 2;
+    t.state = 8.0 * (1 + 3 * dim + symmetric + slots + dim * slots);
+    t.state_read = 8.0 * (1 + 2 * dim + slots + dim * slots);
+    t.minimum = t.state_read + 8.0 * dim + t.state + 8.0 * (1 + dim);
+    t.sums = 8.0 * (1 + 4 * dim + dim * dim);
+    t.moved = t.minimum + 8.0 * (1 + dim) + 4 * t.sums + 8.0 * 3;
+    return t;
+}
+
+/* From FILE (performance-profile.md, which bench/profile_step.sh makes): the rest of the first
+ * advection header line ("## advection: 1545 instructions per cell update (...)", any number of
+ * #) into `instructions`. Returns 0 where there is no such file; `instructions` stays empty where
+ * there is no such line. */
+static int read_profile(const char *path, char *instructions, size_t size) {
+    FILE *f = fopen(path, "r");
+    char line[1024];
+    instructions[0] = 0;
+    if (!f) return 0;
+    while (!instructions[0] && fgets(line, sizeof line, f)) {
+        line[strcspn(line, "\r\n")] = 0;
+        if (line[0] != '#') continue;
+        const char *text = line + strspn(line, "#");
+        text += strspn(text, " ");
+        if (!strncmp(text, "advection: ", 11) && strstr(text, " instructions per cell update"))
+            snprintf(instructions, size, "%s", text + 11);
+    }
+    fclose(f);
+    return 1;
+}
+
+/* "yes"/"no", or "n/a (why)" where the case was not measured as the target states. */
+static const char *met(int measured_as_stated, int ok, const char *why) {
+    static char text[8][128];
+    static int next = 0;
+    char *t = text[next++ % 8];
+    if (!measured_as_stated) snprintf(t, sizeof text[0], "n/a (%s)", why);
+    else snprintf(t, sizeof text[0], "%s", ok ? "yes" : "no");
+    return t;
+}
+
+/* The performance issue's target table, from this run's measurements. t and occupied: the 1-thread
+ * time per step and the occupied cells of each set at tn², every cell occupied. */
+static void write_targets(FILE *out, const char *docs, int tn, const double *t, const double *occupied, int sn,
+                          int pairs, const double speedup[2], const wide_result *wide, const piece_time pieces[2],
+                          double minimum, double moved, double reference, int repeats) {
+    const double cells = (double)tn * tn;
+    char size_why[64], speedup_why[64], wide_why[64];
+    snprintf(size_why, sizeof size_why, "%d², not 1024²", tn);
+    snprintf(speedup_why, sizeof speedup_why, "%d², not 2048²", sn);
+    snprintf(wide_why, sizeof wide_why, "%d², not 1024²", wide->n);
+    const int at_size = tn == 1024;
+    fprintf(out, "## The performance issue's targets\n\n"
+                 "One thread unless said, every cell occupied, this machine; each value measured in this run (the "
+                 "command above) except the instructions per cell update (callgrind's, read from the file the row "
+                 "names). The rates are the 1-thread rows of the table below.\n\n"
+                 "| case | measured | target | met? |\n|---|---|---|---|\n");
+    const struct { int set; const char *name; double target; } rates[] = {
+        {ADVECTION, "advection (set 0)", 30},
+        {DRAG, "+ drag + gravity (set 1)", 25},
+        {KINETIC, "+ collisions, kinetic form, conservative dispersion (set 7)", 12},
+        {COLLISIONS, "+ collisions, the paper's form (set 2)", 0},
+        {KINETIC_DIFFUSION, "+ diffusion, 3-point stencil (set 8: on set 7, D_B Δt/Δx² = 0.2)", 8},
+        {DIFFUSION, "+ diffusion, 3-point stencil, on the paper's form (set 3)", 0},
+    };
+    for (size_t k = 0; k < sizeof rates / sizeof *rates; ++k) {
+        const double rate = t[rates[k].set] > 0 ? cells / t[rates[k].set] / 1e6 : 0;
+        if (rates[k].target > 0)
+            fprintf(out, "| %s | %.2f M cell-updates/s (%d²) | ≥ %g M | %s |\n", rates[k].name, rate, tn,
+                    rates[k].target, met(at_size, rate >= rates[k].target, size_why));
+        else
+            fprintf(out, "| %s | %.2f M cell-updates/s (%d²) | (none) | |\n", rates[k].name, rate, tn);
+    }
+    /* the wide diffusion */
+    if (wide->n == 0) {
+        fprintf(out, "| diffusion, D_B Δt/Δx² = %g (set 9) | did not run: %s | ≥ 1 M on 1024², memory within the "
+                     "documented bound | no |\n", wide_diffusion, wide->note);
+    } else {
+        const double rate = (double)wide->n * wide->n / wide->seconds / 1e6;
+        char memory[160];
+        if (isnan(wide->bound)) snprintf(memory, sizeof memory, "memory: n/a (no memory_bound scalar)");
+        else if (isnan(wide->footprint)) snprintf(memory, sizeof memory, "memory: n/a (no peak resident memory)");
+        else
+            snprintf(memory, sizeof memory, "peak resident memory %.4g MB vs `memory_bound` %.4g MB",
+                     wide->footprint / 1e6, wide->bound / 1e6);
+        const int memory_ok = !isnan(wide->bound) && !isnan(wide->footprint) && wide->footprint <= wide->bound;
+        /* a larger lattice left out (too slow, too much memory) or refused (memory.limit): 1024²
+         * misses the target */
+        const char *verdict = wide->note[0] ? "no"
+                              : wide->n != 1024 ? met(0, 0, wide_why)
+                              : rate < 1 ? "no"
+                              : isnan(wide->bound) || isnan(wide->footprint) ? met(0, 0, "no memory_bound scalar")
+                                                                             : met(1, memory_ok, "");
+        fprintf(out, "| diffusion, D_B Δt/Δx² = %g (set 9: advection and diffusion only) | %.3f M cell-updates/s at %d²%s%s%s; "
+                     "%s | ≥ 1 M on 1024², memory within the documented bound | %s |\n",
+                wide_diffusion, rate, wide->n, wide->note[0] ? " (" : "", wide->note, wide->note[0] ? ")" : "", memory,
+                verdict);
+    }
+    /* the instructions, from the profile */
+    char profile[512] = "docs/performance-profile.md", instructions[512];
+    const char *slash = docs ? strrchr(docs, '/') : NULL;
+    if (slash) snprintf(profile, sizeof profile, "%.*s/performance-profile.md", (int)(slash - docs), docs);
+    else if (docs) snprintf(profile, sizeof profile, "performance-profile.md");
+    const int have_profile = read_profile(profile, instructions, sizeof instructions);
+    if (instructions[0])
+        fprintf(out, "| instructions per cell update, advection | %s (not measured here: from %s, made by "
+                     "`bench/profile_step.sh`) | ≤ 300 | %s |\n",
+                instructions, profile, met(1, strtod(instructions, NULL) <= 300, ""));
+    else
+        fprintf(out, "| instructions per cell update, advection | n/a (%s %s; `bench/profile_step.sh` measures it) | "
+                     "≤ 300 | n/a |\n", have_profile ? "no advection line in" : "no", profile);
+    /* the bytes, counted */
+    fprintf(out, "| bytes moved per cell update vs the minimum | %.0f vs %.0f bytes: %.2f× (advection, 2-D, 3 slots; "
+                 "counted from the state's layout, not measured: see Roofline below) | ≤ 1.5× the minimum | %s |\n",
+            moved, minimum, moved / minimum, met(1, moved <= 1.5 * minimum, ""));
+    /* the speed-up */
+    fprintf(out, "| 2 threads at 2048² with collisions (kinetic, set 7) | %.2f× at %d² (median of the ratios of %d "
+                 "interleaved pairs) | ≥ 1.9× | %s |\n",
+            speedup[0], sn, pairs, met(sn == 2048, speedup[0] >= 1.9, speedup_why));
+    fprintf(out, "| 2 threads at 2048², the paper's collisions (set 2) | %.2f× at %d² | (none) | |\n", speedup[1], sn);
+    /* the reference experiment */
+    fprintf(out, "| reference experiment, one realisation (create, bin, step, read, destroy) | %.2f ms (median of %d) | "
+                 "≤ 1 ms | %s |\n", 1e3 * reference, repeats, met(1, reference <= 1e-3, ""));
+    /* 3-D against 2-D, per quasi-particle piece */
+    for (int p = 0; p < 2; ++p) {
+        const int set = p ? COLLISIONS : KINETIC;
+        const char *name = p ? "3-D, the paper's collisions (set 2)" : "3-D 128³, with collisions (kinetic, set 7)";
+        if (pieces[p].n == 0 || !(t[set] > 0)) {
+            fprintf(out, "| %s | n/a (not run) | %s | %s |\n", name, p ? "(none)" : "within 25 % of 2-D's", p ? "" : "n/a");
+            continue;
+        }
+        const double ns_2d = 1e9 * t[set] / (occupied[set] * slots_of(set, 2));
+        const double ratio = pieces[p].ns / ns_2d;
+        char why[64];
+        snprintf(why, sizeof why, "%d³ and %d², not 128³ and 1024²", pieces[p].n, tn);
+        fprintf(out, "| %s | %.1f ns per piece at %d³ (%d slots) vs %.1f at %d² (%d slots): %.2f× | %s | %s |\n", name,
+                pieces[p].ns, pieces[p].n, slots_of(set, 3), ns_2d, tn, slots_of(set, 2), ratio,
+                p ? "(none)" : "within 25 % of 2-D's (at most 1.25×)",
+                p ? "" : met(pieces[p].n == 128 && at_size, ratio <= 1.25, why));
+    }
+    fprintf(out, "\nPieces per step: occupied cells × quasi-particle slots (2D+1 with the conservative dispersion; "
+                 "with the paper's dispersion 3, and 5 with its collisions: src/engine/simulation.cpp's slots_for).\n\n");
 }
 
 static const char usage[] =
     "usage: step_benchmark [--sizes N,N,N] [--sizes-3d N,N] [--repeats R] [--steps S] [--docs FILE] [--smoke]\n"
     "       step_benchmark --case N,SET,THREADS,OCCUPANCY [--steps S]\n"
     "\n"
-    "The step benchmark: cell updates per second for lattices of N x N cells (default 256,1024,2048),\n"
-    "occupancy 100 % and 1 %, five effect sets, 1 thread and all cores (median of R repeats, default\n"
-    "5, of S steps, default 5); memory per cell, the roofline, the reference experiment and a particle\n"
-    "tracker. Writes the report (Markdown) to FILE, or to stdout without --docs; progress on stderr.\n"
-    "To regenerate docs/performance.md, from the repository's root:\n"
+    "The step benchmark: the performance issue's target table (measured in this run; the instructions\n"
+    "per cell update read from performance-profile.md beside FILE, made by bench/profile_step.sh),\n"
+    "then cell updates per second for lattices of N x N cells (default 256,1024,2048), occupancy\n"
+    "100 % and 1 %, effect sets 0-8, 1 thread and all cores (median of R repeats, default 5, of S\n"
+    "steps, default 5); memory per cell, the wide diffusion (set 9) against the memory_bound scalar,\n"
+    "3-D lattices, the roofline, the reference experiment and a particle tracker. Writes the report\n"
+    "(Markdown) to FILE, or to stdout without --docs; progress on stderr. To regenerate\n"
+    "docs/performance.md, from the repository's root:\n"
     "  step_benchmark --repeats 5 --steps 2 --docs docs/performance.md\n"
     "\n"
     "  --sizes-3d  3-D lattices of N^3 cells (default 64,128, then the largest of which two fit in\n"
     "           40 % of the memory; 0: none)\n"
     "  --smoke  tiny sizes, one repeat, the report on stdout (for CI)\n"
-    "  --case   one case, timed once, for a profiler (bench/profile_step.sh): SET 0 advection,\n"
-    "           1 +drag+gravity, 2 +collisions, 3 +diffusion, 4 +drag+gravity+packing,\n"
-    "           5 +hindered drag+gravity+packing; THREADS 0 all\n"
-    "           cores; OCCUPANCY in (0, 1]\n";
+    "  --case   one case, timed once, for a profiler (bench/profile_step.sh): SET\n"
+    "           0 advection\n"
+    "           1 +drag+gravity\n"
+    "           2 +collisions (on 1; the paper's form and dispersion)\n"
+    "           3 +diffusion (on 2; D_B dt/dx^2 = 0.2: the 3-point stencil)\n"
+    "           4 +drag+gravity+packing\n"
+    "           5 +hindered drag+gravity+packing\n"
+    "           6 advection, every other effect's parameters named but off\n"
+    "           7 +kinetic collisions (on 1; collision.model = kinetic, dispersion = conservative)\n"
+    "           8 +diffusion on 7 (D_B dt/dx^2 = 0.2: the 3-point stencil)\n"
+    "           9 advection+diffusion only, D_B dt/dx^2 = 10 (the wide stencil, 47 points an axis)\n"
+    "           THREADS 0 all cores; OCCUPANCY in (0, 1]\n";
 
 int main(int argc, char **argv) {
     int sizes[3] = {256, 1024, 2048}, nsizes = 3, repeats = 5, steps = 5, smoke = 0;
@@ -334,9 +726,11 @@ int main(int argc, char **argv) {
     if (repeats > 16) repeats = 16;
     const int cores = 0; /* threads = 0: all cores */
     const double bandwidth = smoke ? 1 : triad_bandwidth();
-    FILE *md = smoke || !docs ? stdout : fopen(docs, "w");
+    /* the detailed tables go to a scratch file first: the target table that opens the report
+     * needs every measurement */
+    FILE *md = tmpfile();
     if (!md) {
-        perror(docs);
+        perror("step_benchmark: tmpfile");
         return 1;
     }
     char command[256];
@@ -349,27 +743,31 @@ int main(int argc, char **argv) {
         at += snprintf(command + at, sizeof command - (size_t)at, "%s%d", si ? "," : "", sizes_3d[si]);
     if (sizes_3d[0] == 0 && at > 0 && (size_t)at < sizeof command)
         at += snprintf(command + at, sizeof command - (size_t)at, "0");
-    fprintf(md, "# Performance\n\nGenerated by `step_benchmark %s%s%s` (bench/step_benchmark.c) "
-                "on this project's 2-core machine; do not edit. Medians of %d repeats of %d steps, after one warm-up step; "
-                "the 1-thread and all-core runs of a row pair are interleaved repeat by repeat.\n\n",
-            command, md != stdout ? " --docs " : "", md != stdout ? docs : "", repeats, steps);
-    if (!smoke)
-        fprintf(md, "Memory bandwidth (STREAM triad, best of 5, one thread): **%.2f GB/s**.\n\n", bandwidth / 1e9);
-    fprintf(md, "Mcell-updates/s counts every cell of the lattice; the last column divides the time by the cells that "
+    fprintf(md, "## Lattices, effect sets and threads\n\n"
+                "Mcell-updates/s counts every cell of the lattice; the last column divides the time by the cells that "
                 "hold particles after the timed steps (the cost per occupied cell: flat in occupancy when the step "
-                "visits only occupied cells).\n\n");
+                "visits only occupied cells). The sets (their numbers are `--case`'s): 0 advection; 1 +drag+gravity "
+                "(Stokes); 2 +collisions on 1 in the paper's form (and its dispersion: 5 quasi-particle slots); 3 "
+                "+diffusion on 2, D_B Δt/Δx² = %g (the 3-point stencil); 4 +drag+gravity+packing; 5 +hindered "
+                "drag+gravity+packing; 6 advection with every other effect's parameters named but off; 7 +kinetic "
+                "collisions on 1 (`collision.model = kinetic`, `dispersion = conservative`: 2D+1 = 5 slots); 8 "
+                "+diffusion on 7, D_B Δt/Δx² = %g (the 3-point stencil). Set 9, the wide diffusion, has a section of "
+                "its own below.\n\n",
+            narrow_diffusion, narrow_diffusion);
     fprintf(md, "| lattice | occupancy | effects | threads | s/step | Mcell-updates/s | speed-up | occupied cells | ns per occupied cell |\n"
                 "|---|---|---|---|---|---|---|---|---|\n");
-    double advection_1024 = 0, drag_1024 = 0, collisions_1024_1 = 0, speedup_2048 = 0;
+    /* the 1-thread time per step and the occupied cells after it, every cell occupied, per size */
+    double t_full[3][SETS] = {{0}}, occupied_full[3][SETS] = {{0}};
     for (int si = 0; si < nsizes; ++si) {
         const int n = sizes[si];
         for (int occ = 0; occ < 2; ++occ) {
             const double occupancy = occ ? 0.01 : 1.0;
-            double t_set[SETS][2];
+            double t_set[SETS][2] = {{0}};
             /* each set on 1 thread and on all cores, interleaved; the disabled effects interleaved
-             * with a bare advection run of their own */
+             * with a bare advection run of their own; the wide diffusion apart (write_wide) */
             double t_bare = 0;
             for (int set = 0; set < SETS; ++set) {
+                if (set == WIDE_DIFFUSION) continue;
                 lpm_sim *first = make(n, set == OFF_NAMED ? ADVECTION : set, 1, occupancy);
                 lpm_sim *second = make(n, set, set == OFF_NAMED ? 1 : cores, occupancy);
                 double t_first = 0, t_second = 0, ratio = 1;
@@ -394,31 +792,47 @@ int main(int argc, char **argv) {
                     if (th) fprintf(md, "| | | | | | | %.2f× | | |\n", ratio);
                     fprintf(stderr, "%d %g %s %d: %.4g s/step\n", n, occupancy, set_names[set], th, t);
                 }
-                fflush(md);
-                if (n == 1024 && occ == 0 && set == ADVECTION) advection_1024 = t_first;
-                if (n == 1024 && occ == 0 && set == DRAG) drag_1024 = t_first;
-                if (n == 1024 && occ == 0 && set == COLLISIONS) collisions_1024_1 = t_first;
-                if (n == 2048 && occ == 0 && set == COLLISIONS) speedup_2048 = ratio;
+                if (occ == 0 && set != OFF_NAMED) {
+                    t_full[si][set] = t_first;
+                    occupied_full[si][set] = occupied[0];
+                }
             }
-            fprintf(md, "| %d² | %g %% | stage costs, 1 thread: drag+gravity %.3g s, collisions %.3g s, diffusion %.3g s, "
-                        "packing %.3g s (the hindered closure with packing and its face fluxes, against Stokes drag+gravity: %.3g s); disabled effects named (against a bare run interleaved with it): %+.1f %% | | | | | | |\n",
+            fprintf(md, "| %d² | %g %% | stage costs, 1 thread: drag+gravity %.3g s, collisions %.3g s (kinetic, "
+                        "conservative dispersion: %.3g s), diffusion on them %.3g s (on the kinetic: %.3g s), "
+                        "packing %.3g s (the hindered closure with packing and its face fluxes, against Stokes "
+                        "drag+gravity: %.3g s); disabled effects named (against a bare run interleaved with it): "
+                        "%+.1f %% | | | | | | |\n",
                     n, 100 * occupancy, t_set[DRAG][0] - t_set[ADVECTION][0], t_set[COLLISIONS][0] - t_set[DRAG][0],
-                    t_set[DIFFUSION][0] - t_set[COLLISIONS][0], t_set[PACKING][0] - t_set[DRAG][0],
+                    t_set[KINETIC][0] - t_set[DRAG][0], t_set[DIFFUSION][0] - t_set[COLLISIONS][0],
+                    t_set[KINETIC_DIFFUSION][0] - t_set[KINETIC][0], t_set[PACKING][0] - t_set[DRAG][0],
                     t_set[HINDERED_PACKING][0] - t_set[DRAG][0], 100 * (t_set[OFF_NAMED][0] / t_bare - 1));
         }
     }
-    /* the speed-up target, measured once more with more pairs: 2048², every cell, collisions */
-    int speedup_pairs = 0;
-    for (int si = 0; si < nsizes && !smoke; ++si)
-        if (sizes[si] == 2048) {
-            speedup_pairs = 9;
-            lpm_sim *one = make(2048, COLLISIONS, 1, 1.0), *all = make(2048, COLLISIONS, cores, 1.0);
-            double t_one = 0, t_all = 0;
-            time_pair(one, all, speedup_pairs, steps, &t_one, &t_all, &speedup_2048);
-            lpm_sim_destroy(one);
-            lpm_sim_destroy(all);
-            fprintf(stderr, "speed-up 2048 collisions, %d pairs: %.3f\n", speedup_pairs, speedup_2048);
-        }
+    /* the targets' 2-D size: 1024², else the largest run */
+    int ti = 0;
+    for (int si = 0; si < nsizes; ++si)
+        if (sizes[si] == 1024 || (sizes[ti] != 1024 && sizes[si] > sizes[ti])) ti = si;
+    const int tn = sizes[ti];
+    /* the speed-up target: 2 threads against 1 at 2048² (else the largest size), every cell,
+     * collisions in both forms, more pairs */
+    int sn = sizes[0];
+    for (int si = 0; si < nsizes; ++si)
+        if (sizes[si] == 2048 || (sn != 2048 && sizes[si] > sn)) sn = sizes[si];
+    const int speedup_pairs = smoke ? 1 : 9;
+    double speedup[2] = {0, 0}; /* kinetic, paper */
+    fprintf(md, "\n## Speed-up on 2 threads\n\n%d², every cell occupied, 2 threads against 1: the median of the ratios "
+                "of %d interleaved pairs of runs.\n\n| effects | 1 thread, s/step | 2 threads, s/step | speed-up |\n"
+                "|---|---|---|---|\n", sn, speedup_pairs);
+    for (int p = 0; p < 2; ++p) {
+        const int set = p ? COLLISIONS : KINETIC;
+        lpm_sim *one = make(sn, set, 1, 1.0), *two = make(sn, set, 2, 1.0);
+        double t_one = 0, t_two = 0;
+        time_pair(one, two, speedup_pairs, steps, &t_one, &t_two, &speedup[p]);
+        lpm_sim_destroy(one);
+        lpm_sim_destroy(two);
+        fprintf(md, "| %s | %.4g | %.4g | %.2f× |\n", set_names[set], t_one, t_two, speedup[p]);
+        fprintf(stderr, "speed-up %d %s, %d pairs: %.3f\n", sn, set_names[set], speedup_pairs, speedup[p]);
+    }
     /* memory per cell: resident growth from creating a simulation to after a multi-step call
      * (every buffer and the scratch touched), full occupancy */
     if (!smoke) {
@@ -427,8 +841,8 @@ int main(int argc, char **argv) {
                     "measured from before `lpm_sim_create` to after `lpm_sim_step(sim, 2)` (three state buffers, the "
                     "recombination sums, the diagnostics, the cell lists and, with threads, the pieces filed "
                     "between bands):\n\n| effects | threads | bytes per cell |\n|---|---|---|\n", n);
-        const int sets[] = {ADVECTION, COLLISIONS, DIFFUSION};
-        for (int i = 0; i < 3; ++i)
+        const int sets[] = {ADVECTION, COLLISIONS, DIFFUSION, KINETIC, KINETIC_DIFFUSION};
+        for (int i = 0; i < 5; ++i)
             for (int th = 0; th < 2; ++th) {
                 const double before = resident_bytes();
                 lpm_sim *sim = make(n, sets[i], th ? cores : 1, 1.0);
@@ -436,36 +850,38 @@ int main(int argc, char **argv) {
                 const double grown = resident_bytes() - before;
                 lpm_sim_destroy(sim);
                 fprintf(md, "| %s | %s | %.0f |\n", set_names[sets[i]], th ? "all" : "1", grown / ((double)n * n));
-                fflush(md);
             }
     }
-    if (!smoke || sizes_3d[0] > 0) write_3d(md, sizes_3d, repeats, steps, smoke);
-    /* the roofline: bytes per cell update, from the state layout (3 quasi-particle slots, doubles) */
-    const double state = 8.0 * (1 + 2 + 2 + 2 + 3 + 3 + 6);      /* N, ds, v-bar, V, Sigma, q_k, c_k */
-    const double state_read = 8.0 * (1 + 2 + 2 + 3 + 6);         /* what advancing a cell reads: N, ds, V, q_k, c_k */
-    const double minimum = state_read + 8.0 * 2 /* fluid velocity */ + state /* next state */ + 8.0 * 3 /* drag work, force */;
-    const double sums = 8.0 * 13;                                 /* one cell's recombination sums */
-    const double moved = minimum + 8.0 * 3 /* diagnostics of the step before last cleared */
-                         + 4 * sums /* sums: read and written back around the pieces' adds, read and reset by recombination */
-                         + 8.0 * 3 /* cell lists: sources, next occupied, diagnostics written */;
+    wide_result wide;
+    write_wide(md, smoke, repeats, steps, &wide);
+    piece_time pieces[2] = {{0, 0}, {0, 0}};
+    if (!smoke || sizes_3d[0] > 0) write_3d(md, sizes_3d, repeats, steps, smoke, pieces);
+    /* the roofline: bytes per cell update of advection (2-D, 3 quasi-particle slots), counted from
+     * the state's layout */
+    const traffic advection_bytes = traffic_of(2, slots_of(ADVECTION, 2));
+    const double minimum = advection_bytes.minimum, moved = advection_bytes.moved;
     if (!smoke) {
-        fprintf(md, "\n## Roofline\n\nPer cell update (3 quasi-particle slots): the least any implementation must move is "
-                    "the part of the state a step reads, the fluid velocity, the next state and the diagnostics: "
+        fprintf(md, "\n## Roofline\n\nPer cell update of advection (2-D, 3 quasi-particle slots), counted from the state's "
+                    "layout (src/engine/lump_state.hpp, recombiner.hpp; doubles and longs, each read or write of an "
+                    "entry counted once: no write-allocate reads, no cache reuse between cells; not measured): the "
+                    "least any implementation must move is the part of the state a step reads (N, ds, V, q_k, c_k: "
+                    "%.0f bytes), the fluid velocity, the next state (%.0f bytes) and the diagnostics it writes: "
                     "**%.0f bytes** (roofline %.1f Mcell-updates/s per core at %.2f GB/s). This implementation also "
                     "moves its recombination sums (%.0f bytes per cell, not cache-resident at these sizes: read and "
                     "written back around the pieces' adds, read and reset by the recombination), clears the "
                     "diagnostics of the step before last and reads and writes its cell lists: **%.0f bytes** "
-                    "(roofline %.1f Mcell-updates/s).\n\n",
-                minimum, bandwidth / minimum / 1e6, bandwidth / 1e9, sums, moved, bandwidth / moved / 1e6);
-        if (advection_1024 > 0) {
-            const double rate_a = 1024.0 * 1024 / advection_1024, rate_d = 1024.0 * 1024 / drag_1024;
-            fprintf(md, "At 1024², 100 %%, one thread: advection %.1f Mcell-updates/s = **%.0f %%** of the implementation's "
+                    "(roofline %.1f Mcell-updates/s), %.2f× the minimum.\n\n",
+                advection_bytes.state_read, advection_bytes.state, minimum, bandwidth / minimum / 1e6,
+                bandwidth / 1e9, advection_bytes.sums, moved, bandwidth / moved / 1e6, moved / minimum);
+        if (t_full[ti][ADVECTION] > 0) {
+            const double cells = (double)tn * tn;
+            const double rate_a = cells / t_full[ti][ADVECTION], rate_d = cells / t_full[ti][DRAG];
+            fprintf(md, "At %d², 100 %%, one thread: advection %.1f Mcell-updates/s = **%.0f %%** of the implementation's "
                         "roofline (%.0f %% of the minimum's); drag+gravity %.1f = **%.0f %%** (%.0f %%); with collisions "
-                        "%.1f Mcell-updates/s (target 10 per core). Speed-up on all cores at 2048² with collisions "
-                        "(median of the ratios of %d interleaved pairs of runs): **%.2f×** (target 1.8×).\n\n",
-                    rate_a / 1e6, 100 * moved * rate_a / bandwidth, 100 * minimum * rate_a / bandwidth, rate_d / 1e6,
+                        "%.1f Mcell-updates/s (kinetic, conservative dispersion; %.1f in the paper's form).\n\n",
+                    tn, rate_a / 1e6, 100 * moved * rate_a / bandwidth, 100 * minimum * rate_a / bandwidth, rate_d / 1e6,
                     100 * moved * rate_d / bandwidth, 100 * minimum * rate_d / bandwidth,
-                    1024.0 * 1024 / collisions_1024_1 / 1e6, speedup_pairs ? speedup_pairs : repeats, speedup_2048);
+                    cells / t_full[ti][KINETIC] / 1e6, cells / t_full[ti][COLLISIONS] / 1e6);
         }
     }
     /* the reference experiment and the tracker */
@@ -483,13 +899,40 @@ int main(int argc, char **argv) {
     const double tracked = median(t_track, repeats);
     fprintf(md, "\n## The paper's experiment and a particle tracker\n\n"
                 "- The reference scene's whole one-step experiment (scene and simulation created, 28 900 particles "
-                "binned, one step with collisions, four fields read, the class fit): **%.1f ms per realisation** "
-                "(target 20 ms).\n"
+                "binned, one step with collisions, four fields read, the class fit, the simulation destroyed; "
+                "`hs_realisation` of examples/hindered/experiment.h): **%.2f ms per realisation** (median of %d; "
+                "target ≤ 1 ms).\n"
                 "- The reference particle tracker (bench/tracker.c) on the same physics (28 900 particles, Stokes drag, "
                 "exact exponential update, no collisions): %.3f ms per step = %.3f ms per simulated second at dt = 1 s.\n",
-            1e3 * reference, 1e3 * tracked, 1e3 * tracked);
-    if (md != stdout) {
-        fclose(md);
+            1e3 * reference, repeats, 1e3 * tracked, 1e3 * tracked);
+
+    /* the report: the header, the target table, the detailed tables */
+    FILE *out = smoke || !docs ? stdout : fopen(docs, "w");
+    if (!out) {
+        perror(docs);
+        return 1;
+    }
+    char date[64] = "";
+    const time_t clock_now = time(NULL);
+    strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", gmtime(&clock_now));
+    fprintf(out, "# Performance\n\nGenerated by `step_benchmark %s%s%s` (bench/step_benchmark.c) "
+                 "on this project's %ld-core machine, %s; do not edit. Medians of %d repeats of %d steps, after one "
+                 "warm-up step; the 1-thread and all-core runs of a row pair are interleaved repeat by repeat.\n\n",
+            command, docs && !smoke ? " --docs " : "", docs && !smoke ? docs : "", sysconf(_SC_NPROCESSORS_ONLN), date,
+            repeats, steps);
+    if (!smoke)
+        fprintf(out, "Memory bandwidth (STREAM triad, best of 5, one thread): **%.2f GB/s**.\n\n", bandwidth / 1e9);
+    write_targets(out, docs, tn, t_full[ti], occupied_full[ti], sn, speedup_pairs, speedup, &wide, pieces, minimum,
+                  moved, reference, repeats);
+    rewind(md);
+    char buffer[8192];
+    for (size_t got; (got = fread(buffer, 1, sizeof buffer, md)) > 0;) fwrite(buffer, 1, got, out);
+    fclose(md);
+    if (out != stdout) {
+        if (fclose(out) != 0) {
+            perror(docs);
+            return 1;
+        }
         printf("wrote %s\n", docs);
     } else if (smoke) {
         printf("smoke run done\n");
