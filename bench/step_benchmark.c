@@ -368,7 +368,7 @@ static void write_3d(FILE *md, const int *sizes, int repeats, int steps, int smo
 }
 
 /* Set 9, the wide diffusion (D_B dt/dx^2 = 10), every cell occupied, one thread, on 128², 256²,
- * 512², 1024² in turn (32² for --smoke), up to the first that the library refuses
+ * 512², 1024² in turn (16² for --smoke), up to the first that the library refuses
  * (LPM_ERROR_OUT_OF_MEMORY: its memory.limit), or that the smaller's time or peak memory per cell
  * predicts to take more than 60 s a step or more than 25 % of the physical memory. For each: its
  * rate, the `memory_bound` scalar (the bound of the next step's heap: the larger of its readings
@@ -383,7 +383,7 @@ typedef struct wide_result {
     char note[320];         /* why no larger lattice ran */
 } wide_result;
 static void write_wide(FILE *md, int smoke, int repeats, int steps, wide_result *out) {
-    static const int full_sizes[] = {128, 256, 512, 1024}, smoke_sizes[] = {32};
+    static const int full_sizes[] = {128, 256, 512, 1024}, smoke_sizes[] = {16};
     const int *sizes = smoke ? smoke_sizes : full_sizes;
     const int count = smoke ? 1 : 4;
     const double memory = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGESIZE);
@@ -404,7 +404,7 @@ static void write_wide(FILE *md, int smoke, int repeats, int steps, wide_result 
                 "| lattice | s/step | Mcell-updates/s | memory_bound | memory_limit | peak | growth | peak within the bound? |\n"
                 "|---|---|---|---|---|---|---|---|\n",
             wide_diffusion, 2 * (int)ceil(5 * sqrt(2 * wide_diffusion)) + 1,
-            smoke ? "32²" : "128², 256², 512², 1024²", limit_s, memory / 1e9);
+            smoke ? "16²" : "128², 256², 512², 1024²", limit_s, memory / 1e9);
     for (int i = 0; i < count; ++i) {
         const int n = sizes[i];
         const double cells = (double)n * n;
