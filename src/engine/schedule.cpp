@@ -50,6 +50,8 @@ Schedule<D>::Schedule(const Box<D>& box, long lattice_cells, int threads)
     failure_key_.resize(bands);
     leaving_.resize(bands);
     order_.resize(bands);
+    group_start_.resize(bands);
+    sorted_.resize(bands);
     if (distributed_) {
         const long lattice_blocks = (lattice_cells + block_ - 1) / block_;
         clean_band_.assign(static_cast<std::size_t>(lattice_blocks), -1);
@@ -155,6 +157,34 @@ void Schedule<D>::advance_band(int t, const LumpState<D>& from, double step_numb
     }
 }
 
+// The filed pieces of band t in the canonical order: a counting sort by target (linear; the
+// comparison sort of every piece made a box cut across x 2.3 times slower per cell), then each
+// target's few pieces by (own block first, source, sequence). They were filed by source within
+// each band and each sending box, so a target's group is nearly in order already.
+template <int D>
+const std::vector<const typename Schedule<D>::Keyed*>& Schedule<D>::sort_filed(int t, const std::vector<Keyed>& order) {
+    const std::size_t mine = static_cast<std::size_t>(t);
+    const long first = band_begin(t), cells = band_begin(t + 1) - first;
+    std::vector<std::size_t>& start = group_start_[mine].value;
+    std::vector<const Keyed*>& sorted = sorted_[mine].value;
+    start.assign(static_cast<std::size_t>(cells) + 1, 0);
+    for (const Keyed& keyed : order) ++start[static_cast<std::size_t>(keyed.target - first) + 1];
+    for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+    sorted.resize(order.size());
+    for (const Keyed& keyed : order) sorted[start[static_cast<std::size_t>(keyed.target - first)]++] = &keyed;
+    const auto by_key = [](const Keyed* a, const Keyed* b) { return *a < *b; };
+    for (std::size_t begin = 0, end = 0; begin < sorted.size(); begin = end) {
+        for (end = begin + 1; end < sorted.size() && sorted[end]->target == sorted[begin]->target;) ++end;
+        if (end - begin > 32) {
+            std::sort(sorted.begin() + static_cast<std::ptrdiff_t>(begin), sorted.begin() + static_cast<std::ptrdiff_t>(end), by_key);
+            continue;
+        }
+        for (std::size_t i = begin + 1; i < end; ++i)  // insertion: the group is short and nearly sorted
+            for (std::size_t j = i; j > begin && by_key(sorted[j], sorted[j - 1]); --j) std::swap(sorted[j], sorted[j - 1]);
+    }
+    return sorted;
+}
+
 // Stage 5 of band t: the filed pieces added in the canonical order, then the band recombined.
 template <int D>
 void Schedule<D>::recombine_band(int t, double step_number, Recombiner<D>& recombiner, LumpState<D>& next) {
@@ -178,9 +208,8 @@ void Schedule<D>::recombine_band(int t, double step_number, Recombiner<D>& recom
                 for (const Piece<D>& piece : pieces_[source * bands + mine].value) file(piece);
             for (const Piece<D>& piece : arriving_)
                 if (band_of(piece.cell) == mine) file(piece);
-            std::sort(order.begin(), order.end());
-            for (const Keyed& keyed : order)
-                recombiner.collect(keyed.target, keyed.piece->particles, keyed.piece->velocity, keyed.piece->offset);
+            for (const Keyed* keyed : sort_filed(t, order))
+                recombiner.collect(keyed->target, keyed->piece->particles, keyed->piece->velocity, keyed->piece->offset);
         }
         const long* stale = next.occupied.data();
         recombiner.recombine_range(band_begin(t), band_begin(t + 1), stale + slice(next.occupied, t),

@@ -77,6 +77,8 @@ private:
                       Recombiner<D>& recombiner, StepDiagnostics<D>& diagnostics);
     void recombine_band(int t, double step_number, Recombiner<D>& recombiner, LumpState<D>& next);
     void keep_failure(std::size_t band, long key);
+    struct Keyed;
+    const std::vector<const Keyed*>& sort_filed(int t, const std::vector<Keyed>& order);
 
     // A filed piece in the order a distributed box adds it (engine/schedule.hpp, above).
     struct Keyed {
@@ -106,7 +108,9 @@ private:
     std::vector<Padded<std::unique_ptr<Error>>> failure_;   // [band]: the first failure of its thread
     std::vector<Padded<long>> failure_key_;                 // [band]: the global cell it failed at
     std::vector<Padded<std::vector<Piece<D>>>> leaving_;    // [band]: pieces for other boxes
-    std::vector<Padded<std::vector<Keyed>>> order_;         // [band]: distributed: what it adds, sorted
+    std::vector<Padded<std::vector<Keyed>>> order_;         // [band]: distributed: what it adds
+    std::vector<Padded<std::vector<std::size_t>>> group_start_;  // [band]: distributed: the counting sort's
+    std::vector<Padded<std::vector<const Keyed*>>> sorted_;      // [band]: distributed: order_ sorted
     std::vector<Piece<D>> all_leaving_;                     // every band's, in band order
     std::vector<Piece<D>> arriving_;                        // pieces from other boxes
 };
