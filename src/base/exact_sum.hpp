@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 
 namespace lpm {
 
@@ -27,17 +28,21 @@ public:
         if (x != 0) add_nonzero(x);
     }
     void add_nonzero(double x) {
-        if (!std::isfinite(x)) {
-            word_[std::isnan(x) ? kDigits + 2 : (x > 0 ? kDigits : kDigits + 1)] += 1;
+        // the fields of the double itself (frexp and ldexp were three library calls a term)
+        std::uint64_t bits;
+        std::memcpy(&bits, &x, sizeof bits);
+        const int biased = static_cast<int>((bits >> 52) & 0x7ff);
+        std::uint64_t mantissa = bits & ((std::uint64_t{1} << 52) - 1);
+        if (biased == 0x7ff) {  // inf or NaN: counted apart
+            word_[mantissa != 0 ? kDigits + 2 : (x > 0 ? kDigits : kDigits + 1)] += 1;
             return;
         }
-        int exponent = 0;
-        const double fraction = std::frexp(std::fabs(x), &exponent);  // |x| = fraction 2^exponent
-        std::uint64_t mantissa = static_cast<std::uint64_t>(std::ldexp(fraction, 53));  // exact
-        int lsb = exponent - 53 + kBias;  // the bit of 2^-1074 units where the mantissa starts
-        if (lsb < 0) {  // a subnormal: its mantissa ends in at least -lsb zero bits
-            mantissa >>= -lsb;
-            lsb = 0;
+        // |x| = mantissa 2^(lsb - 1074): a normal number has its hidden bit and lsb = biased - 1; a
+        // subnormal one is mantissa 2^-1074 (lsb = 0)
+        int lsb = 0;
+        if (biased != 0) {
+            mantissa |= std::uint64_t{1} << 52;
+            lsb = biased - 1;
         }
         // the mantissa shifted by lsb % 32 spans three digits (53 + 31 bits)
         const int shift = lsb % 32;
