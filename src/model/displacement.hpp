@@ -2,6 +2,8 @@
 // displacement of any length, on one axis [MODEL §2.2].
 #pragma once
 
+#include "base/vec.hpp"
+
 #include <cmath>
 
 namespace lpm {
@@ -27,7 +29,7 @@ struct AxisLanding {
 // From offset ds in the source cell and displacement s, with spacing h:
 //   ds~ = s - [s/h] h;  shift = [s/h] + [(ds + ds~)/h];  ds+ = ds + ds~ - [(ds + ds~)/h] h.
 // The formula as written, for a displacement of any length.
-inline AxisLanding displace_axis_general(double ds, double s, double h) {
+LPM_COLD inline AxisLanding displace_axis_general(double ds, double s, double h) {
     const double whole = nearest_integer(s / h);
     const double rest = s - whole * h;  // ds~
     const double moved = ds + rest;
@@ -48,7 +50,7 @@ inline AxisLanding displace_axis_general(double ds, double s, double h) {
     return landing;
 }
 
-inline AxisLanding displace_axis(double ds, double s, double h) {
+LPM_HOT_INLINE AxisLanding displace_axis(double ds, double s, double h) {
     // The common step, less than half a cell: [s/h] = 0, so ds~ = s, and the end point ds + s lies
     // within a cell of the source centre: [(ds + s)/h] is -1, 0 or 1 by plain comparison. Margins
     // of 0.01 h keep every quotient that decides it far from 1/2; the result is the same bits as
