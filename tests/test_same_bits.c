@@ -16,7 +16,13 @@
  * canonical order where two of them had the same (target, source, side) (one into room next to
  * the source, one towards the nearest room, in one pass): std::sort had left their order to its
  * own algorithm, which a distributed lattice (other lists) does not reproduce; the three packing
- * cases' hashes changed with it. */
+ * cases' hashes changed with it.
+ *
+ * Re-recorded for issue 16 (performance): in 2-D the conservative dispersion's eigenpairs of
+ * Sigma come from one Jacobi rotation (model/dispersion.hpp, symmetric_eigen) instead of Eigen's
+ * iterative solver, a quarter of the recombination's instructions; the eigenvalues agree to
+ * round-off (tests/unit_core.cpp) and the eigenvectors' signs may differ, which swaps the two
+ * points of a pair: the one conservative 2-D case changed. */
 #include "support.h"
 
 typedef struct bits_case {
@@ -47,7 +53,7 @@ static bits_case cases[] = {
      "dispersion=conservative;diffusion=on;diffusion.coefficient=2e-4;drag=stokes;integrator=euler;"
      "gravity=on;boundary.ylo=wall;boundary.xlo=wall;boundary.xhi=wall;boundary.restitution=0.7;"
      "threads=2",
-     1, 1, 0x41c78743d7cecf6aull, 0xc61de4b5ddc8c04dull},
+     1, 1, 0x84189632ecbb543full, 0x7eb71f070b3c8060ull},
     {"no forces at all: free flight through open sides",
      "boundary.xlo=open;boundary.xhi=open;boundary.ylo=open;boundary.yhi=open", 0, 0,
      0x3ee7da4d129ea99full, 0x3261777182c1bc89ull},

@@ -354,6 +354,34 @@ static void test_relaxation_factors(void**) {
     }
 }
 
+// The 2-D closed form of symmetric_eigen against Eigen's solver: the same eigenvalues to
+// round-off, orthonormal eigenvectors with A v = lambda v, on random, diagonal, isotropic and
+// nearly degenerate matrices.
+static void test_symmetric_eigen_2d(void**) {
+    std::mt19937_64 random(7);
+    std::uniform_real_distribution<double> entry(-1, 1);
+    for (int i = 0; i < 20000; ++i) {
+        Mat<2> a;
+        const int kind = i % 4;
+        const double x = entry(random), y = entry(random), z = entry(random);
+        if (kind == 0) a << x * x + z * z, x * y, x * y, y * y + z * z;
+        if (kind == 1) a << std::fabs(x), 0, 0, std::fabs(y);
+        if (kind == 2) a << std::fabs(x), 0, 0, std::fabs(x);
+        if (kind == 3) a << 1 + 1e-13 * x, 1e-14 * y, 1e-14 * y, 1 + 1e-13 * z;
+        Vec<2> values;
+        Mat<2> vectors;
+        symmetric_eigen<2>(a, values, vectors);
+        Eigen::SelfAdjointEigenSolver<Mat<2>> reference(a);
+        const double scale = a.norm();
+        assert_true(values[0] <= values[1]);
+        for (int k = 0; k < 2; ++k) {
+            assert_true(std::fabs(values[k] - reference.eigenvalues()[k]) <= 1e-14 * scale);
+            assert_true((a * vectors.col(k) - values[k] * vectors.col(k)).norm() <= 1e-14 * scale);
+        }
+        assert_true((vectors.transpose() * vectors - Mat<2>::Identity()).norm() <= 1e-15);
+    }
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_displacement_matches_nearest_centre),
@@ -369,6 +397,7 @@ int main(void) {
         cmocka_unit_test(test_paper_dispersion_keeps_energy),
         cmocka_unit_test(test_conservative_dispersion_moments),
         cmocka_unit_test(test_symmetric_sigma_points),
+        cmocka_unit_test(test_symmetric_eigen_2d),
         cmocka_unit_test(test_relaxation_factors),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);

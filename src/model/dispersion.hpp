@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cmath>
+#include <utility>
 
 namespace lpm {
 
@@ -71,6 +72,40 @@ LPM_HOT_INLINE QuasiParticles<D> paper_dispersion(const LumpMoments<D>& lump) {
     return quasi;
 }
 
+// The eigenpairs of a symmetric matrix, eigenvalues ascending, eigenvectors orthonormal columns.
+// In 2-D one Jacobi rotation diagonalises it exactly (the iterative solver spent ~650
+// instructions a cell on it); in 3-D Eigen's QR iteration, which stays accurate where
+// eigenvalues nearly coincide.
+template <int D>
+void symmetric_eigen(const Mat<D>& matrix, Vec<D>& values, Mat<D>& vectors) {
+    if constexpr (D == 2) {
+        const double a = matrix(0, 0), b = 0.5 * (matrix(0, 1) + matrix(1, 0)), c = matrix(1, 1);
+        double cosine = 1, sine = 0, low = a, high = c;
+        if (b != 0) {
+            // t = tan(theta), the smaller root of t^2 + 2 tau t - 1 = 0 (|theta| <= pi/4)
+            const double tau = (c - a) / (2 * b);
+            const double t = (tau >= 0 ? 1.0 : -1.0) / (std::fabs(tau) + std::sqrt(1 + tau * tau));
+            cosine = 1 / std::sqrt(1 + t * t);
+            sine = t * cosine;
+            low = a - t * b;
+            high = c + t * b;
+        }
+        // columns (cos, -sin) for a - t b and (sin, cos) for c + t b, ascending
+        Vec<D> first(cosine, -sine), second(sine, cosine);
+        if (low > high) {
+            std::swap(low, high);
+            std::swap(first, second);
+        }
+        values << low, high;
+        vectors.col(0) = first;
+        vectors.col(1) = second;
+    } else {
+        Eigen::SelfAdjointEigenSolver<Mat<D>> eigen(matrix);
+        values = eigen.eigenvalues();
+        vectors = eigen.eigenvectors();
+    }
+}
+
 // `conservative`: 2D+1 sigma points with equal weights that keep mass, momentum, kinetic energy
 // and the full velocity covariance: c0 = v-bar, v-bar +- sqrt((2D+1)/2) a_i for the columns a_i of
 // a square root A A^T = Sigma. `principal`: a_i = sqrt(lambda_i) e_i (the eigenpairs of Sigma);
@@ -89,15 +124,15 @@ QuasiParticles<D> conservative_dispersion(const LumpMoments<D>& lump, SigmaAxes 
         quasi.velocity[k] = lump.mean;
     }
     if (lump.covariance.diagonal().sum() == 0) return quasi;  // sigma = 0: identical points
-    Eigen::SelfAdjointEigenSolver<Mat<D>> eigen(lump.covariance);
     Vec<D> lambda;  // >= 0: a rank-deficient Sigma can give a slightly negative eigenvalue
-    for (int i = 0; i < D; ++i) lambda[i] = std::max(eigen.eigenvalues()[i], 0.0);
+    Mat<D> vectors;
+    symmetric_eigen<D>(lump.covariance, lambda, vectors);
+    for (int i = 0; i < D; ++i) lambda[i] = std::max(lambda[i], 0.0);
     Mat<D> steps;  // column i: the offset of the pair of points i
     if (axes == SigmaAxes::Symmetric)
-        steps = std::sqrt((2 * D + 1) / 2.0) *
-                (eigen.eigenvectors() * lambda.cwiseSqrt().asDiagonal() * eigen.eigenvectors().transpose());
+        steps = std::sqrt((2 * D + 1) / 2.0) * (vectors * lambda.cwiseSqrt().asDiagonal() * vectors.transpose());
     else
-        for (int i = 0; i < D; ++i) steps.col(i) = std::sqrt((2 * D + 1) * lambda[i] / 2.0) * eigen.eigenvectors().col(i);
+        for (int i = 0; i < D; ++i) steps.col(i) = std::sqrt((2 * D + 1) * lambda[i] / 2.0) * vectors.col(i);
     for (int i = 0; i < D; ++i) {
         quasi.velocity[1 + 2 * i] = lump.mean + steps.col(i);
         quasi.velocity[2 + 2 * i] = lump.mean - steps.col(i);
