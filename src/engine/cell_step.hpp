@@ -36,7 +36,7 @@ public:
              const HostFields<D>& host, const Boundaries<D>& boundaries)
         : config_(config), lattice_(lattice), box_(box), host_(host), boundaries_(boundaries),
           law_(config.restitution, config.tangential_restitution, config.friction, D),
-          acceleration_(acceleration_of<D>(config)), packing_(config_, lattice, box, halo, host, acceleration_) {
+          acceleration_(acceleration_of<D>(config)), diameter_cubed_(std::pow(config.diameter, 3)), packing_(config_, lattice, box, halo, host, acceleration_) {
         if (!config.tau_varies())  // off or Stokes: one tau for the whole run
             constant_drag_ = drag_step(config.integrator, relaxation_time(config, 0.0, 0.0), config.dt);
         for (int a = 0; a < D; ++a)  // [MODEL §5] variance 2 D_B dt per axis, in cells^2
@@ -156,7 +156,7 @@ private:
     }
 
     double fraction_of(double count) const {
-        return volume_fraction<D>(count, config_.diameter, lattice_.cell_volume());
+        return volume_fraction<D>(count, config_.diameter, lattice_.cell_volume(), diameter_cubed_);
     }
 
     CollisionOutcome collide(QuasiParticles<D>& quasi, const LumpState<D>& from, long cell) const {
@@ -329,6 +329,7 @@ private:
     const Boundaries<D>& boundaries_;
     CollisionLaw law_;
     Vec<D> acceleration_;                      // (1 - rho_f/rho_p) g [2.1], or 0
+    double diameter_cubed_;                    // d^3, for the 3-D volume fraction
     DragStep constant_drag_;                   // drag off or Stokes: what every quasi-particle's step needs
     std::array<DiffusionStencil, D> stencil_;  // per axis, when diffusion is on
     PackingStep<D> packing_;                   // packing = on

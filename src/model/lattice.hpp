@@ -66,10 +66,15 @@ struct Lattice {
 
 // The solids' share of a cell holding `count` particles of diameter d: in 2-D the area fraction
 // N pi d^2 / (4 dx dy) [MODEL §1, A8], in 3-D N (pi d^3 / 6) / (dx dy dz).
+// `cube`: d^3 as std::pow gives it, for a caller that computes it once (pow is a library call).
+template <int D>
+double volume_fraction(double count, double diameter, double cell_volume, double cube) {
+    if (D == 2) return count * M_PI * diameter * diameter / (4.0 * cell_volume);
+    return count * M_PI * cube / (6.0 * cell_volume);
+}
 template <int D>
 double volume_fraction(double count, double diameter, double cell_volume) {
-    if (D == 2) return count * M_PI * diameter * diameter / (4.0 * cell_volume);
-    return count * M_PI * std::pow(diameter, 3) / (6.0 * cell_volume);
+    return volume_fraction<D>(count, diameter, cell_volume, D == 3 ? std::pow(diameter, 3) : 0.0);
 }
 
 }  // namespace lpm

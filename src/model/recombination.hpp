@@ -32,7 +32,10 @@ struct PieceSums {
         count += n;
         velocity += n * dv;
         offset += n * (ds - reference_offset);
-        velocity_square.noalias() += n * dv * dv.transpose();
+        // (n dv_a) dv_b entry by entry, the products Eigen's outer product forms (the same bits),
+        // written out so that it inlines: in 3-D it had become a call per piece
+        for (int b = 0; b < D; ++b)
+            for (int a = 0; a < D; ++a) velocity_square(a, b) += (n * dv[a]) * dv[b];
     }
     // A whole lump of n particles with mean v, covariance `spread` and offset ds: the same sums
     // as its particles would give one by one (the packing overflow moves lumps, not pieces).
