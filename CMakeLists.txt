@@ -49,6 +49,7 @@ set(LPM_SOURCES
   src/api/status.cpp
   src/base/names.cpp
   src/engine/distributed_transport.cpp
+  src/engine/memory_bound.cpp
   src/engine/schedule.cpp
   src/engine/simulation.cpp
   src/io/binning.cpp

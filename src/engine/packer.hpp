@@ -57,6 +57,9 @@ public:
     }
 
     double capacity() const { return capacity_; }
+    // what engine/memory_bound.hpp counts per transfer and per pending cell
+    static constexpr std::size_t transfer_bytes() { return sizeof(Transfer); }
+    static constexpr std::size_t pending_bytes() { return sizeof(Pending); }
 
     // Brings every cell of `next` to at most its capacity. Throws, having changed only `next`,
     // when a packed region has no room left. Collective on a distributed lattice.

@@ -93,6 +93,16 @@ StepSums<D> Schedule<D>::step_sums() const {
 }
 
 template <int D>
+double Schedule<D>::retained_bytes() const {
+    double pieces = static_cast<double>(all_leaving_.capacity() + arriving_.capacity());
+    for (const auto& file : pieces_) pieces += static_cast<double>(file.value.capacity());
+    for (const auto& file : leaving_) pieces += static_cast<double>(file.value.capacity());
+    double keyed = 0;
+    for (const auto& file : order_) keyed += static_cast<double>(file.value.capacity());
+    return pieces * static_cast<double>(sizeof(Piece<D>)) + keyed * static_cast<double>(sizeof(Keyed));  // (the cell lists: a fixed term)
+}
+
+template <int D>
 void Schedule<D>::keep_failure(std::size_t band, long key) {
     failure_[band].value = current_failure();
     failure_key_[band].value = key;

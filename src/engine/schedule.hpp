@@ -58,6 +58,9 @@ public:
     // The last run's exact sums of its source cells' totals (this box's part).
     StepSums<D> step_sums() const;
     int threads() const { return threads_; }
+    // The storage its files keep from earlier steps (they are cleared, not freed), in bytes.
+    double retained_bytes() const;
+    static constexpr std::size_t keyed_bytes() { return sizeof(Keyed); }
 
 private:
     // Each thread's entries on cache lines of their own: vector headers that two threads update

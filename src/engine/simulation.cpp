@@ -2,7 +2,10 @@
 
 #include "base/error.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <string>
 #include <utility>
 
 namespace lpm {
@@ -20,13 +23,26 @@ bool tracks_impact_normal(const Config& config) {
            config.impact_normal == ImpactNormal::Paper;
 }
 
+// The stencil's reach per axis, as engine/cell_step.hpp builds it.
+template <int D>
+std::array<int, 3> diffusion_reach(const Config& config, const Lattice<D>& lattice) {
+    std::array<int, 3> reach{};
+    if (!config.diffusion) return reach;
+    for (int a = 0; a < D; ++a)
+        reach[static_cast<std::size_t>(a)] =
+            diffusion_stencil(2.0 * config.diffusion_coefficient * config.dt / (lattice.spacing[a] * lattice.spacing[a]))
+                .reach;
+    return reach;
+}
+
 }  // namespace
 
 template <int D>
 Simulation<D>::Simulation(const Scene& scene, const Config& config, std::unique_ptr<Transport<D>> transport,
                           const Box<D>* box)
     : scene_(scene), config_(config), lattice_(config), box_(box ? *box : Box<D>::of_lattice(lattice_)),
-      track_normal_(tracks_impact_normal(config)), boundaries_(lattice_, host_.solid, host_.solid_cells),
+      track_normal_(tracks_impact_normal(config)), reach_(diffusion_reach(config, lattice_)),
+      memory_limit_(checked_memory_limit(transport->ranks())), boundaries_(lattice_, host_.solid, host_.solid_cells),
       cell_step_(config_, lattice_, box_, halo_, host_, boundaries_),
       recombiner_(box_, track_normal_, 0.5 * lattice_.spacing, config.dispersion, config.sigma_axes),
       packer_(config_, lattice_, box_, halo_, host_), schedule_(box_, lattice_.size(), config.threads),
@@ -52,6 +68,10 @@ template <int D>
 void Simulation<D>::step_once() {
     Totals totals = buffers_.now.totals;
     const double step_number = totals.steps + 1;  // names the step in error messages
+    // before each step: a step's pieces come from the cells occupied at its start, so this bound
+    // is that step's own (a bound over the whole call would have to assume every cell occupied)
+    check_memory(static_cast<long>(buffers_.now.lumps.occupied.size()),
+                 "step " + std::to_string(static_cast<long long>(step_number)) + " is refused");
     try {
         // packing = on, distributed: the neighbouring boxes' cells the contact reads
         if (config_.packing && !box_.whole)
@@ -114,6 +134,13 @@ void Simulation<D>::place_lumps(const std::vector<PlacedLump<D>>& placed, double
     check_capacity(totals.particles_added - totals.particles_out_total() + particles_added, host_.solid_cells,
                    "adding these particles is refused");
     LumpState<D>& lumps = buffers_.now.lumps;
+    long joining = 0;  // placed cells that held nothing
+    auto at = lumps.occupied.begin();
+    for (const PlacedLump<D>& result : placed) {
+        at = std::lower_bound(at, lumps.occupied.end(), result.cell);
+        joining += at == lumps.occupied.end() || *at != result.cell;
+    }
+    check_memory(static_cast<long>(lumps.occupied.size()) + joining, "adding these particles is refused");
     // the occupied cells after the addition (allocated before anything changes)
     std::vector<long> occupied;
     occupied.reserve(lumps.occupied.size() + placed.size());
@@ -166,11 +193,99 @@ void Simulation<D>::set_fluid_velocity(int axis, const double* values) {
 template <int D>
 void Simulation<D>::restore(SimulationState<D>&& state, HostFields<D>&& host) {
     state.lumps.rebuild_occupied();
+    // this box's part only: a load is not yet collective here (the first step checks the rest)
+    const MemoryBound bound = memory_bound_of(memory_inputs(box_, static_cast<double>(state.lumps.occupied.size()), 0,
+                                                            schedule_.retained_bytes()));
+    if (bound.total() > memory_limit_) refuse_memory(bound, memory_limit_, "this checkpoint is refused");
     state.diagnostics.rebuild_written();
     buffers_.now = std::move(state);
     host_.fluid_velocity = std::move(host.fluid_velocity);
     host_.solid = std::move(host.solid);  // the boundaries hold references to these members
     host_.solid_cells = host.solid_cells;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The memory bound (engine/memory_bound.hpp)
+
+template <int D>
+MemoryInputs Simulation<D>::memory_inputs(const Box<D>& box, double occupied, double elsewhere,
+                                          double retained) const {
+    MemoryInputs in;
+    in.dim = D;
+    in.lattice_cells = static_cast<double>(lattice_.size());
+    in.box_cells = static_cast<double>(box.size());
+    if (!box.whole && config_.packing) {  // the halo's cells: kDepth around the box, within the lattice
+        double padded = 1;
+        for (int a = 0; a < D; ++a)
+            padded *= static_cast<double>(std::min(box.extent[a] + 2 * Halo<D>::kDepth, lattice_.cells[a]));
+        in.halo_cells = padded - in.box_cells;
+    }
+    in.slots = slots_for(config_, D);
+    in.occupied = occupied;
+    in.occupied_elsewhere = elsewhere;
+    in.threads = resolve_threads(config_.threads);
+    in.reach = reach_;
+    in.distributed = !box.whole;
+    in.packing = config_.packing;
+    in.track_normal = track_normal_;
+    in.work_excess = config_.tracks_work_excess();
+    in.retained = retained;
+    in.piece_bytes = sizeof(Piece<D>);
+    in.keyed_bytes = static_cast<double>(Schedule<D>::keyed_bytes());
+    in.sums_bytes = sizeof(PieceSums<D>);
+    in.normal_sums_bytes = sizeof(NormalSums<D>);
+    in.transfer_bytes = static_cast<double>(Packer<D>::transfer_bytes());
+    in.pending_bytes = static_cast<double>(Packer<D>::pending_bytes());
+    return in;
+}
+
+template <int D>
+double Simulation<D>::checked_memory_limit(int ranks) const {
+    const double limit = config_.memory_limit > 0 ? config_.memory_limit : automatic_memory_limit(ranks);
+    // the state with no particles: the fixed arrays alone (growth comes with the particles)
+    const MemoryBound bound = memory_bound_of(memory_inputs(box_, 0, 0, 0));
+    if (bound.total() > limit) refuse_memory(bound, limit, "this scene is refused");
+    return limit;
+}
+
+template <int D>
+std::vector<std::pair<MemoryBound, double>> Simulation<D>::every_box_bound(long occupied) const {
+    const double retained = schedule_.retained_bytes();
+    if (!transport_->distributed())
+        return {{memory_bound_of(memory_inputs(box_, static_cast<double>(occupied), 0, retained)), memory_limit_}};
+    // every box's occupied cells, retained bytes and limit, to every box
+    const double mine[3] = {static_cast<double>(occupied), retained, memory_limit_};
+    std::vector<std::uint8_t> bytes(sizeof mine), all;
+    std::memcpy(bytes.data(), mine, sizeof mine);
+    transport_->all_gather(bytes, all, nullptr);
+    const std::vector<Box<D>>& every = *transport_->boxes();
+    std::vector<std::array<double, 3>> given(every.size());
+    double occupied_everywhere = 0;
+    for (std::size_t r = 0; r < every.size(); ++r) {
+        std::memcpy(given[r].data(), all.data() + r * sizeof mine, sizeof mine);
+        occupied_everywhere += given[r][0];
+    }
+    std::vector<std::pair<MemoryBound, double>> bounds;
+    for (std::size_t r = 0; r < every.size(); ++r)
+        bounds.push_back({memory_bound_of(memory_inputs(every[r], given[r][0], occupied_everywhere - given[r][0],
+                                                        given[r][1])),
+                          given[r][2]});
+    return bounds;
+}
+
+template <int D>
+MemoryBound Simulation<D>::memory_bound() const {
+    const long occupied = static_cast<long>(buffers_.now.lumps.occupied.size());
+    return every_box_bound(occupied)[transport_->distributed() ? static_cast<std::size_t>(transport_->rank()) : 0].first;
+}
+
+template <int D>
+void Simulation<D>::check_memory(long occupied, const std::string& what) const {
+    const auto bounds = every_box_bound(occupied);
+    for (std::size_t r = 0; r < bounds.size(); ++r)  // the first box over its limit, the same on every box
+        if (bounds[r].first.total() > bounds[r].second)
+            refuse_memory(bounds[r].first, bounds[r].second,
+                   transport_->distributed() ? what + " (on rank " + std::to_string(r) + ")" : what);
 }
 
 template class Simulation<2>;

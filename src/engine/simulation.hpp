@@ -13,6 +13,7 @@
 #include "engine/cell_step.hpp"
 #include "engine/halo.hpp"
 #include "engine/host_fields.hpp"
+#include "engine/memory_bound.hpp"
 #include "engine/packer.hpp"
 #include "engine/recombiner.hpp"
 #include "engine/rollback.hpp"
@@ -24,8 +25,11 @@
 #include "scene/config.hpp"
 #include "scene/scene.hpp"
 
+#include <array>
 #include <cstdint>
 #include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace lpm {
@@ -60,6 +64,11 @@ public:
     // the impact normal of [3.19] is part of the state (collision.normal = paper)
     bool tracks_normal() const { return track_normal_; }
     Transport<D>& transport() const { return *transport_; }
+    // memory.limit resolved (0 in the scene: automatic), in bytes
+    double memory_limit() const { return memory_limit_; }
+    // The bound of the next step's heap on this box (engine/memory_bound.hpp); collective on a
+    // distributed lattice (the pieces that may arrive depend on the other boxes).
+    MemoryBound memory_bound() const;
 
     // `steps` steps; on failure the state is the one before the call.
     void step(int steps);
@@ -77,6 +86,16 @@ private:
     void step_once();
     // packing = on: the particles the lattice can hold at the limit, with `solid_cells` solid
     void check_capacity(double particles, long solid_cells, const char* what) const;
+    // The bound's inputs for `box` (this one or another rank's) with `occupied` cells.
+    MemoryInputs memory_inputs(const Box<D>& box, double occupied, double elsewhere, double retained) const;
+    // memory.limit resolved, and the fixed part of the bound checked against it (at create)
+    double checked_memory_limit(int ranks) const;
+    // Refuses (Errc::out_of_memory, nothing changed) a state of `occupied` cells on this box whose
+    // step could need more than memory.limit on any box. Collective on a distributed lattice:
+    // every box sees every box's numbers, so all reach the same decision.
+    void check_memory(long occupied, const std::string& what) const;
+    // Every box's bound for this box's `occupied` cells (one on a serial lattice), with its limit.
+    std::vector<std::pair<MemoryBound, double>> every_box_bound(long occupied) const;
 
     Scene scene_;
     Config config_;
@@ -85,6 +104,8 @@ private:
     HostFields<D> host_;
     Halo<D> halo_;  // packing = on, distributed: the neighbouring boxes' cells it reads
     bool track_normal_;
+    std::array<int, 3> reach_;  // diffusion's shifts per axis (0: none), for the memory bound
+    double memory_limit_;
     Boundaries<D> boundaries_;
     CellStep<D> cell_step_;
     Recombiner<D> recombiner_;

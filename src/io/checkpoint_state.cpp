@@ -239,7 +239,9 @@ void read_state(Simulation<D>& simulation, ByteReader& in) {
 template <int D>
 std::vector<std::uint8_t> save_checkpoint(const Simulation<D>& simulation) {
     ByteWriter out;
-    out.put_text(simulation.scene().to_text());
+    Scene kept = simulation.scene();
+    kept.unset("memory.limit");  // the machine's, not the state's: resolved again at load
+    out.put_text(kept.to_text());
     Transport<D>& transport = simulation.transport();
     if (!transport.distributed()) {
         write_state(simulation.state(), simulation.host(), out);

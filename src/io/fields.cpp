@@ -58,7 +58,7 @@ const std::vector<std::string>& scalar_names() {
         per_axis(list, D, "momentum_");
         list.insert(list.end(), {"collision_work_total", "drag_work_total"});
         per_axis(list, D, "n");
-        list.push_back("ncells");
+        list.insert(list.end(), {"ncells", "memory_bound", "memory_limit"});
         return list;
     }();
     return names;
@@ -152,6 +152,8 @@ double get_real(const Simulation<D>& simulation, const std::string& name) {
     if (name == "drag_work_total") return totals.drag_work;
     if (name == "collision_work_total") return totals.collision_work;
     if (name == "ncells") return static_cast<double>(simulation.box().size());  // this box's
+    if (name == "memory_limit") return simulation.memory_limit();  // this rank's
+    if (name == "memory_bound") return simulation.memory_bound().total();  // this box's (collective)
     const char* axes = "xyz";
     const char* ends[] = {"lo", "hi"};
     for (int a = 0; a < D; ++a) {

@@ -119,6 +119,7 @@ Config make_config(const Scene& scene) {
 
     config.threads = static_cast<int>(scene.number("threads"));
     config.seed = static_cast<std::uint64_t>(scene.number("seed"));
+    config.memory_limit = scene.number("memory.limit");
 
     if (config.collisions && config.collision_model == CollisionModel::Paper &&
         config.dispersion == Dispersion::Conservative)

@@ -78,6 +78,7 @@ struct Config {
 
     int threads = 0;
     std::uint64_t seed = 0;
+    double memory_limit = 0;  // bytes; 0: automatic (engine/memory_bound.hpp)
 
     long cell_count() const {
         long count = 1;

@@ -91,6 +91,9 @@ std::vector<ParamSpec> make_table() {
         real("boundary.restitution", 0, false, 1, true, 1, "wall restitution"),
         integer("threads", 0, 4096, true, 0, "threads inside a call, 0 = all cores"),
         integer("seed", 0, kMaxInteger, true, 0, "seed for anything random"),
+        integer("memory.limit", 0, kMaxInteger, true, 0,
+                "bytes a step may need on this rank (docs/memory.md); 0 = half of the smallest of the "
+                "cgroup limit, RLIMIT_AS and the physical memory, over the ranks; not kept in checkpoints"),
     };
 }
 

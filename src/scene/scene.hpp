@@ -28,6 +28,8 @@ public:
     // Every explicitly set parameter as "name = value" lines (sorted by name); apply_text of
     // this text rebuilds an equal scene.
     std::string to_text() const;
+    // Back to its default (nothing to do when unset).
+    void unset(const std::string& name) { values_.erase(name); }
 
 private:
     struct Value {

@@ -1,0 +1,128 @@
+#include "engine/memory_bound.hpp"
+
+#include "base/error.hpp"
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+
+namespace lpm {
+namespace {
+
+constexpr double kDouble = sizeof(double);
+constexpr double kLong = sizeof(long);
+// A vector grown by push_back holds, while it moves to twice its storage, the old and the new
+// buffer: at most 3 times what it ends up needing.
+constexpr double kGrowth = 3;
+// The schedule's per-thread entries are padded to a cache line; a vector's header fits in one.
+constexpr double kCacheLine = 64;
+
+// A number from a cgroup file ("max" and anything unreadable: no limit).
+double cgroup_limit(const char* path) {
+    std::ifstream file(path);
+    std::string text;
+    if (!(file >> text) || text == "max") return INFINITY;
+    char* end = nullptr;
+    const double value = std::strtod(text.c_str(), &end);
+    return end != text.c_str() && value > 0 ? value : INFINITY;
+}
+
+}  // namespace
+
+MemoryBound memory_bound_of(const MemoryInputs& in) {
+    const double d = in.dim, box = in.box_cells, lattice = in.lattice_cells;
+    MemoryBound bound;
+    // count, offset, mean velocity, velocity, covariance, the slots' fractions and velocities
+    const double lump_doubles = 1 + 3 * d + d * (d + 1) / 2 + in.slots * (1 + d) + (in.track_normal ? d : 0);
+    bound.state = 3 * box * lump_doubles * kDouble;
+    // drag work, collision work and count, fluid force (and the estimate's excess)
+    bound.diagnostics = 3 * box * (3 + d + (in.work_excess ? 1 : 0)) * kDouble;
+    // three occupied lists (up to twice the box once grown), three written lists, the bands'
+    // next lists grown by doubling, place_lumps' merge, and the old buffers while they move
+    bound.cell_lists = 16 * box * kLong;
+    bound.host = box * d * kDouble + lattice;
+    bound.recombiner = box * (in.sums_bytes + (in.track_normal ? in.normal_sums_bytes : 0)) + box / 8 + 8;
+    const double threads = in.threads;
+    // [source band][target band] files and six per-band entries; distributed: a flag per block
+    bound.schedule = (threads * threads + 6 * threads) * kCacheLine + (in.distributed ? lattice / 16 : 0);
+    if (in.packing) {
+        // packer (engine/packer.hpp): a pass files at most 4 D transfers per cell (2 D into room
+        // next to it, 2 D towards the nearest room), for this box's cells and the halo's that
+        // send into it, with as many bytes of messages each way; the overfull, pending and
+        // joined lists per box cell; the distances, room flags and breadth-first queue per
+        // global cell, and the room flags' gather
+        const double transfers = 4 * d * (box + in.halo_cells);
+        bound.packing = kGrowth * transfers * in.transfer_bytes * 3 + kGrowth * box * (in.pending_bytes + 2 * kLong) +
+                        lattice * (kDouble + 1 + kGrowth * kLong + 2) + box;
+        if (in.distributed) {
+            // halo (engine/halo.hpp): records of 2 + 2 D doubles for its cells, each way, and the
+            // box's cells listed for up to 5^D - 1 neighbouring boxes
+            const double record = (2 + 2 * d) * kDouble;
+            const double listings = box * (std::pow(5.0, d) - 1);
+            bound.packing += kGrowth * (2 * in.halo_cells * record + listings * (kLong + record));
+        }
+    }
+    bound.retained = in.retained;
+    // A piece that leaves its block (a run of 64 to 32768 cells of the canonical order) is filed
+    // in the schedule; at worst every landed piece does. With packing, a quasi-particle lands as
+    // up to 2 D fans and 2^D slab parts, each spread by the diffusion.
+    const double parts = in.packing ? 2 * d + std::pow(2.0, d) : 1;
+    const double per_source = in.slots * parts * diffusion_landings(in);
+    const double mine = in.occupied * per_source;
+    bound.pieces = kGrowth * mine * in.piece_bytes;
+    if (in.distributed) {
+        // leaving: copied into one list and serialised; arriving: received, unpacked and, with the
+        // band's filed pieces, keyed for the canonical order
+        const double arriving = in.occupied_elsewhere * per_source;
+        bound.exchange = kGrowth * (2 * mine + 2 * arriving) * in.piece_bytes +
+                         kGrowth * (mine + arriving) * in.keyed_bytes;
+    }
+    return bound;
+}
+
+double automatic_memory_limit(int ranks) {
+    double smallest = INFINITY;
+    smallest = std::min(smallest, cgroup_limit("/sys/fs/cgroup/memory.max"));                    // cgroup v2
+    smallest = std::min(smallest, cgroup_limit("/sys/fs/cgroup/memory/memory.limit_in_bytes"));  // cgroup v1
+    struct rlimit address_space {};
+    if (getrlimit(RLIMIT_AS, &address_space) == 0 && address_space.rlim_cur != RLIM_INFINITY)
+        smallest = std::min(smallest, static_cast<double>(address_space.rlim_cur));
+    const long pages = sysconf(_SC_PHYS_PAGES), page_size = sysconf(_SC_PAGE_SIZE);
+    if (pages > 0 && page_size > 0) smallest = std::min(smallest, static_cast<double>(pages) * static_cast<double>(page_size));
+    if (!std::isfinite(smallest)) smallest = std::pow(2.0, 40);  // nothing readable: 1 TiB
+    return std::floor(0.5 * smallest / std::max(ranks, 1));
+}
+
+std::string bytes_text(double bytes) {
+    char text[96];
+    const char* units[] = {"bytes", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
+    double scaled = bytes;
+    int unit = 0;
+    while (scaled >= 1024 && unit < 6) {
+        scaled /= 1024;
+        ++unit;
+    }
+    if (unit == 0) std::snprintf(text, sizeof text, "%.0f bytes", bytes);
+    else std::snprintf(text, sizeof text, "%.0f bytes (%.3g %s)", bytes, scaled, units[unit]);
+    return text;
+}
+
+}  // namespace lpm
+
+namespace lpm {
+
+void refuse_memory(const MemoryBound& bound, double limit, const std::string& what) {
+    fail(Errc::out_of_memory, what, ": a step could need up to ", bytes_text(bound.total()), ", more than memory.limit = ",
+         bytes_text(limit), " (the state and other per-cell arrays ", bytes_text(bound.fixed()),
+         ", the pieces the step files ", bytes_text(bound.pieces + bound.exchange), ", kept from earlier steps ",
+         bytes_text(bound.retained),
+         "; docs/memory.md); raise memory.limit, or use fewer cells, fewer occupied cells or a narrower "
+         "diffusion (diffusion.coefficient * time.dt / dx^2)");
+}
+
+}  // namespace lpm
