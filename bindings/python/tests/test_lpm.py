@@ -128,6 +128,17 @@ class SimulationTest(unittest.TestCase):
             count = sim.field("count")
             self.assertAlmostEqual(sum(count.ravel() if np is not None else count), sim.get("particles"), places=9)
 
+    def test_memory_scalars_and_refusal(self):
+        with self.make(**{"memory.limit": 1 << 30}) as sim:
+            self.assertEqual(sim.get("memory_limit"), 1 << 30)
+            empty = sim.get("memory_bound")
+            sim.add_particles(*cloud())
+            self.assertGreater(sim.get("memory_bound"), empty)
+        with self.assertRaises(lpm.LpmError) as caught:
+            self.make(**{"memory.limit": 1024})
+        self.assertEqual(caught.exception.status, lpm.Status.ERROR_OUT_OF_MEMORY)
+        self.assertIn("memory.limit", caught.exception.message)
+
     def test_failed_call_changes_nothing(self):
         with self.make() as sim:
             sim.add_particles(*cloud())

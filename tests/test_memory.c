@@ -1,0 +1,195 @@
+/* memory.limit and the memory bound (docs/memory.md): a scene whose step could need more than
+ * the limit is refused with LPM_ERROR_OUT_OF_MEMORY and nothing changed, at create, at an
+ * addition of particles and at a step; the scalars memory_bound and memory_limit; and an
+ * allocation that fails inside a thread of the step comes out as LPM_ERROR_OUT_OF_MEMORY. */
+#include "support.h"
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#define SIDE 24
+#define MiB (1024.0 * 1024.0)
+
+/* SIDE x SIDE open cells of 1 cm with diffusion at D_B dt / dx^2 = 10: a stencil of 47 x 47
+ * target cells for every landed piece. */
+static lpm_scene *wide_diffusion_scene(double limit) {
+    const double dx = 0.01, dt = 0.01;
+    lpm_scene *scene = make_scene(SIDE, SIDE, dx, dx, dt);
+    set_all_sides(scene, "open");
+    set_text(scene, "diffusion", "on");
+    set_real(scene, "diffusion.coefficient", 10.0 * dx * dx / dt);
+    if (limit > 0) set_real(scene, "memory.limit", limit);
+    return scene;
+}
+
+/* One particle at rest at the centre of each of the first `cells` cells (row by row). */
+static lpm_status add_to_cells(lpm_sim *sim, size_t cells) {
+    double x[SIDE * SIDE], y[SIDE * SIDE], v[SIDE * SIDE] = {0};
+    for (size_t c = 0; c < cells; ++c) {
+        x[c] = 0.01 * ((double)(c % SIDE) + 0.5);
+        y[c] = 0.01 * ((double)(c / SIDE) + 0.5);
+    }
+    return lpm_sim_add_particles(sim, cells, x, y, NULL, v, v, NULL);
+}
+
+static void assert_same_count(const lpm_sim *sim, const double *before) {
+    double *after = get_field(sim, "count");
+    assert_memory_equal(before, after, cell_count(sim) * sizeof *after);
+    free(after);
+}
+
+/* A step whose pieces could need more than memory.limit is refused, with the state as it was;
+ * the same scene with a higher limit steps. */
+static void test_wide_step_refused(void **state) {
+    (void)state;
+    lpm_scene *scene = wide_diffusion_scene(64 * MiB);
+    lpm_sim *sim = make_sim(scene);
+    /* one occupied cell: its step's pieces fit; the step spreads it over the whole lattice,
+     * whose next step could file 24^2 x 3 x 47^2 pieces, several hundred MiB */
+    OK(lpm_sim_add_particles(sim, 1, (double[]){0.125}, (double[]){0.125}, NULL, (double[]){0}, (double[]){0}, NULL));
+    double *count = get_field(sim, "count");
+    REFUSED(LPM_ERROR_OUT_OF_MEMORY, "memory.limit", lpm_sim_step(sim, 3));
+    assert_non_null(strstr(lpm_last_error(), "step 2"));
+    assert_true(get_real(sim, "steps") == 0);
+    assert_same_count(sim, count);
+    OK(lpm_sim_step(sim, 1));  /* the first step alone fits */
+    REFUSED(LPM_ERROR_OUT_OF_MEMORY, "memory.limit", lpm_sim_step(sim, 1));
+    assert_true(get_real(sim, "steps") == 1);
+    free(count);
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+
+    scene = wide_diffusion_scene(4096 * MiB);
+    sim = make_sim(scene);
+    OK(add_to_cells(sim, SIDE * SIDE));
+    OK(lpm_sim_step(sim, 2));
+    assert_true(get_real(sim, "steps") == 2);
+    assert_true(get_real(sim, "memory_bound") <= 4096 * MiB);
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+}
+
+/* The scalars: the bound grows with the occupied cells; the limit reads back, or is resolved. */
+static void test_scalars(void **state) {
+    (void)state;
+    lpm_scene *scene = wide_diffusion_scene(4096 * MiB);
+    lpm_sim *sim = make_sim(scene);
+    assert_true(get_real(sim, "memory_limit") == 4096 * MiB);
+    const double empty = get_real(sim, "memory_bound");
+    assert_true(empty > 0);
+    OK(add_to_cells(sim, 1));
+    const double one = get_real(sim, "memory_bound");
+    OK(add_to_cells(sim, SIDE));
+    const double row = get_real(sim, "memory_bound");
+    assert_true(empty < one && one < row);
+    /* at least the pieces a cell may file: 3 quasi-particles x 47^2 targets */
+    assert_true(row - empty >= SIDE * 3.0 * 47 * 47 * 8);
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+
+    scene = wide_diffusion_scene(0);  /* automatic: at most the physical memory */
+    sim = make_sim(scene);
+    const double physical = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGE_SIZE);
+    const double automatic = get_real(sim, "memory_limit");
+    assert_true(automatic > 0 && automatic <= physical);
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+}
+
+/* A checkpoint keeps no memory.limit: the loaded simulation resolves it again. */
+static void test_checkpoint_leaves_the_limit_out(void **state) {
+    (void)state;
+    lpm_scene *scene = wide_diffusion_scene(4096 * MiB);
+    lpm_sim *sim = make_sim(scene);
+    OK(add_to_cells(sim, 3));
+    size_t size = 0;
+    OK(lpm_sim_save(sim, NULL, 0, &size));
+    char *bytes = malloc(size);
+    assert_non_null(bytes);
+    OK(lpm_sim_save(sim, bytes, size, &size));
+    for (size_t at = 0; at + 12 <= size; ++at) assert_false(memcmp(bytes + at, "memory.limit", 12) == 0);
+    lpm_sim *loaded = NULL;
+    OK(lpm_sim_load(bytes, size, &loaded));
+    lpm_scene *automatic_scene = wide_diffusion_scene(0);
+    lpm_sim *automatic = make_sim(automatic_scene);
+    assert_true(get_real(loaded, "memory_limit") == get_real(automatic, "memory_limit"));
+    assert_true(get_real(loaded, "memory_bound") == get_real(sim, "memory_bound"));
+    lpm_sim_destroy(automatic);
+    lpm_scene_destroy(automatic_scene);
+    lpm_sim_destroy(loaded);
+    free(bytes);
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+}
+
+/* The state with no particles already above the limit: refused at create. An addition whose next
+ * step could exceed it: refused, nothing added. */
+static void test_create_and_addition_refused(void **state) {
+    (void)state;
+    lpm_scene *scene = make_scene(1000, 1000, 0.01, 0.01, 0.001);
+    set_real(scene, "memory.limit", 1 * MiB);
+    lpm_sim *sim = NULL;
+    REFUSED(LPM_ERROR_OUT_OF_MEMORY, "memory.limit", lpm_sim_create(scene, &sim));
+    assert_null(sim);
+    lpm_scene_destroy(scene);
+
+    scene = wide_diffusion_scene(64 * MiB);
+    sim = make_sim(scene);
+    OK(add_to_cells(sim, 2));
+    double *count = get_field(sim, "count");
+    REFUSED(LPM_ERROR_OUT_OF_MEMORY, "memory.limit", add_to_cells(sim, SIDE * SIDE));
+    assert_true(get_real(sim, "particles_added") == 2);
+    assert_same_count(sim, count);
+    free(count);
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+}
+
+/* An allocation that fails inside one of the step's threads (the address space capped just above
+ * what the process holds, memory.limit out of the way): LPM_ERROR_OUT_OF_MEMORY, state as it was. */
+static void test_thread_allocation_failure(void **state) {
+    (void)state;
+    if (getenv("LPM_TEST_NO_RLIMIT")) skip();  /* the sanitizers' shadow memory leaves no cap to set */
+    lpm_scene *scene = wide_diffusion_scene(1e15);
+    set_real(scene, "threads", 2);
+    set_sides(scene, "wall", "wall", "wall", "wall");  /* every spread piece lands, none leaves */
+    lpm_sim *sim = make_sim(scene);
+    OK(add_to_cells(sim, 1));
+    OK(lpm_sim_step(sim, 1));  /* the team of threads is started before the cap */
+    OK(add_to_cells(sim, SIDE * SIDE));
+    double *count = get_field(sim, "count");
+    const double steps = get_real(sim, "steps");
+
+    struct rlimit before;
+    assert_int_equal(getrlimit(RLIMIT_AS, &before), 0);
+    long pages = 0;
+    FILE *statm = fopen("/proc/self/statm", "r");
+    assert_non_null(statm);
+    assert_int_equal(fscanf(statm, "%ld", &pages), 1);
+    fclose(statm);
+    /* 16 MiB more: less than the step's filed pieces (24^2 cells x 47^2 targets x 56 bytes) */
+    struct rlimit capped = before;
+    capped.rlim_cur = (rlim_t)pages * (rlim_t)sysconf(_SC_PAGESIZE) + ((rlim_t)16 << 20);
+    assert_int_equal(setrlimit(RLIMIT_AS, &capped), 0);
+    const lpm_status status = lpm_sim_step(sim, 1);
+    assert_int_equal(setrlimit(RLIMIT_AS, &before), 0);
+    if (status != LPM_ERROR_OUT_OF_MEMORY)
+        fail_msg("a step under a capped address space -> %s: %s", lpm_status_name(status), lpm_last_error());
+    assert_true(get_real(sim, "steps") == steps);
+    assert_same_count(sim, count);
+    OK(lpm_sim_step(sim, 1));  /* and with the cap lifted, it steps */
+    free(count);
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_wide_step_refused),
+        cmocka_unit_test(test_scalars),
+        cmocka_unit_test(test_checkpoint_leaves_the_limit_out),
+        cmocka_unit_test(test_create_and_addition_refused),
+        cmocka_unit_test(test_thread_allocation_failure),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
