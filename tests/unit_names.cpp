@@ -86,7 +86,7 @@ static void test_every_listed_name_is_read(void**) {
     Simulation<2> simulation(scene, make_config(scene));
     std::vector<double> cells(static_cast<std::size_t>(simulation.lattice().size()), 0.0);
     assert_int_equal(field_names<2>().size(), 21);
-    assert_int_equal(scalar_names<2>().size(), 17);
+    assert_int_equal(scalar_names<2>().size(), 19);
     assert_int_equal(host_field_names<2>().size(), 3);
     for (const std::string& name : field_names<2>()) get_field(simulation, name, cells.data());  // no throw
     for (const std::string& name : scalar_names<2>()) get_real(simulation, name);

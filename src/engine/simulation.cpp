@@ -70,8 +70,7 @@ void Simulation<D>::step_once() {
     const double step_number = totals.steps + 1;  // names the step in error messages
     // before each step: a step's pieces come from the cells occupied at its start, so this bound
     // is that step's own (a bound over the whole call would have to assume every cell occupied)
-    check_memory(static_cast<long>(buffers_.now.lumps.occupied.size()),
-                 "step " + std::to_string(static_cast<long long>(step_number)) + " is refused");
+    check_memory(static_cast<long>(buffers_.now.lumps.occupied.size()), "step", step_number);
     try {
         // packing = on, distributed: the neighbouring boxes' cells the contact reads
         if (config_.packing && !box_.whole)
@@ -140,7 +139,7 @@ void Simulation<D>::place_lumps(const std::vector<PlacedLump<D>>& placed, double
         at = std::lower_bound(at, lumps.occupied.end(), result.cell);
         joining += at == lumps.occupied.end() || *at != result.cell;
     }
-    check_memory(static_cast<long>(lumps.occupied.size()) + joining, "adding these particles is refused");
+    check_memory(static_cast<long>(lumps.occupied.size()) + joining, "adding these particles");
     // the occupied cells after the addition (allocated before anything changes)
     std::vector<long> occupied;
     occupied.reserve(lumps.occupied.size() + placed.size());
@@ -280,12 +279,24 @@ MemoryBound Simulation<D>::memory_bound() const {
 }
 
 template <int D>
-void Simulation<D>::check_memory(long occupied, const std::string& what) const {
+void Simulation<D>::check_memory(long occupied, const char* what, double step_number) const {
+    // the message only when refused: this runs before every step
+    auto refused = [&](const std::pair<MemoryBound, double>& bound, std::size_t rank) {
+        std::string text = what;
+        if (step_number > 0) text += " " + std::to_string(static_cast<long long>(step_number));
+        text += " is refused";
+        if (transport_->distributed()) text += " (on rank " + std::to_string(rank) + ")";
+        refuse_memory(bound.first, bound.second, text);
+    };
+    if (!transport_->distributed()) {
+        const MemoryBound bound =
+            memory_bound_of(memory_inputs(box_, static_cast<double>(occupied), 0, schedule_.retained_bytes()));
+        if (bound.total() > memory_limit_) refused({bound, memory_limit_}, 0);
+        return;
+    }
     const auto bounds = every_box_bound(occupied);
     for (std::size_t r = 0; r < bounds.size(); ++r)  // the first box over its limit, the same on every box
-        if (bounds[r].first.total() > bounds[r].second)
-            refuse_memory(bounds[r].first, bounds[r].second,
-                   transport_->distributed() ? what + " (on rank " + std::to_string(r) + ")" : what);
+        if (bounds[r].first.total() > bounds[r].second) refused(bounds[r], r);
 }
 
 template class Simulation<2>;

@@ -91,9 +91,10 @@ private:
     // memory.limit resolved, and the fixed part of the bound checked against it (at create)
     double checked_memory_limit(int ranks) const;
     // Refuses (Errc::out_of_memory, nothing changed) a state of `occupied` cells on this box whose
-    // step could need more than memory.limit on any box. Collective on a distributed lattice:
-    // every box sees every box's numbers, so all reach the same decision.
-    void check_memory(long occupied, const std::string& what) const;
+    // step could need more than memory.limit on any box; the message begins "`what` [step_number]
+    // is refused". Collective on a distributed lattice: every box sees every box's numbers, so
+    // all reach the same decision.
+    void check_memory(long occupied, const char* what, double step_number = 0) const;
     // Every box's bound for this box's `occupied` cells (one on a serial lattice), with its limit.
     std::vector<std::pair<MemoryBound, double>> every_box_bound(long occupied) const;
 

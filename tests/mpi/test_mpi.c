@@ -585,6 +585,37 @@ static void test_collective_failures(void) {
     if (rank == 0) printf("ok: refused tilings and arguments, and an allocation failure, fail alike on %d ranks\n", ranks);
 }
 
+/* memory.limit (docs/memory.md): a step that could need more than the last rank's limit (the
+ * others' are high) is refused on every rank alike, with the state as it was; memory_bound is
+ * read collectively. */
+static void test_memory_refusal(void) {
+    const double dx = 0.01, dt = 0.01, mib = 1024.0 * 1024.0;
+    lpm_scene *scene = NULL;
+    OK(lpm_scene_create(&scene));
+    const char *texts[][2] = {{"boundary.xlo", "open"}, {"boundary.xhi", "open"}, {"boundary.ylo", "open"},
+                              {"boundary.yhi", "open"}, {"diffusion", "on"}};
+    for (size_t t = 0; t < sizeof texts / sizeof texts[0]; ++t) OK(lpm_scene_set(scene, texts[t][0], texts[t][1]));
+    const char *names[] = {"lattice.nx", "lattice.ny", "lattice.dx", "lattice.dy", "time.dt", "particle.diameter",
+                           "particle.density", "diffusion.coefficient", "memory.limit"};
+    /* D_B dt / dx^2 = 10: 47 x 47 targets a piece; after one step every cell is occupied */
+    const double values[] = {24, 24, dx, dx, dt, 0.004, 2630, 10 * dx * dx / dt, (rank == ranks - 1 ? 64 : 4096) * mib};
+    for (size_t n = 0; n < sizeof names / sizeof names[0]; ++n) OK(lpm_scene_set_real(scene, names[n], values[n]));
+    lpm_sim *sim = NULL;
+    OK(lpm_sim_create_mpi(scene, MPI_COMM_WORLD, NULL, NULL, &sim));
+    double x[1] = {0.125}, y[1] = {0.125}, v[1] = {0};
+    OK(lpm_sim_add_particles(sim, rank == 0 ? 1 : 0, x, y, NULL, v, v, NULL));
+    double bound = 0, steps = -1;
+    OK(lpm_sim_get_real(sim, "memory_bound", &bound));
+    CHECK(bound > 0, "memory_bound %g", bound);
+    failed_alike(lpm_sim_step(sim, 3), LPM_ERROR_OUT_OF_MEMORY, NULL, "a step over the last rank's memory.limit");
+    CHECK(strstr(lpm_last_error(), "memory.limit") != NULL, "message '%s' does not name memory.limit", lpm_last_error());
+    OK(lpm_sim_get_real(sim, "steps", &steps));
+    CHECK(steps == 0, "a refused call took %g steps", steps);
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+    if (rank == 0) printf("ok: a step over one rank's memory.limit is refused on all %d ranks\n", ranks);
+}
+
 int main(int argc, char **argv) {
     MPI_Init(&argc, &argv);
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
@@ -592,6 +623,7 @@ int main(int argc, char **argv) {
     test_every_case_on_every_tiling();
     test_checkpoints_across_rank_counts();
     test_collective_failures();
+    test_memory_refusal();
     MPI_Finalize();
     return 0;
 }
