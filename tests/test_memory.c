@@ -175,6 +175,7 @@ static void test_thread_allocation_failure(void **state) {
     assert_int_equal(setrlimit(RLIMIT_AS, &before), 0);
     if (status != LPM_ERROR_OUT_OF_MEMORY)
         fail_msg("a step under a capped address space -> %s: %s", lpm_status_name(status), lpm_last_error());
+    assert_non_null(strstr(lpm_last_error(), "allocation failed"));  /* the step's, not memory.limit's */
     assert_true(get_real(sim, "steps") == steps);
     assert_same_count(sim, count);
     OK(lpm_sim_step(sim, 1));  /* and with the cap lifted, it steps */
