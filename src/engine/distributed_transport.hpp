@@ -42,6 +42,12 @@ public:
         communicator_->exchange(send, recv);
     }
     void min_words(std::vector<std::int64_t>& words) override { communicator_->min(words.data(), words.size()); }
+    double retained_bytes() const override {
+        double bytes = 0;
+        for (const auto* messages : {&send_, &receive_})
+            for (const auto& message : *messages) bytes += static_cast<double>(message.capacity());
+        return bytes;
+    }
 
 private:
     std::shared_ptr<Communicator> communicator_;

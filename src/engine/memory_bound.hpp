@@ -28,7 +28,7 @@ struct MemoryInputs {
     bool packing = false;
     bool track_normal = false;     // collision.normal = paper keeps the impact normal
     bool work_excess = false;      // collision_work.accounting = estimate keeps a field more
-    double retained = 0;           // what the schedule's files still hold from earlier steps
+    double retained = 0;           // what the schedule's files and the messages keep from earlier steps
     // sizes of the records the step files (sizeof in the engine's types)
     double piece_bytes = 0, keyed_bytes = 0, sums_bytes = 0, normal_sums_bytes = 0;
     double transfer_bytes = 0, pending_bytes = 0;
@@ -46,7 +46,7 @@ struct MemoryBound {
     double schedule = 0;     // the schedule's per-thread headers
     double packing = 0;      // packing = on: the packer's per-cell work and the halo
     // growth
-    double retained = 0;     // the files' storage kept from earlier steps
+    double retained = 0;     // the files' and messages' storage kept from earlier steps
     double pieces = 0;       // the pieces filed across blocks (the wide diffusion: see landings)
     double exchange = 0;     // distributed: the pieces that leave and arrive, and their order
 

@@ -194,7 +194,7 @@ void Simulation<D>::restore(SimulationState<D>&& state, HostFields<D>&& host) {
     state.lumps.rebuild_occupied();
     // this box's part only: a load is not yet collective here (the first step checks the rest)
     const MemoryBound bound = memory_bound_of(memory_inputs(box_, static_cast<double>(state.lumps.occupied.size()), 0,
-                                                            schedule_.retained_bytes()));
+                                                            retained_bytes()));
     if (bound.total() > memory_limit_) refuse_memory(bound, memory_limit_, "this checkpoint is refused");
     state.diagnostics.rebuild_written();
     buffers_.now = std::move(state);
@@ -249,7 +249,7 @@ double Simulation<D>::checked_memory_limit(int ranks) const {
 
 template <int D>
 std::vector<std::pair<MemoryBound, double>> Simulation<D>::every_box_bound(long occupied) const {
-    const double retained = schedule_.retained_bytes();
+    const double retained = retained_bytes();
     if (!transport_->distributed())
         return {{memory_bound_of(memory_inputs(box_, static_cast<double>(occupied), 0, retained)), memory_limit_}};
     // every box's occupied cells, retained bytes and limit, to every box
@@ -290,7 +290,7 @@ void Simulation<D>::check_memory(long occupied, const char* what, double step_nu
     };
     if (!transport_->distributed()) {
         const MemoryBound bound =
-            memory_bound_of(memory_inputs(box_, static_cast<double>(occupied), 0, schedule_.retained_bytes()));
+            memory_bound_of(memory_inputs(box_, static_cast<double>(occupied), 0, retained_bytes()));
         if (bound.total() > memory_limit_) refused({bound, memory_limit_}, 0);
         return;
     }

@@ -88,6 +88,8 @@ private:
     void check_capacity(double particles, long solid_cells, const char* what) const;
     // The bound's inputs for `box` (this one or another rank's) with `occupied` cells.
     MemoryInputs memory_inputs(const Box<D>& box, double occupied, double elsewhere, double retained) const;
+    // what the schedule's files and the transport's messages keep from earlier steps
+    double retained_bytes() const { return schedule_.retained_bytes() + transport_->retained_bytes(); }
     // memory.limit resolved, and the fixed part of the bound checked against it (at create)
     double checked_memory_limit(int ranks) const;
     // Refuses (Errc::out_of_memory, nothing changed) a state of `occupied` cells on this box whose

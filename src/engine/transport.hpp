@@ -55,6 +55,8 @@ public:
                                 std::vector<std::vector<std::uint8_t>>& recv) = 0;
     // Element-wise integer minimum over every box, in place.
     virtual void min_words(std::vector<std::int64_t>& words) = 0;
+    // The bytes its message buffers keep from earlier steps (engine/memory_bound.hpp).
+    virtual double retained_bytes() const { return 0; }
 };
 
 template <int D>
