@@ -1,7 +1,7 @@
 /* The step benchmark behind docs/performance.md.
  *
  *   step_benchmark [--sizes 256,1024,2048] [--repeats R] [--steps S] [--docs FILE] [--smoke]
- *   step_benchmark --case N,SET,THREADS,OCCUPANCY [--steps S]   (one case, for a profiler;
+ *   step_benchmark --case N,SET,THREADS,OCCUPANCY[,DIM] [--steps S]   (one case, for a profiler;
  *                  SET 0 advection, 1 +drag+gravity, 2 +collisions (paper form),
  *                  3 +diffusion (on 2, D_B dt/dx^2 = 0.2: the 3-point stencil),
  *                  4 +drag+gravity+packing, 5 +hindered drag+gravity+packing,
@@ -650,7 +650,7 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
 
 static const char usage[] =
     "usage: step_benchmark [--sizes N,N,N] [--sizes-3d N,N] [--repeats R] [--steps S] [--docs FILE] [--smoke]\n"
-    "       step_benchmark --case N,SET,THREADS,OCCUPANCY [--steps S]\n"
+    "       step_benchmark --case N,SET,THREADS,OCCUPANCY[,DIM] [--steps S]\n"
     "\n"
     "The step benchmark: the performance issue's target table (measured in this run; the instructions\n"
     "per cell update read from performance-profile.md beside FILE, made by bench/profile_step.sh),\n"
@@ -676,7 +676,7 @@ static const char usage[] =
     "           7 +kinetic collisions (on 1; collision.model = kinetic, dispersion = conservative)\n"
     "           8 +diffusion on 7 (D_B dt/dx^2 = 0.2: the 3-point stencil)\n"
     "           9 advection+diffusion only, D_B dt/dx^2 = 10 (the wide stencil, 47 points an axis)\n"
-    "           THREADS 0 all cores; OCCUPANCY in (0, 1]\n";
+    "           THREADS 0 all cores; OCCUPANCY in (0, 1]; DIM 2 (default) or 3 (N^3 cells)\n";
 
 int main(int argc, char **argv) {
     int sizes[3] = {256, 1024, 2048}, nsizes = 3, repeats = 5, steps = 5, smoke = 0;
@@ -712,12 +712,13 @@ int main(int argc, char **argv) {
         } else options_unknown(&o);
     }
     if (one_case) {
-        int n = 0, set = 0, threads = 1;
+        int n = 0, set = 0, threads = 1, dim = 2;
         double occupancy = 1;
-        if (sscanf(one_case, "%d,%d,%d,%lf", &n, &set, &threads, &occupancy) != 4 || n < 1 || set < 0 || set >= SETS)
-            options_fail(&o, "--case takes N,SET,THREADS,OCCUPANCY, e.g. 256,2,1,1, not '%s'", one_case);
-        lpm_sim *sim = make(n, set, threads, occupancy);
-        printf("%d² %g %% %s, threads %d: %.4g s/step\n", n, 100 * occupancy, set_names[set], threads,
+        const int fields = sscanf(one_case, "%d,%d,%d,%lf,%d", &n, &set, &threads, &occupancy, &dim);
+        if (fields < 4 || n < 1 || set < 0 || set >= SETS || (dim != 2 && dim != 3))
+            options_fail(&o, "--case takes N,SET,THREADS,OCCUPANCY[,DIM], e.g. 256,2,1,1 or 64,7,1,1,3, not '%s'", one_case);
+        lpm_sim *sim = make_lattice(n, set, threads, occupancy, dim);
+        printf("%d^%d %g %% %s, threads %d: %.4g s/step\n", n, dim, 100 * occupancy, set_names[set], threads,
                time_steps(sim, 1, steps));
         lpm_sim_destroy(sim);
         return 0;
