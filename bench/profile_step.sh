@@ -11,7 +11,8 @@
 # 47 x 47 pieces of every quasi-particle), every cell occupied, one thread: the instructions of all
 # lpm_sim_step calls (one warm-up step and STEPS timed ones, default 5) per cell update, and the
 # functions with the largest shares (inlined code counts in the function it was inlined into).
-# Instruction counts do not depend on the machine's load, unlike times. The bytes a step moves
+# Then the reference experiment's realisation, by library call. Instruction counts do not depend
+# on the machine's load, unlike times. The bytes a step moves
 # are not measured here: cachegrind simulates the host's last-level cache, and a shared L3 of
 # hundreds of MB (this machine's) holds a 256² lattice whole, so its misses are the first touches
 # only; bench/step_benchmark counts the bytes per cell update from the state's layout.
@@ -61,3 +62,27 @@ for set in 0 1 2 3 4 5 7 8 9; do
              }' | head -8
     echo
 done
+# The reference experiment's realisation (create, bin, step, read, destroy; and the host's own
+# particle generation and class fit, which bench/step_benchmark times with it), by library call.
+realisations=5
+valgrind --tool=callgrind --callgrind-out-file="$out/cg.reference" "$bench" --realisations "$realisations" >/dev/null 2>&1
+callgrind_annotate --inclusive=yes "$out/cg.reference" 2>/dev/null > "$out/reference.txt"
+inclusive() { # the inclusive count of function $1, 0 where it never ran
+    awk -v f="$1" '{ name = $0; sub(/^[^:]*:/, "", name); sub(/ \[.*$/, "", name)
+                     if (name == f) { count = $1; gsub(",", "", count); print count; found = 1; exit } }
+                   END { if (!found) print 0 }' "$out/reference.txt"
+}
+whole=$(inclusive hs_realisation)
+[ "$whole" -gt 0 ] || whole=$(inclusive realise.constprop.0)
+echo "## reference experiment: $(( whole / realisations )) instructions per realisation ($whole for $realisations, 151² cells, 28 900 particles, one step with the paper's collisions)"
+echo
+echo "| part | instructions per realisation | share |"
+echo "|---|---|---|"
+library=0
+for call in lpm_scene_create lpm_sim_create lpm_sim_add_particles lpm_sim_step lpm_sim_get_field lpm_sim_destroy lpm_scene_destroy; do
+    count=$(inclusive "$call")
+    library=$(( library + count ))
+    [ "$count" -eq 0 ] || printf '| `%s` | %d | %.1f %% |\n' "$call" $(( count / realisations )) "$(awk -v a="$count" -v b="$whole" 'BEGIN { print 100 * a / b }')"
+done
+printf '| the host (particles drawn, class fit) | %d | %.1f %% |\n' $(( (whole - library) / realisations )) "$(awk -v a="$(( whole - library ))" -v b="$whole" 'BEGIN { print 100 * a / b }')"
+echo

@@ -549,7 +549,7 @@ static const char *met(int measured_as_stated, int ok, const char *why) {
  * time per step and the occupied cells of each set at tn², every cell occupied. */
 static void write_targets(FILE *out, const char *docs, int tn, const double *t, const double *occupied, int sn,
                           int pairs, const double speedup[2], const wide_result *wide, const piece_time pieces[2],
-                          double minimum, double moved, double reference, int repeats) {
+                          double minimum, double moved, double reference, int repeats, double bandwidth) {
     const double cells = (double)tn * tn;
     char size_why[64], speedup_why[64], wide_why[64];
     snprintf(size_why, sizeof size_why, "%d², not 1024²", tn);
@@ -646,6 +646,38 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
     }
     fprintf(out, "\nPieces per step: occupied cells × quasi-particle slots (2D+1 with the conservative dispersion; "
                  "with the paper's dispersion 3, and 5 with its collisions: src/engine/simulation.cpp's slots_for).\n\n");
+    /* why the missed ones are missed, from this run's numbers and the profile's */
+    const double advection_rate = t[ADVECTION] > 0 ? cells / t[ADVECTION] : 0;
+    const double per_update = strtod(instructions, NULL);
+    fprintf(out, "### Where the targets are missed, and what would reach them\n\n");
+    if (per_update > 0 && advection_rate > 0) {
+        const double per_ns = per_update * advection_rate / 1e9;
+        fprintf(out, "- **The step's rates** are bound by the instructions it executes, not by memory. Advection runs %.0f "
+                     "instructions per cell update (the profile), so at this run's %.2f M cell-updates/s the core retires "
+                     "%.1f instructions per ns, while the %.0f bytes counted per update move %.2f GB/s, %.0f %% of the "
+                     "triad bandwidth. At that instruction rate 30 M cell-updates/s needs at most %.0f instructions per "
+                     "update. They go to one quasi-particle at a time through the general per-cell code (a Source "
+                     "gathered from a dozen arrays, the kick, the landing with its boundary tests, a piece added to the "
+                     "target's sums), then the recombination's moments, dispersion and stores, each with the tests of "
+                     "every optional stage on its path (performance-profile.md, by function). What would reach it: "
+                     "each stage as a loop over a batch of cells in structure-of-arrays form that the compiler "
+                     "vectorises (a kick and a landing are the same arithmetic for every cell of a batch; the "
+                     "baseline x86-64 build has SSE2, 2 doubles a lane, and a runtime-dispatched AVX2 path would have "
+                     "4), with the stages a scene leaves off compiled out of that loop rather than tested in it.\n",
+                per_update, advection_rate / 1e6, per_ns, moved, moved * advection_rate / 1e9,
+                bandwidth > 0 ? 100 * moved * advection_rate / bandwidth : 0, per_ns * 1e9 / 30e6);
+    }
+    fprintf(out, "- **The bytes per update** (%.0f counted against the minimum %.0f): the recombination keeps a sum per "
+                 "cell (13 doubles in 2-D) that is written as pieces land, read when the cell is recombined and then "
+                 "zeroed, and the diagnostics are written and cleared each step. Recombining a band of rows as soon "
+                 "as no piece can reach it any more (its sources and their neighbours' are done) would keep those sums "
+                 "in cache, leaving the state's own read and write.\n", moved, minimum);
+    fprintf(out, "- **Two threads** share one memory bus and the pieces that cross a band's end are filed and added "
+                 "after a barrier; the speed-up is the ratio measured above.\n");
+    fprintf(out, "- **The reference experiment** runs about as many instructions as the performance-profile.md's "
+                 "reference section gives per realisation (binning 28 900 particles one by one, the paper's collision "
+                 "step of the occupied cells, and the host's own particle generation and class fit, which the "
+                 "realisation includes), plus the first touch of the pages the step writes.\n\n");
 }
 
 static const char usage[] =
@@ -676,12 +708,14 @@ static const char usage[] =
     "           7 +kinetic collisions (on 1; collision.model = kinetic, dispersion = conservative)\n"
     "           8 +diffusion on 7 (D_B dt/dx^2 = 0.2: the 3-point stencil)\n"
     "           9 advection+diffusion only, D_B dt/dx^2 = 10 (the wide stencil, 47 points an axis)\n"
-    "           THREADS 0 all cores; OCCUPANCY in (0, 1]; DIM 2 (default) or 3 (N^3 cells)\n";
+    "           THREADS 0 all cores; OCCUPANCY in (0, 1]; DIM 2 (default) or 3 (N^3 cells)\n"
+    "  --realisations R  only the reference experiment, R realisations, for a profiler\n";
 
 int main(int argc, char **argv) {
     int sizes[3] = {256, 1024, 2048}, nsizes = 3, repeats = 5, steps = 5, smoke = 0;
     int sizes_3d[5] = {64, 128, 0, 0, 0};
     const char *docs = NULL, *one_case = NULL;
+    int realisations = 0;
     program_options o = options_start(argc, argv, "step_benchmark", usage);
     for (const char *arg; (arg = options_next(&o));) {
         if (!strcmp(arg, "--smoke")) smoke = 1;
@@ -700,6 +734,11 @@ int main(int argc, char **argv) {
             }
             if (count == 0 || *end) options_fail(&o, "--sizes-3d takes 1 to 4 sizes, e.g. 64,128 (0: none), not '%s'", list);
             sizes_3d[count] = 0;
+        } else if (!strcmp(arg, "--realisations")) {
+            const char *value = options_value(&o);
+            char *end = NULL;
+            realisations = (int)strtol(value, &end, 10);
+            if (realisations < 1 || *end) options_fail(&o, "--realisations takes a count >= 1, not '%s'", value);
         } else if (!strcmp(arg, "--sizes")) {
             char *list = (char *)options_value(&o), *end = list;
             for (nsizes = 0; nsizes < 3 && *end;) {
@@ -710,6 +749,19 @@ int main(int argc, char **argv) {
             }
             if (nsizes == 0 || *end) options_fail(&o, "--sizes takes 1 to 3 lattice sizes, e.g. 256,1024, not '%s'", list);
         } else options_unknown(&o);
+    }
+    if (realisations) { /* the reference experiment alone, for a profiler */
+        hs_settings settings = hs_default_settings();
+        double t_ref[64];
+        const int timed = realisations < 64 ? realisations : 64;
+        for (int r = 0; r < realisations; ++r) {
+            hs_result result;
+            const double t0 = now();
+            if (hs_realisation(&settings, 1 + (uint64_t)r, &result) != LPM_OK) return 1;
+            if (r < timed) t_ref[r] = now() - t0;
+        }
+        printf("reference experiment: %.3f ms per realisation (median of %d)\n", 1e3 * median(t_ref, timed), timed);
+        return 0;
     }
     if (one_case) {
         int n = 0, set = 0, threads = 1, dim = 2;
@@ -924,7 +976,7 @@ int main(int argc, char **argv) {
     if (!smoke)
         fprintf(out, "Memory bandwidth (STREAM triad, best of 5, one thread): **%.2f GB/s**.\n\n", bandwidth / 1e9);
     write_targets(out, docs, tn, t_full[ti], occupied_full[ti], sn, speedup_pairs, speedup, &wide, pieces, minimum,
-                  moved, reference, repeats);
+                  moved, reference, repeats, bandwidth);
     rewind(md);
     char buffer[8192];
     for (size_t got; (got = fread(buffer, 1, sizeof buffer, md)) > 0;) fwrite(buffer, 1, got, out);
