@@ -40,6 +40,29 @@ struct PieceSums {
         add(n, v, ds);
         velocity_square.noalias() += n * spread;
     }
+    // `weight` times another cell's sums (diffusion's passes, engine/diffusion_passes.hpp), taken
+    // about this reference (an empty one takes the other's): with d = v_ref' - v_ref,
+    // V += w (V' + N' d), Q += w (Q' + d V'^T + V' d^T + N' d d^T), likewise the offsets' V.
+    LPM_HOT_INLINE void merge(const PieceSums& other, double weight) {
+        const double n = weight * other.count;
+        if (!(n > 0)) return;
+        if (count == 0) {
+            reference_velocity = other.reference_velocity;
+            reference_offset = other.reference_offset;
+            count = n;
+            velocity = weight * other.velocity;
+            offset = weight * other.offset;
+            velocity_square = weight * other.velocity_square;
+            return;
+        }
+        const Vec<D> dv = other.reference_velocity - reference_velocity;
+        const Vec<D> weighted = weight * other.velocity;
+        const Vec<D> half = weighted + (0.5 * n) * dv;  // d V'^T + V' d^T + N' d d^T = d h^T + h d^T
+        count += n;
+        velocity += weighted + n * dv;
+        offset += weight * other.offset + n * (other.reference_offset - reference_offset);
+        velocity_square.noalias() += weight * other.velocity_square + dv * half.transpose() + half * dv.transpose();
+    }
 };
 
 // The data of the paper's impact normal [3.19]: the incoming piece with the largest N (the first
