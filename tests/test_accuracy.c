@@ -105,6 +105,92 @@ static void test_diffusion_against_walls(void **state) {
     lpm_scene_destroy(scene);
 }
 
+/* One step of a point release at the centre of cell `at` of a row of n cells (ny = 1) with the
+ * given x sides and optional solid cell; the counts (length n) and the totals out of x. */
+static void row_step(int n, double number, int at, const char *xlo, const char *xhi, int solid_at, double restitution,
+                     double *count, double *out_lo, double *out_hi) {
+    const double dx = 0.01, dt = 0.1;
+    lpm_scene *scene = make_scene(n, 1, dx, dx, dt);
+    set_sides(scene, xlo, xhi, "periodic", "periodic");
+    set_real(scene, "boundary.restitution", restitution);
+    set_text(scene, "diffusion", "on");
+    set_real(scene, "diffusion.coefficient", number * dx * dx / dt);
+    lpm_sim *sim = make_sim(scene);
+    if (solid_at >= 0) {
+        double *solid = calloc((size_t)n, sizeof *solid);
+        solid[solid_at] = 1;
+        OK(lpm_sim_set_field(sim, "solid", (size_t)n, solid));
+        free(solid);
+    }
+    double x = (at + 0.5) * dx, y = 0.5 * dx, zero = 0;
+    OK(lpm_sim_add_particles(sim, 1, &x, &y, NULL, &zero, &zero, NULL));
+    OK(lpm_sim_step(sim, 1));
+    double *c = get_field(sim, "count");
+    memcpy(count, c, (size_t)n * sizeof *count);
+    free(c);
+    *out_lo = get_real(sim, "particles_out_xlo");
+    *out_hi = get_real(sim, "particles_out_xhi");
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+}
+
+/* A wall, an open side and a solid cell against the free stencil (w_j read off a release in the
+ * middle of a periodic row): a wall and a solid face fold the stencil back onto the release side
+ * (count_i = w_(i-a) + w_(mirror)), whatever the restitution, and keep the mass; an open side
+ * counts the stencil's tail beyond it in particles_out. D_B dt / dx^2 = 0.3 and 3. */
+static void test_diffusion_folds_at_walls_and_solids(void **state) {
+    (void)state;
+    const double numbers[] = {0.3, 3.0};
+    enum { N = 61, MID = 30 };
+    for (int k = 0; k < 2; ++k) {
+        double free_row[N], row[N], lo, hi;
+        row_step(N, numbers[k], MID, "periodic", "periodic", -1, 1, free_row, &lo, &hi);
+        double w[N]; /* w[j + MID] */
+        for (int i = 0; i < N; ++i) w[i] = free_row[i];
+        /* lower wall, release in cell 0: w_i + w_(-1-i) */
+        row_step(N, numbers[k], 0, "wall", "open", -1, 0.5, row, &lo, &hi);
+        double total = 0;
+        for (int i = 0; i < N; ++i) {
+            const double expected = (i <= MID ? w[i + MID] : 0) + (-1 - i >= -MID ? w[-1 - i + MID] : 0);
+            ASSERT_NEAR(row[i], expected, 1e-15);
+            total += row[i];
+        }
+        ASSERT_NEAR(total, 1.0, 1e-14);
+        assert_true(lo == 0 && hi == 0);
+        /* open upper side, release in the last cell: the tail beyond leaves */
+        row_step(N, numbers[k], N - 1, "wall", "open", -1, 1, row, &lo, &hi);
+        double tail = 0;
+        for (int j = 1; j <= MID; ++j) tail += w[j + MID];
+        ASSERT_NEAR(hi, tail, 1e-15);
+        total = hi;
+        for (int i = 0; i < N; ++i) total += row[i];
+        ASSERT_NEAR(total, 1.0, 1e-14);
+        /* a solid cell at 31 next to the release in 30: folded at its face, nothing in it */
+        row_step(N, numbers[k], MID, "periodic", "periodic", MID + 1, 1, row, &lo, &hi);
+        assert_true(row[MID + 1] == 0);
+        for (int i = 0; i <= MID; ++i) {
+            const int mirrored = 2 * MID + 1 - i; /* the shift that lands in i after the face */
+            const double expected = w[i] + (mirrored - MID <= MID ? w[mirrored] : 0);
+            ASSERT_NEAR(row[i], expected, 1e-15);
+        }
+    }
+}
+
+/* A symmetric release between two walls stays symmetric: the profile mirrors about the centre. */
+static void test_diffusion_between_walls_is_symmetric(void **state) {
+    (void)state;
+    enum { N = 21 };
+    double row[N], lo, hi;
+    row_step(N, 40.0, N / 2, "wall", "wall", -1, 1, row, &lo, &hi); /* wider than the row: folded often */
+    double total = 0;
+    for (int i = 0; i < N; ++i) {
+        ASSERT_NEAR(row[i], row[N - 1 - i], 1e-15);
+        assert_true(row[i] > 0);
+        total += row[i];
+    }
+    ASSERT_NEAR(total, 1.0, 1e-14);
+}
+
 /* Settling from (v0x, v0y) towards V_inf; error of V at t = tau for a given step. */
 static double settling_error(const char *integrator, double dt) {
     const double tau = 0.5, g_b = (1 - 1000.0 / 2630) * -9.81;
@@ -291,6 +377,8 @@ int main(void) {
         cmocka_unit_test(test_diffusion_wide_stencil),
         cmocka_unit_test(test_diffusion_is_gaussian),
         cmocka_unit_test(test_diffusion_against_walls),
+        cmocka_unit_test(test_diffusion_folds_at_walls_and_solids),
+        cmocka_unit_test(test_diffusion_between_walls_is_symmetric),
         cmocka_unit_test(test_convergence_orders),
         cmocka_unit_test(test_uniform_flow_centroid_orders),
         cmocka_unit_test(test_conservative_dispersion_keeps_moments),

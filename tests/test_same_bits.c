@@ -16,7 +16,12 @@
  * canonical order where two of them had the same (target, source, side) (one into room next to
  * the source, one towards the nearest room, in one pass): std::sort had left their order to its
  * own algorithm, which a distributed lattice (other lists) does not reproduce; the three packing
- * cases' hashes changed with it. */
+ * cases' hashes changed with it.
+ *
+ * Re-recorded once more (diffusion as per-axis passes over the collected sums, docs/diffusion.md):
+ * the diffusion case's sums are now merged cell by cell, axis by axis, instead of piece by
+ * shifted piece, and an inelastic wall mirrors a diffusive shift without shortening it; only
+ * that case's hashes changed, every other case kept its bits. */
 #include "support.h"
 
 typedef struct bits_case {
@@ -47,7 +52,7 @@ static bits_case cases[] = {
      "dispersion=conservative;diffusion=on;diffusion.coefficient=2e-4;drag=stokes;integrator=euler;"
      "gravity=on;boundary.ylo=wall;boundary.xlo=wall;boundary.xhi=wall;boundary.restitution=0.7;"
      "threads=2",
-     1, 1, 0x41c78743d7cecf6aull, 0xc61de4b5ddc8c04dull},
+     1, 1, 0xe28cbb14b1ebc717ull, 0x34b79b7d3f8d685full},
     {"no forces at all: free flight through open sides",
      "boundary.xlo=open;boundary.xhi=open;boundary.ylo=open;boundary.yhi=open", 0, 0,
      0x3ee7da4d129ea99full, 0x3261777182c1bc89ull},

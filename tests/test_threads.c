@@ -71,7 +71,7 @@ static void test_concurrent_equals_sequential(void **state) {
 
 /* The `threads` parameter changes nothing but the speed: 1, 2, 3 and 5 threads give the same
  * bits, with every stage on (collisions, drag, gravity, diffusion, walls, open sides, solids). */
-static lpm_sim *every_stage(int threads, const char *model) {
+static lpm_sim *every_stage(int threads, const char *model, double diffusivity) {
     lpm_scene *scene = make_scene(37, 23, 0.05, 0.05, 0.02);
     set_real(scene, "threads", threads);
     set_text(scene, "collisions", "on");
@@ -79,7 +79,7 @@ static lpm_sim *every_stage(int threads, const char *model) {
     set_text(scene, "drag", "schiller-naumann");
     set_text(scene, "gravity", "on");
     set_text(scene, "diffusion", "on");
-    set_real(scene, "diffusion.coefficient", 1e-3);
+    set_real(scene, "diffusion.coefficient", diffusivity);
     set_text(scene, "boundary.ylo", "wall");
     set_text(scene, "boundary.xlo", "periodic");
     set_text(scene, "boundary.xhi", "periodic");
@@ -106,13 +106,18 @@ static lpm_sim *every_stage(int threads, const char *model) {
 static void test_thread_count_changes_no_bit(void **state) {
     (void)state;
     const char *models[] = {"paper", "kinetic"};
-    for (int m = 0; m < 2; ++m) {
-        lpm_sim *one = every_stage(1, models[m]);
+    /* D_B dt / dx^2 = 0.008 (three points) and 3 (13 cells each way, wider than the gap under
+     * the solid wall) */
+    const double diffusivities[] = {1e-3, 0.375};
+    for (int m = 0; m < 4; ++m) {
+        const char *model = models[m % 2];
+        const double diffusivity = diffusivities[m / 2];
+        lpm_sim *one = every_stage(1, model, diffusivity);
         OK(lpm_sim_step(one, 30));
         size_t length = 0;
         const int counts[] = {2, 3, 5};
         for (int k = 0; k < 3; ++k) {
-            lpm_sim *many = every_stage(counts[k], models[m]);
+            lpm_sim *many = every_stage(counts[k], model, diffusivity);
             OK(lpm_sim_step(many, 30));
             double *expected = snapshot(one, &length);
             assert_unchanged(many, expected, length);

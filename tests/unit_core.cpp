@@ -153,38 +153,6 @@ static void test_walk_agrees_with_axis_rule(void**) {
     print_message("walk = axis rule for %ld landings, %ld exits\n", compared, left);
 }
 
-// A diffusion shift by whole cells gives what land() gives for the jump shift * spacing, bit for bit.
-static void test_whole_cell_shift_is_a_landing(void**) {
-    const Side kinds[] = {Side::Open, Side::Wall, Side::Periodic};
-    std::mt19937_64 random(5);
-    std::uniform_real_distribution<double> unit(0, 1);
-    std::vector<std::uint8_t> solid(9 * 7, 0);
-    const long no_solids = 0;
-    for (Side xs : kinds)
-        for (Side ys : kinds) {
-            const Config config = lattice_config(xs, xs, ys, ys, 0.7);
-            const Lattice<2> lattice(config);
-            const Boundaries<2> boundaries(lattice, solid, no_solids);
-            for (int i = 0; i < 20000; ++i) {
-                const std::array<long, 2> cell{static_cast<long>(unit(random) * 9), static_cast<long>(unit(random) * 7)};
-                Landing<2> from;
-                from.offset = v2((unit(random) - 0.5) * 0.5, (unit(random) - 0.5) * 0.25);
-                if (i % 5 == 0) from.offset[0] = (unit(random) > 0.5 ? 0.245 : -0.245) + 1e-4 * (unit(random) - 0.5);
-                from.velocity = v2(unit(random) - 0.5, unit(random) - 0.5);
-                const std::array<int, 2> by{static_cast<int>(unit(random) * 7) - 3, static_cast<int>(unit(random) * 7) - 3};
-                const Landing<2> shifted = boundaries.shift(cell, from, by);
-                const Landing<2> landed = boundaries.land(cell, from.offset, v2(by[0] * 0.5, by[1] * 0.25), from.velocity);
-                assert_int_equal(shifted.inside, landed.inside);
-                if (!landed.inside) continue;
-                assert_int_equal(shifted.cell, landed.cell);
-                for (int a = 0; a < 2; ++a) {
-                    assert_true(same_bits(shifted.offset[a], landed.offset[a]));
-                    assert_true(same_bits(shifted.velocity[a], landed.velocity[a]));
-                }
-            }
-        }
-}
-
 static void test_solid_cell_reflects(void**) {
     const Config config = lattice_config(Side::Wall, Side::Wall, Side::Wall, Side::Wall, 1.0);
     const Lattice<2> lattice(config);
@@ -358,7 +326,6 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_displacement_matches_nearest_centre),
         cmocka_unit_test(test_fast_paths_keep_the_bits),
-        cmocka_unit_test(test_whole_cell_shift_is_a_landing),
         cmocka_unit_test(test_wall_reflects_with_restitution),
         cmocka_unit_test(test_walk_agrees_with_axis_rule),
         cmocka_unit_test(test_solid_cell_reflects),

@@ -1,8 +1,9 @@
-// Stages 1-4 of one step for one source cell, in MODEL §2's order: collisions rewrite the
+// Stages 1-3 of one step for one source cell, in MODEL §2's order: collisions rewrite the
 // cell's quasi-particles, the forces move each of them, the displacement rule and the
-// boundaries say where it lands, and diffusion spreads the landed piece. Each resulting piece
-// goes to `emit`; stage 5 (engine/recombiner.hpp) runs once every piece has landed. A stage
-// the scene leaves off is one untaken branch per cell or per piece.
+// boundaries say where it lands. Each landed piece goes to `emit`; diffusion (stage 4,
+// engine/diffusion_passes.hpp) spreads the collected sums, and stage 5 (engine/recombiner.hpp)
+// runs once every piece has landed. A stage the scene leaves off is one untaken branch per cell
+// or per piece.
 #pragma once
 
 #include "base/error.hpp"
@@ -15,7 +16,6 @@
 #include "engine/totals.hpp"
 #include "model/boundaries.hpp"
 #include "model/collisions.hpp"
-#include "model/diffusion.hpp"
 #include "model/dispersion.hpp"
 #include "model/forces.hpp"
 #include "model/lattice.hpp"
@@ -39,12 +39,9 @@ public:
           acceleration_(acceleration_of<D>(config)), packing_(config_, lattice, box, halo, host, acceleration_) {
         if (!config.tau_varies())  // off or Stokes: one tau for the whole run
             constant_drag_ = drag_step(config.integrator, relaxation_time(config, 0.0, 0.0), config.dt);
-        for (int a = 0; a < D; ++a)  // [MODEL §5] variance 2 D_B dt per axis, in cells^2
-            stencil_[a] = diffusion_stencil(2.0 * config.diffusion_coefficient * config.dt /
-                                            (lattice.spacing[a] * lattice.spacing[a]));
     }
 
-    // The lump of `cell` in `from` through stages 1-4; writes the cell's diagnostics and returns
+    // The lump of `cell` in `from` through stages 1-3; writes the cell's diagnostics and returns
     // what it adds to the run's totals. `step_number` only names the step in error messages.
     template <class Emit>
     CellTotals<D> advance(long cell, const LumpState<D>& from, double step_number, StepDiagnostics<D>& diagnostics,
@@ -215,7 +212,7 @@ private:
         return kicked;
     }
 
-    // Stage 3 for one piece: where it lands, then stage 4.
+    // Stage 3 for one piece: where it lands (diffusion spreads it later, from its target's sums).
     template <class Emit>
     LPM_HOT_INLINE void land_piece(const Source& source, const Vec<D>& displacement, const Vec<D>& velocity,
                                    double particles, CellTotals<D>& totals, Emit& emit) const {
@@ -224,8 +221,7 @@ private:
             totals.out[landing.exit_axis][landing.exit_end] += particles;
             return;
         }
-        if (config_.diffusion) spread(landing, particles, totals, emit);  // 4. diffusion [MODEL §5]
-        else emit(landing, particles);
+        emit(landing, particles);
     }
 
     // packing = on: the piece is a slab of the lump's width (model/packing.hpp); where its end
@@ -280,34 +276,6 @@ private:
         return std::max(left, 0.0);
     }
 
-    // Stage 4: the landed piece spread over whole-cell shifts, each shift moved like any
-    // displacement (walls, open sides, solid cells).
-    template <class Emit>
-    LPM_HOT_INLINE void spread(const Landing<D>& landing, double particles, CellTotals<D>& totals, Emit& emit) const {
-        const std::array<long, D> landed = lattice_.coordinates(landing.cell);
-        std::array<int, D> shift;
-        for (int a = 0; a < D; ++a) shift[a] = -stencil_[a].reach;
-        for (;;) {
-            double weight = 1;
-            bool unshifted = true;
-            for (int a = 0; a < D; ++a) {
-                weight *= stencil_[a].at(shift[a]);
-                unshifted = unshifted && shift[a] == 0;
-            }
-            if (weight > 0) {
-                const Landing<D> spread = unshifted ? landing : boundaries_.shift(landed, landing, shift);
-                if (spread.inside) emit(spread, particles * weight);
-                else totals.out[spread.exit_axis][spread.exit_end] += particles * weight;
-            }
-            int a = 0;  // next shift, x fastest
-            while (a < D && ++shift[a] > stencil_[a].reach) {
-                shift[a] = -stencil_[a].reach;
-                ++a;
-            }
-            if (a == D) break;
-        }
-    }
-
     const Config config_;  // a copy: read on every piece, kept next to the rest
     const Lattice<D>& lattice_;
     const Box<D>& box_;
@@ -316,7 +284,6 @@ private:
     CollisionLaw law_;
     Vec<D> acceleration_;                      // (1 - rho_f/rho_p) g [2.1], or 0
     DragStep constant_drag_;                   // drag off or Stokes: what every quasi-particle's step needs
-    std::array<DiffusionStencil, D> stencil_;  // per axis, when diffusion is on
     PackingStep<D> packing_;                   // packing = on
 };
 

@@ -64,6 +64,15 @@ public:
         }
     }
 
+    // The collected sums, for diffusion's passes (engine/diffusion_passes.hpp), which gather
+    // them into a second set and swap that in before the recombination.
+    struct Collected {
+        std::vector<PieceSums<D>>& sums;
+        std::vector<NormalSums<D>>& normal_sums;
+        std::vector<std::uint64_t>& reached;
+    };
+    Collected collected() { return {sums_, normal_sums_, reached_}; }
+
     // After a failed step: every sum and mark back to zero (rare, so a full pass).
     void reset() {
         std::fill(sums_.begin(), sums_.end(), PieceSums<D>{});

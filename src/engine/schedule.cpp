@@ -155,12 +155,11 @@ void Schedule<D>::advance_band(int t, const LumpState<D>& from, double step_numb
     }
 }
 
-// Stage 5 of band t: the filed pieces added in the canonical order, then the band recombined.
+// The filed pieces of band t added to its sums in the canonical order.
 template <int D>
-void Schedule<D>::recombine_band(int t, double step_number, Recombiner<D>& recombiner, LumpState<D>& next) {
+void Schedule<D>::collect_band(int t, Recombiner<D>& recombiner) {
     const std::size_t mine = static_cast<std::size_t>(t);
     const std::size_t bands = static_cast<std::size_t>(threads_);
-    long at = band_begin(t);
     try {
         if (!distributed_) {
             for (std::size_t source = 0; source < bands; ++source)
@@ -182,6 +181,18 @@ void Schedule<D>::recombine_band(int t, double step_number, Recombiner<D>& recom
             for (const Keyed& keyed : order)
                 recombiner.collect(keyed.target, keyed.piece->particles, keyed.piece->velocity, keyed.piece->offset);
         }
+    } catch (...) {
+        keep_failure(mine, box_.global_index(band_begin(t)));
+    }
+}
+
+// Stage 5 of band t: the band recombined.
+template <int D>
+void Schedule<D>::recombine_band(int t, double step_number, Recombiner<D>& recombiner, LumpState<D>& next) {
+    const std::size_t mine = static_cast<std::size_t>(t);
+    if (failure_[mine].value) return;
+    long at = band_begin(t);
+    try {
         const long* stale = next.occupied.data();
         recombiner.recombine_range(band_begin(t), band_begin(t + 1), stale + slice(next.occupied, t),
                                    stale + slice(next.occupied, t + 1), next, band_occupied_[mine].value,
@@ -193,8 +204,8 @@ void Schedule<D>::recombine_band(int t, double step_number, Recombiner<D>& recom
 
 template <int D>
 void Schedule<D>::run(const LumpState<D>& from, double step_number, const CellStep<D>& cell_step,
-                      Recombiner<D>& recombiner, LumpState<D>& next, StepDiagnostics<D>& diagnostics,
-                      Transport<D>& transport) {
+                      Recombiner<D>& recombiner, DiffusionPasses<D>& passes, LumpState<D>& next,
+                      StepDiagnostics<D>& diagnostics, Transport<D>& transport) {
     const int threads = threads_;
     for (auto& f : failure_) f.value.reset();
     auto advance = [&](int band) {
@@ -221,6 +232,20 @@ void Schedule<D>::run(const LumpState<D>& from, double step_number, const CellSt
         for (const auto& band : leaving_) all_leaving_.insert(all_leaving_.end(), band.value.begin(), band.value.end());
         transport.exchange_pieces(all_leaving_, arriving_);
     };
+    // stage 4 [MODEL §5]: before pass `axis`, a distributed box fetches the sums it reads
+    auto fetch = [&](int axis) {
+        if (failed || !distributed_) return;
+        try {
+            passes.fetch(axis, recombiner, transport);
+        } catch (...) {
+            keep_failure(0, -1);
+            failed = true;
+        }
+    };
+    auto pass = [&](int axis, int band) {
+        passes.gather(axis, band_begin(band), band_begin(band + 1), band, recombiner,
+                      band_sums_[static_cast<std::size_t>(band)].value);
+    };
     if (threads == 1) {
         advance(0);
         try {
@@ -228,6 +253,13 @@ void Schedule<D>::run(const LumpState<D>& from, double step_number, const CellSt
         } catch (...) {
             keep_failure(0, -1);
             failed = true;
+        }
+        if (!failed) collect_band(0, recombiner);
+        for (int axis = 0; passes.on() && axis < D; ++axis) {
+            fetch(axis);
+            if (failed) break;
+            pass(axis, 0);
+            passes.swap(recombiner);
         }
         if (!failed) recombine_band(0, step_number, recombiner, next);
     } else {
@@ -248,6 +280,19 @@ void Schedule<D>::run(const LumpState<D>& from, double step_number, const CellSt
                     failed = true;
                 }
             }  // (implicit barrier)
+            if (!failed)
+                for (int band = t; band < threads; band += team) collect_band(band, recombiner);
+            // a pass reads its neighbours' sums: every band's collection (or pass) done first
+            for (int axis = 0; passes.on() && axis < D; ++axis) {
+                #pragma omp barrier
+                #pragma omp single
+                fetch(axis);  // (implicit barrier)
+                if (failed) break;
+                for (int band = t; band < threads; band += team) pass(axis, band);
+                #pragma omp barrier
+                #pragma omp single
+                passes.swap(recombiner);  // (implicit barrier)
+            }
             if (!failed)
                 for (int band = t; band < threads; band += team) recombine_band(band, step_number, recombiner, next);
         }

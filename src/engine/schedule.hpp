@@ -28,6 +28,7 @@
 #include "engine/box.hpp"
 #include "engine/cell_step.hpp"
 #include "engine/diagnostics.hpp"
+#include "engine/diffusion_passes.hpp"
 #include "engine/lump_state.hpp"
 #include "engine/piece.hpp"
 #include "engine/recombiner.hpp"
@@ -49,11 +50,13 @@ public:
     // `box`: the cells this schedule steps, of a lattice of `lattice_cells` cells.
     Schedule(const Box<D>& box, long lattice_cells, int threads);
 
-    // Stages 1-4 for every occupied cell of `from`, the pieces that leave the box handed to
-    // `transport`, then stage 5 into `next`; the diagnostics of the step go to `diagnostics`.
-    // Throws the first failure in cell order (after every thread has stopped).
+    // Stages 1-3 for every occupied cell of `from`, the pieces that leave the box handed to
+    // `transport`, stage 4 (diffusion's passes, where on) and stage 5 into `next`; the
+    // diagnostics of the step go to `diagnostics`. Throws the first failure in cell order
+    // (after every thread has stopped).
     void run(const LumpState<D>& from, double step_number, const CellStep<D>& cell_step, Recombiner<D>& recombiner,
-             LumpState<D>& next, StepDiagnostics<D>& diagnostics, Transport<D>& transport);
+             DiffusionPasses<D>& passes, LumpState<D>& next, StepDiagnostics<D>& diagnostics,
+             Transport<D>& transport);
 
     // The last run's exact sums of its source cells' totals (this box's part).
     StepSums<D> step_sums() const;
@@ -75,6 +78,7 @@ private:
     template <bool Distributed>
     void advance_band(int t, const LumpState<D>& from, double step_number, const CellStep<D>& cell_step,
                       Recombiner<D>& recombiner, StepDiagnostics<D>& diagnostics);
+    void collect_band(int t, Recombiner<D>& recombiner);
     void recombine_band(int t, double step_number, Recombiner<D>& recombiner, LumpState<D>& next);
     void keep_failure(std::size_t band, long key);
 

@@ -30,7 +30,7 @@ Simulation<D>::Simulation(const Scene& scene, const Config& config, std::unique_
       cell_step_(config_, lattice_, box_, halo_, host_, boundaries_),
       recombiner_(box_, track_normal_, 0.5 * lattice_.spacing, config.dispersion, config.sigma_axes),
       packer_(config_, lattice_, box_, halo_, host_), schedule_(box_, lattice_.size(), config.threads),
-      transport_(std::move(transport)) {
+      passes_(config_, lattice_, box_, host_, track_normal_, schedule_.threads()), transport_(std::move(transport)) {
     host_.resize(box_.size(), lattice_.size());
     if (!box_.whole && config_.packing) halo_.setup(lattice_, box_, *transport_);
     buffers_.resize(box_.size(), slots_for(config_, D), track_normal_, config_.tracks_work_excess());
@@ -43,10 +43,10 @@ std::vector<Box<D>> Simulation<D>::boxes() const {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The step pipeline [MODEL §2]: stages 1-4 per occupied cell (collisions, forces, displacement
-// and boundaries, diffusion: engine/cell_step.hpp), the pieces that leave the box handed over,
-// stage 5 (recombination: engine/recombiner.hpp), the totals reduced, and the new state
-// committed. The schedule (engine/schedule.hpp) decides which thread does what.
+// The step pipeline [MODEL §2]: stages 1-3 per occupied cell (collisions, forces, displacement
+// and boundaries: engine/cell_step.hpp), the pieces that leave the box handed over, stage 4
+// (diffusion: engine/diffusion_passes.hpp), stage 5 (recombination: engine/recombiner.hpp), the
+// totals reduced, and the new state committed. The schedule (engine/schedule.hpp) decides which thread does what.
 
 template <int D>
 void Simulation<D>::step_once() {
@@ -56,11 +56,12 @@ void Simulation<D>::step_once() {
         // packing = on, distributed: the neighbouring boxes' cells the contact reads
         if (config_.packing && !box_.whole)
             collectively(*transport_, [&] { halo_.refresh(buffers_.now.lumps, host_, *transport_); });
-        schedule_.run(buffers_.now.lumps, step_number, cell_step_, recombiner_, buffers_.next,
+        schedule_.run(buffers_.now.lumps, step_number, cell_step_, recombiner_, passes_, buffers_.next,
                       buffers_.next_diagnostics, *transport_);
         if (config_.packing) packer_.pack(buffers_.next, step_number, *transport_);  // 6. packing (engine/packer.hpp)
     } catch (...) {
         recombiner_.reset();
+        passes_.reset();
         buffers_.clear_next();
         throw;
     }
@@ -69,6 +70,7 @@ void Simulation<D>::step_once() {
     accumulate(totals, sums);
     if (!std::isfinite(totals.drag_work) || !std::isfinite(totals.collision_work)) {
         recombiner_.reset();
+        passes_.reset();
         buffers_.clear_next();
         fail(Errc::numerical, "the drag or collision work became non-finite during step ", step_number);
     }

@@ -11,6 +11,7 @@
 #include "base/vec.hpp"
 #include "engine/box.hpp"
 #include "engine/cell_step.hpp"
+#include "engine/diffusion_passes.hpp"
 #include "engine/halo.hpp"
 #include "engine/host_fields.hpp"
 #include "engine/packer.hpp"
@@ -90,6 +91,7 @@ private:
     Recombiner<D> recombiner_;
     Packer<D> packer_;
     Schedule<D> schedule_;
+    DiffusionPasses<D> passes_;  // stage 4, diffusion = on
     std::unique_ptr<Transport<D>> transport_;
     StateBuffers<D> buffers_;
 };

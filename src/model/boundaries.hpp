@@ -100,35 +100,6 @@ public:
         return landing;
     }
 
-    // A landed piece moved again by whole cells `by` (a diffusion shift), as land() would move it
-    // by the jump by * spacing. Where that stays inside the lattice, meets no solid cell and the
-    // offset is not within 0.01 h of a face, the general formula reduces to an index shift and an
-    // offset of ds + 0 (the same bits); anything else goes through land().
-    LPM_HOT_INLINE Landing<D> shift(const std::array<long, D>& cell, const Landing<D>& from,
-                                    const std::array<int, D>& by) const {
-        if (solid_cells_ == 0) {
-            Landing<D> out;
-            long index = 0, stride = 1;
-            bool plain = true;
-            for (int a = 0; a < D && plain; ++a) {
-                const long target = cell[a] + by[a];
-                plain = target >= 0 && target < lattice_.cells[a] &&
-                        std::fabs(from.offset[a]) < 0.49 * lattice_.spacing[a];
-                index += target * stride;
-                stride *= lattice_.cells[a];
-                out.offset[a] = from.offset[a] + 0.0;  // [2.10]: ds + (s - [s/h] h) with s = k h exactly
-            }
-            if (plain) {
-                out.cell = index;
-                out.velocity = from.velocity;
-                return out;
-            }
-        }
-        Vec<D> jump;
-        for (int a = 0; a < D; ++a) jump[a] = by[a] * lattice_.spacing[a];
-        return land(cell, from.offset, jump, from.velocity);
-    }
-
     // A path that leaves the lattice's ends on some axis: the side rules, axis by axis.
     Landing<D> land_across(const std::array<long, D>& source, const Vec<D>& offset, const Vec<D>& s,
                            const Vec<D>& v) const {

@@ -60,6 +60,12 @@ static const scene_case cases[] = {
      "dispersion=conservative;diffusion=on;diffusion.coefficient=2e-4;drag=stokes;integrator=euler;"
      "gravity=on;boundary.ylo=wall;boundary.xlo=wall;boundary.xhi=wall;boundary.restitution=0.7;threads=2",
      1, 1, 0},
+    /* D_B dt / dx^2 = 3: 13 cells each way, wider than most boxes, so a pass fetches from boxes
+     * beyond its neighbours; paper collisions carry the impact normal's reference piece */
+    {"2-D wide diffusion, paper collisions, wall, open top, periodic x, solids, 2 threads", 29, 21, 0,
+     "diffusion=on;diffusion.coefficient=0.375;collisions=on;collision.model=paper;drag=stokes;gravity=on;"
+     "boundary.ylo=wall;boundary.yhi=open;boundary.xlo=periodic;boundary.xhi=periodic;"
+     "boundary.restitution=0.8;threads=2", 1, 1, 0},
     {"2-D free flight, jumps of 100-130 cells across the ranks, periodic x, open y", 240, 6, 0,
      "boundary.xlo=periodic;boundary.xhi=periodic;boundary.ylo=open;boundary.yhi=open", 0, 0, 1},
     {"3-D kinetic collisions, conservative dispersion, diffusion, Stokes drag, walls, 2 threads", 10, 8, 6,

@@ -1,0 +1,398 @@
+// Diffusion [MODEL §5] as passes over the collected sums (docs/diffusion.md): after stage 3's
+// pieces are in their cells' sums and before the recombination, one pass per axis replaces
+// every cell's sums by the stencil's weighted merge of the sums of the cells along that axis
+// that reach it (PieceSums::merge), written into a second set of sums that is then swapped in.
+// A target takes its sources by ascending global index, then reflections, then shift: an order
+// the lattice alone fixes. A pass writes only its own targets, so threads take bands of cells
+// and any thread count gives the same bits; work and memory are D (2K+1) per cell, not the
+// (2K+1)^D pieces per piece of a tensor-product spread.
+//
+// On a box of a distributed lattice the sources of a target may lie in other boxes: before each
+// pass the box asks their owners for their sums (two exchanges) and reads them from a sorted
+// list, so every box gathers the bits one box would.
+#pragma once
+
+#include "base/error.hpp"
+#include "engine/box.hpp"
+#include "engine/host_fields.hpp"
+#include "engine/recombiner.hpp"
+#include "engine/totals.hpp"
+#include "engine/transport.hpp"
+#include "model/diffusion.hpp"
+#include "model/lattice.hpp"
+#include "model/recombination.hpp"
+#include "scene/config.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+namespace lpm {
+
+template <int D>
+class DiffusionPasses {
+public:
+    // `bands`: the schedule's (one scratch list each).
+    DiffusionPasses(const Config& config, const Lattice<D>& lattice, const Box<D>& box, const HostFields<D>& host,
+                    bool track_normal, int bands)
+        : on_(config.diffusion), lattice_(lattice), box_(box), host_(host), track_normal_(track_normal) {
+        if (!on_) return;
+        for (int a = 0; a < D; ++a)  // [MODEL §5] variance 2 D_B dt per axis, in cells^2
+            stencil_[a] = diffusion_stencil(2.0 * config.diffusion_coefficient * config.dt /
+                                            (lattice.spacing[a] * lattice.spacing[a]));
+        const std::size_t cells = static_cast<std::size_t>(box.size());
+        sums_.assign(cells, PieceSums<D>{});
+        if (track_normal_) normal_sums_.assign(cells, NormalSums<D>{});
+        reached_.assign((cells + 63) / 64, 0);
+        int widest = 0;
+        for (int a = 0; a < D; ++a) widest = std::max(widest, stencil_[a].reach);
+        scratch_.resize(static_cast<std::size_t>(bands));
+        for (auto& s : scratch_) s.value.reserve(static_cast<std::size_t>(2 * widest + 1));
+    }
+
+    bool on() const { return on_; }
+
+    // Distributed: the sums of the cells of other boxes that pass `axis` reads, from their
+    // owners. Collective; a failure on one box fails on every box.
+    void fetch(int axis, Recombiner<D>& recombiner, Transport<D>& transport) {
+        const int ranks = transport.ranks();
+        std::vector<std::vector<std::uint8_t>> requests(static_cast<std::size_t>(ranks)), asked, replies, answers;
+        std::vector<std::vector<std::size_t>> slots(static_cast<std::size_t>(ranks));  // where each answer goes
+        collectively(transport, [&] {
+            fetched_cells_.clear();
+            list_needed(axis, fetched_cells_);
+            std::sort(fetched_cells_.begin(), fetched_cells_.end());
+            fetched_cells_.erase(std::unique(fetched_cells_.begin(), fetched_cells_.end()), fetched_cells_.end());
+            fetched_.assign(fetched_cells_.size(), PieceSums<D>{});
+            if (track_normal_) fetched_normal_.assign(fetched_cells_.size(), NormalSums<D>{});
+            for (std::size_t i = 0; i < fetched_cells_.size(); ++i) {
+                const std::size_t r = static_cast<std::size_t>(transport.owner(fetched_cells_[i]));
+                append(requests[r], static_cast<double>(fetched_cells_[i]));  // exact below 2^53 cells
+                slots[r].push_back(i);
+            }
+        });
+        collectively(transport, [&] {
+            transport.exchange_bytes(requests, asked);
+            const auto in = recombiner.collected();
+            replies.assign(static_cast<std::size_t>(ranks), {});
+            for (std::size_t r = 0; r < asked.size(); ++r) {
+                const std::size_t count = asked[r].size() / sizeof(double);
+                replies[r].reserve(count * record_doubles() * sizeof(double));
+                for (std::size_t i = 0; i < count; ++i) {
+                    const long local = box_.local_index(static_cast<long>(read(asked[r], i)));
+                    if (local < 0) fail(Errc::internal, "diffusion: asked for a cell this box does not hold");
+                    const bool held = is_reached(in.reached, local);
+                    pack(replies[r], held ? in.sums[static_cast<std::size_t>(local)] : PieceSums<D>{},
+                         held && track_normal_ ? in.normal_sums[static_cast<std::size_t>(local)] : NormalSums<D>{});
+                }
+            }
+        });
+        collectively(transport, [&] {
+            transport.exchange_bytes(replies, answers);
+            for (std::size_t r = 0; r < slots.size(); ++r) {
+                if (answers[r].size() != slots[r].size() * record_doubles() * sizeof(double))
+                    fail(Errc::internal, "diffusion: a box answered with the wrong number of cells");
+                for (std::size_t i = 0; i < slots[r].size(); ++i) unpack(answers[r], i, slots[r][i]);
+            }
+        });
+    }
+
+    // Pass `axis` for the box's cells [begin, end) (begin a multiple of 64: a band writes whole
+    // words of the marks); what a cell's sums send out of an open side goes to `totals`.
+    void gather(int axis, long begin, long end, int band, Recombiner<D>& recombiner, StepSums<D>& totals) {
+        if (begin >= end) return;
+        const auto in = recombiner.collected();
+        const DiffusionStencil& stencil = stencil_[axis];
+        const int reach = stencil.reach;
+        const long n = lattice_.cells[axis];
+        const bool plain = host_.solid_cells == 0;
+        const Line line = line_of(axis);
+        std::vector<Entry>& entries = scratch_[static_cast<std::size_t>(band)].value;
+        std::array<long, D> at = box_.global_coordinates(begin);
+        long global = box_.global_index(begin);
+        for (long word = begin >> 6; (word << 6) < end; ++word) {
+            std::uint64_t bits = 0;
+            const long last = std::min(end, (word + 1) << 6);
+            for (long cell = word << 6; cell < last; ++cell) {
+                PieceSums<D> sums;
+                NormalSums<D> normal;
+                const long x = at[axis];
+                if (plain && x - reach >= 0 && x + reach < n && (box_.whole || (x - reach >= line.lo && x + reach < line.hi))) {
+                    own_line(in, line, cell, stencil, sums, normal);  // the common case: all in the box
+                } else if (plain && x - reach >= 0 && x + reach < n) {  // nothing to meet: the plain stencil
+                    for (int m = -reach; m <= reach; ++m) {
+                        const Held held = source(in, line, cell, global, x, x + m);
+                        if (held.sums) add(sums, normal, *held.sums, held.normal, stencil.weight[m + reach]);
+                    }
+                } else if (plain || !host_.solid[static_cast<std::size_t>(global)]) {
+                    walked(axis, in, line, cell, global, x, entries, sums, normal, totals);
+                }
+                const bool reached = sums.count > 0;
+                if (reached || is_reached(reached_, cell)) {
+                    sums_[static_cast<std::size_t>(cell)] = sums;
+                    if (track_normal_) normal_sums_[static_cast<std::size_t>(cell)] = normal;
+                }
+                if (reached) bits |= std::uint64_t{1} << (cell & 63);
+                advance(at, global);
+            }
+            reached_[static_cast<std::size_t>(word)] = bits;
+        }
+    }
+
+    // After every band's pass: the new sums become the recombiner's (the old ones are kept, with
+    // their marks, to be overwritten by the next pass).
+    void swap(Recombiner<D>& recombiner) {
+        auto in = recombiner.collected();
+        in.sums.swap(sums_);
+        in.normal_sums.swap(normal_sums_);
+        in.reached.swap(reached_);
+    }
+
+    // After a failed step.
+    void reset() {
+        std::fill(sums_.begin(), sums_.end(), PieceSums<D>{});
+        std::fill(normal_sums_.begin(), normal_sums_.end(), NormalSums<D>{});
+        std::fill(reached_.begin(), reached_.end(), std::uint64_t{0});
+    }
+
+private:
+    struct Entry {  // a source of the walked gather
+        long x;
+        int reflections;
+        int shift;
+        bool operator<(const Entry& o) const {
+            if (x != o.x) return x < o.x;
+            if (reflections != o.reflections) return reflections < o.reflections;
+            return shift < o.shift;
+        }
+    };
+    struct Line {  // one axis's geometry
+        int axis;
+        long lo, hi;  // the box's cells along it
+        long local_stride, global_stride;
+    };
+    struct Held {
+        const PieceSums<D>* sums = nullptr;
+        const NormalSums<D>* normal = nullptr;
+    };
+    template <class T>
+    struct alignas(64) Padded {
+        T value;
+    };
+
+    Line line_of(int axis) const {
+        Line line{axis, box_.lo[axis], box_.lo[axis] + box_.extent[axis], 1, 1};
+        for (int b = 0; b < axis; ++b) {
+            line.local_stride *= box_.extent[b];
+            line.global_stride *= lattice_.cells[b];
+        }
+        return line;
+    }
+
+    static bool is_reached(const std::vector<std::uint64_t>& marks, long cell) {
+        return (marks[static_cast<std::size_t>(cell) >> 6] >> (cell & 63)) & 1;
+    }
+
+    // The next cell of the box, x fastest, and its global index.
+    void advance(std::array<long, D>& at, long& global) const {
+        ++global;
+        if (++at[0] < box_.lo[0] + box_.extent[0]) return;
+        at[0] = box_.lo[0];
+        for (int a = 1; a < D; ++a) {
+            if (++at[a] < box_.lo[a] + box_.extent[a]) break;
+            at[a] = box_.lo[a];
+        }
+        global = 0;
+        for (int a = D - 1; a >= 0; --a) global = global * lattice_.cells[a] + at[a];
+    }
+
+    // The sums of cell xs on the line of `cell` (at x, global index `global`): this box's own or
+    // a fetched one; none where it holds nothing.
+    template <class In>
+    LPM_HOT_INLINE Held source(const In& in, const Line& line, long cell, long global, long x, long xs) const {
+        Held held;
+        if (box_.whole || (xs >= line.lo && xs < line.hi)) {
+            const long local = cell + (xs - x) * line.local_stride;
+            if (!is_reached(in.reached, local)) return held;
+            held.sums = &in.sums[static_cast<std::size_t>(local)];
+            if (track_normal_) held.normal = &in.normal_sums[static_cast<std::size_t>(local)];
+            return held;
+        }
+        const long wanted = global + (xs - x) * line.global_stride;
+        const auto it = std::lower_bound(fetched_cells_.begin(), fetched_cells_.end(), wanted);
+        if (it == fetched_cells_.end() || *it != wanted) return held;  // cannot happen: it was asked for
+        const std::size_t i = static_cast<std::size_t>(it - fetched_cells_.begin());
+        if (!(fetched_[i].count > 0)) return held;
+        held.sums = &fetched_[i];
+        if (track_normal_) held.normal = &fetched_normal_[i];
+        return held;
+    }
+
+    // The plain stencil over this box's own cells, sources ascending.
+    template <class In>
+    LPM_HOT_INLINE void own_line(const In& in, const Line& line, long cell, const DiffusionStencil& stencil,
+                                 PieceSums<D>& sums, NormalSums<D>& normal) const {
+        const int reach = stencil.reach;
+        const double* weight = stencil.weight.data();
+        long source = cell - reach * line.local_stride;
+        for (int k = 0; k <= 2 * reach; ++k, source += line.local_stride) {
+            if (!is_reached(in.reached, source)) continue;
+            const std::size_t s = static_cast<std::size_t>(source);
+            sums.merge(in.sums[s], weight[k]);
+            if (track_normal_ && weight[k] > 0)
+                normal.add(weight[k] * in.normal_sums[s].largest, in.normal_sums[s].largest_offset);
+        }
+    }
+
+    // [3.19] the reference piece: the contributor with the largest weighted `largest` (the
+    // first of equals in the gather's order).
+    LPM_HOT_INLINE void add(PieceSums<D>& sums, NormalSums<D>& normal, const PieceSums<D>& other,
+                            const NormalSums<D>* other_normal, double weight) const {
+        if (!(weight > 0)) return;
+        sums.merge(other, weight);
+        if (track_normal_) normal.add(weight * other_normal->largest, other_normal->largest_offset);
+    }
+
+    // Near a side or a solid cell: the walks from the cell both ways (model/diffusion.hpp) give
+    // its sources, with the mirrors on the way, and where its own sums leave by an open side.
+    template <class In>
+    void walked(int axis, const In& in, const Line& line, long cell, long global, long x, std::vector<Entry>& entries,
+                PieceSums<D>& sums, NormalSums<D>& normal, StepSums<D>& totals) const {
+        const DiffusionStencil& stencil = stencil_[axis];
+        const int reach = stencil.reach;
+        const long n = lattice_.cells[axis];
+        const bool own = is_reached(in.reached, cell);
+        const double count = own ? in.sums[static_cast<std::size_t>(cell)].count : 0.0;
+        auto solid = [&](long xs) {
+            return host_.solid_cells > 0 && host_.solid[static_cast<std::size_t>(global + (xs - x) * line.global_stride)];
+        };
+        entries.clear();
+        entries.push_back({x, 0, 0});
+        for (int direction = -1; direction <= 1; direction += 2) {
+            AxisWalk walk{x, direction};
+            for (int m = 1; m <= reach; ++m) {
+                walk.step(n, lattice_.side[axis], solid);
+                if (walk.out) {  // shifts m.. of this cell's sums leave the lattice
+                    for (int k = m; k <= reach; ++k)
+                        totals.sum[2 + 2 * axis + walk.exit_end].add(count * stencil.weight[k + reach]);
+                    break;
+                }
+                entries.push_back({walk.x, walk.reflections, m});
+            }
+        }
+        std::sort(entries.begin(), entries.end());
+        for (const Entry& entry : entries) {
+            const Held held = source(in, line, cell, global, x, entry.x);
+            if (!held.sums) continue;
+            const double weight = stencil.weight[entry.shift + reach];
+            if (entry.reflections == 0) {
+                add(sums, normal, *held.sums, held.normal, weight);
+                continue;
+            }
+            PieceSums<D> mirrored = *held.sums;
+            mirror(mirrored, axis, entry.reflections, lattice_.wall_restitution);
+            NormalSums<D> mirrored_normal;
+            if (track_normal_) {
+                mirrored_normal = *held.normal;
+                if (entry.reflections % 2) mirrored_normal.largest_offset[axis] = -mirrored_normal.largest_offset[axis];
+            }
+            add(sums, normal, mirrored, &mirrored_normal, weight);
+        }
+    }
+
+    // Global cells outside the box that pass `axis` reads, with repeats.
+    void list_needed(int axis, std::vector<long>& needed) {
+        const int reach = stencil_[axis].reach;
+        const long n = lattice_.cells[axis];
+        const bool plain = host_.solid_cells == 0;
+        const Line line = line_of(axis);
+        std::array<long, D> at = box_.global_coordinates(0);
+        long global = box_.global_index(0);
+        for (long cell = 0; cell < box_.size(); ++cell, advance(at, global)) {
+            const long x = at[axis];
+            if (plain && x - reach >= line.lo && x + reach < line.hi) continue;  // all in the box
+            if (plain && x - reach >= 0 && x + reach < n) {
+                for (long xs = x - reach; xs <= x + reach; ++xs)
+                    if (xs < line.lo || xs >= line.hi) needed.push_back(global + (xs - x) * line.global_stride);
+                continue;
+            }
+            if (!plain && host_.solid[static_cast<std::size_t>(global)]) continue;
+            auto solid = [&](long xs) {
+                return !plain && host_.solid[static_cast<std::size_t>(global + (xs - x) * line.global_stride)];
+            };
+            for (int direction = -1; direction <= 1; direction += 2) {
+                AxisWalk walk{x, direction};
+                for (int m = 1; m <= reach; ++m) {
+                    walk.step(n, lattice_.side[axis], solid);
+                    if (walk.out) break;
+                    if (walk.x < line.lo || walk.x >= line.hi) needed.push_back(global + (walk.x - x) * line.global_stride);
+                }
+            }
+        }
+    }
+
+    // A cell's sums as doubles: count, reference velocity and offset, the three sums (and the
+    // impact normal's data where it is kept).
+    std::size_t record_doubles() const {
+        return 1 + 4 * D + D * D + (track_normal_ ? 1 + D : 0);
+    }
+    static void append(std::vector<std::uint8_t>& bytes, double value) {
+        const std::size_t at = bytes.size();
+        bytes.resize(at + sizeof value);
+        std::memcpy(bytes.data() + at, &value, sizeof value);
+    }
+    static double read(const std::vector<std::uint8_t>& bytes, std::size_t i) {
+        double value;
+        std::memcpy(&value, bytes.data() + i * sizeof value, sizeof value);
+        return value;
+    }
+    void pack(std::vector<std::uint8_t>& bytes, const PieceSums<D>& sums, const NormalSums<D>& normal) const {
+        append(bytes, sums.count);
+        for (int a = 0; a < D; ++a) {
+            append(bytes, sums.reference_velocity[a]);
+            append(bytes, sums.reference_offset[a]);
+            append(bytes, sums.velocity[a]);
+            append(bytes, sums.offset[a]);
+            for (int b = 0; b < D; ++b) append(bytes, sums.velocity_square(a, b));
+        }
+        if (!track_normal_) return;
+        append(bytes, normal.largest);
+        for (int a = 0; a < D; ++a) append(bytes, normal.largest_offset[a]);
+    }
+    void unpack(const std::vector<std::uint8_t>& bytes, std::size_t record, std::size_t into) {
+        std::size_t i = record * record_doubles();
+        PieceSums<D>& sums = fetched_[into];
+        sums.count = read(bytes, i++);
+        for (int a = 0; a < D; ++a) {
+            sums.reference_velocity[a] = read(bytes, i++);
+            sums.reference_offset[a] = read(bytes, i++);
+            sums.velocity[a] = read(bytes, i++);
+            sums.offset[a] = read(bytes, i++);
+            for (int b = 0; b < D; ++b) sums.velocity_square(a, b) = read(bytes, i++);
+        }
+        if (!track_normal_) return;
+        NormalSums<D>& normal = fetched_normal_[into];
+        normal.largest = read(bytes, i++);
+        for (int a = 0; a < D; ++a) normal.largest_offset[a] = read(bytes, i++);
+    }
+
+    bool on_;
+    const Lattice<D>& lattice_;
+    Box<D> box_;
+    const HostFields<D>& host_;
+    bool track_normal_;
+    std::array<DiffusionStencil, D> stencil_;
+    // the pass's output (then, after the swap, the input it replaced, overwritten next pass)
+    std::vector<PieceSums<D>> sums_;
+    std::vector<NormalSums<D>> normal_sums_;
+    std::vector<std::uint64_t> reached_;
+    std::vector<Padded<std::vector<Entry>>> scratch_;  // [band]: the walked gather's sources
+    // distributed: the other boxes' cells this pass reads, ascending, and their sums
+    std::vector<long> fetched_cells_;
+    std::vector<PieceSums<D>> fetched_;
+    std::vector<NormalSums<D>> fetched_normal_;
+};
+
+}  // namespace lpm
