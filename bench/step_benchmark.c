@@ -217,7 +217,7 @@ static void write_3d(FILE *md, const int *sizes, int repeats, int steps, int smo
         for (int k = 0; k < nsets; ++k) {
             /* two simulations side by side: from the bytes per cell measured at a smaller size, a
              * set that would need more than 25 % of the memory is left out (the step's memory is
-             * not bounded yet: wide diffusion in 3-D files (2K+1)^3 pieces per piece) */
+             * not bounded yet) */
             const double needed = 2 * per_cell_of[k] * (double)n * n * n;
             if (needed > 0.25 * memory) {
                 fprintf(md, "| %d³ | %s | | left out: two simulations would need about %.3g GB (%.0f bytes per cell "
