@@ -304,6 +304,7 @@ private:
 
     // Global cells outside the box that pass `axis` reads, with repeats.
     void list_needed(int axis, std::vector<long>& needed) {
+        if (box_.size() == 0) return;  // an empty box reads nothing
         const int reach = stencil_[axis].reach;
         const long n = lattice_.cells[axis];
         const bool plain = host_.solid_cells == 0;
