@@ -4,23 +4,26 @@
  * allocation that fails inside a thread of the step comes out as LPM_ERROR_OUT_OF_MEMORY. */
 #include "support.h"
 
+#include <math.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
 #define SIDE 24
 #define MiB (1024.0 * 1024.0)
 
-/* SIDE x SIDE open cells of 1 cm with diffusion at D_B dt / dx^2 = 10: a stencil of 47 x 47
- * target cells for every landed piece. */
-static lpm_scene *wide_diffusion_scene(double limit) {
+/* SIDE x SIDE open cells of 1 cm with diffusion at D_B dt / dx^2 = `width` (10: a stencil of 47
+ * cells along each axis). */
+static lpm_scene *diffusion_scene(double width, double limit) {
     const double dx = 0.01, dt = 0.01;
     lpm_scene *scene = make_scene(SIDE, SIDE, dx, dx, dt);
     set_all_sides(scene, "open");
     set_text(scene, "diffusion", "on");
-    set_real(scene, "diffusion.coefficient", 10.0 * dx * dx / dt);
+    set_real(scene, "diffusion.coefficient", width * dx * dx / dt);
     if (limit > 0) set_real(scene, "memory.limit", limit);
     return scene;
 }
+
+static lpm_scene *wide_diffusion_scene(double limit) { return diffusion_scene(10, limit); }
 
 /* One particle at rest at the centre of each of the first `cells` cells (row by row). */
 static lpm_status add_to_cells(lpm_sim *sim, size_t cells) {
@@ -38,38 +41,61 @@ static void assert_same_count(const lpm_sim *sim, const double *before) {
     free(after);
 }
 
-/* A step whose pieces could need more than memory.limit is refused, with the state as it was;
- * the same scene with a higher limit steps. */
+/* memory_bound of the wide scene with no particles and with every cell occupied (a limit far
+ * above both). */
+static void wide_bounds(double *empty, double *full) {
+    lpm_scene *scene = wide_diffusion_scene(4096 * MiB);
+    lpm_sim *sim = make_sim(scene);
+    *empty = get_real(sim, "memory_bound");
+    OK(add_to_cells(sim, SIDE * SIDE));
+    *full = get_real(sim, "memory_bound");
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+}
+
+/* A wide-stencil diffusion scene beyond memory.limit: refused at create (the state with no
+ * particles already exceeds it), and at a step whose sources could need more than the limit (one
+ * occupied cell fits; the first step spreads it over the whole lattice, whose next step does
+ * not), with the state as it was; the same scene under a higher limit runs. */
 static void test_wide_step_refused(void **state) {
     (void)state;
-    lpm_scene *scene = wide_diffusion_scene(64 * MiB);
-    lpm_sim *sim = make_sim(scene);
-    /* one occupied cell: its step's pieces fit; the step spreads it over the whole lattice,
-     * whose next step could file 24^2 x 3 x 47^2 pieces, several hundred MiB */
+    double empty = 0, full = 0;
+    wide_bounds(&empty, &full);
+    assert_true(empty < full);
+    lpm_scene *scene = wide_diffusion_scene(0.5 * empty);
+    lpm_sim *sim = NULL;
+    REFUSED(LPM_ERROR_OUT_OF_MEMORY, "memory.limit", lpm_sim_create(scene, &sim));
+    assert_null(sim);
+    lpm_scene_destroy(scene);
+
+    scene = wide_diffusion_scene(floor(0.5 * (empty + full)));
+    sim = make_sim(scene);
     OK(lpm_sim_add_particles(sim, 1, (double[]){0.125}, (double[]){0.125}, NULL, (double[]){0}, (double[]){0}, NULL));
     double *count = get_field(sim, "count");
     REFUSED(LPM_ERROR_OUT_OF_MEMORY, "memory.limit", lpm_sim_step(sim, 3));
     assert_non_null(strstr(lpm_last_error(), "step 2"));
     assert_true(get_real(sim, "steps") == 0);
     assert_same_count(sim, count);
-    OK(lpm_sim_step(sim, 1));  /* the first step alone fits */
+    OK(lpm_sim_step(sim, 1)); /* the first step alone fits */
     REFUSED(LPM_ERROR_OUT_OF_MEMORY, "memory.limit", lpm_sim_step(sim, 1));
     assert_true(get_real(sim, "steps") == 1);
     free(count);
     lpm_sim_destroy(sim);
     lpm_scene_destroy(scene);
 
-    scene = wide_diffusion_scene(4096 * MiB);
+    scene = wide_diffusion_scene(full);
     sim = make_sim(scene);
     OK(add_to_cells(sim, SIDE * SIDE));
     OK(lpm_sim_step(sim, 2));
     assert_true(get_real(sim, "steps") == 2);
-    assert_true(get_real(sim, "memory_bound") <= 4096 * MiB);
+    assert_true(get_real(sim, "memory_bound") <= full);
     lpm_sim_destroy(sim);
     lpm_scene_destroy(scene);
 }
 
-/* The scalars: the bound grows with the occupied cells; the limit reads back, or is resolved. */
+/* The scalars: the bound grows with the occupied cells, by at least the pieces a cell may file
+ * and not with the stencil's width (the passes merge sums: D K work per cell, no K^D pieces); the
+ * limit reads back, or is resolved. */
 static void test_scalars(void **state) {
     (void)state;
     lpm_scene *scene = wide_diffusion_scene(4096 * MiB);
@@ -82,12 +108,17 @@ static void test_scalars(void **state) {
     OK(add_to_cells(sim, SIDE));
     const double row = get_real(sim, "memory_bound");
     assert_true(empty < one && one < row);
-    /* at least the pieces a cell may file: 3 quasi-particles x 47^2 targets */
-    assert_true(row - empty >= SIDE * 3.0 * 47 * 47 * 8);
+    assert_true(row - empty >= SIDE * 3.0 * 8); /* 3 quasi-particles' pieces per cell */
     lpm_sim_destroy(sim);
     lpm_scene_destroy(scene);
-
-    scene = wide_diffusion_scene(0);  /* automatic: at most the physical memory */
+    /* the 3-point stencil's scene: the wide one's bound is larger only by its scratch lists */
+    scene = diffusion_scene(0.2, 4096 * MiB);
+    sim = make_sim(scene);
+    const double narrow = get_real(sim, "memory_bound");
+    assert_true(narrow <= empty && empty - narrow < 4096);
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+    scene = wide_diffusion_scene(0); /* automatic: at most the physical memory */
     sim = make_sim(scene);
     const double physical = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGE_SIZE);
     const double automatic = get_real(sim, "memory_limit");
@@ -133,7 +164,9 @@ static void test_create_and_addition_refused(void **state) {
     assert_null(sim);
     lpm_scene_destroy(scene);
 
-    scene = wide_diffusion_scene(64 * MiB);
+    double empty = 0, full = 0;
+    wide_bounds(&empty, &full);
+    scene = wide_diffusion_scene(floor(0.5 * (empty + full)));
     sim = make_sim(scene);
     OK(add_to_cells(sim, 2));
     double *count = get_field(sim, "count");
@@ -146,17 +179,31 @@ static void test_create_and_addition_refused(void **state) {
 }
 
 /* An allocation that fails inside one of the step's threads (the address space capped just above
- * what the process holds, memory.limit out of the way): LPM_ERROR_OUT_OF_MEMORY, state as it was. */
+ * what the process holds, memory.limit out of the way): LPM_ERROR_OUT_OF_MEMORY, state as it was.
+ * Every particle of a 512^2 periodic lattice jumps 10 rows a step, so every piece leaves its block
+ * of the canonical order and is filed by the thread that made it: 3 x 512^2 pieces of 56 bytes,
+ * 44 MB, where the threads' files have grown for one cell only. */
 static void test_thread_allocation_failure(void **state) {
     (void)state;
-    if (getenv("LPM_TEST_NO_RLIMIT")) skip();  /* the sanitizers' shadow memory leaves no cap to set */
-    lpm_scene *scene = wide_diffusion_scene(1e15);
+    if (getenv("LPM_TEST_NO_RLIMIT")) skip(); /* the sanitizers' shadow memory leaves no cap to set */
+    enum { N = 512 };
+    lpm_scene *scene = make_scene(N, N, 0.01, 0.01, 0.01);
+    set_all_sides(scene, "periodic");
     set_real(scene, "threads", 2);
-    set_sides(scene, "wall", "wall", "wall", "wall");  /* every spread piece lands, none leaves */
+    set_real(scene, "memory.limit", 1e15);
     lpm_sim *sim = make_sim(scene);
-    OK(add_to_cells(sim, 1));
-    OK(lpm_sim_step(sim, 1));  /* the team of threads is started before the cap */
-    OK(add_to_cells(sim, SIDE * SIDE));
+    const size_t cells = (size_t)N * N;
+    double *x = malloc(cells * sizeof *x), *y = malloc(cells * sizeof *y);
+    double *vx = calloc(cells, sizeof *vx), *vy = malloc(cells * sizeof *vy);
+    assert_true(x && y && vx && vy);
+    for (size_t c = 0; c < cells; ++c) {
+        x[c] = 0.01 * ((double)(c % N) + 0.5);
+        y[c] = 0.01 * ((double)(c / N) + 0.5);
+        vy[c] = 10.0; /* m/s: 10 cells a step */
+    }
+    OK(lpm_sim_add_particles(sim, 1, x, y, NULL, vx, vy, NULL));
+    OK(lpm_sim_step(sim, 1)); /* the team of threads is started before the cap */
+    OK(lpm_sim_add_particles(sim, cells - 1, x + 1, y + 1, NULL, vx + 1, vy + 1, NULL));
     double *count = get_field(sim, "count");
     const double steps = get_real(sim, "steps");
 
@@ -167,19 +214,23 @@ static void test_thread_allocation_failure(void **state) {
     assert_non_null(statm);
     assert_int_equal(fscanf(statm, "%ld", &pages), 1);
     fclose(statm);
-    /* 16 MiB more: less than the step's filed pieces (24^2 cells x 47^2 targets x 56 bytes) */
+    /* 16 MiB more: less than the step's filed pieces */
     struct rlimit capped = before;
     capped.rlim_cur = (rlim_t)pages * (rlim_t)sysconf(_SC_PAGESIZE) + ((rlim_t)16 << 20);
     assert_int_equal(setrlimit(RLIMIT_AS, &capped), 0);
     const lpm_status status = lpm_sim_step(sim, 1);
     assert_int_equal(setrlimit(RLIMIT_AS, &before), 0);
     if (status != LPM_ERROR_OUT_OF_MEMORY)
-        fail_msg("a step under a capped address space -> %s: %s", lpm_status_name(status), lpm_last_error());
-    assert_non_null(strstr(lpm_last_error(), "allocation failed"));  /* the step's, not memory.limit's */
+        fail_msg("a step under a capped address space -> %s: %s", lpm_status_name(status),
+                 status == LPM_OK ? "" : lpm_last_error());
+    if (!strstr(lpm_last_error(), "allocation failed")) fail_msg("not the allocation's failure: %s", lpm_last_error());
     assert_true(get_real(sim, "steps") == steps);
-    assert_same_count(sim, count);
-    OK(lpm_sim_step(sim, 1));  /* and with the cap lifted, it steps */
+    double *after = get_field(sim, "count");
+    assert_memory_equal(count, after, cells * sizeof *after);
+    free(after);
+    OK(lpm_sim_step(sim, 1)); /* and with the cap lifted, it steps */
     free(count);
+    free(x); free(y); free(vx); free(vy);
     lpm_sim_destroy(sim);
     lpm_scene_destroy(scene);
 }

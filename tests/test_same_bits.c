@@ -22,7 +22,13 @@
  * Sigma come from one Jacobi rotation (model/dispersion.hpp, symmetric_eigen) instead of Eigen's
  * iterative solver, a quarter of the recombination's instructions; the eigenvalues agree to
  * round-off (tests/unit_core.cpp) and the eigenvectors' signs may differ, which swaps the two
- * points of a pair: the one conservative 2-D case changed. */
+ * points of a pair: the one conservative 2-D case changed.
+ *
+ * In the same issue, diffusion became per-axis passes over the collected sums (docs/diffusion.md):
+ * the diffusion case's sums are merged cell by cell, axis by axis, instead of piece by shifted
+ * piece, and an inelastic wall mirrors a diffusive shift without shortening it. That case is
+ * also the conservative one: its hashes are those of both changes; every other case kept its
+ * bits. */
 #include "support.h"
 
 typedef struct bits_case {
@@ -53,7 +59,7 @@ static bits_case cases[] = {
      "dispersion=conservative;diffusion=on;diffusion.coefficient=2e-4;drag=stokes;integrator=euler;"
      "gravity=on;boundary.ylo=wall;boundary.xlo=wall;boundary.xhi=wall;boundary.restitution=0.7;"
      "threads=2",
-     1, 1, 0x84189632ecbb543full, 0x7eb71f070b3c8060ull},
+     1, 1, 0x997dd22773e3f367ull, 0x4b0058bf044eb176ull},
     {"no forces at all: free flight through open sides",
      "boundary.xlo=open;boundary.xhi=open;boundary.ylo=open;boundary.yhi=open", 0, 0,
      0x3ee7da4d129ea99full, 0x3261777182c1bc89ull},

@@ -5,6 +5,7 @@
 
 #include "base/cell_array.hpp"
 
+#include <algorithm>
 #include <array>
 #include <vector>
 
@@ -33,6 +34,16 @@ struct StepDiagnostics {
         written.clear();
     }
     bool has_excess() const { return !collision_work_excess.empty(); }
+    // Every entry zero, in place (a rollback must not allocate).
+    void clear_all() {
+        const auto zero = [](CellValues& a) { std::fill(a.begin(), a.end(), 0.0); };
+        zero(drag_work);
+        zero(collision_work);
+        zero(collision_count);
+        for (auto& a : fluid_force) zero(a);
+        zero(collision_work_excess);
+        written.clear();
+    }
     // Zero the entries of the listed cells (all the nonzero ones when the list is `written`).
     template <class Iterator>
     void clear(Iterator first, Iterator last) {

@@ -8,7 +8,9 @@
 #include "model/dispersion.hpp"
 #include "model/recombination.hpp"
 
+#include <algorithm>
 #include <array>
+#include <initializer_list>
 #include <cstdint>
 #include <vector>
 
@@ -48,8 +50,15 @@ struct LumpState {
         occupied.clear();
     }
     // Every cell empty again, keeping the storage (after a failed step: rare, so a full pass).
+    // In place: a rollback must not allocate (it runs where an allocation has just failed).
     void clear_all() {
-        resize(cells, slots, has_normal());
+        const auto zero = [](CellValues& a) { std::fill(a.begin(), a.end(), 0.0); };
+        zero(count);
+        for (auto* group : {&offset, &mean_velocity, &velocity, &quasi_velocity, &impact_normal})
+            for (auto& a : *group) zero(a);
+        for (auto& a : covariance) zero(a);
+        zero(fraction);
+        occupied.clear();
     }
     void rebuild_occupied() {
         occupied.clear();

@@ -67,12 +67,38 @@ MemoryBound memory_bound_of(const MemoryInputs& in) {
             bound.packing += kGrowth * (2 * in.halo_cells * record + listings * (kLong + record));
         }
     }
+    if (in.diffusion) {
+        // engine/diffusion_passes.hpp: a second set of sums and marks for the box, one scratch
+        // list of 2K + 1 sources per thread; distributed, the cells of other boxes a pass reads
+        // (at most 2K layers of the box's cross-section across the axis, or the rest of the
+        // lattice's line), each kept with its index and sums, and the requests (an index each)
+        // and answers (index, count, 2D reference and sum doubles, D^2 square sums, [normal])
+        // in flight on both sides
+        const double normal = in.track_normal ? in.normal_sums_bytes : 0;
+        int widest = 0;
+        for (int a = 0; a < in.dim; ++a) widest = std::max(widest, in.reach[static_cast<std::size_t>(a)]);
+        bound.diffusion = box * (in.sums_bytes + normal) + box / 8 + 8 + threads * (2.0 * widest + 1) * 2 * kDouble;
+        if (in.distributed) {
+            double fetched = 0, listed = 0;  // the largest pass's
+            for (int a = 0; a < in.dim; ++a) {
+                const double reach = in.reach[static_cast<std::size_t>(a)];
+                const double extent = std::max(in.extent[static_cast<std::size_t>(a)], 1.0);
+                const double layers = std::min(2.0 * reach, lattice / box * extent);
+                fetched = std::max(fetched, layers * box / extent);
+                // each target lists the outside cells it reads (2K at most) before the list is
+                // made unique: at most K times the unique ones
+                listed = std::max(listed, std::min(2.0 * reach * box, reach * layers * box / extent));
+            }
+            const double answer = (1 + 4 * d + d * d + (in.track_normal ? 1 + d : 0)) * kDouble;
+            bound.diffusion += kGrowth * (listed * kLong + fetched * (kLong + in.sums_bytes + normal + 2 * (kLong + answer)));
+        }
+    }
     bound.retained = in.retained;
     // A piece that leaves its block (a run of 64 to 32768 cells of the canonical order) is filed
     // in the schedule; at worst every landed piece does. With packing, a quasi-particle lands as
-    // up to 2 D fans and 2^D slab parts, each spread by the diffusion.
+    // up to 2 D fans and 2^D slab parts. Diffusion adds no pieces: its passes merge the sums.
     const double parts = in.packing ? 2 * d + std::pow(2.0, d) : 1;
-    const double per_source = in.slots * parts * diffusion_landings(in);
+    const double per_source = in.slots * parts;
     const double mine = in.occupied * per_source;
     bound.pieces = kGrowth * mine * in.piece_bytes;
     if (in.distributed) {
@@ -121,8 +147,7 @@ void refuse_memory(const MemoryBound& bound, double limit, const std::string& wh
          bytes_text(limit), " (the state and other per-cell arrays ", bytes_text(bound.fixed()),
          ", the pieces the step files ", bytes_text(bound.pieces + bound.exchange), ", kept from earlier steps ",
          bytes_text(bound.retained),
-         "; docs/memory.md); raise memory.limit, or use fewer cells, fewer occupied cells or a narrower "
-         "diffusion (diffusion.coefficient * time.dt / dx^2)");
+         "; docs/memory.md); raise memory.limit, or use fewer cells or fewer occupied cells");
 }
 
 }  // namespace lpm

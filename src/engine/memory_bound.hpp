@@ -24,6 +24,8 @@ struct MemoryInputs {
     double occupied_elsewhere = 0; // the other boxes' occupied cells (whose pieces may arrive here)
     int threads = 1;
     std::array<int, 3> reach{};    // diffusion: shifts -K..K per axis (0: no diffusion)
+    bool diffusion = false;
+    std::array<double, 3> extent{};  // this box's cells along each axis
     bool distributed = false;
     bool packing = false;
     bool track_normal = false;     // collision.normal = paper keeps the impact normal
@@ -45,23 +47,16 @@ struct MemoryBound {
     double recombiner = 0;   // the recombiner's sums and a bit per cell
     double schedule = 0;     // the schedule's per-thread headers
     double packing = 0;      // packing = on: the packer's per-cell work and the halo
+    double diffusion = 0;    // diffusion = on: the passes' second set of sums, scratch and fetched cells
     // growth
     double retained = 0;     // the files' and messages' storage kept from earlier steps
-    double pieces = 0;       // the pieces filed across blocks (the wide diffusion: see landings)
+    double pieces = 0;       // the pieces filed across blocks
     double exchange = 0;     // distributed: the pieces that leave and arrive, and their order
 
-    double fixed() const { return state + diagnostics + cell_lists + host + recombiner + schedule + packing; }
+    double fixed() const { return state + diagnostics + cell_lists + host + recombiner + schedule + packing + diffusion; }
     double growth() const { return retained + pieces + exchange; }
     double total() const { return fixed() + growth(); }
 };
-
-// The target cells one quasi-particle's landed piece is spread over: today the wide stencil,
-// prod_a (2 K_a + 1). A per-axis diffusion changes this and the pieces it files, nothing else.
-inline double diffusion_landings(const MemoryInputs& in) {
-    double landings = 1;
-    for (int a = 0; a < in.dim; ++a) landings *= 2.0 * in.reach[static_cast<std::size_t>(a)] + 1.0;
-    return landings;
-}
 
 MemoryBound memory_bound_of(const MemoryInputs& in);
 

@@ -53,7 +53,7 @@ struct StateBuffers {
     // After a failed step: the step's buffers back to all zero (rare, so a full pass).
     void clear_next() {
         next.clear_all();
-        next_diagnostics.resize(next.cells, next_diagnostics.has_excess());
+        next_diagnostics.clear_all();
     }
 };
 

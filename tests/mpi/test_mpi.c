@@ -60,6 +60,12 @@ static const scene_case cases[] = {
      "dispersion=conservative;diffusion=on;diffusion.coefficient=2e-4;drag=stokes;integrator=euler;"
      "gravity=on;boundary.ylo=wall;boundary.xlo=wall;boundary.xhi=wall;boundary.restitution=0.7;threads=2",
      1, 1, 0},
+    /* D_B dt / dx^2 = 3: 13 cells each way, wider than most boxes, so a pass fetches from boxes
+     * beyond its neighbours; paper collisions carry the impact normal's reference piece */
+    {"2-D wide diffusion, paper collisions, wall, open top, periodic x, solids, 2 threads", 29, 21, 0,
+     "diffusion=on;diffusion.coefficient=0.375;collisions=on;collision.model=paper;drag=stokes;gravity=on;"
+     "boundary.ylo=wall;boundary.yhi=open;boundary.xlo=periodic;boundary.xhi=periodic;"
+     "boundary.restitution=0.8;threads=2", 1, 1, 0},
     {"2-D free flight, jumps of 100-130 cells across the ranks, periodic x, open y", 240, 6, 0,
      "boundary.xlo=periodic;boundary.xhi=periodic;boundary.ylo=open;boundary.yhi=open", 0, 0, 1},
     {"3-D kinetic collisions, conservative dispersion, diffusion, Stokes drag, walls, 2 threads", 10, 8, 6,
@@ -588,8 +594,9 @@ static void test_collective_failures(void) {
 /* memory.limit (docs/memory.md): a step that could need more than the last rank's limit (the
  * others' are high) is refused on every rank alike, with the state as it was; memory_bound is
  * read collectively. */
-static void test_memory_refusal(void) {
-    const double dx = 0.01, dt = 0.01, mib = 1024.0 * 1024.0;
+/* The wide-diffusion scene of tests/test_memory.c on every rank, under `limit` bytes here. */
+static lpm_sim *wide_diffusion(double limit, lpm_scene **scene_out) {
+    const double dx = 0.01, dt = 0.01;
     lpm_scene *scene = NULL;
     OK(lpm_scene_create(&scene));
     const char *texts[][2] = {{"boundary.xlo", "open"}, {"boundary.xhi", "open"}, {"boundary.ylo", "open"},
@@ -597,16 +604,42 @@ static void test_memory_refusal(void) {
     for (size_t t = 0; t < sizeof texts / sizeof texts[0]; ++t) OK(lpm_scene_set(scene, texts[t][0], texts[t][1]));
     const char *names[] = {"lattice.nx", "lattice.ny", "lattice.dx", "lattice.dy", "time.dt", "particle.diameter",
                            "particle.density", "diffusion.coefficient", "memory.limit"};
-    /* D_B dt / dx^2 = 10: 47 x 47 targets a piece; after one step every cell is occupied */
-    const double values[] = {24, 24, dx, dx, dt, 0.004, 2630, 10 * dx * dx / dt, (rank == ranks - 1 ? 64 : 4096) * mib};
+    /* D_B dt / dx^2 = 10: 47 cells an axis; after one step every cell is occupied */
+    const double values[] = {24, 24, dx, dx, dt, 0.004, 2630, 10 * dx * dx / dt, limit};
     for (size_t n = 0; n < sizeof names / sizeof names[0]; ++n) OK(lpm_scene_set_real(scene, names[n], values[n]));
     lpm_sim *sim = NULL;
     OK(lpm_sim_create_mpi(scene, MPI_COMM_WORLD, NULL, NULL, &sim));
-    double x[1] = {0.125}, y[1] = {0.125}, v[1] = {0};
-    OK(lpm_sim_add_particles(sim, rank == 0 ? 1 : 0, x, y, NULL, v, v, NULL));
-    double bound = 0, steps = -1;
-    OK(lpm_sim_get_real(sim, "memory_bound", &bound));
-    CHECK(bound > 0, "memory_bound %g", bound);
+    *scene_out = scene;
+    return sim;
+}
+
+/* Rank 0 adds one particle at rest at the centre of each of the first `cells` cells. */
+static void add_to_cells(lpm_sim *sim, size_t cells) {
+    double x[24 * 24], y[24 * 24], v[24 * 24] = {0};
+    for (size_t c = 0; c < cells; ++c) {
+        x[c] = 0.01 * ((double)(c % 24) + 0.5);
+        y[c] = 0.01 * ((double)(c / 24) + 0.5);
+    }
+    OK(lpm_sim_add_particles(sim, rank == 0 ? cells : 0, x, y, NULL, v, v, NULL));
+}
+
+/* One rank's limit between its bounds with one and with every cell occupied: the step after the
+ * one that spreads a single particle over the lattice is refused on every rank alike. */
+static void test_memory_refusal(void) {
+    const double mib = 1024.0 * 1024.0;
+    lpm_scene *scene = NULL;
+    lpm_sim *sim = wide_diffusion(4096 * mib, &scene);
+    double one = 0, full = 0, steps = -1;
+    add_to_cells(sim, 1);
+    OK(lpm_sim_get_real(sim, "memory_bound", &one));
+    add_to_cells(sim, 24 * 24);
+    OK(lpm_sim_get_real(sim, "memory_bound", &full));
+    CHECK(one > 0 && one < full, "memory_bound %g with one cell, %g with all", one, full);
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+
+    sim = wide_diffusion(rank == ranks - 1 ? floor(0.5 * (one + full)) : 4096 * mib, &scene);
+    add_to_cells(sim, 1);
     failed_alike(lpm_sim_step(sim, 3), LPM_ERROR_OUT_OF_MEMORY, NULL, "a step over the last rank's memory.limit");
     CHECK(strstr(lpm_last_error(), "memory.limit") != NULL, "message '%s' does not name memory.limit", lpm_last_error());
     OK(lpm_sim_get_real(sim, "steps", &steps));
