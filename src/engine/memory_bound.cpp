@@ -51,13 +51,15 @@ MemoryBound memory_bound_of(const MemoryInputs& in) {
     // [source band][target band] files and six per-band entries; distributed: a flag per block
     bound.schedule = (threads * threads + 6 * threads) * kCacheLine + (in.distributed ? lattice / 16 : 0);
     if (in.packing) {
-        // packer (engine/packer.hpp): a pass files at most 4 D transfers per cell (2 D into room
-        // next to it, 2 D towards the nearest room), for this box's cells and the halo's that
-        // send into it, with as many bytes of messages each way; the overfull, pending and
+        // packer (engine/packer.hpp): a pass files at most 4 D transfers per overfull cell (2 D into
+        // room next to it, 2 D towards the nearest room), for this box's occupied cells and the
+        // halo's that send into it, distributed with as many bytes of messages each way; the overfull, pending and
         // joined lists per box cell; the distances, room flags and breadth-first queue per
         // global cell, and the room flags' gather
-        const double transfers = 4 * d * (box + in.halo_cells);
-        bound.packing = kGrowth * transfers * in.transfer_bytes * 3 + kGrowth * box * (in.pending_bytes + 2 * kLong) +
+        // (only an occupied cell can be overfull; messages only between boxes)
+        const double transfers = 4 * d * (std::min(in.occupied, box) + in.halo_cells);
+        bound.packing = kGrowth * transfers * in.transfer_bytes * (in.distributed ? 3 : 1) +
+                        kGrowth * box * (in.pending_bytes + 2 * kLong) +
                         lattice * (kDouble + 1 + kGrowth * kLong + 2) + box;
         if (in.distributed) {
             // halo (engine/halo.hpp): records of 2 + 2 D doubles for its cells, each way, and the
@@ -96,8 +98,9 @@ MemoryBound memory_bound_of(const MemoryInputs& in) {
     bound.retained = in.retained;
     // A piece that leaves its block (a run of 64 to 32768 cells of the canonical order) is filed
     // in the schedule; at worst every landed piece does. With packing, a quasi-particle lands as
-    // up to 2 D fans and 2^D slab parts. Diffusion adds no pieces: its passes merge the sums.
-    const double parts = in.packing ? 2 * d + std::pow(2.0, d) : 1;
+    // up to 2^D slab parts, and with the hindered closure 2 D fans more. Diffusion adds no pieces:
+    // its passes merge the sums.
+    const double parts = in.packing ? std::pow(2.0, d) + (in.fans ? 2 * d : 0) : 1;
     const double per_source = in.slots * parts;
     const double mine = in.occupied * per_source;
     bound.pieces = kGrowth * mine * in.piece_bytes;

@@ -28,6 +28,7 @@ struct MemoryInputs {
     std::array<double, 3> extent{};  // this box's cells along each axis
     bool distributed = false;
     bool packing = false;
+    bool fans = false;             // packing with the hindered closure: a lump may also leave as fans
     bool track_normal = false;     // collision.normal = paper keeps the impact normal
     bool work_excess = false;      // collision_work.accounting = estimate keeps a field more
     double retained = 0;           // what the schedule's files and the messages keep from earlier steps
