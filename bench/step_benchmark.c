@@ -117,6 +117,10 @@ static lpm_sim *make_lattice_or(int n, int set, int threads, double occupancy, i
         CHECK(lpm_scene_set(scene, "boundary.zhi", "periodic"));
     }
     CHECK(lpm_scene_set_real(scene, "time.dt", 0.01));
+    /* no memory.limit for the packing sets: the bound of a packing step counts 4D transfers and
+     * 2^D (+2D) parts for every occupied cell (docs/memory.md), which at 2048² exceeds this
+     * machine's memory while the step uses a fraction of it */
+    if (set == PACKING || set == HINDERED_PACKING) CHECK(lpm_scene_set_real(scene, "memory.limit", 1e15));
     CHECK(lpm_scene_set_real(scene, "particle.diameter", 1e-3));
     CHECK(lpm_scene_set_real(scene, "particle.density", 2500));
     CHECK(lpm_scene_set_real(scene, "threads", threads));
