@@ -25,7 +25,9 @@ for test in build/ci/tests/test_*; do
   # the MPI tests run under mpirun (ctest mpi_np1..4, mpi_fortran_np2/3), and Open MPI's own
   # memory use is not ours
   case "$(basename "$test")" in test_mpi | test_mpi_fortran) continue ;; esac
-  if ! LPM_TEST_QUICK=1 valgrind --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite -q \
+  # LPM_TEST_NO_RLIMIT: valgrind aborts where operator new fails under a capped address space
+  # instead of throwing, so the allocation-failure tests run in the plain and sanitizer builds only
+  if ! LPM_TEST_QUICK=1 LPM_TEST_NO_RLIMIT=1 valgrind --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite -q \
       "$test" > "build/ci/$(basename "$test").valgrind.log" 2>&1; then
     cat "build/ci/$(basename "$test").valgrind.log"
     echo "valgrind: $(basename "$test") FAILED"

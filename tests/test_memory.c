@@ -185,7 +185,7 @@ static void test_create_and_addition_refused(void **state) {
  * 44 MB, where the threads' files have grown for one cell only. */
 static void test_thread_allocation_failure(void **state) {
     (void)state;
-    if (getenv("LPM_TEST_NO_RLIMIT")) skip(); /* the sanitizers' shadow memory leaves no cap to set */
+    if (getenv("LPM_TEST_NO_RLIMIT")) skip(); /* no cap to set under the sanitizers (shadow memory) or valgrind */
     enum { N = 512 };
     lpm_scene *scene = make_scene(N, N, 0.01, 0.01, 0.01);
     set_all_sides(scene, "periodic");
