@@ -39,9 +39,7 @@ public:
                     bool track_normal, int bands)
         : on_(config.diffusion), lattice_(lattice), box_(box), host_(host), track_normal_(track_normal) {
         if (!on_) return;
-        for (int a = 0; a < D; ++a)  // [MODEL §5] variance 2 D_B dt per axis, in cells^2
-            stencil_[a] = diffusion_stencil(2.0 * config.diffusion_coefficient * config.dt /
-                                            (lattice.spacing[a] * lattice.spacing[a]));
+        for (int a = 0; a < D; ++a) stencil_[a] = axis_stencil(config, lattice.spacing[a]);
         const std::size_t cells = static_cast<std::size_t>(box.size());
         // zero pages (base/cell_array.hpp): a pass touches only the cells that receive sums
         sums_ = CellArray<PieceSums<D>>(cells);

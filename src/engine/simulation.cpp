@@ -23,15 +23,12 @@ bool tracks_impact_normal(const Config& config) {
            config.impact_normal == ImpactNormal::Paper;
 }
 
-// The stencil's reach per axis, as engine/cell_step.hpp builds it.
+// The stencil's reach per axis, as the diffusion passes build it (engine/diffusion_passes.hpp).
 template <int D>
 std::array<int, 3> diffusion_reach(const Config& config, const Lattice<D>& lattice) {
     std::array<int, 3> reach{};
     if (!config.diffusion) return reach;
-    for (int a = 0; a < D; ++a)
-        reach[static_cast<std::size_t>(a)] =
-            diffusion_stencil(2.0 * config.diffusion_coefficient * config.dt / (lattice.spacing[a] * lattice.spacing[a]))
-                .reach;
+    for (int a = 0; a < D; ++a) reach[static_cast<std::size_t>(a)] = axis_stencil(config, lattice.spacing[a]).reach;
     return reach;
 }
 

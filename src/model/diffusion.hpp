@@ -112,4 +112,9 @@ void mirror(PieceSums<D>& sums, int axis, int reflections, double restitution) {
     sums.velocity_square.col(axis) *= velocity;
 }
 
+// The stencil of an axis of spacing dx: variance 2 D_B dt / dx^2, in cells squared [MODEL §5].
+inline DiffusionStencil axis_stencil(const Config& config, double spacing) {
+    return diffusion_stencil(2.0 * config.diffusion_coefficient * config.dt / (spacing * spacing));
+}
+
 }  // namespace lpm
