@@ -33,6 +33,92 @@ static haff_result run(haff_case c, FILE *trace) {
     return r;
 }
 
+/* landing = cell (docs/model.md §2.3): the random gases again with every piece landing as a slab
+ * one cell wide. Returns the largest |t0/t0_theory - 1| of the cells' temperature under the
+ * collisional transport over the gases whose cells each hold their own random gas. */
+static double landing_section(FILE *md, int dim, int cells, const char *const *radials, const int per_cell[2]) {
+    const double es[] = {0.8, 0.9}, phis[] = {0.1, 0.3}, steps[] = {0.01, 0.1, 1, 10};
+    const int other = 256; /* particles per cell besides the study's own */
+    fprintf(md, "## Pieces landing as cell-wide slabs: `landing = cell`\n\n"
+                "The tables above land every piece whole in the cell its end point falls in (`landing = point`, "
+                "the paper's). A piece stands for a share of its cell's particles, which fill the cell; with "
+                "`landing = cell` (docs/model.md §2.3) it lands as a slab one cell wide around its end point, "
+                "shared among the cells the slab overlaps in proportion to the overlap. The random gases "
+                "again, with both transports; *per cell* is the study's own number and %d. The criterion is on the cells' count-weighted temperature, the granular temperature of "
+                "Haff's law; 'whole gas' is shown beside it.\n\n"
+                "### Each cell its own random gas\n\n"
+                "| g0 | e | phi | per cell | dt/t0 | ballistic | whole gas | collisional | worst \\|T/T_Haff - 1\\| | "
+                "whole gas |\n|---|---|---|---|---|---|---|---|---|---|\n",
+            other);
+    double worst = 0, worst_ballistic = 0;
+    for (int g = 0; g < 2; ++g)
+        for (int i = 0; i < 2; ++i)
+            for (int j = 0; j < 2; ++j)
+                for (int m = 0; m < 2; ++m)
+                    for (int k = 0; k < 4; ++k) {
+                        const int n = m ? other : per_cell[j];
+                        haff_case c = {radials[g], "kinetic", "paper", "conservative", es[i], phis[j], steps[k], 0,
+                                       cells, 20, 7, dim, n, 0, NULL, NULL, "cell"};
+                        const haff_result b = run(c, NULL);
+                        c.transport = "collisional";
+                        const haff_result q = run(c, NULL);
+                        const double rb = b.t0_measured / b.t0_theory, rq = q.t0_measured / q.t0_theory;
+                        worst = fmax(worst, fabs(rq - 1));
+                        worst_ballistic = fmax(worst_ballistic, fabs(rb - 1));
+                        fprintf(md, "| %s | %g | %g | %d | %g | %.4f | %.4f | %.4f | %.3f | %.4f |\n", radials[g], es[i],
+                                phis[j], n, steps[k], rb, b.t0_total / b.t0_theory, rq, q.worst_deviation,
+                                q.t0_total / q.t0_theory);
+                    }
+    const double criterion = dim == 3 ? 0.02 : 0.1;
+    fprintf(md, "\nLargest |t0/t0_theory - 1| with `landing = cell`: %.4f under the collisional transport and %.4f "
+                "under the ballistic one (criterion %.0f %%: %s). The slab shares a piece among the cells its "
+                "particles would reach, so a cell receives its neighbours' shares in proportion to how far they "
+                "travel rather than all or nothing, and the cells' counts and mean velocities stay about as even "
+                "as the gas's own. What the ballistic transport adds at long steps is the overstated travel of "
+                "a gas that collides many times a step (docs/model.md §3).\n\n",
+            worst, worst_ballistic, 100 * criterion, worst < criterion ? "met" : "not met");
+    fprintf(md, "### Particles placed anywhere in the box\n\n"
+                "The same velocities, each particle placed uniformly at random over the whole box: the cells' "
+                "counts are Poisson's and each cell's mean velocity is noise, sigma/sqrt(N) per axis. %s, "
+                "`landing = cell`.\n\n"
+                "| e | phi | per cell (mean) | dt/t0 | ballistic | whole gas | collisional | worst \\|T/T_Haff - 1\\| | "
+                "whole gas | cells at rest, collisional |\n|---|---|---|---|---|---|---|---|---|---|\n",
+            radials[0]);
+    double worst_box = 0, worst_box_short = 0, worst_rest = 0;
+    for (int i = 0; i < 2; ++i)
+        for (int j = 0; j < 2; ++j)
+            for (int m = 0; m < 2; ++m)
+                for (int k = 0; k < 4; ++k) {
+                    const int n = m ? other : per_cell[j];
+                    haff_case c = {radials[0], "kinetic", "paper", "conservative", es[i], phis[j], steps[k], 2, cells,
+                                   20, 7, dim, n, 0, NULL, NULL, "cell"};
+                    const haff_result b = run(c, NULL);
+                    c.transport = "collisional";
+                    const haff_result q = run(c, NULL);
+                    c.identical_cells = 3;
+                    const haff_result r = run(c, NULL);
+                    const double rq = q.t0_measured / q.t0_theory;
+                    worst_box = fmax(worst_box, fabs(rq - 1));
+                    if (steps[k] <= 1) worst_box_short = fmax(worst_box_short, fabs(rq - 1));
+                    worst_rest = fmax(worst_rest, fabs(r.t0_measured / r.t0_theory - 1));
+                    fprintf(md, "| %g | %g | %d | %g | %.4f | %.4f | %.4f | %.3f | %.4f | %.4f |\n", es[i], phis[j], n,
+                            steps[k], b.t0_measured / b.t0_theory, b.t0_total / b.t0_theory, rq, q.worst_deviation,
+                            q.t0_total / q.t0_theory, r.t0_measured / r.t0_theory);
+                }
+    fprintf(md, "\nLargest |t0/t0_theory - 1| of the collisional transport with the particles placed anywhere: "
+                "%.4f over every step, %.4f at steps up to t0, and %.4f with every cell's mean velocity taken out "
+                "of its particles (last column)%s. A cell's mean velocity is momentum, which the collisions "
+                "keep; only the transport mixes it with the neighbours', once a step. Over a step of 10 t0 Haff's "
+                "law takes the temperature down 121-fold while the energy of the noise, 1/N of it at the start, "
+                "is not cooled, and what a step leaves unmixed becomes theta when the cells merge at the next "
+                "one.\n\n",
+            worst_box, worst_box_short, worst_rest,
+            worst_rest < 0.5 * worst_box_short
+                ? ": most of the departure comes from the noise of the cells' mean velocities, not from their counts"
+                : "");
+    return worst;
+}
+
 static const char usage[] =
     "usage: haff_cooling [--dim 2|3] [--cells N] [--docs FILE] [--out DIR]\n"
     "\n"
@@ -110,7 +196,7 @@ int main(int argc, char **argv) {
             for (int j = 0; j < 2; ++j)
                 for (int k = 0; k < nkinetic; ++k) {
                     haff_case c = {radials[g], "kinetic", "paper", "conservative", es[i], phis[j], kinetic_steps[k], 1,
-                                   cells, 20, 7, dim, per_cell[j], 0, NULL, NULL};
+                                   cells, 20, 7, dim, per_cell[j], 0, NULL, NULL, NULL};
                     const haff_result a = run(c, NULL);
                     c.identical_cells = 0;
                     const haff_result b = run(c, NULL);
@@ -158,7 +244,7 @@ int main(int argc, char **argv) {
         double worst_other = 0;
         for (int k = 0; k < nkinetic; ++k) {
             haff_case c = {radials[0], "kinetic", "paper", "conservative", 0.9, 0.1, kinetic_steps[k], 0, cells, 20, 7,
-                           dim, other, 0, NULL, NULL};
+                           dim, other, 0, NULL, NULL, NULL};
             const haff_result b = run(c, NULL);
             c.transport = "collisional";
             const haff_result q = run(c, NULL);
@@ -188,7 +274,7 @@ int main(int argc, char **argv) {
             for (int j = 0; j < 2; ++j)
                 for (int k = 0; k < nkinetic; ++k) {
                     haff_case c = {"g0_cs", "kinetic", "paper", "conservative", es[i], phis[j], kinetic_steps[k], 2,
-                                   cells, 20, 7, dim, per_cell[j], 0, NULL, NULL};
+                                   cells, 20, 7, dim, per_cell[j], 0, NULL, NULL, NULL};
                     const haff_result b = run(c, NULL);
                     c.transport = "collisional";
                     const haff_result q = run(c, NULL);
@@ -215,6 +301,7 @@ int main(int argc, char **argv) {
                       "random counts alone do not do it (the last two columns). Not resolved."
                     : ".");
     }
+    const double worst_landing = landing_section(md, dim, cells, radials, per_cell);
     /* the paper's procedure on the same gas (paper dispersion) */
     fprintf(md, "## The paper's procedure on the same gas\n\n"
                 "`collision.model = paper` with `dispersion = paper` and `collision.normal = averaged`, both "
@@ -225,7 +312,7 @@ int main(int argc, char **argv) {
     for (int j = 0; j < 2; ++j)
         for (int q = 0; q < 2; ++q)
             for (int k = 0; k < 4; ++k) {
-                haff_case c = {"g0_a", "paper", rates[q], "paper", 0.8, phis[j], steps[k], 0, cells, 20, 7, dim, per_cell[j], 0, NULL, NULL};
+                haff_case c = {"g0_a", "paper", rates[q], "paper", 0.8, phis[j], steps[k], 0, cells, 20, 7, dim, per_cell[j], 0, NULL, NULL, NULL};
                 const haff_result r = run(c, NULL);
                 const double ratio = r.t0_measured / r.t0_theory;
                 if (steps[k] <= 0.1) {
@@ -261,7 +348,7 @@ int main(int argc, char **argv) {
     {
         /* beta is the scene's default: one short run reads it back (and checks the case runs) */
         haff_case probe = {friction_radials[0], "kinetic", "paper", "conservative", 0.8, 0.1, 10, 1, 2, 20, 7, dim, 16,
-                           friction, NULL, NULL};
+                           friction, NULL, NULL, NULL};
         beta = run(probe, NULL).tangential;
     }
     double loss[2], loss0[2];
@@ -291,7 +378,7 @@ int main(int argc, char **argv) {
             for (int j = 0; j < 2; ++j)
                 for (int k = 0; k < 4; ++k) {
                     haff_case c = {friction_radials[g], "kinetic", "paper", "conservative", es[i], phis[j], steps[k], 1,
-                                   cells, 20, 7, dim, per_cell[j], friction, NULL, NULL};
+                                   cells, 20, 7, dim, per_cell[j], friction, NULL, NULL, NULL};
                     const haff_result a = run(c, NULL);
                     c.model = "paper";
                     c.rate = "kinetic";
@@ -450,9 +537,9 @@ int main(int argc, char **argv) {
         char path[3][1024];
         const char *labels[3] = {"kinetic model, identical cells", "kinetic model, random gas",
                                  "paper procedure (rate kinetic), random gas"};
-        haff_case plots[3] = {{"g0_a", "kinetic", "paper", "conservative", 0.8, 0.1, 0.1, 1, cells, 20, 7, dim, per_cell[0], 0, NULL, NULL},
-                              {"g0_a", "kinetic", "paper", "conservative", 0.8, 0.1, 0.1, 0, cells, 20, 7, dim, per_cell[0], 0, NULL, NULL},
-                              {"g0_a", "paper", "kinetic", "paper", 0.8, 0.1, 0.1, 0, cells, 20, 7, dim, per_cell[0], 0, NULL, NULL}};
+        haff_case plots[3] = {{"g0_a", "kinetic", "paper", "conservative", 0.8, 0.1, 0.1, 1, cells, 20, 7, dim, per_cell[0], 0, NULL, NULL, NULL},
+                              {"g0_a", "kinetic", "paper", "conservative", 0.8, 0.1, 0.1, 0, cells, 20, 7, dim, per_cell[0], 0, NULL, NULL, NULL},
+                              {"g0_a", "paper", "kinetic", "paper", 0.8, 0.1, 0.1, 0, cells, 20, 7, dim, per_cell[0], 0, NULL, NULL, NULL}};
         for (int p = 0; p < 3; ++p) {
             snprintf(path[p], sizeof path[p], "%s/haff-%d.dat", dir, p);
             FILE *trace = fopen(path[p], "w");
@@ -481,7 +568,9 @@ int main(int argc, char **argv) {
     if (plotted) fprintf(md, "\n![T/T0 against t/t0](%s/haff.png)\n", link);
     if (docs) {
         fclose(md);
-        printf("wrote %s (largest t0 error: %.2e identical cells, %.4f random gas, ballistic, %.2e collisional)\n", docs, worst_identical, worst_ballistic, worst_collisional);
+        printf("wrote %s (largest t0 error: %.2e identical cells, %.4f random gas, ballistic, %.2e collisional, "
+               "%.4f collisional with landing = cell)\n",
+               docs, worst_identical, worst_ballistic, worst_collisional, worst_landing);
     }
     return 0;
 }

@@ -185,6 +185,7 @@ lpm_status haff_run(const haff_case *hc, haff_result *result, FILE *trace) {
                               {"collision.rate", hc->rate}, {"collision.normal", "averaged"},
                               {"dispersion", hc->dispersion}, {"dispersion.axes", hc->axes ? hc->axes : "principal"},
                               {"collision.transport", hc->transport ? hc->transport : "ballistic"},
+                              {"landing", hc->landing ? hc->landing : "point"},
                               {"boundary.xlo", "periodic"},
                               {"boundary.xhi", "periodic"}, {"boundary.ylo", "periodic"}, {"boundary.yhi", "periodic"}};
     for (size_t i = 0; i < sizeof texts / sizeof *texts; ++i) TRY(lpm_scene_set(scene, texts[i][0], texts[i][1]));

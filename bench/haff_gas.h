@@ -30,6 +30,7 @@ typedef struct haff_case {
                               * read back from the scene for the theory) */
     const char *axes;        /* dispersion.axes: principal (NULL) or symmetric */
     const char *transport;   /* collision.transport: ballistic (NULL) or collisional */
+    const char *landing;     /* landing: point (NULL) or cell */
 } haff_case;
 
 typedef struct haff_result {

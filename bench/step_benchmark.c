@@ -314,12 +314,12 @@ static void write_3d(FILE *md, const int *sizes, int repeats, int steps, int smo
         largest_measured = n > largest_measured ? n : largest_measured;
         for (int k = 0; k < nsets; ++k) {
             /* two simulations side by side: from the bytes per cell measured at a smaller size, a
-             * set that would need more than 25 % of the memory is left out (the step's memory is
-             * not bounded yet) */
+             * set that would need more than 40 % of the memory is left out (the share the largest
+             * lattice below is sized for: 20 % each) */
             const double needed = 2 * per_cell_of[k] * (double)n * n * n;
-            if (needed > 0.25 * memory) {
+            if (needed > 0.4 * memory) {
                 fprintf(md, "| %d³ | %s | | left out: two simulations would need about %.3g GB (%.0f bytes per cell "
-                            "at the smaller size), more than 25 %% of the %.3g GB | | | | |\n",
+                            "at the smaller size), more than 40 %% of the %.3g GB | | | | |\n",
                         n, set_names[sets[k]], needed / 1e9, per_cell_of[k], memory / 1e9);
                 continue;
             }

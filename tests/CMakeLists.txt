@@ -20,7 +20,8 @@ set(LPM_API_TESTS
   names
   three_d
   hard_cases_3d
-  memory)
+  memory
+  landing)
 foreach(name ${LPM_API_TESTS})
   add_executable(test_${name} test_${name}.c)
   target_link_libraries(test_${name} PRIVATE lpm PkgConfig::CMOCKA m Threads::Threads lpm_warnings)

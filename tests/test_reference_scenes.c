@@ -79,7 +79,7 @@ static void test_haff_uniform_gas(void **state) {
         for (int i = 0; i < 2; ++i)
             for (int j = 0; j < 2; ++j)
                 for (int k = 0; k < 3; ++k) {
-                    haff_case c = {radials[g], "kinetic", "paper", "conservative", es[i], phis[j], steps[k], 1, 3, 20, 3, 2, 0, 0, NULL, NULL};
+                    haff_case c = {radials[g], "kinetic", "paper", "conservative", es[i], phis[j], steps[k], 1, 3, 20, 3, 2, 0, 0, NULL, NULL, NULL};
                     haff_result r;
                     OK(haff_run(&c, &r, NULL));
                     assert_true(r.finite);
@@ -107,7 +107,7 @@ static void test_haff_friction(void **state) {
                 for (int j = 0; j < 2; ++j)
                     for (int k = 0; k < 3; ++k) {
                         haff_case c = {radials[dim - 2][g], "kinetic", "paper", "conservative", es[i], phis[j], steps[k], 1,
-                                       dim == 3 ? 2 : 3, 20, 3, dim, 0, 0.1, NULL, NULL};
+                                       dim == 3 ? 2 : 3, 20, 3, dim, 0, 0.1, NULL, NULL, NULL};
                         haff_result r;
                         OK(haff_run(&c, &r, NULL));
                         assert_true(r.finite);
@@ -130,7 +130,7 @@ static void test_haff_paper_procedure_cools(void **state) {
     const char *rates[] = {"paper", "kinetic"};
     for (int q = 0; q < 2; ++q)
         for (int k = 0; k < 2; ++k) {
-            haff_case c = {"g0_a", "paper", rates[q], "paper", 0.8, 0.3, k ? 10 : 0.1, 0, 4, 20, 3, 2, 0, 0, NULL, NULL};
+            haff_case c = {"g0_a", "paper", rates[q], "paper", 0.8, 0.3, k ? 10 : 0.1, 0, 4, 20, 3, 2, 0, 0, NULL, NULL, NULL};
             haff_result r;
             OK(haff_run(&c, &r, NULL));
             assert_true(r.finite && r.t0_measured > 0);
@@ -148,7 +148,7 @@ static void test_haff_random_gas_3d(void **state) {
     (void)state;
     const char *transports[] = {"collisional", "ballistic"};
     for (int t = 0; t < 2; ++t) {
-        haff_case c = {"g0_cs", "kinetic", "paper", "conservative", 0.9, 0.1, 1, 0, 4, 20, 7, 3, 1024, 0, NULL, transports[t]};
+        haff_case c = {"g0_cs", "kinetic", "paper", "conservative", 0.9, 0.1, 1, 0, 4, 20, 7, 3, 1024, 0, NULL, transports[t], NULL};
         haff_result r;
         OK(haff_run(&c, &r, NULL));
         assert_true(r.finite);
@@ -160,6 +160,35 @@ static void test_haff_random_gas_3d(void **state) {
     }
 }
 
+/* The same random gas with a few hundred particles per cell (256, larger particles: t0 is longer
+ * against the cell size and the sigma points travel 1.6 cells a step at dt = t0) and
+ * landing = cell (docs/model.md §2.3), at dt = t0 and 10 t0, e = 0.9 and 0.8, phi = 0.1 and 0.3:
+ * within 2 % of Haff's law with the collisional transport (docs/haff-3d.md); and with landing =
+ * point at dt = t0, where whole pieces land unevenly, more than 2 % off (the effect the slab
+ * removes). */
+static void test_haff_random_gas_slab_landing_3d(void **state) {
+    (void)state;
+    const double steps[] = {1, 10}, es[] = {0.9, 0.8}, phis[] = {0.1, 0.3};
+    for (int k = 0; k < 2; ++k)
+        for (int i = 0; i < 2; ++i) {
+            haff_case c = {"g0_cs", "kinetic", "paper", "conservative", es[i], phis[i], steps[k], 0, 4, 20, 7, 3, 256, 0,
+                           NULL, "collisional", "cell"};
+            haff_result r;
+            OK(haff_run(&c, &r, NULL));
+            assert_true(r.finite);
+            const double ratio = r.t0_measured / r.t0_theory;
+            print_message("Haff, random 3-D gas, 256 per cell, landing = cell, dt/t0 = %g, e = %g, phi = %g: "
+                          "t0/t0_theory = %.4f\n", steps[k], es[i], phis[i], ratio);
+            if (!(fabs(ratio - 1) < 0.02)) fail_msg("t0/t0_theory = %.4f (criterion 2 %%)", ratio);
+        }
+    haff_case c = {"g0_cs", "kinetic", "paper", "conservative", 0.9, 0.1, 1, 0, 4, 20, 7, 3, 256, 0, NULL, "collisional",
+                   "point"};
+    haff_result r;
+    OK(haff_run(&c, &r, NULL));
+    print_message("the same with landing = point, dt = t0: t0/t0_theory = %.4f\n", r.t0_measured / r.t0_theory);
+    assert_true(fabs(r.t0_measured / r.t0_theory - 1) > 0.02);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_hindered_regression_value),
@@ -169,6 +198,7 @@ int main(void) {
         cmocka_unit_test(test_haff_friction),
         cmocka_unit_test(test_haff_paper_procedure_cools),
         cmocka_unit_test(test_haff_random_gas_3d),
+        cmocka_unit_test(test_haff_random_gas_slab_landing_3d),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

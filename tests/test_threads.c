@@ -71,7 +71,7 @@ static void test_concurrent_equals_sequential(void **state) {
 
 /* The `threads` parameter changes nothing but the speed: 1, 2, 3 and 5 threads give the same
  * bits, with every stage on (collisions, drag, gravity, diffusion, walls, open sides, solids). */
-static lpm_sim *every_stage(int threads, const char *model, double diffusivity) {
+static lpm_sim *every_stage(int threads, const char *model, double diffusivity, const char *landing) {
     lpm_scene *scene = make_scene(37, 23, 0.05, 0.05, 0.02);
     set_real(scene, "threads", threads);
     set_text(scene, "collisions", "on");
@@ -80,6 +80,7 @@ static lpm_sim *every_stage(int threads, const char *model, double diffusivity) 
     set_text(scene, "gravity", "on");
     set_text(scene, "diffusion", "on");
     set_real(scene, "diffusion.coefficient", diffusivity);
+    set_text(scene, "landing", landing);
     set_text(scene, "boundary.ylo", "wall");
     set_text(scene, "boundary.xlo", "periodic");
     set_text(scene, "boundary.xhi", "periodic");
@@ -109,15 +110,16 @@ static void test_thread_count_changes_no_bit(void **state) {
     /* D_B dt / dx^2 = 0.008 (three points) and 3 (13 cells each way, wider than the gap under
      * the solid wall) */
     const double diffusivities[] = {1e-3, 0.375};
-    for (int m = 0; m < 4; ++m) {
+    for (int m = 0; m < 6; ++m) { /* the last two: landing = cell, up to 4 parts a piece */
         const char *model = models[m % 2];
-        const double diffusivity = diffusivities[m / 2];
-        lpm_sim *one = every_stage(1, model, diffusivity);
+        const double diffusivity = diffusivities[m / 2 % 2];
+        const char *landing = m < 4 ? "point" : "cell";
+        lpm_sim *one = every_stage(1, model, diffusivity, landing);
         OK(lpm_sim_step(one, 30));
         size_t length = 0;
         const int counts[] = {2, 3, 5};
         for (int k = 0; k < 3; ++k) {
-            lpm_sim *many = every_stage(counts[k], model, diffusivity);
+            lpm_sim *many = every_stage(counts[k], model, diffusivity, landing);
             OK(lpm_sim_step(many, 30));
             double *expected = snapshot(one, &length);
             assert_unchanged(many, expected, length);

@@ -220,9 +220,13 @@ private:
         if (config_.packing) {  // a dense lump lands as a slab (model/packing.hpp)
             const double staying = source.packing.any_fan ? land_fans(source, kicked, c, particles, totals, emit)
                                                           : particles;
-            land_slab(source, kicked.displacement, c + kicked.velocity_change, staying, totals, emit);
+            land_slab(source, source.packing.slab, kicked.displacement, c + kicked.velocity_change, staying, totals,
+                      emit);
             return;
         }
+        if (config_.landing == LandingShape::Cell)  // area weighting (docs/model.md §2.3)
+            return land_slab(source, lattice_.spacing, kicked.displacement, c + kicked.velocity_change, particles,
+                             totals, emit);
         land_piece(source, kicked.displacement, c + kicked.velocity_change, particles, totals, emit);
     }
 
@@ -238,16 +242,17 @@ private:
         emit(landing, particles);
     }
 
-    // packing = on: the piece is a slab of the lump's width (model/packing.hpp); where its end
-    // position straddles a cell face, each side's part lands as a piece of its own, at the
-    // centroid of that part (mass and centroid are kept).
+    // A piece as a slab `width` wide around its end point: packing = on gives the lump's width
+    // (model/packing.hpp), landing = cell one cell. Where the slab straddles a cell face, each
+    // side's part lands as a piece of its own, at the centroid of that part (mass and centroid
+    // are kept).
     template <class Emit>
-    LPM_COLD void land_slab(const Source& source, const Vec<D>& displacement, const Vec<D>& velocity,
-                            double particles, CellTotals<D>& totals, Emit& emit) const {
+    LPM_COLD void land_slab(const Source& source, const Vec<D>& width, const Vec<D>& displacement,
+                            const Vec<D>& velocity, double particles, CellTotals<D>& totals, Emit& emit) const {
         std::array<SlabParts, D> parts;
         int split_axes = 0;
         for (int a = 0; a < D; ++a) {
-            parts[a] = slab_parts(source.offset[a] + displacement[a], source.packing.slab[a], lattice_.spacing[a]);
+            parts[a] = slab_parts(source.offset[a] + displacement[a], width[a], lattice_.spacing[a]);
             split_axes += parts[a].count == 2;
         }
         if (split_axes == 0) return land_piece(source, displacement, velocity, particles, totals, emit);

@@ -97,10 +97,11 @@ MemoryBound memory_bound_of(const MemoryInputs& in) {
     }
     bound.retained = in.retained;
     // A piece that leaves its block (a run of 64 to 32768 cells of the canonical order) is filed
-    // in the schedule; at worst every landed piece does. With packing, a quasi-particle lands as
-    // up to 2^D slab parts, and with the hindered closure 2 D fans more. Diffusion adds no pieces:
-    // its passes merge the sums.
-    const double parts = in.packing ? std::pow(2.0, d) + (in.fans ? 2 * d : 0) : 1;
+    // in the schedule; at worst every landed piece does. With packing or landing = cell, a
+    // quasi-particle lands as up to 2^D slab parts, and with the hindered closure 2 D fans more.
+    // Diffusion adds no pieces: its passes merge the sums.
+    const double slab_parts = in.packing || in.slab_landing ? std::pow(2.0, d) : 1;
+    const double parts = slab_parts + (in.fans ? 2 * d : 0);
     const double per_source = in.slots * parts;
     const double mine = in.occupied * per_source;
     bound.pieces = kGrowth * mine * in.piece_bytes;

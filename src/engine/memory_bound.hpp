@@ -29,6 +29,7 @@ struct MemoryInputs {
     bool distributed = false;
     bool packing = false;
     bool fans = false;             // packing with the hindered closure: a lump may also leave as fans
+    bool slab_landing = false;     // landing = cell: a piece lands as up to 2^D slab parts
     bool track_normal = false;     // collision.normal = paper keeps the impact normal
     bool work_excess = false;      // collision_work.accounting = estimate keeps a field more
     double retained = 0;           // what the schedule's files and the messages keep from earlier steps

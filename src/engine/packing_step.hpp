@@ -70,8 +70,10 @@ public:
             for (int a = 0; a < D; ++a)
                 offset[a] = std::min(std::max(offset[a], -packing.contact.resting[a]), packing.contact.resting[a]);
         } else {
-            // otherwise a packed lump fills its cell and any other is a point, as without packing
-            packing.slab = packing.packed ? Vec<D>(lattice_.spacing) : Vec<D>::Zero();
+            // otherwise a packed lump fills its cell and any other lands as without packing: a
+            // point, or one cell wide under landing = cell
+            const bool cell_wide = packing.packed || config_.landing == LandingShape::Cell;
+            packing.slab = cell_wide ? Vec<D>(lattice_.spacing) : Vec<D>::Zero();
         }
         if (hindered) faces(packing, at, count, fluid, from);
     }

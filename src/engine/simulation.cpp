@@ -227,6 +227,7 @@ MemoryInputs Simulation<D>::memory_inputs(const Box<D>& box, double occupied, do
     for (int a = 0; a < D; ++a) in.extent[static_cast<std::size_t>(a)] = static_cast<double>(box.extent[a]);
     in.distributed = !box.whole;
     in.packing = config_.packing;
+    in.slab_landing = config_.landing == LandingShape::Cell;
     in.fans = config_.packing && config_.drag == Drag::Hindered;
     in.track_normal = track_normal_;
     in.work_excess = config_.tracks_work_excess();

@@ -101,6 +101,7 @@ Config make_config(const Scene& scene) {
     config.collision_rate = pick<CollisionRate>(scene, "collision.rate");
     config.impact_normal = pick<ImpactNormal>(scene, "collision.normal");
     config.collision_transport = pick<CollisionTransport>(scene, "collision.transport");
+    config.landing = pick<LandingShape>(scene, "landing");
     config.drag_work_displacement = pick<DragWorkDisplacement>(scene, "drag_work.displacement");
     config.collision_work_accounting = pick<CollisionWorkAccounting>(scene, "collision_work.accounting");
 

@@ -13,8 +13,9 @@ enum class Drag { Off, Stokes, SchillerNaumann, Hindered };
 enum class DragBasis { Lump, Quasi };
 enum class Integrator { Exponential, Euler, Verlet };
 enum class Dispersion { Paper, Conservative };
-enum class SigmaAxes { Principal, Symmetric };
-enum class CollisionTransport { Ballistic, Collisional };  // how far a lump's spread travels in a step  // conservative sigma points: eigenvectors or Sigma^(1/2)
+enum class SigmaAxes { Principal, Symmetric };  // conservative sigma points: eigenvectors or Sigma^(1/2)
+enum class CollisionTransport { Ballistic, Collisional };  // how far a lump's spread travels in a step
+enum class LandingShape { Point, Cell };  // a piece lands whole at its end point, or as a cell-wide slab
 enum class Side { Open, Wall, Periodic };
 enum class CollisionModel { Paper, Kinetic };
 enum class Radial { A, B, C, H, CS };  // g0_h: disks; g0_cs: spheres
@@ -66,6 +67,7 @@ struct Config {
     CollisionRate collision_rate = CollisionRate::Paper;
     ImpactNormal impact_normal = ImpactNormal::Paper;
     CollisionTransport collision_transport = CollisionTransport::Ballistic;
+    LandingShape landing = LandingShape::Point;
     DragWorkDisplacement drag_work_displacement = DragWorkDisplacement::Full;
     CollisionWorkAccounting collision_work_accounting = CollisionWorkAccounting::Applied;
 

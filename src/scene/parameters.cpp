@@ -73,6 +73,10 @@ std::vector<ParamSpec> make_table() {
                "how far the quasi-particles spread about their mean in a step: each at its own velocity "
                "(ballistic), or as far as the collisions let them (collisional: Enskog self-diffusion, "
                "collision.model = kinetic)"),
+        choice("landing", {"point", "cell"},
+               "where a quasi-particle lands: whole in the cell its end point falls in (point, the "
+               "paper's), or as a slab one cell wide around its end point, shared among the cells it "
+               "overlaps (cell: area weighting)"),
         choice("drag_work.displacement", {"full", "drag"}, "displacement in drag_work (A6)"),
         choice("collision_work.accounting", {"applied", "estimate"},
                "collision_work: energy removed, or the paper's uncapped pair estimate"),

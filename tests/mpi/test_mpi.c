@@ -81,6 +81,10 @@ static const scene_case cases[] = {
     {"3-D packing, a bed on the bottom wall, periodic x and y", 10, 8, 6,
      "packing=on;particle.diameter=0.02;drag=stokes;gravity=on;boundary.zlo=wall;boundary.xlo=periodic;"
      "boundary.xhi=periodic;boundary.ylo=periodic;boundary.yhi=periodic", 0, 1, 0},
+    {"3-D kinetic collisions, collisional transport, landing = cell, solids, walls, open and periodic sides", 10, 8, 6,
+     "collisions=on;collision.model=kinetic;collision.transport=collisional;landing=cell;dispersion=conservative;"
+     "drag=stokes;gravity=on;boundary.zlo=wall;boundary.zhi=open;boundary.xlo=periodic;boundary.xhi=periodic;"
+     "boundary.ylo=wall;boundary.yhi=wall;threads=2", 1, 1, 0},
     {"3-D paper collisions, solid cells, walls on every side", 10, 8, 6,
      "collisions=on;collision.model=paper;drag=schiller-naumann;gravity=on;boundary.xlo=wall;"
      "boundary.xhi=wall;boundary.ylo=wall;boundary.yhi=wall;boundary.zlo=wall;boundary.zhi=wall", 1, 0, 0},
