@@ -166,20 +166,12 @@ static void test_audit_3d(void **state) {
     (void)state;
     const int nx = 8, ny = 7, nz = 6;
     lpm_scene *scene = make_scene_3d(nx, ny, nz, 0.02, 0.02, 0.02, 0.004);
-    set_text(scene, "boundary.xlo", "wall");
-    set_text(scene, "boundary.xhi", "wall");
-    set_text(scene, "boundary.ylo", "open");
-    set_text(scene, "boundary.yhi", "open");
-    set_text(scene, "boundary.zlo", "periodic");
-    set_text(scene, "boundary.zhi", "periodic");
+    set_sides_3d(scene, "wall", "open", "periodic");
     set_real(scene, "boundary.restitution", 0.7);
-    set_text(scene, "landing", "cell");
-    set_text(scene, "dispersion", "conservative");
-    set_text(scene, "collisions", "on");
-    set_text(scene, "collision.model", "kinetic");
-    set_text(scene, "collision.transport", "collisional");
-    set_text(scene, "drag", "stokes");
-    set_text(scene, "gravity", "on");
+    const char *texts[][2] = {{"landing", "cell"}, {"dispersion", "conservative"}, {"collisions", "on"},
+                              {"collision.model", "kinetic"}, {"collision.transport", "collisional"},
+                              {"drag", "stokes"}, {"gravity", "on"}};
+    for (size_t i = 0; i < sizeof texts / sizeof *texts; ++i) set_text(scene, texts[i][0], texts[i][1]);
     set_real(scene, "gravity.x", -3);
     lpm_sim *sim = make_sim(scene);
     lpm_scene_destroy(scene);
