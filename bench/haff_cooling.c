@@ -34,15 +34,16 @@ static haff_result run(haff_case c, FILE *trace) {
 }
 
 /* landing = cell (docs/model.md §2.3): the random gases again with every piece landing as a slab
- * one cell wide. Returns the largest |t0/t0_theory - 1| of the cells' temperature under the
+ * around its end point (the widest in its lump's cell). Returns the largest |t0/t0_theory - 1| of the cells' temperature under the
  * collisional transport over the gases whose cells each hold their own random gas. */
 static double landing_section(FILE *md, int dim, int cells, const char *const *radials, const int per_cell[2]) {
     const double es[] = {0.8, 0.9}, phis[] = {0.1, 0.3}, steps[] = {0.01, 0.1, 1, 10};
     const int other = 256; /* particles per cell besides the study's own */
-    fprintf(md, "## Pieces landing as cell-wide slabs: `landing = cell`\n\n"
+    fprintf(md, "## Pieces landing as slabs: `landing = cell`\n\n"
                 "The tables above land every piece whole in the cell its end point falls in (`landing = point`, "
                 "the paper's). A piece stands for a share of its cell's particles, which fill the cell; with "
-                "`landing = cell` (docs/model.md §2.3) it lands as a slab one cell wide around its end point, "
+                "`landing = cell` (docs/model.md §2.3) it lands as a slab around its end point, the widest "
+                "uniform box that has the lump's centroid and lies in its cell, "
                 "shared among the cells the slab overlaps in proportion to the overlap. The random gases "
                 "again, with both transports; *per cell* is the study's own number and %d. The criterion is on the cells' count-weighted temperature, the granular temperature of "
                 "Haff's law; 'whole gas' is shown beside it.\n\n"

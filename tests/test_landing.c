@@ -1,14 +1,17 @@
-/* landing = cell (docs/model.md §2.3): a quasi-particle lands as a slab one cell wide around its
- * end point, shared among the 2^D cells it overlaps in proportion to the overlap, each share at
- * the centroid of its part. Checked here: the shares and centroids of one lump in 2-D and 3-D
- * against the overlap computed by hand; a lump whose slab covers a cell exactly stays whole;
- * mass and the whole cloud's centroid kept; the audit with walls, open and periodic sides and
- * solid cells; the memory bound counting the parts. */
+/* landing = cell (docs/model.md §2.3): a quasi-particle lands as a slab around its end point (the
+ * widest that has the lump's centroid and lies in its cell), shared among the up to 2^D cells it
+ * overlaps in proportion to the overlap, each share at the centroid of its part. Checked here:
+ * the shares and centroids of one lump in 2-D and 3-D against the overlap computed by hand; a
+ * lump whose slab covers a cell exactly stays whole; lumps at rest beside a wall, an open side and
+ * a solid cell stay put, a cold lump moving away from a wall stays cold, the upwind share through
+ * an open face; mass and the whole cloud's centroid kept; the audit with walls, open and periodic
+ * sides and solid cells; the memory bound counting the parts. */
 #include "support.h"
 
 /* One lump of 6 identical particles (sigma = 0) starting at `start` (in cells from the lower
  * corner) and moving `move` cells in one step on a periodic lattice of 9 x 8 (x 7) cells: the
- * counts and offsets of the cells it lands in against the overlap of its slab with each. */
+ * counts and offsets of the cells it lands in against the overlap with each of its slab, the
+ * widest that has the lump's centroid and lies in its cell (1 - 2 |offset| cells per axis). */
 static void check_split(int dim, const double start[3], const double move[3]) {
     const int n[3] = {9, 8, dim == 3 ? 7 : 1};
     const double h[3] = {0.05, 0.04, 0.03}, dt = 0.5;
@@ -31,41 +34,50 @@ static void check_split(int dim, const double start[3], const double move[3]) {
     const char *offset_names[3] = {"offset_x", "offset_y", "offset_z"};
     double *offset[3] = {NULL, NULL, NULL};
     for (int a = 0; a < dim; ++a) offset[a] = get_field(sim, offset_names[a]);
-    /* per axis: the slab [end - 1/2, end + 1/2] over the cells it overlaps */
+    /* per axis: the slab [end - w/2, end + w/2] over the one or two cells it overlaps */
+    int parts[3] = {1, 1, 1};
     long cell[3][2];
     double share[3][2], centroid[3][2]; /* centroid relative to that cell's centre, in cells */
-    for (int a = 0; a < 3; ++a) {
-        const double end = a < dim ? start[a] + move[a] : 0.5;
-        const double low = end - 0.5, face = floor(end + 0.5);
-        cell[a][0] = (long)face - 1;
-        cell[a][1] = (long)face;
-        share[a][0] = face - low;
-        share[a][1] = 1 - share[a][0];
-        centroid[a][0] = 0.5 * (low + face) - ((double)cell[a][0] + 0.5);
-        centroid[a][1] = 0.5 * (face + end + 0.5) - ((double)cell[a][1] + 0.5);
+    for (int a = 0; a < dim; ++a) {
+        const double width = 1 - 2 * fabs(start[a] - (floor(start[a]) + 0.5));
+        const double end = start[a] + move[a], low = end - 0.5 * width, high = end + 0.5 * width;
+        const double face = floor(high);
+        cell[a][0] = (long)floor(low);
+        if (face > low) { /* straddles the face: two parts */
+            parts[a] = 2;
+            cell[a][1] = (long)face;
+            share[a][0] = (face - low) / width;
+            share[a][1] = 1 - share[a][0];
+            centroid[a][0] = 0.5 * (low + face) - ((double)cell[a][0] + 0.5);
+            centroid[a][1] = 0.5 * (face + high) - ((double)cell[a][1] + 0.5);
+        } else {
+            share[a][0] = 1;
+            centroid[a][0] = end - ((double)cell[a][0] + 0.5);
+        }
     }
     double expected_total = 0;
-    const int parts = 1 << dim;
-    for (int m = 0; m < parts; ++m) {
+    const int combinations = parts[0] * parts[1] * parts[2];
+    for (int m = 0; m < combinations; ++m) {
         long index = 0, stride = 1;
         double expected = 6;
+        int side[3], rest = m;
         for (int a = 0; a < dim; ++a) {
-            const int side = (m >> a) & 1;
-            const long i = ((cell[a][side] % n[a]) + n[a]) % n[a];
+            side[a] = rest % parts[a];
+            rest /= parts[a];
+            const long i = ((cell[a][side[a]] % n[a]) + n[a]) % n[a];
             index += i * stride;
             stride *= n[a];
-            expected *= share[a][side];
+            expected *= share[a][side[a]];
         }
         expected_total += expected;
         ASSERT_NEAR(count[index], expected, 1e-12);
-        for (int a = 0; a < dim; ++a)
-            ASSERT_NEAR(offset[a][index] / h[a], centroid[a][(m >> a) & 1], 1e-11);
+        for (int a = 0; a < dim; ++a) ASSERT_NEAR(offset[a][index] / h[a], centroid[a][side[a]], 1e-11);
     }
     ASSERT_NEAR(cells_total(sim), 6.0, 1e-13);
     ASSERT_NEAR(expected_total, 6.0, 1e-13);
     size_t occupied = 0;
     for (size_t c = 0; c < cell_count(sim); ++c) occupied += count[c] > 0;
-    assert_int_equal(occupied, (size_t)parts);
+    assert_int_equal(occupied, (size_t)combinations);
     free(count);
     for (int a = 0; a < dim; ++a) free(offset[a]);
     lpm_sim_destroy(sim);
@@ -74,13 +86,13 @@ static void check_split(int dim, const double start[3], const double move[3]) {
 static void test_split_2d(void **state) {
     (void)state;
     check_split(2, (const double[3]){4.6, 4.3, 0}, (const double[3]){1.3, -0.45, 0});
-    check_split(2, (const double[3]){0.2, 7.9, 0}, (const double[3]){-0.9, 0.35, 0}); /* across the wrap */
+    check_split(2, (const double[3]){0.2, 7.9, 0}, (const double[3]){-0.35, 0.35, 0}); /* across the wrap */
 }
 
 static void test_split_3d(void **state) {
     (void)state;
     check_split(3, (const double[3]){4.6, 4.3, 3.2}, (const double[3]){1.3, -0.45, 2.7});
-    check_split(3, (const double[3]){0.2, 7.9, 6.8}, (const double[3]){-0.9, 0.35, 0.6});
+    check_split(3, (const double[3]){0.2, 7.9, 6.8}, (const double[3]){-0.35, 0.35, 0.6});
 }
 
 /* A lump at a cell's centre moving a whole number of cells a step: its slab covers one cell
@@ -110,6 +122,86 @@ static void test_whole_cells_stay_whole(void **state) {
         ASSERT_NEAR(count[expected], 4.0, 1e-14);
         free(count);
     }
+    lpm_sim_destroy(sim);
+}
+
+/* Next to a wall, an open side and a solid cell: lumps at rest off their cells' centres stay
+ * whole where they are (their slabs lie in their cells), a cold lump moving away from a wall keeps
+ * its momentum and stays cold (no part is reflected), and a lump moving 0.3 cells a step from
+ * its cell's centre across an open face sends 30 % of itself out, the share its slab carries
+ * past the face. */
+static void test_sides_and_solids(void **state) {
+    (void)state;
+    const int nx = 6, ny = 3;
+    const double dx = 0.05, dy = 0.04, dt = 0.5;
+    lpm_scene *scene = make_scene(nx, ny, dx, dy, dt);
+    set_sides(scene, "wall", "open", "periodic", "periodic");
+    set_text(scene, "landing", "cell");
+    set_text(scene, "dispersion", "conservative");
+    lpm_sim *sim = make_sim(scene);
+    lpm_scene_destroy(scene);
+    double solid[6 * 3] = {0};
+    solid[3 + nx * 2] = 1;
+    OK(lpm_sim_set_field(sim, "solid", nx * ny, solid));
+    /* at rest: at 5.8 cells (offset +0.3, by the open side), at 0.2 (offset -0.3, by the wall),
+     * at 2.7 cells in row 2 (offset +0.2, by the solid cell) */
+    double x[12], y[12], vx[12] = {0}, vy[12] = {0};
+    const double at[3][2] = {{5.8, 0.5}, {0.2, 1.5}, {2.7, 2.5}};
+    for (int k = 0; k < 12; ++k) {
+        x[k] = at[k / 4][0] * dx;
+        y[k] = at[k / 4][1] * dy;
+    }
+    OK(lpm_sim_add_particles(sim, 12, x, y, NULL, vx, vy, NULL));
+    OK(lpm_sim_step(sim, 10));
+    double *count = get_field(sim, "count"), *ox = get_field(sim, "offset_x");
+    const size_t cells[3] = {5, 0 + nx, 2 + 2 * nx};
+    for (int k = 0; k < 3; ++k) {
+        ASSERT_NEAR(count[cells[k]], 4.0, 1e-14);
+        ASSERT_NEAR(ox[cells[k]] / dx, at[k][0] - floor(at[k][0]) - 0.5, 1e-12);
+    }
+    assert_true(get_real(sim, "particles_out_xhi") == 0);
+    free(count);
+    free(ox);
+    lpm_sim_destroy(sim);
+
+    /* a cold lump at 5.8 cells moving away from a wall on xhi at 0.1 cells a step */
+    scene = make_scene(nx, ny, dx, dy, dt);
+    set_sides(scene, "open", "wall", "periodic", "periodic");
+    set_text(scene, "landing", "cell");
+    set_text(scene, "dispersion", "conservative");
+    sim = make_sim(scene);
+    lpm_scene_destroy(scene);
+    for (int k = 0; k < 4; ++k) {
+        x[k] = 5.8 * dx;
+        y[k] = 1.5 * dy;
+        vx[k] = -0.1 * dx / dt;
+        vy[k] = 0;
+    }
+    OK(lpm_sim_add_particles(sim, 4, x, y, NULL, vx, vy, NULL));
+    const double momentum = get_real(sim, "momentum_x");
+    for (int step = 0; step < 5; ++step) {
+        OK(lpm_sim_step(sim, 1));
+        ASSERT_NEAR(get_real(sim, "momentum_x"), momentum, 1e-15 * fabs(momentum));
+        double *theta = get_field(sim, "granular_temperature");
+        for (size_t c = 0; c < (size_t)(nx * ny); ++c) assert_true(theta[c] < 1e-30);
+        free(theta);
+    }
+    lpm_sim_destroy(sim);
+
+    /* from the centre of the last cell across the open side at 0.3 cells a step */
+    scene = make_scene(nx, ny, dx, dy, dt);
+    set_sides(scene, "wall", "open", "periodic", "periodic");
+    set_text(scene, "landing", "cell");
+    sim = make_sim(scene);
+    lpm_scene_destroy(scene);
+    for (int k = 0; k < 4; ++k) {
+        x[k] = 5.5 * dx;
+        vx[k] = 0.3 * dx / dt;
+    }
+    OK(lpm_sim_add_particles(sim, 4, x, y, NULL, vx, vy, NULL));
+    OK(lpm_sim_step(sim, 1));
+    ASSERT_NEAR(get_real(sim, "particles_out_xhi"), 0.3 * 4, 1e-13);
+    ASSERT_NEAR(cells_total(sim), 0.7 * 4, 1e-13);
     lpm_sim_destroy(sim);
 }
 
@@ -232,6 +324,7 @@ int main(void) {
         cmocka_unit_test(test_split_2d),
         cmocka_unit_test(test_split_3d),
         cmocka_unit_test(test_whole_cells_stay_whole),
+        cmocka_unit_test(test_sides_and_solids),
         cmocka_unit_test(test_mass_and_centroid_kept),
         cmocka_unit_test(test_audit_3d),
         cmocka_unit_test(test_memory_bound_counts_parts),

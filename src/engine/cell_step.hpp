@@ -224,9 +224,9 @@ private:
                       emit);
             return;
         }
-        if (config_.landing == LandingShape::Cell)  // area weighting (docs/model.md §2.3)
-            return land_slab(source, lattice_.spacing, kicked.displacement, c + kicked.velocity_change, particles,
-                             totals, emit);
+        if (config_.landing == LandingShape::Cell)  // area weighting (model/packing.hpp)
+            return land_slab(source, in_cell_slab(source.offset, lattice_.spacing), kicked.displacement,
+                             c + kicked.velocity_change, particles, totals, emit);
         land_piece(source, kicked.displacement, c + kicked.velocity_change, particles, totals, emit);
     }
 
@@ -243,7 +243,7 @@ private:
     }
 
     // A piece as a slab `width` wide around its end point: packing = on gives the lump's width
-    // (model/packing.hpp), landing = cell one cell. Where the slab straddles a cell face, each
+    // (model/packing.hpp), landing = cell the widest in its cell. Where the slab straddles a cell face, each
     // side's part lands as a piece of its own, at the centroid of that part (mass and centroid
     // are kept).
     template <class Emit>

@@ -71,9 +71,10 @@ public:
                 offset[a] = std::min(std::max(offset[a], -packing.contact.resting[a]), packing.contact.resting[a]);
         } else {
             // otherwise a packed lump fills its cell and any other lands as without packing: a
-            // point, or one cell wide under landing = cell
-            const bool cell_wide = packing.packed || config_.landing == LandingShape::Cell;
-            packing.slab = cell_wide ? Vec<D>(lattice_.spacing) : Vec<D>::Zero();
+            // point, or the widest slab in its cell under landing = cell
+            if (packing.packed) packing.slab = lattice_.spacing;
+            else if (config_.landing == LandingShape::Cell) packing.slab = in_cell_slab(offset, lattice_.spacing);
+            else packing.slab = Vec<D>::Zero();
         }
         if (hindered) faces(packing, at, count, fluid, from);
     }

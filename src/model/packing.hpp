@@ -65,6 +65,17 @@ inline double resting_offset(double count, double capacity, double spacing) {
 // dilute lump is nearly a point, as in the model without packing).
 inline double slab_width(double count, double capacity) { return std::min(count / capacity, 1.0); }
 
+// landing = cell [MODEL §2.3]: a lump's particles as the widest uniform slab that has the lump's
+// centroid and lies in its cell, h - 2 |offset| per axis (the whole cell for a centred lump): a
+// lump that does not move then stays whole, in its cell, whatever sides or solid cells are next
+// to it, and only a slab that travels crosses a face.
+template <int D>
+Vec<D> in_cell_slab(const Vec<D>& offset, const Vec<D>& spacing) {
+    Vec<D> width;
+    for (int a = 0; a < D; ++a) width[a] = std::max(spacing[a] - 2.0 * std::fabs(offset[a]), 0.0);
+    return width;
+}
+
 // The slab of width w whose centroid ends at `end` (relative to the source cell's centre, in the
 // source's coordinates) on one axis of spacing h: one part, or two on either side of the face
 // it straddles, each with its share and its centroid. Shares below kSlabSliver stay with the

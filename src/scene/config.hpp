@@ -15,7 +15,7 @@ enum class Integrator { Exponential, Euler, Verlet };
 enum class Dispersion { Paper, Conservative };
 enum class SigmaAxes { Principal, Symmetric };  // conservative sigma points: eigenvectors or Sigma^(1/2)
 enum class CollisionTransport { Ballistic, Collisional };  // how far a lump's spread travels in a step
-enum class LandingShape { Point, Cell };  // a piece lands whole at its end point, or as a cell-wide slab
+enum class LandingShape { Point, Cell };  // a piece lands whole at its end point, or as a slab
 enum class Side { Open, Wall, Periodic };
 enum class CollisionModel { Paper, Kinetic };
 enum class Radial { A, B, C, H, CS };  // g0_h: disks; g0_cs: spheres

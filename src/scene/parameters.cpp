@@ -75,8 +75,8 @@ std::vector<ParamSpec> make_table() {
                "collision.model = kinetic)"),
         choice("landing", {"point", "cell"},
                "where a quasi-particle lands: whole in the cell its end point falls in (point, the "
-               "paper's), or as a slab one cell wide around its end point, shared among the cells it "
-               "overlaps (cell: area weighting)"),
+               "paper's), or as a slab around its end point, the widest in its lump's cell, shared "
+               "among the cells it overlaps (cell: area weighting)"),
         choice("drag_work.displacement", {"full", "drag"}, "displacement in drag_work (A6)"),
         choice("collision_work.accounting", {"applied", "estimate"},
                "collision_work: energy removed, or the paper's uncapped pair estimate"),
