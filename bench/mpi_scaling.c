@@ -256,6 +256,10 @@ static lpm_scene *make_scene(int dim, const long lattice[3]) {
     CHECK(lpm_scene_set_real(scene, "particle.diameter", 1e-3));
     CHECK(lpm_scene_set_real(scene, "particle.density", 2500));
     CHECK(lpm_scene_set_real(scene, "threads", 1));
+    /* no memory.limit: the automatic one is half the machine's memory over the ranks, and the
+     * bound counts every piece of a step as filed (docs/memory.md), so the 2000 x 1000 box of a
+     * 2-rank weak run bounds at 5.9 GiB against 5.9 GiB while its step uses about 1 GiB */
+    CHECK(lpm_scene_set_real(scene, "memory.limit", 1e15));
     CHECK(lpm_scene_set(scene, "drag", "stokes"));
     CHECK(lpm_scene_set(scene, "gravity", "on"));
     CHECK(lpm_scene_set_real(scene, dim == 3 ? "gravity.z" : "gravity.y", -0.5));
