@@ -36,7 +36,8 @@ public:
              const HostFields<D>& host, const Boundaries<D>& boundaries)
         : config_(config), lattice_(lattice), box_(box), host_(host), boundaries_(boundaries),
           law_(config.restitution, config.tangential_restitution, config.friction, D),
-          acceleration_(acceleration_of<D>(config)), diameter_cubed_(std::pow(config.diameter, 3)), packing_(config_, lattice, box, halo, host, acceleration_) {
+          acceleration_(acceleration_of<D>(config)), diameter_cubed_(std::pow(config.diameter, 3)), packing_(config_, lattice, box, halo, host, acceleration_),
+          lands_as_slab_(config.packing || config.landing == LandingShape::Cell) {
         if (!config.tau_varies())  // off or Stokes: one tau for the whole run
             constant_drag_ = drag_step(config.integrator, relaxation_time(config, 0.0, 0.0), config.dt);
     }
@@ -217,6 +218,14 @@ private:
     template <class Emit>
     LPM_HOT_INLINE void land(const Source& source, const Kick<D>& kicked, const Vec<D>& c, double particles,
                              CellTotals<D>& totals, Emit& emit) const {
+        if (lands_as_slab_) return land_as_slab(source, kicked, c, particles, totals, emit);
+        land_piece(source, kicked.displacement, c + kicked.velocity_change, particles, totals, emit);
+    }
+
+    // packing = on or landing = cell: one flag on the hot path, the rest out of line
+    template <class Emit>
+    LPM_COLD void land_as_slab(const Source& source, const Kick<D>& kicked, const Vec<D>& c, double particles,
+                               CellTotals<D>& totals, Emit& emit) const {
         if (config_.packing) {  // a dense lump lands as a slab (model/packing.hpp)
             const double staying = source.packing.any_fan ? land_fans(source, kicked, c, particles, totals, emit)
                                                           : particles;
@@ -224,10 +233,9 @@ private:
                       emit);
             return;
         }
-        if (config_.landing == LandingShape::Cell)  // area weighting (model/packing.hpp)
-            return land_slab(source, in_cell_slab(source.offset, lattice_.spacing), kicked.displacement,
-                             c + kicked.velocity_change, particles, totals, emit);
-        land_piece(source, kicked.displacement, c + kicked.velocity_change, particles, totals, emit);
+        // landing = cell: area weighting (model/packing.hpp)
+        land_slab(source, in_cell_slab(source.offset, lattice_.spacing), kicked.displacement,
+                  c + kicked.velocity_change, particles, totals, emit);
     }
 
     // Stage 3 for one piece: where it lands (diffusion spreads it later, from its target's sums).
@@ -305,6 +313,7 @@ private:
     double diameter_cubed_;                    // d^3, for the 3-D volume fraction
     DragStep constant_drag_;                   // drag off or Stokes: what every quasi-particle's step needs
     PackingStep<D> packing_;                   // packing = on
+    bool lands_as_slab_;                       // packing = on or landing = cell
 };
 
 }  // namespace lpm
