@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <cstdlib>
 #include <new>
 #include <type_traits>
@@ -68,5 +69,10 @@ using CellArray = std::vector<T, ZeroPageAllocator<T>>;
 
 // The lattice's real-valued per-cell quantities.
 using CellValues = CellArray<double>;
+
+// A bit per cell in 64-bit words (the cells a step's pieces reached): whether `cell`'s is set.
+inline bool is_marked(const CellArray<std::uint64_t>& marks, long cell) {
+    return (marks[static_cast<std::size_t>(cell) >> 6] >> (cell & 63)) & 1;
+}
 
 }  // namespace lpm

@@ -12,6 +12,7 @@
 // list, so every box gathers the bits one box would.
 #pragma once
 
+#include "base/bytes.hpp"
 #include "base/error.hpp"
 #include "engine/box.hpp"
 #include "engine/host_fields.hpp"
@@ -26,7 +27,6 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
-#include <cstring>
 #include <vector>
 
 namespace lpm {
@@ -68,7 +68,7 @@ public:
             if (track_normal_) fetched_normal_.assign(fetched_cells_.size(), NormalSums<D>{});
             for (std::size_t i = 0; i < fetched_cells_.size(); ++i) {
                 const std::size_t r = static_cast<std::size_t>(transport.owner(fetched_cells_[i]));
-                append(requests[r], static_cast<double>(fetched_cells_[i]));  // exact below 2^53 cells
+                put(requests[r], fetched_cells_[i]);
                 slots[r].push_back(i);
             }
         });
@@ -77,12 +77,13 @@ public:
             const auto in = recombiner.collected();
             replies.assign(static_cast<std::size_t>(ranks), {});
             for (std::size_t r = 0; r < asked.size(); ++r) {
-                const std::size_t count = asked[r].size() / sizeof(double);
+                const std::size_t count = asked[r].size() / sizeof(long);
                 replies[r].reserve(count * record_doubles() * sizeof(double));
+                const std::uint8_t* request = asked[r].data();
                 for (std::size_t i = 0; i < count; ++i) {
-                    const long local = box_.local_index(static_cast<long>(read(asked[r], i)));
+                    const long local = box_.local_index(take<long>(request));
                     if (local < 0) fail(Errc::internal, "diffusion: asked for a cell this box does not hold");
-                    const bool held = is_reached(in.reached, local);
+                    const bool held = is_marked(in.reached, local);
                     pack(replies[r], held ? in.sums[static_cast<std::size_t>(local)] : PieceSums<D>{},
                          held && track_normal_ ? in.normal_sums[static_cast<std::size_t>(local)] : NormalSums<D>{});
                 }
@@ -129,7 +130,7 @@ public:
                     walked(axis, in, line, cell, global, x, entries, sums, normal, totals);
                 }
                 const bool reached = sums.count > 0;
-                if (reached || is_reached(reached_, cell)) {
+                if (reached || is_marked(reached_, cell)) {
                     sums_[static_cast<std::size_t>(cell)] = sums;
                     if (track_normal_) normal_sums_[static_cast<std::size_t>(cell)] = normal;
                 }
@@ -190,10 +191,6 @@ private:
         return line;
     }
 
-    static bool is_reached(const CellArray<std::uint64_t>& marks, long cell) {
-        return (marks[static_cast<std::size_t>(cell) >> 6] >> (cell & 63)) & 1;
-    }
-
     // The next cell of the box, x fastest, and its global index.
     void advance(std::array<long, D>& at, long& global) const {
         ++global;
@@ -214,7 +211,7 @@ private:
         Held held;
         if (box_.whole || (xs >= line.lo && xs < line.hi)) {
             const long local = cell + (xs - x) * line.local_stride;
-            if (!is_reached(in.reached, local)) return held;
+            if (!is_marked(in.reached, local)) return held;
             held.sums = &in.sums[static_cast<std::size_t>(local)];
             if (track_normal_) held.normal = &in.normal_sums[static_cast<std::size_t>(local)];
             return held;
@@ -237,7 +234,7 @@ private:
         const double* weight = stencil.weight.data();
         long source = cell - reach * line.local_stride;
         for (int k = 0; k <= 2 * reach; ++k, source += line.local_stride) {
-            if (!is_reached(in.reached, source)) continue;
+            if (!is_marked(in.reached, source)) continue;
             const std::size_t s = static_cast<std::size_t>(source);
             sums.merge(in.sums[s], weight[k]);
             if (track_normal_ && weight[k] > 0)
@@ -262,7 +259,7 @@ private:
         const DiffusionStencil& stencil = stencil_[axis];
         const int reach = stencil.reach;
         const long n = lattice_.cells[axis];
-        const bool own = is_reached(in.reached, cell);
+        const bool own = is_marked(in.reached, cell);
         const double count = own ? in.sums[static_cast<std::size_t>(cell)].count : 0.0;
         auto solid = [&](long xs) {
             return host_.solid_cells > 0 && host_.solid[static_cast<std::size_t>(global + (xs - x) * line.global_stride)];
@@ -338,44 +335,34 @@ private:
     std::size_t record_doubles() const {
         return 1 + 4 * D + D * D + (track_normal_ ? 1 + D : 0);
     }
-    static void append(std::vector<std::uint8_t>& bytes, double value) {
-        const std::size_t at = bytes.size();
-        bytes.resize(at + sizeof value);
-        std::memcpy(bytes.data() + at, &value, sizeof value);
-    }
-    static double read(const std::vector<std::uint8_t>& bytes, std::size_t i) {
-        double value;
-        std::memcpy(&value, bytes.data() + i * sizeof value, sizeof value);
-        return value;
-    }
     void pack(std::vector<std::uint8_t>& bytes, const PieceSums<D>& sums, const NormalSums<D>& normal) const {
-        append(bytes, sums.count);
+        put(bytes, sums.count);
         for (int a = 0; a < D; ++a) {
-            append(bytes, sums.reference_velocity[a]);
-            append(bytes, sums.reference_offset[a]);
-            append(bytes, sums.velocity[a]);
-            append(bytes, sums.offset[a]);
-            for (int b = 0; b < D; ++b) append(bytes, sums.velocity_square(a, b));
+            put(bytes, sums.reference_velocity[a]);
+            put(bytes, sums.reference_offset[a]);
+            put(bytes, sums.velocity[a]);
+            put(bytes, sums.offset[a]);
+            for (int b = 0; b < D; ++b) put(bytes, sums.velocity_square(a, b));
         }
         if (!track_normal_) return;
-        append(bytes, normal.largest);
-        for (int a = 0; a < D; ++a) append(bytes, normal.largest_offset[a]);
+        put(bytes, normal.largest);
+        for (int a = 0; a < D; ++a) put(bytes, normal.largest_offset[a]);
     }
     void unpack(const std::vector<std::uint8_t>& bytes, std::size_t record, std::size_t into) {
-        std::size_t i = record * record_doubles();
+        const std::uint8_t* in = bytes.data() + record * record_doubles() * sizeof(double);
         PieceSums<D>& sums = fetched_[into];
-        sums.count = read(bytes, i++);
+        sums.count = take<double>(in);
         for (int a = 0; a < D; ++a) {
-            sums.reference_velocity[a] = read(bytes, i++);
-            sums.reference_offset[a] = read(bytes, i++);
-            sums.velocity[a] = read(bytes, i++);
-            sums.offset[a] = read(bytes, i++);
-            for (int b = 0; b < D; ++b) sums.velocity_square(a, b) = read(bytes, i++);
+            sums.reference_velocity[a] = take<double>(in);
+            sums.reference_offset[a] = take<double>(in);
+            sums.velocity[a] = take<double>(in);
+            sums.offset[a] = take<double>(in);
+            for (int b = 0; b < D; ++b) sums.velocity_square(a, b) = take<double>(in);
         }
         if (!track_normal_) return;
         NormalSums<D>& normal = fetched_normal_[into];
-        normal.largest = read(bytes, i++);
-        for (int a = 0; a < D; ++a) normal.largest_offset[a] = read(bytes, i++);
+        normal.largest = take<double>(in);
+        for (int a = 0; a < D; ++a) normal.largest_offset[a] = take<double>(in);
     }
 
     bool on_;

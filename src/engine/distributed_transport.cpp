@@ -1,27 +1,14 @@
 #include "engine/distributed_transport.hpp"
 
+#include "base/bytes.hpp"
+
 #include <algorithm>
-#include <cstring>
 #include <exception>
 #include <limits>
 #include <string>
 
 namespace lpm {
 namespace {
-
-// Plain bytes in and out (the pieces travel between processes of one machine architecture).
-template <class T>
-void put(std::vector<std::uint8_t>& out, const T& value) {
-    const auto* bytes = reinterpret_cast<const std::uint8_t*>(&value);
-    out.insert(out.end(), bytes, bytes + sizeof(T));
-}
-template <class T>
-T take(const std::uint8_t*& in) {
-    T value;
-    std::memcpy(&value, in, sizeof(T));
-    in += sizeof(T);
-    return value;
-}
 
 template <int D>
 constexpr std::size_t kPieceBytes = sizeof(long) * 2 + sizeof(double) * (1 + 2 * D);

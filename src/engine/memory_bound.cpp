@@ -52,11 +52,10 @@ MemoryBound memory_bound_of(const MemoryInputs& in) {
     bound.schedule = (threads * threads + 6 * threads) * kCacheLine + (in.distributed ? lattice / 16 : 0);
     if (in.packing) {
         // packer (engine/packer.hpp): a pass files at most 4 D transfers per overfull cell (2 D into
-        // room next to it, 2 D towards the nearest room), for this box's occupied cells and the
-        // halo's that send into it, distributed with as many bytes of messages each way; the overfull, pending and
-        // joined lists per box cell; the distances, room flags and breadth-first queue per
-        // global cell, and the room flags' gather
-        // (only an occupied cell can be overfull; messages only between boxes)
+        // room next to it, 2 D towards the nearest room), for this box's occupied cells (only they
+        // can be overfull) and the halo's that send into it, and between boxes as many bytes of
+        // messages each way; the overfull, pending and joined lists per box cell; the distances,
+        // room flags and breadth-first queue per global cell, and the room flags' gather
         const double transfers = 4 * d * (std::min(in.occupied, box) + in.halo_cells);
         bound.packing = kGrowth * transfers * in.transfer_bytes * (in.distributed ? 3 : 1) +
                         kGrowth * box * (in.pending_bytes + 2 * kLong) +

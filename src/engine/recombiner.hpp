@@ -81,7 +81,7 @@ public:
     }
 
 private:
-    bool is_reached(long cell) const { return (reached_[static_cast<std::size_t>(cell) >> 6] >> (cell & 63)) & 1; }
+    bool is_reached(long cell) const { return is_marked(reached_, cell); }
 
     void recombine_cell(long cell, LumpState<D>& next, double step_number) const {
         const PieceSums<D>& sums = sums_[cell];
