@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <vector>
 #include <random>
 
 // cmocka.h last: its macros (fail, ...) would clash with the C++ headers
@@ -350,6 +351,32 @@ static void test_symmetric_eigen_2d(void**) {
     }
 }
 
+// ---- per-cell arrays (base/cell_array.hpp) ---------------------------------------------------
+
+// Large arrays start zeroed, each at its own cache-line offset in its first page (so that one
+// cell of many arrays does not share an L1 set), aligned for their elements, and are returned
+// whole: growing, copying and freeing many of them keeps their contents.
+static void test_cell_arrays_staggered(void**) {
+    constexpr std::size_t n = 100000;  // 800 kB: mapped, not from the heap
+    std::vector<CellArray<double>> arrays;
+    for (int k = 0; k < 64; ++k) arrays.emplace_back(n);
+    bool offsets[64] = {};
+    int distinct = 0;
+    for (int k = 0; k < 64; ++k) {
+        const auto at = reinterpret_cast<std::uintptr_t>(arrays[static_cast<std::size_t>(k)].data());
+        assert_int_equal(at % 64, 0);
+        distinct += !offsets[at % 4096 / 64];
+        offsets[at % 4096 / 64] = true;
+        for (std::size_t c = 0; c < n; c += 997) assert_true(arrays[static_cast<std::size_t>(k)][c] == 0.0);
+        arrays[static_cast<std::size_t>(k)][n - 1] = k;  // the last cell is inside the mapping
+    }
+    assert_int_equal(distinct, 64);  // 64 arrays made one after the other: every offset once
+    CellArray<double> copy = arrays[5];
+    copy.resize(2 * n);
+    assert_true(copy[n - 1] == 5.0 && copy[2 * n - 1] == 0.0);
+    arrays.clear();  // munmap of each whole mapping
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_displacement_matches_nearest_centre),
@@ -366,6 +393,7 @@ int main(void) {
         cmocka_unit_test(test_symmetric_sigma_points),
         cmocka_unit_test(test_symmetric_eigen_2d),
         cmocka_unit_test(test_relaxation_factors),
+        cmocka_unit_test(test_cell_arrays_staggered),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

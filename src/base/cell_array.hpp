@@ -4,6 +4,7 @@
 // zero-filled simulation paid for every cell of every array before its first step.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -21,11 +22,23 @@ namespace lpm {
 template <class T>
 struct ZeroBytesAreValue : std::is_arithmetic<T> {};
 
+// Where the next per-cell array starts in its first page. Mappings start on a page, so the same
+// cell of every array would fall in one set of the L1 cache (indexed by the address's bits 6-11),
+// and a step that reads and writes some twenty arrays at a cell evicts its own lines. The k-th
+// array starts 7 k mod 64 cache lines in, which cycles through all 64 sets' offsets. One counter
+// for every element type: the arrays a step uses together are made together.
+inline std::size_t next_array_stagger() {
+    static std::atomic<unsigned> arrays{0};
+    return (arrays.fetch_add(1, std::memory_order_relaxed) * 7u % 64u) * 64u;
+}
+
 template <class T>
 struct ZeroPageAllocator {
     using value_type = T;
     // below this, calloc (its small blocks come from the heap and are zeroed there)
     static constexpr std::size_t kPages = std::size_t{64} << 10;
+    // the mappings' unit (a multiple of it on every Linux target); each gets one more
+    static constexpr std::size_t kPage = 4096;
 
     ZeroPageAllocator() = default;
     template <class U>
@@ -35,17 +48,21 @@ struct ZeroPageAllocator {
         if (n > static_cast<std::size_t>(-1) / sizeof(T)) throw std::bad_alloc();
         const std::size_t bytes = n * sizeof(T);
         if (bytes >= kPages) {
-            void* p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+            void* p = mmap(nullptr, bytes + kPage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
             if (p == MAP_FAILED) throw std::bad_alloc();
-            return static_cast<T*>(p);
+            return reinterpret_cast<T*>(static_cast<char*>(p) + next_array_stagger());
         }
         void* p = std::calloc(n == 0 ? 1 : n, sizeof(T));
         if (!p) throw std::bad_alloc();
         return static_cast<T*>(p);
     }
     void deallocate(T* p, std::size_t n) noexcept {
-        if (n * sizeof(T) >= kPages) munmap(p, n * sizeof(T));
-        else std::free(p);
+        if (n * sizeof(T) >= kPages) {
+            const std::uintptr_t at = reinterpret_cast<std::uintptr_t>(p);  // the mapping starts at its page
+            munmap(reinterpret_cast<void*>(at - at % kPage), n * sizeof(T) + kPage);
+        } else {
+            std::free(p);
+        }
     }
     // value-initialisation: the storage is zero already (nothing to write, no page touched)
     template <class U>
