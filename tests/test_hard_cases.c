@@ -244,6 +244,35 @@ static void test_huge_velocities(void **state) {
     }
 }
 
+/* A kick the lattice cannot hold fails the step with the reason, naming the axis's displacement,
+ * and changes nothing: a jump beyond 2^52 cells along x or along y, and a velocity change that
+ * gravity over a long step overflows to infinity. */
+static void test_unusable_kicks_refused(void **state) {
+    (void)state;
+    for (int axis = 0; axis < 3; ++axis) {
+        lpm_scene *scene = make_scene(8, 8, 0.1, 0.1, axis == 2 ? 10.0 : 1.0);
+        set_all_sides(scene, "periodic");
+        if (axis == 2) {
+            set_text(scene, "gravity", "on");
+            set_real(scene, "gravity.y", -1.7e308);
+        }
+        lpm_sim *sim = make_sim(scene);
+        double x = 0.35, y = 0.45, vx = axis == 0 ? 1e20 : 0.5, vy = axis == 1 ? -2e19 : 0.25;
+        OK(lpm_sim_add_particles(sim, 1, &x, &y, NULL, &vx, &vy, NULL));
+        size_t length = 0;
+        double *before = snapshot(sim, &length);
+        if (axis < 2)
+            REFUSED(LPM_ERROR_NUMERICAL, axis == 0 ? "displacement of 1e+20 m (more than 2^52 cells)"
+                                                   : "displacement of -2e+19 m (more than 2^52 cells)",
+                    lpm_sim_step(sim, 1));
+        else
+            REFUSED(LPM_ERROR_NUMERICAL, "non-finite velocity or displacement", lpm_sim_step(sim, 1));
+        assert_unchanged(sim, before, length); /* (frees before) */
+        lpm_sim_destroy(sim);
+        lpm_scene_destroy(scene);
+    }
+}
+
 /* ---- long displacements into corners --------------------------------------------------------- */
 
 static void test_corner_bounces(void **state) {
@@ -621,6 +650,7 @@ int main(void) {
         cmocka_unit_test(test_all_particles_in_one_cell),
         cmocka_unit_test(test_degenerate_velocities),
         cmocka_unit_test(test_huge_velocities),
+        cmocka_unit_test(test_unusable_kicks_refused),
         cmocka_unit_test(test_corner_bounces),
         cmocka_unit_test(test_extreme_counts_in_one_lattice),
         cmocka_unit_test(test_tiny_lattices),

@@ -38,6 +38,7 @@ public:
           law_(config.restitution, config.tangential_restitution, config.friction, D),
           acceleration_(acceleration_of<D>(config)), diameter_cubed_(std::pow(config.diameter, 3)), packing_(config_, lattice, box, halo, host, acceleration_),
           lands_as_slab_(config.packing || config.landing == LandingShape::Cell) {
+        for (int a = 0; a < D; ++a) max_jump_[a] = kMaxJumpCells * lattice.spacing[a];
         if (!config.tau_varies())  // off or Stokes: one tau for the whole run
             constant_drag_ = drag_step(config.integrator, relaxation_time(config, 0.0, 0.0), config.dt);
     }
@@ -203,15 +204,23 @@ private:
             totals.drag_work += -(mass * particles / tau) * (c - source.fluid).dot(s);
             fluid_force -= mass * particles * kicked.drag_impulse / dt;
         }
+        // one test for the common case: a displacement below 2^52 cells is finite, too
+        bool usable = true;
+        for (int a = 0; a < D; ++a)
+            usable &= (std::fabs(kicked.displacement[a]) < max_jump_[a]) & std::isfinite(kicked.velocity_change[a]);
+        if (!usable) refuse_kick(source, kicked, step_number);
+        return kicked;
+    }
+
+    // Why a kick cannot be used (out of line: it fails the step).
+    [[noreturn]] LPM_COLD void refuse_kick(const Source& source, const Kick<D>& kicked, double step_number) const {
         if (!kicked.displacement.allFinite() || !kicked.velocity_change.allFinite())
             fail(Errc::numerical, "a non-finite velocity or displacement arose in cell ", source.global, " during step ",
                  step_number, " (the step was rolled back)");
-        for (int a = 0; a < D; ++a)  // cell counts beyond 2^52 are not representable
-            if (!(std::fabs(kicked.displacement[a]) < kMaxJumpCells * lattice_.spacing[a]))
-                fail(Errc::numerical, "a displacement of ", kicked.displacement[a],
-                     " m (more than 2^52 cells) arose in cell ", source.global, " during step ", step_number,
-                     " (the step was rolled back)");
-        return kicked;
+        int a = 0;  // cell counts beyond 2^52 are not representable
+        while (a + 1 < D && std::fabs(kicked.displacement[a]) < max_jump_[a]) ++a;
+        fail(Errc::numerical, "a displacement of ", kicked.displacement[a], " m (more than 2^52 cells) arose in cell ",
+             source.global, " during step ", step_number, " (the step was rolled back)");
     }
 
     // 3. displacement [2.10] and boundaries [MODEL §6] of one kicked quasi-particle of velocity c
@@ -312,6 +321,7 @@ private:
     Vec<D> acceleration_;                      // (1 - rho_f/rho_p) g [2.1], or 0
     double diameter_cubed_;                    // d^3, for the 3-D volume fraction
     DragStep constant_drag_;                   // drag off or Stokes: what every quasi-particle's step needs
+    Vec<D> max_jump_;                          // 2^52 cells per axis: the longest displacement a step takes
     PackingStep<D> packing_;                   // packing = on
     bool lands_as_slab_;                       // packing = on or landing = cell
 };
