@@ -35,28 +35,45 @@ void sort_by_cell(std::vector<std::size_t>& order, Key key, long cells) {
     }
 }
 
+// Where coordinate x of the lattice's axis `a` lies: the cell index and the offset from its
+// centre, in [-h/2, h/2). The caller has checked that x is inside the lattice.
+struct AxisPlace {
+    long index;
+    double offset;
+};
+template <int D>
+AxisPlace place_on_axis(const Lattice<D>& lattice, int a, double x) {
+    const double low = lattice.origin[a];
+    double index = exact_floor((x - low) / lattice.spacing[a]);
+    index = std::min(std::max(index, 0.0), static_cast<double>(lattice.cells[a] - 1));
+    const long cell = static_cast<long>(index);
+    double offset = x - lattice.centre(a, cell);
+    const double half = 0.5 * lattice.spacing[a];
+    if (offset >= half) offset = below(half);  // rounding on the wrong side of a face
+    if (offset < -half) offset = -half;
+    return {cell, offset};
+}
+
 // The lumps that host particles make in this box's cells (every particle is checked; those of
-// other boxes are left to them), and how many particles they add to the whole lattice.
+// other boxes are left to them), and how many particles they add to the whole lattice. Each
+// particle's cell and offset are kept between the check and the sums (24 bytes a particle in
+// 2-D; with its velocity and weight as well, 48): the sums read those from the host's arrays.
 template <int D>
 std::vector<PlacedLump<D>> bin(const Simulation<D>& simulation, std::size_t count, const double* const* position,
                                const double* const* velocity, const double* weight, double& added) {
     const Lattice<D>& lattice = simulation.lattice();
     const Box<D>& box = simulation.box();
     const bool track_normal = simulation.tracks_normal();
-    struct Placed {
-        long cell;
-        double weight;
-        Vec<D> offset;
-        Vec<D> velocity;
-    };
-    std::unique_ptr<Placed[]> placed(new Placed[count]);  // every entry is written below (no zeroing pass)
+    // every entry is written below (no zeroing pass)
+    std::unique_ptr<long[]> placed(new long[count]);  // this box's cell, or -1
+    std::unique_ptr<Vec<D>[]> offsets(new Vec<D>[count]);
     const char* axis_name = "xyz";
     added = 0;
+    std::size_t mine = 0;
     for (std::size_t p = 0; p < count; ++p) {
-        placed[p].weight = weight ? weight[p] : 1.0;
-        if (!(std::isfinite(placed[p].weight) && placed[p].weight > 0))
-            fail(Errc::invalid_value, "parcel ", p, ": weight ", placed[p].weight, " must be finite and > 0");
-        added += placed[p].weight;
+        const double w = weight ? weight[p] : 1.0;
+        if (!(std::isfinite(w) && w > 0)) fail(Errc::invalid_value, "parcel ", p, ": weight ", w, " must be finite and > 0");
+        added += w;
         std::array<long, D> cell{};
         for (int a = 0; a < D; ++a) {
             const double x = position[a][p];
@@ -69,34 +86,28 @@ std::vector<PlacedLump<D>> bin(const Simulation<D>& simulation, std::size_t coun
             if (!(x >= low && x < high))
                 fail(Errc::outside_lattice, "particle ", p, " at ", axis_name[a], " = ", x,
                      " is outside the lattice [", low, ", ", high, ")");
-            double index = exact_floor((x - low) / lattice.spacing[a]);
-            index = std::min(std::max(index, 0.0), static_cast<double>(lattice.cells[a] - 1));
-            cell[a] = static_cast<long>(index);
-            double offset = x - lattice.centre(a, cell[a]);
-            const double half = 0.5 * lattice.spacing[a];
-            if (offset >= half) offset = below(half);  // rounding on the wrong side of a face
-            if (offset < -half) offset = -half;
-            placed[p].offset[a] = offset;
-            placed[p].velocity[a] = v;
+            const AxisPlace place = place_on_axis(lattice, a, x);
+            cell[a] = place.index;
+            offsets[p][a] = place.offset;
         }
         const long global = lattice.index(cell);
         if (simulation.host().solid[static_cast<std::size_t>(global)])
             fail(Errc::outside_lattice, "particle ", p, " is in solid cell ", global);
-        placed[p].cell = box.local_index(global);  // -1: another box's
+        placed[p] = box.local_index(global);  // -1: another box's
+        mine += placed[p] >= 0;
     }
     // group by cell, keeping input order within a cell
     std::vector<std::size_t> order;
-    order.reserve(count);
+    order.reserve(mine);
     for (std::size_t p = 0; p < count; ++p)
-        if (placed[p].cell >= 0) order.push_back(p);
-    const std::size_t mine = order.size();
-    sort_by_cell(order, [&](std::size_t p) { return static_cast<std::size_t>(placed[p].cell); }, box.size());
+        if (placed[p] >= 0) order.push_back(p);
+    sort_by_cell(order, [&](std::size_t p) { return static_cast<std::size_t>(placed[p]); }, box.size());
 
     std::vector<PlacedLump<D>> results;
     const Vec<D> half = 0.5 * lattice.spacing;
     const LumpState<D>& lumps = simulation.state().lumps;
     for (std::size_t first = 0; first < mine;) {
-        const long cell = placed[order[first]].cell;
+        const long cell = placed[order[first]];
         PieceSums<D> sums;
         NormalSums<D> normal;
         // what the cell holds comes first: its quasi-particles, at its offset
@@ -107,10 +118,13 @@ std::vector<PlacedLump<D>> bin(const Simulation<D>& simulation, std::size_t coun
             if (track_normal) normal.add(particles, held_offset);
         }
         std::size_t last = first;
-        for (; last < mine && placed[order[last]].cell == cell; ++last) {
-            const Placed& piece = placed[order[last]];
-            sums.add(piece.weight, piece.velocity, piece.offset);
-            if (track_normal) normal.add(piece.weight, piece.offset);
+        for (; last < mine && placed[order[last]] == cell; ++last) {
+            const std::size_t p = order[last];
+            Vec<D> v;
+            for (int a = 0; a < D; ++a) v[a] = velocity[a][p];
+            const double w = weight ? weight[p] : 1.0;
+            sums.add(w, v, offsets[p]);
+            if (track_normal) normal.add(w, offsets[p]);
         }
         const LumpMoments<D> lump = finish(sums, half);
         if (!std::isfinite(lump.rms_speed) || !lump.covariance.allFinite() || !std::isfinite(lump.count))
