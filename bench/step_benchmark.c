@@ -656,7 +656,9 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
     fprintf(out, "### Where the targets are missed, and what would reach them\n\n");
     if (per_update > 0 && advection_rate > 0) {
         const double per_ns = per_update * advection_rate / 1e9;
-        fprintf(out, "- **The step's rates** are bound by the instructions it executes, not by memory. Advection runs %.0f "
+        fprintf(out, "- **The step's rates** are bound by the instructions it executes, not by memory bandwidth (the per-cell "
+                     "arrays start at staggered cache-line offsets, base/cell_array.hpp, so that one cell's entries in "
+                     "the twenty-odd arrays a step touches do not compete for one L1 set). Advection runs %.0f "
                      "instructions per cell update (the profile), so at this run's %.2f M cell-updates/s the core retires "
                      "%.1f instructions per ns, while the %.0f bytes counted per update move %.2f GB/s, %.0f %% of the "
                      "triad bandwidth. At that instruction rate 30 M cell-updates/s needs at most %.0f instructions per "
