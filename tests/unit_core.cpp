@@ -6,8 +6,11 @@
 #include "model/recombination.hpp"
 
 #include <cmath>
+#include <cerrno>
 #include <cstring>
 #include <vector>
+
+#include <sys/mman.h>
 #include <random>
 
 // cmocka.h last: its macros (fail, ...) would clash with the C++ headers
@@ -374,7 +377,18 @@ static void test_cell_arrays_staggered(void**) {
     CellArray<double> copy = arrays[5];
     copy.resize(2 * n);
     assert_true(copy[n - 1] == 5.0 && copy[2 * n - 1] == 0.0);
-    arrays.clear();  // munmap of each whole mapping
+    std::vector<std::uintptr_t> mappings;  // where each array's mapping starts (its data's page)
+    for (const auto& array : arrays) mappings.push_back(reinterpret_cast<std::uintptr_t>(array.data()) / 4096 * 4096);
+    arrays.clear();
+    // every page of every mapping is gone (mincore fails with ENOMEM on an unmapped page)
+    const std::size_t mapped = n * sizeof(double) + 4096;
+    unsigned char resident = 0;
+    for (std::uintptr_t start : mappings)
+        for (std::uintptr_t page = start; page < start + mapped; page += 4096) {
+            errno = 0;
+            assert_int_equal(mincore(reinterpret_cast<void*>(page), 4096, &resident), -1);
+            assert_int_equal(errno, ENOMEM);
+        }
 }
 
 int main(void) {

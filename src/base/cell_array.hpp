@@ -48,6 +48,7 @@ struct ZeroPageAllocator {
         if (n > static_cast<std::size_t>(-1) / sizeof(T)) throw std::bad_alloc();
         const std::size_t bytes = n * sizeof(T);
         if (bytes >= kPages) {
+            if (bytes > static_cast<std::size_t>(-1) - kPage) throw std::bad_alloc();
             void* p = mmap(nullptr, bytes + kPage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
             if (p == MAP_FAILED) throw std::bad_alloc();
             return reinterpret_cast<T*>(static_cast<char*>(p) + next_array_stagger());
