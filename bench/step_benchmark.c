@@ -35,8 +35,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
+#include <sys/mman.h>
+#include <sys/resource.h>
 #include <time.h>
+#include <unistd.h>
 
 
 
@@ -549,11 +551,42 @@ static const char *met(int measured_as_stated, int ok, const char *why) {
     return t;
 }
 
+/* Minor page faults of this process so far. */
+static double minor_faults(void) {
+    struct rusage usage;
+    return getrusage(RUSAGE_SELF, &usage) == 0 ? (double)usage.ru_minflt : NAN;
+}
+
+/* What the first touch of a page costs here: 2048 fresh pages mapped, one byte of each written,
+ * unmapped; seconds per page, the median of 5. */
+static double page_touch_seconds(void) {
+    enum { PAGES = 2048 };
+    const size_t page = (size_t)sysconf(_SC_PAGESIZE);
+    double t[5];
+    for (int r = 0; r < 5; ++r) {
+        const double t0 = now();
+        volatile char *p = mmap(NULL, PAGES * page, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (p == MAP_FAILED) return NAN;
+        for (size_t i = 0; i < PAGES; ++i) p[i * page] = 1;
+        munmap((void *)p, PAGES * page);
+        t[r] = (now() - t0) / PAGES;
+    }
+    return median(t, 5);
+}
+
+typedef struct reference_cost {
+    double seconds;  /* per realisation, median */
+    double faults;   /* minor page faults per realisation, mean over the timed ones */
+    double per_fault; /* seconds a first touch costs (page_touch_seconds) */
+    double with_team; /* per realisation with threads.serial_below = 0 (a thread team), median */
+} reference_cost;
+
 /* The performance issue's target table, from this run's measurements. t and occupied: the 1-thread
  * time per step and the occupied cells of each set at tn², every cell occupied. */
 static void write_targets(FILE *out, const char *docs, int tn, const double *t, const double *occupied, int sn,
                           int pairs, const double speedup[2], const wide_result *wide, const piece_time pieces[2],
-                          double minimum, double moved, double reference, int repeats, double bandwidth) {
+                          double minimum, double moved, reference_cost ref, int repeats, double bandwidth) {
+    const double reference = ref.seconds;
     const double cells = (double)tn * tn;
     char size_why[64], speedup_why[64], wide_why[64];
     snprintf(size_why, sizeof size_why, "%d², not 1024²", tn);
@@ -629,8 +662,9 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
             speedup[0], sn, pairs, met(sn == 2048, speedup[0] >= 1.9, speedup_why));
     fprintf(out, "| 2 threads at 2048², the paper's collisions (set 2) | %.2f× at %d² | (none) | |\n", speedup[1], sn);
     /* the reference experiment */
-    fprintf(out, "| reference experiment, one realisation (create, bin, step, read, destroy) | %.2f ms (median of %d) | "
-                 "≤ 1 ms | %s |\n", 1e3 * reference, repeats, met(1, reference <= 1e-3, ""));
+    fprintf(out, "| reference experiment, one realisation (create, bin, step, read, destroy) | %.2f ms (median of %d; "
+                 "%.2f ms when its one small step takes a thread team, `threads.serial_below = 0`) | "
+                 "≤ 1 ms | %s |\n", 1e3 * reference, repeats, 1e3 * ref.with_team, met(1, reference <= 1e-3, ""));
     /* 3-D against 2-D, per quasi-particle piece */
     for (int p = 0; p < 2; ++p) {
         const int set = p ? COLLISIONS : KINETIC;
@@ -683,7 +717,11 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
     fprintf(out, "- **The reference experiment** runs about as many instructions as the performance-profile.md's "
                  "reference section gives per realisation (binning 28 900 particles one by one, the paper's collision "
                  "step of the occupied cells, and the host's own particle generation and class fit, which the "
-                 "realisation includes), plus the first touch of the pages the step writes.\n\n");
+                 "realisation includes), plus the first touch of the pages it writes: %.0f minor page faults per "
+                 "realisation (getrusage, the library's and the host's), at %.2f µs each on this machine (a fresh page "
+                 "mapped, written and unmapped, median of 5), %.1f of the %.2f ms. Reaching 1 ms needs both far fewer "
+                 "instructions and far fewer first touches (a simulation reused across realisations would have "
+                 "none).\n\n", ref.faults, 1e6 * ref.per_fault, 1e3 * ref.faults * ref.per_fault, 1e3 * reference);
 }
 
 static const char usage[] =
@@ -946,6 +984,7 @@ int main(int argc, char **argv) {
     /* the reference experiment and the tracker */
     hs_settings settings = hs_default_settings();
     double t_ref[16];
+    const double faults_before = minor_faults();
     for (int r = 0; r < repeats; ++r) {
         hs_result result;
         const double t0 = now();
@@ -953,6 +992,17 @@ int main(int argc, char **argv) {
         t_ref[r] = now() - t0;
     }
     const double reference = median(t_ref, repeats);
+    reference_cost ref = {reference, (minor_faults() - faults_before) / repeats, page_touch_seconds(), 0};
+    hs_settings with_team = settings;  /* the same realisations with a thread team on the small step */
+    with_team.team = 1;
+    double t_team[16];
+    for (int r = 0; r < repeats; ++r) {
+        hs_result result;
+        const double t0 = now();
+        if (hs_realisation(&with_team, 1 + (uint64_t)r, &result) != LPM_OK) return 1;
+        t_team[r] = now() - t0;
+    }
+    ref.with_team = median(t_team, repeats);
     double t_track[16];
     for (int r = 0; r < repeats; ++r) t_track[r] = tracker_step_time(28900, 10);
     const double tracked = median(t_track, repeats);
@@ -982,7 +1032,7 @@ int main(int argc, char **argv) {
     if (!smoke)
         fprintf(out, "Memory bandwidth (STREAM triad, best of 5, one thread): **%.2f GB/s**.\n\n", bandwidth / 1e9);
     write_targets(out, docs, tn, t_full[ti], occupied_full[ti], sn, speedup_pairs, speedup, &wide, pieces, minimum,
-                  moved, reference, repeats, bandwidth);
+                  moved, ref, repeats, bandwidth);
     rewind(md);
     char buffer[8192];
     for (size_t got; (got = fread(buffer, 1, sizeof buffer, md)) > 0;) fwrite(buffer, 1, got, out);

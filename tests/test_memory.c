@@ -190,6 +190,7 @@ static void test_thread_allocation_failure(void **state) {
     lpm_scene *scene = make_scene(N, N, 0.01, 0.01, 0.01);
     set_all_sides(scene, "periodic");
     set_real(scene, "threads", 2);
+    set_real(scene, "threads.serial_below", 0);
     set_real(scene, "memory.limit", 1e15);
     lpm_sim *sim = make_sim(scene);
     const size_t cells = (size_t)N * N;

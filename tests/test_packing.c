@@ -258,6 +258,7 @@ static lpm_sim *suspension_scene_with(const char *packing, double limit, int thr
     set_text(scene, "drag", drag);
     set_text(scene, "dispersion", "conservative");
     set_real(scene, "threads", threads);
+    set_real(scene, "threads.serial_below", 0); /* a thread team even on this small lattice */
     lpm_sim *sim = make_sim(scene);
     lpm_scene_destroy(scene);
     double solid[NX * NY] = {0}, u[NX * NY], w[NX * NY];

@@ -70,10 +70,13 @@ static void test_concurrent_equals_sequential(void **state) {
 }
 
 /* The `threads` parameter changes nothing but the speed: 1, 2, 3 and 5 threads give the same
- * bits, with every stage on (collisions, drag, gravity, diffusion, walls, open sides, solids). */
-static lpm_sim *every_stage(int threads, const char *model, double diffusivity, const char *landing) {
+ * bits, with every stage on (collisions, drag, gravity, diffusion, walls, open sides, solids),
+ * and so does threads.serial_below. */
+static lpm_sim *every_stage(int threads, double serial_below, const char *model, double diffusivity,
+                            const char *landing) {
     lpm_scene *scene = make_scene(37, 23, 0.05, 0.05, 0.02);
     set_real(scene, "threads", threads);
+    set_real(scene, "threads.serial_below", serial_below); /* 0: a team even on this small lattice */
     set_text(scene, "collisions", "on");
     set_text(scene, "collision.model", model);
     set_text(scene, "drag", "schiller-naumann");
@@ -114,12 +117,15 @@ static void test_thread_count_changes_no_bit(void **state) {
         const char *model = models[m % 2];
         const double diffusivity = diffusivities[m / 2 % 2];
         const char *landing = m < 4 ? "point" : "cell";
-        lpm_sim *one = every_stage(1, model, diffusivity, landing);
+        lpm_sim *one = every_stage(1, 0, model, diffusivity, landing);
         OK(lpm_sim_step(one, 30));
         size_t length = 0;
-        const int counts[] = {2, 3, 5};
-        for (int k = 0; k < 3; ++k) {
-            lpm_sim *many = every_stage(counts[k], model, diffusivity, landing);
+        /* a team of 2, 3 and 5 threads; and 3 bands on the calling thread alone, as a step with
+         * fewer occupied cells than threads.serial_below runs them (851 cells here) */
+        const int counts[] = {2, 3, 5, 3};
+        const double serial_below[] = {0, 0, 0, 2048};
+        for (int k = 0; k < 4; ++k) {
+            lpm_sim *many = every_stage(counts[k], serial_below[k], model, diffusivity, landing);
             OK(lpm_sim_step(many, 30));
             double *expected = snapshot(one, &length);
             assert_unchanged(many, expected, length);

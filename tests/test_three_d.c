@@ -346,6 +346,7 @@ static lpm_sim *busy_scene(int threads) {
     set_real(scene, "diffusion.coefficient", 2e-3);
     set_text(scene, "collisions", "on"); /* the paper's procedure, with its impact normal [3.19] */
     set_real(scene, "threads", threads);
+    set_real(scene, "threads.serial_below", 0); /* a thread team even on this small lattice */
     lpm_sim *sim = make_sim(scene);
     lpm_scene_destroy(scene);
     const size_t n = 6 * 5 * 7;

@@ -8,7 +8,7 @@ enum { CELLS = 151, PARTICLES = 28900 };
 static const double L = 5.0, tau = 2.34, dt = 1.0, radius = 0.002, density = 2630, v0 = 0.1;
 
 hs_settings hs_default_settings(void) {
-    hs_settings s = {0.8, 0.1, 0.1, "g0_a", "paper", "paper", "paper", "full", "applied", 0};
+    hs_settings s = {0.8, 0.1, 0.1, "g0_a", "paper", "paper", "paper", "full", "applied", 0, 0};
     return s;
 }
 
@@ -43,6 +43,7 @@ static lpm_status make_scene(const hs_settings *s, lpm_scene **out) {
         {"collision_work.accounting", s->accounting}};
     for (size_t i = 0; i < sizeof reals / sizeof *reals; ++i) TRY(lpm_scene_set_real(scene, reals[i].name, reals[i].value));
     for (size_t i = 0; i < sizeof texts / sizeof *texts; ++i) TRY(lpm_scene_set(scene, texts[i].name, texts[i].value));
+    if (s->team) TRY(lpm_scene_set_real(scene, "threads.serial_below", 0));
 done:
     if (status != LPM_OK) lpm_scene_destroy(scene);
     else *out = scene;

@@ -23,6 +23,8 @@ typedef struct hs_settings {
     const char *accounting;         /* collision_work.accounting: applied, estimate */
     int covered;                    /* the classes: 0 every colliding cell, 1 only the cells the
                                        particle square [1, 2]^2 covers entirely */
+    int team;                       /* 1: threads.serial_below = 0, so that even this small step
+                                       takes a thread team (for the benchmark's comparison) */
 } hs_settings;
 
 /* The paper's settings: e = 0.8, beta = 0.1, mu_c = 0.1, g0_a, paper model, paper readings,

@@ -203,7 +203,7 @@ static const reading readings[] = {
 
 /* The reading the sweep (20 realisations, docs/hindered-settling.md) found closest to the paper's
  * n = 4.7 at e = 0.8, fixed here by name: the main job runs it beside the default. */
-static const hs_settings closest = {0.8, 0.1, 0.1, "g0_h", "paper", "kinetic", "paper", "full", "estimate", 1};
+static const hs_settings closest = {0.8, 0.1, 0.1, "g0_h", "paper", "kinetic", "paper", "full", "estimate", 1, 0};
 
 static hs_settings settings_of(int g, int k, double e, int covered) {
     hs_settings s = hs_default_settings();

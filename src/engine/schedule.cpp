@@ -37,8 +37,8 @@ int resolve_threads(int requested) {
 }
 
 template <int D>
-Schedule<D>::Schedule(const Box<D>& box, long lattice_cells, int threads)
-    : box_(box), distributed_(!box.whole), cells_(box.size()), threads_(resolve_threads(threads)),
+Schedule<D>::Schedule(const Box<D>& box, long lattice_cells, int threads, long serial_below)
+    : box_(box), distributed_(!box.whole), cells_(box.size()), threads_(resolve_threads(threads)), serial_below_(serial_below),
       // fixed by the lattice alone: multiples of 64 cells, about 128 of them on a large lattice
       block_(std::min(32768L, std::max(64L, (lattice_cells / 128) & ~63L))),
       blocks_((cells_ + block_ - 1) / block_) {
@@ -304,8 +304,11 @@ void Schedule<D>::run(const LumpState<D>& from, double step_number, const CellSt
     } else {
         // OpenMP may grant fewer threads than asked (OMP_THREAD_LIMIT, OMP_DYNAMIC, a call from
         // inside the host's own parallel region): each thread then takes every team-th band, so
-        // every band runs and the bits stay those of the band order
-        #pragma omp parallel num_threads(threads)
+        // every band runs and the bits stay those of the band order. A small step takes no team at
+        // all: a second thread, even one that waits, slows the host's own work between steps (the
+        // reference experiment's realisation takes longer with it: bench/step_benchmark)
+        const bool with_team = static_cast<long>(from.occupied.size()) >= serial_below_;
+        #pragma omp parallel num_threads(threads) if (with_team)
         {
             const int t = thread_index(), team = team_size();
             for (int band = t; band < threads; band += team) advance(band);

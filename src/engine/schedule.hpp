@@ -48,7 +48,8 @@ template <int D>
 class Schedule {
 public:
     // `box`: the cells this schedule steps, of a lattice of `lattice_cells` cells.
-    Schedule(const Box<D>& box, long lattice_cells, int threads);
+    // `serial_below`: a step with fewer occupied cells runs every band on the calling thread.
+    Schedule(const Box<D>& box, long lattice_cells, int threads, long serial_below);
 
     // Stages 1-3 for every occupied cell of `from`, the pieces that leave the box handed to
     // `transport`, stage 4 (diffusion's passes, where on) and stage 5 into `next`; the
@@ -106,6 +107,7 @@ private:
     bool distributed_;  // the box is part of a distributed lattice
     long cells_;        // the box's cells
     int threads_;
+    long serial_below_;
     long block_;        // global cells per block of the canonical piece order
     long blocks_;       // blocks of the box (whole lattice) used for its bands
     std::vector<int> clean_band_;  // distributed: [global block] the band that holds all of it, or -1

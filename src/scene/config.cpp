@@ -119,6 +119,7 @@ Config make_config(const Scene& scene) {
     config.diffusion_coefficient = config.diffusion ? scene.number("diffusion.coefficient") : 0.0;
 
     config.threads = static_cast<int>(scene.number("threads"));
+    config.serial_below = static_cast<long>(scene.number("threads.serial_below"));
     config.seed = static_cast<std::uint64_t>(scene.number("seed"));
     config.memory_limit = scene.number("memory.limit");
 

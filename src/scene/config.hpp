@@ -79,6 +79,7 @@ struct Config {
     double diffusion_coefficient = 0;
 
     int threads = 0;
+    long serial_below = 2048;  // threads.serial_below: fewer occupied cells, no thread team
     std::uint64_t seed = 0;
     double memory_limit = 0;  // bytes; 0: automatic (engine/memory_bound.hpp)
 

@@ -94,6 +94,9 @@ std::vector<ParamSpec> make_table() {
         choice("boundary.zhi", side, "upper z side (3-D only; periodic only with boundary.zlo)"),
         real("boundary.restitution", 0, false, 1, true, 1, "wall restitution"),
         integer("threads", 0, 4096, true, 0, "threads inside a call, 0 = all cores"),
+        integer("threads.serial_below", 0, kMaxInteger, true, 2048,
+                "a step with fewer occupied cells runs on the calling thread alone (the same bits; there a "
+                "thread team costs the host more than it saves); 0 = always the team"),
         integer("seed", 0, kMaxInteger, true, 0, "seed for anything random"),
         integer("memory.limit", 0, kMaxInteger, true, 0,
                 "bytes a step may need on this rank (docs/memory.md); 0 = half of the smallest of the "

@@ -47,34 +47,34 @@ typedef struct scene_case {
 static const scene_case cases[] = {
     {"2-D paper collisions, Schiller-Naumann, walls, open side, solids, 2 threads", 29, 21, 0,
      "collisions=on;collision.model=paper;drag=schiller-naumann;gravity=on;boundary.ylo=wall;"
-     "boundary.xlo=wall;boundary.xhi=open;threads=2", 1, 0, 0},
+     "boundary.xlo=wall;boundary.xhi=open;threads=2;threads.serial_below=0", 1, 0, 0},
     {"2-D paper collisions, averaged normal, kinetic rate, periodic x, parcels, 3 threads", 29, 21, 0,
      "collisions=on;collision.model=paper;collision.normal=averaged;collision.rate=kinetic;"
      "collision.radial=g0_c;drag=stokes;gravity=on;boundary.ylo=wall;boundary.xlo=periodic;"
-     "boundary.xhi=periodic;threads=3", 0, 1, 0},
+     "boundary.xhi=periodic;threads=3;threads.serial_below=0", 0, 1, 0},
     {"2-D kinetic collisions, hindered drag, verlet, periodic box", 29, 21, 0,
      "collisions=on;collision.model=kinetic;collision.radial=g0_h;drag=hindered;drag.basis=quasi;"
      "integrator=verlet;gravity=on;boundary.xlo=periodic;boundary.xhi=periodic;boundary.ylo=periodic;"
      "boundary.yhi=periodic", 0, 0, 0},
     {"2-D conservative dispersion, diffusion, euler, inelastic walls, solids, 2 threads", 29, 21, 0,
      "dispersion=conservative;diffusion=on;diffusion.coefficient=2e-4;drag=stokes;integrator=euler;"
-     "gravity=on;boundary.ylo=wall;boundary.xlo=wall;boundary.xhi=wall;boundary.restitution=0.7;threads=2",
+     "gravity=on;boundary.ylo=wall;boundary.xlo=wall;boundary.xhi=wall;boundary.restitution=0.7;threads=2;threads.serial_below=0",
      1, 1, 0},
     /* D_B dt / dx^2 = 3: 13 cells each way, wider than most boxes, so a pass fetches from boxes
      * beyond its neighbours; paper collisions carry the impact normal's reference piece */
     {"2-D wide diffusion, paper collisions, wall, open top, periodic x, solids, 2 threads", 29, 21, 0,
      "diffusion=on;diffusion.coefficient=0.375;collisions=on;collision.model=paper;drag=stokes;gravity=on;"
      "boundary.ylo=wall;boundary.yhi=open;boundary.xlo=periodic;boundary.xhi=periodic;"
-     "boundary.restitution=0.8;threads=2", 1, 1, 0},
+     "boundary.restitution=0.8;threads=2;threads.serial_below=0", 1, 1, 0},
     {"2-D free flight, jumps of 100-130 cells across the ranks, periodic x, open y", 240, 6, 0,
      "boundary.xlo=periodic;boundary.xhi=periodic;boundary.ylo=open;boundary.yhi=open", 0, 0, 1},
     {"3-D kinetic collisions, conservative dispersion, diffusion, Stokes drag, walls, 2 threads", 10, 8, 6,
      "collisions=on;collision.model=kinetic;collision.radial=g0_cs;dispersion=conservative;diffusion=on;"
      "diffusion.coefficient=1e-4;drag=stokes;gravity=on;boundary.zlo=wall;boundary.xlo=periodic;"
-     "boundary.xhi=periodic;boundary.ylo=open;threads=2", 0, 1, 0},
+     "boundary.xhi=periodic;boundary.ylo=open;threads=2;threads.serial_below=0", 0, 1, 0},
     {"2-D packing, a bed settling on the bottom wall and a solid wall, 2 threads", 29, 21, 0,
      "packing=on;particle.diameter=0.012;drag=stokes;gravity=on;boundary.ylo=wall;boundary.xlo=wall;"
-     "boundary.xhi=wall;threads=2", 1, 1, 0},
+     "boundary.xhi=wall;threads=2;threads.serial_below=0", 1, 1, 0},
     {"2-D packing, hindered drag in a cellular flow, kinetic collisions, periodic x", 29, 21, 0,
      "packing=on;particle.diameter=0.012;drag=hindered;gravity=on;collisions=on;collision.model=kinetic;"
      "boundary.ylo=wall;boundary.xlo=periodic;boundary.xhi=periodic", 0, 1, 0},
@@ -84,7 +84,7 @@ static const scene_case cases[] = {
     {"3-D kinetic collisions, collisional transport, landing = cell, solids, walls, open and periodic sides", 10, 8, 6,
      "collisions=on;collision.model=kinetic;collision.transport=collisional;landing=cell;dispersion=conservative;"
      "drag=stokes;gravity=on;boundary.zlo=wall;boundary.zhi=open;boundary.xlo=periodic;boundary.xhi=periodic;"
-     "boundary.ylo=wall;boundary.yhi=wall;threads=2", 1, 1, 0},
+     "boundary.ylo=wall;boundary.yhi=wall;threads=2;threads.serial_below=0", 1, 1, 0},
     {"3-D paper collisions, solid cells, walls on every side", 10, 8, 6,
      "collisions=on;collision.model=paper;drag=schiller-naumann;gravity=on;boundary.xlo=wall;"
      "boundary.xhi=wall;boundary.ylo=wall;boundary.yhi=wall;boundary.zlo=wall;boundary.zhi=wall", 1, 0, 0},

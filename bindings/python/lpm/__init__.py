@@ -336,7 +336,8 @@ class _Handle:
 
 # The integer parameters (ParamKind::Integer in src/scene/parameters.cpp, which the tests compare
 # against): Scene.get returns these as int, every other numeric parameter as float.
-_INTEGER_PARAMETERS = frozenset({"lattice.nx", "lattice.ny", "lattice.nz", "threads", "seed", "memory.limit"})
+_INTEGER_PARAMETERS = frozenset({"lattice.nx", "lattice.ny", "lattice.nz", "threads", "threads.serial_below", "seed",
+                                 "memory.limit"})
 
 
 class Scene(_Handle):
