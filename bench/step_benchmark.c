@@ -574,6 +574,19 @@ static double page_touch_seconds(void) {
     return median(t, 5);
 }
 
+/* The median time of `repeats` realisations of the reference experiment (seeds 1, 2, ...); NAN
+ * if one fails. */
+static double realisation_time(const hs_settings *settings, int repeats) {
+    double t[16];
+    for (int r = 0; r < repeats; ++r) {
+        hs_result result;
+        const double t0 = now();
+        if (hs_realisation(settings, 1 + (uint64_t)r, &result) != LPM_OK) return NAN;
+        t[r] = now() - t0;
+    }
+    return median(t, repeats);
+}
+
 typedef struct reference_cost {
     double seconds;  /* per realisation, median */
     double faults;   /* minor page faults per realisation, mean over the timed ones */
@@ -983,26 +996,13 @@ int main(int argc, char **argv) {
     }
     /* the reference experiment and the tracker */
     hs_settings settings = hs_default_settings();
-    double t_ref[16];
     const double faults_before = minor_faults();
-    for (int r = 0; r < repeats; ++r) {
-        hs_result result;
-        const double t0 = now();
-        if (hs_realisation(&settings, 1 + (uint64_t)r, &result) != LPM_OK) return 1;
-        t_ref[r] = now() - t0;
-    }
-    const double reference = median(t_ref, repeats);
-    reference_cost ref = {reference, (minor_faults() - faults_before) / repeats, page_touch_seconds(), 0};
+    const double reference = realisation_time(&settings, repeats);
+    const double faults = (minor_faults() - faults_before) / repeats;
     hs_settings with_team = settings;  /* the same realisations with a thread team on the small step */
     with_team.team = 1;
-    double t_team[16];
-    for (int r = 0; r < repeats; ++r) {
-        hs_result result;
-        const double t0 = now();
-        if (hs_realisation(&with_team, 1 + (uint64_t)r, &result) != LPM_OK) return 1;
-        t_team[r] = now() - t0;
-    }
-    ref.with_team = median(t_team, repeats);
+    const reference_cost ref = {reference, faults, page_touch_seconds(), realisation_time(&with_team, repeats)};
+    if (!(reference > 0) || !(ref.with_team > 0)) return 1;
     double t_track[16];
     for (int r = 0; r < repeats; ++r) t_track[r] = tracker_step_time(28900, 10);
     const double tracked = median(t_track, repeats);

@@ -35,25 +35,6 @@ void sort_by_cell(std::vector<std::size_t>& order, Key key, long cells) {
     }
 }
 
-// Where coordinate x of the lattice's axis `a` lies: the cell index and the offset from its
-// centre, in [-h/2, h/2). The caller has checked that x is inside the lattice.
-struct AxisPlace {
-    long index;
-    double offset;
-};
-template <int D>
-AxisPlace place_on_axis(const Lattice<D>& lattice, int a, double x) {
-    const double low = lattice.origin[a];
-    double index = exact_floor((x - low) / lattice.spacing[a]);
-    index = std::min(std::max(index, 0.0), static_cast<double>(lattice.cells[a] - 1));
-    const long cell = static_cast<long>(index);
-    double offset = x - lattice.centre(a, cell);
-    const double half = 0.5 * lattice.spacing[a];
-    if (offset >= half) offset = below(half);  // rounding on the wrong side of a face
-    if (offset < -half) offset = -half;
-    return {cell, offset};
-}
-
 // The lumps that host particles make in this box's cells (every particle is checked; those of
 // other boxes are left to them), and how many particles they add to the whole lattice. Each
 // particle's cell and offset are kept between the check and the sums (24 bytes a particle in
@@ -67,11 +48,12 @@ std::vector<PlacedLump<D>> bin(const Simulation<D>& simulation, std::size_t coun
     // every entry is written below (no zeroing pass)
     std::unique_ptr<long[]> placed(new long[count]);  // this box's cell, or -1
     std::unique_ptr<Vec<D>[]> offsets(new Vec<D>[count]);
+    const auto weight_of = [weight](std::size_t p) { return weight ? weight[p] : 1.0; };
     const char* axis_name = "xyz";
     added = 0;
     std::size_t mine = 0;
     for (std::size_t p = 0; p < count; ++p) {
-        const double w = weight ? weight[p] : 1.0;
+        const double w = weight_of(p);
         if (!(std::isfinite(w) && w > 0)) fail(Errc::invalid_value, "parcel ", p, ": weight ", w, " must be finite and > 0");
         added += w;
         std::array<long, D> cell{};
@@ -86,9 +68,14 @@ std::vector<PlacedLump<D>> bin(const Simulation<D>& simulation, std::size_t coun
             if (!(x >= low && x < high))
                 fail(Errc::outside_lattice, "particle ", p, " at ", axis_name[a], " = ", x,
                      " is outside the lattice [", low, ", ", high, ")");
-            const AxisPlace place = place_on_axis(lattice, a, x);
-            cell[a] = place.index;
-            offsets[p][a] = place.offset;
+            double index = exact_floor((x - low) / lattice.spacing[a]);
+            index = std::min(std::max(index, 0.0), static_cast<double>(lattice.cells[a] - 1));
+            cell[a] = static_cast<long>(index);
+            double offset = x - lattice.centre(a, cell[a]);
+            const double half = 0.5 * lattice.spacing[a];
+            if (offset >= half) offset = below(half);  // rounding on the wrong side of a face
+            if (offset < -half) offset = -half;
+            offsets[p][a] = offset;
         }
         const long global = lattice.index(cell);
         if (simulation.host().solid[static_cast<std::size_t>(global)])
@@ -122,7 +109,7 @@ std::vector<PlacedLump<D>> bin(const Simulation<D>& simulation, std::size_t coun
             const std::size_t p = order[last];
             Vec<D> v;
             for (int a = 0; a < D; ++a) v[a] = velocity[a][p];
-            const double w = weight ? weight[p] : 1.0;
+            const double w = weight_of(p);
             sums.add(w, v, offsets[p]);
             if (track_normal) normal.add(w, offsets[p]);
         }
