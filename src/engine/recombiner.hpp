@@ -73,6 +73,30 @@ public:
     };
     Collected collected() { return {sums_, normal_sums_, reached_}; }
 
+    // Between steps every sum is zero, and binning (io/binning.cpp) collects the host's particles
+    // into the same sums: `visit(cell, sums, normal_sums)` for each reached cell, ascending, each
+    // cell's sums and mark reset after its visit. A visit that throws leaves the cells after it
+    // to `forget`.
+    template <class Visit>
+    void drain(Visit&& visit) {
+        for (std::size_t w = 0; w < reached_.size(); ++w)
+            while (reached_[w] != 0) {
+                const std::uint64_t bits = reached_[w];
+                const long cell = static_cast<long>(w * 64 + static_cast<std::size_t>(__builtin_ctzll(bits)));
+                const PieceSums<D>& sums = sums_[cell];
+                visit(cell, sums, track_normal_ ? normal_sums_[cell] : NormalSums<D>{});
+                sums_[cell] = PieceSums<D>{};
+                if (track_normal_) normal_sums_[cell] = NormalSums<D>{};
+                reached_[w] = bits & (bits - 1);
+            }
+    }
+    // Every reached cell's sums and mark back to zero (after a failed binning).
+    void forget() {
+        drain([](long, const PieceSums<D>&, const NormalSums<D>&) {});
+    }
+
+    bool is_reached(long cell) const { return is_marked(reached_, cell); }
+
     // After a failed step: every sum and mark back to zero (rare, so a full pass).
     void reset() {
         std::fill(sums_.begin(), sums_.end(), PieceSums<D>{});
@@ -81,8 +105,6 @@ public:
     }
 
 private:
-    bool is_reached(long cell) const { return is_marked(reached_, cell); }
-
     void recombine_cell(long cell, LumpState<D>& next, double step_number) const {
         const PieceSums<D>& sums = sums_[cell];
         const LumpMoments<D> lump = finish(sums, half_spacing_);

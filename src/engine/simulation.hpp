@@ -71,6 +71,10 @@ public:
     // distributed lattice (the pieces that may arrive depend on the other boxes).
     MemoryBound memory_bound() const;
 
+    // The recombiner, whose sums are all zero between steps: binning (io/binning.cpp) collects
+    // the host's particles into them, and leaves them zero again.
+    Recombiner<D>& idle_recombiner() { return recombiner_; }
+
     // `steps` steps; on failure the state is the one before the call.
     void step(int steps);
     // New lumps, ascending by (box) cell, for cells that are not solid, and the particles they
