@@ -140,6 +140,18 @@ static void test_particles_outside_refused_whole(void **state) {
     y[5] = -1e-17;
     REFUSED(LPM_ERROR_OUTSIDE_LATTICE, "particle 5", lpm_sim_add_particles(sim, 6, x, y, NULL, v, v, NULL));
     assert_unchanged(sim, before, length);
+    /* the refused particles left nothing behind for later calls either: an addition and two steps
+     * give the bits of a simulation that never saw them (binning sums where the step does) */
+    lpm_sim *twin = small_sim();
+    y[5] = 0.3;
+    double vx[6] = {0.1, -0.2, 0.3, 0, 0.05, -0.1};
+    OK(lpm_sim_add_particles(sim, 6, x, y, NULL, vx, v, NULL));
+    OK(lpm_sim_add_particles(twin, 6, x, y, NULL, vx, v, NULL));
+    OK(lpm_sim_step(sim, 2));
+    OK(lpm_sim_step(twin, 2));
+    before = snapshot(twin, &length);
+    assert_unchanged(sim, before, length);
+    lpm_sim_destroy(twin);
     lpm_sim_destroy(sim);
 }
 
