@@ -47,6 +47,7 @@ set(LPM_SOURCES
   src/api/capi.cpp
   src/api/distributed_hook.cpp
   src/api/status.cpp
+  src/base/kept_mappings.cpp
   src/base/names.cpp
   src/engine/distributed_transport.cpp
   src/engine/memory_bound.cpp

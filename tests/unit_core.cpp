@@ -380,6 +380,8 @@ static void test_cell_arrays_staggered(void**) {
     std::vector<std::uintptr_t> mappings;  // where each array's mapping starts (its data's page)
     for (const auto& array : arrays) mappings.push_back(reinterpret_cast<std::uintptr_t>(array.data()) / 4096 * 4096);
     arrays.clear();
+    release_kept_mappings();  // (base/kept_mappings.hpp keeps up to 64 MiB of them for reuse)
+    assert_int_equal(kept_mapping_bytes(), 0);
     // every page of every mapping is gone (mincore fails with ENOMEM on an unmapped page)
     const std::size_t mapped = n * sizeof(double) + 4096;
     unsigned char resident = 0;
@@ -389,6 +391,48 @@ static void test_cell_arrays_staggered(void**) {
             assert_int_equal(mincore(reinterpret_cast<void*>(page), 4096, &resident), -1);
             assert_int_equal(errno, ENOMEM);
         }
+}
+
+// A freed array's mapping is kept for the next array of its size (base/kept_mappings.hpp), all
+// zeros again where it was written; one above the size limit is unmapped, and what is kept stays
+// within its bound.
+static void test_freed_mappings_kept_zeroed(void**) {
+    release_kept_mappings();
+    constexpr std::size_t n = 100000;  // 800 kB
+    std::uintptr_t page = 0;
+    {
+        CellArray<double> written(n);
+        for (std::size_t c = 0; c < n; c += 300) written[c] = 1.0 + static_cast<double>(c);  // every page
+        written[n - 1] = -1;
+        page = reinterpret_cast<std::uintptr_t>(written.data()) / 4096 * 4096;
+    }
+    assert_true(kept_mapping_bytes() >= n * sizeof(double) + 4096);
+    {
+        CellArray<double> reused(n);
+        assert_int_equal(reinterpret_cast<std::uintptr_t>(reused.data()) / 4096 * 4096, page);
+        assert_int_equal(kept_mapping_bytes(), 0);
+        for (std::size_t c = 0; c < n; ++c)
+            if (reused[c] != 0.0) fail_msg("a kept mapping holds %g at %zu", reused[c], c);
+        const auto* bytes = reinterpret_cast<const unsigned char*>(page);  // the stagger's lines too
+        for (std::size_t b = 0; b < n * sizeof(double) + 4096; ++b)
+            if (bytes[b] != 0) fail_msg("byte %zu of a kept mapping is %d", b, bytes[b]);
+    }
+    {  // above kMaxKeptMapping: unmapped at once
+        CellArray<double> large(kMaxKeptMapping / sizeof(double) + 1);
+        large[0] = 1;
+        page = reinterpret_cast<std::uintptr_t>(large.data()) / 4096 * 4096;
+    }
+    unsigned char resident = 0;
+    errno = 0;
+    assert_int_equal(mincore(reinterpret_cast<void*>(page), 4096, &resident), -1);
+    assert_int_equal(errno, ENOMEM);
+    {  // many arrays freed: at most kMaxKeptBytes kept, the newest
+        std::vector<CellArray<double>> many;
+        for (int k = 0; k < 100; ++k) many.emplace_back(std::size_t{1} << 17).front() = k;  // 1 MiB each
+    }
+    assert_true(kept_mapping_bytes() <= kMaxKeptBytes);
+    assert_true(kept_mapping_bytes() >= kMaxKeptBytes / 2);
+    release_kept_mappings();
 }
 
 int main(void) {
@@ -408,6 +452,7 @@ int main(void) {
         cmocka_unit_test(test_symmetric_eigen_2d),
         cmocka_unit_test(test_relaxation_factors),
         cmocka_unit_test(test_cell_arrays_staggered),
+        cmocka_unit_test(test_freed_mappings_kept_zeroed),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -4,6 +4,8 @@
 // zero-filled simulation paid for every cell of every array before its first step.
 #pragma once
 
+#include "base/kept_mappings.hpp"
+
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -40,6 +42,9 @@ struct ZeroPageAllocator {
     // the mappings' unit (a multiple of it on every Linux target); each gets one more
     static constexpr std::size_t kPage = 4096;
 
+    // the array, one page more for its stagger, in whole pages
+    static constexpr std::size_t mapped_bytes(std::size_t bytes) { return (bytes + 2 * kPage - 1) / kPage * kPage; }
+
     ZeroPageAllocator() = default;
     template <class U>
     ZeroPageAllocator(const ZeroPageAllocator<U>&) {}
@@ -48,8 +53,10 @@ struct ZeroPageAllocator {
         if (n > static_cast<std::size_t>(-1) / sizeof(T)) throw std::bad_alloc();
         const std::size_t bytes = n * sizeof(T);
         if (bytes >= kPages) {
-            if (bytes > static_cast<std::size_t>(-1) - kPage) throw std::bad_alloc();
-            void* p = mmap(nullptr, bytes + kPage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+            if (bytes > static_cast<std::size_t>(-1) - 2 * kPage) throw std::bad_alloc();
+            const std::size_t mapped = mapped_bytes(bytes);
+            void* p = take_kept_mapping(mapped);  // base/kept_mappings.hpp: zeros, as a fresh one
+            if (!p) p = mmap(nullptr, mapped, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
             if (p == MAP_FAILED) throw std::bad_alloc();
             return reinterpret_cast<T*>(static_cast<char*>(p) + next_array_stagger());
         }
@@ -60,7 +67,9 @@ struct ZeroPageAllocator {
     void deallocate(T* p, std::size_t n) noexcept {
         if (n * sizeof(T) >= kPages) {
             const std::uintptr_t at = reinterpret_cast<std::uintptr_t>(p);  // the mapping starts at its page
-            munmap(reinterpret_cast<void*>(at - at % kPage), n * sizeof(T) + kPage);
+            void* base = reinterpret_cast<void*>(at - at % kPage);
+            const std::size_t mapped = mapped_bytes(n * sizeof(T));
+            if (!keep_mapping(base, mapped)) munmap(base, mapped);
         } else {
             std::free(p);
         }
