@@ -97,12 +97,31 @@ void get_field(const Simulation<D>& simulation, const std::string& name, double*
     const StepDiagnostics<D>& diagnostics = simulation.state().diagnostics;
     const HostFields<D>& host = simulation.host();
     const Config& config = simulation.config();
-    auto each = [&](auto value) {  // empty cells read 0 in every field
-        for (long c = 0; c < cells; ++c) out[c] = lumps.count[c] > 0 ? value(c) : 0.0;
+    // `value(c)` at the listed cells (ascending), 0 elsewhere. A short list is read alone, so
+    // that the pages of the cells it leaves out are not touched (an untouched page costs its
+    // first touch; a kept one its zeroing, base/kept_mappings.hpp).
+    auto at_listed = [&](const std::vector<long>& listed, auto value) {
+        if (static_cast<long>(listed.size()) >= cells / 4) {
+            for (long c = 0; c < cells; ++c) out[c] = value(c);
+            return;
+        }
+        std::fill(out, out + cells, 0.0);
+        for (long c : listed) out[c] = value(c);
     };
-    auto copy = [&](const CellValues& field) { std::copy(field.begin(), field.end(), out); };
+    // empty cells read 0 in every field; only the occupied ones hold a lump
+    auto each = [&](auto value) {
+        if (static_cast<long>(lumps.occupied.size()) >= cells / 4) {
+            for (long c = 0; c < cells; ++c) out[c] = lumps.count[c] > 0 ? value(c) : 0.0;
+            return;
+        }
+        at_listed(lumps.occupied, value);
+    };
+    // a field that is zero outside `listed`
+    auto copy = [&](const CellValues& field, const std::vector<long>& listed) {
+        at_listed(listed, [&](long c) { return field[c]; });
+    };
     const char* axes = "xyz";
-    if (name == "count") return copy(lumps.count);
+    if (name == "count") return copy(lumps.count, lumps.occupied);
     if (name == "volume_fraction")
         return each([&](long c) {
             return volume_fraction<D>(lumps.count[c], config.diameter, simulation.lattice().cell_volume());
@@ -111,11 +130,11 @@ void get_field(const Simulation<D>& simulation, const std::string& name, double*
         return each([&](long c) { return lumps.covariance_matrix(c).trace() / D; });  // tr Sigma / D
     if (name == "kinetic_energy")
         return each([&](long c) { return 0.5 * config.particle_mass * lumps.count[c] * lumps.mean_square_speed(c); });
-    if (name == "drag_work") return copy(diagnostics.drag_work);
-    if (name == "collision_work") return copy(diagnostics.collision_work);
-    if (name == "collision_count") return copy(diagnostics.collision_count);
+    if (name == "drag_work") return copy(diagnostics.drag_work, diagnostics.written);
+    if (name == "collision_work") return copy(diagnostics.collision_work, diagnostics.written);
+    if (name == "collision_count") return copy(diagnostics.collision_count, diagnostics.written);
     if (name == "collision_work_excess") {  // kept only where the work is estimated; else 0
-        if (diagnostics.has_excess()) return copy(diagnostics.collision_work_excess);
+        if (diagnostics.has_excess()) return copy(diagnostics.collision_work_excess, diagnostics.written);
         return std::fill(out, out + cells, 0.0);
     }
     if (name == "solid") {
@@ -129,8 +148,11 @@ void get_field(const Simulation<D>& simulation, const std::string& name, double*
         if (name == "offset_" + axis) return each([&](long c) { return lumps.offset[a][c]; });
         if (name == "sigma_" + axis)
             return each([&](long c) { return std::sqrt(lumps.covariance[packed_index<D>(a, a)][c]); });
-        if (name == "fluid_force_" + axis) return copy(diagnostics.fluid_force[a]);
-        if (name == "fluid_velocity_" + axis) return copy(host.fluid_velocity[a]);
+        if (name == "fluid_force_" + axis) return copy(diagnostics.fluid_force[a], diagnostics.written);
+        if (name == "fluid_velocity_" + axis) {
+            std::copy(host.fluid_velocity[a].begin(), host.fluid_velocity[a].end(), out);
+            return;
+        }
     }
     fail(Errc::internal, "field '", name, "' is listed in field_names but not read");
 }
