@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <cstring>
 #include <cmath>
 #include <vector>
@@ -27,6 +28,16 @@ std::vector<PlacedLump<D>> bin(Simulation<D>& simulation, std::size_t count, con
     const LumpState<D>& lumps = simulation.state().lumps;
     Recombiner<D>& sums = simulation.idle_recombiner();
     const char* axis_name = "xyz";
+    struct Axis {  // the lattice along one axis, read once (the sums' stores could alias it)
+        double low, high, spacing, half, below_half, last;
+    };
+    std::array<Axis, D> axes;
+    for (int a = 0; a < D; ++a) {
+        const double low = lattice.origin[a], h = lattice.spacing[a];
+        axes[a] = {low, low + static_cast<double>(lattice.cells[a]) * h, h, 0.5 * h, below(0.5 * h),
+                   static_cast<double>(lattice.cells[a] - 1)};
+    }
+    const std::uint8_t* solid = simulation.host().solid.data();
     std::vector<PlacedLump<D>> results;
     try {
         added = 0;
@@ -37,26 +48,23 @@ std::vector<PlacedLump<D>> bin(Simulation<D>& simulation, std::size_t count, con
             std::array<long, D> cell{};
             Vec<D> offset, v;
             for (int a = 0; a < D; ++a) {
+                const Axis& axis = axes[a];
                 const double x = position[a][p];
                 v[a] = velocity[a][p];
                 if (!std::isfinite(x) || !std::isfinite(v[a]))
                     fail(Errc::invalid_value, "particle ", p, ": ", axis_name[a], " = ", x, ", v", axis_name[a],
                          " = ", v[a], " (positions and velocities must be finite)");
-                const double low = lattice.origin[a];
-                const double high = low + static_cast<double>(lattice.cells[a]) * lattice.spacing[a];
-                if (!(x >= low && x < high))
+                if (!(x >= axis.low && x < axis.high))
                     fail(Errc::outside_lattice, "particle ", p, " at ", axis_name[a], " = ", x,
-                         " is outside the lattice [", low, ", ", high, ")");
-                double index = exact_floor((x - low) / lattice.spacing[a]);
-                index = std::min(std::max(index, 0.0), static_cast<double>(lattice.cells[a] - 1));
+                         " is outside the lattice [", axis.low, ", ", axis.high, ")");
+                const double index = std::min(std::max(exact_floor((x - axis.low) / axis.spacing), 0.0), axis.last);
                 cell[a] = static_cast<long>(index);
-                offset[a] = x - lattice.centre(a, cell[a]);
-                const double half = 0.5 * lattice.spacing[a];
-                if (offset[a] >= half) offset[a] = below(half);  // rounding on the wrong side of a face
-                if (offset[a] < -half) offset[a] = -half;
+                offset[a] = x - (axis.low + (index + 0.5) * axis.spacing);  // from the centre (Lattice::centre)
+                if (offset[a] >= axis.half) offset[a] = axis.below_half;  // rounding on the wrong side of a face
+                if (offset[a] < -axis.half) offset[a] = -axis.half;
             }
             const long global = lattice.index(cell);
-            if (simulation.host().solid[static_cast<std::size_t>(global)])
+            if (solid[global])
                 fail(Errc::outside_lattice, "particle ", p, " is in solid cell ", global);
             const long local = box.local_index(global);
             if (local < 0) continue;  // another box's
