@@ -574,31 +574,51 @@ static double page_touch_seconds(void) {
     return median(t, 5);
 }
 
-/* The median time of `repeats` realisations of the reference experiment (seeds 1, 2, ...); NAN
- * if one fails. */
-static double realisation_time(const hs_settings *settings, int repeats) {
-    double t[16];
-    for (int r = 0; r < repeats; ++r) {
-        hs_result result;
-        const double t0 = now();
-        if (hs_realisation(settings, 1 + (uint64_t)r, &result) != LPM_OK) return NAN;
-        t[r] = now() - t0;
-    }
-    return median(t, repeats);
-}
+enum { REALISATIONS = 51 };
 
 typedef struct reference_cost {
-    double seconds;  /* per realisation, median */
-    double faults;   /* minor page faults per realisation, mean over the timed ones */
+    double seconds;   /* the library's part of a realisation (hs_simulate), median */
+    double whole;     /* the whole example realisation (hs_realisation), median */
+    double faults;    /* minor page faults per library part, mean */
     double per_fault; /* seconds a first touch costs (page_touch_seconds) */
-    double with_team; /* per realisation with threads.serial_below = 0 (a thread team), median */
+    double with_team; /* the library's part with threads.serial_below = 0 (a thread team), median */
 } reference_cost;
+
+/* REALISATIONS realisations of the reference experiment (seeds 1, 2, ...), each both ways: the
+ * library's part alone (create, bin, step, read, destroy: hs_simulate, with the host's buffers
+ * allocated once and its particles drawn before the clock starts), then the whole example
+ * realisation (hs_realisation: the drawing, buffers and class fit as well). Medians; the page
+ * faults of the library's parts, per realisation. 0 if one fails. */
+static int realisation_times(const hs_settings *settings, double *library, double *whole, double *faults) {
+    double t_library[REALISATIONS], t_whole[REALISATIONS], fault_count = 0;
+    hs_buffers buffers;
+    if (hs_buffers_alloc(&buffers) != 0) return 0;
+    for (int r = 0; r < REALISATIONS; ++r) {
+        hs_draw(1 + (uint64_t)r, &buffers);
+        const double f0 = minor_faults(), t0 = now();
+        const lpm_status status = hs_simulate(settings, &buffers);
+        t_library[r] = now() - t0;
+        fault_count += minor_faults() - f0;
+        hs_result result;
+        const double t1 = now();
+        if (status != LPM_OK || hs_realisation(settings, 1 + (uint64_t)r, &result) != LPM_OK) {
+            hs_buffers_free(&buffers);
+            return 0;
+        }
+        t_whole[r] = now() - t1;
+    }
+    hs_buffers_free(&buffers);
+    *library = median(t_library, REALISATIONS);
+    *whole = median(t_whole, REALISATIONS);
+    *faults = fault_count / REALISATIONS;
+    return 1;
+}
 
 /* The performance issue's target table, from this run's measurements. t and occupied: the 1-thread
  * time per step and the occupied cells of each set at tn², every cell occupied. */
 static void write_targets(FILE *out, const char *docs, int tn, const double *t, const double *occupied, int sn,
                           int pairs, const double speedup[2], const wide_result *wide, const piece_time pieces[2],
-                          double minimum, double moved, reference_cost ref, int repeats, double bandwidth) {
+                          double minimum, double moved, reference_cost ref, double bandwidth) {
     const double reference = ref.seconds;
     const double cells = (double)tn * tn;
     char size_why[64], speedup_why[64], wide_why[64];
@@ -675,9 +695,11 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
             speedup[0], sn, pairs, met(sn == 2048, speedup[0] >= 1.9, speedup_why));
     fprintf(out, "| 2 threads at 2048², the paper's collisions (set 2) | %.2f× at %d² | (none) | |\n", speedup[1], sn);
     /* the reference experiment */
-    fprintf(out, "| reference experiment, one realisation (create, bin, step, read, destroy) | %.2f ms (median of %d; "
-                 "%.2f ms when its one small step takes a thread team, `threads.serial_below = 0`) | "
-                 "≤ 1 ms | %s |\n", 1e3 * reference, repeats, 1e3 * ref.with_team, met(1, reference <= 1e-3, ""));
+    fprintf(out, "| reference experiment, one realisation (create, bin, step, read, destroy) | %.2f ms (the library's "
+                 "calls, `hs_simulate`, median of %d; %.2f ms when its one small step takes a thread team, "
+                 "`threads.serial_below = 0`; the whole example realisation with the host's particle drawing, "
+                 "buffers and class fit, `hs_realisation`: %.2f ms) | ≤ 1 ms | %s |\n",
+            1e3 * reference, REALISATIONS, 1e3 * ref.with_team, 1e3 * ref.whole, met(1, reference <= 1e-3, ""));
     /* 3-D against 2-D, per quasi-particle piece */
     for (int p = 0; p < 2; ++p) {
         const int set = p ? COLLISIONS : KINETIC;
@@ -727,14 +749,18 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
                  "in cache, leaving the state's own read and write.\n", moved, minimum);
     fprintf(out, "- **Two threads** share one memory bus and the pieces that cross a band's end are filed and added "
                  "after a barrier; the speed-up is the ratio measured above.\n");
-    fprintf(out, "- **The reference experiment** runs about as many instructions as the performance-profile.md's "
-                 "reference section gives per realisation (binning 28 900 particles one by one, the paper's collision "
-                 "step of the occupied cells, and the host's own particle generation and class fit, which the "
-                 "realisation includes), plus the first touch of the pages it writes: %.0f minor page faults per "
-                 "realisation (getrusage, the library's and the host's), at %.2f µs each on this machine (a fresh page "
-                 "mapped, written and unmapped, median of 5), %.1f of the %.2f ms. Reaching 1 ms needs both far fewer "
-                 "instructions and far fewer first touches (a simulation reused across realisations would have "
-                 "none).\n\n", ref.faults, 1e6 * ref.per_fault, 1e3 * ref.faults * ref.per_fault, 1e3 * reference);
+    fprintf(out, "- **The reference experiment**'s library calls run about as many instructions as "
+                 "performance-profile.md's reference section gives per realisation (binning 28 900 particles one by "
+                 "one into their cells' sums, the paper's collision step of the about 900 occupied cells, the fields "
+                 "read), plus %.0f minor page faults per realisation (getrusage) at %.2f µs each on this machine (a "
+                 "fresh page mapped, written and unmapped, median of 5): %.2f of the %.2f ms. The faults are few "
+                 "because a destroyed simulation's arrays are kept for the next one, with their written pages zeroed "
+                 "again (base/kept_mappings.hpp; that zeroing is part of the destroy), and a field is read at the "
+                 "cells that hold something. What would reach 1 ms: binning and the small step with fewer "
+                 "instructions (the same per-cell code as the large step, above), and a tiled cell order, so "
+                 "that a compact cloud of particles writes fewer pages of each of the state's arrays than the rows "
+                 "of the lattice it spans.\n\n",
+            ref.faults, 1e6 * ref.per_fault, 1e3 * ref.faults * ref.per_fault, 1e3 * reference);
 }
 
 static const char usage[] =
@@ -996,24 +1022,26 @@ int main(int argc, char **argv) {
     }
     /* the reference experiment and the tracker */
     hs_settings settings = hs_default_settings();
-    const double faults_before = minor_faults();
-    const double reference = realisation_time(&settings, repeats);
-    const double faults = (minor_faults() - faults_before) / repeats;
+    reference_cost ref = {0, 0, 0, page_touch_seconds(), 0};
     hs_settings with_team = settings;  /* the same realisations with a thread team on the small step */
     with_team.team = 1;
-    const reference_cost ref = {reference, faults, page_touch_seconds(), realisation_time(&with_team, repeats)};
-    if (!(reference > 0) || !(ref.with_team > 0)) return 1;
+    double whole_with_team = 0, faults_with_team = 0;
+    if (!realisation_times(&settings, &ref.seconds, &ref.whole, &ref.faults) ||
+        !realisation_times(&with_team, &ref.with_team, &whole_with_team, &faults_with_team))
+        return 1;
+    const double reference = ref.seconds;
     double t_track[16];
     for (int r = 0; r < repeats; ++r) t_track[r] = tracker_step_time(28900, 10);
     const double tracked = median(t_track, repeats);
     fprintf(md, "\n## The paper's experiment and a particle tracker\n\n"
-                "- The reference scene's whole one-step experiment (scene and simulation created, 28 900 particles "
-                "binned, one step with collisions, four fields read, the class fit, the simulation destroyed; "
-                "`hs_realisation` of examples/hindered/experiment.h): **%.2f ms per realisation** (median of %d; "
-                "target ≤ 1 ms).\n"
+                "- The reference scene's one-step experiment, the library's calls (scene and simulation created, "
+                "28 900 particles binned, one step with collisions, five fields read, the simulation destroyed; "
+                "`hs_simulate` of examples/hindered/experiment.h): **%.2f ms per realisation** (median of %d; "
+                "target ≤ 1 ms); the whole example realisation (`hs_realisation`: the host's particles drawn into "
+                "fresh buffers and the class fit as well) %.2f ms.\n"
                 "- The reference particle tracker (bench/tracker.c) on the same physics (28 900 particles, Stokes drag, "
                 "exact exponential update, no collisions): %.3f ms per step = %.3f ms per simulated second at dt = 1 s.\n",
-            1e3 * reference, repeats, 1e3 * tracked, 1e3 * tracked);
+            1e3 * reference, REALISATIONS, 1e3 * ref.whole, 1e3 * tracked, 1e3 * tracked);
 
     /* the report: the header, the target table, the detailed tables */
     FILE *out = smoke || !docs ? stdout : fopen(docs, "w");
@@ -1032,7 +1060,7 @@ int main(int argc, char **argv) {
     if (!smoke)
         fprintf(out, "Memory bandwidth (STREAM triad, best of 5, one thread): **%.2f GB/s**.\n\n", bandwidth / 1e9);
     write_targets(out, docs, tn, t_full[ti], occupied_full[ti], sn, speedup_pairs, speedup, &wide, pieces, minimum,
-                  moved, ref, repeats, bandwidth);
+                  moved, ref, bandwidth);
     rewind(md);
     char buffer[8192];
     for (size_t got; (got = fread(buffer, 1, sizeof buffer, md)) > 0;) fwrite(buffer, 1, got, out);

@@ -126,41 +126,71 @@ static lpm_status fit_classes(const double *phi, const double *colliding, const 
     return LPM_OK;
 }
 
-/* One realisation; the fits' own statuses go to fitted[0] (all) and fitted[1] (covered). */
-static lpm_status realise(const hs_settings *settings, uint64_t seed, hs_result *all, hs_result *covered,
-                          lpm_status fitted[2]) {
+int hs_buffers_alloc(hs_buffers *b) {
+    enum { N = CELLS * CELLS };
+    b->x = malloc(PARTICLES * sizeof *b->x);
+    b->y = malloc(PARTICLES * sizeof *b->y);
+    b->vx = malloc(PARTICLES * sizeof *b->vx);
+    b->vy = malloc(PARTICLES * sizeof *b->vy);
+    b->phi = malloc(N * sizeof *b->phi);
+    b->colliding = malloc(N * sizeof *b->colliding);
+    b->wc = malloc(N * sizeof *b->wc);
+    b->w = malloc(N * sizeof *b->w);
+    b->excess = malloc(N * sizeof *b->excess);
+    if (b->x && b->y && b->vx && b->vy && b->phi && b->colliding && b->wc && b->w && b->excess) return 0;
+    hs_buffers_free(b);
+    return -1;
+}
+
+void hs_buffers_free(hs_buffers *b) {
+    free(b->x); free(b->y); free(b->vx); free(b->vy);
+    free(b->phi); free(b->colliding); free(b->wc); free(b->w); free(b->excess);
+    memset(b, 0, sizeof *b);
+}
+
+/* 28 900 particles uniform in [1, 2]^2, v = v0 (cos psi, sin psi), psi uniform in [-pi/3, pi/3] */
+void hs_draw(uint64_t seed, hs_buffers *b) {
+    for (int p = 0; p < PARTICLES; ++p) {
+        b->x[p] = 1.0 + uniform(&seed);
+        b->y[p] = 1.0 + uniform(&seed);
+        const double psi = (2.0 * uniform(&seed) - 1.0) * M_PI / 3.0;
+        b->vx[p] = v0 * cos(psi);
+        b->vy[p] = v0 * sin(psi);
+    }
+}
+
+lpm_status hs_simulate(const hs_settings *settings, hs_buffers *b) {
     enum { N = CELLS * CELLS };
     lpm_scene *scene = NULL;
     lpm_sim *sim = NULL;
-    double *x = malloc(PARTICLES * sizeof *x), *y = malloc(PARTICLES * sizeof *y);
-    double *vx = malloc(PARTICLES * sizeof *vx), *vy = malloc(PARTICLES * sizeof *vy);
-    double *phi = malloc(N * sizeof *phi), *colliding = malloc(N * sizeof *colliding);
-    double *wc = malloc(N * sizeof *wc), *w = malloc(N * sizeof *w), *excess = malloc(N * sizeof *excess);
-    lpm_status status = LPM_ERROR_OUT_OF_MEMORY;
-    if (!x || !y || !vx || !vy || !phi || !colliding || !wc || !w || !excess) goto done;
+    lpm_status status = LPM_OK;
     TRY(make_scene(settings, &scene));
     TRY(lpm_sim_create(scene, &sim));
-    /* 28 900 particles uniform in [1, 2]^2, v = v0 (cos psi, sin psi), psi uniform in [-pi/3, pi/3] */
-    for (int p = 0; p < PARTICLES; ++p) {
-        x[p] = 1.0 + uniform(&seed);
-        y[p] = 1.0 + uniform(&seed);
-        const double psi = (2.0 * uniform(&seed) - 1.0) * M_PI / 3.0;
-        vx[p] = v0 * cos(psi);
-        vy[p] = v0 * sin(psi);
-    }
-    TRY(lpm_sim_add_particles(sim, PARTICLES, x, y, NULL, vx, vy, NULL));
-    TRY(lpm_sim_get_field(sim, "volume_fraction", N, phi)); /* at the start of the step */
+    TRY(lpm_sim_add_particles(sim, PARTICLES, b->x, b->y, NULL, b->vx, b->vy, NULL));
+    TRY(lpm_sim_get_field(sim, "volume_fraction", N, b->phi)); /* at the start of the step */
     TRY(lpm_sim_step(sim, 1));
-    TRY(lpm_sim_get_field(sim, "collision_count", N, colliding));
-    TRY(lpm_sim_get_field(sim, "collision_work", N, wc));
-    TRY(lpm_sim_get_field(sim, "drag_work", N, w));
-    TRY(lpm_sim_get_field(sim, "collision_work_excess", N, excess));
-    fitted[0] = fit_classes(phi, colliding, wc, w, excess, 0, all);
-    fitted[1] = fit_classes(phi, colliding, wc, w, excess, 1, covered);
+    TRY(lpm_sim_get_field(sim, "collision_count", N, b->colliding));
+    TRY(lpm_sim_get_field(sim, "collision_work", N, b->wc));
+    TRY(lpm_sim_get_field(sim, "drag_work", N, b->w));
+    TRY(lpm_sim_get_field(sim, "collision_work_excess", N, b->excess));
 done:
     lpm_sim_destroy(sim);
     lpm_scene_destroy(scene);
-    free(x); free(y); free(vx); free(vy); free(phi); free(colliding); free(wc); free(w); free(excess);
+    return status;
+}
+
+/* One realisation; the fits' own statuses go to fitted[0] (all) and fitted[1] (covered). */
+static lpm_status realise(const hs_settings *settings, uint64_t seed, hs_result *all, hs_result *covered,
+                          lpm_status fitted[2]) {
+    hs_buffers b;
+    if (hs_buffers_alloc(&b) != 0) return LPM_ERROR_OUT_OF_MEMORY;
+    hs_draw(seed, &b);
+    const lpm_status status = hs_simulate(settings, &b);
+    if (status == LPM_OK) {
+        fitted[0] = fit_classes(b.phi, b.colliding, b.wc, b.w, b.excess, 0, all);
+        fitted[1] = fit_classes(b.phi, b.colliding, b.wc, b.w, b.excess, 1, covered);
+    }
+    hs_buffers_free(&b);
     return status;
 }
 

@@ -43,6 +43,25 @@ typedef struct hs_result {
     double excess_cells, excess_work;
 } hs_result;
 
+/* A realisation's host buffers: the particles it bins (28 900 each) and the fields it reads
+ * (151 x 151 each). A host that runs many realisations allocates them once. */
+typedef struct hs_buffers {
+    double *x, *y, *vx, *vy;                     /* the particles */
+    double *phi, *colliding, *wc, *w, *excess;   /* volume_fraction before the step; collision_count,
+                                                    collision_work, drag_work, collision_work_excess */
+} hs_buffers;
+
+/* 0, or -1 when an allocation fails (then nothing is left allocated). */
+int hs_buffers_alloc(hs_buffers *buffers);
+void hs_buffers_free(hs_buffers *buffers);
+
+/* The host's part before the library: the particles drawn with `seed`. */
+void hs_draw(uint64_t seed, hs_buffers *buffers);
+
+/* The library's part of a realisation: scene and simulation created, the drawn particles binned,
+ * one step, the five fields read into `buffers`, the simulation destroyed. */
+lpm_status hs_simulate(const hs_settings *settings, hs_buffers *buffers);
+
 /* One realisation with the given seed for the particle positions and velocities. Returns
  * LPM_OK, or the failing status (lpm_last_error() says why; a fit with fewer than two classes is
  * LPM_ERROR_NUMERICAL). */
