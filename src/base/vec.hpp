@@ -6,15 +6,18 @@
 // For the few small functions of the per-piece path that the compiler's size heuristics would
 // leave out of line (a call and a struct returned through memory per piece).
 // LPM_HOT_LAMBDA does the same for a lambda (after its parameter list). LPM_COLD keeps the
-// work of an optional stage out of line, so that the hot path of a step without it stays small.
+// work of an optional stage out of line, so that the hot path of a step without it stays small;
+// LPM_COLD_LAMBDA does that for a lambda.
 #if defined(__GNUC__) || defined(__clang__)
 #define LPM_HOT_INLINE inline __attribute__((always_inline))
 #define LPM_HOT_LAMBDA __attribute__((always_inline))
 #define LPM_COLD __attribute__((noinline))
+#define LPM_COLD_LAMBDA __attribute__((noinline))
 #else
 #define LPM_HOT_INLINE inline
 #define LPM_HOT_LAMBDA
 #define LPM_COLD
+#define LPM_COLD_LAMBDA
 #endif
 
 namespace lpm {

@@ -29,14 +29,28 @@ std::vector<PlacedLump<D>> bin(Simulation<D>& simulation, std::size_t count, con
     Recombiner<D>& sums = simulation.idle_recombiner();
     const char* axis_name = "xyz";
     struct Axis {  // the lattice along one axis, read once (the sums' stores could alias it)
-        double low, high, spacing, half, below_half, last;
+        double low, high, spacing, half, below_half;
+        long last;
     };
     std::array<Axis, D> axes;
     for (int a = 0; a < D; ++a) {
         const double low = lattice.origin[a], h = lattice.spacing[a];
-        axes[a] = {low, low + static_cast<double>(lattice.cells[a]) * h, h, 0.5 * h, below(0.5 * h),
-                   static_cast<double>(lattice.cells[a] - 1)};
+        axes[a] = {low, low + static_cast<double>(lattice.cells[a]) * h, h, 0.5 * h, below(0.5 * h), lattice.cells[a] - 1};
     }
+    // Why particle p cannot be binned, checked in the order of the messages (out of line: the
+    // loop below tests every axis at once and calls this only when one fails).
+    const auto refuse = [&](std::size_t p) LPM_COLD_LAMBDA {
+        for (int a = 0; a < D; ++a) {
+            const double x = position[a][p], v = velocity[a][p];
+            if (!std::isfinite(x) || !std::isfinite(v))
+                fail(Errc::invalid_value, "particle ", p, ": ", axis_name[a], " = ", x, ", v", axis_name[a],
+                     " = ", v, " (positions and velocities must be finite)");
+            if (!(x >= axes[a].low && x < axes[a].high))
+                fail(Errc::outside_lattice, "particle ", p, " at ", axis_name[a], " = ", x,
+                     " is outside the lattice [", axes[a].low, ", ", axes[a].high, ")");
+        }
+        fail(Errc::internal, "particle ", p, " was refused without a reason");
+    };
     const std::uint8_t* solid = simulation.host().solid.data();
     std::vector<PlacedLump<D>> results;
     try {
@@ -47,22 +61,22 @@ std::vector<PlacedLump<D>> bin(Simulation<D>& simulation, std::size_t count, con
             added += w;
             std::array<long, D> cell{};
             Vec<D> offset, v;
+            bool usable = true;  // inside the lattice (so finite) with a finite velocity, on every axis
             for (int a = 0; a < D; ++a) {
                 const Axis& axis = axes[a];
                 const double x = position[a][p];
                 v[a] = velocity[a][p];
-                if (!std::isfinite(x) || !std::isfinite(v[a]))
-                    fail(Errc::invalid_value, "particle ", p, ": ", axis_name[a], " = ", x, ", v", axis_name[a],
-                         " = ", v[a], " (positions and velocities must be finite)");
-                if (!(x >= axis.low && x < axis.high))
-                    fail(Errc::outside_lattice, "particle ", p, " at ", axis_name[a], " = ", x,
-                         " is outside the lattice [", axis.low, ", ", axis.high, ")");
-                const double index = std::min(std::max(exact_floor((x - axis.low) / axis.spacing), 0.0), axis.last);
-                cell[a] = static_cast<long>(index);
+                const bool inside = x >= axis.low && x < axis.high;
+                usable &= inside & std::isfinite(v[a]);
+                if (!inside) break;
+                // x - x0 >= 0, so truncation is the floor; rounding may give the last cell + 1
+                cell[a] = std::min(static_cast<long>((x - axis.low) / axis.spacing), axis.last);
+                const double index = static_cast<double>(cell[a]);
                 offset[a] = x - (axis.low + (index + 0.5) * axis.spacing);  // from the centre (Lattice::centre)
                 if (offset[a] >= axis.half) offset[a] = axis.below_half;  // rounding on the wrong side of a face
                 if (offset[a] < -axis.half) offset[a] = -axis.half;
             }
+            if (!usable) refuse(p);
             const long global = lattice.index(cell);
             if (solid[global])
                 fail(Errc::outside_lattice, "particle ", p, " is in solid cell ", global);
