@@ -42,6 +42,7 @@ Schedule<D>::Schedule(const Box<D>& box, long lattice_cells, int threads, long s
       // fixed by the lattice alone: multiples of 64 cells, about 128 of them on a large lattice
       block_(std::min(32768L, std::max(64L, (lattice_cells / 128) & ~63L))),
       blocks_((cells_ + block_ - 1) / block_) {
+    for (long band = 0; band <= threads_; ++band) band_starts_.push_back(first_cell_of_band(band));
     const std::size_t bands = static_cast<std::size_t>(threads_);  // allocated once; the files grow to their need
     pieces_.resize(bands * bands);
     band_sums_.resize(bands);
@@ -65,7 +66,7 @@ Schedule<D>::Schedule(const Box<D>& box, long lattice_cells, int threads, long s
 }
 
 template <int D>
-long Schedule<D>::band_begin(long band) const {
+long Schedule<D>::first_cell_of_band(long band) const {
     if (distributed_) {
         const long words = (cells_ + 63) / 64;
         return std::min(cells_, (words * band / threads_) * 64);
@@ -75,11 +76,10 @@ long Schedule<D>::band_begin(long band) const {
 
 template <int D>
 std::size_t Schedule<D>::band_of(long cell) const {
-    // the t with band_begin(t) <= cell < band_begin(t + 1)
-    long band = distributed_ ? (cell / 64 * threads_) / ((cells_ + 63) / 64) : (cell / block_ * threads_) / blocks_;
-    while (band + 1 < threads_ && band_begin(band + 1) <= cell) ++band;
-    while (band > 0 && band_begin(band) > cell) --band;
-    return static_cast<std::size_t>(band);
+    // the t with band_begin(t) <= cell < band_begin(t + 1): the last band that begins at or before it
+    if (threads_ == 1) return 0;
+    const auto after = std::upper_bound(band_starts_.begin() + 1, band_starts_.end() - 1, cell);
+    return static_cast<std::size_t>(after - band_starts_.begin()) - 1;
 }
 
 template <int D>

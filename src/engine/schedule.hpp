@@ -74,8 +74,10 @@ private:
         T value;
     };
 
-    // The band of each thread, and in which band a cell lies.
-    long band_begin(long band) const;
+    // The band of each thread (its first cell; band `threads` begins at the end), and in which
+    // band a cell lies.
+    long first_cell_of_band(long band) const;
+    long band_begin(long band) const { return band_starts_[static_cast<std::size_t>(band)]; }
     std::size_t band_of(long cell) const;
     // where band `band` starts in an ascending list of this box's cells
     std::ptrdiff_t slice(const std::vector<long>& list, long band) const;
@@ -110,6 +112,7 @@ private:
     long serial_below_;
     long block_;        // global cells per block of the canonical piece order
     long blocks_;       // blocks of the box (whole lattice) used for its bands
+    std::vector<long> band_starts_;  // [band]: band_begin, and one more: the box's end
     std::vector<int> clean_band_;  // distributed: [global block] the band that holds all of it, or -1
     std::vector<Padded<std::vector<Piece<D>>>> pieces_;     // [source band][target band]: pieces leaving their block
     std::vector<Padded<StepSums<D>>> band_sums_;            // [band]: its source cells' totals
