@@ -334,10 +334,15 @@ class _Handle:
         self.close()
 
 
-# The integer parameters (ParamKind::Integer in src/scene/parameters.cpp, which the tests compare
-# against): Scene.get returns these as int, every other numeric parameter as float.
-_INTEGER_PARAMETERS = frozenset({"lattice.nx", "lattice.ny", "lattice.nz", "threads", "threads.serial_below", "seed",
-                                 "memory.limit"})
+# The integer parameters, from the library's own table (lpm_scene_parameter_info, read once):
+# Scene.get returns these as int, every other numeric parameter as float.
+_integer_parameters_cache = []
+
+
+def _integer_parameters():
+    if not _integer_parameters_cache:
+        _integer_parameters_cache.append(frozenset(p.name for p in parameters() if p.kind == "integer"))
+    return _integer_parameters_cache[0]
 
 
 class Scene(_Handle):
@@ -384,7 +389,7 @@ class Scene(_Handle):
             value = float(text)
         except ValueError:  # a choice: its values are never numbers
             return text
-        return int(value) if name in _INTEGER_PARAMETERS else value
+        return int(value) if name in _integer_parameters() else value
 
     def load(self, path):
         """Applies a file of 'name = value' lines (all of them, or none)."""
