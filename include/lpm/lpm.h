@@ -210,7 +210,8 @@ typedef struct lpm_sim lpm_sim;
  *  (`euler` with constant tau_p and dt > 2 tau_p), #LPM_ERROR_OUT_OF_MEMORY */
 LPM_API lpm_status lpm_sim_create(const lpm_scene *scene, lpm_sim **sim);
 
-/** Destroys a simulation.
+/** Destroys a simulation. Its smaller per-cell arrays' memory (up to 64 MiB in all) is kept,
+ *  zeroed, for the next simulation of the process (docs/memory.md).
  *  @param sim the simulation, or NULL (nothing happens) */
 LPM_API void lpm_sim_destroy(lpm_sim *sim);
 
