@@ -165,7 +165,8 @@ static lpm_sim *make_lattice_or(int n, int set, int threads, double occupancy, i
     }
     CHECK(created);
     /* two parcels per occupied cell with different velocities (so sigma > 0 and collisions
-     * happen), moving about 0.3 cells per step */
+     * happen), moving about 0.3 cells per step; occupancy > 0: that share of the cells, at
+     * random; < 0: every cell of the lowest -occupancy of the rows (a bed, not a gas) */
     const size_t cells = dim == 3 ? (size_t)n * n * n : (size_t)n * n;
     size_t occupied = 0;
     double *x = malloc(2 * cells * sizeof *x), *y = malloc(2 * cells * sizeof *y), *z = malloc(2 * cells * sizeof *z);
@@ -175,7 +176,8 @@ static lpm_sim *make_lattice_or(int n, int set, int threads, double occupancy, i
     uint64_t seed = 5;
     for (size_t c = 0; c < cells; ++c) {
         seed = seed * 6364136223846793005ull + 1442695040888963407ull;
-        if ((double)(seed >> 11) * 0x1.0p-53 >= occupancy) continue;
+        if (occupancy < 0 ? (double)(c / n % n) >= -occupancy * n : (double)(seed >> 11) * 0x1.0p-53 >= occupancy)
+            continue;
         for (int k = 0; k < 2; ++k) {
             x[occupied] = ((double)(c % n) + 0.3 + 0.4 * k) * 0.01;
             y[occupied] = ((double)(c / n % n) + 0.5) * 0.01;
@@ -791,7 +793,8 @@ static const char usage[] =
     "           7 +kinetic collisions (on 1; collision.model = kinetic, dispersion = conservative)\n"
     "           8 +diffusion on 7 (D_B dt/dx^2 = 0.2: the 3-point stencil)\n"
     "           9 advection+diffusion only, D_B dt/dx^2 = 10 (the wide stencil, 47 points an axis)\n"
-    "           THREADS 0 all cores; OCCUPANCY in (0, 1]; DIM 2 (default) or 3 (N^3 cells)\n"
+    "           THREADS 0 all cores; OCCUPANCY in (0, 1] (that share of the cells, at random) or in\n"
+    "           [-1, 0) (every cell of the lowest -OCCUPANCY of the rows); DIM 2 (default) or 3 (N^3 cells)\n"
     "  --realisations R  only the reference experiment, R realisations, for a profiler\n";
 
 int main(int argc, char **argv) {
@@ -853,8 +856,8 @@ int main(int argc, char **argv) {
         if (fields < 4 || n < 1 || set < 0 || set >= SETS || (dim != 2 && dim != 3))
             options_fail(&o, "--case takes N,SET,THREADS,OCCUPANCY[,DIM], e.g. 256,2,1,1 or 64,7,1,1,3, not '%s'", one_case);
         lpm_sim *sim = make_lattice(n, set, threads, occupancy, dim);
-        printf("%d^%d %g %% %s, threads %d: %.4g s/step\n", n, dim, 100 * occupancy, set_names[set], threads,
-               time_steps(sim, 1, steps));
+        printf("%d^%d %g %%%s %s, threads %d: %.4g s/step\n", n, dim, 100 * fabs(occupancy),
+               occupancy < 0 ? " (the lowest rows)" : "", set_names[set], threads, time_steps(sim, 1, steps));
         lpm_sim_destroy(sim);
         return 0;
     }
@@ -956,8 +959,9 @@ int main(int argc, char **argv) {
         if (sizes[si] == 2048 || (sn != 2048 && sizes[si] > sn)) sn = sizes[si];
     const int speedup_pairs = smoke ? 1 : 9;
     double speedup[2] = {0, 0}; /* kinetic, paper */
-    fprintf(md, "\n## Speed-up on 2 threads\n\n%d², every cell occupied, 2 threads against 1: the median of the ratios "
-                "of %d interleaved pairs of runs.\n\n| effects | 1 thread, s/step | 2 threads, s/step | speed-up |\n"
+    fprintf(md, "\n## Speed-up on 2 threads\n\n%d², every cell occupied (the last row: every cell of the lowest quarter "
+                "of the rows, the rest empty), 2 threads against 1: the median of the ratios of %d interleaved pairs of "
+                "runs.\n\n| effects | 1 thread, s/step | 2 threads, s/step | speed-up |\n"
                 "|---|---|---|---|\n", sn, speedup_pairs);
     for (int p = 0; p < 2; ++p) {
         const int set = p ? COLLISIONS : KINETIC;
@@ -968,6 +972,17 @@ int main(int argc, char **argv) {
         lpm_sim_destroy(two);
         fprintf(md, "| %s | %.4g | %.4g | %.2f× |\n", set_names[set], t_one, t_two, speedup[p]);
         fprintf(stderr, "speed-up %d %s, %d pairs: %.3f\n", sn, set_names[set], speedup_pairs, speedup[p]);
+    }
+    {  /* the particles in one part of the lattice: the bands that hold them are shared out as the
+        * threads come free (src/engine/schedule.hpp), not one half of the lattice to each thread */
+        lpm_sim *one = make(sn, KINETIC, 1, -0.25), *two = make(sn, KINETIC, 2, -0.25);
+        double t_one = 0, t_two = 0, ratio = 0;
+        time_pair(one, two, speedup_pairs, steps, &t_one, &t_two, &ratio);
+        lpm_sim_destroy(one);
+        lpm_sim_destroy(two);
+        fprintf(md, "| %s, only the lowest quarter of the rows occupied | %.4g | %.4g | %.2f× |\n", set_names[KINETIC],
+                t_one, t_two, ratio);
+        fprintf(stderr, "speed-up %d %s, lowest quarter, %d pairs: %.3f\n", sn, set_names[KINETIC], speedup_pairs, ratio);
     }
     /* memory per cell: resident growth from creating a simulation to after a multi-step call
      * (every buffer and the scratch touched), full occupancy */

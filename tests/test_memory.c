@@ -99,6 +99,7 @@ static void test_wide_step_refused(void **state) {
 static void test_scalars(void **state) {
     (void)state;
     lpm_scene *scene = wide_diffusion_scene(4096 * MiB);
+    OK(lpm_scene_set_real(scene, "threads", 2)); /* the same bands on every machine (below) */
     lpm_sim *sim = make_sim(scene);
     assert_true(get_real(sim, "memory_limit") == 4096 * MiB);
     const double empty = get_real(sim, "memory_bound");
@@ -111,11 +112,13 @@ static void test_scalars(void **state) {
     assert_true(row - empty >= SIDE * 3.0 * 8); /* 3 quasi-particles' pieces per cell */
     lpm_sim_destroy(sim);
     lpm_scene_destroy(scene);
-    /* the 3-point stencil's scene: the wide one's bound is larger only by its scratch lists */
+    /* the 3-point stencil's scene: the wide one's bound is larger only by its scratch lists,
+     * 2K + 1 entries a band (four bands a thread: 8 here), nothing per cell */
     scene = diffusion_scene(0.2, 4096 * MiB);
+    OK(lpm_scene_set_real(scene, "threads", 2));
     sim = make_sim(scene);
     const double narrow = get_real(sim, "memory_bound");
-    assert_true(narrow <= empty && empty - narrow < 4096);
+    assert_true(narrow <= empty && empty - narrow < 8 * 1024);
     lpm_sim_destroy(sim);
     lpm_scene_destroy(scene);
     scene = wide_diffusion_scene(0); /* automatic: at most the physical memory */

@@ -47,9 +47,9 @@ MemoryBound memory_bound_of(const MemoryInputs& in) {
     bound.cell_lists = 16 * box * kLong;
     bound.host = box * d * kDouble + lattice;
     bound.recombiner = box * (in.sums_bytes + (in.track_normal ? in.normal_sums_bytes : 0)) + box / 8 + 8;
-    const double threads = in.threads;
+    const double bands = in.bands;
     // [source band][target band] files and six per-band entries; distributed: a flag per block
-    bound.schedule = (threads * threads + 6 * threads) * kCacheLine + (in.distributed ? lattice / 16 : 0);
+    bound.schedule = (bands * bands + 6 * bands) * kCacheLine + (in.distributed ? lattice / 16 : 0);
     if (in.packing) {
         // packer (engine/packer.hpp): a pass files at most 4 D transfers per overfull cell (2 D into
         // room next to it, 2 D towards the nearest room), for this box's occupied cells (only they
@@ -78,7 +78,7 @@ MemoryBound memory_bound_of(const MemoryInputs& in) {
         const double normal = in.track_normal ? in.normal_sums_bytes : 0;
         int widest = 0;
         for (int a = 0; a < in.dim; ++a) widest = std::max(widest, in.reach[static_cast<std::size_t>(a)]);
-        bound.diffusion = box * (in.sums_bytes + normal) + box / 8 + 8 + threads * (2.0 * widest + 1) * 2 * kDouble;
+        bound.diffusion = box * (in.sums_bytes + normal) + box / 8 + 8 + bands * (2.0 * widest + 1) * 2 * kDouble;
         if (in.distributed) {
             double fetched = 0, listed = 0;  // the largest pass's
             for (int a = 0; a < in.dim; ++a) {

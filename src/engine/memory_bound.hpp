@@ -22,7 +22,7 @@ struct MemoryInputs {
     int slots = 0;                 // quasi-particle slots per cell
     double occupied = 0;           // this box's occupied cells: the step's sources
     double occupied_elsewhere = 0; // the other boxes' occupied cells (whose pieces may arrive here)
-    int threads = 1;
+    int bands = 1;  // the schedule's bands (bands_for_threads of its threads)
     std::array<int, 3> reach{};    // diffusion: shifts -K..K per axis (0: no diffusion)
     bool diffusion = false;
     std::array<double, 3> extent{};  // this box's cells along each axis

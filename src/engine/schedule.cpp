@@ -7,25 +7,6 @@
 #endif
 
 namespace lpm {
-namespace {
-
-int thread_index() {
-#ifdef _OPENMP
-    return omp_get_thread_num();
-#else
-    return 0;
-#endif
-}
-
-int team_size() {
-#ifdef _OPENMP
-    return omp_get_num_threads();
-#else
-    return 1;
-#endif
-}
-
-}  // namespace
 
 int resolve_threads(int requested) {
 #ifdef _OPENMP
@@ -38,12 +19,13 @@ int resolve_threads(int requested) {
 
 template <int D>
 Schedule<D>::Schedule(const Box<D>& box, long lattice_cells, int threads, long serial_below)
-    : box_(box), distributed_(!box.whole), cells_(box.size()), threads_(resolve_threads(threads)), serial_below_(serial_below),
+    : box_(box), distributed_(!box.whole), cells_(box.size()), threads_(resolve_threads(threads)),
+      bands_(bands_for_threads(threads_)), serial_below_(serial_below),
       // fixed by the lattice alone: multiples of 64 cells, about 128 of them on a large lattice
       block_(std::min(32768L, std::max(64L, (lattice_cells / 128) & ~63L))),
       blocks_((cells_ + block_ - 1) / block_) {
-    for (long band = 0; band <= threads_; ++band) band_starts_.push_back(first_cell_of_band(band));
-    const std::size_t bands = static_cast<std::size_t>(threads_);  // allocated once; the files grow to their need
+    for (long band = 0; band <= bands_; ++band) band_starts_.push_back(first_cell_of_band(band));
+    const std::size_t bands = static_cast<std::size_t>(bands_);  // allocated once; the files grow to their need
     pieces_.resize(bands * bands);
     band_sums_.resize(bands);
     band_occupied_.resize(bands);
@@ -69,15 +51,15 @@ template <int D>
 long Schedule<D>::first_cell_of_band(long band) const {
     if (distributed_) {
         const long words = (cells_ + 63) / 64;
-        return std::min(cells_, (words * band / threads_) * 64);
+        return std::min(cells_, (words * band / bands_) * 64);
     }
-    return std::min(cells_, (blocks_ * band / threads_) * block_);
+    return std::min(cells_, (blocks_ * band / bands_) * block_);
 }
 
 template <int D>
 std::size_t Schedule<D>::band_of(long cell) const {
     // the t with band_begin(t) <= cell < band_begin(t + 1): the last band that begins at or before it
-    if (threads_ == 1) return 0;
+    if (bands_ == 1) return 0;
     const auto after = std::upper_bound(band_starts_.begin() + 1, band_starts_.end() - 1, cell);
     return static_cast<std::size_t>(after - band_starts_.begin()) - 1;
 }
@@ -116,7 +98,7 @@ template <bool Distributed>
 void Schedule<D>::advance_band(int t, const LumpState<D>& from, double step_number, const CellStep<D>& cell_step,
                                Recombiner<D>& recombiner, StepDiagnostics<D>& diagnostics) {
     const std::size_t mine = static_cast<std::size_t>(t);
-    const std::size_t bands = static_cast<std::size_t>(threads_);
+    const std::size_t bands = static_cast<std::size_t>(bands_);
     for (std::size_t u = 0; u < bands; ++u) pieces_[mine * bands + u].value.clear();
     leaving_[mine].value.clear();
     StepSums<D>& sums = band_sums_[mine].value;
@@ -199,7 +181,7 @@ const std::vector<const typename Schedule<D>::Keyed*>& Schedule<D>::sort_filed(i
 template <int D>
 void Schedule<D>::collect_band(int t, Recombiner<D>& recombiner) {
     const std::size_t mine = static_cast<std::size_t>(t);
-    const std::size_t bands = static_cast<std::size_t>(threads_);
+    const std::size_t bands = static_cast<std::size_t>(bands_);
     try {
         if (!distributed_) {
             for (std::size_t source = 0; source < bands; ++source)
@@ -302,17 +284,20 @@ void Schedule<D>::run(const LumpState<D>& from, double step_number, const CellSt
         }
         if (!failed) recombine_band(0, step_number, recombiner, next);
     } else {
-        // OpenMP may grant fewer threads than asked (OMP_THREAD_LIMIT, OMP_DYNAMIC, a call from
-        // inside the host's own parallel region): each thread then takes every team-th band, so
-        // every band runs and the bits stay those of the band order. A small step takes no team at
-        // all: a second thread, even one that waits, slows the host's own work between steps (the
-        // reference experiment's realisation takes longer with it: bench/step_benchmark)
+        // The bands (bands_for_threads: more than the threads) are handed out as the threads come
+        // free (OpenMP's dynamic schedule): a thread that runs slower, or whose bands hold more of
+        // the occupied cells, takes fewer of them, and any grant of threads (OpenMP may give fewer
+        // than asked: OMP_THREAD_LIMIT, OMP_DYNAMIC, a call from inside the host's own parallel
+        // region) runs every band. The bits are those of the band order whoever runs a band. A
+        // small step takes no team at all: a second thread, even one that waits, slows the host's
+        // own work between steps (bench/step_benchmark times the reference realisation both ways).
+        const int bands = bands_;
         const bool with_team = static_cast<long>(from.occupied.size()) >= serial_below_;
         #pragma omp parallel num_threads(threads) if (with_team)
         {
-            const int t = thread_index(), team = team_size();
-            for (int band = t; band < threads; band += team) advance(band);
-            #pragma omp barrier
+            #pragma omp for schedule(dynamic, 1)
+            for (int band = 0; band < bands; ++band) advance(band);
+            // (implicit barrier)
             #pragma omp single
             {
                 try {
@@ -322,21 +307,32 @@ void Schedule<D>::run(const LumpState<D>& from, double step_number, const CellSt
                     failed = true;
                 }
             }  // (implicit barrier)
-            if (!failed)
-                for (int band = t; band < threads; band += team) collect_band(band, recombiner);
-            // a pass reads its neighbours' sums: every band's collection (or pass) done first
-            for (int axis = 0; passes.on() && axis < D; ++axis) {
-                #pragma omp barrier
-                #pragma omp single
-                fetch(axis);  // (implicit barrier)
-                if (failed) break;
-                for (int band = t; band < threads; band += team) pass(axis, band);
-                #pragma omp barrier
-                #pragma omp single
-                passes.swap(recombiner);  // (implicit barrier)
+            if (!failed && !passes.on()) {
+                // a band's collection and recombination touch its own cells only: one after the other
+                #pragma omp for schedule(dynamic, 1)
+                for (int band = 0; band < bands; ++band) {
+                    collect_band(band, recombiner);
+                    recombine_band(band, step_number, recombiner, next);
+                }
+            } else if (!failed) {
+                #pragma omp for schedule(dynamic, 1)
+                for (int band = 0; band < bands; ++band) collect_band(band, recombiner);
+                // a pass reads its neighbours' sums: every band's collection (or pass) done first
+                // (the loops' implicit barriers)
+                for (int axis = 0; axis < D; ++axis) {
+                    #pragma omp single
+                    fetch(axis);  // (implicit barrier)
+                    if (failed) break;
+                    #pragma omp for schedule(dynamic, 1)
+                    for (int band = 0; band < bands; ++band) pass(axis, band);
+                    #pragma omp single
+                    passes.swap(recombiner);  // (implicit barrier)
+                }
+                if (!failed) {
+                    #pragma omp for schedule(dynamic, 1)
+                    for (int band = 0; band < bands; ++band) recombine_band(band, step_number, recombiner, next);
+                }
             }
-            if (!failed)
-                for (int band = t; band < threads; band += team) recombine_band(band, step_number, recombiner, next);
         }
     }
     long key = 0;

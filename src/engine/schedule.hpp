@@ -9,15 +9,16 @@
 // (base/exact_sum.hpp), so their order does not matter. The first failure in cell order is the
 // one reported.
 //
-// On a box that is the whole lattice, a band is a run of whole blocks, one per thread (so no
-// two threads share a word of the recombiner's marks): thread t advances the occupied cells of
-// band t in cell order; a piece that stays in its block goes straight into the sums, which only
-// thread t touches; a piece that leaves its block is filed under the band of its target. After
-// a barrier, thread u adds the pieces filed for band u, those of band 0's sources first, then
-// band 1's, ... (source order), and recombines its band.
+// On a box that is the whole lattice, a band is a run of whole blocks (so no two threads share
+// a word of the recombiner's marks), four per thread (bands_for_threads), which the threads take
+// one at a time as they come free: the thread that takes band t advances its occupied cells in
+// cell order; a piece that stays in its block goes straight into the sums, which only that thread
+// touches; a piece that leaves its block is filed under the band of its target. After a barrier,
+// the thread that takes band u adds the pieces filed for it, those of band 0's sources first, then
+// band 1's, ... (source order), and recombines the band.
 //
 // On a box of a distributed lattice the bands are runs of 64 of the box's cells, and a piece
-// goes straight into the sums only where its target's whole block lies in the thread's band
+// goes straight into the sums only where its target's whole block lies in the source's band
 // (then every piece of the first kind comes from that thread, in order); every other piece is
 // filed with its source, the pieces that leave the box go to their owners (the transport), and
 // before recombining, each band sorts what it received by (target, own block first, source)
@@ -44,6 +45,11 @@ namespace lpm {
 // threads = 0: every core OpenMP offers; without OpenMP always one.
 int resolve_threads(int requested);
 
+// The bands a step of `threads` threads is cut into: one for one thread; else four a thread, which
+// the threads take as they come free, so that a slower thread, or a band with more of the occupied
+// cells, does not hold the others up at the barrier that follows.
+inline int bands_for_threads(int threads) { return threads == 1 ? 1 : 4 * threads; }
+
 template <int D>
 class Schedule {
 public:
@@ -62,6 +68,7 @@ public:
     // The last run's exact sums of its source cells' totals (this box's part).
     StepSums<D> step_sums() const;
     int threads() const { return threads_; }
+    int bands() const { return bands_; }
     // The storage its files keep from earlier steps (they are cleared, not freed), in bytes.
     double retained_bytes() const;
     static constexpr std::size_t keyed_bytes() { return sizeof(Keyed); }
@@ -109,6 +116,7 @@ private:
     bool distributed_;  // the box is part of a distributed lattice
     long cells_;        // the box's cells
     int threads_;
+    int bands_;         // bands_for_threads(threads_)
     long serial_below_;
     long block_;        // global cells per block of the canonical piece order
     long blocks_;       // blocks of the box (whole lattice) used for its bands

@@ -43,7 +43,7 @@ Simulation<D>::Simulation(const Scene& scene, const Config& config, std::unique_
       cell_step_(config_, lattice_, box_, halo_, host_, boundaries_),
       recombiner_(box_, track_normal_, 0.5 * lattice_.spacing, config.dispersion, config.sigma_axes),
       packer_(config_, lattice_, box_, halo_, host_), schedule_(box_, lattice_.size(), config.threads, config.serial_below),
-      passes_(config_, lattice_, box_, host_, track_normal_, schedule_.threads()), transport_(std::move(transport)) {
+      passes_(config_, lattice_, box_, host_, track_normal_, schedule_.bands()), transport_(std::move(transport)) {
     host_.resize(box_.size(), lattice_.size());
     if (!box_.whole && config_.packing) halo_.setup(lattice_, box_, *transport_);
     buffers_.resize(box_.size(), slots_for(config_, D), track_normal_, config_.tracks_work_excess());
@@ -221,7 +221,7 @@ MemoryInputs Simulation<D>::memory_inputs(const Box<D>& box, double occupied, do
     in.slots = slots_for(config_, D);
     in.occupied = occupied;
     in.occupied_elsewhere = elsewhere;
-    in.threads = resolve_threads(config_.threads);
+    in.bands = bands_for_threads(resolve_threads(config_.threads));  // (before schedule_ is made, too)
     in.reach = reach_;
     in.diffusion = config_.diffusion;
     for (int a = 0; a < D; ++a) in.extent[static_cast<std::size_t>(a)] = static_cast<double>(box.extent[a]);
