@@ -5,8 +5,10 @@
 #include <cstdint>
 #include <cstring>
 #include <mutex>
+#include <new>
 
 #include <sys/mman.h>
+#include <sys/sysinfo.h>
 #include <unistd.h>
 
 namespace lpm {
@@ -33,8 +35,18 @@ struct KeptTable {
 };
 
 KeptTable& table() {
-    static KeptTable* kept = new KeptTable;  // never destroyed: arrays may be freed during exit
+    // never destroyed (arrays may be freed during exit), and not on the heap (this runs in
+    // deallocate, which cannot fail)
+    alignas(KeptTable) static unsigned char storage[sizeof(KeptTable)];
+    static KeptTable* kept = new (storage) KeptTable;
     return *kept;
+}
+
+// Whether the system has swap (zram included): then a written page may be out of memory, which
+// mincore reports as not resident, and its bytes would come back on the next touch.
+bool swap_configured() {
+    struct sysinfo info;
+    return sysinfo(&info) != 0 || info.totalswap > 0;
 }
 
 std::size_t page_size() {
@@ -46,8 +58,14 @@ constexpr std::size_t kUnit = 4096;  // bytes tested at once (a divisor of every
 
 // Whether kUnit bytes at `at` are all zero, a cache line at a time (an OR of its eight words,
 // which vectorises): a written page usually shows it in its first lines.
+#if defined(__GNUC__) || defined(__clang__)
+typedef std::uint64_t __attribute__((may_alias)) Word;  // the pages hold doubles, structs, bits
+#else
+typedef std::uint64_t Word;
+#endif
+
 bool is_zero(const char* at) {
-    const auto* words = reinterpret_cast<const std::uint64_t*>(at);
+    const auto* words = reinterpret_cast<const Word*>(at);
     for (std::size_t line = 0; line < kUnit / 64; ++line, words += 8) {
         std::uint64_t any = 0;
         for (int w = 0; w < 8; ++w) any |= words[w];
@@ -58,21 +76,34 @@ bool is_zero(const char* at) {
 
 // Writes zeros over every page of the mapping that holds a non-zero byte. Only resident pages
 // can (mincore); a resident page of zeros (read, or written with zeros) is left as it is, so
-// that a page the step only read stays the shared zero page.
+// that a page the step only read stays the shared zero page. With swap, the pages that are not
+// resident are dropped (MADV_DONTNEED: a swapped-out page is discarded, an untouched one stays
+// untouched), so that the mapping holds zeros there too.
 void zero_written_pages(void* base, std::size_t bytes) {
     const std::size_t page = page_size();
     constexpr std::size_t kChunk = 256;  // pages per mincore call
     unsigned char resident[kChunk];
     char* const start = static_cast<char*>(base);
     const std::size_t pages = (bytes + page - 1) / page;
+    const bool swap = swap_configured();
     for (std::size_t first = 0; first < pages; first += kChunk) {
         const std::size_t n = std::min(kChunk, pages - first);
         if (mincore(start + first * page, n * page, resident) != 0) {  // cannot tell: zero them all
             std::memset(start + first * page, 0, std::min(n * page, bytes - first * page));
             continue;
         }
-        for (std::size_t k = 0; k < n; ++k) {
-            if (!(resident[k] & 1)) continue;
+        std::size_t absent = n;  // where the run of pages that are not resident began (n: none)
+        for (std::size_t k = 0; k <= n; ++k) {
+            const bool here = k < n && (resident[k] & 1);
+            if (k < n && !here) {
+                if (absent == n) absent = k;
+                continue;
+            }
+            if (absent != n) {
+                if (swap) madvise(start + (first + absent) * page, (k - absent) * page, MADV_DONTNEED);
+                absent = n;
+            }
+            if (!here) continue;
             char* at = start + (first + k) * page;
             for (std::size_t part = 0; part < page; part += kUnit)
                 if (!is_zero(at + part)) std::memset(at + part, 0, kUnit);
