@@ -34,6 +34,10 @@ namespace lpm {
 template <int D>
 class DiffusionPasses {
 public:
+    // The per-band scratch list's header (its entries count with the diffusion's own term of the
+    // memory bound).
+    static constexpr std::size_t band_bytes() { return sizeof(Padded<std::vector<Entry>>); }
+
     // `bands`: the schedule's (one scratch list each).
     DiffusionPasses(const Config& config, const Lattice<D>& lattice, const Box<D>& box, const HostFields<D>& host,
                     bool track_normal, int bands)

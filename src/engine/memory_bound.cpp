@@ -48,8 +48,9 @@ MemoryBound memory_bound_of(const MemoryInputs& in) {
     bound.host = box * d * kDouble + lattice;
     bound.recombiner = box * (in.sums_bytes + (in.track_normal ? in.normal_sums_bytes : 0)) + box / 8 + 8;
     const double bands = in.bands;
-    // [source band][target band] files and six per-band entries; distributed: a flag per block
-    bound.schedule = (bands * bands + 6 * bands) * kCacheLine + (in.distributed ? lattice / 16 : 0);
+    // [source band][target band] files and the per-band entries (the band's exact step sums
+    // among them); distributed: a flag per block
+    bound.schedule = bands * bands * kCacheLine + bands * in.band_bytes + (in.distributed ? lattice / 16 : 0);
     if (in.packing) {
         // packer (engine/packer.hpp): a pass files at most 4 D transfers per overfull cell (2 D into
         // room next to it, 2 D towards the nearest room), for this box's occupied cells (only they

@@ -22,7 +22,7 @@ struct MemoryInputs {
     int slots = 0;                 // quasi-particle slots per cell
     double occupied = 0;           // this box's occupied cells: the step's sources
     double occupied_elsewhere = 0; // the other boxes' occupied cells (whose pieces may arrive here)
-    int bands = 1;  // the schedule's bands (bands_for_threads of its threads)
+    int bands = 1;                 // the schedule's bands (bands_for_threads of its threads)
     std::array<int, 3> reach{};    // diffusion: shifts -K..K per axis (0: no diffusion)
     bool diffusion = false;
     std::array<double, 3> extent{};  // this box's cells along each axis
@@ -36,6 +36,7 @@ struct MemoryInputs {
     // sizes of the records the step files (sizeof in the engine's types)
     double piece_bytes = 0, keyed_bytes = 0, sums_bytes = 0, normal_sums_bytes = 0;
     double transfer_bytes = 0, pending_bytes = 0;
+    double band_bytes = 0;         // what the schedule and the passes keep per band (Schedule::band_bytes)
 };
 
 // The bound, by term. The fixed terms depend on the lattice and the scene only; the growth

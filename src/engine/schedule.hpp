@@ -72,6 +72,14 @@ public:
     // The storage its files keep from earlier steps (they are cleared, not freed), in bytes.
     double retained_bytes() const;
     static constexpr std::size_t keyed_bytes() { return sizeof(Keyed); }
+    // What a band keeps besides its files (for the memory bound): its entries in the per-band
+    // lists below and its start.
+    static constexpr std::size_t band_bytes() {
+        return sizeof(Padded<StepSums<D>>) + sizeof(Padded<std::vector<Piece<D>>>) +
+               sizeof(Padded<std::vector<long>>) + sizeof(Padded<std::unique_ptr<Error>>) + sizeof(Padded<long>) +
+               sizeof(Padded<std::vector<Keyed>>) + sizeof(Padded<std::vector<std::size_t>>) +
+               sizeof(Padded<std::vector<const Keyed*>>) + sizeof(long);
+    }
 
 private:
     // Each thread's entries on cache lines of their own: vector headers that two threads update

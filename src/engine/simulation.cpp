@@ -234,6 +234,7 @@ MemoryInputs Simulation<D>::memory_inputs(const Box<D>& box, double occupied, do
     in.retained = retained;
     in.piece_bytes = sizeof(Piece<D>);
     in.keyed_bytes = static_cast<double>(Schedule<D>::keyed_bytes());
+    in.band_bytes = static_cast<double>(Schedule<D>::band_bytes() + DiffusionPasses<D>::band_bytes());
     in.sums_bytes = sizeof(PieceSums<D>);
     in.normal_sums_bytes = sizeof(NormalSums<D>);
     in.transfer_bytes = static_cast<double>(Packer<D>::transfer_bytes());
