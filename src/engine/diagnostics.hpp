@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <vector>
 
 namespace lpm {
@@ -54,12 +55,15 @@ struct StepDiagnostics {
             if (has_excess()) collision_work_excess[c] = 0;
         }
     }
+    // The cells with any entry other than +0 (a -0.0 counts: get_field reads the listed cells and
+    // gives +0 elsewhere, and a step's work can be -0.0).
     void rebuild_written() {
         written.clear();
+        const auto set = [](double x) { return x != 0 || std::signbit(x); };
         for (long c = 0; c < static_cast<long>(drag_work.size()); ++c) {
-            bool any = drag_work[c] != 0 || collision_work[c] != 0 || collision_count[c] != 0;
-            for (const auto& a : fluid_force) any = any || a[c] != 0;
-            any = any || (has_excess() && collision_work_excess[c] != 0);
+            bool any = set(drag_work[c]) || set(collision_work[c]) || set(collision_count[c]);
+            for (const auto& a : fluid_force) any = any || set(a[c]);
+            any = any || (has_excess() && set(collision_work_excess[c]));
             if (any) written.push_back(c);
         }
     }
