@@ -206,8 +206,10 @@ private:
         }
         // one test for the common case: a displacement below 2^52 cells is finite, too
         bool usable = true;
-        for (int a = 0; a < D; ++a)
-            usable &= (std::fabs(kicked.displacement[a]) < max_jump_[a]) & std::isfinite(kicked.velocity_change[a]);
+        for (int a = 0; a < D; ++a) {
+            const bool finite = std::isfinite(kicked.velocity_change[a]);  // (no call inside the &: clang warns)
+            usable &= (std::fabs(kicked.displacement[a]) < max_jump_[a]) & finite;
+        }
         if (!usable) refuse_kick(source, kicked, step_number);
         return kicked;
     }
