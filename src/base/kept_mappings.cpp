@@ -84,29 +84,25 @@ void zero_written_pages(void* base, std::size_t bytes) {
     constexpr std::size_t kChunk = 256;  // pages per mincore call
     unsigned char resident[kChunk];
     char* const start = static_cast<char*>(base);
-    const std::size_t pages = (bytes + page - 1) / page;
+    const std::size_t pages = bytes / page;  // (keep_mapping takes whole pages only)
     const bool swap = swap_configured();
     for (std::size_t first = 0; first < pages; first += kChunk) {
         const std::size_t n = std::min(kChunk, pages - first);
         if (mincore(start + first * page, n * page, resident) != 0) {  // cannot tell: zero them all
-            std::memset(start + first * page, 0, std::min(n * page, bytes - first * page));
+            std::memset(start + first * page, 0, n * page);
             continue;
         }
-        std::size_t absent = n;  // where the run of pages that are not resident began (n: none)
-        for (std::size_t k = 0; k <= n; ++k) {
-            const bool here = k < n && (resident[k] & 1);
-            if (k < n && !here) {
-                if (absent == n) absent = k;
+        for (std::size_t k = 0, end = 0; k < n; k = end) {  // runs of pages alike
+            const bool here = resident[k] & 1;
+            for (end = k + 1; end < n && static_cast<bool>(resident[end] & 1) == here;) ++end;
+            char* const run = start + (first + k) * page;
+            char* const run_end = start + (first + end) * page;
+            if (!here) {
+                if (swap) madvise(run, static_cast<std::size_t>(run_end - run), MADV_DONTNEED);
                 continue;
             }
-            if (absent != n) {
-                if (swap) madvise(start + (first + absent) * page, (k - absent) * page, MADV_DONTNEED);
-                absent = n;
-            }
-            if (!here) continue;
-            char* at = start + (first + k) * page;
-            for (std::size_t part = 0; part < page; part += kUnit)
-                if (!is_zero(at + part)) std::memset(at + part, 0, kUnit);
+            for (char* at = run; at < run_end; at += kUnit)
+                if (!is_zero(at)) std::memset(at, 0, kUnit);
         }
     }
 }

@@ -89,8 +89,7 @@ private:
         T value;
     };
 
-    // The band of each thread (its first cell; band `threads` begins at the end), and in which
-    // band a cell lies.
+    // Where a band begins (band `bands_` begins at the box's end), and in which band a cell lies.
     long first_cell_of_band(long band) const;
     long band_begin(long band) const { return band_starts_[static_cast<std::size_t>(band)]; }
     std::size_t band_of(long cell) const;

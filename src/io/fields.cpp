@@ -110,11 +110,7 @@ void get_field(const Simulation<D>& simulation, const std::string& name, double*
     };
     // empty cells read 0 in every field; only the occupied ones hold a lump
     auto each = [&](auto value) {
-        if (static_cast<long>(lumps.occupied.size()) >= cells / 4) {
-            for (long c = 0; c < cells; ++c) out[c] = lumps.count[c] > 0 ? value(c) : 0.0;
-            return;
-        }
-        at_listed(lumps.occupied, value);
+        at_listed(lumps.occupied, [&](long c) { return lumps.count[c] > 0 ? value(c) : 0.0; });
     };
     // a field that is zero outside `listed`
     auto copy = [&](const CellValues& field, const std::vector<long>& listed) {
