@@ -7,6 +7,8 @@ option(LPM_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
 option(LPM_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 set(LPM_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
 option(LPM_FUZZ "Build the libFuzzer targets (clang)" OFF)
+option(LPM_CHECK_VOUCHED_ZEROS
+       "Read every per-cell array freed as known zero, and abort on a nonzero byte (the tests' builds)" OFF)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -79,6 +81,9 @@ target_compile_definitions(lpm_objects PRIVATE
 # and read back whole, a store-forwarding stall per vector (measured, docs/performance-profile.md).
 # PUBLIC: the internal unit tests must see the same types.
 target_compile_definitions(lpm_objects PUBLIC EIGEN_DONT_VECTORIZE)
+if(LPM_CHECK_VOUCHED_ZEROS)
+  target_compile_definitions(lpm_objects PRIVATE LPM_CHECK_VOUCHED_ZEROS)
+endif()
 target_link_libraries(lpm_objects PUBLIC Eigen3::Eigen PRIVATE lpm_warnings)
 if(OpenMP_CXX_FOUND)
   target_link_libraries(lpm_objects PUBLIC OpenMP::OpenMP_CXX)

@@ -145,6 +145,56 @@ static void test_damaged_data_refused(void **state) {
     lpm_sim_destroy(sim);
 }
 
+/* A sealed checkpoint may hold what no step leaves in an empty cell, here a count of -0.0 on a
+ * lattice large enough for its arrays to be mappings of their own: it loads, the cell reads +0,
+ * saved again it holds +0, and it steps. The load makes the state zero outside its occupied
+ * cells, which the simulation's end relies on when it frees its arrays unread (the ci build reads
+ * them all the same and aborts on a nonzero byte). */
+static void test_empty_cell_values_loaded_as_zero(void **state) {
+    (void)state;
+    enum { SIDE = 100, COUNT = 500 };
+    lpm_scene *scene = make_scene(SIDE, SIDE, 0.01, 0.01, 0.001);
+    lpm_sim *sim = make_sim(scene);
+    lpm_scene_destroy(scene);
+    uint64_t seed = 5;
+    double x[COUNT], y[COUNT], vx[COUNT], vy[COUNT];
+    for (int p = 0; p < COUNT; ++p) { /* the lowest fifth of the lattice only */
+        x[p] = test_random(&seed);
+        y[p] = 0.2 * test_random(&seed);
+        vx[p] = test_random(&seed) - 0.5;
+        vy[p] = test_random(&seed) - 0.5;
+    }
+    OK(lpm_sim_add_particles(sim, COUNT, x, y, NULL, vx, vy, NULL));
+    OK(lpm_sim_step(sim, 2));
+    size_t size = 0;
+    unsigned char *buffer = save(sim, &size);
+    uint64_t text_length = 0;
+    memcpy(&text_length, buffer + 24, 8);
+    const size_t empty = 24 + 8 + (size_t)text_length + 4 + 8 + 4 + 8 + 8 * (SIDE * SIDE - 1); /* the last cell's count */
+    double held = 1;
+    memcpy(&held, buffer + empty, 8);
+    assert_true(held == 0 && !signbit(held));
+    const double negative_zero = -0.0;
+    memcpy(buffer + empty, &negative_zero, 8);
+    reseal(buffer, size);
+    lpm_sim *loaded = NULL;
+    OK(lpm_sim_load(buffer, size, &loaded));
+    double *count = calloc(SIDE * SIDE, sizeof *count);
+    OK(lpm_sim_get_field(loaded, "count", SIDE * SIDE, count));
+    assert_true(count[SIDE * SIDE - 1] == 0 && !signbit(count[SIDE * SIDE - 1]));
+    size_t again_size = 0;
+    unsigned char *again = save(loaded, &again_size);
+    assert_int_equal(again_size, size);
+    memcpy(&held, again + empty, 8);
+    assert_true(held == 0 && !signbit(held));
+    OK(lpm_sim_step(loaded, 1));
+    free(count);
+    free(again);
+    free(buffer);
+    lpm_sim_destroy(loaded);
+    lpm_sim_destroy(sim);
+}
+
 static void test_checkpoint_files(void **state) {
     (void)state;
     lpm_sim *sim = busy_sim();
@@ -171,6 +221,7 @@ int main(void) {
         cmocka_unit_test(test_restart_is_bit_identical),
         cmocka_unit_test(test_too_small_buffer),
         cmocka_unit_test(test_damaged_data_refused),
+        cmocka_unit_test(test_empty_cell_values_loaded_as_zero),
         cmocka_unit_test(test_checkpoint_files),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -433,6 +433,29 @@ static void test_freed_mappings_kept_zeroed(void**) {
     assert_true(kept_mapping_bytes() <= kMaxKeptBytes);
     assert_true(kept_mapping_bytes() >= kMaxKeptBytes / 2);
     release_kept_mappings();
+    {  // freed as known zero (its owner cleared what it wrote): kept, and the next one takes it
+        CellArray<double> cleared(n);
+        cleared[12345] = 7;
+        cleared[12345] = 0;
+        page = reinterpret_cast<std::uintptr_t>(cleared.data()) / 4096 * 4096;
+        free_zeroed(cleared);
+        assert_true(cleared.empty());
+        assert_true(kept_mapping_bytes() >= n * sizeof(double) + 4096);
+        assert_false(deallocating_zeroed);
+        CellArray<double> reused(n);
+        assert_int_equal(reinterpret_cast<std::uintptr_t>(reused.data()) / 4096 * 4096, page);
+        for (std::size_t c = 0; c < n; ++c)
+            if (reused[c] != 0.0) fail_msg("a kept mapping holds %g at %zu", reused[c], c);
+    }
+    {  // an array freed as usual after it: scanned again (the flag is for free_zeroed's own array)
+        CellArray<double> written(n);
+        written[n / 2] = 3;
+    }
+    {
+        CellArray<double> reused(n);
+        assert_true(reused[n / 2] == 0.0);
+    }
+    release_kept_mappings();
 }
 
 int main(void) {

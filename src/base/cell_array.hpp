@@ -34,6 +34,9 @@ inline std::size_t next_array_stagger() {
     return (arrays.fetch_add(1, std::memory_order_relaxed) * 7u % 64u) * 64u;
 }
 
+// Set by free_zeroed (below) around the one deallocation it makes.
+inline thread_local bool deallocating_zeroed = false;
+
 template <class T>
 struct ZeroPageAllocator {
     using value_type = T;
@@ -69,7 +72,8 @@ struct ZeroPageAllocator {
             const std::uintptr_t at = reinterpret_cast<std::uintptr_t>(p);  // the mapping starts at its page
             void* base = reinterpret_cast<void*>(at - at % kPage);
             const std::size_t mapped = mapped_bytes(n * sizeof(T));
-            if (!keep_mapping(base, mapped)) munmap(base, mapped);
+            if (!(deallocating_zeroed ? keep_zero_mapping(base, mapped) : keep_mapping(base, mapped)))
+                munmap(base, mapped);
         } else {
             std::free(p);
         }
@@ -93,6 +97,16 @@ struct ZeroPageAllocator {
 // which writes every entry.
 template <class T>
 using CellArray = std::vector<T, ZeroPageAllocator<T>>;
+
+// Frees `array`, whose owner knows that every entry is zero (an invariant it keeps, such as the
+// recombiner's sums between steps, or a state it has just cleared at its listed cells): its
+// mapping is kept without reading its pages for written bytes (base/kept_mappings.hpp).
+template <class T>
+void free_zeroed(CellArray<T>& array) noexcept {
+    deallocating_zeroed = true;
+    CellArray<T>().swap(array);  // the old storage is freed as the temporary goes
+    deallocating_zeroed = false;
+}
 
 // The lattice's real-valued per-cell quantities.
 using CellValues = CellArray<double>;

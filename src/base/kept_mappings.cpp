@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
 #include <new>
@@ -107,6 +109,21 @@ void zero_written_pages(void* base, std::size_t bytes) {
     }
 }
 
+// Keeps a mapping that holds zeros only, the oldest making room.
+bool keep_zeroed(void* base, std::size_t bytes) noexcept {
+    KeptTable& kept = table();
+    std::lock_guard<std::mutex> hold(kept.lock);
+    while (kept.size > 0 && (kept.size == kept.entries.size() || kept.bytes + bytes > kMaxKeptBytes)) {
+        munmap(kept.entries[0].base, kept.entries[0].bytes);  // the oldest make room
+        kept.erase(0);
+    }
+    kept.entries[kept.size++] = {base, bytes};
+    kept.bytes += bytes;
+    return true;
+}
+
+bool keepable(std::size_t bytes) { return bytes <= kMaxKeptMapping && bytes % page_size() == 0; }
+
 }  // namespace
 
 void* take_kept_mapping(std::size_t bytes) noexcept {
@@ -123,17 +140,23 @@ void* take_kept_mapping(std::size_t bytes) noexcept {
 }
 
 bool keep_mapping(void* base, std::size_t bytes) noexcept {
-    if (bytes > kMaxKeptMapping || bytes % page_size() != 0) return false;
+    if (!keepable(bytes)) return false;
     zero_written_pages(base, bytes);
-    KeptTable& kept = table();
-    std::lock_guard<std::mutex> hold(kept.lock);
-    while (kept.size > 0 && (kept.size == kept.entries.size() || kept.bytes + bytes > kMaxKeptBytes)) {
-        munmap(kept.entries[0].base, kept.entries[0].bytes);  // the oldest make room
-        kept.erase(0);
-    }
-    kept.entries[kept.size++] = {base, bytes};
-    kept.bytes += bytes;
-    return true;
+    return keep_zeroed(base, bytes);
+}
+
+bool keep_zero_mapping(void* base, std::size_t bytes) noexcept {
+    if (!keepable(bytes)) return false;
+#ifdef LPM_CHECK_VOUCHED_ZEROS
+    const char* const start = static_cast<const char*>(base);
+    for (std::size_t at = 0; at < bytes; at += kUnit)
+        if (!is_zero(start + at)) {
+            std::fprintf(stderr, "lpm: a per-cell array vouched to be zero holds a nonzero byte near offset %zu of %zu\n",
+                         at, bytes);
+            std::abort();
+        }
+#endif
+    return keep_zeroed(base, bytes);
 }
 
 void release_kept_mappings() noexcept {

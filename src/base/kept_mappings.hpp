@@ -21,6 +21,11 @@ void* take_kept_mapping(std::size_t bytes) noexcept;
 // Zeroes the written pages of the mapping at `base` (`bytes` long, page-aligned) and keeps it;
 // false where it is not kept (too large, or no room left): the caller unmaps it.
 bool keep_mapping(void* base, std::size_t bytes) noexcept;
+// The same for a mapping whose owner vouches that every byte is zero (an invariant it keeps):
+// no page is read. Built with LPM_CHECK_VOUCHED_ZEROS (the ci and sanitize presets), the pages
+// are read all the same and a nonzero byte aborts the process, so that the tests catch an owner
+// that vouches wrongly.
+bool keep_zero_mapping(void* base, std::size_t bytes) noexcept;
 // Unmaps every kept mapping (tests; a host that wants the address space back).
 void release_kept_mappings() noexcept;
 // The bytes of the mappings kept now.

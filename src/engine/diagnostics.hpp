@@ -55,6 +55,17 @@ struct StepDiagnostics {
             if (has_excess()) collision_work_excess[c] = 0;
         }
     }
+    // Frees the arrays, every one zero again: only the `written` cells hold nonzero entries, so
+    // they are cleared and the freed mappings kept unread (base/cell_array.hpp).
+    void release_zeroed() noexcept {
+        clear(written.begin(), written.end());
+        free_zeroed(drag_work);
+        free_zeroed(collision_work);
+        free_zeroed(collision_count);
+        for (auto& a : fluid_force) free_zeroed(a);
+        free_zeroed(collision_work_excess);
+        written.clear();
+    }
     // The cells with any entry other than +0 (a -0.0 counts: get_field reads the listed cells and
     // gives +0 elsewhere, and a step's work can be -0.0).
     void rebuild_written() {

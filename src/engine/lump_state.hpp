@@ -60,6 +60,28 @@ struct LumpState {
         zero(fraction);
         occupied.clear();
     }
+    // Frees the arrays, every one zero again: the cells outside `occupied` hold zeros (the step
+    // and binning keep that; a loaded checkpoint is made to, Simulation::restore), so clearing
+    // the listed cells is enough, and the freed mappings are kept unread (base/cell_array.hpp).
+    void release_zeroed() noexcept {
+        const auto release = [this](CellValues& a, int slot_count) {
+            for (int k = 0; k < slot_count; ++k)
+                for (const long c : occupied) a[static_cast<std::size_t>(k) * cells + c] = 0;
+            free_zeroed(a);
+        };
+        release(count, 1);
+        for (auto* group : {&offset, &mean_velocity, &velocity, &impact_normal})
+            for (auto& a : *group) release(a, a.empty() ? 0 : 1);
+        for (auto& a : covariance) release(a, 1);
+        release(fraction, slots);
+        for (auto& a : quasi_velocity) release(a, slots);
+        occupied.clear();
+    }
+    // Every cell that holds no particles (a count of +0 or -0) all zero, as the step leaves it.
+    void clear_empty_cells() {
+        for (long c = 0; c < cells; ++c)
+            if (!(count[c] > 0)) clear_cell(c);
+    }
     void rebuild_occupied() {
         occupied.clear();
         for (long c = 0; c < cells; ++c)

@@ -97,6 +97,13 @@ public:
 
     bool is_reached(long cell) const { return is_marked(reached_, cell); }
 
+    // At the simulation's end: the sums and marks, zero between steps, freed without being read.
+    void release_zeroed() noexcept {
+        free_zeroed(sums_);
+        free_zeroed(normal_sums_);
+        free_zeroed(reached_);
+    }
+
     // After a failed step: every sum and mark back to zero (rare, so a full pass).
     void reset() {
         std::fill(sums_.begin(), sums_.end(), PieceSums<D>{});

@@ -50,6 +50,11 @@ struct StateBuffers {
         std::swap(now.diagnostics, parked.diagnostics);
         now.totals = totals_at_start;
     }
+    // At the simulation's end: every buffer freed, its mappings kept without being read.
+    void release_zeroed() noexcept {
+        for (LumpState<D>* lumps : {&now.lumps, &next, &parked.lumps}) lumps->release_zeroed();
+        for (StepDiagnostics<D>* d : {&now.diagnostics, &next_diagnostics, &parked.diagnostics}) d->release_zeroed();
+    }
     // After a failed step: the step's buffers back to all zero (rare, so a full pass).
     void clear_next() {
         next.clear_all();

@@ -50,6 +50,13 @@ Simulation<D>::Simulation(const Scene& scene, const Config& config, std::unique_
 }
 
 template <int D>
+Simulation<D>::~Simulation() {
+    // between calls every buffer is zero outside its lists and the recombiner's sums are zero
+    buffers_.release_zeroed();
+    recombiner_.release_zeroed();
+}
+
+template <int D>
 std::vector<Box<D>> Simulation<D>::boxes() const {
     if (const std::vector<Box<D>>* all = transport_->boxes()) return *all;
     return {box_};
@@ -196,6 +203,9 @@ void Simulation<D>::restore(SimulationState<D>&& state, HostFields<D>&& host) {
                                                             retained_bytes()));
     if (bound.total() > memory_limit_) refuse_memory(bound, memory_limit_, "this checkpoint is refused");
     state.diagnostics.rebuild_written();
+    // a checkpoint may hold values in empty cells that no step leaves there (nothing reads them):
+    // zeroed, so that every buffer is zero outside its occupied cells
+    state.lumps.clear_empty_cells();
     buffers_.now = std::move(state);
     host_.fluid_velocity = std::move(host.fluid_velocity);
     host_.solid = std::move(host.solid);  // the boundaries hold references to these members

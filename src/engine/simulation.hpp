@@ -51,6 +51,8 @@ public:
     Simulation(const Scene& scene, const Config& config,
                std::unique_ptr<Transport<D>> transport = std::make_unique<SerialTransport<D>>(),
                const Box<D>* box = nullptr);
+    // Frees the state's arrays by what it knows is written (base/cell_array.hpp, free_zeroed).
+    ~Simulation();
     Simulation(const Simulation&) = delete;
     Simulation& operator=(const Simulation&) = delete;
 
