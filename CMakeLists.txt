@@ -81,6 +81,12 @@ target_compile_definitions(lpm_objects PRIVATE
 # and read back whole, a store-forwarding stall per vector (measured, docs/performance-profile.md).
 # PUBLIC: the internal unit tests must see the same types.
 target_compile_definitions(lpm_objects PUBLIC EIGEN_DONT_VECTORIZE)
+# The library reads neither errno from the math functions nor the floating-point exception flags:
+# without them sqrt is one instruction (no call behind a test), and a selection between two
+# computed values (x < 0 ? 0 : x) is a vector blend rather than a branch, so that the loops over a
+# batch of cells vectorise (model/recombination.hpp). Neither changes a value: every operation is
+# still IEEE's, in the order written.
+target_compile_options(lpm_objects PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-fno-math-errno -fno-trapping-math>)
 if(LPM_CHECK_VOUCHED_ZEROS)
   target_compile_definitions(lpm_objects PRIVATE LPM_CHECK_VOUCHED_ZEROS)
 endif()

@@ -458,6 +458,84 @@ static void test_freed_mappings_kept_zeroed(void**) {
     release_kept_mappings();
 }
 
+// Bit for bit: a batch of cells (model/recombination.hpp, LumpBatch) against finish and
+// paper_dispersion one cell at a time, in both compilations of the batch loop, over sums of
+// random pieces and the edge cases (one piece, identical pieces, resting pieces, v-bar ~ 0 with a
+// spread, offsets on a cell face, velocities whose squares overflow).
+template <int D>
+static void check_batch_against_one_cell(BatchCode code) {
+    std::mt19937_64 random(29 + D);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    Vec<D> spacing;
+    for (int a = 0; a < D; ++a) spacing[a] = 0.1 * (a + 1);
+    const Vec<D> half = 0.5 * spacing;
+    std::vector<PieceSums<D>> cases;
+    for (int c = 0; c < 300; ++c) {
+        PieceSums<D> sums;
+        const int pieces = c % 6;
+        const int kind = (c / 6) % 8;
+        for (int p = 0; p <= pieces; ++p) {
+            Vec<D> v, ds;
+            for (int a = 0; a < D; ++a) {
+                v[a] = unit(random) * (kind == 1 ? 1e-3 : 2.0);
+                ds[a] = unit(random) * half[a];
+            }
+            if (kind == 2) v.setZero();                              // at rest: |V| = 0
+            if (kind == 3) { v.setZero(); v[0] = p % 2 ? 1.0 : -1.0; }  // v-bar = 0 with a spread
+            if (kind == 4 && p > 0) v = sums.reference_velocity;     // identical velocities
+            if (kind == 5) ds[0] = std::nextafter(half[0], 0.0);    // on the upper face
+            if (kind == 6) ds[D - 1] = -half[D - 1];                 // on the lower face
+            if (kind == 7 && p == pieces) v[0] = 1e155 * (p + 1);    // its square overflows
+            sums.add(std::ldexp(1.0 + 0.5 * unit(random), p - 2), v, ds);
+        }
+        cases.push_back(sums);
+    }
+    int special = 0, unusable = 0, compared = 0;
+    for (std::size_t first = 0; first < cases.size(); first += LumpBatch<D>::kSize) {
+        LumpBatch<D> batch;
+        batch.size = static_cast<int>(std::min<std::size_t>(LumpBatch<D>::kSize, cases.size() - first));
+        for (int i = 0; i < batch.size; ++i) batch.load(i, cases[first + i]);
+        batch.finish_paper(half, code);
+        for (int i = 0; i < batch.size; ++i) {
+            const LumpMoments<D> lump = finish(cases[first + i], half);
+            const bool finite = std::isfinite(lump.count) && std::isfinite(lump.rms_speed) && lump.mean.allFinite() &&
+                                lump.covariance.allFinite() && lump.offset.allFinite();
+            assert_int_equal(batch.usable[i] == 0, finite);
+            const bool is_special = !(lump.count > 0) || lump.rms_speed == 0 || lump.mean.norm() <= 1e-12 * lump.rms_speed;
+            if (finite) assert_int_equal(batch.special[i] == 1, is_special);
+            special += finite && is_special;
+            unusable += !finite;
+            if (!finite || is_special) continue;  // the one-cell code recombines these
+            const QuasiParticles<D> quasi = paper_dispersion(lump);
+            const auto same = [&](double x, double y, const char* what) {
+                if (std::memcmp(&x, &y, sizeof x) != 0) fail_msg("case %zu, %s: %.17g (batch) vs %.17g", first + i, what, x, y);
+            };
+            same(batch.count[i], lump.count, "count");
+            for (int a = 0; a < D; ++a) {
+                same(batch.mean[a][i], lump.mean[a], "mean");
+                same(batch.offset[a][i], lump.offset[a], "offset");
+                same(batch.lump_velocity[a][i], quasi.lump_velocity[a], "V");
+                for (int b = a; b < D; ++b) same(batch.covariance[packed_index<D>(a, b)][i], lump.covariance(a, b), "Sigma");
+            }
+            for (int k = 0; k < LumpBatch<D>::kQuasi; ++k) {
+                same(batch.fraction[k][i], quasi.fraction[k], "q_k");
+                for (int a = 0; a < D; ++a) same(batch.quasi_velocity[k][a][i], quasi.velocity[k][a], "c_k");
+            }
+            ++compared;
+        }
+    }
+    print_message("%d-D, %s code: %d lumps the same bits, %d special, %d not finite\n", D,
+                  code == BatchCode::best ? (has_avx2() ? "AVX2" : "baseline") : "baseline", compared, special, unusable);
+    assert_true(compared > 150 && special > 20 && unusable > 5);
+}
+
+static void test_batch_recombination_keeps_the_bits(void**) {
+    for (BatchCode code : {BatchCode::best, BatchCode::baseline}) {
+        check_batch_against_one_cell<2>(code);
+        check_batch_against_one_cell<3>(code);
+    }
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_displacement_matches_nearest_centre),
@@ -476,6 +554,7 @@ int main(void) {
         cmocka_unit_test(test_relaxation_factors),
         cmocka_unit_test(test_cell_arrays_staggered),
         cmocka_unit_test(test_freed_mappings_kept_zeroed),
+        cmocka_unit_test(test_batch_recombination_keeps_the_bits),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -51,6 +51,15 @@ public:
         occupied.clear();
         const std::size_t first_word = static_cast<std::size_t>(begin) >> 6;
         const std::size_t last_word = (static_cast<std::size_t>(end) + 63) >> 6;
+        if (dispersion_ == Dispersion::Paper) {
+            LumpBatch<D> batch;  // a word's reached cells at once (model/recombination.hpp)
+            for (std::size_t w = first_word; w < last_word; ++w) {
+                if (reached_[w] == 0) continue;
+                recombine_word(w, batch, next, occupied, step_number, at);
+                reached_[w] = 0;
+            }
+            return;
+        }
         for (std::size_t w = first_word; w < last_word; ++w) {
             for (std::uint64_t bits = reached_[w]; bits != 0; bits &= bits - 1) {
                 const long cell = static_cast<long>(w * 64 + static_cast<std::size_t>(__builtin_ctzll(bits)));
@@ -112,6 +121,29 @@ public:
     }
 
 private:
+    // The paper's dispersion: the reached cells of word w as one batch, then stored in order (a
+    // cell that needs a special case, or fails, goes through recombine_cell, which says why).
+    void recombine_word(std::size_t w, LumpBatch<D>& batch, LumpState<D>& next, std::vector<long>& occupied,
+                        double step_number, long& at) {
+        long cells[LumpBatch<D>::kSize];
+        batch.size = 0;
+        for (std::uint64_t bits = reached_[w]; bits != 0; bits &= bits - 1) {
+            const long cell = static_cast<long>(w * 64 + static_cast<std::size_t>(__builtin_ctzll(bits)));
+            cells[batch.size] = cell;
+            batch.load(batch.size++, sums_[cell]);
+        }
+        batch.finish_paper(half_spacing_);
+        for (int i = 0; i < batch.size; ++i) {
+            const long cell = cells[i];
+            at = cell;
+            if (batch.special[i] != 0 || batch.usable[i] != 0) recombine_cell(cell, next, step_number);
+            else next.store_paper(cell, batch, i, track_normal_ ? normal_sums_[cell].normal(sums_[cell]) : Vec<D>::Zero());
+            sums_[cell] = PieceSums<D>{};
+            if (track_normal_) normal_sums_[cell] = NormalSums<D>{};
+            occupied.push_back(cell);
+        }
+    }
+
     void recombine_cell(long cell, LumpState<D>& next, double step_number) const {
         const PieceSums<D>& sums = sums_[cell];
         const LumpMoments<D> lump = finish(sums, half_spacing_);

@@ -4,10 +4,12 @@
 #pragma once
 
 #include "base/cell_array.hpp"
+#include "base/batch_loops.hpp"
 #include "base/vec.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace lpm {
 
@@ -137,5 +139,163 @@ LPM_HOT_INLINE LumpMoments<D> finish(const PieceSums<D>& sums, const Vec<D>& hal
     }
     return lump;
 }
+
+}  // namespace lpm
+
+namespace lpm {
+
+// Eigen's order for the sum of D terms (its unrolled reduction halves the range), so that a
+// reduction written out below gives the bits of squaredNorm, dot and trace: x0 + x1, x0 + (x1 + x2).
+template <int D>
+LPM_HOT_INLINE double eigen_order_sum(const double (&x)[D]) {
+    static_assert(D == 2 || D == 3, "2-D and 3-D lattices only");
+    if constexpr (D == 2) return x[0] + x[1];
+    else return x[0] + (x[1] + x[2]);
+}
+
+// Recombination and the paper's dispersion for a batch of cells at once, entry by entry in
+// arrays over the batch (structure of arrays), so that the loops over its cells have no calls
+// and no branches and the compiler can vectorise them. They are the operations of finish and
+// paper_dispersion, in the same order, so the same bits (tests/unit_core.cpp compares them);
+// a cell that needs one of paper_dispersion's special cases (|V| = 0, or v-bar ~ 0) is marked
+// `special` and left to the one-cell code.
+template <int D>
+struct LumpBatch {
+    static constexpr int kSize = 64;  // a word of the recombiner's marks
+    static constexpr int kQuasi = 3;  // the paper's c0 = V, c1 = V + sigma, c2 = V - sigma [2.16]
+    int size = 0;
+    // in: the cells' sums (PieceSums), the whole D x D matrix of velocity squares
+    double count[kSize];
+    double reference_velocity[D][kSize], reference_offset[D][kSize], velocity[D][kSize], offset_sum[D][kSize];
+    double velocity_square[D][D][kSize];
+    // out: the lump (LumpMoments) and its quasi-particles (QuasiParticles)
+    double mean[D][kSize], covariance[kSymmetricEntries<D>][kSize], offset[D][kSize];
+    double lump_velocity[D][kSize], fraction[kQuasi][kSize], quasi_velocity[kQuasi][D][kSize];
+    // doubles, so that a vector holds the same cells as the values' (a bool array would make it 16
+    // cells wide): usable 0 where every moment is finite (finish's test in recombine_cell), else
+    // NaN; special 1 where paper_dispersion's special cases apply, else 0
+    double usable[kSize];
+    double special[kSize];
+
+    void load(int i, const PieceSums<D>& sums) {
+        count[i] = sums.count;
+        for (int a = 0; a < D; ++a) {
+            reference_velocity[a][i] = sums.reference_velocity[a];
+            reference_offset[a][i] = sums.reference_offset[a];
+            velocity[a][i] = sums.velocity[a];
+            offset_sum[a][i] = sums.offset[a];
+            for (int b = 0; b < D; ++b) velocity_square[a][b][i] = sums.velocity_square(a, b);
+        }
+    }
+
+    // finish [2.11-2.15] and paper_dispersion [2.16-2.18] for cells [0, size); `half_spacing`
+    // keeps the offsets inside their cells
+    void finish_paper(const Vec<D>& half_spacing, BatchCode code = BatchCode::best) {
+        double half[D], below_half[D];
+        for (int a = 0; a < D; ++a) {
+            half[a] = half_spacing[a];
+            below_half[a] = std::nextafter(half_spacing[a], 0.0);
+        }
+        if (code == BatchCode::best && has_avx2()) finish_paper_avx2(half, below_half);
+        else finish_paper_baseline(half, below_half);
+    }
+
+private:
+    LPM_TARGET_AVX2 void finish_paper_avx2(const double* half, const double* below_half) {
+        finish_paper_cells(half, below_half);
+    }
+    void finish_paper_baseline(const double* half, const double* below_half) { finish_paper_cells(half, below_half); }
+
+    LPM_HOT_INLINE void finish_paper_cells(const double* half_spacing, const double* below_half_spacing) {
+        double half[D], below_half[D];  // locals: a load through a pointer in one arm of a ?: is a branch
+        for (int a = 0; a < D; ++a) {
+            half[a] = half_spacing[a];
+            below_half[a] = below_half_spacing[a];
+        }
+        LPM_SIMD
+        for (int i = 0; i < size; ++i) {
+            const double n = count[i];
+            double shift[D], reference_square[D], reference_dot[D], trace_terms[D], mean_square_terms[D];
+            double finite = n - n;  // x - x: 0 where x is finite, else NaN
+            LPM_UNROLL
+            for (int a = 0; a < D; ++a) {
+                shift[a] = velocity[a][i] / n;
+                mean[a][i] = reference_velocity[a][i] + shift[a];
+                reference_square[a] = reference_velocity[a][i] * reference_velocity[a][i];
+                reference_dot[a] = reference_velocity[a][i] * shift[a];
+                trace_terms[a] = velocity_square[a][a][i];
+                mean_square_terms[a] = mean[a][i] * mean[a][i];
+                finite += mean[a][i] - mean[a][i];
+            }
+            // Sigma = <dv dv^T> - <dv><dv>^T, the diagonal clamped at 0 (std::max(x, 0.0))
+            LPM_UNROLL
+            for (int a = 0; a < D; ++a)
+                LPM_UNROLL
+                for (int b = 0; b < D; ++b) {
+                    double entry = velocity_square[a][b][i] / n - shift[a] * shift[b];
+                    if (a == b) entry = entry < 0.0 ? 0.0 : entry;
+                    finite += entry - entry;
+                    if (a <= b) covariance[packed_index<D>(a, b)][i] = entry;
+                }
+            // [2.11] |V|^2 = |v_ref|^2 + 2 v_ref . <dv> + <|dv|^2>, at least |v-bar|^2
+            const double reference_norm2 = eigen_order_sum<D>(reference_square);
+            const double trace = eigen_order_sum<D>(trace_terms);
+            const double mean_square = reference_norm2 + 2.0 * eigen_order_sum<D>(reference_dot) + trace / n;
+            const double mean_norm2 = eigen_order_sum<D>(mean_square_terms);
+            // every value first, then a selection between them: with -ftrapping-math (GCC's default)
+            // an operation in one arm of a ?: is not done speculatively, which would stop the
+            // vectoriser
+            const double reference_speed = std::sqrt(reference_norm2);
+            const double spread_speed = std::sqrt(mean_square < mean_norm2 ? mean_norm2 : mean_square);
+            const double speed = trace == 0 ? reference_speed : spread_speed;
+            finite += speed - speed;
+            LPM_UNROLL
+            for (int a = 0; a < D; ++a) {
+                const double o = reference_offset[a][i] + offset_sum[a][i] / n;
+                const double below = o >= half[a] ? below_half[a] : o;
+                offset[a][i] = below < -half[a] ? -half[a] : below;
+                finite += offset[a][i] - offset[a][i];
+            }
+            usable[i] = finite;
+            // paper_dispersion: V = |V| v-bar / |v-bar| [2.13], c_k rescaled to |V| [2.18]
+            const double mean_speed = std::sqrt(mean_norm2);
+            const bool odd = !(n > 0) | (speed == 0) | (mean_speed <= 1e-12 * speed);  // (no branch)
+            special[i] = odd ? 1.0 : 0.0;
+            // the divisors of a special cell replaced by 1, so that no lane divides by zero (a host
+            // that traps floating-point exceptions sees none from a cell that needs no division)
+            const double ratio = speed / (odd ? 1.0 : mean_speed);
+            double direction[kQuasi][D], norm2[kQuasi];
+            LPM_UNROLL
+            for (int a = 0; a < D; ++a) {
+                const double sigma = std::sqrt(covariance[a][i]);  // [2.15]
+                lump_velocity[a][i] = direction[0][a] = mean[a][i] * ratio;
+                direction[1][a] = direction[0][a] + sigma;
+                direction[2][a] = direction[0][a] - sigma;
+            }
+            LPM_UNROLL
+            for (int k = 0; k < kQuasi; ++k) {
+                double squares[D];
+                LPM_UNROLL
+                for (int a = 0; a < D; ++a) squares[a] = direction[k][a] * direction[k][a];
+                norm2[k] = eigen_order_sum<D>(squares);
+            }
+            const double total = (norm2[0] + norm2[1]) + norm2[2];
+            const double divisor = odd ? 1.0 : total;
+            LPM_UNROLL
+            for (int k = 0; k < kQuasi; ++k) {
+                fraction[k][i] = norm2[k] / divisor;
+                const double length = std::sqrt(norm2[k]);
+                const double scale = speed / (norm2[k] > 0 ? length : 1.0);
+                LPM_UNROLL
+                for (int a = 0; a < D; ++a) {
+                    const double scaled = direction[k][a] * scale;
+                    const double c = length == speed ? direction[k][a] : scaled;
+                    quasi_velocity[k][a][i] = norm2[k] > 0 ? c : 0.0;
+                }
+            }
+        }
+    }
+
+};
 
 }  // namespace lpm

@@ -1,0 +1,47 @@
+// Loops over a batch of cells (structure of arrays) that the compiler vectorises: the hints
+// they carry, and the two compilations of such a loop on x86-64.
+#pragma once
+
+// the loops over axes and quasi-particles inside a loop over a batch: unrolled before the
+// vectoriser sees the batch loop
+#if defined(__GNUC__) && !defined(__clang__)
+#define LPM_UNROLL _Pragma("GCC unroll 8")
+#elif defined(__clang__)
+#define LPM_UNROLL _Pragma("unroll")
+#else
+#define LPM_UNROLL
+#endif
+
+// A loop over a batch compiled twice: for the baseline x86-64 (SSE2, 2 doubles a vector) and for
+// AVX2 (4), which runs where the processor has it. AVX2 without FMA: every operation is the same
+// IEEE operation in either, in the same order, so the same bits (tests/unit_core.cpp runs both).
+#if defined(__x86_64__) && defined(__GNUC__)
+#define LPM_HAVE_AVX2_CODE 1
+#define LPM_TARGET_AVX2 __attribute__((target("avx2")))
+#else
+#define LPM_HAVE_AVX2_CODE 0
+#define LPM_TARGET_AVX2
+#endif
+
+// a loop over the cells of a batch, whose iterations are independent
+#ifdef _OPENMP
+#define LPM_SIMD _Pragma("omp simd")
+#else
+#define LPM_SIMD
+#endif
+
+namespace lpm {
+
+// Which compilation of a batch loop runs: the best the processor has, or the baseline (tests).
+enum class BatchCode { best, baseline };
+
+inline bool has_avx2() {
+#if LPM_HAVE_AVX2_CODE
+    static const bool avx2 = __builtin_cpu_supports("avx2");
+    return avx2;
+#else
+    return false;
+#endif
+}
+
+}  // namespace lpm
