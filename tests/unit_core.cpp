@@ -463,7 +463,7 @@ static void test_freed_mappings_kept_zeroed(void**) {
 // random pieces and the edge cases (one piece, identical pieces, resting pieces, v-bar ~ 0 with a
 // spread, offsets on a cell face, velocities whose squares overflow).
 template <int D>
-static void check_batch_against_one_cell(BatchCode code) {
+static void check_batch_against_one_cell(BatchCode code, bool conservative) {
     std::mt19937_64 random(29 + D);
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
     Vec<D> spacing;
@@ -495,18 +495,22 @@ static void check_batch_against_one_cell(BatchCode code) {
         LumpBatch<D> batch;
         batch.size = static_cast<int>(std::min<std::size_t>(LumpBatch<D>::kSize, cases.size() - first));
         for (int i = 0; i < batch.size; ++i) batch.load(i, cases[first + i]);
-        batch.finish_paper(half, code);
+        batch.finish(half, conservative, code);
         for (int i = 0; i < batch.size; ++i) {
             const LumpMoments<D> lump = finish(cases[first + i], half);
             const bool finite = std::isfinite(lump.count) && std::isfinite(lump.rms_speed) && lump.mean.allFinite() &&
                                 lump.covariance.allFinite() && lump.offset.allFinite();
             assert_int_equal(batch.usable[i] == 0, finite);
-            const bool is_special = !(lump.count > 0) || lump.rms_speed == 0 || lump.mean.norm() <= 1e-12 * lump.rms_speed;
+            const bool is_special = conservative ? !(lump.count > 0) || lump.covariance.diagonal().sum() == 0
+                                                 : !(lump.count > 0) || lump.rms_speed == 0 ||
+                                                       lump.mean.norm() <= 1e-12 * lump.rms_speed;
             if (finite) assert_int_equal(batch.special[i] == 1, is_special);
             special += finite && is_special;
             unusable += !finite;
             if (!finite || is_special) continue;  // the one-cell code recombines these
-            const QuasiParticles<D> quasi = paper_dispersion(lump);
+            const QuasiParticles<D> quasi =
+                conservative ? conservative_dispersion(lump, SigmaAxes::Principal) : paper_dispersion(lump);
+            assert_int_equal(batch.quasi, quasi.size);
             const auto same = [&](double x, double y, const char* what) {
                 if (std::memcmp(&x, &y, sizeof x) != 0) fail_msg("case %zu, %s: %.17g (batch) vs %.17g", first + i, what, x, y);
             };
@@ -515,24 +519,26 @@ static void check_batch_against_one_cell(BatchCode code) {
                 same(batch.mean[a][i], lump.mean[a], "mean");
                 same(batch.offset[a][i], lump.offset[a], "offset");
                 same(batch.lump_velocity[a][i], quasi.lump_velocity[a], "V");
-                for (int b = a; b < D; ++b) same(batch.covariance[packed_index<D>(a, b)][i], lump.covariance(a, b), "Sigma");
+                for (int b = 0; b < D; ++b) same(batch.covariance[a][b][i], lump.covariance(a, b), "Sigma");
             }
-            for (int k = 0; k < LumpBatch<D>::kQuasi; ++k) {
+            for (int k = 0; k < quasi.size; ++k) {
                 same(batch.fraction[k][i], quasi.fraction[k], "q_k");
                 for (int a = 0; a < D; ++a) same(batch.quasi_velocity[k][a][i], quasi.velocity[k][a], "c_k");
             }
             ++compared;
         }
     }
-    print_message("%d-D, %s code: %d lumps the same bits, %d special, %d not finite\n", D,
+    print_message("%d-D, %s dispersion, %s code: %d lumps the same bits, %d special, %d not finite\n", D,
+                  conservative ? "conservative" : "paper's",
                   code == BatchCode::best ? (has_avx2() ? "AVX2" : "baseline") : "baseline", compared, special, unusable);
-    assert_true(compared > 150 && special > 20 && unusable > 5);
+    assert_true(compared > 150 && special > (conservative ? 10 : 20) && unusable > 5);
 }
 
 static void test_batch_recombination_keeps_the_bits(void**) {
     for (BatchCode code : {BatchCode::best, BatchCode::baseline}) {
-        check_batch_against_one_cell<2>(code);
-        check_batch_against_one_cell<3>(code);
+        check_batch_against_one_cell<2>(code, false);
+        check_batch_against_one_cell<3>(code, false);
+        check_batch_against_one_cell<2>(code, true);  // (the batch has it in 2-D only)
     }
 }
 

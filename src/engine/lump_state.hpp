@@ -132,18 +132,18 @@ struct LumpState {
             for (int a = 0; a < D; ++a) quasi_velocity[a][slot(cell, k)] = used ? quasi.velocity[k][a] : 0.0;
         }
     }
-    // The same for lane i of a batch recombined under the paper's dispersion (model/recombination.hpp).
-    void store_paper(long cell, const LumpBatch<D>& batch, int i, const Vec<D>& normal) {
+    // The same for lane i of a recombined batch (model/recombination.hpp).
+    void store(long cell, const LumpBatch<D>& batch, int i, const Vec<D>& normal) {
         count[cell] = batch.count[i];
         if (has_normal()) put(impact_normal, cell, normal);
         for (int a = 0; a < D; ++a) {
             offset[a][cell] = batch.offset[a][i];
             mean_velocity[a][cell] = batch.mean[a][i];
             velocity[a][cell] = batch.lump_velocity[a][i];
+            for (int b = a; b < D; ++b) covariance[packed_index<D>(a, b)][cell] = batch.covariance[a][b][i];
         }
-        for (int e = 0; e < kSymmetricEntries<D>; ++e) covariance[e][cell] = batch.covariance[e][i];
         for (int k = 0; k < slots; ++k) {
-            const bool used = k < LumpBatch<D>::kQuasi;
+            const bool used = k < batch.quasi;
             fraction[slot(cell, k)] = used ? batch.fraction[k][i] : 0.0;
             for (int a = 0; a < D; ++a) quasi_velocity[a][slot(cell, k)] = used ? batch.quasi_velocity[k][a][i] : 0.0;
         }

@@ -51,7 +51,7 @@ public:
         occupied.clear();
         const std::size_t first_word = static_cast<std::size_t>(begin) >> 6;
         const std::size_t last_word = (static_cast<std::size_t>(end) + 63) >> 6;
-        if (dispersion_ == Dispersion::Paper) {
+        if (batched_) {
             LumpBatch<D> batch;  // a word's reached cells at once (model/recombination.hpp)
             for (std::size_t w = first_word; w < last_word; ++w) {
                 if (reached_[w] == 0) continue;
@@ -121,7 +121,7 @@ public:
     }
 
 private:
-    // The paper's dispersion: the reached cells of word w as one batch, then stored in order (a
+    // The reached cells of word w as one batch, then stored in order (a
     // cell that needs a special case, or fails, goes through recombine_cell, which says why).
     void recombine_word(std::size_t w, LumpBatch<D>& batch, LumpState<D>& next, std::vector<long>& occupied,
                         double step_number, long& at) {
@@ -132,12 +132,12 @@ private:
             cells[batch.size] = cell;
             batch.load(batch.size++, sums_[cell]);
         }
-        batch.finish_paper(half_spacing_);
+        batch.finish(half_spacing_, dispersion_ == Dispersion::Conservative);
         for (int i = 0; i < batch.size; ++i) {
             const long cell = cells[i];
             at = cell;
             if (batch.special[i] != 0 || batch.usable[i] != 0) recombine_cell(cell, next, step_number);
-            else next.store_paper(cell, batch, i, track_normal_ ? normal_sums_[cell].normal(sums_[cell]) : Vec<D>::Zero());
+            else next.store(cell, batch, i, track_normal_ ? normal_sums_[cell].normal(sums_[cell]) : Vec<D>::Zero());
             sums_[cell] = PieceSums<D>{};
             if (track_normal_) normal_sums_[cell] = NormalSums<D>{};
             occupied.push_back(cell);
@@ -164,6 +164,8 @@ private:
     Vec<D> half_spacing_;
     Dispersion dispersion_;
     SigmaAxes sigma_axes_;
+    // the batch has the paper's dispersion, and the conservative one on the principal axes in 2-D
+    bool batched_ = dispersion_ == Dispersion::Paper || (D == 2 && sigma_axes_ == SigmaAxes::Principal);
 };
 
 }  // namespace lpm

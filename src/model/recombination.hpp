@@ -153,27 +153,29 @@ LPM_HOT_INLINE double eigen_order_sum(const double (&x)[D]) {
     else return x[0] + (x[1] + x[2]);
 }
 
-// Recombination and the paper's dispersion for a batch of cells at once, entry by entry in
-// arrays over the batch (structure of arrays), so that the loops over its cells have no calls
-// and no branches and the compiler can vectorise them. They are the operations of finish and
-// paper_dispersion, in the same order, so the same bits (tests/unit_core.cpp compares them);
-// a cell that needs one of paper_dispersion's special cases (|V| = 0, or v-bar ~ 0) is marked
-// `special` and left to the one-cell code.
+// Recombination and dispersion for a batch of cells at once, entry by entry in arrays over the
+// batch (structure of arrays), so that the loop over its cells has no calls and no branches and
+// the compiler can vectorise it. The operations are those of finish and paper_dispersion, or of
+// conservative_dispersion with the principal axes in 2-D (model/dispersion.hpp), in the same
+// order, so the same bits (tests/unit_core.cpp compares them). A cell that needs one of their
+// special cases (paper: |V| = 0 or v-bar ~ 0; conservative: Sigma = 0) is marked `special` and
+// left to the one-cell code.
 template <int D>
 struct LumpBatch {
-    static constexpr int kSize = 64;  // a word of the recombiner's marks
-    static constexpr int kQuasi = 3;  // the paper's c0 = V, c1 = V + sigma, c2 = V - sigma [2.16]
+    static constexpr int kSize = 64;          // a word of the recombiner's marks
+    static constexpr int kMaxQuasi = 2 * D + 1;  // the conservative reading's points (the paper's: 3)
     int size = 0;
+    int quasi = 3;  // quasi-particles per cell: 3 (paper [2.16]) or 2D + 1 (conservative)
     // in: the cells' sums (PieceSums), the whole D x D matrix of velocity squares
     double count[kSize];
     double reference_velocity[D][kSize], reference_offset[D][kSize], velocity[D][kSize], offset_sum[D][kSize];
     double velocity_square[D][D][kSize];
-    // out: the lump (LumpMoments) and its quasi-particles (QuasiParticles)
-    double mean[D][kSize], covariance[kSymmetricEntries<D>][kSize], offset[D][kSize];
-    double lump_velocity[D][kSize], fraction[kQuasi][kSize], quasi_velocity[kQuasi][D][kSize];
+    // out: the lump (LumpMoments, the whole Sigma) and its quasi-particles (QuasiParticles)
+    double mean[D][kSize], covariance[D][D][kSize], offset[D][kSize];
+    double lump_velocity[D][kSize], fraction[kMaxQuasi][kSize], quasi_velocity[kMaxQuasi][D][kSize];
     // doubles, so that a vector holds the same cells as the values' (a bool array would make it 16
     // cells wide): usable 0 where every moment is finite (finish's test in recombine_cell), else
-    // NaN; special 1 where paper_dispersion's special cases apply, else 0
+    // NaN; special 1 where the dispersion's special cases apply, else 0
     double usable[kSize];
     double special[kSize];
 
@@ -188,25 +190,39 @@ struct LumpBatch {
         }
     }
 
-    // finish [2.11-2.15] and paper_dispersion [2.16-2.18] for cells [0, size); `half_spacing`
-    // keeps the offsets inside their cells
-    void finish_paper(const Vec<D>& half_spacing, BatchCode code = BatchCode::best) {
+    // finish [2.11-2.15] and the dispersion [2.16-2.18] for cells [0, size): the paper's, or
+    // (`conservative`, 2-D only) the conservative one on the principal axes; `half_spacing` keeps
+    // the offsets inside their cells
+    void finish(const Vec<D>& half_spacing, bool conservative, BatchCode code = BatchCode::best) {
         double half[D], below_half[D];
         for (int a = 0; a < D; ++a) {
             half[a] = half_spacing[a];
             below_half[a] = std::nextafter(half_spacing[a], 0.0);
         }
-        if (code == BatchCode::best && has_avx2()) finish_paper_avx2(half, below_half);
-        else finish_paper_baseline(half, below_half);
+        quasi = conservative ? 2 * D + 1 : 3;
+        const bool avx2 = code == BatchCode::best && has_avx2();
+        if constexpr (D == 2) {
+            if (conservative) return avx2 ? cells_avx2<true>(half, below_half) : cells_baseline<true>(half, below_half);
+        }
+        avx2 ? cells_avx2<false>(half, below_half) : cells_baseline<false>(half, below_half);
     }
 
 private:
-    LPM_TARGET_AVX2 void finish_paper_avx2(const double* half, const double* below_half) {
-        finish_paper_cells(half, below_half);
+    template <bool Conservative>
+    LPM_TARGET_AVX2 void cells_avx2(const double* half, const double* below_half) {
+        cells<Conservative>(half, below_half);
     }
-    void finish_paper_baseline(const double* half, const double* below_half) { finish_paper_cells(half, below_half); }
+    template <bool Conservative>
+    void cells_baseline(const double* half, const double* below_half) {
+        cells<Conservative>(half, below_half);
+    }
 
-    LPM_HOT_INLINE void finish_paper_cells(const double* half_spacing, const double* below_half_spacing) {
+    // Every value is computed first and then selected (x < 0 ? 0 : x between two computed
+    // values): an operation in one arm of a ?: would not be done speculatively, which stops the
+    // vectoriser; a special cell's divisors are replaced by 1, so that no cell divides by zero
+    // (a host that traps floating-point exceptions sees none from a cell that needs no division).
+    template <bool Conservative>
+    LPM_HOT_INLINE void cells(const double* half_spacing, const double* below_half_spacing) {
         double half[D], below_half[D];  // locals: a load through a pointer in one arm of a ?: is a branch
         for (int a = 0; a < D; ++a) {
             half[a] = half_spacing[a];
@@ -235,16 +251,13 @@ private:
                     double entry = velocity_square[a][b][i] / n - shift[a] * shift[b];
                     if (a == b) entry = entry < 0.0 ? 0.0 : entry;
                     finite += entry - entry;
-                    if (a <= b) covariance[packed_index<D>(a, b)][i] = entry;
+                    covariance[a][b][i] = entry;
                 }
             // [2.11] |V|^2 = |v_ref|^2 + 2 v_ref . <dv> + <|dv|^2>, at least |v-bar|^2
             const double reference_norm2 = eigen_order_sum<D>(reference_square);
             const double trace = eigen_order_sum<D>(trace_terms);
             const double mean_square = reference_norm2 + 2.0 * eigen_order_sum<D>(reference_dot) + trace / n;
             const double mean_norm2 = eigen_order_sum<D>(mean_square_terms);
-            // every value first, then a selection between them: with -ftrapping-math (GCC's default)
-            // an operation in one arm of a ?: is not done speculatively, which would stop the
-            // vectoriser
             const double reference_speed = std::sqrt(reference_norm2);
             const double spread_speed = std::sqrt(mean_square < mean_norm2 ? mean_norm2 : mean_square);
             const double speed = trace == 0 ? reference_speed : spread_speed;
@@ -257,45 +270,88 @@ private:
                 finite += offset[a][i] - offset[a][i];
             }
             usable[i] = finite;
-            // paper_dispersion: V = |V| v-bar / |v-bar| [2.13], c_k rescaled to |V| [2.18]
-            const double mean_speed = std::sqrt(mean_norm2);
-            const bool odd = !(n > 0) | (speed == 0) | (mean_speed <= 1e-12 * speed);  // (no branch)
-            special[i] = odd ? 1.0 : 0.0;
-            // the divisors of a special cell replaced by 1, so that no lane divides by zero (a host
-            // that traps floating-point exceptions sees none from a cell that needs no division)
-            const double ratio = speed / (odd ? 1.0 : mean_speed);
-            double direction[kQuasi][D], norm2[kQuasi];
+            if constexpr (Conservative) disperse_conservative(i);
+            else disperse_paper(i, speed, mean_norm2);
+        }
+    }
+
+    // paper_dispersion: V = |V| v-bar / |v-bar| [2.13], c_k rescaled to |V| [2.18]
+    LPM_HOT_INLINE void disperse_paper(int i, double speed, double mean_norm2) {
+        const double mean_speed = std::sqrt(mean_norm2);
+        const bool odd = !(count[i] > 0) | (speed == 0) | (mean_speed <= 1e-12 * speed);  // (no branch)
+        special[i] = odd ? 1.0 : 0.0;
+        const double ratio = speed / (odd ? 1.0 : mean_speed);
+        double direction[3][D], norm2[3];
+        LPM_UNROLL
+        for (int a = 0; a < D; ++a) {
+            const double sigma = std::sqrt(covariance[a][a][i]);  // [2.15]
+            lump_velocity[a][i] = direction[0][a] = mean[a][i] * ratio;
+            direction[1][a] = direction[0][a] + sigma;
+            direction[2][a] = direction[0][a] - sigma;
+        }
+        LPM_UNROLL
+        for (int k = 0; k < 3; ++k) {
+            double squares[D];
+            LPM_UNROLL
+            for (int a = 0; a < D; ++a) squares[a] = direction[k][a] * direction[k][a];
+            norm2[k] = eigen_order_sum<D>(squares);
+        }
+        const double total = (norm2[0] + norm2[1]) + norm2[2];
+        const double divisor = odd ? 1.0 : total;
+        LPM_UNROLL
+        for (int k = 0; k < 3; ++k) {
+            fraction[k][i] = norm2[k] / divisor;
+            const double length = std::sqrt(norm2[k]);
+            const double scale = speed / (norm2[k] > 0 ? length : 1.0);
             LPM_UNROLL
             for (int a = 0; a < D; ++a) {
-                const double sigma = std::sqrt(covariance[a][i]);  // [2.15]
-                lump_velocity[a][i] = direction[0][a] = mean[a][i] * ratio;
-                direction[1][a] = direction[0][a] + sigma;
-                direction[2][a] = direction[0][a] - sigma;
-            }
-            LPM_UNROLL
-            for (int k = 0; k < kQuasi; ++k) {
-                double squares[D];
-                LPM_UNROLL
-                for (int a = 0; a < D; ++a) squares[a] = direction[k][a] * direction[k][a];
-                norm2[k] = eigen_order_sum<D>(squares);
-            }
-            const double total = (norm2[0] + norm2[1]) + norm2[2];
-            const double divisor = odd ? 1.0 : total;
-            LPM_UNROLL
-            for (int k = 0; k < kQuasi; ++k) {
-                fraction[k][i] = norm2[k] / divisor;
-                const double length = std::sqrt(norm2[k]);
-                const double scale = speed / (norm2[k] > 0 ? length : 1.0);
-                LPM_UNROLL
-                for (int a = 0; a < D; ++a) {
-                    const double scaled = direction[k][a] * scale;
-                    const double c = length == speed ? direction[k][a] : scaled;
-                    quasi_velocity[k][a][i] = norm2[k] > 0 ? c : 0.0;
-                }
+                const double scaled = direction[k][a] * scale;
+                const double c = length == speed ? direction[k][a] : scaled;
+                quasi_velocity[k][a][i] = norm2[k] > 0 ? c : 0.0;
             }
         }
     }
 
+    // conservative_dispersion in 2-D on the principal axes: symmetric_eigen's one Jacobi rotation,
+    // then v-bar and v-bar +- sqrt(5 lambda_i / 2) e_i, each with weight 1/5
+    LPM_HOT_INLINE void disperse_conservative(int i) {
+        const double a = covariance[0][0][i], b = 0.5 * (covariance[0][1][i] + covariance[1][0][i]),
+                     c = covariance[1][1][i];
+        special[i] = !(count[i] > 0) | (a + c == 0) ? 1.0 : 0.0;  // Sigma = 0: identical points
+        const bool rotate = b != 0;
+        // t = tan(theta), the smaller root of t^2 + 2 tau t - 1 = 0 (|theta| <= pi/4)
+        const double tau = (c - a) / (2 * (rotate ? b : 1.0));
+        const double t = (tau >= 0 ? 1.0 : -1.0) / (std::fabs(tau) + std::sqrt(1 + tau * tau));
+        const double rotated_cosine = 1 / std::sqrt(1 + t * t);
+        const double rotated_sine = t * rotated_cosine;
+        const double rotated_low = a - t * b, rotated_high = c + t * b;
+        const double cosine = rotate ? rotated_cosine : 1.0, sine = rotate ? rotated_sine : 0.0;
+        const double low = rotate ? rotated_low : a, high = rotate ? rotated_high : c;
+        // columns (cos, -sin) for low and (sin, cos) for high, ascending
+        const bool swap = low > high;
+        const double minus_sine = -sine;
+        double lambda[2] = {swap ? high : low, swap ? low : high};
+        const double vectors[2][2] = {{swap ? sine : cosine, swap ? cosine : minus_sine},
+                                      {swap ? cosine : sine, swap ? minus_sine : cosine}};
+        constexpr double weight = 1.0 / (2 * D + 1);
+        fraction[0][i] = weight;
+        LPM_UNROLL
+        for (int e = 0; e < D; ++e) {
+            lump_velocity[e][i] = quasi_velocity[0][e][i] = mean[e][i];
+            lambda[e] = lambda[e] < 0.0 ? 0.0 : lambda[e];
+        }
+        LPM_UNROLL
+        for (int k = 0; k < D; ++k) {
+            const double step = std::sqrt((2 * D + 1) * lambda[k] / 2.0);
+            fraction[1 + 2 * k][i] = fraction[2 + 2 * k][i] = weight;
+            LPM_UNROLL
+            for (int e = 0; e < D; ++e) {
+                const double along = step * vectors[k][e];
+                quasi_velocity[1 + 2 * k][e][i] = mean[e][i] + along;
+                quasi_velocity[2 + 2 * k][e][i] = mean[e][i] - along;
+            }
+        }
+    }
 };
 
 }  // namespace lpm
