@@ -733,14 +733,16 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
                      "instructions per cell update (the profile), so at this run's %.2f M cell-updates/s the core retires "
                      "%.1f instructions per ns, while the %.0f bytes counted per update move %.2f GB/s, %.0f %% of the "
                      "triad bandwidth. At that instruction rate 30 M cell-updates/s needs at most %.0f instructions per "
-                     "update. They go to one quasi-particle at a time through the general per-cell code (a Source "
+                     "update. Stages 1-3 go one quasi-particle at a time through the general per-cell code (a Source "
                      "gathered from a dozen arrays, the kick, the landing with its boundary tests, a piece added to the "
-                     "target's sums), then the recombination's moments, dispersion and stores, each with the tests of "
-                     "every optional stage on its path (performance-profile.md, by function). What would reach it: "
-                     "each stage as a loop over a batch of cells in structure-of-arrays form that the compiler "
-                     "vectorises (a kick and a landing are the same arithmetic for every cell of a batch; the "
-                     "baseline x86-64 build has SSE2, 2 doubles a lane, and a runtime-dispatched AVX2 path would have "
-                     "4), with the stages a scene leaves off compiled out of that loop rather than tested in it.\n",
+                     "target's sums), each with the tests of every optional stage on its path; the recombination's "
+                     "moments and dispersion run as a batch of up to 64 cells (model/recombination.hpp, LumpBatch: the "
+                     "paper's dispersion, and the conservative one in 2-D), a loop the compiler vectorises, built for "
+                     "SSE2 and for AVX2 and chosen at run time, with the batch's gathers and stores per cell "
+                     "(performance-profile.md, by function). What would reach it: the kick and the landing as such a "
+                     "batch too (the same arithmetic for every cell of it), with the stages a scene leaves off "
+                     "compiled out of that loop rather than tested in it, and a piece's sums added without the "
+                     "per-piece reference test.\n",
                 per_update, advection_rate / 1e6, per_ns, moved, moved * advection_rate / 1e9,
                 bandwidth > 0 ? 100 * moved * advection_rate / bandwidth : 0, per_ns * 1e9 / 30e6);
     }
@@ -749,16 +751,18 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
                  "zeroed, and the diagnostics are written and cleared each step. Recombining a band of rows as soon "
                  "as no piece can reach it any more (its sources and their neighbours' are done) would keep those sums "
                  "in cache, leaving the state's own read and write.\n", moved, minimum);
-    fprintf(out, "- **Two threads** share one memory bus and the pieces that cross a band's end are filed and added "
-                 "after a barrier; the speed-up is the ratio measured above.\n");
+    if (!(sn == 2048 && speedup[0] >= 1.9))
+        fprintf(out, "- **Two threads** share one memory bus and the pieces that cross a band's end are filed and "
+                     "added after a barrier; the speed-up is the ratio measured above.\n");
     fprintf(out, "- **The reference experiment**'s library calls run about as many instructions as "
                  "performance-profile.md's reference section gives per realisation (binning 28 900 particles one by "
                  "one into their cells' sums, the paper's collision step of the about 900 occupied cells, the fields "
                  "read), plus %.0f minor page faults per realisation (getrusage) at %.2f µs each on this machine (a "
                  "fresh page mapped, written and unmapped, median of 5): %.2f of the %.2f ms. The faults are few "
-                 "because a destroyed simulation's arrays are kept for the next one, with their written pages zeroed "
-                 "again (base/kept_mappings.hpp; that zeroing is part of the destroy), and a field is read at the "
-                 "cells that hold something. What would reach 1 ms: binning and the small step with fewer "
+                 "because a destroyed simulation's arrays are kept for the next one, zeroed again (base/kept_mappings.hpp; "
+                 "that zeroing is part of the destroy: the state's arrays are cleared at the cells it lists, the "
+                 "others where a resident page holds a nonzero byte), and a field is read at the cells that hold "
+                 "something. What would reach 1 ms: binning and the small step with fewer "
                  "instructions (the same per-cell code as the large step, above), and a tiled cell order, so "
                  "that a compact cloud of particles writes fewer pages of each of the state's arrays than the rows "
                  "of the lattice it spans.\n\n",
