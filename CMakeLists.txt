@@ -60,6 +60,7 @@ set(LPM_SOURCES
   src/io/checkpoint_state.cpp
   src/io/fields.cpp
   src/model/boundaries.cpp
+  src/model/recombination.cpp
   src/scene/config.cpp
   src/scene/parameters.cpp
   src/scene/scene.cpp)
@@ -81,12 +82,13 @@ target_compile_definitions(lpm_objects PRIVATE
 # and read back whole, a store-forwarding stall per vector (measured, docs/performance-profile.md).
 # PUBLIC: the internal unit tests must see the same types.
 target_compile_definitions(lpm_objects PUBLIC EIGEN_DONT_VECTORIZE)
-# The library reads neither errno from the math functions nor the floating-point exception flags:
-# without them sqrt is one instruction (no call behind a test), and a selection between two
-# computed values (x < 0 ? 0 : x) is a vector blend rather than a branch, so that the loops over a
-# batch of cells vectorise (model/recombination.hpp). Neither changes a value: every operation is
-# still IEEE's, in the order written.
-target_compile_options(lpm_objects PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-fno-math-errno -fno-trapping-math>)
+# Floating-point code as written: no multiply and add fused into one rounding, whatever -march a
+# build adds (the same bits on every x86-64, and in a batch loop as in the one-cell code). The
+# batch loops (model/recombination.cpp) alone read neither errno from sqrt nor the exception flags:
+# there sqrt is one instruction (no call behind a test) and a selection between two computed values
+# a vector blend, so that they vectorise; neither changes a value.
+target_compile_options(lpm_objects PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-ffp-contract=off>)
+set_source_files_properties(src/model/recombination.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 if(LPM_CHECK_VOUCHED_ZEROS)
   target_compile_definitions(lpm_objects PRIVATE LPM_CHECK_VOUCHED_ZEROS)
 endif()

@@ -192,166 +192,19 @@ struct LumpBatch {
 
     // finish [2.11-2.15] and the dispersion [2.16-2.18] for cells [0, size): the paper's, or
     // (`conservative`, 2-D only) the conservative one on the principal axes; `half_spacing` keeps
-    // the offsets inside their cells
-    void finish(const Vec<D>& half_spacing, bool conservative, BatchCode code = BatchCode::best) {
-        double half[D], below_half[D];
-        for (int a = 0; a < D; ++a) {
-            half[a] = half_spacing[a];
-            below_half[a] = std::nextafter(half_spacing[a], 0.0);
-        }
-        quasi = conservative ? 2 * D + 1 : 3;
-        const bool avx2 = code == BatchCode::best && has_avx2();
-        if constexpr (D == 2) {
-            if (conservative) return avx2 ? cells_avx2<true>(half, below_half) : cells_baseline<true>(half, below_half);
-        }
-        avx2 ? cells_avx2<false>(half, below_half) : cells_baseline<false>(half, below_half);
-    }
+    // the offsets inside their cells. Out of line (model/recombination.cpp), compiled there with
+    // the flags its vectorised loops need.
+    void finish(const Vec<D>& half_spacing, bool conservative, BatchCode code = BatchCode::best);
 
 private:
     template <bool Conservative>
-    LPM_TARGET_AVX2 void cells_avx2(const double* half, const double* below_half) {
-        cells<Conservative>(half, below_half);
-    }
+    void cells_avx2(const double* half, const double* below_half);
     template <bool Conservative>
-    void cells_baseline(const double* half, const double* below_half) {
-        cells<Conservative>(half, below_half);
-    }
-
-    // Every value is computed first and then selected (x < 0 ? 0 : x between two computed
-    // values): an operation in one arm of a ?: would not be done speculatively, which stops the
-    // vectoriser; a special cell's divisors are replaced by 1, so that no cell divides by zero
-    // (a host that traps floating-point exceptions sees none from a cell that needs no division).
+    void cells_baseline(const double* half, const double* below_half);
     template <bool Conservative>
-    LPM_HOT_INLINE void cells(const double* half_spacing, const double* below_half_spacing) {
-        double half[D], below_half[D];  // locals: a load through a pointer in one arm of a ?: is a branch
-        for (int a = 0; a < D; ++a) {
-            half[a] = half_spacing[a];
-            below_half[a] = below_half_spacing[a];
-        }
-        LPM_SIMD
-        for (int i = 0; i < size; ++i) {
-            const double n = count[i];
-            double shift[D], reference_square[D], reference_dot[D], trace_terms[D], mean_square_terms[D];
-            double finite = n - n;  // x - x: 0 where x is finite, else NaN
-            LPM_UNROLL
-            for (int a = 0; a < D; ++a) {
-                shift[a] = velocity[a][i] / n;
-                mean[a][i] = reference_velocity[a][i] + shift[a];
-                reference_square[a] = reference_velocity[a][i] * reference_velocity[a][i];
-                reference_dot[a] = reference_velocity[a][i] * shift[a];
-                trace_terms[a] = velocity_square[a][a][i];
-                mean_square_terms[a] = mean[a][i] * mean[a][i];
-                finite += mean[a][i] - mean[a][i];
-            }
-            // Sigma = <dv dv^T> - <dv><dv>^T, the diagonal clamped at 0 (std::max(x, 0.0))
-            LPM_UNROLL
-            for (int a = 0; a < D; ++a)
-                LPM_UNROLL
-                for (int b = 0; b < D; ++b) {
-                    double entry = velocity_square[a][b][i] / n - shift[a] * shift[b];
-                    if (a == b) entry = entry < 0.0 ? 0.0 : entry;
-                    finite += entry - entry;
-                    covariance[a][b][i] = entry;
-                }
-            // [2.11] |V|^2 = |v_ref|^2 + 2 v_ref . <dv> + <|dv|^2>, at least |v-bar|^2
-            const double reference_norm2 = eigen_order_sum<D>(reference_square);
-            const double trace = eigen_order_sum<D>(trace_terms);
-            const double mean_square = reference_norm2 + 2.0 * eigen_order_sum<D>(reference_dot) + trace / n;
-            const double mean_norm2 = eigen_order_sum<D>(mean_square_terms);
-            const double reference_speed = std::sqrt(reference_norm2);
-            const double spread_speed = std::sqrt(mean_square < mean_norm2 ? mean_norm2 : mean_square);
-            const double speed = trace == 0 ? reference_speed : spread_speed;
-            finite += speed - speed;
-            LPM_UNROLL
-            for (int a = 0; a < D; ++a) {
-                const double o = reference_offset[a][i] + offset_sum[a][i] / n;
-                const double below = o >= half[a] ? below_half[a] : o;
-                offset[a][i] = below < -half[a] ? -half[a] : below;
-                finite += offset[a][i] - offset[a][i];
-            }
-            usable[i] = finite;
-            if constexpr (Conservative) disperse_conservative(i);
-            else disperse_paper(i, speed, mean_norm2);
-        }
-    }
-
-    // paper_dispersion: V = |V| v-bar / |v-bar| [2.13], c_k rescaled to |V| [2.18]
-    LPM_HOT_INLINE void disperse_paper(int i, double speed, double mean_norm2) {
-        const double mean_speed = std::sqrt(mean_norm2);
-        const bool odd = !(count[i] > 0) | (speed == 0) | (mean_speed <= 1e-12 * speed);  // (no branch)
-        special[i] = odd ? 1.0 : 0.0;
-        const double ratio = speed / (odd ? 1.0 : mean_speed);
-        double direction[3][D], norm2[3];
-        LPM_UNROLL
-        for (int a = 0; a < D; ++a) {
-            const double sigma = std::sqrt(covariance[a][a][i]);  // [2.15]
-            lump_velocity[a][i] = direction[0][a] = mean[a][i] * ratio;
-            direction[1][a] = direction[0][a] + sigma;
-            direction[2][a] = direction[0][a] - sigma;
-        }
-        LPM_UNROLL
-        for (int k = 0; k < 3; ++k) {
-            double squares[D];
-            LPM_UNROLL
-            for (int a = 0; a < D; ++a) squares[a] = direction[k][a] * direction[k][a];
-            norm2[k] = eigen_order_sum<D>(squares);
-        }
-        const double total = (norm2[0] + norm2[1]) + norm2[2];
-        const double divisor = odd ? 1.0 : total;
-        LPM_UNROLL
-        for (int k = 0; k < 3; ++k) {
-            fraction[k][i] = norm2[k] / divisor;
-            const double length = std::sqrt(norm2[k]);
-            const double scale = speed / (norm2[k] > 0 ? length : 1.0);
-            LPM_UNROLL
-            for (int a = 0; a < D; ++a) {
-                const double scaled = direction[k][a] * scale;
-                const double c = length == speed ? direction[k][a] : scaled;
-                quasi_velocity[k][a][i] = norm2[k] > 0 ? c : 0.0;
-            }
-        }
-    }
-
-    // conservative_dispersion in 2-D on the principal axes: symmetric_eigen's one Jacobi rotation,
-    // then v-bar and v-bar +- sqrt(5 lambda_i / 2) e_i, each with weight 1/5
-    LPM_HOT_INLINE void disperse_conservative(int i) {
-        const double a = covariance[0][0][i], b = 0.5 * (covariance[0][1][i] + covariance[1][0][i]),
-                     c = covariance[1][1][i];
-        special[i] = !(count[i] > 0) | (a + c == 0) ? 1.0 : 0.0;  // Sigma = 0: identical points
-        const bool rotate = b != 0;
-        // t = tan(theta), the smaller root of t^2 + 2 tau t - 1 = 0 (|theta| <= pi/4)
-        const double tau = (c - a) / (2 * (rotate ? b : 1.0));
-        const double t = (tau >= 0 ? 1.0 : -1.0) / (std::fabs(tau) + std::sqrt(1 + tau * tau));
-        const double rotated_cosine = 1 / std::sqrt(1 + t * t);
-        const double rotated_sine = t * rotated_cosine;
-        const double rotated_low = a - t * b, rotated_high = c + t * b;
-        const double cosine = rotate ? rotated_cosine : 1.0, sine = rotate ? rotated_sine : 0.0;
-        const double low = rotate ? rotated_low : a, high = rotate ? rotated_high : c;
-        // columns (cos, -sin) for low and (sin, cos) for high, ascending
-        const bool swap = low > high;
-        const double minus_sine = -sine;
-        double lambda[2] = {swap ? high : low, swap ? low : high};
-        const double vectors[2][2] = {{swap ? sine : cosine, swap ? cosine : minus_sine},
-                                      {swap ? cosine : sine, swap ? minus_sine : cosine}};
-        constexpr double weight = 1.0 / (2 * D + 1);
-        fraction[0][i] = weight;
-        LPM_UNROLL
-        for (int e = 0; e < D; ++e) {
-            lump_velocity[e][i] = quasi_velocity[0][e][i] = mean[e][i];
-            lambda[e] = lambda[e] < 0.0 ? 0.0 : lambda[e];
-        }
-        LPM_UNROLL
-        for (int k = 0; k < D; ++k) {
-            const double step = std::sqrt((2 * D + 1) * lambda[k] / 2.0);
-            fraction[1 + 2 * k][i] = fraction[2 + 2 * k][i] = weight;
-            LPM_UNROLL
-            for (int e = 0; e < D; ++e) {
-                const double along = step * vectors[k][e];
-                quasi_velocity[1 + 2 * k][e][i] = mean[e][i] + along;
-                quasi_velocity[2 + 2 * k][e][i] = mean[e][i] - along;
-            }
-        }
-    }
+    void cells(const double* half_spacing, const double* below_half_spacing);
+    void disperse_paper(int i, double speed, double mean_norm2);
+    void disperse_conservative(int i);
 };
 
 }  // namespace lpm
