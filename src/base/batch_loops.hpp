@@ -23,8 +23,10 @@
 #define LPM_TARGET_AVX2
 #endif
 
-// a loop over the cells of a batch, whose iterations are independent
-#ifdef _OPENMP
+// a loop over the cells of a batch, whose iterations are independent (GCC; clang vectorises
+// these loops by itself where it can, and warns where a requested vectorisation fails, as under
+// the fuzz build's sanitizers)
+#if defined(_OPENMP) && !defined(__clang__)
 #define LPM_SIMD _Pragma("omp simd")
 #else
 #define LPM_SIMD

@@ -143,7 +143,7 @@ LPM_HOT_INLINE void LumpBatch<D>::disperse_conservative(int i) {
     if constexpr (D == 2) {  // (the batch has it in 2-D only: a 3-D Sigma takes the one-cell code)
         const double a = covariance[0][0][i], b = 0.5 * (covariance[0][1][i] + covariance[1][0][i]),
                      c = covariance[1][1][i];
-        special[i] = !(count[i] > 0) | (a + c == 0) ? 1.0 : 0.0;  // Sigma = 0: identical points
+        special[i] = (!(count[i] > 0) | (a + c == 0)) ? 1.0 : 0.0;  // Sigma = 0: identical points
         const bool rotate = b != 0;
         // t = tan(theta), the smaller root of t^2 + 2 tau t - 1 = 0 (|theta| <= pi/4)
         const double tau = (c - a) / (2 * (rotate ? b : 1.0));
