@@ -500,7 +500,7 @@ static void check_batch_against_one_cell(BatchCode code, bool conservative) {
             const LumpMoments<D> lump = finish(cases[first + i], half);
             const bool finite = std::isfinite(lump.count) && std::isfinite(lump.rms_speed) && lump.mean.allFinite() &&
                                 lump.covariance.allFinite() && lump.offset.allFinite();
-            assert_int_equal(batch.usable[i] == 0, finite);
+            assert_int_equal(batch.nonfinite[i] == 0, finite);
             const bool is_special = conservative ? !(lump.count > 0) || lump.covariance.diagonal().sum() == 0
                                                  : !(lump.count > 0) || lump.rms_speed == 0 ||
                                                        lump.mean.norm() <= 1e-12 * lump.rms_speed;

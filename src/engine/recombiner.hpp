@@ -65,9 +65,7 @@ public:
                 const long cell = static_cast<long>(w * 64 + static_cast<std::size_t>(__builtin_ctzll(bits)));
                 at = cell;
                 recombine_cell(cell, next, step_number);
-                sums_[cell] = PieceSums<D>{};
-                if (track_normal_) normal_sums_[cell] = NormalSums<D>{};
-                occupied.push_back(cell);
+                recombined(cell, occupied);
             }
             reached_[w] = 0;
         }
@@ -136,12 +134,17 @@ private:
         for (int i = 0; i < batch.size; ++i) {
             const long cell = cells[i];
             at = cell;
-            if (batch.special[i] != 0 || batch.usable[i] != 0) recombine_cell(cell, next, step_number);
+            if (batch.special[i] != 0 || batch.nonfinite[i] != 0) recombine_cell(cell, next, step_number);
             else next.store(cell, batch, i, track_normal_ ? normal_sums_[cell].normal(sums_[cell]) : Vec<D>::Zero());
-            sums_[cell] = PieceSums<D>{};
-            if (track_normal_) normal_sums_[cell] = NormalSums<D>{};
-            occupied.push_back(cell);
+            recombined(cell, occupied);
         }
+    }
+
+    // A recombined cell: its sums back to zero, and it joins the occupied cells.
+    void recombined(long cell, std::vector<long>& occupied) {
+        sums_[cell] = PieceSums<D>{};
+        if (track_normal_) normal_sums_[cell] = NormalSums<D>{};
+        occupied.push_back(cell);
     }
 
     void recombine_cell(long cell, LumpState<D>& next, double step_number) const {

@@ -13,29 +13,24 @@ namespace lpm {
 // the offsets inside their cells
 template <int D>
 void LumpBatch<D>::finish(const Vec<D>& half_spacing, bool conservative, BatchCode code) {
-    double half[D], below_half[D];
-    for (int a = 0; a < D; ++a) {
-        half[a] = half_spacing[a];
-        below_half[a] = std::nextafter(half_spacing[a], 0.0);
-    }
     quasi = conservative ? 2 * D + 1 : 3;
     const bool avx2 = code == BatchCode::best && has_avx2();
     if constexpr (D == 2) {
-        if (conservative) return avx2 ? cells_avx2<true>(half, below_half) : cells_baseline<true>(half, below_half);
+        if (conservative) return avx2 ? cells_avx2<true>(half_spacing) : cells_baseline<true>(half_spacing);
     }
-    avx2 ? cells_avx2<false>(half, below_half) : cells_baseline<false>(half, below_half);
+    avx2 ? cells_avx2<false>(half_spacing) : cells_baseline<false>(half_spacing);
 }
 
 template <int D>
 template <bool Conservative>
-LPM_TARGET_AVX2 void LumpBatch<D>::cells_avx2(const double* half, const double* below_half) {
-cells<Conservative>(half, below_half);
+LPM_TARGET_AVX2 void LumpBatch<D>::cells_avx2(const Vec<D>& half_spacing) {
+    cells<Conservative>(half_spacing);
 }
 
 template <int D>
 template <bool Conservative>
-void LumpBatch<D>::cells_baseline(const double* half, const double* below_half) {
-cells<Conservative>(half, below_half);
+void LumpBatch<D>::cells_baseline(const Vec<D>& half_spacing) {
+    cells<Conservative>(half_spacing);
 }
 
 // Every value is computed first and then selected (x < 0 ? 0 : x between two computed
@@ -44,11 +39,11 @@ cells<Conservative>(half, below_half);
 // that a host that traps floating-point exceptions sees none from a finite cell.
 template <int D>
 template <bool Conservative>
-LPM_HOT_INLINE void LumpBatch<D>::cells(const double* half_spacing, const double* below_half_spacing) {
+LPM_HOT_INLINE void LumpBatch<D>::cells(const Vec<D>& half_spacing) {
     double half[D], below_half[D];  // locals: a load through a pointer in one arm of a ?: is a branch
     for (int a = 0; a < D; ++a) {
         half[a] = half_spacing[a];
-        below_half[a] = below_half_spacing[a];
+        below_half[a] = std::nextafter(half_spacing[a], 0.0);
     }
     LPM_SIMD
     for (int i = 0; i < size; ++i) {
@@ -92,7 +87,7 @@ LPM_HOT_INLINE void LumpBatch<D>::cells(const double* half_spacing, const double
             offset[a][i] = below < -half[a] ? -half[a] : below;
             finite += offset[a][i] - offset[a][i];
         }
-        usable[i] = finite;
+        nonfinite[i] = finite;
         if constexpr (Conservative) disperse_conservative(i);
         else disperse_paper(i, speed, mean_norm2);
     }

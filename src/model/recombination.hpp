@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 
 namespace lpm {
 
@@ -140,10 +139,6 @@ LPM_HOT_INLINE LumpMoments<D> finish(const PieceSums<D>& sums, const Vec<D>& hal
     return lump;
 }
 
-}  // namespace lpm
-
-namespace lpm {
-
 // Eigen's order for the sum of D terms (its unrolled reduction halves the range), so that a
 // reduction written out below gives the bits of squaredNorm, dot and trace: x0 + x1, x0 + (x1 + x2).
 template <int D>
@@ -174,9 +169,9 @@ struct LumpBatch {
     double mean[D][kSize], covariance[D][D][kSize], offset[D][kSize];
     double lump_velocity[D][kSize], fraction[kMaxQuasi][kSize], quasi_velocity[kMaxQuasi][D][kSize];
     // doubles, so that a vector holds the same cells as the values' (a bool array would make it 16
-    // cells wide): usable 0 where every moment is finite (finish's test in recombine_cell), else
-    // NaN; special 1 where the dispersion's special cases apply, else 0
-    double usable[kSize];
+    // cells wide): nonfinite 0 where every moment is finite (finish's test in recombine_cell),
+    // else NaN; special 1 where the dispersion's special cases apply, else 0
+    double nonfinite[kSize];
     double special[kSize];
 
     void load(int i, const PieceSums<D>& sums) {
@@ -198,11 +193,11 @@ struct LumpBatch {
 
 private:
     template <bool Conservative>
-    void cells_avx2(const double* half, const double* below_half);
+    void cells_avx2(const Vec<D>& half_spacing);
     template <bool Conservative>
-    void cells_baseline(const double* half, const double* below_half);
+    void cells_baseline(const Vec<D>& half_spacing);
     template <bool Conservative>
-    void cells(const double* half_spacing, const double* below_half_spacing);
+    void cells(const Vec<D>& half_spacing);
     void disperse_paper(int i, double speed, double mean_norm2);
     void disperse_conservative(int i);
 };
