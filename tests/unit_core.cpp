@@ -3,6 +3,7 @@
 #include "model/boundaries.hpp"
 #include "model/dispersion.hpp"
 #include "model/forces.hpp"
+#include "model/kick_batch.hpp"
 #include "model/recombination.hpp"
 
 #include <cmath>
@@ -542,6 +543,127 @@ static void test_batch_recombination_keeps_the_bits(void**) {
     }
 }
 
+// KickBatch (model/kick_batch.hpp) against the one-piece code it stands for: kick (model/forces.hpp),
+// CellStep::push's drag work and force on the fluid, and displace_axis (model/displacement.hpp)
+// with the lattice's range, bit for bit, for every drag law, basis and work displacement, in both
+// compilations. Cells whose pieces stay within a cell of the source must not be marked special;
+// marked ones must hold a piece that leaves that case (a long jump, a side, a non-finite value).
+template <int D>
+static void check_kick_batch(BatchCode code, Integrator integrator, bool drag, bool quasi_basis, bool drag_part) {
+    std::mt19937_64 random(41 + D);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    KickParameters<D> p;
+    p.integrator = integrator;
+    p.dt = 0.01;
+    p.drag = drag_step(integrator, drag ? 0.05 : INFINITY, p.dt);
+    p.quasi_basis = quasi_basis;
+    p.work_of_drag_part = drag_part;
+    p.particle_mass = 3e-6;
+    for (int a = 0; a < D; ++a) {
+        p.acceleration[a] = a == D - 1 ? -9.81 : 0.3;
+        p.spacing[a] = 0.01 * (a + 1);
+        p.cells[a] = 5 + a;
+    }
+    long stride[D];
+    stride[0] = 1;
+    for (int a = 1; a < D; ++a) stride[a] = stride[a - 1] * p.cells[a - 1];
+    const auto same = [](double x, double y, const char* what, int c) {
+        if (std::memcmp(&x, &y, sizeof x) != 0) fail_msg("cell %d, %s: %.17g (batch) vs %.17g", c, what, x, y);
+    };
+    int plain = 0, special = 0;
+    for (int round = 0; round < 40; ++round) {
+        KickBatch<D> batch;
+        batch.size = KickBatch<D>::kSize - round % 3;
+        batch.quasi = 3 + round % 3;
+        for (int i = 0; i < batch.size; ++i) {
+            const int kind = (round * KickBatch<D>::kSize + i) % 9;
+            batch.count[i] = kind == 8 ? 0.0 : std::ldexp(1.0 + unit(random), 8);
+            for (int a = 0; a < D; ++a) {
+                batch.coordinate[a][i] = static_cast<double>(random() % static_cast<unsigned long>(p.cells[a]));
+                batch.offset[a][i] = 0.5 * p.spacing[a] * unit(random);
+                if (kind == 1) batch.offset[a][i] = std::nextafter(0.5 * p.spacing[a], 0.0);  // on the upper face
+                batch.lump_velocity[a][i] = 0.3 * unit(random);
+                batch.fluid[a][i] = 0.2 * unit(random);
+            }
+            for (int k = 0; k < batch.quasi; ++k) {
+                batch.fraction[k][i] = k == 2 && kind == 2 ? 0.0 : 0.25 * (1 + unit(random));  // a slot without a piece
+                for (int a = 0; a < D; ++a) {
+                    // mostly a fraction of a cell per step; kind 3: half a cell or more; kind 4: at rest
+                    const double speed = kind == 3 ? 80.0 * p.spacing[a] : 0.45 * p.spacing[a] / p.dt;
+                    batch.velocity[k][a][i] = kind == 4 ? 0.0 : speed * unit(random);
+                }
+            }
+            if (kind == 5) batch.velocity[0][0][i] = NAN;
+            if (kind == 6) batch.velocity[1][D - 1][i] = INFINITY;
+            if (kind == 7) batch.fraction[0][i] = -0.0;
+        }
+        batch.kick_and_land(p, code);
+        for (int i = 0; i < batch.size; ++i) {
+            double work = 0;
+            Vec<D> force = Vec<D>::Zero();
+            bool leaves = false;  // a piece that leaves the batch's case
+            for (int k = 0; k < batch.quasi; ++k) {
+                const double n = batch.count[i] * batch.fraction[k][i];
+                same(batch.particles[k][i], n, "N", i);
+                if (!(n > 0)) continue;
+                Vec<D> c, lump, u, ds;
+                for (int a = 0; a < D; ++a) {
+                    c[a] = batch.velocity[k][a][i];
+                    lump[a] = batch.lump_velocity[a][i];
+                    u[a] = batch.fluid[a][i];
+                    ds[a] = batch.offset[a][i];
+                }
+                const Kick<D> kicked = kick<D>(integrator, c, quasi_basis ? c : lump, u, p.acceleration, p.drag, p.dt);
+                if (drag) {  // CellStep::push
+                    const Vec<D> s = drag_part ? Vec<D>(kicked.displacement - c * p.dt) : kicked.displacement;
+                    work += -(p.particle_mass * n / p.drag.tau) * (c - u).dot(s);
+                    force -= p.particle_mass * n * kicked.drag_impulse / p.dt;
+                }
+                long shift_index = 0;
+                for (int a = 0; a < D; ++a) {
+                    const double s = kicked.displacement[a], h = p.spacing[a];
+                    const double position = ds[a] + s;
+                    const bool window = std::fabs(s) < 0.49 * h &&
+                                        (std::fabs(position) < 0.49 * h || (position >= 0.51 * h && position < 0.99 * h) ||
+                                         (position <= -0.51 * h && position > -0.99 * h));
+                    const AxisLanding moved = displace_axis(ds[a], s, h);
+                    const double target = batch.coordinate[a][i] + moved.shift;
+                    if (!window || !std::isfinite(kicked.velocity_change[a]) || target < 0 ||
+                        target >= static_cast<double>(p.cells[a])) {
+                        leaves = true;
+                        continue;
+                    }
+                    if (batch.special[i] == 0) {
+                        same(batch.landed_offset[k][a][i], moved.offset, "offset", i);
+                        same(batch.landed_velocity[k][a][i], c[a] + kicked.velocity_change[a], "velocity", i);
+                    }
+                    shift_index += static_cast<long>(moved.shift) * stride[a];
+                }
+                if (!leaves && batch.special[i] == 0) same(batch.target_shift[k][i], static_cast<double>(shift_index), "target", i);
+            }
+            assert_int_equal(batch.special[i] != 0, leaves);
+            if (leaves) {
+                ++special;
+                continue;
+            }
+            ++plain;
+            same(batch.drag_work[i], work, "drag work", i);
+            for (int a = 0; a < D; ++a) same(batch.fluid_force[a][i], force[a], "force on the fluid", i);
+        }
+    }
+    if (plain < 200 || special < 100) fail_msg("too few cases: %d plain, %d special", plain, special);
+}
+
+static void test_kick_batch_keeps_the_bits(void**) {
+    for (BatchCode code : {BatchCode::best, BatchCode::baseline})
+        for (Integrator integrator : {Integrator::Euler, Integrator::Verlet, Integrator::Exponential})
+            for (int options = 0; options < 5; ++options) {  // drag off, then the bases and work displacements
+                const bool drag = options > 0, quasi_basis = options == 2 || options == 4, part = options >= 3;
+                check_kick_batch<2>(code, integrator, drag, quasi_basis, part);
+                check_kick_batch<3>(code, integrator, drag, quasi_basis, part);
+            }
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_displacement_matches_nearest_centre),
@@ -561,6 +683,7 @@ int main(void) {
         cmocka_unit_test(test_cell_arrays_staggered),
         cmocka_unit_test(test_freed_mappings_kept_zeroed),
         cmocka_unit_test(test_batch_recombination_keeps_the_bits),
+        cmocka_unit_test(test_kick_batch_keeps_the_bits),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -2,6 +2,8 @@
 // they carry, and the two compilations of such a loop on x86-64.
 #pragma once
 
+#include "base/vec.hpp"
+
 // the loops over axes and quasi-particles inside a loop over a batch: unrolled before the
 // vectoriser sees the batch loop
 #if defined(__GNUC__) && !defined(__clang__)
@@ -33,6 +35,15 @@
 #endif
 
 namespace lpm {
+
+// Eigen's order for the sum of D terms (its unrolled reduction halves the range), so that a
+// reduction written out in a batch loop gives the bits of squaredNorm, dot and trace: x0 + x1, x0 + (x1 + x2).
+template <int D>
+LPM_HOT_INLINE double eigen_order_sum(const double (&x)[D]) {
+    static_assert(D == 2 || D == 3, "2-D and 3-D lattices only");
+    if constexpr (D == 2) return x[0] + x[1];
+    else return x[0] + (x[1] + x[2]);
+}
 
 // Which compilation of a batch loop runs: the best the processor has, or the baseline (tests).
 enum class BatchCode { best, baseline };

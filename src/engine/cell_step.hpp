@@ -18,6 +18,7 @@
 #include "model/collisions.hpp"
 #include "model/dispersion.hpp"
 #include "model/forces.hpp"
+#include "model/kick_batch.hpp"
 #include "model/lattice.hpp"
 #include "model/packing.hpp"
 #include "scene/config.hpp"
@@ -41,6 +42,18 @@ public:
         for (int a = 0; a < D; ++a) max_jump_[a] = kMaxJumpCells * lattice.spacing[a];
         if (!config.tau_varies())  // off or Stokes: one tau for the whole run
             constant_drag_ = drag_step(config.integrator, relaxation_time(config, 0.0, 0.0), config.dt);
+        batched_ = !lands_as_slab_ && !config.tau_varies() &&
+                   !(config.collisions && config.collision_transport == CollisionTransport::Collisional) &&
+                   (config.drag != Drag::Off) == std::isfinite(constant_drag_.tau);  // (the batch's test of drag)
+        kick_parameters_.integrator = config.integrator;
+        kick_parameters_.drag = constant_drag_;
+        kick_parameters_.quasi_basis = config.drag_basis == DragBasis::Quasi;
+        kick_parameters_.work_of_drag_part = config.drag_work_displacement == DragWorkDisplacement::Drag;
+        kick_parameters_.dt = config.dt;
+        kick_parameters_.particle_mass = config.particle_mass;
+        kick_parameters_.acceleration = acceleration_;
+        kick_parameters_.spacing = lattice.spacing;
+        kick_parameters_.cells = lattice.cells;
     }
 
     // The lump of `cell` in `from` through stages 1-3; writes the cell's diagnostics and returns
@@ -51,20 +64,7 @@ public:
         CellTotals<D> totals;
         Source source = load(cell, from);
         double spread_scale = 1;  // collision.transport = collisional: < 1 where the particles collide
-        if (config_.collisions) {  // 1. collisions [MODEL §4]: rewrite the cell's quasi-particles
-            const double energy_before =  // the cell's kinetic energy, as the kinetic_energy field reads it
-                config_.tracks_work_excess() ? 0.5 * config_.particle_mass * source.count * from.mean_square_speed(cell) : 0.0;
-            const CollisionOutcome outcome = collide(source.quasi, from, cell);
-            diagnostics.collision_work[cell] = outcome.work;
-            diagnostics.collision_count[cell] = outcome.colliding;
-            if (config_.tracks_work_excess())  // the estimate's excess over what the cell held
-                diagnostics.collision_work_excess[cell] = std::max(-outcome.work - energy_before, 0.0);
-            totals.collision_work = outcome.work;
-            if (config_.collision_transport == CollisionTransport::Collisional && source.count > 0)
-                // [MODEL §3] the velocity persists for 1/omega_D, omega_D = (1 + e) omega / D (Enskog
-                // self-diffusion); outcome.colliding = N omega dt in the kinetic model
-                spread_scale = collisional_spread_scale((1.0 + config_.restitution) / D * outcome.colliding / source.count);
-        }
+        if (config_.collisions) spread_scale = collide_cell(cell, from, source.quasi, diagnostics, totals);
         if (config_.packing && source.packing.packed) move_as_one(source.quasi);  // model/packing.hpp
         DragStep drag = config_.tau_varies() ? drag_step(config_.integrator, source.lump_tau, config_.dt) : constant_drag_;
         Vec<D> fluid_force = Vec<D>::Zero();
@@ -75,7 +75,7 @@ public:
                 if (!(particles > 0)) continue;
                 kicks[k] = push(source, source.quasi.velocity[k], particles, step_number, drag, totals, fluid_force);
             }
-            contract_spread(source, spread_scale, kicks);
+            contract_spread<D>(source.quasi, spread_scale, kicks);  // model/displacement.hpp
             for (int k = 0; k < source.quasi.size; ++k) {
                 const double particles = source.count * source.quasi.fraction[k];
                 if (particles > 0) land(source, kicks[k], source.quasi.velocity[k], particles, totals, emit);
@@ -94,6 +94,85 @@ public:
         diagnostics.drag_work[cell] = totals.drag_work;
         LumpState<D>::put(diagnostics.fluid_force, cell, fluid_force);
         return totals;
+    }
+
+    // Whether advance_batch may take this step's cells: no packing, point landings, a drag
+    // relaxation time that is the same for the whole run, ballistic transport, no solid cells.
+    bool batched() const { return batched_ && !boundaries_.has_solid_cells(); }
+
+    // advance() for the cells [cells, cells + size) (ascending, size <= KickBatch::kSize), with
+    // the same pieces emitted in the same order and the same bits: collisions cell by cell, then
+    // the kicks and landings as one batch (model/kick_batch.hpp), then each cell's pieces in
+    // order. `enter(cell)` is called before a cell's pieces are emitted; a cell the batch leaves
+    // (a long jump, a side of the lattice, a non-finite value) goes through advance() there.
+    template <class Enter, class Emit>
+    void advance_batch(const long* cells, int size, const LumpState<D>& from, double step_number,
+                       StepDiagnostics<D>& diagnostics, KickBatch<D>& batch, Enter&& enter, Emit&& emit,
+                       StepSums<D>& sums) const {
+        double collision_work[KickBatch<D>::kSize];
+        long global[KickBatch<D>::kSize];
+        enter(cells[0]);  // (a failure before the first piece is the first cell's)
+        batch.size = size;
+        batch.quasi = from.slots;
+        for (int i = 0; i < size; ++i) {
+            const long cell = cells[i];
+            global[i] = box_.global_index(cell);
+            const std::array<long, D> coordinates = box_.whole ? lattice_.coordinates(cell) : box_.global_coordinates(cell);
+            batch.count[i] = from.count[cell];
+            for (int a = 0; a < D; ++a) {
+                batch.offset[a][i] = from.offset[a][cell];
+                batch.lump_velocity[a][i] = from.velocity[a][cell];
+                batch.fluid[a][i] = host_.fluid_velocity[a][cell];
+                batch.coordinate[a][i] = static_cast<double>(coordinates[a]);
+            }
+            collision_work[i] = 0;
+            if (!config_.collisions) {
+                for (int k = 0; k < from.slots; ++k) {
+                    batch.fraction[k][i] = from.fraction[from.slot(cell, k)];
+                    for (int a = 0; a < D; ++a) batch.velocity[k][a][i] = from.quasi_velocity[a][from.slot(cell, k)];
+                }
+                continue;
+            }
+            QuasiParticles<D> quasi;
+            quasi.size = from.slots;
+            for (int k = 0; k < from.slots; ++k) {
+                quasi.fraction[k] = from.fraction[from.slot(cell, k)];
+                quasi.velocity[k] = from.quasi(cell, k);
+            }
+            CellTotals<D> collided;
+            collide_cell(cell, from, quasi, diagnostics, collided);  // 1. (ballistic: no spread scale)
+            collision_work[i] = collided.collision_work;
+            if (quasi.size > batch.quasi)  // (the state has a slot for every quasi-particle: slots_for)
+                fail(Errc::internal, "collisions made more quasi-particles than the state's slots");
+            for (int k = 0; k < batch.quasi; ++k) {
+                const bool held = k < quasi.size;
+                batch.fraction[k][i] = held ? quasi.fraction[k] : 0.0;
+                for (int a = 0; a < D; ++a) batch.velocity[k][a][i] = held ? quasi.velocity[k][a] : 0.0;
+            }
+        }
+        batch.kick_and_land(kick_parameters_);  // 2. and 3.
+        for (int i = 0; i < size; ++i) {
+            const long cell = cells[i];
+            enter(cell);
+            if (batch.special[i] != 0) {
+                sums.add(advance(cell, from, step_number, diagnostics, emit));
+                continue;
+            }
+            for (int k = 0; k < batch.quasi; ++k) {
+                const double particles = batch.particles[k][i];
+                if (!(particles > 0)) continue;
+                Landing<D> landing;
+                landing.cell = global[i] + static_cast<long>(batch.target_shift[k][i]);
+                for (int a = 0; a < D; ++a) {
+                    landing.offset[a] = batch.landed_offset[k][a][i];
+                    landing.velocity[a] = batch.landed_velocity[k][a][i];
+                }
+                emit(landing, particles);
+            }
+            diagnostics.drag_work[cell] = batch.drag_work[i];
+            for (int a = 0; a < D; ++a) diagnostics.fluid_force[a][cell] = batch.fluid_force[a][i];
+            sums.add_work(batch.drag_work[i], collision_work[i]);  // (no piece of it left the lattice)
+        }
     }
 
 private:
@@ -132,23 +211,6 @@ private:
         return source;
     }
 
-    // collision.transport = collisional: every quasi-particle's displacement drawn towards the
-    // cell's mean displacement (the fraction-weighted mean, which the contraction keeps, so the
-    // lump's centroid moves as before) by `scale`; the velocities stay.
-    LPM_COLD void contract_spread(const Source& source, double scale,
-                                  std::array<Kick<D>, QuasiParticles<D>::kMax>& kicks) const {
-        Vec<D> mean = Vec<D>::Zero();
-        double total = 0;
-        for (int k = 0; k < source.quasi.size; ++k) {
-            if (!(source.quasi.fraction[k] > 0)) continue;
-            mean += source.quasi.fraction[k] * kicks[k].displacement;
-            total += source.quasi.fraction[k];
-        }
-        mean /= total;
-        for (int k = 0; k < source.quasi.size; ++k)
-            if (source.quasi.fraction[k] > 0) kicks[k].displacement = mean + scale * (kicks[k].displacement - mean);
-    }
-
     // packing = on: out of line, so that off costs a branch
     LPM_COLD void prepare_packing(Source& source, const LumpState<D>& from) const {
         packing_.prepare(source.packing, source.coordinates, source.count, source.fluid, source.offset, from);
@@ -156,6 +218,27 @@ private:
 
     double fraction_of(double count) const {
         return volume_fraction<D>(count, config_.diameter, lattice_.cell_volume(), diameter_cubed_);
+    }
+
+    // 1. collisions [MODEL §4]: rewrite the cell's quasi-particles, write its diagnostics and its
+    // totals' collision work; returns the spread scale of collision.transport = collisional
+    // (< 1 where the particles collide), else 1.
+    double collide_cell(long cell, const LumpState<D>& from, QuasiParticles<D>& quasi, StepDiagnostics<D>& diagnostics,
+                        CellTotals<D>& totals) const {
+        const double count = from.count[cell];
+        const double energy_before =  // the cell's kinetic energy, as the kinetic_energy field reads it
+            config_.tracks_work_excess() ? 0.5 * config_.particle_mass * count * from.mean_square_speed(cell) : 0.0;
+        const CollisionOutcome outcome = collide(quasi, from, cell);
+        diagnostics.collision_work[cell] = outcome.work;
+        diagnostics.collision_count[cell] = outcome.colliding;
+        if (config_.tracks_work_excess())  // the estimate's excess over what the cell held
+            diagnostics.collision_work_excess[cell] = std::max(-outcome.work - energy_before, 0.0);
+        totals.collision_work = outcome.work;
+        if (config_.collision_transport == CollisionTransport::Collisional && count > 0)
+            // [MODEL §3] the velocity persists for 1/omega_D, omega_D = (1 + e) omega / D (Enskog
+            // self-diffusion); outcome.colliding = N omega dt in the kinetic model
+            return collisional_spread_scale((1.0 + config_.restitution) / D * outcome.colliding / count);
+        return 1;
     }
 
     CollisionOutcome collide(QuasiParticles<D>& quasi, const LumpState<D>& from, long cell) const {
@@ -262,55 +345,29 @@ private:
     }
 
     // A piece as a slab `width` wide around its end point: packing = on gives the lump's width
-    // (model/packing.hpp), landing = cell the widest in its cell. Where the slab straddles a cell face, each
-    // side's part lands as a piece of its own, at the centroid of that part (mass and centroid
-    // are kept).
+    // (model/packing.hpp), landing = cell the widest in its cell. Where the slab straddles a cell
+    // face, each side's part lands as a piece of its own, at the centroid of that part.
     template <class Emit>
     LPM_COLD void land_slab(const Source& source, const Vec<D>& width, const Vec<D>& displacement,
                             const Vec<D>& velocity, double particles, CellTotals<D>& totals, Emit& emit) const {
-        std::array<SlabParts, D> parts;
-        int split_axes = 0;
-        for (int a = 0; a < D; ++a) {
-            parts[a] = slab_parts(source.offset[a] + displacement[a], width[a], lattice_.spacing[a]);
-            split_axes += parts[a].count == 2;
-        }
-        if (split_axes == 0) return land_piece(source, displacement, velocity, particles, totals, emit);
-        std::array<int, D> choice{};
-        for (;;) {
-            double fraction = 1;
-            Vec<D> part_displacement;
-            for (int a = 0; a < D; ++a) {
-                fraction *= parts[a].fraction[choice[a]];
-                part_displacement[a] = parts[a].centroid[choice[a]] - source.offset[a];
-            }
-            land_piece(source, part_displacement, velocity, particles * fraction, totals, emit);
-            int a = 0;  // next combination of parts, x fastest
-            while (a < D && ++choice[a] >= parts[a].count) {
-                choice[a] = 0;
-                ++a;
-            }
-            if (a == D) break;
-        }
+        for_each_slab_part<D>(source.offset, width, displacement, lattice_.spacing,
+                              [&](const Vec<D>& part_displacement, double share) {
+                                  land_piece(source, part_displacement, velocity, particles * share, totals, emit);
+                              });
     }
 
     // packing = on, hindered closure: the lump's shares that leave as fans (engine/packing_step.hpp)
-    // each land just across their face, with the quasi-particle's velocity and its displacement
-    // along the other axes; returns the particles that stay with the lump.
+    // each land just across their face, with the quasi-particle's velocity; returns the particles
+    // that stay with the lump.
     template <class Emit>
     LPM_COLD double land_fans(const Source& source, const Kick<D>& kicked, const Vec<D>& c, double particles,
                               CellTotals<D>& totals, Emit& emit) const {
         double left = particles;
-        for (int a = 0; a < D; ++a)
-            for (int end = 0; end < 2; ++end) {
-                const double share = source.packing.fan[a][end];
-                if (!(share > 0)) continue;
-                // the crossed part of a uniform slab: share h wide, just past the face
-                Vec<D> displacement = kicked.displacement;
-                const double h = lattice_.spacing[a];
-                displacement[a] = (end ? 1 : -1) * 0.5 * (1.0 + share) * h - source.offset[a];
-                land_piece(source, displacement, c + kicked.velocity_change, particles * share, totals, emit);
-                left -= particles * share;
-            }
+        for_each_fan<D>(source.packing.fan, source.offset, kicked.displacement, lattice_.spacing,
+                        [&](const Vec<D>& displacement, double share) {
+                            land_piece(source, displacement, c + kicked.velocity_change, particles * share, totals, emit);
+                            left -= particles * share;
+                        });
         return std::max(left, 0.0);
     }
 
@@ -326,6 +383,8 @@ private:
     Vec<D> max_jump_;                          // 2^52 cells per axis: the longest displacement a step takes
     PackingStep<D> packing_;                   // packing = on
     bool lands_as_slab_;                       // packing = on or landing = cell
+    bool batched_;                             // advance_batch applies (but for solid cells)
+    KickParameters<D> kick_parameters_;        // what advance_batch's kicks share
 };
 
 }  // namespace lpm

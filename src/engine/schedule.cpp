@@ -130,19 +130,31 @@ void Schedule<D>::advance_band(int t, const LumpState<D>& from, double step_numb
         };
         const long* first = from.occupied.data() + slice(from.occupied, t);
         const long* last = from.occupied.data() + slice(from.occupied, t + 1);
-        for (const long* cell = first; cell != last; ++cell) {
-            current = *cell;
+        auto enter = [&](long cell) LPM_HOT_LAMBDA {  // a source cell's pieces come next
+            current = cell;
             if (Distributed) {
-                source = box_.global_index(*cell);
+                source = box_.global_index(cell);
                 source_block = source / block_;
             } else {
-                source = *cell;
-                if (*cell >= block_end) {
-                    block_first = *cell / block_ * block_;
+                source = cell;
+                if (cell >= block_end) {
+                    block_first = cell / block_ * block_;
                     block_end = block_first + block_;
                 }
             }
-            sums.add(cell_step.advance(*cell, from, step_number, diagnostics, emit));
+        };
+        if (cell_step.batched()) {  // the same pieces in the same order, a batch of cells at a time
+            KickBatch<D> batch;
+            for (const long* cell = first; cell != last;) {
+                const int size = static_cast<int>(std::min<std::ptrdiff_t>(last - cell, KickBatch<D>::kSize));
+                cell_step.advance_batch(cell, size, from, step_number, diagnostics, batch, enter, emit, sums);
+                cell += size;
+            }
+        } else {
+            for (const long* cell = first; cell != last; ++cell) {
+                enter(*cell);
+                sums.add(cell_step.advance(*cell, from, step_number, diagnostics, emit));
+            }
         }
     } catch (...) {
         keep_failure(mine, current < 0 ? -1 : box_.global_index(current));

@@ -45,6 +45,11 @@ struct StepSums {
         for (int a = 0; a < D; ++a)
             for (int e = 0; e < 2; ++e) sum[2 + 2 * a + e].add(cell.out[a][e]);
     }
+    // A cell whose particles all stay in the lattice: its work alone (the same sums as add's).
+    void add_work(double drag_work, double collision_work) {
+        sum[0].add(drag_work);
+        sum[1].add(collision_work);
+    }
     void add(const StepSums& other) {
         for (int k = 0; k < kSums; ++k) sum[k].add(other.sum[k]);
     }

@@ -190,6 +190,9 @@ public:
         return landing;
     }
 
+    // Whether the host has masked any cell solid (then every path is walked).
+    bool has_solid_cells() const { return solid_cells_ > 0; }
+
 private:
     const Lattice<D>& lattice_;
     const CellArray<std::uint8_t>& solid_;

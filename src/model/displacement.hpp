@@ -3,7 +3,10 @@
 #pragma once
 
 #include "base/vec.hpp"
+#include "model/dispersion.hpp"
+#include "model/forces.hpp"
 
+#include <array>
 #include <cmath>
 
 namespace lpm {
@@ -75,6 +78,23 @@ inline double collisional_spread_scale(double x) {
         return std::sqrt(1.0 - x / 3.0 + x * x / 12.0 - x * x * x / 60.0 + x * x * x * x / 360.0);
     }
     return std::sqrt(2.0 * (x + std::expm1(-x))) / x;
+}
+
+// collision.transport = collisional: every quasi-particle's displacement drawn towards the
+// cell's mean displacement (the fraction-weighted mean, which the contraction keeps, so the
+// lump's centroid moves as before) by `scale`; the velocities stay.
+template <int D>
+LPM_COLD void contract_spread(const QuasiParticles<D>& quasi, double scale, std::array<Kick<D>, QuasiParticles<D>::kMax>& kicks) {
+    Vec<D> mean = Vec<D>::Zero();
+    double total = 0;
+    for (int k = 0; k < quasi.size; ++k) {
+        if (!(quasi.fraction[k] > 0)) continue;
+        mean += quasi.fraction[k] * kicks[k].displacement;
+        total += quasi.fraction[k];
+    }
+    mean /= total;
+    for (int k = 0; k < quasi.size; ++k)
+        if (quasi.fraction[k] > 0) kicks[k].displacement = mean + scale * (kicks[k].displacement - mean);
 }
 
 }  // namespace lpm

@@ -102,6 +102,53 @@ inline SlabParts slab_parts(double end, double width, double h) {
     return parts;
 }
 
+// A piece as a slab `width` wide whose centroid moves by `displacement` from `offset`: where the
+// slab straddles cell faces, each side's part, as `part(displacement of its centroid, share)`
+// (x fastest; mass and centroid are kept); else the piece itself, whole.
+template <int D, class Part>
+void for_each_slab_part(const Vec<D>& offset, const Vec<D>& width, const Vec<D>& displacement, const Vec<D>& spacing,
+                        Part&& part) {
+    std::array<SlabParts, D> parts;
+    int split_axes = 0;
+    for (int a = 0; a < D; ++a) {
+        parts[a] = slab_parts(offset[a] + displacement[a], width[a], spacing[a]);
+        split_axes += parts[a].count == 2;
+    }
+    if (split_axes == 0) return part(displacement, 1.0);
+    std::array<int, D> choice{};
+    for (;;) {
+        double fraction = 1;
+        Vec<D> part_displacement;
+        for (int a = 0; a < D; ++a) {
+            fraction *= parts[a].fraction[choice[a]];
+            part_displacement[a] = parts[a].centroid[choice[a]] - offset[a];
+        }
+        part(part_displacement, fraction);
+        int a = 0;  // next combination of parts, x fastest
+        while (a < D && ++choice[a] >= parts[a].count) {
+            choice[a] = 0;
+            ++a;
+        }
+        if (a == D) break;
+    }
+}
+
+// The shares `fan[axis][end]` of a lump that leave as fans: each lands just across its face (a
+// uniform slab, share h wide, past the face), with the displacement along the other axes, as
+// `part(displacement, share)`.
+template <int D, class Part>
+void for_each_fan(const std::array<std::array<double, 2>, D>& fan, const Vec<D>& offset, const Vec<D>& displacement,
+                  const Vec<D>& spacing, Part&& part) {
+    for (int a = 0; a < D; ++a)
+        for (int end = 0; end < 2; ++end) {
+            const double share = fan[a][end];
+            if (!(share > 0)) continue;
+            Vec<D> across = displacement;
+            across[a] = (end ? 1 : -1) * 0.5 * (1.0 + share) * spacing[a] - offset[a];
+            part(across, share);
+        }
+}
+
 // Where particles at rest in a cell are driven: the terminal velocity u + tau_p a of a particle
 // at rest (tau_p at the slip |u| and the cell's phi), or a alone without drag. The overflow
 // and the contact take particles "downstream" along it: downhill in a settling bed, upwards in

@@ -139,15 +139,6 @@ LPM_HOT_INLINE LumpMoments<D> finish(const PieceSums<D>& sums, const Vec<D>& hal
     return lump;
 }
 
-// Eigen's order for the sum of D terms (its unrolled reduction halves the range), so that a
-// reduction written out below gives the bits of squaredNorm, dot and trace: x0 + x1, x0 + (x1 + x2).
-template <int D>
-LPM_HOT_INLINE double eigen_order_sum(const double (&x)[D]) {
-    static_assert(D == 2 || D == 3, "2-D and 3-D lattices only");
-    if constexpr (D == 2) return x[0] + x[1];
-    else return x[0] + (x[1] + x[2]);
-}
-
 // Recombination and dispersion for a batch of cells at once, entry by entry in arrays over the
 // batch (structure of arrays), so that the loop over its cells has no calls and no branches and
 // the compiler can vectorise it. The operations are those of finish and paper_dispersion, or of

@@ -1,0 +1,165 @@
+// Stages 2 and 3 for a batch of source cells (model/kick_batch.hpp, KickBatch): the loops the
+// compiler vectorises. Compiled, like model/recombination.cpp, with -fno-math-errno
+// -fno-trapping-math (CMakeLists.txt): a selection between two computed values is then a vector
+// blend; no value changes.
+#include "model/kick_batch.hpp"
+
+#include <cmath>
+
+namespace lpm {
+
+namespace {
+// the drag laws of kick (model/forces.hpp), as the batch loop's template argument
+constexpr int kNoDrag = 0, kEuler = 1, kVerlet = 2, kExponential = 3;
+}  // namespace
+
+template <int D>
+void KickBatch<D>::kick_and_land(const KickParameters<D>& parameters, BatchCode code) {
+    const bool avx2 = code == BatchCode::best && has_avx2();
+    int law = kExponential;
+    if (!std::isfinite(parameters.drag.tau)) law = kNoDrag;
+    else if (parameters.integrator == Integrator::Euler) law = kEuler;
+    else if (parameters.integrator == Integrator::Verlet) law = kVerlet;
+    // drag.work_displacement = drag as a template argument too: a selection per piece between s
+    // and s - c dt, with the others, stops the vectoriser
+    const bool part = parameters.work_of_drag_part;
+    switch (law) {
+        case kNoDrag: return avx2 ? cells_avx2<kNoDrag, false>(parameters) : cells_baseline<kNoDrag, false>(parameters);
+        case kEuler:
+            if (part) return avx2 ? cells_avx2<kEuler, true>(parameters) : cells_baseline<kEuler, true>(parameters);
+            return avx2 ? cells_avx2<kEuler, false>(parameters) : cells_baseline<kEuler, false>(parameters);
+        case kVerlet:
+            if (part) return avx2 ? cells_avx2<kVerlet, true>(parameters) : cells_baseline<kVerlet, true>(parameters);
+            return avx2 ? cells_avx2<kVerlet, false>(parameters) : cells_baseline<kVerlet, false>(parameters);
+        default:
+            if (part) return avx2 ? cells_avx2<kExponential, true>(parameters) : cells_baseline<kExponential, true>(parameters);
+            return avx2 ? cells_avx2<kExponential, false>(parameters) : cells_baseline<kExponential, false>(parameters);
+    }
+}
+
+template <int D>
+template <int Law, bool DragPart>
+LPM_TARGET_AVX2 void KickBatch<D>::cells_avx2(const KickParameters<D>& parameters) {
+    cells<Law, DragPart>(parameters);
+}
+
+template <int D>
+template <int Law, bool DragPart>
+void KickBatch<D>::cells_baseline(const KickParameters<D>& parameters) {
+    cells<Law, DragPart>(parameters);
+}
+
+// Every value is computed first and then selected, as in model/recombination.cpp: an operation
+// in one arm of a ?: would not be done speculatively, which stops the vectoriser.
+template <int D>
+template <int Law, bool DragPart>
+LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p) {
+    const double dt = p.dt, tau = p.drag.tau, mass = p.particle_mass;
+    const double decay = p.drag.factors.decay, lag_length = tau * p.drag.factors.lag;  // exponential
+    const double trapezoid = p.drag.trapezoid;                                        // verlet
+    const double half_dt_dt = 0.5 * dt * dt;                                          // no drag
+    const bool quasi_basis = p.quasi_basis;
+    // locals, per axis: a load through a pointer in one arm of a ?: is a branch
+    double acceleration[D], spacing[D], near[D], beyond[D], within[D], cells_along[D], stride[D];
+    double along = 1;
+    for (int a = 0; a < D; ++a) {
+        acceleration[a] = p.acceleration[a];
+        spacing[a] = p.spacing[a];
+        near[a] = 0.49 * p.spacing[a];    // displace_axis's margins
+        beyond[a] = 0.51 * p.spacing[a];
+        within[a] = 0.99 * p.spacing[a];
+        cells_along[a] = static_cast<double>(p.cells[a]);
+        stride[a] = along;  // Lattice::index's, exact in a double for any lattice we allocate
+        along *= static_cast<double>(p.cells[a]);
+    }
+    for (int i = 0; i < size; ++i) {
+        drag_work[i] = 0;
+        for (int a = 0; a < D; ++a) fluid_force[a][i] = 0;
+        special[i] = 0;
+    }
+    for (int k = 0; k < quasi; ++k) {  // the quasi-particles in order: each cell's sums as the one-cell code's
+        // what drives the force: c itself (drag.basis = quasi) or the lump's V (chosen here: a
+        // selection per piece, with the other selections, stops the vectoriser)
+        const double* drives[D];
+        for (int a = 0; a < D; ++a) drives[a] = quasi_basis ? velocity[k][a] : lump_velocity[a];
+        LPM_SIMD
+        for (int i = 0; i < size; ++i) {
+            const double n = count[i] * fraction[k][i];
+            particles[k][i] = n;
+            double c[D], u[D], change[D], s[D], impulse[D], terms[D];
+            double misfit = 0;  // > 0 where the piece leaves the batch's case
+            double shift_index = 0;
+            LPM_UNROLL
+            for (int a = 0; a < D; ++a) {
+                c[a] = velocity[k][a][i];
+                u[a] = fluid[a][i];
+                const double drive = drives[a][i];
+                // [2.1-2.9] kick: the one of model/forces.hpp for this law
+                if constexpr (Law == kNoDrag) {
+                    change[a] = acceleration[a] * dt;
+                    s[a] = c[a] * dt + half_dt_dt * acceleration[a];
+                    impulse[a] = 0;
+                } else {
+                    if constexpr (Law == kEuler) {
+                        change[a] = dt * (-(drive - u[a]) / tau + acceleration[a]);  // [2.8]
+                        s[a] = (c[a] + 0.5 * change[a]) * dt;                        // [2.9]
+                    } else if constexpr (Law == kVerlet) {
+                        change[a] = dt * ((u[a] - drive) / tau + acceleration[a]) / trapezoid;
+                        s[a] = (c[a] + 0.5 * change[a]) * dt;
+                    } else {
+                        const double terminal_gap = u[a] + tau * acceleration[a] - drive;
+                        change[a] = terminal_gap * decay;
+                        s[a] = c[a] * dt + terminal_gap * lag_length;
+                    }
+                    impulse[a] = change[a] - acceleration[a] * dt;
+                }
+                // [4.3]'s displacement: s, or its force-driven part s - c dt (A6)
+                const double worked = DragPart ? s[a] - c[a] * dt : s[a];
+                terms[a] = (c[a] - u[a]) * worked;
+                // CellStep::push's test (|s| below half a cell is below its 2^52 cells, so only
+                // that of the velocity), then [2.10] where the end point lies within a cell of the
+                // source's centre (displace_axis's common case), inside the lattice
+                const double change_finite = change[a] - change[a];  // 0, or NaN
+                const double position = offset[a][i] + s[a];
+                const bool centre = std::fabs(position) < near[a];
+                const bool up = (position >= beyond[a]) & (position < within[a]);
+                const bool down = (position <= -beyond[a]) & (position > -within[a]);
+                const double shift = (up ? 1.0 : 0.0) - (down ? 1.0 : 0.0);  // -1, 0 or 1
+                const double target = coordinate[a][i] + shift;
+                // (& and |, not && and ||: a branch stops the vectoriser)
+                const bool fits = (change_finite == 0) & (std::fabs(s[a]) < near[a]) & (centre | up | down) &
+                                  (target >= 0) & (target < cells_along[a]);
+                misfit += fits ? 0.0 : 1.0;
+                // position - h, position + h or position itself (x - (-h) is x + h, x - 0 is x, -0 included)
+                landed_offset[k][a][i] = position - shift * spacing[a];
+                landed_velocity[k][a][i] = c[a] + change[a];
+                shift_index += shift * stride[a];
+            }
+            target_shift[k][i] = shift_index;
+            if constexpr (Law != kNoDrag) {  // drag on (CellStep::batched: drag off has no finite tau)
+                // [4.3] W = -(m_p N / tau_p) (c - u) . s, and the force on the fluid
+                piece_work[k][i] = -(mass * n / tau) * eigen_order_sum<D>(terms);
+                LPM_UNROLL
+                for (int a = 0; a < D; ++a) piece_force[k][a][i] = mass * n * impulse[a] / dt;
+            }
+            piece_misfit[k][i] = misfit;
+        }
+        // each cell's marks and sums over its pieces, in a loop of their own (in the loop above,
+        // these selections on whether the piece has particles stop the vectoriser)
+        LPM_SIMD
+        for (int i = 0; i < size; ++i) {
+            const bool used = particles[k][i] > 0;
+            special[i] = used & (piece_misfit[k][i] != 0) ? 1.0 : special[i];
+            if constexpr (Law != kNoDrag) {
+                drag_work[i] += used ? piece_work[k][i] : 0.0;
+                LPM_UNROLL
+                for (int a = 0; a < D; ++a) fluid_force[a][i] -= used ? piece_force[k][a][i] : 0.0;
+            }
+        }
+    }
+}
+
+template struct KickBatch<2>;
+template struct KickBatch<3>;
+
+}  // namespace lpm

@@ -1,0 +1,72 @@
+// Stages 2 and 3 [2.1-2.10] for a batch of source cells at once: every quasi-particle's kick
+// under a drag relaxation time that is the same for the whole run (drag off or Stokes), the drag
+// work [4.3] and the force on the fluid it gives, and where it lands when its target lies within
+// a cell of its source and inside the lattice. Entry by entry in arrays over the batch (structure
+// of arrays), so that the loop over its cells has no calls and no branches and the compiler can
+// vectorise it. The operations are those of kick (model/forces.hpp), CellStep::push and
+// displace_axis (model/displacement.hpp), in the same order, so the same bits
+// (tests/unit_core.cpp compares them). A cell with a piece that needs anything else (a jump of
+// half a cell or more, a side of the lattice, a non-finite value) is marked `special` and left to
+// the one-cell code, which says why where it fails.
+#pragma once
+
+#include "base/batch_loops.hpp"
+#include "base/vec.hpp"
+#include "model/forces.hpp"
+#include "scene/config.hpp"
+
+namespace lpm {
+
+// What every piece of a batch shares: the scene's forces and the lattice.
+template <int D>
+struct KickParameters {
+    Integrator integrator = Integrator::Exponential;
+    DragStep drag;                // tau infinite: drag off (no drag work, no force on the fluid)
+    bool quasi_basis = false;     // drag.basis = quasi: the force driven by c itself, not by V
+    bool work_of_drag_part = false;  // drag.work_displacement = drag: W [4.3] on s - c dt (A6)
+    double dt = 0;
+    double particle_mass = 0;
+    Vec<D> acceleration = Vec<D>::Zero();  // (1 - rho_f/rho_p) g [2.1]
+    Vec<D> spacing = Vec<D>::Zero();
+    std::array<long, D> cells{};  // of the global lattice, per axis
+};
+
+template <int D>
+struct KickBatch {
+    static constexpr int kSize = 32;
+    static constexpr int kMaxQuasi = 2 * D + 3;  // QuasiParticles<D>::kMax
+    int size = 0;
+    int quasi = 0;  // quasi-particle slots per cell (a cell with fewer has fraction 0 in the rest)
+    // in, per cell: the lump's count, offset ds and velocity V, the fluid's velocity u, and the
+    // cell's coordinates in the global lattice (doubles, as displace_axis's test compares them)
+    double count[kSize];
+    double offset[D][kSize], lump_velocity[D][kSize], fluid[D][kSize], coordinate[D][kSize];
+    // in, per quasi-particle: q_k and c_k
+    double fraction[kMaxQuasi][kSize], velocity[kMaxQuasi][D][kSize];
+    // out, per quasi-particle: its particles N q_k (a piece only where > 0), its velocity and
+    // offset where it lands, and its target's global index less the source's
+    double particles[kMaxQuasi][kSize];
+    double landed_velocity[kMaxQuasi][D][kSize], landed_offset[kMaxQuasi][D][kSize];
+    double target_shift[kMaxQuasi][kSize];
+    // (the loop's own: each piece's drag work, force on the fluid, and 1 where it leaves the
+    // batch's case, before the cells' sums and marks)
+    double piece_work[kMaxQuasi][kSize], piece_force[kMaxQuasi][D][kSize], piece_misfit[kMaxQuasi][kSize];
+    // out, per cell: the drag work and the force on the fluid (summed over its quasi-particles in
+    // order, as the one-cell code does), and 1 where the cell is left to the one-cell code, else 0
+    double drag_work[kSize], fluid_force[D][kSize];
+    double special[kSize];
+
+    // The kicks and landings of cells [0, size). Out of line (model/kick_batch.cpp), compiled
+    // there with the flags its vectorised loops need.
+    void kick_and_land(const KickParameters<D>& parameters, BatchCode code = BatchCode::best);
+
+private:
+    template <int Law, bool DragPart>
+    void cells_avx2(const KickParameters<D>& parameters);
+    template <int Law, bool DragPart>
+    void cells_baseline(const KickParameters<D>& parameters);
+    template <int Law, bool DragPart>
+    void cells(const KickParameters<D>& parameters);
+};
+
+}  // namespace lpm
