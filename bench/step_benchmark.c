@@ -733,16 +733,17 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
                      "instructions per cell update (the profile), so at this run's %.2f M cell-updates/s the core retires "
                      "%.1f instructions per ns, while the %.0f bytes counted per update move %.2f GB/s, %.0f %% of the "
                      "triad bandwidth. At that instruction rate 30 M cell-updates/s needs at most %.0f instructions per "
-                     "update. Stages 1-3 go one quasi-particle at a time through the general per-cell code (a Source "
-                     "gathered from a dozen arrays, the kick, the landing with its boundary tests, a piece added to the "
-                     "target's sums), each with the tests of every optional stage on its path; the recombination's "
-                     "moments and dispersion run as a batch of up to 64 cells (model/recombination.hpp, LumpBatch: the "
-                     "paper's dispersion, and the conservative one in 2-D), a loop the compiler vectorises, built for "
-                     "SSE2 and for AVX2 and chosen at run time, with the batch's gathers and stores per cell "
-                     "(performance-profile.md, by function). What would reach it: the kick and the landing as such a "
-                     "batch too (the same arithmetic for every cell of it), with the stages a scene leaves off "
-                     "compiled out of that loop rather than tested in it, and a piece's sums added without the "
-                     "per-piece reference test.\n",
+                     "update. Stages 2-3 run as a batch of up to 32 source cells where the drag relaxation time is constant "
+                     "(model/kick_batch.hpp, KickBatch: every quasi-particle's kick, drag work and landing in one loop "
+                     "the compiler vectorises, built for SSE2 and for AVX2 and chosen at run time), and the "
+                     "recombination's moments and dispersion as a batch of up to 64 cells (model/recombination.hpp, "
+                     "LumpBatch: the paper's dispersion, and the conservative one in 2-D). What is left per cell is "
+                     "scalar: gathering each cell into the batch (its coordinates by division), each piece added to its "
+                     "target's sums (the reference test, the marks), the recombined cell stored back slot by slot, the "
+                     "occupied list and the step's exact sums (performance-profile.md, by function). What would reach "
+                     "it: the batches reading the state's arrays in place for a run of consecutive cells instead of "
+                     "gathering them, the pieces' sums added by target in a batch (a target receives its pieces from "
+                     "a few known neighbours), and the recombined batch stored as whole arrays.\n",
                 per_update, advection_rate / 1e6, per_ns, moved, moved * advection_rate / 1e9,
                 bandwidth > 0 ? 100 * moved * advection_rate / bandwidth : 0, per_ns * 1e9 / 30e6);
     }

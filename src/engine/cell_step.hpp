@@ -114,10 +114,15 @@ public:
         enter(cells[0]);  // (a failure before the first piece is the first cell's)
         batch.size = size;
         batch.quasi = from.slots;
+        std::array<long, D> coordinates{};
         for (int i = 0; i < size; ++i) {
             const long cell = cells[i];
             global[i] = box_.global_index(cell);
-            const std::array<long, D> coordinates = box_.whole ? lattice_.coordinates(cell) : box_.global_coordinates(cell);
+            if (box_.whole && i > 0 && cell == cells[i - 1] + 1) {  // the next cell: no division
+                for (int a = 0; a < D && ++coordinates[a] == lattice_.cells[a]; ++a) coordinates[a] = 0;
+            } else {
+                coordinates = box_.whole ? lattice_.coordinates(cell) : box_.global_coordinates(cell);
+            }
             batch.count[i] = from.count[cell];
             for (int a = 0; a < D; ++a) {
                 batch.offset[a][i] = from.offset[a][cell];
