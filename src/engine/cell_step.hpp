@@ -42,18 +42,10 @@ public:
         for (int a = 0; a < D; ++a) max_jump_[a] = kMaxJumpCells * lattice.spacing[a];
         if (!config.tau_varies())  // off or Stokes: one tau for the whole run
             constant_drag_ = drag_step(config.integrator, relaxation_time(config, 0.0, 0.0), config.dt);
-        batched_ = !lands_as_slab_ && !config.tau_varies() &&
+        batched_ = config.batch_kicks && !lands_as_slab_ && !config.tau_varies() &&
                    !(config.collisions && config.collision_transport == CollisionTransport::Collisional) &&
                    (config.drag != Drag::Off) == std::isfinite(constant_drag_.tau);  // (the batch's test of drag)
-        kick_parameters_.integrator = config.integrator;
-        kick_parameters_.drag = constant_drag_;
-        kick_parameters_.quasi_basis = config.drag_basis == DragBasis::Quasi;
-        kick_parameters_.work_of_drag_part = config.drag_work_displacement == DragWorkDisplacement::Drag;
-        kick_parameters_.dt = config.dt;
-        kick_parameters_.particle_mass = config.particle_mass;
-        kick_parameters_.acceleration = acceleration_;
-        kick_parameters_.spacing = lattice.spacing;
-        kick_parameters_.cells = lattice.cells;
+        kick_parameters_ = kick_parameters<D>(config, lattice, constant_drag_, acceleration_);
     }
 
     // The lump of `cell` in `from` through stages 1-3; writes the cell's diagnostics and returns
@@ -105,24 +97,24 @@ public:
     // the kicks and landings as one batch (model/kick_batch.hpp), then each cell's pieces in
     // order. `enter(cell)` is called before a cell's pieces are emitted; a cell the batch leaves
     // (a long jump, a side of the lattice, a non-finite value) goes through advance() there.
+    // Returns how many cells it left so.
     template <class Enter, class Emit>
-    void advance_batch(const long* cells, int size, const LumpState<D>& from, double step_number,
+    int advance_batch(const long* cells, int size, const LumpState<D>& from, double step_number,
                        StepDiagnostics<D>& diagnostics, KickBatch<D>& batch, Enter&& enter, Emit&& emit,
                        StepSums<D>& sums) const {
         double collision_work[KickBatch<D>::kSize];
         long global[KickBatch<D>::kSize];
         enter(cells[0]);  // (a failure before the first piece is the first cell's)
-        batch.size = size;
-        batch.quasi = from.slots;
+        batch.quasi = from.slots;  // (at most QuasiParticles::kMax: slots_for)
         std::array<long, D> coordinates{};
+        const int requested = size;
         for (int i = 0; i < size; ++i) {
             const long cell = cells[i];
             global[i] = box_.global_index(cell);
-            if (box_.whole && i > 0 && cell == cells[i - 1] + 1) {  // the next cell: no division
+            if (box_.whole && i > 0 && cell == cells[i - 1] + 1)  // the next cell: no division
                 for (int a = 0; a < D && ++coordinates[a] == lattice_.cells[a]; ++a) coordinates[a] = 0;
-            } else {
+            else
                 coordinates = box_.whole ? lattice_.coordinates(cell) : box_.global_coordinates(cell);
-            }
             batch.count[i] = from.count[cell];
             for (int a = 0; a < D; ++a) {
                 batch.offset[a][i] = from.offset[a][cell];
@@ -145,22 +137,30 @@ public:
                 quasi.velocity[k] = from.quasi(cell, k);
             }
             CellTotals<D> collided;
-            collide_cell(cell, from, quasi, diagnostics, collided);  // 1. (ballistic: no spread scale)
+            bool gathered = true;
+            try {  // 1. (ballistic: no spread scale)
+                collide_cell(cell, from, quasi, diagnostics, collided);
+            } catch (...) { gathered = false; }
+            if (!gathered || quasi.size > batch.quasi) {  // the batch ends before this cell: advance()
+                size = i;                                 // then fails there in order (or steps it)
+                break;
+            }
             collision_work[i] = collided.collision_work;
-            if (quasi.size > batch.quasi)  // (the state has a slot for every quasi-particle: slots_for)
-                fail(Errc::internal, "collisions made more quasi-particles than the state's slots");
             for (int k = 0; k < batch.quasi; ++k) {
                 const bool held = k < quasi.size;
                 batch.fraction[k][i] = held ? quasi.fraction[k] : 0.0;
                 for (int a = 0; a < D; ++a) batch.velocity[k][a][i] = held ? quasi.velocity[k][a] : 0.0;
             }
         }
+        batch.size = size;
         batch.kick_and_land(kick_parameters_);  // 2. and 3.
+        int left = 0;
         for (int i = 0; i < size; ++i) {
             const long cell = cells[i];
             enter(cell);
             if (batch.special[i] != 0) {
                 sums.add(advance(cell, from, step_number, diagnostics, emit));
+                ++left;
                 continue;
             }
             for (int k = 0; k < batch.quasi; ++k) {
@@ -178,6 +178,11 @@ public:
             for (int a = 0; a < D; ++a) diagnostics.fluid_force[a][cell] = batch.fluid_force[a][i];
             sums.add_work(batch.drag_work[i], collision_work[i]);  // (no piece of it left the lattice)
         }
+        for (int i = size; i < requested; ++i) {  // the cells from one the gathering left
+            enter(cells[i]);
+            sums.add(advance(cells[i], from, step_number, diagnostics, emit));
+        }
+        return left + requested - size;
     }
 
 private:

@@ -143,18 +143,34 @@ void Schedule<D>::advance_band(int t, const LumpState<D>& from, double step_numb
                 }
             }
         };
-        if (cell_step.batched()) {  // the same pieces in the same order, a batch of cells at a time
-            KickBatch<D> batch;
-            for (const long* cell = first; cell != last;) {
-                const int size = static_cast<int>(std::min<std::ptrdiff_t>(last - cell, KickBatch<D>::kSize));
-                cell_step.advance_batch(cell, size, from, step_number, diagnostics, batch, enter, emit, sums);
-                cell += size;
-            }
-        } else {
-            for (const long* cell = first; cell != last; ++cell) {
+        auto one_by_one = [&](const long* begin, const long* end) {
+            for (const long* cell = begin; cell != end; ++cell) {
                 enter(*cell);
                 sums.add(cell_step.advance(*cell, from, step_number, diagnostics, emit));
             }
+        };
+        if (cell_step.batched()) {  // the same pieces in the same order, a batch of cells at a time
+            KickBatch<D> batch;
+            // Where the batch leaves most cells to the one-cell code (most pieces jump half a cell
+            // or more, as in the paper's reference scene), it only adds its own work: after such a
+            // batch the next 8 batches' worth of cells go one by one, twice as many after each such
+            // batch in a row.
+            std::ptrdiff_t backoff = 0;
+            for (const long* cell = first; cell != last;) {
+                const int size = static_cast<int>(std::min<std::ptrdiff_t>(last - cell, KickBatch<D>::kSize));
+                const int left = cell_step.advance_batch(cell, size, from, step_number, diagnostics, batch, enter, emit, sums);
+                cell += size;
+                if (!(4 * left > size)) {
+                    backoff = 0;
+                    continue;
+                }
+                backoff = backoff == 0 ? 8 * KickBatch<D>::kSize : std::min<std::ptrdiff_t>(2 * backoff, 1 << 20);
+                const long* end = cell + std::min<std::ptrdiff_t>(backoff, last - cell);
+                one_by_one(cell, end);
+                cell = end;
+            }
+        } else {
+            one_by_one(first, last);
         }
     } catch (...) {
         keep_failure(mine, current < 0 ? -1 : box_.global_index(current));

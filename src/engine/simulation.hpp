@@ -66,6 +66,8 @@ public:
     const SimulationState<D>& state() const { return buffers_.now; }
     // the impact normal of [3.19] is part of the state (collision.normal = paper)
     bool tracks_normal() const { return track_normal_; }
+    // Whether a step runs stages 2-3 as batches (CellStep::batched).
+    bool batches_kicks() const { return cell_step_.batched(); }
     Transport<D>& transport() const { return *transport_; }
     // memory.limit resolved (0 in the scene: automatic), in bytes
     double memory_limit() const { return memory_limit_; }

@@ -12,7 +12,9 @@
 
 #include "base/batch_loops.hpp"
 #include "base/vec.hpp"
+#include "model/dispersion.hpp"
 #include "model/forces.hpp"
+#include "model/lattice.hpp"
 #include "scene/config.hpp"
 
 namespace lpm {
@@ -31,10 +33,27 @@ struct KickParameters {
     std::array<long, D> cells{};  // of the global lattice, per axis
 };
 
+// The scene's: `drag` the step of its one relaxation time, `acceleration` (1 - rho_f/rho_p) g.
+template <int D>
+KickParameters<D> kick_parameters(const Config& config, const Lattice<D>& lattice, const DragStep& drag,
+                                  const Vec<D>& acceleration) {
+    KickParameters<D> p;
+    p.integrator = config.integrator;
+    p.drag = drag;
+    p.quasi_basis = config.drag_basis == DragBasis::Quasi;
+    p.work_of_drag_part = config.drag_work_displacement == DragWorkDisplacement::Drag;
+    p.dt = config.dt;
+    p.particle_mass = config.particle_mass;
+    p.acceleration = acceleration;
+    p.spacing = lattice.spacing;
+    p.cells = lattice.cells;
+    return p;
+}
+
 template <int D>
 struct KickBatch {
     static constexpr int kSize = 32;
-    static constexpr int kMaxQuasi = 2 * D + 3;  // QuasiParticles<D>::kMax
+    static constexpr int kMaxQuasi = QuasiParticles<D>::kMax;
     int size = 0;
     int quasi = 0;  // quasi-particle slots per cell (a cell with fewer has fraction 0 in the rest)
     // in, per cell: the lump's count, offset ds and velocity V, the fluid's velocity u, and the

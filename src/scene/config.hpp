@@ -93,6 +93,10 @@ struct Config {
         for (int axis = 0; axis < dim; ++axis) volume *= spacing[axis];
         return volume;
     }
+    // Not a scene parameter: off, every cell goes through the one-cell stages 2-3 (engine/cell_step.hpp),
+    // which tests/unit_kick_batch.cpp compares with the batch.
+    bool batch_kicks = true;
+
     // tau_p depends on the velocity (Schiller-Naumann) or on the cell (hindered).
     bool tau_varies() const { return drag == Drag::SchillerNaumann || drag == Drag::Hindered; }
     // The step keeps collision_work_excess per cell (collisions on, estimated work).

@@ -1,0 +1,156 @@
+// The batched stages 2-3 (CellStep::advance_batch, model/kick_batch.hpp) against the one-cell
+// path (CellStep::advance) through whole steps: the same scene, the same particles and fluid,
+// stepped with the batch and with Config::batch_kicks off, must give the same bits in every
+// field and every scalar. The scenes cover what the batch takes (drag off and Stokes, each
+// integrator, both drag bases and work displacements, the paper's and the kinetic collisions,
+// 2-D and 3-D) and what it hands back to the one-cell code (pieces that jump half a cell or
+// more, open sides, walls, periodic sides).
+#include "engine/simulation.hpp"
+#include "io/binning.hpp"
+#include "io/fields.hpp"
+#include "scene/config.hpp"
+#include "scene/scene.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <csetjmp>
+#include <cstdarg>
+#include <cstddef>
+#include <cstdint>
+extern "C" {
+#include <cmocka.h>  // Debian's cmocka 1.1 header has no extern "C" of its own
+}
+
+using namespace lpm;
+
+namespace {
+
+struct Case {
+    const char* name;
+    std::vector<std::pair<const char*, const char*>> settings;
+};
+
+template <int D>
+Scene scene_of(const Case& c) {
+    Scene scene;
+    const char* axes[] = {"x", "y", "z"};
+    for (int a = 0; a < D; ++a) {
+        scene.set(std::string("lattice.n") + axes[a], std::to_string(9 + 2 * a));
+        scene.set(std::string("lattice.d") + axes[a], "0.01");
+    }
+    scene.set("time.dt", "0.01");
+    scene.set("particle.diameter", "1e-3");
+    scene.set("particle.density", "2500");
+    for (const auto& [name, value] : c.settings) scene.set(name, value);
+    return scene;
+}
+
+// Every field and scalar of `a` and `b` compared bit for bit.
+template <int D>
+void compare(const Simulation<D>& a, const Simulation<D>& b, const char* name) {
+    const std::size_t cells = static_cast<std::size_t>(a.lattice().size());
+    std::vector<double> x(cells), y(cells);
+    for (const std::string& field : field_names<D>()) {
+        get_field(a, field, x.data());
+        get_field(b, field, y.data());
+        for (std::size_t c = 0; c < cells; ++c)
+            if (std::memcmp(&x[c], &y[c], sizeof(double)) != 0)
+                fail_msg("%s: %s in cell %zu: %.17g (batch) vs %.17g (one cell)", name, field.c_str(), c, x[c], y[c]);
+    }
+    for (const std::string& scalar : scalar_names<D>()) {
+        const double u = get_real(a, scalar), v = get_real(b, scalar);
+        if (std::memcmp(&u, &v, sizeof u) != 0) fail_msg("%s: %s: %.17g (batch) vs %.17g", name, scalar.c_str(), u, v);
+    }
+}
+
+template <int D>
+void check_case(const Case& c) {
+    const Scene scene = scene_of<D>(c);
+    Config batched = make_config(scene), one_cell = batched;
+    one_cell.batch_kicks = false;
+    Simulation<D> a(scene, batched), b(scene, one_cell);
+    if (!a.batches_kicks() || b.batches_kicks()) fail_msg("%s: the batch is not what the case compares", c.name);
+    std::mt19937_64 random(7);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const std::size_t cells = static_cast<std::size_t>(a.lattice().size());
+    // particles in most cells, some fast enough to jump a cell or more in a step
+    const std::size_t count = 4 * cells;
+    std::vector<double> position[D], velocity[D];
+    for (int axis = 0; axis < D; ++axis) {
+        position[axis].resize(count);
+        velocity[axis].resize(count);
+        const double length = 0.01 * static_cast<double>(a.lattice().cells[axis]);
+        for (std::size_t p = 0; p < count; ++p) {
+            position[axis][p] = length * unit(random);
+            velocity[axis][p] = (p % 17 == 0 ? 3.0 : 0.4) * (unit(random) - 0.5);
+        }
+    }
+    const double* positions[D];
+    const double* velocities[D];
+    for (int axis = 0; axis < D; ++axis) {
+        positions[axis] = position[axis].data();
+        velocities[axis] = velocity[axis].data();
+    }
+    std::vector<double> fluid(cells);
+    for (int axis = 0; axis < D; ++axis) {
+        for (std::size_t cell = 0; cell < cells; ++cell) fluid[cell] = 0.05 * std::sin(0.3 * static_cast<double>(cell) + axis);
+        a.set_fluid_velocity(axis, fluid.data());
+        b.set_fluid_velocity(axis, fluid.data());
+    }
+    add_particles(a, count, positions, velocities, nullptr);
+    add_particles(b, count, positions, velocities, nullptr);
+    for (int step = 0; step < 4; ++step) {
+        a.step(1);
+        b.step(1);
+        compare(a, b, c.name);
+    }
+    assert_true(get_real(a, "particles") > 0);
+}
+
+const std::vector<Case>& cases() {
+    static const std::vector<Case> all = {
+        {"free flight, open sides", {}},
+        {"free flight, walls", {{"boundary.xlo", "wall"}, {"boundary.xhi", "wall"}, {"boundary.ylo", "wall"},
+                                {"boundary.yhi", "wall"}, {"boundary.restitution", "0.7"}}},
+        {"gravity, periodic x", {{"gravity", "on"}, {"gravity.y", "-9.81"}, {"boundary.xlo", "periodic"},
+                                 {"boundary.xhi", "periodic"}}},
+        {"Stokes, exponential", {{"drag", "stokes"}, {"gravity", "on"}, {"gravity.y", "-9.81"}}},
+        {"Stokes, euler", {{"drag", "stokes"}, {"integrator", "euler"}, {"gravity", "on"}, {"gravity.x", "2"}}},
+        {"Stokes, verlet, quasi basis", {{"drag", "stokes"}, {"integrator", "verlet"}, {"drag.basis", "quasi"}}},
+        {"Stokes, drag part of the work", {{"drag", "stokes"}, {"drag_work.displacement", "drag"},
+                                           {"boundary.ylo", "wall"}, {"boundary.yhi", "wall"}}},
+        {"paper collisions", {{"collisions", "on"}, {"drag", "stokes"}, {"collision.restitution", "0.8"},
+                              {"collision_work.accounting", "estimate"}}},
+        {"kinetic collisions, conservative", {{"collisions", "on"}, {"collision.model", "kinetic"},
+                                              {"dispersion", "conservative"}, {"drag", "stokes"}}},
+        {"paper collisions, paper normal", {{"collisions", "on"}, {"collision.normal", "paper"}}},
+    };
+    return all;
+}
+
+void test_batch_matches_one_cell_2d(void**) {
+    for (const Case& c : cases()) check_case<2>(c);
+}
+
+void test_batch_matches_one_cell_3d(void**) {
+    for (const Case& c : cases()) {
+        Case three = c;
+        for (auto& setting : three.settings)
+            if (std::string(setting.first) == "gravity.y") setting.first = "gravity.z";
+        check_case<3>(three);
+    }
+}
+
+}  // namespace
+
+int main() {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_batch_matches_one_cell_2d),
+        cmocka_unit_test(test_batch_matches_one_cell_3d),
+    };
+    return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
