@@ -354,16 +354,16 @@ private:
         emit(landing, particles);
     }
 
-    // A piece as a slab `width` wide around its end point: packing = on gives the lump's width
-    // (model/packing.hpp), landing = cell the widest in its cell. Where the slab straddles a cell
-    // face, each side's part lands as a piece of its own, at the centroid of that part.
+    // A piece as a slab `width` wide (packing = on: the lump's, landing = cell: the widest in its cell);
+    // where it straddles a cell face, each side's part lands as a piece at that part's centroid.
     template <class Emit>
     LPM_COLD void land_slab(const Source& source, const Vec<D>& width, const Vec<D>& displacement,
                             const Vec<D>& velocity, double particles, CellTotals<D>& totals, Emit& emit) const {
-        for_each_slab_part<D>(source.offset, width, displacement, lattice_.spacing,
-                              [&](const Vec<D>& part_displacement, double share) {
-                                  land_piece(source, part_displacement, velocity, particles * share, totals, emit);
-                              });
+        if (!for_each_slab_part<D>(source.offset, width, displacement, lattice_.spacing,
+                                   [&](const Vec<D>& part_displacement, double share) {
+                                       land_piece(source, part_displacement, velocity, particles * share, totals, emit);
+                                   }))
+            land_piece(source, displacement, velocity, particles, totals, emit);  // in one cell: the piece
     }
 
     // packing = on, hindered closure: the lump's shares that leave as fans (engine/packing_step.hpp)

@@ -104,17 +104,17 @@ inline SlabParts slab_parts(double end, double width, double h) {
 
 // A piece as a slab `width` wide whose centroid moves by `displacement` from `offset`: where the
 // slab straddles cell faces, each side's part, as `part(displacement of its centroid, share)`
-// (x fastest; mass and centroid are kept); else the piece itself, whole.
+// (x fastest; mass and centroid are kept), and true; false, with no part, where it lies in one cell.
 template <int D, class Part>
-void for_each_slab_part(const Vec<D>& offset, const Vec<D>& width, const Vec<D>& displacement, const Vec<D>& spacing,
-                        Part&& part) {
+LPM_HOT_INLINE bool for_each_slab_part(const Vec<D>& offset, const Vec<D>& width, const Vec<D>& displacement,
+                                       const Vec<D>& spacing, Part&& part) {
     std::array<SlabParts, D> parts;
     int split_axes = 0;
     for (int a = 0; a < D; ++a) {
         parts[a] = slab_parts(offset[a] + displacement[a], width[a], spacing[a]);
         split_axes += parts[a].count == 2;
     }
-    if (split_axes == 0) return part(displacement, 1.0);
+    if (split_axes == 0) return false;
     std::array<int, D> choice{};
     for (;;) {
         double fraction = 1;
@@ -129,7 +129,7 @@ void for_each_slab_part(const Vec<D>& offset, const Vec<D>& width, const Vec<D>&
             choice[a] = 0;
             ++a;
         }
-        if (a == D) break;
+        if (a == D) return true;
     }
 }
 
@@ -137,8 +137,8 @@ void for_each_slab_part(const Vec<D>& offset, const Vec<D>& width, const Vec<D>&
 // uniform slab, share h wide, past the face), with the displacement along the other axes, as
 // `part(displacement, share)`.
 template <int D, class Part>
-void for_each_fan(const std::array<std::array<double, 2>, D>& fan, const Vec<D>& offset, const Vec<D>& displacement,
-                  const Vec<D>& spacing, Part&& part) {
+LPM_HOT_INLINE void for_each_fan(const std::array<std::array<double, 2>, D>& fan, const Vec<D>& offset,
+                                 const Vec<D>& displacement, const Vec<D>& spacing, Part&& part) {
     for (int a = 0; a < D; ++a)
         for (int end = 0; end < 2; ++end) {
             const double share = fan[a][end];
