@@ -149,7 +149,7 @@ LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p) {
         LPM_SIMD
         for (int i = 0; i < size; ++i) {
             const bool used = particles[k][i] > 0;
-            special[i] = used & (piece_misfit[k][i] != 0) ? 1.0 : special[i];
+            special[i] = (used & (piece_misfit[k][i] != 0)) ? 1.0 : special[i];
             if constexpr (Law != kNoDrag) {
                 drag_work[i] += used ? piece_work[k][i] : 0.0;
                 LPM_UNROLL
