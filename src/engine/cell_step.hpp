@@ -131,11 +131,7 @@ public:
                 continue;
             }
             QuasiParticles<D> quasi;
-            quasi.size = from.slots;
-            for (int k = 0; k < from.slots; ++k) {
-                quasi.fraction[k] = from.fraction[from.slot(cell, k)];
-                quasi.velocity[k] = from.quasi(cell, k);
-            }
+            from.load_quasi(cell, quasi);
             CellTotals<D> collided;
             bool gathered = true;
             try {  // 1. (ballistic: no spread scale)
@@ -213,11 +209,7 @@ private:
                               ? relaxation_time(config_, (source.lump_velocity - source.fluid).norm(), source.phi)
                               : INFINITY;
         if (config_.packing) prepare_packing(source, from);
-        source.quasi.size = from.slots;
-        for (int k = 0; k < from.slots; ++k) {
-            source.quasi.fraction[k] = from.fraction[from.slot(cell, k)];
-            source.quasi.velocity[k] = from.quasi(cell, k);
-        }
+        from.load_quasi(cell, source.quasi);
         return source;
     }
 

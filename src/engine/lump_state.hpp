@@ -95,6 +95,14 @@ struct LumpState {
         for (int a = 0; a < D; ++a) c[a] = quasi_velocity[a][slot(cell, k)];
         return c;
     }
+    // The cell's quasi-particles, every slot of them, into `quasi` (in place: the hot path's copy).
+    void load_quasi(long cell, QuasiParticles<D>& quasi) const {
+        quasi.size = slots;
+        for (int k = 0; k < slots; ++k) {
+            quasi.fraction[k] = fraction[slot(cell, k)];
+            quasi.velocity[k] = this->quasi(cell, k);
+        }
+    }
     Vec<D> get(const std::array<CellValues, D>& field, long cell) const {
         Vec<D> v;
         for (int a = 0; a < D; ++a) v[a] = field[a][cell];

@@ -53,16 +53,19 @@ LPM_COLD inline AxisLanding displace_axis_general(double ds, double s, double h)
     return landing;
 }
 
+// The margins of displace_axis's common case, in cells (also the kicks' batch's, model/kick_batch.cpp).
+constexpr double kNearCentre = 0.49, kPastFace = 0.51, kWithinNext = 0.99;
+
 LPM_HOT_INLINE AxisLanding displace_axis(double ds, double s, double h) {
     // The common step, less than half a cell: [s/h] = 0, so ds~ = s, and the end point ds + s lies
     // within a cell of the source centre: [(ds + s)/h] is -1, 0 or 1 by plain comparison. Margins
     // of 0.01 h keep every quotient that decides it far from 1/2; the result is the same bits as
     // the general formula's (tests/unit_core.cpp compares them).
     const double position = ds + s;
-    if (std::fabs(s) < 0.49 * h) {
-        if (std::fabs(position) < 0.49 * h) return {0.0, position};
-        if (position >= 0.51 * h && position < 0.99 * h) return {1.0, position - h};
-        if (position <= -0.51 * h && position > -0.99 * h) return {-1.0, position + h};
+    if (std::fabs(s) < kNearCentre * h) {
+        if (std::fabs(position) < kNearCentre * h) return {0.0, position};
+        if (position >= kPastFace * h && position < kWithinNext * h) return {1.0, position - h};
+        if (position <= -kPastFace * h && position > -kWithinNext * h) return {-1.0, position + h};
     }
     return displace_axis_general(ds, s, h);
 }

@@ -4,6 +4,8 @@
 // blend; no value changes.
 #include "model/kick_batch.hpp"
 
+#include "model/displacement.hpp"
+
 #include <cmath>
 
 namespace lpm {
@@ -65,9 +67,9 @@ LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p) {
     for (int a = 0; a < D; ++a) {
         acceleration[a] = p.acceleration[a];
         spacing[a] = p.spacing[a];
-        near[a] = 0.49 * p.spacing[a];    // displace_axis's margins
-        beyond[a] = 0.51 * p.spacing[a];
-        within[a] = 0.99 * p.spacing[a];
+        near[a] = kNearCentre * p.spacing[a];  // displace_axis's margins (model/displacement.hpp)
+        beyond[a] = kPastFace * p.spacing[a];
+        within[a] = kWithinNext * p.spacing[a];
         cells_along[a] = static_cast<double>(p.cells[a]);
         stride[a] = along;  // Lattice::index's, exact in a double for any lattice we allocate
         along *= static_cast<double>(p.cells[a]);
