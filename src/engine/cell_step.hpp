@@ -15,6 +15,7 @@
 #include "engine/packing_step.hpp"
 #include "engine/totals.hpp"
 #include "model/boundaries.hpp"
+#include "model/collision_batch.hpp"
 #include "model/collisions.hpp"
 #include "model/dispersion.hpp"
 #include "model/forces.hpp"
@@ -93,17 +94,18 @@ public:
     bool batched() const { return batched_ && !boundaries_.has_solid_cells(); }
 
     // advance() for the cells [cells, cells + size) (ascending, size <= KickBatch::kSize), with
-    // the same pieces emitted in the same order and the same bits: collisions cell by cell, then
-    // the kicks and landings as one batch (model/kick_batch.hpp), then each cell's pieces in
-    // order. `enter(cell)` is called before a cell's pieces are emitted; a cell the batch leaves
-    // (a long jump, a side of the lattice, a non-finite value) goes through advance() there.
-    // Returns how many cells it left so.
+    // the same pieces in the same order and the same bits: the collisions as a batch (kinetic form,
+    // model/collision_batch.hpp) or cell by cell, the kicks and landings as one batch
+    // (model/kick_batch.hpp), then each cell's pieces in order. `enter(cell)` precedes a cell's
+    // pieces; a cell the batch leaves (a long jump, a side, a non-finite value) goes through
+    // advance() there. Returns how many cells it left so.
     template <class Enter, class Emit>
     int advance_batch(const long* cells, int size, const LumpState<D>& from, double step_number,
                        StepDiagnostics<D>& diagnostics, KickBatch<D>& batch, Enter&& enter, Emit&& emit,
                        StepSums<D>& sums) const {
-        double collision_work[KickBatch<D>::kSize];
+        double collision_work[KickBatch<D>::kSize], colliding[KickBatch<D>::kSize], radial[KickBatch<D>::kSize];
         long global[KickBatch<D>::kSize];
+        const bool collide_as_batch = collides_as_batch(config_);  // (model/collision_batch.hpp)
         enter(cells[0]);  // (a failure before the first piece is the first cell's)
         batch.quasi = from.slots;  // (at most QuasiParticles::kMax: slots_for)
         std::array<long, D> coordinates{};
@@ -123,7 +125,8 @@ public:
                 batch.coordinate[a][i] = static_cast<double>(coordinates[a]);
             }
             collision_work[i] = 0;
-            if (!config_.collisions) {
+            if (collide_as_batch) radial[i] = radial_at(batch.count[i]);
+            if (!config_.collisions || collide_as_batch) {
                 for (int k = 0; k < from.slots; ++k) {
                     batch.fraction[k][i] = from.fraction[from.slot(cell, k)];
                     for (int a = 0; a < D; ++a) batch.velocity[k][a][i] = from.quasi_velocity[a][from.slot(cell, k)];
@@ -149,6 +152,14 @@ public:
             }
         }
         batch.size = size;
+        if (collide_as_batch) {  // 1. as collide_cell's kinetic form
+            collide_kinetic_batch<D>(batch, radial, kinetic_collision_parameters(config_, law_, lattice_.cell_volume()),
+                                     collision_work, colliding);
+            for (int i = 0; i < size; ++i) {
+                diagnostics.collision_work[cells[i]] = collision_work[i];
+                diagnostics.collision_count[cells[i]] = colliding[i];
+            }
+        }
         batch.kick_and_land(kick_parameters_);  // 2. and 3.
         int left = 0;
         for (int i = 0; i < size; ++i) {
@@ -159,17 +170,7 @@ public:
                 ++left;
                 continue;
             }
-            for (int k = 0; k < batch.quasi; ++k) {
-                const double particles = batch.particles[k][i];
-                if (!(particles > 0)) continue;
-                Landing<D> landing;
-                landing.cell = global[i] + static_cast<long>(batch.target_shift[k][i]);
-                for (int a = 0; a < D; ++a) {
-                    landing.offset[a] = batch.landed_offset[k][a][i];
-                    landing.velocity[a] = batch.landed_velocity[k][a][i];
-                }
-                emit(landing, particles);
-            }
+            batch.emit_pieces(i, global[i], emit);
             diagnostics.drag_work[cell] = batch.drag_work[i];
             for (int a = 0; a < D; ++a) diagnostics.fluid_force[a][cell] = batch.fluid_force[a][i];
             sums.add_work(batch.drag_work[i], collision_work[i]);  // (no piece of it left the lattice)
@@ -221,6 +222,9 @@ private:
     double fraction_of(double count) const {
         return volume_fraction<D>(count, config_.diameter, lattice_.cell_volume(), diameter_cubed_);
     }
+    double radial_at(double count) const {  // g0 at the cell's phi
+        return radial_distribution(config_.radial, fraction_of(count), config_.max_packing);
+    }
 
     // 1. collisions [MODEL §4]: rewrite the cell's quasi-particles, write its diagnostics and its
     // totals' collision work; returns the spread scale of collision.transport = collisional
@@ -245,11 +249,11 @@ private:
 
     CollisionOutcome collide(QuasiParticles<D>& quasi, const LumpState<D>& from, long cell) const {
         const double count = from.count[cell];
-        const Mat<D> covariance = from.covariance_matrix(cell);
-        CollisionCell<D> input{count, count / lattice_.cell_volume(),
-                               radial_distribution(config_.radial, fraction_of(count), config_.max_packing),
+        const bool paper = config_.collision_model == CollisionModel::Paper;
+        const Mat<D> covariance = paper ? from.covariance_matrix(cell) : Mat<D>::Zero();  // (the paper's theta)
+        CollisionCell<D> input{count, count / lattice_.cell_volume(), radial_at(count),
                                from.has_normal() ? from.get(from.impact_normal, cell) : Vec<D>::Zero(), &covariance};
-        if (config_.collision_model == CollisionModel::Paper)
+        if (paper)
             return paper_collisions<D>(quasi, input, config_, law_, lattice_.cell_volume());
         return kinetic_collisions<D>(quasi, input, config_, law_);
     }

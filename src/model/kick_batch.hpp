@@ -12,6 +12,7 @@
 
 #include "base/batch_loops.hpp"
 #include "base/vec.hpp"
+#include "model/boundaries.hpp"
 #include "model/dispersion.hpp"
 #include "model/forces.hpp"
 #include "model/lattice.hpp"
@@ -78,6 +79,23 @@ struct KickBatch {
     // The kicks and landings of cells [0, size). Out of line (model/kick_batch.cpp), compiled
     // there with the flags its vectorised loops need.
     void kick_and_land(const KickParameters<D>& parameters, BatchCode code = BatchCode::best);
+
+    // Cell i's landed pieces, in the order of its quasi-particles, to emit(landing, particles);
+    // `source` is the cell's global index.
+    template <class Emit>
+    LPM_HOT_INLINE void emit_pieces(int i, long source, Emit& emit) const {
+        for (int k = 0; k < quasi; ++k) {
+            const double n = particles[k][i];
+            if (!(n > 0)) continue;
+            Landing<D> landing;
+            landing.cell = source + static_cast<long>(target_shift[k][i]);
+            for (int a = 0; a < D; ++a) {
+                landing.offset[a] = landed_offset[k][a][i];
+                landing.velocity[a] = landed_velocity[k][a][i];
+            }
+            emit(landing, n);
+        }
+    }
 
 private:
     template <int Law, bool DragPart>
