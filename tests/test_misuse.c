@@ -155,6 +155,115 @@ static void test_particles_outside_refused_whole(void **state) {
     lpm_sim_destroy(sim);
 }
 
+/* Binning locates its particles in chunks of 64 (src/io/binning.cpp): the refusal reported is
+ * still the first in input order, whichever chunk holds it and whatever the reason (a weight, a
+ * position or velocity, a solid cell), and nothing is added. */
+static void test_particle_refusals_in_input_order(void **state) {
+    (void)state;
+    enum { n = 200 };
+    static double x[n], y[n], vx[n], vy[n], w[n];
+    const struct {
+        int particle;
+        int kind; /* 0 weight NaN, 1 weight 0, 2 outside, 3 velocity inf, 4 in the solid cell */
+    } cases[][2] = {
+        {{130, 0}, {150, 2}}, /* both in the third chunk */
+        {{64, 1}, {70, 3}},   /* the weight, first of a chunk */
+        {{70, 3}, {64 + 63, 0}},
+        {{100, 4}, {120, 2}}, /* a solid cell before an outside particle of the same chunk */
+        {{5, 3}, {10, 4}},
+        {{199, 2}, {199, 2}}, /* the last particle, in a chunk of 8 */
+    };
+    const char *words[][2] = {{"parcel 130", "weight"}, {"parcel 64", "weight"}, {"particle 70", "finite"},
+                              {"particle 100", "solid"}, {"particle 5", "finite"}, {"particle 199", "outside"}};
+    const lpm_status statuses[] = {LPM_ERROR_INVALID_VALUE, LPM_ERROR_INVALID_VALUE, LPM_ERROR_INVALID_VALUE,
+                                   LPM_ERROR_OUTSIDE_LATTICE, LPM_ERROR_INVALID_VALUE, LPM_ERROR_OUTSIDE_LATTICE};
+    lpm_sim *sim = small_sim();
+    const size_t cells = cell_count(sim);
+    double *solid = calloc(cells, sizeof *solid);
+    solid[cells - 1] = 1; /* the corner cell [0.5, 0.6) x [0.4, 0.5): empty */
+    OK(lpm_sim_set_field(sim, "solid", cells, solid));
+    size_t length = 0;
+    double *before = snapshot(sim, &length);
+    for (size_t c = 0; c < sizeof cases / sizeof *cases; ++c) {
+        for (int p = 0; p < n; ++p) { /* good particles everywhere but the solid corner */
+            x[p] = 0.005 + 0.59 * (double)((p * 37) % 97) / 97.0;
+            y[p] = 0.005 + 0.39 * (double)((p * 53) % 89) / 89.0;
+            vx[p] = 0.01 * (double)(p % 7);
+            vy[p] = -0.02 * (double)(p % 5);
+            w[p] = 1.0 + (double)(p % 3);
+        }
+        for (int k = 0; k < 2; ++k) {
+            const int p = cases[c][k].particle;
+            switch (cases[c][k].kind) {
+                case 0: w[p] = NAN; break;
+                case 1: w[p] = 0; break;
+                case 2: x[p] = 0.7; break;
+                case 3: vy[p] = INFINITY; break;
+                default: x[p] = 0.55; y[p] = 0.45; break;
+            }
+        }
+        REFUSED(statuses[c], words[c][0], lpm_sim_add_parcels(sim, n, x, y, NULL, vx, vy, NULL, w));
+        if (strstr(lpm_last_error(), words[c][1]) == NULL) fail_msg("case %zu: '%s'", c, lpm_last_error());
+        assert_unchanged(sim, before, length);
+        before = snapshot(sim, &length);
+    }
+    free(before);
+    free(solid);
+    lpm_sim_destroy(sim);
+}
+
+/* A particle on or next to a cell face lands in cell floor((x - x0)/h) (the last one where rounding
+ * gives one more) at its offset from that cell's centre, kept within [-h/2, h/2): checked one
+ * particle per cell, so that the offset field is the particle's own, exactly. */
+static void test_particles_on_faces(void **state) {
+    (void)state;
+    enum { nx = 30, ny = 5 };
+    /* (origin -2.1: x - x0 rounds up to a whole cell just below some faces, e.g. x = -1.4) */
+    const double h = 0.1, origin = -2.1, half = 0.5 * h;
+    for (int variant = 0; variant < 5; ++variant) {
+        lpm_scene *scene = make_scene(nx, ny, h, h, 0.01);
+        set_real(scene, "lattice.x0", origin);
+        lpm_sim *sim = make_sim(scene);
+        lpm_scene_destroy(scene);
+        double x[nx], y[nx], v[nx] = {0};
+        for (int i = 0; i < nx; ++i) {
+            const double face = origin + i * h, next = origin + (i + 1) * h;
+            x[i] = variant == 0   ? face                          /* on the lower face */
+                   : variant == 1 ? nextafter(next, -INFINITY)    /* just below the upper face */
+                   : variant == 2 ? nextafter(face, INFINITY)     /* just above the lower face */
+                   : variant == 3 ? origin + (i + 0.5) * h        /* the centre */
+                                  : (i == 0 ? origin : nextafter(origin + nx * h, -INFINITY));
+            y[i] = 0.05 + 0.1 * (i % ny);
+        }
+        const int particles = variant == 4 ? 2 : nx; /* the lattice's two ends */
+        OK(lpm_sim_add_particles(sim, (size_t)particles, x, y, NULL, v, v, NULL));
+        double *count = get_field(sim, "count"), *offset = get_field(sim, "offset_x");
+        int clamped = 0;
+        double seen = 0;
+        for (int i = 0; i < particles; ++i) {
+            long cell = (long)((x[i] - origin) / h);
+            if (cell > nx - 1) cell = nx - 1;
+            double expected = x[i] - (origin + ((double)cell + 0.5) * h);
+            if (expected >= half) {
+                expected = nextafter(half, -INFINITY);
+                ++clamped;
+            }
+            if (expected < -half) expected = -half;
+            const size_t index = (size_t)cell + nx * (size_t)(i % ny);
+            if (count[index] != 1) fail_msg("variant %d, x = %.17g: count %g in cell %zu", variant, x[i], count[index], index);
+            if (offset[index] != expected)
+                fail_msg("variant %d, x = %.17g: offset %.17g, expected %.17g", variant, x[i], offset[index], expected);
+            if (!(offset[index] >= -half && offset[index] < half)) fail_msg("offset %.17g outside the cell", offset[index]);
+        }
+        if (variant == 1 && clamped == 0) fail_msg("no particle needed the clamp below the upper face");
+        for (size_t c = 0; c < nx * ny; ++c) seen += count[c];
+        assert_true(seen == particles);
+        free(count);
+        free(offset);
+        lpm_sim_destroy(sim);
+    }
+}
+
 /* The text of a scene parameter. */
 static const char *scene_text(const lpm_scene *scene, const char *name) {
     static char buffer[64];
@@ -290,6 +399,8 @@ int main(void) {
         cmocka_unit_test(test_wrong_cell_counts),
         cmocka_unit_test(test_non_finite_values),
         cmocka_unit_test(test_particles_outside_refused_whole),
+        cmocka_unit_test(test_particle_refusals_in_input_order),
+        cmocka_unit_test(test_particles_on_faces),
         cmocka_unit_test(test_scene_values_refused),
         cmocka_unit_test(test_scene_combinations_refused),
         cmocka_unit_test(test_scene_files),

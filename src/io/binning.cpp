@@ -1,5 +1,6 @@
 #include "io/binning.hpp"
 
+#include "base/batch_loops.hpp"
 #include "base/error.hpp"
 #include "model/displacement.hpp"
 
@@ -13,6 +14,80 @@
 namespace lpm {
 
 namespace {
+
+// The lattice along one axis, read once (the sums' stores could alias it).
+struct Axis {
+    double low, high, spacing, half, below_half;
+    long last;
+};
+
+// A chunk of particles located at once: each one's weight, its cell's global index (exact in a
+// double), its offset from the cell's centre, and 1 where it cannot be binned (a weight, a
+// position or a velocity refused: bin() then says why, in input order).
+template <int D>
+struct ParticleChunk {
+    static constexpr int kSize = 64;
+    double weight[kSize], index[kSize], offset[D][kSize], refused[kSize];
+};
+
+// The cells and offsets of particles [first, first + size), in a loop the compiler vectorises
+// (this file is compiled with -fno-math-errno -fno-trapping-math, so that a selection is a
+// blend; no value changes). The cell's index on an axis is the truncation of q = (x - x0)/h,
+// 0 <= q < 2^52: q rounded to an integer by adding and taking away 2^52, less 1 where that
+// rounded up, which is exact and the same as through a long (the code before the chunks).
+constexpr double kTwo52 = 4503599627370496.0;
+
+template <int D>
+LPM_HOT_INLINE void locate_chunk(ParticleChunk<D>& chunk, std::size_t first, int size, const std::array<Axis, D>& axes,
+                                 const std::array<double, D>& stride, const double* const* position,
+                                 const double* const* velocity, const double* weight) {
+    for (int j = 0; j < size; ++j) chunk.weight[j] = weight ? weight[first + j] : 1.0;
+    // locals, per axis (a conversion or a load through a pointer inside stops the vectoriser)
+    double low[D], high[D], spacing[D], half[D], below_half[D], last[D];
+    const double* x_of[D];
+    const double* v_of[D];
+    for (int a = 0; a < D; ++a) {
+        low[a] = axes[a].low;
+        high[a] = axes[a].high;
+        spacing[a] = axes[a].spacing;
+        half[a] = axes[a].half;
+        below_half[a] = axes[a].below_half;
+        last[a] = static_cast<double>(axes[a].last);
+        x_of[a] = position[a] + first;
+        v_of[a] = velocity[a] + first;
+    }
+    LPM_SIMD
+    for (int j = 0; j < size; ++j) {
+        const double w = chunk.weight[j];
+        double refused = (w - w == 0) & (w > 0) ? 0.0 : 1.0;  // finite and positive
+        double index = 0;
+        LPM_UNROLL
+        for (int a = 0; a < D; ++a) {
+            const double x = x_of[a][j], v = v_of[a][j];
+            const bool inside = (x >= low[a]) & (x < high[a]);
+            refused += inside & (v - v == 0) ? 0.0 : 1.0;
+            // x - x0 >= 0, so truncation is the floor; rounding may give the last cell + 1
+            const double quotient = inside ? (x - low[a]) / spacing[a] : 0.0;
+            const double rounded = (quotient + kTwo52) - kTwo52;
+            const double truncated = rounded > quotient ? rounded - 1.0 : rounded;
+            const double cell = std::min(truncated, last[a]);
+            const double offset = x - (low[a] + (cell + 0.5) * spacing[a]);  // from the centre (Lattice::centre)
+            const double below = offset >= half[a] ? below_half[a] : offset;  // rounding on the wrong side of a face
+            chunk.offset[a][j] = below < -half[a] ? -half[a] : below;
+            index += cell * stride[a];
+        }
+        chunk.index[j] = index;
+        chunk.refused[j] = refused;
+    }
+}
+
+template <int D>
+LPM_TARGET_AVX2 void locate_chunk_avx2(ParticleChunk<D>& chunk, std::size_t first, int size,
+                                       const std::array<Axis, D>& axes, const std::array<double, D>& stride,
+                                       const double* const* position, const double* const* velocity,
+                                       const double* weight) {
+    locate_chunk<D>(chunk, first, size, axes, stride, position, velocity, weight);
+}
 
 // The lumps that host particles make in this box's cells (every particle is checked; those of
 // other boxes are left to them), and how many particles they add to the whole lattice. Each
@@ -28,17 +103,15 @@ std::vector<PlacedLump<D>> bin(Simulation<D>& simulation, std::size_t count, con
     const LumpState<D>& lumps = simulation.state().lumps;
     Recombiner<D>& sums = simulation.idle_recombiner();
     const char* axis_name = "xyz";
-    struct Axis {  // the lattice along one axis, read once (the sums' stores could alias it)
-        double low, high, spacing, half, below_half;
-        long last;
-    };
     std::array<Axis, D> axes;
+    std::array<double, D> stride;  // Lattice::index's, exact in a double for any lattice we allocate
     for (int a = 0; a < D; ++a) {
         const double low = lattice.origin[a], h = lattice.spacing[a];
         axes[a] = {low, low + static_cast<double>(lattice.cells[a]) * h, h, 0.5 * h, below(0.5 * h), lattice.cells[a] - 1};
+        stride[a] = a == 0 ? 1.0 : stride[a - 1] * static_cast<double>(lattice.cells[a - 1]);
     }
-    // Why particle p cannot be binned, checked in the order of the messages (out of line: the
-    // loop below tests every axis at once and calls this only when one fails).
+    // Why particle p's position or velocity cannot be binned, checked in the order of the messages
+    // (out of line: locate_chunk tests every axis at once, and this runs only when one fails).
     const auto refuse = [&](std::size_t p) LPM_COLD_LAMBDA {
         for (int a = 0; a < D; ++a) {
             const double x = position[a][p], v = velocity[a][p];
@@ -55,40 +128,42 @@ std::vector<PlacedLump<D>> bin(Simulation<D>& simulation, std::size_t count, con
     std::vector<PlacedLump<D>> results;
     try {
         added = 0;
-        for (std::size_t p = 0; p < count; ++p) {
-            const double w = weight ? weight[p] : 1.0;
-            if (!(std::isfinite(w) && w > 0)) fail(Errc::invalid_value, "parcel ", p, ": weight ", w, " must be finite and > 0");
-            added += w;
-            std::array<long, D> cell{};
-            Vec<D> offset, v;
-            bool usable = true;  // inside the lattice (so finite) with a finite velocity, on every axis
-            for (int a = 0; a < D; ++a) {
-                const Axis& axis = axes[a];
-                const double x = position[a][p];
-                v[a] = velocity[a][p];
-                const bool inside = x >= axis.low && x < axis.high;
-                usable &= inside & std::isfinite(v[a]);
-                if (!inside) break;
-                // x - x0 >= 0, so truncation is the floor; rounding may give the last cell + 1
-                cell[a] = std::min(static_cast<long>((x - axis.low) / axis.spacing), axis.last);
-                const double index = static_cast<double>(cell[a]);
-                offset[a] = x - (axis.low + (index + 0.5) * axis.spacing);  // from the centre (Lattice::centre)
-                if (offset[a] >= axis.half) offset[a] = axis.below_half;  // rounding on the wrong side of a face
-                if (offset[a] < -axis.half) offset[a] = -axis.half;
-            }
-            if (!usable) refuse(p);
-            const long global = lattice.index(cell);
-            if (solid[global])
-                fail(Errc::outside_lattice, "particle ", p, " is in solid cell ", global);
+        // one particle into its cell's sums: what the cell holds comes first, its quasi-particles at its offset
+        const auto collect = [&](long global, double w, const Vec<D>& v, const Vec<D>& offset) {
             const long local = box.local_index(global);
-            if (local < 0) continue;  // another box's
-            if (!sums.is_reached(local)) {  // what the cell holds comes first: its quasi-particles, at its offset
+            if (local < 0) return;  // another box's
+            if (!sums.is_reached(local)) {
                 const Vec<D> held_offset = lumps.get(lumps.offset, local);
                 for (int k = 0; k < lumps.slots; ++k)
                     sums.collect(local, lumps.count[local] * lumps.fraction[lumps.slot(local, k)], lumps.quasi(local, k),
                                  held_offset);
             }
             sums.collect(local, w, v, offset);
+        };
+        ParticleChunk<D> chunk;
+        const bool avx2 = has_avx2();
+        for (std::size_t p = 0; p < count; p += ParticleChunk<D>::kSize) {
+            const int size = static_cast<int>(std::min<std::size_t>(ParticleChunk<D>::kSize, count - p));
+            if (avx2) locate_chunk_avx2<D>(chunk, p, size, axes, stride, position, velocity, weight);
+            else locate_chunk<D>(chunk, p, size, axes, stride, position, velocity, weight);
+            for (int j = 0; j < size; ++j) {  // in input order: the first refusal is the one reported
+                const std::size_t particle = p + static_cast<std::size_t>(j);
+                const double w = chunk.weight[j];
+                if (chunk.refused[j] != 0) {
+                    if (!(std::isfinite(w) && w > 0))
+                        fail(Errc::invalid_value, "parcel ", particle, ": weight ", w, " must be finite and > 0");
+                    refuse(particle);
+                }
+                added += w;
+                const long global = static_cast<long>(chunk.index[j]);
+                if (solid[global]) fail(Errc::outside_lattice, "particle ", particle, " is in solid cell ", global);
+                Vec<D> v, offset;
+                for (int a = 0; a < D; ++a) {
+                    v[a] = velocity[a][particle];
+                    offset[a] = chunk.offset[a][j];
+                }
+                collect(global, w, v, offset);
+            }
         }
         const Vec<D> half = 0.5 * lattice.spacing;
         sums.drain([&](long cell, const PieceSums<D>& cell_sums, const NormalSums<D>& normal) {
