@@ -549,7 +549,8 @@ static void test_batch_recombination_keeps_the_bits(void**) {
 // compilations. Cells whose pieces stay within a cell of the source must not be marked special;
 // marked ones must hold a piece that leaves that case (a long jump, a side, a non-finite value).
 template <int D>
-static void check_kick_batch(BatchCode code, Integrator integrator, bool drag, bool quasi_basis, bool drag_part) {
+static void check_kick_batch(BatchCode code, Integrator integrator, bool drag, bool quasi_basis, bool drag_part,
+                             bool long_jumps) {
     std::mt19937_64 random(41 + D);
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
     KickParameters<D> p;
@@ -573,6 +574,7 @@ static void check_kick_batch(BatchCode code, Integrator integrator, bool drag, b
     int plain = 0, special = 0;
     for (int round = 0; round < 40; ++round) {
         KickBatch<D> batch;
+        batch.long_jumps = long_jumps;
         batch.size = KickBatch<D>::kSize - round % 3;
         batch.quasi = 3 + round % 3;
         for (int i = 0; i < batch.size; ++i) {
@@ -588,8 +590,8 @@ static void check_kick_batch(BatchCode code, Integrator integrator, bool drag, b
             for (int k = 0; k < batch.quasi; ++k) {
                 batch.fraction[k][i] = k == 2 && kind == 2 ? 0.0 : 0.25 * (1 + unit(random));  // a slot without a piece
                 for (int a = 0; a < D; ++a) {
-                    // mostly a fraction of a cell per step; kind 3: half a cell or more; kind 4: at rest
-                    const double speed = kind == 3 ? 80.0 * p.spacing[a] : 0.45 * p.spacing[a] / p.dt;
+                    // mostly a fraction of a cell per step; kind 3: up to 0.8 or 2.5 cells; kind 4: at rest
+                    const double speed = kind == 3 ? (i % 2 ? 80.0 : 250.0) * p.spacing[a] : 0.45 * p.spacing[a] / p.dt;
                     batch.velocity[k][a][i] = kind == 4 ? 0.0 : speed * unit(random);
                 }
             }
@@ -623,7 +625,9 @@ static void check_kick_batch(BatchCode code, Integrator integrator, bool drag, b
                 for (int a = 0; a < D; ++a) {
                     const double s = kicked.displacement[a], h = p.spacing[a];
                     const double position = ds[a] + s;
-                    const bool window = std::fabs(s) < 0.49 * h &&
+                    // the common case's window; with long jumps, any jump below 2^30 cells
+                    const bool window = long_jumps ? std::fabs(s) < 1073741824.0 * h
+                                                   : std::fabs(s) < 0.49 * h &&
                                         (std::fabs(position) < 0.49 * h || (position >= 0.51 * h && position < 0.99 * h) ||
                                          (position <= -0.51 * h && position > -0.99 * h));
                     const AxisLanding moved = displace_axis(ds[a], s, h);
@@ -659,8 +663,10 @@ static void test_kick_batch_keeps_the_bits(void**) {
         for (Integrator integrator : {Integrator::Euler, Integrator::Verlet, Integrator::Exponential})
             for (int options = 0; options < 5; ++options) {  // drag off, then the bases and work displacements
                 const bool drag = options > 0, quasi_basis = options == 2 || options == 4, part = options >= 3;
-                check_kick_batch<2>(code, integrator, drag, quasi_basis, part);
-                check_kick_batch<3>(code, integrator, drag, quasi_basis, part);
+                for (bool long_jumps : {false, true}) {
+                    check_kick_batch<2>(code, integrator, drag, quasi_basis, part, long_jumps);
+                    check_kick_batch<3>(code, integrator, drag, quasi_basis, part, long_jumps);
+                }
             }
 }
 

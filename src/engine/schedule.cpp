@@ -151,9 +151,11 @@ void Schedule<D>::advance_band(int t, const LumpState<D>& from, double step_numb
         };
         if (cell_step.batched()) {  // the same pieces in the same order, a batch of cells at a time
             KickBatch<D> batch;
-            // Where the batch leaves most cells to the one-cell code (most pieces jump half a cell
-            // or more, as in the paper's reference scene), it only adds its own work: after such a
-            // batch the next 8 batches' worth of cells go one by one, twice as many after each such
+            // Where a batch leaves more than a quarter of its cells to the one-cell code, the
+            // pieces jump half a cell or more (as in the paper's reference scene, v dt ~ 3 dx):
+            // the batches land them by the general formula from then on. Where such a batch
+            // still leaves that many (the sides of a small lattice), it only adds its own work:
+            // the next 8 batches' worth of cells go one by one, twice as many after each such
             // batch in a row.
             std::ptrdiff_t backoff = 0;
             for (const long* cell = first; cell != last;) {
@@ -162,6 +164,10 @@ void Schedule<D>::advance_band(int t, const LumpState<D>& from, double step_numb
                 cell += size;
                 if (!(4 * left > size)) {
                     backoff = 0;
+                    continue;
+                }
+                if (!batch.long_jumps) {
+                    batch.long_jumps = true;
                     continue;
                 }
                 backoff = backoff == 0 ? 8 * KickBatch<D>::kSize : std::min<std::ptrdiff_t>(2 * backoff, 1 << 20);

@@ -13,6 +13,20 @@ namespace lpm {
 namespace {
 // the drag laws of kick (model/forces.hpp), as the batch loop's template argument
 constexpr int kNoDrag = 0, kEuler = 1, kVerlet = 2, kExponential = 3;
+
+// The longest displacement the long-jump landing takes, in cells: its quotients stay far below
+// 2^51, where nearest_integer_below_2_51 is exact (a longer one is left to the one-cell code).
+constexpr double kLongestJumpCells = 1073741824.0;  // 2^30
+
+// nearest_integer (model/displacement.hpp), the same bits, for |x| < 2^51: floor(x + 1/2) with
+// y = x + 1/2 rounded to an integer by adding and taking away 2^52 (no vector form of the integer
+// conversion on AVX2), less 1 where that rounded up. (y is never -0, so its sign needs no care.)
+LPM_HOT_INLINE double nearest_integer_below_2_51(double x) {
+    const double y = x + 0.5;
+    const double big = y < 0 ? -4503599627370496.0 : 4503599627370496.0;
+    const double nearest = (y + big) - big;
+    return nearest > y ? nearest - 1.0 : nearest;
+}
 }  // namespace
 
 template <int D>
@@ -26,35 +40,36 @@ void KickBatch<D>::kick_and_land(const KickParameters<D>& parameters, BatchCode 
     // and s - c dt, with the others, stops the vectoriser
     const bool part = parameters.work_of_drag_part;
     switch (law) {
-        case kNoDrag: return avx2 ? cells_avx2<kNoDrag, false>(parameters) : cells_baseline<kNoDrag, false>(parameters);
-        case kEuler:
-            if (part) return avx2 ? cells_avx2<kEuler, true>(parameters) : cells_baseline<kEuler, true>(parameters);
-            return avx2 ? cells_avx2<kEuler, false>(parameters) : cells_baseline<kEuler, false>(parameters);
-        case kVerlet:
-            if (part) return avx2 ? cells_avx2<kVerlet, true>(parameters) : cells_baseline<kVerlet, true>(parameters);
-            return avx2 ? cells_avx2<kVerlet, false>(parameters) : cells_baseline<kVerlet, false>(parameters);
-        default:
-            if (part) return avx2 ? cells_avx2<kExponential, true>(parameters) : cells_baseline<kExponential, true>(parameters);
-            return avx2 ? cells_avx2<kExponential, false>(parameters) : cells_baseline<kExponential, false>(parameters);
+        case kNoDrag: return run<kNoDrag, false>(parameters, avx2);
+        case kEuler: return part ? run<kEuler, true>(parameters, avx2) : run<kEuler, false>(parameters, avx2);
+        case kVerlet: return part ? run<kVerlet, true>(parameters, avx2) : run<kVerlet, false>(parameters, avx2);
+        default: return part ? run<kExponential, true>(parameters, avx2) : run<kExponential, false>(parameters, avx2);
     }
 }
 
 template <int D>
 template <int Law, bool DragPart>
-LPM_TARGET_AVX2 void KickBatch<D>::cells_avx2(const KickParameters<D>& parameters) {
-    cells<Law, DragPart>(parameters);
+void KickBatch<D>::run(const KickParameters<D>& parameters, bool avx2) {
+    if (long_jumps) return avx2 ? cells_avx2<Law, DragPart, true>(parameters) : cells_baseline<Law, DragPart, true>(parameters);
+    avx2 ? cells_avx2<Law, DragPart, false>(parameters) : cells_baseline<Law, DragPart, false>(parameters);
 }
 
 template <int D>
-template <int Law, bool DragPart>
+template <int Law, bool DragPart, bool Long>
+LPM_TARGET_AVX2 void KickBatch<D>::cells_avx2(const KickParameters<D>& parameters) {
+    cells<Law, DragPart, Long>(parameters);
+}
+
+template <int D>
+template <int Law, bool DragPart, bool Long>
 void KickBatch<D>::cells_baseline(const KickParameters<D>& parameters) {
-    cells<Law, DragPart>(parameters);
+    cells<Law, DragPart, Long>(parameters);
 }
 
 // Every value is computed first and then selected, as in model/recombination.cpp: an operation
 // in one arm of a ?: would not be done speculatively, which stops the vectoriser.
 template <int D>
-template <int Law, bool DragPart>
+template <int Law, bool DragPart, bool Long>
 LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p) {
     const double dt = p.dt, tau = p.drag.tau, mass = p.particle_mass;
     const double decay = p.drag.factors.decay, lag_length = tau * p.drag.factors.lag;  // exponential
@@ -63,6 +78,7 @@ LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p) {
     const bool quasi_basis = p.quasi_basis;
     // locals, per axis: a load through a pointer in one arm of a ?: is a branch
     double acceleration[D], spacing[D], near[D], beyond[D], within[D], cells_along[D], stride[D];
+    double half[D], below_half[D], longest[D];  // the long-jump landing's
     double along = 1;
     for (int a = 0; a < D; ++a) {
         acceleration[a] = p.acceleration[a];
@@ -70,6 +86,9 @@ LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p) {
         near[a] = kNearCentre * p.spacing[a];  // displace_axis's margins (model/displacement.hpp)
         beyond[a] = kPastFace * p.spacing[a];
         within[a] = kWithinNext * p.spacing[a];
+        half[a] = 0.5 * p.spacing[a];
+        below_half[a] = std::nextafter(half[a], 0.0);
+        longest[a] = kLongestJumpCells * p.spacing[a];
         cells_along[a] = static_cast<double>(p.cells[a]);
         stride[a] = along;  // Lattice::index's, exact in a double for any lattice we allocate
         along *= static_cast<double>(p.cells[a]);
@@ -119,21 +138,38 @@ LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p) {
                 const double worked = DragPart ? s[a] - c[a] * dt : s[a];
                 terms[a] = (c[a] - u[a]) * worked;
                 // CellStep::push's test (|s| below half a cell is below its 2^52 cells, so only
-                // that of the velocity), then [2.10] where the end point lies within a cell of the
-                // source's centre (displace_axis's common case), inside the lattice
+                // that of the velocity), then [2.10] where the target lies inside the lattice
                 const double change_finite = change[a] - change[a];  // 0, or NaN
-                const double position = offset[a][i] + s[a];
-                const bool centre = std::fabs(position) < near[a];
-                const bool up = (position >= beyond[a]) & (position < within[a]);
-                const bool down = (position <= -beyond[a]) & (position > -within[a]);
-                const double shift = (up ? 1.0 : 0.0) - (down ? 1.0 : 0.0);  // -1, 0 or 1
+                double shift, landed;
+                bool short_enough;
+                if constexpr (!Long) {
+                    // displace_axis's common case: the end point within a cell of the source's centre
+                    const double position = offset[a][i] + s[a];
+                    const bool centre = std::fabs(position) < near[a];
+                    const bool up = (position >= beyond[a]) & (position < within[a]);
+                    const bool down = (position <= -beyond[a]) & (position > -within[a]);
+                    shift = (up ? 1.0 : 0.0) - (down ? 1.0 : 0.0);  // -1, 0 or 1
+                    // position - h, position + h or position itself (x - (-h) is x + h, x - 0 is x, -0 included)
+                    landed = position - shift * spacing[a];
+                    // (& and |, not && and ||: a branch stops the vectoriser)
+                    short_enough = (std::fabs(s[a]) < near[a]) & (centre | up | down);
+                } else {
+                    // displace_axis_general, the formula for a jump of any length, to the same bits
+                    const double whole = nearest_integer_below_2_51(s[a] / spacing[a]);  // [s/h]
+                    const double moved = offset[a][i] + (s[a] - whole * spacing[a]);  // ds + ds~
+                    const double carry = nearest_integer_below_2_51(moved / spacing[a]);
+                    const double across = moved - carry * spacing[a];
+                    const bool over = across >= half[a], under = across < -half[a];  // round-off at a face
+                    const double inside = over ? across - spacing[a] : (under ? across + spacing[a] : across);
+                    shift = (whole + carry) + (over ? 1.0 : (under ? -1.0 : 0.0));
+                    const double capped = inside < half[a] ? inside : below_half[a];
+                    landed = capped >= -half[a] ? capped : -half[a];
+                    short_enough = std::fabs(s[a]) < longest[a];
+                }
                 const double target = coordinate[a][i] + shift;
-                // (& and |, not && and ||: a branch stops the vectoriser)
-                const bool fits = (change_finite == 0) & (std::fabs(s[a]) < near[a]) & (centre | up | down) &
-                                  (target >= 0) & (target < cells_along[a]);
+                const bool fits = (change_finite == 0) & short_enough & (target >= 0) & (target < cells_along[a]);
                 misfit += fits ? 0.0 : 1.0;
-                // position - h, position + h or position itself (x - (-h) is x + h, x - 0 is x, -0 included)
-                landed_offset[k][a][i] = position - shift * spacing[a];
+                landed_offset[k][a][i] = landed;
                 landed_velocity[k][a][i] = c[a] + change[a];
                 shift_index += shift * stride[a];
             }

@@ -1,13 +1,13 @@
 // Stages 2 and 3 [2.1-2.10] for a batch of source cells at once: every quasi-particle's kick
 // under a drag relaxation time that is the same for the whole run (drag off or Stokes), the drag
-// work [4.3] and the force on the fluid it gives, and where it lands when its target lies within
-// a cell of its source and inside the lattice. Entry by entry in arrays over the batch (structure
-// of arrays), so that the loop over its cells has no calls and no branches and the compiler can
-// vectorise it. The operations are those of kick (model/forces.hpp), CellStep::push and
-// displace_axis (model/displacement.hpp), in the same order, so the same bits
-// (tests/unit_core.cpp compares them). A cell with a piece that needs anything else (a jump of
-// half a cell or more, a side of the lattice, a non-finite value) is marked `special` and left to
-// the one-cell code, which says why where it fails.
+// work [4.3] and the force on the fluid it gives, and where it lands when its target lies inside
+// the lattice (within a cell of its source, or, with long_jumps, up to 2^30 cells away). Entry by
+// entry in arrays over the batch (structure of arrays), so that the loop over its cells has no
+// calls and no branches and the compiler can vectorise it. The operations are those of kick
+// (model/forces.hpp), CellStep::push and displace_axis (model/displacement.hpp), in the same
+// order, so the same bits (tests/unit_core.cpp compares them). A cell with a piece that needs
+// anything else (a longer jump, a side of the lattice, a non-finite value) is marked `special`
+// and left to the one-cell code, which says why where it fails.
 #pragma once
 
 #include "base/batch_loops.hpp"
@@ -57,6 +57,10 @@ struct KickBatch {
     static constexpr int kMaxQuasi = QuasiParticles<D>::kMax;
     int size = 0;
     int quasi = 0;  // quasi-particle slots per cell (a cell with fewer has fraction 0 in the rest)
+    // the landing: displace_axis's common case (a jump of less than half a cell, the target within
+    // a cell of the source's centre), or its general formula for jumps of up to 2^30 cells, which
+    // costs two divisions per axis more (Schedule::advance_band chooses)
+    bool long_jumps = false;
     // in, per cell: the lump's count, offset ds and velocity V, the fluid's velocity u, and the
     // cell's coordinates in the global lattice (doubles, as displace_axis's test compares them)
     double count[kSize];
@@ -99,10 +103,12 @@ struct KickBatch {
 
 private:
     template <int Law, bool DragPart>
+    void run(const KickParameters<D>& parameters, bool avx2);
+    template <int Law, bool DragPart, bool Long>
     void cells_avx2(const KickParameters<D>& parameters);
-    template <int Law, bool DragPart>
+    template <int Law, bool DragPart, bool Long>
     void cells_baseline(const KickParameters<D>& parameters);
-    template <int Law, bool DragPart>
+    template <int Law, bool DragPart, bool Long>
     void cells(const KickParameters<D>& parameters);
 };
 
