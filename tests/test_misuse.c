@@ -172,11 +172,14 @@ static void test_particle_refusals_in_input_order(void **state) {
         {{100, 4}, {120, 2}}, /* a solid cell before an outside particle of the same chunk */
         {{5, 3}, {10, 4}},
         {{199, 2}, {199, 2}}, /* the last particle, in a chunk of 8 */
+        {{80, 2}, {80, 0}},   /* one particle outside with a NaN weight: the weight is named */
     };
     const char *words[][2] = {{"parcel 130", "weight"}, {"parcel 64", "weight"}, {"particle 70", "finite"},
-                              {"particle 100", "solid"}, {"particle 5", "finite"}, {"particle 199", "outside"}};
-    const lpm_status statuses[] = {LPM_ERROR_INVALID_VALUE, LPM_ERROR_INVALID_VALUE, LPM_ERROR_INVALID_VALUE,
-                                   LPM_ERROR_OUTSIDE_LATTICE, LPM_ERROR_INVALID_VALUE, LPM_ERROR_OUTSIDE_LATTICE};
+                              {"particle 100", "solid"}, {"particle 5", "finite"}, {"particle 199", "outside"},
+                              {"parcel 80", "weight"}};
+    const lpm_status statuses[] = {LPM_ERROR_INVALID_VALUE,   LPM_ERROR_INVALID_VALUE, LPM_ERROR_INVALID_VALUE,
+                                   LPM_ERROR_OUTSIDE_LATTICE, LPM_ERROR_INVALID_VALUE, LPM_ERROR_OUTSIDE_LATTICE,
+                                   LPM_ERROR_INVALID_VALUE};
     lpm_sim *sim = small_sim();
     const size_t cells = cell_count(sim);
     double *solid = calloc(cells, sizeof *solid);
@@ -207,7 +210,23 @@ static void test_particle_refusals_in_input_order(void **state) {
         assert_unchanged(sim, before, length);
         before = snapshot(sim, &length);
     }
+    /* nothing of the refused calls is left in the binning's sums either: good particles added
+     * and two steps give the bits of a twin that never saw the refusals */
+    lpm_sim *twin = small_sim();
+    OK(lpm_sim_set_field(twin, "solid", cells, solid));
+    for (int p = 0; p < n; ++p) {
+        x[p] = 0.005 + 0.49 * (double)((p * 37) % 97) / 97.0;
+        vy[p] = 0;
+        w[p] = 1.5;
+    }
+    OK(lpm_sim_add_parcels(sim, n, x, y, NULL, vx, vy, NULL, w));
+    OK(lpm_sim_add_parcels(twin, n, x, y, NULL, vx, vy, NULL, w));
+    OK(lpm_sim_step(sim, 2));
+    OK(lpm_sim_step(twin, 2));
     free(before);
+    before = snapshot(twin, &length);
+    assert_unchanged(sim, before, length);
+    lpm_sim_destroy(twin);
     free(solid);
     lpm_sim_destroy(sim);
 }
@@ -243,7 +262,8 @@ static void test_particles_on_faces(void **state) {
         for (int i = 0; i < particles; ++i) {
             long cell = (long)((x[i] - origin) / h);
             if (cell > nx - 1) cell = nx - 1;
-            double expected = x[i] - (origin + ((double)cell + 0.5) * h);
+            volatile double from_origin = ((double)cell + 0.5) * h; /* (volatile: no fused multiply-add) */
+            double expected = x[i] - (origin + from_origin);
             if (expected >= half) {
                 expected = nextafter(half, -INFINITY);
                 ++clamped;

@@ -1,10 +1,11 @@
 // The kinetic collisions of a batch of cells (model/collision_batch.hpp) against kinetic_collisions
-// (model/collisions.hpp) cell by cell: the same velocities, work and colliding particles, bit for
-// bit, in both compilations of the batch loop (AVX2 where the processor has it, and the baseline),
-// in 2-D and 3-D, for every slot count, and on the cases where kinetic_collisions returns early or
-// meets special values: no particles, no positive fraction, identical quasi-particles (theta = 0),
-// a factor of exactly 1, -0 fractions and velocities, NaN and infinite velocities, counts and
-// fractions. (Whole steps with the batch against the one-cell code: tests/unit_kick_batch.cpp.)
+// (model/collisions.hpp) cell by cell: the same velocities, work and colliding particles (and the
+// fractions untouched), bit for bit, in both compilations of the batch loop (AVX2 where the
+// processor has it, and the baseline), in 2-D and 3-D, for every slot count, and on the cases where
+// kinetic_collisions returns early or meets special values: no particles, no positive fraction,
+// identical quasi-particles (theta = 0), a factor of exactly 1, a negative theta, -0 fractions and
+// velocities, NaN and infinite velocities, counts and fractions. (Whole steps with the batch
+// against the one-cell code: tests/unit_kick_batch.cpp.)
 #include "model/collision_batch.hpp"
 #include "model/collision_law.hpp"
 #include "model/collisions.hpp"
@@ -76,6 +77,10 @@ void fill_cell(KickBatch<D>& batch, int i, int kind, std::mt19937_64& random, do
             radial[i] = 400;
             for (int k = 0; k < batch.quasi; ++k) batch.velocity[k][D - 1][i] *= 50.0;
             break;
+        case 23:  // negative fractions after a positive one: theta < 0, whose root is NaN (factor not 1)
+            for (int k = 1; k < batch.quasi; ++k) batch.fraction[k][i] = -2.0;
+            for (int a = 0; a < D; ++a) batch.velocity[0][a][i] = batch.velocity[batch.quasi - 1][a][i];
+            break;
         default: break;
     }
 }
@@ -98,7 +103,7 @@ void check(BatchCode code) {
         batch.quasi = 1 + round % QuasiParticles<D>::kMax;
         batch.size = KickBatch<D>::kSize - round % 5;
         double radial[KickBatch<D>::kSize], work[KickBatch<D>::kSize], colliding[KickBatch<D>::kSize];
-        for (int i = 0; i < batch.size; ++i) fill_cell<D>(batch, i, (i + round) % 23, random, radial);
+        for (int i = 0; i < batch.size; ++i) fill_cell<D>(batch, i, (i + round) % 24, random, radial);
         const KickBatch<D> before = batch;
         collide_kinetic_batch<D>(batch, radial, p, work, colliding, code);
         for (int i = 0; i < batch.size; ++i) {

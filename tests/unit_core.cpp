@@ -658,6 +658,78 @@ static void check_kick_batch(BatchCode code, Integrator integrator, bool drag, b
     if (plain < 200 || special < 100) fail_msg("too few cases: %d plain, %d special", plain, special);
 }
 
+// The long-jump landing (KickBatch::long_jumps) against displace_axis_general where round-off
+// at a face decides: offsets within a few ulps of +-h/2 and jumps of whole cells, so that
+// (ds + ds~)/h + 1/2 rounds across an integer and the landing moves the piece back across the
+// face. Drag off, no gravity and dt = 1 make each piece's displacement its velocity exactly.
+template <int D>
+static void check_long_landing_at_faces(BatchCode code) {
+    KickParameters<D> p;
+    p.integrator = Integrator::Exponential;
+    p.dt = 1;
+    p.drag = drag_step(p.integrator, INFINITY, p.dt);
+    p.particle_mass = 1e-6;
+    const double spacings[] = {0.1, 0.01, 0.03, 0.07, 1.0 / 3.0, 0.013};
+    for (int a = 0; a < D; ++a) p.cells[a] = 1000;
+    std::mt19937_64 random(5 + D);
+    int fixed = 0;  // pieces whose landing needed the face's correction
+    for (int round = 0; round < 60; ++round) {
+        for (int a = 0; a < D; ++a) p.spacing[a] = spacings[(round + a) % 6];
+        KickBatch<D> batch;
+        batch.long_jumps = true;
+        batch.size = KickBatch<D>::kSize;
+        batch.quasi = 2;
+        for (int i = 0; i < batch.size; ++i) {
+            batch.count[i] = 1;
+            for (int a = 0; a < D; ++a) {
+                const double h = p.spacing[a];
+                const double side = random() % 2 ? 0.5 * h : -0.5 * h;
+                batch.offset[a][i] = side * (1.0 - static_cast<double>(random() % 41) * 0x1p-53);
+                batch.lump_velocity[a][i] = batch.fluid[a][i] = 0;
+                batch.coordinate[a][i] = 500;
+            }
+            for (int k = 0; k < batch.quasi; ++k) {
+                batch.fraction[k][i] = 0.5;
+                for (int a = 0; a < D; ++a) {
+                    const double cells = static_cast<double>(static_cast<int>(random() % 13) - 6);
+                    const double tiny[] = {0.0, 1e-18, -1e-18, 0x1p-60};
+                    const double s = cells * p.spacing[a] * (1.0 + static_cast<double>(static_cast<int>(random() % 9) - 4) * 0x1p-53) +
+                                     tiny[random() % 4];
+                    batch.velocity[k][a][i] = s == 0 ? 0.0 : s;  // (no -0: c + 0 would be +0)
+                }
+            }
+        }
+        batch.kick_and_land(p, code);
+        for (int i = 0; i < batch.size; ++i) {
+            assert_true(batch.special[i] == 0);
+            for (int k = 0; k < batch.quasi; ++k) {
+                double shift_index = 0, stride = 1;
+                for (int a = 0; a < D; ++a) {
+                    const double h = p.spacing[a], ds = batch.offset[a][i], s = batch.velocity[k][a][i];
+                    const AxisLanding landed = displace_axis_general(ds, s, h);
+                    const double moved = ds + (s - nearest_integer(s / h) * h);
+                    const double across = moved - nearest_integer(moved / h) * h;
+                    fixed += across >= 0.5 * h || across < -0.5 * h;
+                    if (std::memcmp(&batch.landed_offset[k][a][i], &landed.offset, sizeof(double)) != 0)
+                        fail_msg("ds %.17g, s %.17g, h %.17g: offset %.17g (batch) vs %.17g", ds, s, h,
+                                 batch.landed_offset[k][a][i], landed.offset);
+                    shift_index += landed.shift * stride;
+                    stride *= static_cast<double>(p.cells[a]);
+                }
+                assert_true(batch.target_shift[k][i] == shift_index);
+            }
+        }
+    }
+    if (fixed < 20) fail_msg("only %d landings needed the face's correction", fixed);
+}
+
+static void test_long_landing_at_faces(void**) {
+    for (BatchCode code : {BatchCode::best, BatchCode::baseline}) {
+        check_long_landing_at_faces<2>(code);
+        check_long_landing_at_faces<3>(code);
+    }
+}
+
 static void test_kick_batch_keeps_the_bits(void**) {
     for (BatchCode code : {BatchCode::best, BatchCode::baseline})
         for (Integrator integrator : {Integrator::Euler, Integrator::Verlet, Integrator::Exponential})
@@ -690,6 +762,7 @@ int main(void) {
         cmocka_unit_test(test_freed_mappings_kept_zeroed),
         cmocka_unit_test(test_batch_recombination_keeps_the_bits),
         cmocka_unit_test(test_kick_batch_keeps_the_bits),
+        cmocka_unit_test(test_long_landing_at_faces),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
