@@ -59,13 +59,13 @@ LPM_HOT_INLINE void locate_chunk(ParticleChunk<D>& chunk, std::size_t first, int
     LPM_SIMD
     for (int j = 0; j < size; ++j) {
         const double w = chunk.weight[j];
-        double refused = (w - w == 0) & (w > 0) ? 0.0 : 1.0;  // finite and positive
+        double refused = ((w - w == 0) & (w > 0)) ? 0.0 : 1.0;  // finite and positive
         double index = 0;
         LPM_UNROLL
         for (int a = 0; a < D; ++a) {
             const double x = x_of[a][j], v = v_of[a][j];
             const bool inside = (x >= low[a]) & (x < high[a]);
-            refused += inside & (v - v == 0) ? 0.0 : 1.0;
+            refused += (inside & (v - v == 0)) ? 0.0 : 1.0;
             // x - x0 >= 0, so truncation is the floor; rounding may give the last cell + 1
             const double quotient = inside ? (x - low[a]) / spacing[a] : 0.0;
             const double rounded = (quotient + kTwo52) - kTwo52;
