@@ -45,6 +45,16 @@ LPM_HOT_INLINE double eigen_order_sum(const double (&x)[D]) {
     else return x[0] + (x[1] + x[2]);
 }
 
+// floor(x) for |x| < 2^52 without the integer conversion, which has no vector form for doubles
+// on AVX2: x rounded to an integer by adding and taking away 2^52 (with x's sign), less 1 where
+// that rounded up. Exact, and exact_floor's value (model/displacement.hpp) but that -0 gives +0.
+LPM_HOT_INLINE double floor_below_2_52(double x) {
+    constexpr double kTwo52 = 4503599627370496.0;
+    const double big = x < 0 ? -kTwo52 : kTwo52;
+    const double nearest = (x + big) - big;
+    return nearest > x ? nearest - 1.0 : nearest;
+}
+
 // Which compilation of a batch loop runs: the best the processor has, or the baseline (tests).
 enum class BatchCode { best, baseline };
 

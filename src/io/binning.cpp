@@ -33,9 +33,7 @@ struct ParticleChunk {
 // The cells and offsets of particles [first, first + size), in a loop the compiler vectorises
 // (this file is compiled with -fno-math-errno -fno-trapping-math, so that a selection is a
 // blend; no value changes). The cell's index on an axis is the truncation of q = (x - x0)/h,
-// 0 <= q < 2^52: q rounded to an integer by adding and taking away 2^52, less 1 where that
-// rounded up, which is exact and the same as through a long (the code before the chunks).
-constexpr double kTwo52 = 4503599627370496.0;
+// 0 <= q < 2^52, which is its floor (base/batch_loops.hpp), the same as through a long.
 
 template <int D>
 LPM_HOT_INLINE void locate_chunk(ParticleChunk<D>& chunk, std::size_t first, int size, const std::array<Axis, D>& axes,
@@ -68,9 +66,7 @@ LPM_HOT_INLINE void locate_chunk(ParticleChunk<D>& chunk, std::size_t first, int
             refused += (inside & (v - v == 0)) ? 0.0 : 1.0;
             // x - x0 >= 0, so truncation is the floor; rounding may give the last cell + 1
             const double quotient = inside ? (x - low[a]) / spacing[a] : 0.0;
-            const double rounded = (quotient + kTwo52) - kTwo52;
-            const double truncated = rounded > quotient ? rounded - 1.0 : rounded;
-            const double cell = std::min(truncated, last[a]);
+            const double cell = std::min(floor_below_2_52(quotient), last[a]);
             const double offset = x - (low[a] + (cell + 0.5) * spacing[a]);  // from the centre (Lattice::centre)
             const double below = offset >= half[a] ? below_half[a] : offset;  // rounding on the wrong side of a face
             chunk.offset[a][j] = below < -half[a] ? -half[a] : below;

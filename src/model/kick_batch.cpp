@@ -15,18 +15,9 @@ namespace {
 constexpr int kNoDrag = 0, kEuler = 1, kVerlet = 2, kExponential = 3;
 
 // The longest displacement the long-jump landing takes, in cells: its quotients stay far below
-// 2^51, where nearest_integer_below_2_51 is exact (a longer one is left to the one-cell code).
+// 2^52, where floor_below_2_52 (base/batch_loops.hpp) is exact_floor's value (a longer one is
+// left to the one-cell code). Its arguments, q + 1/2, are never -0.
 constexpr double kLongestJumpCells = 1073741824.0;  // 2^30
-
-// nearest_integer (model/displacement.hpp), the same bits, for |x| < 2^51: floor(x + 1/2) with
-// y = x + 1/2 rounded to an integer by adding and taking away 2^52 (no vector form of the integer
-// conversion on AVX2), less 1 where that rounded up. (y is never -0, so its sign needs no care.)
-LPM_HOT_INLINE double nearest_integer_below_2_51(double x) {
-    const double y = x + 0.5;
-    const double big = y < 0 ? -4503599627370496.0 : 4503599627370496.0;
-    const double nearest = (y + big) - big;
-    return nearest > y ? nearest - 1.0 : nearest;
-}
 }  // namespace
 
 template <int D>
@@ -155,9 +146,9 @@ LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p) {
                     short_enough = (std::fabs(s[a]) < near[a]) & (centre | up | down);
                 } else {
                     // displace_axis_general, the formula for a jump of any length, to the same bits
-                    const double whole = nearest_integer_below_2_51(s[a] / spacing[a]);  // [s/h]
+                    const double whole = floor_below_2_52(s[a] / spacing[a] + 0.5);  // [s/h] = nearest_integer
                     const double moved = offset[a][i] + (s[a] - whole * spacing[a]);  // ds + ds~
-                    const double carry = nearest_integer_below_2_51(moved / spacing[a]);
+                    const double carry = floor_below_2_52(moved / spacing[a] + 0.5);
                     const double across = moved - carry * spacing[a];
                     const bool over = across >= half[a], under = across < -half[a];  // round-off at a face
                     const double inside = over ? across - spacing[a] : (under ? across + spacing[a] : across);
