@@ -130,6 +130,42 @@ static void test_scalars(void **state) {
     lpm_scene_destroy(scene);
 }
 
+/* The automatic limit reads the cgroup's limit and the physical memory at most once a second, but
+ * RLIMIT_AS every time: a process that lowers its address space between two creations, well
+ * within that second, gets half of the new cap at once, and the old limit back when it lifts it. */
+static void test_automatic_limit_follows_the_address_space(void **state) {
+    (void)state;
+    lpm_scene *scene = wide_diffusion_scene(0);
+    lpm_sim *sim = make_sim(scene);
+    const double automatic = get_real(sim, "memory_limit");
+    lpm_sim_destroy(sim);
+    struct rlimit before;
+    assert_int_equal(getrlimit(RLIMIT_AS, &before), 0);
+    long pages = 0;
+    FILE *statm = fopen("/proc/self/statm", "r");
+    assert_non_null(statm);
+    assert_int_equal(fscanf(statm, "%ld", &pages), 1);
+    fclose(statm);
+    /* the address space in use and 256 MiB more (room for the small simulation) */
+    struct rlimit capped = before;
+    capped.rlim_cur = (rlim_t)pages * (rlim_t)sysconf(_SC_PAGESIZE) + ((rlim_t)256 << 20);
+    if (before.rlim_cur != RLIM_INFINITY && capped.rlim_cur > before.rlim_cur) capped.rlim_cur = before.rlim_cur;
+    const double expected = floor(0.5 * (double)capped.rlim_cur);
+    assert_true(expected < automatic); /* (this machine has more than twice its address space in use) */
+    assert_int_equal(setrlimit(RLIMIT_AS, &capped), 0);
+    lpm_sim *under_cap = NULL;
+    const lpm_status status = lpm_sim_create(scene, &under_cap);
+    const double limit = status == LPM_OK ? get_real(under_cap, "memory_limit") : -1;
+    lpm_sim_destroy(under_cap);
+    assert_int_equal(setrlimit(RLIMIT_AS, &before), 0);
+    OK(status);
+    assert_true(limit == expected);
+    sim = make_sim(scene);
+    assert_true(get_real(sim, "memory_limit") == automatic);
+    lpm_sim_destroy(sim);
+    lpm_scene_destroy(scene);
+}
+
 /* A checkpoint keeps no memory.limit: the loaded simulation resolves it again. */
 static void test_checkpoint_leaves_the_limit_out(void **state) {
     (void)state;
@@ -243,6 +279,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_wide_step_refused),
         cmocka_unit_test(test_scalars),
+        cmocka_unit_test(test_automatic_limit_follows_the_address_space),
         cmocka_unit_test(test_checkpoint_leaves_the_limit_out),
         cmocka_unit_test(test_create_and_addition_refused),
         cmocka_unit_test(test_thread_allocation_failure),

@@ -2,14 +2,17 @@
 
 #include "base/error.hpp"
 
+#include <fcntl.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <cstring>
 #include <limits>
+#include <mutex>
 
 namespace lpm {
 namespace {
@@ -22,14 +25,40 @@ constexpr double kGrowth = 3;
 // The schedule's per-thread entries are padded to a cache line; a vector's header fits in one.
 constexpr double kCacheLine = 64;
 
-// A number from a cgroup file ("max" and anything unreadable: no limit).
+// A number from a cgroup file ("max" and anything unreadable: no limit). POSIX calls, not a
+// stream: a stream's locale set-up cost more than the read.
 double cgroup_limit(const char* path) {
-    std::ifstream file(path);
-    std::string text;
-    if (!(file >> text) || text == "max") return INFINITY;
+    const int file = ::open(path, O_RDONLY | O_CLOEXEC);
+    if (file < 0) return INFINITY;
+    char text[64] = {};
+    const ssize_t got = ::read(file, text, sizeof text - 1);
+    ::close(file);
+    if (got <= 0 || std::strncmp(text, "max", 3) == 0) return INFINITY;
     char* end = nullptr;
-    const double value = std::strtod(text.c_str(), &end);
-    return end != text.c_str() && value > 0 ? value : INFINITY;
+    const double value = std::strtod(text, &end);
+    return end != text && value > 0 ? value : INFINITY;
+}
+
+// The smaller of the cgroup's limit and the physical memory, read at most once a second: a host
+// that makes many small simulations (the reference experiment's realisations) opened two files
+// in /sys for each (slow system calls in a virtual machine). A change to the cgroup's limit is
+// seen within a second; RLIMIT_AS, which a process sets for itself, is read every time.
+double machine_memory() {
+    using Clock = std::chrono::steady_clock;
+    static std::mutex mutex;
+    static double smallest = 0;  // 0: not read yet
+    static Clock::time_point read_at;
+    const std::lock_guard<std::mutex> lock(mutex);
+    const Clock::time_point now = Clock::now();
+    if (smallest > 0 && now - read_at < std::chrono::seconds(1)) return smallest;
+    double found = INFINITY;
+    found = std::min(found, cgroup_limit("/sys/fs/cgroup/memory.max"));                    // cgroup v2
+    found = std::min(found, cgroup_limit("/sys/fs/cgroup/memory/memory.limit_in_bytes"));  // cgroup v1
+    const long pages = sysconf(_SC_PHYS_PAGES), page_size = sysconf(_SC_PAGE_SIZE);
+    if (pages > 0 && page_size > 0) found = std::min(found, static_cast<double>(pages) * static_cast<double>(page_size));
+    smallest = found;
+    read_at = now;
+    return smallest;
 }
 
 }  // namespace
@@ -116,14 +145,10 @@ MemoryBound memory_bound_of(const MemoryInputs& in) {
 }
 
 double automatic_memory_limit(int ranks) {
-    double smallest = INFINITY;
-    smallest = std::min(smallest, cgroup_limit("/sys/fs/cgroup/memory.max"));                    // cgroup v2
-    smallest = std::min(smallest, cgroup_limit("/sys/fs/cgroup/memory/memory.limit_in_bytes"));  // cgroup v1
+    double smallest = machine_memory();
     struct rlimit address_space {};
     if (getrlimit(RLIMIT_AS, &address_space) == 0 && address_space.rlim_cur != RLIM_INFINITY)
         smallest = std::min(smallest, static_cast<double>(address_space.rlim_cur));
-    const long pages = sysconf(_SC_PHYS_PAGES), page_size = sysconf(_SC_PAGE_SIZE);
-    if (pages > 0 && page_size > 0) smallest = std::min(smallest, static_cast<double>(pages) * static_cast<double>(page_size));
     if (!std::isfinite(smallest)) smallest = std::pow(2.0, 40);  // nothing readable: 1 TiB
     return std::floor(0.5 * smallest / std::max(ranks, 1));
 }

@@ -103,6 +103,12 @@ public:
     }
 
     bool is_reached(long cell) const { return is_marked(reached_, cell); }
+    // How many cells are reached.
+    std::size_t reached_cells() const {
+        std::size_t reached = 0;
+        for (const std::uint64_t word : reached_) reached += static_cast<std::size_t>(__builtin_popcountll(word));
+        return reached;
+    }
 
     // At the simulation's end: the sums and marks, zero between steps, freed without being read.
     void release_zeroed() noexcept {

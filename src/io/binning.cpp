@@ -125,10 +125,12 @@ std::vector<PlacedLump<D>> bin(Simulation<D>& simulation, std::size_t count, con
     try {
         added = 0;
         // one particle into its cell's sums: what the cell holds comes first, its quasi-particles at its offset
+        // (a state with no occupied cell holds nothing: its arrays are not read, nor their pages touched)
+        const bool holds_lumps = !lumps.occupied.empty();
         const auto collect = [&](long global, double w, const Vec<D>& v, const Vec<D>& offset) {
             const long local = box.local_index(global);
             if (local < 0) return;  // another box's
-            if (!sums.is_reached(local)) {
+            if (holds_lumps && !sums.is_reached(local)) {
                 const Vec<D> held_offset = lumps.get(lumps.offset, local);
                 for (int k = 0; k < lumps.slots; ++k)
                     sums.collect(local, lumps.count[local] * lumps.fraction[lumps.slot(local, k)], lumps.quasi(local, k),
@@ -162,6 +164,7 @@ std::vector<PlacedLump<D>> bin(Simulation<D>& simulation, std::size_t count, con
             }
         }
         const Vec<D> half = 0.5 * lattice.spacing;
+        results.reserve(sums.reached_cells());
         sums.drain([&](long cell, const PieceSums<D>& cell_sums, const NormalSums<D>& normal) {
             const LumpMoments<D> lump = finish(cell_sums, half);
             if (!std::isfinite(lump.rms_speed) || !lump.covariance.allFinite() || !std::isfinite(lump.count))
