@@ -8,6 +8,7 @@
 
 #include "base/error.hpp"
 #include "base/vec.hpp"
+#include "engine/batch_gather.hpp"
 #include "engine/box.hpp"
 #include "engine/diagnostics.hpp"
 #include "engine/host_fields.hpp"
@@ -110,6 +111,8 @@ public:
         batch.quasi = from.slots;  // (at most QuasiParticles::kMax: slots_for)
         std::array<long, D> coordinates{};
         const int requested = size;
+        const bool quasi_gathered = !config_.collisions || collide_as_batch;  // else collide_cell's below
+        gather_cells<D>(cells, size, from, host_, quasi_gathered, batch);  // (engine/batch_gather.hpp)
         for (int i = 0; i < size; ++i) {
             const long cell = cells[i];
             global[i] = box_.global_index(cell);
@@ -117,22 +120,10 @@ public:
                 for (int a = 0; a < D && ++coordinates[a] == lattice_.cells[a]; ++a) coordinates[a] = 0;
             else
                 coordinates = box_.whole ? lattice_.coordinates(cell) : box_.global_coordinates(cell);
-            batch.count[i] = from.count[cell];
-            for (int a = 0; a < D; ++a) {
-                batch.offset[a][i] = from.offset[a][cell];
-                batch.lump_velocity[a][i] = from.velocity[a][cell];
-                batch.fluid[a][i] = host_.fluid_velocity[a][cell];
-                batch.coordinate[a][i] = static_cast<double>(coordinates[a]);
-            }
+            for (int a = 0; a < D; ++a) batch.coordinate[a][i] = static_cast<double>(coordinates[a]);
             collision_work[i] = 0;
             if (collide_as_batch) radial[i] = radial_at(batch.count[i]);
-            if (!config_.collisions || collide_as_batch) {
-                for (int k = 0; k < from.slots; ++k) {
-                    batch.fraction[k][i] = from.fraction[from.slot(cell, k)];
-                    for (int a = 0; a < D; ++a) batch.velocity[k][a][i] = from.quasi_velocity[a][from.slot(cell, k)];
-                }
-                continue;
-            }
+            if (quasi_gathered) continue;
             QuasiParticles<D> quasi;
             from.load_quasi(cell, quasi);
             CellTotals<D> collided;

@@ -156,6 +156,29 @@ struct LumpState {
             for (int a = 0; a < D; ++a) quasi_velocity[a][slot(cell, k)] = used ? batch.quasi_velocity[k][a][i] : 0.0;
         }
     }
+    // Every lane of a full recombined batch into the cells [first, first + kSize), array by array:
+    // the same values as store() lane by lane, but the impact normal, which the caller puts.
+    void store_run(long first, const LumpBatch<D>& batch) {
+        constexpr int n = LumpBatch<D>::kSize;
+        const std::size_t at = static_cast<std::size_t>(first);
+        std::copy_n(batch.count, n, &count[at]);
+        for (int a = 0; a < D; ++a) {
+            std::copy_n(batch.offset[a], n, &offset[a][at]);
+            std::copy_n(batch.mean[a], n, &mean_velocity[a][at]);
+            std::copy_n(batch.lump_velocity[a], n, &velocity[a][at]);
+            for (int b = a; b < D; ++b) std::copy_n(batch.covariance[a][b], n, &covariance[packed_index<D>(a, b)][at]);
+        }
+        for (int k = 0; k < slots; ++k) {
+            double* to = &fraction[slot(first, k)];
+            if (k < batch.quasi) std::copy_n(batch.fraction[k], n, to);
+            else std::fill_n(to, n, 0.0);
+            for (int a = 0; a < D; ++a) {
+                double* velocity_to = &quasi_velocity[a][slot(first, k)];
+                if (k < batch.quasi) std::copy_n(batch.quasi_velocity[k][a], n, velocity_to);
+                else std::fill_n(velocity_to, n, 0.0);
+            }
+        }
+    }
     void clear_cell(long cell) {
         count[cell] = 0;
         for (int a = 0; a < D; ++a) {

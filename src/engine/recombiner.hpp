@@ -137,6 +137,18 @@ private:
             batch.load(batch.size++, sums_[cell]);
         }
         batch.finish(half_spacing_, dispersion_ == Dispersion::Conservative);
+        if (batch.size == LumpBatch<D>::kSize && batch.ordinary()) {  // 64 consecutive cells
+            const long first = cells[0];
+            at = first;
+            next.store_run(first, batch);
+            if (track_normal_)
+                for (long cell = first; cell < first + LumpBatch<D>::kSize; ++cell)
+                    next.put(next.impact_normal, cell, normal_sums_[cell].normal(sums_[cell]));
+            std::fill_n(&sums_[first], LumpBatch<D>::kSize, PieceSums<D>{});
+            if (track_normal_) std::fill_n(&normal_sums_[first], LumpBatch<D>::kSize, NormalSums<D>{});
+            for (long cell = first; cell < first + LumpBatch<D>::kSize; ++cell) occupied.push_back(cell);
+            return;
+        }
         for (int i = 0; i < batch.size; ++i) {
             const long cell = cells[i];
             at = cell;

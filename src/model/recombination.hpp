@@ -181,6 +181,12 @@ struct LumpBatch {
     // the offsets inside their cells. Out of line (model/recombination.cpp), compiled there with
     // the flags its vectorised loops need.
     void finish(const Vec<D>& half_spacing, bool conservative, BatchCode code = BatchCode::best);
+    // After finish(): whether no lane is left to the one-cell code (special or not finite).
+    bool ordinary() const {
+        double any = 0;
+        for (int i = 0; i < size; ++i) any += special[i] + nonfinite[i];
+        return any == 0;
+    }
 
 private:
     template <bool Conservative>
