@@ -740,13 +740,15 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
                      "(model/collision_batch.hpp; the paper's procedure stays per cell, and so does the radial "
                      "function's cube root), and the recombination's moments and dispersion as a batch of up to 64 "
                      "cells (model/recombination.hpp, LumpBatch: the paper's dispersion, and the conservative one in "
-                     "2-D). What is left per cell is "
-                     "scalar: gathering each cell into the batch, each piece added to its "
-                     "target's sums (the reference test, the marks), the recombined cell stored back slot by slot, the "
+                     "2-D). A run of consecutive cells is gathered into the batch array by array "
+                     "(engine/batch_gather.hpp), and a word of 64 recombined cells stored back so (LumpState::store_run). "
+                     "What is left per cell is scalar: each piece added to its "
+                     "target's sums (the reference test, the marks), the sums gathered into the recombination's batch, "
+                     "the coordinates, the "
                      "occupied list and the step's exact sums (performance-profile.md, by function). What would reach "
-                     "it: the batches reading the state's arrays in place for a run of consecutive cells instead of "
-                     "gathering them, the pieces' sums added by target in a batch (a target receives its pieces from "
-                     "a few known neighbours), and the recombined batch stored as whole arrays.\n",
+                     "it: the pieces' sums added by target in a batch (a target receives its pieces from "
+                     "a few known neighbours) and kept as arrays, so that the recombination reads them in place, and "
+                     "the batches reading the state's arrays in place instead of copying them.\n",
                 per_update, advection_rate / 1e6, per_ns, moved, moved * advection_rate / 1e9,
                 bandwidth > 0 ? 100 * moved * advection_rate / bandwidth : 0, per_ns * 1e9 / 30e6);
     }

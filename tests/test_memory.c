@@ -130,6 +130,16 @@ static void test_scalars(void **state) {
     lpm_scene_destroy(scene);
 }
 
+/* The bytes of address space this process uses now (/proc/self/statm). */
+static rlim_t address_space_in_use(void) {
+    long pages = 0;
+    FILE *statm = fopen("/proc/self/statm", "r");
+    assert_non_null(statm);
+    assert_int_equal(fscanf(statm, "%ld", &pages), 1);
+    fclose(statm);
+    return (rlim_t)pages * (rlim_t)sysconf(_SC_PAGESIZE);
+}
+
 /* The automatic limit reads the cgroup's limit and the physical memory at most once a second, but
  * RLIMIT_AS every time: a process that lowers its address space between two creations, well
  * within that second, gets half of the new cap at once, and the old limit back when it lifts it. */
@@ -141,14 +151,9 @@ static void test_automatic_limit_follows_the_address_space(void **state) {
     lpm_sim_destroy(sim);
     struct rlimit before;
     assert_int_equal(getrlimit(RLIMIT_AS, &before), 0);
-    long pages = 0;
-    FILE *statm = fopen("/proc/self/statm", "r");
-    assert_non_null(statm);
-    assert_int_equal(fscanf(statm, "%ld", &pages), 1);
-    fclose(statm);
     /* the address space in use and 256 MiB more (room for the small simulation) */
     struct rlimit capped = before;
-    capped.rlim_cur = (rlim_t)pages * (rlim_t)sysconf(_SC_PAGESIZE) + ((rlim_t)256 << 20);
+    capped.rlim_cur = address_space_in_use() + ((rlim_t)256 << 20);
     if (before.rlim_cur != RLIM_INFINITY && capped.rlim_cur > before.rlim_cur) capped.rlim_cur = before.rlim_cur;
     const double expected = floor(0.5 * (double)capped.rlim_cur);
     assert_true(expected < automatic); /* (this machine has more than twice its address space in use) */
@@ -249,14 +254,9 @@ static void test_thread_allocation_failure(void **state) {
 
     struct rlimit before;
     assert_int_equal(getrlimit(RLIMIT_AS, &before), 0);
-    long pages = 0;
-    FILE *statm = fopen("/proc/self/statm", "r");
-    assert_non_null(statm);
-    assert_int_equal(fscanf(statm, "%ld", &pages), 1);
-    fclose(statm);
     /* 16 MiB more: less than the step's filed pieces */
     struct rlimit capped = before;
-    capped.rlim_cur = (rlim_t)pages * (rlim_t)sysconf(_SC_PAGESIZE) + ((rlim_t)16 << 20);
+    capped.rlim_cur = address_space_in_use() + ((rlim_t)16 << 20);
     assert_int_equal(setrlimit(RLIMIT_AS, &capped), 0);
     const lpm_status status = lpm_sim_step(sim, 1);
     assert_int_equal(setrlimit(RLIMIT_AS, &before), 0);
