@@ -145,6 +145,7 @@ static rlim_t address_space_in_use(void) {
  * within that second, gets half of the new cap at once, and the old limit back when it lifts it. */
 static void test_automatic_limit_follows_the_address_space(void **state) {
     (void)state;
+    if (getenv("LPM_TEST_NO_RLIMIT")) skip(); /* the sanitizers' shadow memory: no cap below the limit */
     lpm_scene *scene = wide_diffusion_scene(0);
     lpm_sim *sim = make_sim(scene);
     const double automatic = get_real(sim, "memory_limit");
