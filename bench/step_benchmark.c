@@ -769,11 +769,17 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
                  "because a destroyed simulation's arrays are kept for the next one, zeroed again (base/kept_mappings.hpp; "
                  "that zeroing is part of the destroy: the state's arrays are cleared at the cells it lists, the "
                  "others where a resident page holds a nonzero byte), and a field is read at the cells that hold "
-                 "something. What would reach 1 ms: binning and the small step with fewer "
-                 "instructions (the same per-cell code as the large step, above), and a tiled cell order, so "
-                 "that a compact cloud of particles writes fewer pages of each of the state's arrays than the rows "
-                 "of the lattice it spans.\n\n",
+                 "something.",
             ref.faults, 1e6 * ref.per_fault, 1e3 * ref.faults * ref.per_fault, 1e3 * reference);
+    if (!(reference <= 1e-3))
+        fprintf(out, " What would reach 1 ms: binning and the small step with fewer "
+                     "instructions (the same per-cell code as the large step, above), and a tiled cell order, so "
+                     "that a compact cloud of particles writes fewer pages of each of the state's arrays than the rows "
+                     "of the lattice it spans.");
+    else
+        fprintf(out, " The target is met in this run; the machine's speed varies between runs by more than the "
+                     "margin (docs/performance.md's rows move by tens of per cent from one run to the next).");
+    fprintf(out, "\n\n");
 }
 
 static const char usage[] =
