@@ -1,7 +1,8 @@
-// CellStep::advance_batch's gathering of a run of consecutive source cells into the kicks' batch
-// (model/kick_batch.hpp), array by array: in a fully occupied box the occupied cells come in
-// such runs, and copying each array's stretch took 29 instructions per cell update off
-// advection's step against loading cell by cell (callgrind, bench/profile_step.sh's set 0).
+// CellStep::advance_batch's gathering of source cells into the kicks' batch
+// (model/kick_batch.hpp). The fields are listed once (gathered_fields); a run of consecutive
+// cells, as a fully occupied box's batches are, is copied array by array, which took 29
+// instructions per cell update off advection's step against loading cell by cell (callgrind,
+// bench/profile_step.sh's set 0); other cells are taken one by one.
 #pragma once
 
 #include "engine/host_fields.hpp"
@@ -13,40 +14,38 @@
 
 namespace lpm {
 
-// The count, offset, lump velocity and fluid velocity of the cells `cells[0 .. size)` (ascending,
-// without repeats) into lanes [0, size) of `batch`, and with `quasi` their slots' fractions and
-// velocities: a run of consecutive cells array by array, other cells one by one.
+// move(cell_values, lanes) for every field the batch takes from the cells: cell_values is the
+// field's array over cells (for quasi-particle slot k, the slot's stretch: slot c at index c),
+// lanes the batch's array for it. Fractions and quasi-particle velocities only with `quasi`.
+template <int D, class Move>
+void gathered_fields(const LumpState<D>& from, const HostFields<D>& host, bool quasi, KickBatch<D>& batch,
+                     Move&& move) {
+    move(from.count.data(), batch.count);
+    for (int a = 0; a < D; ++a) {
+        move(from.offset[a].data(), batch.offset[a]);
+        move(from.velocity[a].data(), batch.lump_velocity[a]);
+        move(host.fluid_velocity[a].data(), batch.fluid[a]);
+    }
+    for (int k = 0; quasi && k < from.slots; ++k) {
+        move(from.fraction.data() + from.slot(0, k), batch.fraction[k]);
+        for (int a = 0; a < D; ++a) move(from.quasi_velocity[a].data() + from.slot(0, k), batch.velocity[k][a]);
+    }
+}
+
+// The cells `cells[0 .. size)` (ascending, without repeats) into lanes [0, size) of `batch`.
 template <int D>
 void gather_cells(const long* cells, int size, const LumpState<D>& from, const HostFields<D>& host, bool quasi,
                   KickBatch<D>& batch) {
     if (cells[size - 1] - cells[0] == size - 1) {  // consecutive
-        const long first = cells[0];
-        const std::size_t at = static_cast<std::size_t>(first);
-        std::copy_n(&from.count[at], size, batch.count);
-        for (int a = 0; a < D; ++a) {
-            std::copy_n(&from.offset[a][at], size, batch.offset[a]);
-            std::copy_n(&from.velocity[a][at], size, batch.lump_velocity[a]);
-            std::copy_n(&host.fluid_velocity[a][at], size, batch.fluid[a]);
-        }
-        for (int k = 0; quasi && k < from.slots; ++k) {
-            std::copy_n(&from.fraction[from.slot(first, k)], size, batch.fraction[k]);
-            for (int a = 0; a < D; ++a) std::copy_n(&from.quasi_velocity[a][from.slot(first, k)], size, batch.velocity[k][a]);
-        }
+        const std::size_t first = static_cast<std::size_t>(cells[0]);
+        gathered_fields<D>(from, host, quasi, batch, [&](const double* values, double* lanes) {
+            std::copy_n(values + first, size, lanes);
+        });
         return;
     }
-    for (int i = 0; i < size; ++i) {
-        const long cell = cells[i];
-        batch.count[i] = from.count[cell];
-        for (int a = 0; a < D; ++a) {
-            batch.offset[a][i] = from.offset[a][cell];
-            batch.lump_velocity[a][i] = from.velocity[a][cell];
-            batch.fluid[a][i] = host.fluid_velocity[a][cell];
-        }
-        for (int k = 0; quasi && k < from.slots; ++k) {
-            batch.fraction[k][i] = from.fraction[from.slot(cell, k)];
-            for (int a = 0; a < D; ++a) batch.velocity[k][a][i] = from.quasi_velocity[a][from.slot(cell, k)];
-        }
-    }
+    gathered_fields<D>(from, host, quasi, batch, [&](const double* values, double* lanes) {
+        for (int i = 0; i < size; ++i) lanes[i] = values[cells[i]];
+    });
 }
 
 }  // namespace lpm

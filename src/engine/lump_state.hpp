@@ -142,43 +142,12 @@ struct LumpState {
     }
     // The same for lane i of a recombined batch (model/recombination.hpp).
     void store(long cell, const LumpBatch<D>& batch, int i, const Vec<D>& normal) {
-        count[cell] = batch.count[i];
         if (has_normal()) put(impact_normal, cell, normal);
-        for (int a = 0; a < D; ++a) {
-            offset[a][cell] = batch.offset[a][i];
-            mean_velocity[a][cell] = batch.mean[a][i];
-            velocity[a][cell] = batch.lump_velocity[a][i];
-            for (int b = a; b < D; ++b) covariance[packed_index<D>(a, b)][cell] = batch.covariance[a][b][i];
-        }
-        for (int k = 0; k < slots; ++k) {
-            const bool used = k < batch.quasi;
-            fraction[slot(cell, k)] = used ? batch.fraction[k][i] : 0.0;
-            for (int a = 0; a < D; ++a) quasi_velocity[a][slot(cell, k)] = used ? batch.quasi_velocity[k][a][i] : 0.0;
-        }
+        store_lanes<1>(cell, batch, i);
     }
     // Every lane of a full recombined batch into the cells [first, first + kSize), array by array:
     // the same values as store() lane by lane, but the impact normal, which the caller puts.
-    void store_run(long first, const LumpBatch<D>& batch) {
-        constexpr int n = LumpBatch<D>::kSize;
-        const std::size_t at = static_cast<std::size_t>(first);
-        std::copy_n(batch.count, n, &count[at]);
-        for (int a = 0; a < D; ++a) {
-            std::copy_n(batch.offset[a], n, &offset[a][at]);
-            std::copy_n(batch.mean[a], n, &mean_velocity[a][at]);
-            std::copy_n(batch.lump_velocity[a], n, &velocity[a][at]);
-            for (int b = a; b < D; ++b) std::copy_n(batch.covariance[a][b], n, &covariance[packed_index<D>(a, b)][at]);
-        }
-        for (int k = 0; k < slots; ++k) {
-            double* to = &fraction[slot(first, k)];
-            if (k < batch.quasi) std::copy_n(batch.fraction[k], n, to);
-            else std::fill_n(to, n, 0.0);
-            for (int a = 0; a < D; ++a) {
-                double* velocity_to = &quasi_velocity[a][slot(first, k)];
-                if (k < batch.quasi) std::copy_n(batch.quasi_velocity[k][a], n, velocity_to);
-                else std::fill_n(velocity_to, n, 0.0);
-            }
-        }
-    }
+    void store_run(long first, const LumpBatch<D>& batch) { store_lanes<LumpBatch<D>::kSize>(first, batch, 0); }
     void clear_cell(long cell) {
         count[cell] = 0;
         for (int a = 0; a < D; ++a) {
@@ -188,6 +157,31 @@ struct LumpState {
         }
         for (auto& entry : covariance) entry[cell] = 0;
         for (int k = 0; k < slots; ++k) fraction[slot(cell, k)] = 0;
+    }
+
+private:
+    // Lanes [lane, lane + N) of `batch` into the cells [first, first + N), but the impact normal;
+    // the slots beyond the batch's quasi-particles get zeros. N is a constant, so that one lane
+    // (N = 1) is one move per field.
+    template <int N>
+    void store_lanes(long first, const LumpBatch<D>& batch, int lane) {
+        const std::size_t at = static_cast<std::size_t>(first);
+        const auto move = [&](const double* lanes, CellValues& values, std::size_t base) {
+            if (lanes) std::copy_n(lanes + lane, N, &values[base + at]);
+            else std::fill_n(&values[base + at], N, 0.0);
+        };
+        move(batch.count, count, 0);
+        for (int a = 0; a < D; ++a) {
+            move(batch.offset[a], offset[a], 0);
+            move(batch.mean[a], mean_velocity[a], 0);
+            move(batch.lump_velocity[a], velocity[a], 0);
+            for (int b = a; b < D; ++b) move(batch.covariance[a][b], covariance[packed_index<D>(a, b)], 0);
+        }
+        for (int k = 0; k < slots; ++k) {
+            const bool used = k < batch.quasi;
+            move(used ? batch.fraction[k] : nullptr, fraction, slot(0, k));
+            for (int a = 0; a < D; ++a) move(used ? batch.quasi_velocity[k][a] : nullptr, quasi_velocity[a], slot(0, k));
+        }
     }
 };
 
