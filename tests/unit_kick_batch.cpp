@@ -145,12 +145,59 @@ void test_batch_matches_one_cell_3d(void**) {
     }
 }
 
+// A smooth flow, whose runs of cells the batch adds at once (Recombiner::collect_batch): every
+// cell holds the same particles, their mean moving slowly towards -x and their spread wide,
+// offset by `offset` cells, so that the quasi-particles heading for the near face land one cell
+// over and the others stay (slot shifts such as -1, 0, -1). A target then gets pieces from two
+// sources through different slots, and only the slots taken by shift (KickBatch::uniform_shifts'
+// order) add them by source, as the one-cell code does.
+void check_uniform_flow(double offset, const char* name) {
+    Case c{name, {}};
+    Scene scene = scene_of<2>(c);
+    scene.set("lattice.nx", "96");  // three batches a row: the middle one has no side
+    scene.set("lattice.ny", "3");
+    Config batched = make_config(scene), one_cell = batched;
+    one_cell.batch_kicks = false;
+    Simulation<2> a(scene, batched), b(scene, one_cell);
+    const std::size_t cells = static_cast<std::size_t>(a.lattice().size());
+    const double speeds[] = {-0.4, 0.0, 0.4, -0.2};  // m/s along x: c dt = -0.4 ... 0.4 cells
+    const std::size_t per_cell = sizeof speeds / sizeof *speeds;
+    std::vector<double> position[2], velocity[2];
+    for (int axis = 0; axis < 2; ++axis) {
+        position[axis].resize(cells * per_cell);
+        velocity[axis].resize(cells * per_cell);
+    }
+    for (std::size_t cell = 0; cell < cells; ++cell)
+        for (std::size_t p = 0; p < per_cell; ++p) {
+            const std::size_t at = cell * per_cell + p;
+            position[0][at] = 0.01 * (static_cast<double>(cell % 96) + 0.5 + offset);
+            position[1][at] = 0.01 * (static_cast<double>(cell / 96) + 0.5);
+            velocity[0][at] = speeds[p];
+            velocity[1][at] = 0.01 * static_cast<double>(p);
+        }
+    const double* positions[2] = {position[0].data(), position[1].data()};
+    const double* velocities[2] = {velocity[0].data(), velocity[1].data()};
+    add_particles(a, cells * per_cell, positions, velocities, nullptr);
+    add_particles(b, cells * per_cell, positions, velocities, nullptr);
+    for (int step = 0; step < 3; ++step) {
+        a.step(1);
+        b.step(1);
+        compare(a, b, name);
+    }
+}
+
+void test_batch_collects_a_smooth_flow_in_order(void**) {
+    check_uniform_flow(0.3, "smooth flow, offset towards +x");
+    check_uniform_flow(-0.3, "smooth flow, offset towards -x");
+}
+
 }  // namespace
 
 int main() {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_batch_matches_one_cell_2d),
         cmocka_unit_test(test_batch_matches_one_cell_3d),
+        cmocka_unit_test(test_batch_collects_a_smooth_flow_in_order),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -30,8 +30,12 @@
 // the fuzz build's sanitizers)
 #if defined(_OPENMP) && !defined(__clang__)
 #define LPM_SIMD _Pragma("omp simd")
+// the same with a running minimum `lo` and maximum `hi` (exact in any order)
+#define LPM_PRAGMA(text) _Pragma(#text)
+#define LPM_SIMD_MIN_MAX(lo, hi) LPM_PRAGMA(omp simd reduction(min : lo) reduction(max : hi))
 #else
 #define LPM_SIMD
+#define LPM_SIMD_MIN_MAX(lo, hi)
 #endif
 
 namespace lpm {

@@ -100,10 +100,13 @@ public:
     // (model/kick_batch.hpp), then each cell's pieces in order. `enter(cell)` precedes a cell's
     // pieces; a cell the batch leaves (a long jump, a side, a non-finite value) goes through
     // advance() there. Returns how many cells it left so.
-    template <class Enter, class Emit>
+    // Where the cells are consecutive, none is special and the pieces' shifts are uniform
+    // (KickBatch::uniform_shifts), `collect_run(first, batch, shift, order)` may take every piece
+    // at once (it says whether it did) instead of emit, in the same order.
+    template <class Enter, class Emit, class CollectRun>
     int advance_batch(const long* cells, int size, const LumpState<D>& from, double step_number,
                        StepDiagnostics<D>& diagnostics, KickBatch<D>& batch, Enter&& enter, Emit&& emit,
-                       StepSums<D>& sums) const {
+                       CollectRun&& collect_run, StepSums<D>& sums) const {
         double collision_work[KickBatch<D>::kSize], colliding[KickBatch<D>::kSize], radial[KickBatch<D>::kSize];
         long global[KickBatch<D>::kSize];
         const bool collide_as_batch = collides_as_batch(config_);  // (model/collision_batch.hpp)
@@ -152,16 +155,22 @@ public:
             }
         }
         batch.kick_and_land(kick_parameters_);  // 2. and 3.
+        long shift[KickBatch<D>::kMaxQuasi];
+        int order[KickBatch<D>::kMaxQuasi];
+        const bool run = size == requested && cells[size - 1] - cells[0] == size - 1 && !batch.any_special() &&
+                         batch.uniform_shifts(shift, order) && collect_run(cells[0], batch, shift, order);
         int left = 0;
         for (int i = 0; i < size; ++i) {
             const long cell = cells[i];
-            enter(cell);
-            if (batch.special[i] != 0) {
-                sums.add(advance(cell, from, step_number, diagnostics, emit));
-                ++left;
-                continue;
+            if (!run) {
+                enter(cell);
+                if (batch.special[i] != 0) {
+                    sums.add(advance(cell, from, step_number, diagnostics, emit));
+                    ++left;
+                    continue;
+                }
+                batch.emit_pieces(i, global[i], emit);
             }
-            batch.emit_pieces(i, global[i], emit);
             diagnostics.drag_work[cell] = batch.drag_work[i];
             for (int a = 0; a < D; ++a) diagnostics.fluid_force[a][cell] = batch.fluid_force[a][i];
             sums.add_work(batch.drag_work[i], collision_work[i]);  // (no piece of it left the lattice)

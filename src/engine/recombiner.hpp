@@ -9,6 +9,7 @@
 #include "engine/box.hpp"
 #include "engine/lump_state.hpp"
 #include "model/dispersion.hpp"
+#include "model/kick_batch.hpp"
 #include "model/recombination.hpp"
 #include "scene/config.hpp"
 
@@ -37,6 +38,15 @@ public:
         sums_[cell].add(particles, velocity, offset);
         if (track_normal_) normal_sums_[cell].add(particles, offset);
         reached_[static_cast<std::size_t>(cell) >> 6] |= std::uint64_t{1} << (cell & 63);
+    }
+
+    // The pieces of a kick batch whose lanes are the consecutive sources first, first + 1, ...,
+    // with uniform shifts (KickBatch::uniform_shifts: slot k's pieces land at shift[k]), slot by
+    // slot in `order`: each target's pieces in the canonical order, as collect() one by one.
+    // The targets must be this box's cells (a whole box: global indices are local ones).
+    LPM_HOT_INLINE void collect_batch(long first, const KickBatch<D>& batch, const long* shift, const int* order) {
+        if (track_normal_) collect_slots<true>(first, batch, shift, order);
+        else collect_slots<false>(first, batch, shift, order);
     }
 
     // Recombines the cells [begin, end) of `next` (begin a multiple of 64): the cells that held a
@@ -155,6 +165,35 @@ private:
             if (batch.special[i] != 0 || batch.nonfinite[i] != 0) recombine_cell(cell, next, step_number);
             else next.store(cell, batch, i, track_normal_ ? normal_sums_[cell].normal(sums_[cell]) : Vec<D>::Zero());
             recombined(cell, occupied);
+        }
+    }
+
+    template <bool TrackNormal>
+    LPM_HOT_INLINE void collect_slots(long first, const KickBatch<D>& batch, const long* shift, const int* order) {
+        static_assert(KickBatch<D>::kSize <= 64, "a slot's targets span at most two words of marks");
+        for (int o = 0; o < batch.quasi; ++o) {
+            const int k = order[o];
+            const long base = first + shift[k];
+            PieceSums<D>* sums = &sums_[static_cast<std::size_t>(base)];
+            const double* particles = batch.particles[k];
+            std::uint64_t lanes = 0;  // bit i: lane i has a piece
+            for (int i = 0; i < batch.size; ++i) {
+                const double n = particles[i];
+                if (!(n > 0)) continue;
+                Vec<D> velocity, offset;
+                for (int a = 0; a < D; ++a) {
+                    velocity[a] = batch.landed_velocity[k][a][i];
+                    offset[a] = batch.landed_offset[k][a][i];
+                }
+                sums[i].add(n, velocity, offset);
+                if (TrackNormal) normal_sums_[static_cast<std::size_t>(base + i)].add(n, offset);
+                lanes |= std::uint64_t{1} << i;
+            }
+            // the marks of the targets base + i, at most two words
+            const std::size_t word = static_cast<std::size_t>(base) >> 6;
+            const int bit = static_cast<int>(base & 63);
+            reached_[word] |= lanes << bit;
+            if (bit != 0 && (lanes >> (64 - bit)) != 0) reached_[word + 1] |= lanes >> (64 - bit);
         }
     }
 

@@ -143,6 +143,17 @@ void Schedule<D>::advance_band(int t, const LumpState<D>& from, double step_numb
                 }
             }
         };
+        // a whole box's batch of consecutive sources in one block whose pieces all land in that
+        // block: into the sums at once (Recombiner::collect_batch), as emit would one by one
+        auto collect_run = [&](long first_cell, const KickBatch<D>& batch, const long* shift,
+                               const int* order) LPM_HOT_LAMBDA {
+            if (Distributed || first_cell + batch.size > block_end) return false;
+            const long* lowest = std::min_element(shift, shift + batch.quasi);
+            const long* highest = std::max_element(shift, shift + batch.quasi);
+            if (first_cell + *lowest < block_first || first_cell + batch.size - 1 + *highest >= block_end) return false;
+            recombiner.collect_batch(first_cell, batch, shift, order);
+            return true;
+        };
         auto one_by_one = [&](const long* begin, const long* end) {
             for (const long* cell = begin; cell != end; ++cell) {
                 enter(*cell);
@@ -160,7 +171,8 @@ void Schedule<D>::advance_band(int t, const LumpState<D>& from, double step_numb
             std::ptrdiff_t backoff = 0;
             for (const long* cell = first; cell != last;) {
                 const int size = static_cast<int>(std::min<std::ptrdiff_t>(last - cell, KickBatch<D>::kSize));
-                const int left = cell_step.advance_batch(cell, size, from, step_number, diagnostics, batch, enter, emit, sums);
+                const int left = cell_step.advance_batch(cell, size, from, step_number, diagnostics, batch, enter, emit,
+                                                              collect_run, sums);
                 cell += size;
                 if (!(4 * left > size)) {
                     backoff = 0;

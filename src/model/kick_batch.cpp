@@ -175,16 +175,22 @@ LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p) {
         }
         // each cell's marks and sums over its pieces, in a loop of their own (in the loop above,
         // these selections on whether the piece has particles stop the vectoriser)
-        LPM_SIMD
+        double lowest = INFINITY, highest = -INFINITY;  // the target shifts of the slot's pieces
+        LPM_SIMD_MIN_MAX(lowest, highest)
         for (int i = 0; i < size; ++i) {
             const bool used = particles[k][i] > 0;
             special[i] = (used & (piece_misfit[k][i] != 0)) ? 1.0 : special[i];
+            const double low = used ? target_shift[k][i] : INFINITY, high = used ? target_shift[k][i] : -INFINITY;
+            lowest = low < lowest ? low : lowest;
+            highest = high > highest ? high : highest;
             if constexpr (Law != kNoDrag) {
                 drag_work[i] += used ? piece_work[k][i] : 0.0;
                 LPM_UNROLL
                 for (int a = 0; a < D; ++a) fluid_force[a][i] -= used ? piece_force[k][a][i] : 0.0;
             }
         }
+        lowest_shift[k] = lowest;
+        highest_shift[k] = highest;
     }
 }
 

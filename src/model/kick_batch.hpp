@@ -79,6 +79,9 @@ struct KickBatch {
     // order, as the one-cell code does), and 1 where the cell is left to the one-cell code, else 0
     double drag_work[kSize], fluid_force[D][kSize];
     double special[kSize];
+    // out, per quasi-particle slot: the least and the largest target shift of its pieces (+inf
+    // and -inf where it has none)
+    double lowest_shift[kMaxQuasi], highest_shift[kMaxQuasi];
 
     // The kicks and landings of cells [0, size). Out of line (model/kick_batch.cpp), compiled
     // there with the flags its vectorised loops need.
@@ -99,6 +102,30 @@ struct KickBatch {
             }
             emit(landing, n);
         }
+    }
+
+    // Whether a cell of [0, size) is left to the one-cell code.
+    bool any_special() const {
+        double any = 0;
+        for (int i = 0; i < size; ++i) any += special[i];
+        return any != 0;
+    }
+    // Whether each quasi-particle slot's pieces all land at one shift from their sources
+    // (shift[k]; a slot without pieces gets 0), as in a smooth flow; then `order` lists the slots
+    // by shift, the largest first, equal shifts by k. Taken slot by slot in that order, the
+    // pieces of consecutive sources meet each target by source, then quasi-particle: the
+    // canonical order (a target's pieces from slots k and k' come from sources that differ by
+    // the difference of their shifts).
+    bool uniform_shifts(long* shift, int* order) const {
+        for (int k = 0; k < quasi; ++k) {
+            const bool none = !(lowest_shift[k] <= highest_shift[k]);
+            if (!none && lowest_shift[k] != highest_shift[k]) return false;
+            shift[k] = none ? 0 : static_cast<long>(lowest_shift[k]);
+            int at = k;  // insertion by shift, the largest first; a stable one keeps k ascending
+            for (; at > 0 && shift[order[at - 1]] < shift[k]; --at) order[at] = order[at - 1];
+            order[at] = k;
+        }
+        return true;
     }
 
 private:

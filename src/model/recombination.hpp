@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace lpm {
 
@@ -25,6 +26,9 @@ struct PieceSums {
     // input order). A piece with no particles is no piece: it sets no reference.
     LPM_HOT_INLINE void add(double n, const Vec<D>& v, const Vec<D>& ds) {
         if (!(n > 0)) return;
+#if defined(__GNUC__) || defined(__clang__)
+        if constexpr (D == 2) return add_pairs(n, v, ds);
+#endif
         if (count == 0) {
             reference_velocity = v;
             reference_offset = ds;
@@ -38,6 +42,36 @@ struct PieceSums {
         for (int b = 0; b < D; ++b)
             for (int a = 0; a < D; ++a) velocity_square(a, b) += (n * dv[a]) * dv[b];
     }
+#if defined(__GNUC__) || defined(__clang__)
+    // add() in 2-D on pairs of entries (a GCC and Clang vector of two doubles: SSE2 on x86-64,
+    // NEON on AArch64; EIGEN_DONT_VECTORIZE keeps Eigen's own code scalar): the same operations
+    // in the same order, so the same bits, in about half the instructions.
+    LPM_HOT_INLINE void add_pairs(double n, const Vec<D>& v, const Vec<D>& ds) {
+        typedef double Pair __attribute__((vector_size(16)));
+        const auto load = [](const double* p) {
+            Pair x;
+            std::memcpy(&x, p, sizeof x);
+            return x;
+        };
+        const auto store = [](double* p, Pair x) { std::memcpy(p, &x, sizeof x); };
+        const Pair landed_velocity = load(v.data()), landed_offset = load(ds.data());
+        if (count == 0) {
+            store(reference_velocity.data(), landed_velocity);
+            store(reference_offset.data(), landed_offset);
+        }
+        const Pair dv = landed_velocity - load(reference_velocity.data());
+        const Pair weight = {n, n};
+        const Pair weighted = weight * dv;
+        count += n;
+        store(velocity.data(), load(velocity.data()) + weighted);
+        store(offset.data(), load(offset.data()) + weight * (landed_offset - load(reference_offset.data())));
+        // column b of velocity_square (column-major): (n dv_a) dv_b
+        const Pair column0 = {dv[0], dv[0]}, column1 = {dv[1], dv[1]};
+        double* square = velocity_square.data();
+        store(square, load(square) + weighted * column0);
+        store(square + 2, load(square + 2) + weighted * column1);
+    }
+#endif
     // A whole lump of n particles with mean v, covariance `spread` and offset ds: the same sums
     // as its particles would give one by one (the packing overflow moves lumps, not pieces).
     void add_lump(double n, const Vec<D>& v, const Mat<D>& spread, const Vec<D>& ds) {
