@@ -151,7 +151,9 @@ void test_batch_matches_one_cell_3d(void**) {
 // over and the others stay (slot shifts such as -1, 0, -1). A target then gets pieces from two
 // sources through different slots, and only the slots taken by shift (KickBatch::uniform_shifts'
 // order) add them by source, as the one-cell code does.
-void check_uniform_flow(double offset, const char* name) {
+// `at_rest`: the particles' mean velocity is zero, so that the paper's dispersion gives the
+// first slot no particles in any lane (no piece: it must not become a target's first).
+void check_uniform_flow(double offset, bool at_rest, const char* name) {
     Case c{name, {}};
     Scene scene = scene_of<2>(c);
     scene.set("lattice.nx", "96");  // three batches a row: the middle one has no side
@@ -160,8 +162,10 @@ void check_uniform_flow(double offset, const char* name) {
     one_cell.batch_kicks = false;
     Simulation<2> a(scene, batched), b(scene, one_cell);
     const std::size_t cells = static_cast<std::size_t>(a.lattice().size());
-    const double speeds[] = {-0.4, 0.0, 0.4, -0.2};  // m/s along x: c dt = -0.4 ... 0.4 cells
-    const std::size_t per_cell = sizeof speeds / sizeof *speeds;
+    const double drifting[] = {-0.4, 0.0, 0.4, -0.2};  // m/s along x: c dt = -0.4 ... 0.4 cells
+    const double resting[] = {-0.4, 0.2, 0.4, -0.2};
+    const double* speeds = at_rest ? resting : drifting;
+    const std::size_t per_cell = sizeof drifting / sizeof *drifting;
     std::vector<double> position[2], velocity[2];
     for (int axis = 0; axis < 2; ++axis) {
         position[axis].resize(cells * per_cell);
@@ -173,7 +177,7 @@ void check_uniform_flow(double offset, const char* name) {
             position[0][at] = 0.01 * (static_cast<double>(cell % 96) + 0.5 + offset);
             position[1][at] = 0.01 * (static_cast<double>(cell / 96) + 0.5);
             velocity[0][at] = speeds[p];
-            velocity[1][at] = 0.01 * static_cast<double>(p);
+            velocity[1][at] = at_rest ? 0.0 : 0.01 * static_cast<double>(p);
         }
     const double* positions[2] = {position[0].data(), position[1].data()};
     const double* velocities[2] = {velocity[0].data(), velocity[1].data()};
@@ -187,8 +191,9 @@ void check_uniform_flow(double offset, const char* name) {
 }
 
 void test_batch_collects_a_smooth_flow_in_order(void**) {
-    check_uniform_flow(0.3, "smooth flow, offset towards +x");
-    check_uniform_flow(-0.3, "smooth flow, offset towards -x");
+    check_uniform_flow(0.3, false, "smooth flow, offset towards +x");
+    check_uniform_flow(-0.3, false, "smooth flow, offset towards -x");
+    check_uniform_flow(-0.3, true, "smooth flow, at rest on average");
 }
 
 }  // namespace

@@ -30,12 +30,12 @@
 // the fuzz build's sanitizers)
 #if defined(_OPENMP) && !defined(__clang__)
 #define LPM_SIMD _Pragma("omp simd")
-// the same with a running minimum `lo` and maximum `hi` (exact in any order)
+// the same with a running minimum `lo` and maxima `hi`, `hi2` (exact in any order)
 #define LPM_PRAGMA(text) _Pragma(#text)
-#define LPM_SIMD_MIN_MAX(lo, hi) LPM_PRAGMA(omp simd reduction(min : lo) reduction(max : hi))
+#define LPM_SIMD_MIN_MAX(lo, hi, hi2) LPM_PRAGMA(omp simd reduction(min : lo) reduction(max : hi, hi2))
 #else
 #define LPM_SIMD
-#define LPM_SIMD_MIN_MAX(lo, hi)
+#define LPM_SIMD_MIN_MAX(lo, hi, hi2)
 #endif
 
 namespace lpm {

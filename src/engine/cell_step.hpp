@@ -112,18 +112,12 @@ public:
         const bool collide_as_batch = collides_as_batch(config_);  // (model/collision_batch.hpp)
         enter(cells[0]);  // (a failure before the first piece is the first cell's)
         batch.quasi = from.slots;  // (at most QuasiParticles::kMax: slots_for)
-        std::array<long, D> coordinates{};
         const int requested = size;
         const bool quasi_gathered = !config_.collisions || collide_as_batch;  // else collide_cell's below
         gather_cells<D>(cells, size, from, host_, quasi_gathered, batch);  // (engine/batch_gather.hpp)
+        locate_cells<D>(cells, size, box_, lattice_, batch, global);  // (engine/batch_gather.hpp)
         for (int i = 0; i < size; ++i) {
             const long cell = cells[i];
-            global[i] = box_.global_index(cell);
-            if (box_.whole && i > 0 && cell == cells[i - 1] + 1)  // the next cell: no division
-                for (int a = 0; a < D && ++coordinates[a] == lattice_.cells[a]; ++a) coordinates[a] = 0;
-            else
-                coordinates = box_.whole ? lattice_.coordinates(cell) : box_.global_coordinates(cell);
-            for (int a = 0; a < D; ++a) batch.coordinate[a][i] = static_cast<double>(coordinates[a]);
             collision_work[i] = 0;
             if (collide_as_batch) radial[i] = radial_at(batch.count[i]);
             if (quasi_gathered) continue;
@@ -160,6 +154,7 @@ public:
         const bool run = size == requested && cells[size - 1] - cells[0] == size - 1 && !batch.any_special() &&
                          batch.uniform_shifts(shift, order) && collect_run(cells[0], batch, shift, order);
         int left = 0;
+        const bool dragged = config_.drag != Drag::Off, worked = dragged || config_.collisions;
         for (int i = 0; i < size; ++i) {
             const long cell = cells[i];
             if (!run) {
@@ -171,9 +166,11 @@ public:
                 }
                 batch.emit_pieces(i, global[i], emit);
             }
-            diagnostics.drag_work[cell] = batch.drag_work[i];
-            for (int a = 0; a < D; ++a) diagnostics.fluid_force[a][cell] = batch.fluid_force[a][i];
-            sums.add_work(batch.drag_work[i], collision_work[i]);  // (no piece of it left the lattice)
+            if (dragged) {  // (else the cell's drag work and force are 0, as the diagnostics were cleared)
+                diagnostics.drag_work[cell] = batch.drag_work[i];
+                for (int a = 0; a < D; ++a) diagnostics.fluid_force[a][cell] = batch.fluid_force[a][i];
+            }
+            if (worked) sums.add_work(batch.drag_work[i], collision_work[i]);  // (no piece of it left the lattice)
         }
         for (int i = size; i < requested; ++i) {  // the cells from one the gathering left
             enter(cells[i]);

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <numeric>
 #include <vector>
 
 namespace lpm {
@@ -141,7 +142,14 @@ private:
                         double step_number, long& at) {
         long cells[LumpBatch<D>::kSize];
         batch.size = 0;
-        for (std::uint64_t bits = reached_[w]; bits != 0; bits &= bits - 1) {
+        if (reached_[w] == ~std::uint64_t{0}) {  // every cell of the word (a smooth flow's)
+            const long word_first = static_cast<long>(w * 64);
+            for (; batch.size < LumpBatch<D>::kSize; ++batch.size) {
+                cells[batch.size] = word_first + batch.size;
+                batch.load(batch.size, sums_[static_cast<std::size_t>(word_first + batch.size)]);
+            }
+        }
+        for (std::uint64_t bits = batch.size == 0 ? reached_[w] : 0; bits != 0; bits &= bits - 1) {
             const long cell = static_cast<long>(w * 64 + static_cast<std::size_t>(__builtin_ctzll(bits)));
             cells[batch.size] = cell;
             batch.load(batch.size++, sums_[cell]);
@@ -156,7 +164,9 @@ private:
                     next.put(next.impact_normal, cell, normal_sums_[cell].normal(sums_[cell]));
             std::fill_n(&sums_[first], LumpBatch<D>::kSize, PieceSums<D>{});
             if (track_normal_) std::fill_n(&normal_sums_[first], LumpBatch<D>::kSize, NormalSums<D>{});
-            for (long cell = first; cell < first + LumpBatch<D>::kSize; ++cell) occupied.push_back(cell);
+            const std::size_t held = occupied.size();
+            occupied.resize(held + LumpBatch<D>::kSize);
+            std::iota(occupied.begin() + static_cast<std::ptrdiff_t>(held), occupied.end(), first);
             return;
         }
         for (int i = 0; i < batch.size; ++i) {
@@ -176,18 +186,25 @@ private:
             const long base = first + shift[k];
             PieceSums<D>* sums = &sums_[static_cast<std::size_t>(base)];
             const double* particles = batch.particles[k];
-            std::uint64_t lanes = 0;  // bit i: lane i has a piece
-            for (int i = 0; i < batch.size; ++i) {
-                const double n = particles[i];
-                if (!(n > 0)) continue;
+            const auto add = [&](int i) LPM_HOT_LAMBDA {
                 Vec<D> velocity, offset;
                 for (int a = 0; a < D; ++a) {
                     velocity[a] = batch.landed_velocity[k][a][i];
                     offset[a] = batch.landed_offset[k][a][i];
                 }
-                sums[i].add(n, velocity, offset);
-                if (TrackNormal) normal_sums_[static_cast<std::size_t>(base + i)].add(n, offset);
-                lanes |= std::uint64_t{1} << i;
+                sums[i].add_piece(particles[i], velocity, offset);
+                if (TrackNormal) normal_sums_[static_cast<std::size_t>(base + i)].add(particles[i], offset);
+            };
+            std::uint64_t lanes = 0;  // bit i: lane i has a piece
+            if (batch.gaps[k] == 0) {  // a piece in every lane (no test per piece)
+                for (int i = 0; i < batch.size; ++i) add(i);
+                lanes = batch.size == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << batch.size) - 1;
+            } else {
+                for (int i = 0; i < batch.size; ++i) {
+                    if (!(particles[i] > 0)) continue;
+                    add(i);
+                    lanes |= std::uint64_t{1} << i;
+                }
             }
             // the marks of the targets base + i, at most two words
             const std::size_t word = static_cast<std::size_t>(base) >> 6;

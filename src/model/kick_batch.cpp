@@ -176,9 +176,12 @@ LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p) {
         // each cell's marks and sums over its pieces, in a loop of their own (in the loop above,
         // these selections on whether the piece has particles stop the vectoriser)
         double lowest = INFINITY, highest = -INFINITY;  // the target shifts of the slot's pieces
-        LPM_SIMD_MIN_MAX(lowest, highest)
+        double gap = 0;                                  // 1 where a lane has no piece
+        LPM_SIMD_MIN_MAX(lowest, highest, gap)
         for (int i = 0; i < size; ++i) {
             const bool used = particles[k][i] > 0;
+            const double missing = used ? 0.0 : 1.0;
+            gap = missing > gap ? missing : gap;
             special[i] = (used & (piece_misfit[k][i] != 0)) ? 1.0 : special[i];
             const double low = used ? target_shift[k][i] : INFINITY, high = used ? target_shift[k][i] : -INFINITY;
             lowest = low < lowest ? low : lowest;
@@ -191,6 +194,7 @@ LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p) {
         }
         lowest_shift[k] = lowest;
         highest_shift[k] = highest;
+        gaps[k] = gap;
     }
 }
 

@@ -80,8 +80,8 @@ struct KickBatch {
     double drag_work[kSize], fluid_force[D][kSize];
     double special[kSize];
     // out, per quasi-particle slot: the least and the largest target shift of its pieces (+inf
-    // and -inf where it has none)
-    double lowest_shift[kMaxQuasi], highest_shift[kMaxQuasi];
+    // and -inf where it has none), and 1 where a lane has no piece of it (0: a piece in every lane)
+    double lowest_shift[kMaxQuasi], highest_shift[kMaxQuasi], gaps[kMaxQuasi];
 
     // The kicks and landings of cells [0, size). Out of line (model/kick_batch.cpp), compiled
     // there with the flags its vectorised loops need.

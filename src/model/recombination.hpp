@@ -25,7 +25,10 @@ struct PieceSums {
     // Pieces must arrive in the canonical order (source cell, then quasi-particle; binning:
     // input order). A piece with no particles is no piece: it sets no reference.
     LPM_HOT_INLINE void add(double n, const Vec<D>& v, const Vec<D>& ds) {
-        if (!(n > 0)) return;
+        if (n > 0) add_piece(n, v, ds);
+    }
+    // add() of a piece known to have particles (n > 0).
+    LPM_HOT_INLINE void add_piece(double n, const Vec<D>& v, const Vec<D>& ds) {
 #if defined(__GNUC__) || defined(__clang__)
         if constexpr (D == 2) return add_pairs(n, v, ds);
 #endif
