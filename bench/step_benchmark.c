@@ -742,13 +742,14 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
                      "cells (model/recombination.hpp, LumpBatch: the paper's dispersion, and the conservative one in "
                      "2-D). A run of consecutive cells is gathered into the batch array by array "
                      "(engine/batch_gather.hpp), and a word of 64 recombined cells stored back so (LumpState::store_run). "
-                     "What is left per cell is scalar: each piece added to its "
-                     "target's sums (the reference test, the marks), the sums gathered into the recombination's batch, "
-                     "the coordinates, the "
-                     "occupied list and the step's exact sums (performance-profile.md, by function). What would reach "
-                     "it: the pieces' sums added by target in a batch (a target receives its pieces from "
-                     "a few known neighbours) and kept as arrays, so that the recombination reads them in place, and "
-                     "the batches reading the state's arrays in place instead of copying them.\n",
+                     "Where each quasi-particle slot of a batch lands at one shift (a smooth flow, as here), its pieces are "
+                     "added slot by slot without a test or mark per piece (Recombiner::collect_batch), and in 2-D a "
+                     "piece's sums take pairs of doubles. What is left per piece is that addition into its target's "
+                     "sums, one record of 13 doubles per cell (the reference test, a load and store per pair), and per "
+                     "cell the sums gathered into the recombination's batch and the copies in and out of the batches "
+                     "(performance-profile.md, by function). What would reach it: the sums kept as arrays over cells, "
+                     "so that a slot's pieces are added as one vectorised loop and the recombination reads them in "
+                     "place, and the batches reading the state's arrays in place instead of copying them.\n",
                 per_update, advection_rate / 1e6, per_ns, moved, moved * advection_rate / 1e9,
                 bandwidth > 0 ? 100 * moved * advection_rate / bandwidth : 0, per_ns * 1e9 / 30e6);
     }
