@@ -35,11 +35,15 @@ void gathered_fields(const LumpState<D>& from, const HostFields<D>& host, bool q
     }
 }
 
-// The cells `cells[0 .. size)` (ascending, without repeats) into lanes [0, size) of `batch`.
+// Whether the cells `cells[0 .. size)` (ascending, without repeats) are consecutive.
+inline bool consecutive(const long* cells, int size) { return cells[size - 1] - cells[0] == size - 1; }
+
+// The cells `cells[0 .. size)` (ascending, without repeats; `run`: consecutive) into lanes
+// [0, size) of `batch`.
 template <int D>
-void gather_cells(const long* cells, int size, const LumpState<D>& from, const HostFields<D>& host, bool quasi,
-                  KickBatch<D>& batch) {
-    if (cells[size - 1] - cells[0] == size - 1) {  // consecutive
+void gather_cells(const long* cells, int size, bool run, const LumpState<D>& from, const HostFields<D>& host,
+                  bool quasi, KickBatch<D>& batch) {
+    if (run) {
         const std::size_t first = static_cast<std::size_t>(cells[0]);
         gathered_fields<D>(from, host, quasi, batch, [&](const double* values, double* lanes) {
             std::copy_n(values + first, size, lanes);
@@ -53,11 +57,12 @@ void gather_cells(const long* cells, int size, const LumpState<D>& from, const H
 
 // Each cell's global index and coordinates in the global `lattice` (doubles, as the batch
 // compares them), into `global` and the batch: a whole box's run within one row along x
-// without a division, other cells from their predecessor where they follow it.
+// without a division, other cells from their predecessor where they follow it (`run`: the
+// cells are consecutive).
 template <int D>
-void locate_cells(const long* cells, int size, const Box<D>& box, const Lattice<D>& lattice, KickBatch<D>& batch,
-                  long* global) {
-    const bool run = box.whole && cells[size - 1] - cells[0] == size - 1;
+void locate_cells(const long* cells, int size, bool run, const Box<D>& box, const Lattice<D>& lattice,
+                  KickBatch<D>& batch, long* global) {
+    run = run && box.whole;
     const std::array<long, D> first = run ? lattice.coordinates(cells[0]) : std::array<long, D>{};
     if (run && first[0] + size <= lattice.cells[0]) {
         for (int i = 0; i < size; ++i) {

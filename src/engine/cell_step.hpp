@@ -114,8 +114,9 @@ public:
         batch.quasi = from.slots;  // (at most QuasiParticles::kMax: slots_for)
         const int requested = size;
         const bool quasi_gathered = !config_.collisions || collide_as_batch;  // else collide_cell's below
-        gather_cells<D>(cells, size, from, host_, quasi_gathered, batch);  // (engine/batch_gather.hpp)
-        locate_cells<D>(cells, size, box_, lattice_, batch, global);  // (engine/batch_gather.hpp)
+        const bool run_of_cells = consecutive(cells, size);  // (engine/batch_gather.hpp, as the next two)
+        gather_cells<D>(cells, size, run_of_cells, from, host_, quasi_gathered, batch);
+        locate_cells<D>(cells, size, run_of_cells, box_, lattice_, batch, global);
         for (int i = 0; i < size; ++i) {
             const long cell = cells[i];
             collision_work[i] = 0;
@@ -151,7 +152,7 @@ public:
         batch.kick_and_land(kick_parameters_);  // 2. and 3.
         long shift[KickBatch<D>::kMaxQuasi];
         int order[KickBatch<D>::kMaxQuasi];
-        const bool run = size == requested && cells[size - 1] - cells[0] == size - 1 && !batch.any_special() &&
+        const bool run = size == requested && run_of_cells && !batch.any_special() &&
                          batch.uniform_shifts(shift, order) && collect_run(cells[0], batch, shift, order);
         int left = 0;
         const bool dragged = config_.drag != Drag::Off, worked = dragged || config_.collisions;
