@@ -62,6 +62,7 @@ set(LPM_SOURCES
   src/model/boundaries.cpp
   src/model/collision_batch.cpp
   src/model/kick_batch.cpp
+  src/model/piece_sums.cpp
   src/model/recombination.cpp
   src/scene/config.cpp
   src/scene/parameters.cpp
@@ -86,13 +87,13 @@ target_compile_definitions(lpm_objects PRIVATE
 target_compile_definitions(lpm_objects PUBLIC EIGEN_DONT_VECTORIZE)
 # Floating-point code as written: no multiply and add fused into one rounding, whatever -march a
 # build adds (the same bits on every x86-64, and in a batch loop as in the one-cell code). The
-# batch loops (model/recombination.cpp, kick_batch.cpp, collision_batch.cpp, io/binning.cpp)
+# batch loops (model/recombination.cpp, kick_batch.cpp, collision_batch.cpp, piece_sums.cpp, io/binning.cpp)
 # alone read neither errno from sqrt nor the exception flags: there sqrt is one instruction (no
 # call behind a test) and a selection between two computed values a vector blend, so that they
 # vectorise; neither changes a value.
 target_compile_options(lpm_objects PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-ffp-contract=off>)
 set_source_files_properties(src/model/recombination.cpp src/model/kick_batch.cpp src/model/collision_batch.cpp
-  src/io/binning.cpp
+  src/model/piece_sums.cpp src/io/binning.cpp
   PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 if(LPM_CHECK_VOUCHED_ZEROS)
   target_compile_definitions(lpm_objects PRIVATE LPM_CHECK_VOUCHED_ZEROS)

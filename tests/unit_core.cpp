@@ -4,6 +4,7 @@
 #include "model/dispersion.hpp"
 #include "model/forces.hpp"
 #include "model/kick_batch.hpp"
+#include "model/piece_sums.hpp"
 #include "model/recombination.hpp"
 
 #include <cmath>
@@ -256,6 +257,7 @@ static void test_paper_dispersion_keeps_energy(void**) {
             kept += quasi.fraction[k] * quasi.velocity[k].squaredNorm();
             total += quasi.fraction[k];
         }
+        assert_true(std::fabs(lump.count - n) <= 1e-14 * n);  // N = sum N^i
         assert_true(std::fabs(total - 1) < 1e-15);
         assert_true(std::fabs(lump.count * kept - energy) <= 1e-13 * energy);
         // [2.16]: c1 - V = sigma lies in the +x,+y quadrant (before rescaling)
@@ -730,6 +732,75 @@ static void test_long_landing_at_faces(void**) {
     }
 }
 
+// Bit for bit: a run of pieces into a block of sums (model/piece_sums.hpp, add_lanes) against
+// PieceSums::add_piece cell by cell, in both compilations of its loop: runs that start at any
+// lane, into lanes that hold sums and lanes that are empty (the first piece sets the reference),
+// with pieces of very different sizes; the lanes outside the run keep their bits.
+template <int D>
+static void check_lanes_against_one_cell(BatchCode code) {
+    std::mt19937_64 random(41 + D);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    constexpr int kLanes = SumsBlock<D>::kLanes;
+    int compared = 0, first_pieces = 0;
+    for (int trial = 0; trial < 40; ++trial) {
+        std::vector<PieceSums<D>> expected(kLanes);
+        for (int lane = 0; lane < kLanes; ++lane) {  // some lanes hold sums already
+            if ((lane + trial) % 3 == 0) continue;
+            for (int p = 0; p <= lane % 3; ++p) {
+                Vec<D> v, ds;
+                for (int a = 0; a < D; ++a) {
+                    v[a] = unit(random) * 3.0;
+                    ds[a] = unit(random) * 0.05;
+                }
+                expected[static_cast<std::size_t>(lane)].add(std::ldexp(1.0 + unit(random), p - 3), v, ds);
+            }
+        }
+        SumsBlock<D> block{};
+        for (int lane = 0; lane < kLanes; ++lane) block.set(lane, expected[static_cast<std::size_t>(lane)]);
+        const int first = trial % 37, count = 1 + (trial * 7) % (kLanes - first);
+        constexpr long kStride = kLanes + 3;  // the entries of one axis, apart from the next axis's
+        std::vector<double> particles(static_cast<std::size_t>(count)), velocity(D * kStride), offset(D * kStride);
+        for (int i = 0; i < count; ++i) {
+            particles[static_cast<std::size_t>(i)] = std::ldexp(1.0 + 0.5 * unit(random), (i % 9) - 4);
+            Vec<D> v, ds;
+            for (int a = 0; a < D; ++a) {
+                v[a] = velocity[static_cast<std::size_t>(a * kStride + i)] = unit(random) * (i % 4 == 0 ? 1e-3 : 2.0);
+                ds[a] = offset[static_cast<std::size_t>(a * kStride + i)] = unit(random) * 0.05;
+            }
+            PieceSums<D>& sums = expected[static_cast<std::size_t>(first + i)];
+            first_pieces += sums.count == 0;
+            sums.add_piece(particles[static_cast<std::size_t>(i)], v, ds);
+        }
+        add_lanes(block, first, count, PieceLanes{particles.data(), velocity.data(), offset.data(), kStride}, code);
+        for (int lane = 0; lane < kLanes; ++lane) {
+            const PieceSums<D> got = block.get(lane), want = expected[static_cast<std::size_t>(lane)];
+            const auto same = [&](double x, double y, const char* what) {
+                if (std::memcmp(&x, &y, sizeof x) != 0)
+                    fail_msg("trial %d, lane %d, %s: %.17g (lanes) vs %.17g", trial, lane, what, x, y);
+            };
+            same(got.count, want.count, "N");
+            for (int a = 0; a < D; ++a) {
+                same(got.reference_velocity[a], want.reference_velocity[a], "reference velocity");
+                same(got.reference_offset[a], want.reference_offset[a], "reference offset");
+                same(got.velocity[a], want.velocity[a], "velocity sum");
+                same(got.offset[a], want.offset[a], "offset sum");
+                for (int b = 0; b < D; ++b) same(got.velocity_square(a, b), want.velocity_square(a, b), "square sum");
+            }
+            ++compared;
+        }
+    }
+    print_message("%d-D, %s code: %d lanes the same bits, %d first pieces\n", D,
+                  code == BatchCode::best ? (has_avx2() ? "AVX2" : "baseline") : "baseline", compared, first_pieces);
+    assert_true(first_pieces > 50);
+}
+
+static void test_lane_sums_keep_the_bits(void**) {
+    for (BatchCode code : {BatchCode::best, BatchCode::baseline}) {
+        check_lanes_against_one_cell<2>(code);
+        check_lanes_against_one_cell<3>(code);
+    }
+}
+
 static void test_kick_batch_keeps_the_bits(void**) {
     for (BatchCode code : {BatchCode::best, BatchCode::baseline})
         for (Integrator integrator : {Integrator::Euler, Integrator::Verlet, Integrator::Exponential})
@@ -761,6 +832,7 @@ int main(void) {
         cmocka_unit_test(test_cell_arrays_staggered),
         cmocka_unit_test(test_freed_mappings_kept_zeroed),
         cmocka_unit_test(test_batch_recombination_keeps_the_bits),
+        cmocka_unit_test(test_lane_sums_keep_the_bits),
         cmocka_unit_test(test_kick_batch_keeps_the_bits),
         cmocka_unit_test(test_long_landing_at_faces),
     };

@@ -46,7 +46,7 @@ public:
         for (int a = 0; a < D; ++a) stencil_[a] = axis_stencil(config, lattice.spacing[a]);
         const std::size_t cells = static_cast<std::size_t>(box.size());
         // zero pages (base/cell_array.hpp): a pass touches only the cells that receive sums
-        sums_ = CellArray<PieceSums<D>>(cells);
+        sums_ = SumsArray<D>(cells);
         if (track_normal_) normal_sums_ = CellArray<NormalSums<D>>(cells);
         reached_ = CellArray<std::uint64_t>((cells + 63) / 64);
         int widest = 0;
@@ -68,7 +68,7 @@ public:
             list_needed(axis, fetched_cells_);
             std::sort(fetched_cells_.begin(), fetched_cells_.end());
             fetched_cells_.erase(std::unique(fetched_cells_.begin(), fetched_cells_.end()), fetched_cells_.end());
-            fetched_.assign(fetched_cells_.size(), PieceSums<D>{});
+            fetched_ = SumsArray<D>(fetched_cells_.size());
             if (track_normal_) fetched_normal_.assign(fetched_cells_.size(), NormalSums<D>{});
             for (std::size_t i = 0; i < fetched_cells_.size(); ++i) {
                 const std::size_t r = static_cast<std::size_t>(transport.owner(fetched_cells_[i]));
@@ -88,7 +88,7 @@ public:
                     const long local = box_.local_index(take<long>(request));
                     if (local < 0) fail(Errc::internal, "diffusion: asked for a cell this box does not hold");
                     const bool held = is_marked(in.reached, local);
-                    pack(replies[r], held ? in.sums[static_cast<std::size_t>(local)] : PieceSums<D>{},
+                    pack(replies[r], held ? in.sums.get(local) : PieceSums<D>{},
                          held && track_normal_ ? in.normal_sums[static_cast<std::size_t>(local)] : NormalSums<D>{});
                 }
             }
@@ -128,14 +128,14 @@ public:
                 } else if (plain && x - reach >= 0 && x + reach < n) {  // nothing to meet: the plain stencil
                     for (int m = -reach; m <= reach; ++m) {
                         const Held held = source(in, line, cell, global, x, x + m);
-                        if (held.sums) add(sums, normal, *held.sums, held.normal, stencil.weight[m + reach]);
+                        if (held.sums) add(sums, normal, held.load(), held.normal, stencil.weight[m + reach]);
                     }
                 } else if (plain || !host_.solid[static_cast<std::size_t>(global)]) {
                     walked(axis, in, line, cell, global, x, entries, sums, normal, totals);
                 }
                 const bool reached = sums.count > 0;
                 if (reached || is_marked(reached_, cell)) {
-                    sums_[static_cast<std::size_t>(cell)] = sums;
+                    sums_.set(cell, sums);
                     if (track_normal_) normal_sums_[static_cast<std::size_t>(cell)] = normal;
                 }
                 if (reached) bits |= std::uint64_t{1} << (cell & 63);
@@ -156,7 +156,7 @@ public:
 
     // After a failed step.
     void reset() {
-        std::fill(sums_.begin(), sums_.end(), PieceSums<D>{});
+        sums_.reset();
         std::fill(normal_sums_.begin(), normal_sums_.end(), NormalSums<D>{});
         std::fill(reached_.begin(), reached_.end(), std::uint64_t{0});
     }
@@ -177,9 +177,11 @@ private:
         long lo, hi;  // the box's cells along it
         long local_stride, global_stride;
     };
-    struct Held {
-        const PieceSums<D>* sums = nullptr;
+    struct Held {  // where a source's sums are, if it holds any
+        const SumsArray<D>* sums = nullptr;
+        long at = 0;
         const NormalSums<D>* normal = nullptr;
+        PieceSums<D> load() const { return sums->get(at); }
     };
     template <class T>
     struct alignas(64) Padded {
@@ -216,7 +218,8 @@ private:
         if (box_.whole || (xs >= line.lo && xs < line.hi)) {
             const long local = cell + (xs - x) * line.local_stride;
             if (!is_marked(in.reached, local)) return held;
-            held.sums = &in.sums[static_cast<std::size_t>(local)];
+            held.sums = &in.sums;
+            held.at = local;
             if (track_normal_) held.normal = &in.normal_sums[static_cast<std::size_t>(local)];
             return held;
         }
@@ -224,8 +227,9 @@ private:
         const auto it = std::lower_bound(fetched_cells_.begin(), fetched_cells_.end(), wanted);
         if (it == fetched_cells_.end() || *it != wanted) return held;  // cannot happen: it was asked for
         const std::size_t i = static_cast<std::size_t>(it - fetched_cells_.begin());
-        if (!(fetched_[i].count > 0)) return held;
-        held.sums = &fetched_[i];
+        if (!(fetched_.count(static_cast<long>(i)) > 0)) return held;
+        held.sums = &fetched_;
+        held.at = static_cast<long>(i);
         if (track_normal_) held.normal = &fetched_normal_[i];
         return held;
     }
@@ -240,7 +244,7 @@ private:
         for (int k = 0; k <= 2 * reach; ++k, source += line.local_stride) {
             if (!is_marked(in.reached, source)) continue;
             const std::size_t s = static_cast<std::size_t>(source);
-            sums.merge(in.sums[s], weight[k]);
+            sums.merge(in.sums.get(source), weight[k]);
             if (track_normal_ && weight[k] > 0)
                 normal.add(weight[k] * in.normal_sums[s].largest, in.normal_sums[s].largest_offset);
         }
@@ -264,7 +268,7 @@ private:
         const int reach = stencil.reach;
         const long n = lattice_.cells[axis];
         const bool own = is_marked(in.reached, cell);
-        const double count = own ? in.sums[static_cast<std::size_t>(cell)].count : 0.0;
+        const double count = own ? in.sums.count(cell) : 0.0;
         auto solid = [&](long xs) {
             return host_.solid_cells > 0 && host_.solid[static_cast<std::size_t>(global + (xs - x) * line.global_stride)];
         };
@@ -288,10 +292,10 @@ private:
             if (!held.sums) continue;
             const double weight = stencil.weight[entry.shift + reach];
             if (entry.reflections == 0) {
-                add(sums, normal, *held.sums, held.normal, weight);
+                add(sums, normal, held.load(), held.normal, weight);
                 continue;
             }
-            PieceSums<D> mirrored = *held.sums;
+            PieceSums<D> mirrored = held.load();
             mirror(mirrored, axis, entry.reflections, lattice_.wall_restitution);
             NormalSums<D> mirrored_normal;
             if (track_normal_) {
@@ -354,7 +358,7 @@ private:
     }
     void unpack(const std::vector<std::uint8_t>& bytes, std::size_t record, std::size_t into) {
         const std::uint8_t* in = bytes.data() + record * record_doubles() * sizeof(double);
-        PieceSums<D>& sums = fetched_[into];
+        PieceSums<D> sums;
         sums.count = take<double>(in);
         for (int a = 0; a < D; ++a) {
             sums.reference_velocity[a] = take<double>(in);
@@ -363,6 +367,7 @@ private:
             sums.offset[a] = take<double>(in);
             for (int b = 0; b < D; ++b) sums.velocity_square(a, b) = take<double>(in);
         }
+        fetched_.set(static_cast<long>(into), sums);
         if (!track_normal_) return;
         NormalSums<D>& normal = fetched_normal_[into];
         normal.largest = take<double>(in);
@@ -376,13 +381,13 @@ private:
     bool track_normal_;
     std::array<DiffusionStencil, D> stencil_;
     // the pass's output (then, after the swap, the input it replaced, overwritten next pass)
-    CellArray<PieceSums<D>> sums_;
+    SumsArray<D> sums_;
     CellArray<NormalSums<D>> normal_sums_;
     CellArray<std::uint64_t> reached_;
     std::vector<Padded<std::vector<Entry>>> scratch_;  // [band]: the walked gather's sources
     // distributed: the other boxes' cells this pass reads, ascending, and their sums
     std::vector<long> fetched_cells_;
-    std::vector<PieceSums<D>> fetched_;
+    SumsArray<D> fetched_;
     std::vector<NormalSums<D>> fetched_normal_;
 };
 

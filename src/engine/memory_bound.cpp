@@ -75,7 +75,9 @@ MemoryBound memory_bound_of(const MemoryInputs& in) {
     // next lists grown by doubling, place_lumps' merge, and the old buffers while they move
     bound.cell_lists = 16 * box * kLong;
     bound.host = box * d * kDouble + lattice;
-    bound.recombiner = box * (in.sums_bytes + (in.track_normal ? in.normal_sums_bytes : 0)) + box / 8 + 8;
+    // the sums in whole blocks of 64 cells (model/piece_sums.hpp)
+    const double sums_cells = std::ceil(box / 64) * 64;
+    bound.recombiner = sums_cells * in.sums_bytes + box * (in.track_normal ? in.normal_sums_bytes : 0) + box / 8 + 8;
     const double bands = in.bands;
     // [source band][target band] files and the per-band entries (the band's exact step sums
     // among them); distributed: a flag per block
@@ -108,7 +110,7 @@ MemoryBound memory_bound_of(const MemoryInputs& in) {
         const double normal = in.track_normal ? in.normal_sums_bytes : 0;
         int widest = 0;
         for (int a = 0; a < in.dim; ++a) widest = std::max(widest, in.reach[static_cast<std::size_t>(a)]);
-        bound.diffusion = box * (in.sums_bytes + normal) + box / 8 + 8 + bands * (2.0 * widest + 1) * 2 * kDouble;
+        bound.diffusion = sums_cells * in.sums_bytes + box * normal + box / 8 + 8 + bands * (2.0 * widest + 1) * 2 * kDouble;
         if (in.distributed) {
             double fetched = 0, listed = 0;  // the largest pass's
             for (int a = 0; a < in.dim; ++a) {

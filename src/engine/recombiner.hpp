@@ -36,7 +36,7 @@ public:
     // A piece for `cell` enters its sums and marks the cell as reached. Two threads may call
     // this at once only for cells of different 64-cell words.
     LPM_HOT_INLINE void collect(long cell, double particles, const Vec<D>& velocity, const Vec<D>& offset) {
-        sums_[cell].add(particles, velocity, offset);
+        sums_.add(cell, particles, velocity, offset);
         if (track_normal_) normal_sums_[cell].add(particles, offset);
         reached_[static_cast<std::size_t>(cell) >> 6] |= std::uint64_t{1} << (cell & 63);
     }
@@ -85,7 +85,7 @@ public:
     // The collected sums, for diffusion's passes (engine/diffusion_passes.hpp), which gather
     // them into a second set and swap that in before the recombination.
     struct Collected {
-        CellArray<PieceSums<D>>& sums;
+        SumsArray<D>& sums;
         CellArray<NormalSums<D>>& normal_sums;
         CellArray<std::uint64_t>& reached;
     };
@@ -101,9 +101,9 @@ public:
             while (reached_[w] != 0) {
                 const std::uint64_t bits = reached_[w];
                 const long cell = static_cast<long>(w * 64 + static_cast<std::size_t>(__builtin_ctzll(bits)));
-                const PieceSums<D>& sums = sums_[cell];
+                const PieceSums<D> sums = sums_.get(cell);
                 visit(cell, sums, track_normal_ ? normal_sums_[cell] : NormalSums<D>{});
-                sums_[cell] = PieceSums<D>{};
+                sums_.clear(cell);
                 if (track_normal_) normal_sums_[cell] = NormalSums<D>{};
                 reached_[w] = bits & (bits - 1);
             }
@@ -123,14 +123,14 @@ public:
 
     // At the simulation's end: the sums and marks, zero between steps, freed without being read.
     void release_zeroed() noexcept {
-        free_zeroed(sums_);
+        sums_.release_zeroed();
         free_zeroed(normal_sums_);
         free_zeroed(reached_);
     }
 
     // After a failed step: every sum and mark back to zero (rare, so a full pass).
     void reset() {
-        std::fill(sums_.begin(), sums_.end(), PieceSums<D>{});
+        sums_.reset();
         if (track_normal_) std::fill(normal_sums_.begin(), normal_sums_.end(), NormalSums<D>{});
         std::fill(reached_.begin(), reached_.end(), std::uint64_t{0});
     }
@@ -142,27 +142,25 @@ private:
                         double step_number, long& at) {
         long cells[LumpBatch<D>::kSize];
         batch.size = 0;
-        if (reached_[w] == ~std::uint64_t{0}) {  // every cell of the word (a smooth flow's)
+        const bool full = reached_[w] == ~std::uint64_t{0};  // every cell of the word (a smooth flow's)
+        if (full) {  // its sums read where they are
             const long word_first = static_cast<long>(w * 64);
-            for (; batch.size < LumpBatch<D>::kSize; ++batch.size) {
-                cells[batch.size] = word_first + batch.size;
-                batch.load(batch.size, sums_[static_cast<std::size_t>(word_first + batch.size)]);
-            }
+            for (; batch.size < LumpBatch<D>::kSize; ++batch.size) cells[batch.size] = word_first + batch.size;
         }
-        for (std::uint64_t bits = batch.size == 0 ? reached_[w] : 0; bits != 0; bits &= bits - 1) {
+        for (std::uint64_t bits = full ? 0 : reached_[w]; bits != 0; bits &= bits - 1) {
             const long cell = static_cast<long>(w * 64 + static_cast<std::size_t>(__builtin_ctzll(bits)));
             cells[batch.size] = cell;
-            batch.load(batch.size++, sums_[cell]);
+            batch.load(batch.size++, sums_.get(cell));
         }
-        batch.finish(half_spacing_, dispersion_ == Dispersion::Conservative);
-        if (batch.size == LumpBatch<D>::kSize && batch.ordinary()) {  // 64 consecutive cells
+        batch.finish(full ? sums_.block(w) : batch.gathered, half_spacing_, dispersion_ == Dispersion::Conservative);
+        if (full && batch.ordinary()) {  // 64 consecutive cells
             const long first = cells[0];
             at = first;
             next.store_run(first, batch);
             if (track_normal_)
                 for (long cell = first; cell < first + LumpBatch<D>::kSize; ++cell)
-                    next.put(next.impact_normal, cell, normal_sums_[cell].normal(sums_[cell]));
-            std::fill_n(&sums_[first], LumpBatch<D>::kSize, PieceSums<D>{});
+                    next.put(next.impact_normal, cell, normal_sums_[cell].normal(sums_.get(cell)));
+            sums_.clear_block(w);
             if (track_normal_) std::fill_n(&normal_sums_[first], LumpBatch<D>::kSize, NormalSums<D>{});
             const std::size_t held = occupied.size();
             occupied.resize(held + LumpBatch<D>::kSize);
@@ -173,42 +171,53 @@ private:
             const long cell = cells[i];
             at = cell;
             if (batch.special[i] != 0 || batch.nonfinite[i] != 0) recombine_cell(cell, next, step_number);
-            else next.store(cell, batch, i, track_normal_ ? normal_sums_[cell].normal(sums_[cell]) : Vec<D>::Zero());
+            else next.store(cell, batch, i, track_normal_ ? normal_sums_[cell].normal(sums_.get(cell)) : Vec<D>::Zero());
             recombined(cell, occupied);
         }
     }
 
     template <bool TrackNormal>
     LPM_HOT_INLINE void collect_slots(long first, const KickBatch<D>& batch, const long* shift, const int* order) {
-        static_assert(KickBatch<D>::kSize <= 64, "a slot's targets span at most two words of marks");
+        static_assert(KickBatch<D>::kSize <= SumsBlock<D>::kLanes, "a slot's targets span at most two blocks");
         for (int o = 0; o < batch.quasi; ++o) {
             const int k = order[o];
             const long base = first + shift[k];
-            PieceSums<D>* sums = &sums_[static_cast<std::size_t>(base)];
             const double* particles = batch.particles[k];
-            const auto add = [&](int i) LPM_HOT_LAMBDA {
-                Vec<D> velocity, offset;
-                for (int a = 0; a < D; ++a) {
-                    velocity[a] = batch.landed_velocity[k][a][i];
-                    offset[a] = batch.landed_offset[k][a][i];
-                }
-                sums[i].add_piece(particles[i], velocity, offset);
-                if (TrackNormal) normal_sums_[static_cast<std::size_t>(base + i)].add(particles[i], offset);
-            };
+            const std::size_t word = static_cast<std::size_t>(base) >> 6;
+            const int bit = static_cast<int>(base & 63);
             std::uint64_t lanes = 0;  // bit i: lane i has a piece
-            if (batch.gaps[k] == 0) {  // a piece in every lane (no test per piece)
-                for (int i = 0; i < batch.size; ++i) add(i);
+            if (batch.gaps[k] == 0) {  // a piece in every lane: the targets' sums as one loop per block
+                // (the slot's components lie KickBatch::kSize entries apart)
+                PieceLanes pieces{particles, batch.landed_velocity[k][0], batch.landed_offset[k][0], KickBatch<D>::kSize};
+                const int in_first = std::min(batch.size, SumsBlock<D>::kLanes - bit);
+                add_lanes(sums_.block(word), bit, in_first, pieces);
+                if (in_first < batch.size) {  // the rest, into the next block
+                    pieces.particles += in_first;
+                    pieces.velocity += in_first;
+                    pieces.offset += in_first;
+                    add_lanes(sums_.block(word + 1), 0, batch.size - in_first, pieces);
+                }
                 lanes = batch.size == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << batch.size) - 1;
             } else {
                 for (int i = 0; i < batch.size; ++i) {
                     if (!(particles[i] > 0)) continue;
-                    add(i);
+                    Vec<D> velocity, offset;
+                    for (int a = 0; a < D; ++a) {
+                        velocity[a] = batch.landed_velocity[k][a][i];
+                        offset[a] = batch.landed_offset[k][a][i];
+                    }
+                    sums_.add(base + i, particles[i], velocity, offset);
                     lanes |= std::uint64_t{1} << i;
                 }
             }
+            if (TrackNormal)
+                for (int i = 0; i < batch.size; ++i) {
+                    if (!(particles[i] > 0)) continue;
+                    Vec<D> offset;
+                    for (int a = 0; a < D; ++a) offset[a] = batch.landed_offset[k][a][i];
+                    normal_sums_[static_cast<std::size_t>(base + i)].add(particles[i], offset);
+                }
             // the marks of the targets base + i, at most two words
-            const std::size_t word = static_cast<std::size_t>(base) >> 6;
-            const int bit = static_cast<int>(base & 63);
             reached_[word] |= lanes << bit;
             if (bit != 0 && (lanes >> (64 - bit)) != 0) reached_[word + 1] |= lanes >> (64 - bit);
         }
@@ -216,13 +225,13 @@ private:
 
     // A recombined cell: its sums back to zero, and it joins the occupied cells.
     void recombined(long cell, std::vector<long>& occupied) {
-        sums_[cell] = PieceSums<D>{};
+        sums_.clear(cell);
         if (track_normal_) normal_sums_[cell] = NormalSums<D>{};
         occupied.push_back(cell);
     }
 
     void recombine_cell(long cell, LumpState<D>& next, double step_number) const {
-        const PieceSums<D>& sums = sums_[cell];
+        const PieceSums<D> sums = sums_.get(cell);
         const LumpMoments<D> lump = finish(sums, half_spacing_);
         if (!std::isfinite(lump.count) || !std::isfinite(lump.rms_speed) || !lump.mean.allFinite() ||
             !lump.covariance.allFinite() || !lump.offset.allFinite())
@@ -234,7 +243,7 @@ private:
 
     Box<D> box_;
     // zero pages until a piece lands (base/cell_array.hpp)
-    CellArray<PieceSums<D>> sums_;
+    SumsArray<D> sums_;
     CellArray<NormalSums<D>> normal_sums_;  // only for collision.normal = paper
     CellArray<std::uint64_t> reached_;      // a bit per cell: its sums hold a piece
     bool track_normal_;

@@ -245,7 +245,7 @@ MemoryInputs Simulation<D>::memory_inputs(const Box<D>& box, double occupied, do
     in.piece_bytes = sizeof(Piece<D>);
     in.keyed_bytes = static_cast<double>(Schedule<D>::keyed_bytes());
     in.band_bytes = static_cast<double>(Schedule<D>::band_bytes() + DiffusionPasses<D>::band_bytes());
-    in.sums_bytes = sizeof(PieceSums<D>);
+    in.sums_bytes = static_cast<double>(SumsArray<D>::cell_bytes());
     in.normal_sums_bytes = sizeof(NormalSums<D>);
     in.transfer_bytes = static_cast<double>(Packer<D>::transfer_bytes());
     in.pending_bytes = static_cast<double>(Packer<D>::pending_bytes());

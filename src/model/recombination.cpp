@@ -12,25 +12,26 @@ namespace lpm {
 // (`conservative`, 2-D only) the conservative one on the principal axes; `half_spacing` keeps
 // the offsets inside their cells
 template <int D>
-void LumpBatch<D>::finish(const Vec<D>& half_spacing, bool conservative, BatchCode code) {
+void LumpBatch<D>::finish(const SumsBlock<D>& in, const Vec<D>& half_spacing, bool conservative, BatchCode code) {
+    static_assert(SumsBlock<D>::kLanes == kSize, "a batch is a block of sums");
     quasi = conservative ? 2 * D + 1 : 3;
     const bool avx2 = code == BatchCode::best && has_avx2();
     if constexpr (D == 2) {
-        if (conservative) return avx2 ? cells_avx2<true>(half_spacing) : cells_baseline<true>(half_spacing);
+        if (conservative) return avx2 ? cells_avx2<true>(in, half_spacing) : cells_baseline<true>(in, half_spacing);
     }
-    avx2 ? cells_avx2<false>(half_spacing) : cells_baseline<false>(half_spacing);
+    avx2 ? cells_avx2<false>(in, half_spacing) : cells_baseline<false>(in, half_spacing);
 }
 
 template <int D>
 template <bool Conservative>
-LPM_TARGET_AVX2 void LumpBatch<D>::cells_avx2(const Vec<D>& half_spacing) {
-    cells<Conservative>(half_spacing);
+LPM_TARGET_AVX2 void LumpBatch<D>::cells_avx2(const SumsBlock<D>& in, const Vec<D>& half_spacing) {
+    cells<Conservative>(in, half_spacing);
 }
 
 template <int D>
 template <bool Conservative>
-void LumpBatch<D>::cells_baseline(const Vec<D>& half_spacing) {
-    cells<Conservative>(half_spacing);
+void LumpBatch<D>::cells_baseline(const SumsBlock<D>& in, const Vec<D>& half_spacing) {
+    cells<Conservative>(in, half_spacing);
 }
 
 // Every value is computed first and then selected (x < 0 ? 0 : x between two computed
@@ -39,7 +40,7 @@ void LumpBatch<D>::cells_baseline(const Vec<D>& half_spacing) {
 // that a host that traps floating-point exceptions sees none from a finite cell.
 template <int D>
 template <bool Conservative>
-LPM_HOT_INLINE void LumpBatch<D>::cells(const Vec<D>& half_spacing) {
+LPM_HOT_INLINE void LumpBatch<D>::cells(const SumsBlock<D>& in, const Vec<D>& half_spacing) {
     double half[D], below_half[D];  // locals: a load through a pointer in one arm of a ?: is a branch
     for (int a = 0; a < D; ++a) {
         half[a] = half_spacing[a];
@@ -47,17 +48,18 @@ LPM_HOT_INLINE void LumpBatch<D>::cells(const Vec<D>& half_spacing) {
     }
     LPM_SIMD
     for (int i = 0; i < size; ++i) {
-        const double n = count[i];
+        const double n = in.count[i];
+        count[i] = n;
         const double by = n > 0 ? n : 1.0;  // N (a cell without particles is left to the one-cell code)
         double shift[D], reference_square[D], reference_dot[D], trace_terms[D], mean_square_terms[D];
         double finite = n - n;  // x - x: 0 where x is finite, else NaN
         LPM_UNROLL
         for (int a = 0; a < D; ++a) {
-            shift[a] = velocity[a][i] / by;
-            mean[a][i] = reference_velocity[a][i] + shift[a];
-            reference_square[a] = reference_velocity[a][i] * reference_velocity[a][i];
-            reference_dot[a] = reference_velocity[a][i] * shift[a];
-            trace_terms[a] = velocity_square[a][a][i];
+            shift[a] = in.velocity[a][i] / by;
+            mean[a][i] = in.reference_velocity[a][i] + shift[a];
+            reference_square[a] = in.reference_velocity[a][i] * in.reference_velocity[a][i];
+            reference_dot[a] = in.reference_velocity[a][i] * shift[a];
+            trace_terms[a] = in.velocity_square[a][a][i];
             mean_square_terms[a] = mean[a][i] * mean[a][i];
             finite += mean[a][i] - mean[a][i];
         }
@@ -66,7 +68,7 @@ LPM_HOT_INLINE void LumpBatch<D>::cells(const Vec<D>& half_spacing) {
         for (int a = 0; a < D; ++a)
             LPM_UNROLL
             for (int b = 0; b < D; ++b) {
-                double entry = velocity_square[a][b][i] / by - shift[a] * shift[b];
+                double entry = in.velocity_square[a][b][i] / by - shift[a] * shift[b];
                 if (a == b) entry = entry < 0.0 ? 0.0 : entry;
                 finite += entry - entry;
                 covariance[a][b][i] = entry;
@@ -82,22 +84,22 @@ LPM_HOT_INLINE void LumpBatch<D>::cells(const Vec<D>& half_spacing) {
         finite += speed - speed;
         LPM_UNROLL
         for (int a = 0; a < D; ++a) {
-            const double o = reference_offset[a][i] + offset_sum[a][i] / by;
+            const double o = in.reference_offset[a][i] + in.offset[a][i] / by;
             const double below = o >= half[a] ? below_half[a] : o;
             offset[a][i] = below < -half[a] ? -half[a] : below;
             finite += offset[a][i] - offset[a][i];
         }
         nonfinite[i] = finite;
-        if constexpr (Conservative) disperse_conservative(i);
-        else disperse_paper(i, speed, mean_norm2);
+        if constexpr (Conservative) disperse_conservative(i, n);
+        else disperse_paper(i, n, speed, mean_norm2);
     }
 }
 
 // paper_dispersion: V = |V| v-bar / |v-bar| [2.13], c_k rescaled to |V| [2.18]
 template <int D>
-LPM_HOT_INLINE void LumpBatch<D>::disperse_paper(int i, double speed, double mean_norm2) {
+LPM_HOT_INLINE void LumpBatch<D>::disperse_paper(int i, double n, double speed, double mean_norm2) {
     const double mean_speed = std::sqrt(mean_norm2);
-    const bool odd = !(count[i] > 0) | (speed == 0) | (mean_speed <= 1e-12 * speed);  // (no branch)
+    const bool odd = !(n > 0) | (speed == 0) | (mean_speed <= 1e-12 * speed);  // (no branch)
     special[i] = odd ? 1.0 : 0.0;
     const double ratio = speed / (odd ? 1.0 : mean_speed);
     double direction[3][D], norm2[3];
@@ -134,11 +136,11 @@ LPM_HOT_INLINE void LumpBatch<D>::disperse_paper(int i, double speed, double mea
 // conservative_dispersion in 2-D on the principal axes: symmetric_eigen's one Jacobi rotation,
 // then v-bar and v-bar +- sqrt(5 lambda_i / 2) e_i, each with weight 1/5
 template <int D>
-LPM_HOT_INLINE void LumpBatch<D>::disperse_conservative(int i) {
+LPM_HOT_INLINE void LumpBatch<D>::disperse_conservative(int i, double n) {
     if constexpr (D == 2) {  // (the batch has it in 2-D only: a 3-D Sigma takes the one-cell code)
         const double a = covariance[0][0][i], b = 0.5 * (covariance[0][1][i] + covariance[1][0][i]),
                      c = covariance[1][1][i];
-        special[i] = (!(count[i] > 0) | (a + c == 0)) ? 1.0 : 0.0;  // Sigma = 0: identical points
+        special[i] = (!(n > 0) | (a + c == 0)) ? 1.0 : 0.0;  // Sigma = 0: identical points
         const bool rotate = b != 0;
         // t = tan(theta), the smaller root of t^2 + 2 tau t - 1 = 0 (|theta| <= pi/4)
         const double tau = (c - a) / (2 * (rotate ? b : 1.0));
