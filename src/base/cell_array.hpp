@@ -61,6 +61,12 @@ struct ZeroPageAllocator {
             void* p = take_kept_mapping(mapped);  // base/kept_mappings.hpp: zeros, as a fresh one
             if (!p) p = mmap(nullptr, mapped, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
             if (p == MAP_FAILED) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+            // a large array (never a kept one) in 2 MiB pages where the system allows it
+            // (transparent_hugepage = madvise): hundreds of times fewer faults and TLB misses
+            // for a step that streams some fifty arrays; only advice, so a refusal changes nothing
+            if (mapped > kMaxKeptMapping) madvise(p, mapped, MADV_HUGEPAGE);
+#endif
             return reinterpret_cast<T*>(static_cast<char*>(p) + next_array_stagger());
         }
         void* p = std::calloc(n == 0 ? 1 : n, sizeof(T));
