@@ -727,29 +727,30 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
     fprintf(out, "### Where the targets are missed, and what would reach them\n\n");
     if (per_update > 0 && advection_rate > 0) {
         const double per_ns = per_update * advection_rate / 1e9;
-        fprintf(out, "- **The step's rates** are bound by the instructions it executes, not by memory bandwidth (the per-cell "
-                     "arrays start at staggered cache-line offsets, base/cell_array.hpp, so that one cell's entries in "
-                     "the twenty-odd arrays a step touches do not compete for one L1 set). Advection runs %.0f "
+        fprintf(out, "- **The step's rates** are not bound by memory bandwidth. Advection runs %.0f "
                      "instructions per cell update (the profile), so at this run's %.2f M cell-updates/s the core retires "
                      "%.1f instructions per ns, while the %.0f bytes counted per update move %.2f GB/s, %.0f %% of the "
                      "triad bandwidth. At that instruction rate 30 M cell-updates/s needs at most %.0f instructions per "
-                     "update. Stages 2-3 run as a batch of up to 32 source cells where the drag relaxation time is constant "
+                     "update. The step streams some fifty per-cell arrays: they start at staggered cache-line offsets "
+                     "(base/cell_array.hpp), so that one cell's entries do not compete for one L1 set, and an array above "
+                     "4 MiB is advised to use 2 MiB pages (docs/memory.md: fewer faults and TLB misses). Stages 2-3 run as "
+                     "a batch of up to 32 source "
+                     "cells where the drag relaxation time is constant "
                      "(model/kick_batch.hpp, KickBatch: every quasi-particle's kick, drag work and landing in one loop "
                      "the compiler vectorises, built for SSE2 and for AVX2 and chosen at run time; jumps of any length "
                      "once a batch finds them), with the kinetic collisions of the same cells before them "
                      "(model/collision_batch.hpp; the paper's procedure stays per cell, and so does the radial "
                      "function's cube root), and the recombination's moments and dispersion as a batch of up to 64 "
                      "cells (model/recombination.hpp, LumpBatch: the paper's dispersion, and the conservative one in "
-                     "2-D). A run of consecutive cells is gathered into the batch array by array "
-                     "(engine/batch_gather.hpp), and a word of 64 recombined cells stored back so (LumpState::store_run). "
-                     "Where each quasi-particle slot of a batch lands at one shift (a smooth flow, as here), its pieces are "
-                     "added slot by slot without a test or mark per piece (Recombiner::collect_batch), and in 2-D a "
-                     "piece's sums take pairs of doubles. What is left per piece is that addition into its target's "
-                     "sums, one record of 13 doubles per cell (the reference test, a load and store per pair), and per "
-                     "cell the sums gathered into the recombination's batch and the copies in and out of the batches "
-                     "(performance-profile.md, by function). What would reach it: the sums kept as arrays over cells, "
-                     "so that a slot's pieces are added as one vectorised loop and the recombination reads them in "
-                     "place, and the batches reading the state's arrays in place instead of copying them.\n",
+                     "2-D). The sums the pieces enter are kept entry by entry in blocks of 64 cells "
+                     "(model/piece_sums.hpp): where each quasi-particle slot of a batch lands at one shift (a smooth "
+                     "flow, as here), a slot's pieces are added as one vectorised loop per block, and a word of 64 "
+                     "reached cells is recombined from its block where it lies. What is left per update (the profile, "
+                     "by function): the kick loop itself, the recombination's loop, the copies of the state's arrays "
+                     "into the kick batch (engine/batch_gather.hpp) and of the recombined batch back "
+                     "(LumpState::store_run), and the per-batch bookkeeping. What would reach it: the batches reading "
+                     "and writing the state's arrays in place instead of copying them, and fewer streams (the "
+                     "quasi-particles' velocities recomputed from the lump instead of stored).\n",
                 per_update, advection_rate / 1e6, per_ns, moved, moved * advection_rate / 1e9,
                 bandwidth > 0 ? 100 * moved * advection_rate / bandwidth : 0, per_ns * 1e9 / 30e6);
     }

@@ -1,6 +1,5 @@
-// Recombination [2.11-2.15]: the moments of the pieces that enter one cell. Sums are taken about
-// a reference (the first piece's velocity and offset), so identical pieces give sigma = 0 and
-// v-bar = v exactly, and no large moment cancels against another [MODEL §3].
+// Recombination [2.11-2.15]: the lump that the sums of the pieces entering one cell make
+// (model/piece_sums.hpp), one cell at a time (finish) or for a batch of cells (LumpBatch).
 #pragma once
 
 #include "base/batch_loops.hpp"
