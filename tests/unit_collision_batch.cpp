@@ -132,7 +132,7 @@ void check(BatchCode code) {
 }
 
 void test_kinetic_batch_keeps_the_bits(void**) {
-    for (BatchCode code : {BatchCode::best, BatchCode::baseline}) {
+    for (BatchCode code : {BatchCode::best, BatchCode::avx2, BatchCode::baseline}) {
         check<2>(code);
         check<3>(code);
     }

@@ -533,12 +533,12 @@ static void check_batch_against_one_cell(BatchCode code, bool conservative) {
     }
     print_message("%d-D, %s dispersion, %s code: %d lumps the same bits, %d special, %d not finite\n", D,
                   conservative ? "conservative" : "paper's",
-                  code == BatchCode::best ? (has_avx2() ? "AVX2" : "baseline") : "baseline", compared, special, unusable);
+                  batch_build_name(code), compared, special, unusable);
     assert_true(compared > 150 && special > (conservative ? 10 : 20) && unusable > 5);
 }
 
 static void test_batch_recombination_keeps_the_bits(void**) {
-    for (BatchCode code : {BatchCode::best, BatchCode::baseline}) {
+    for (BatchCode code : {BatchCode::best, BatchCode::avx2, BatchCode::baseline}) {
         check_batch_against_one_cell<2>(code, false);
         check_batch_against_one_cell<3>(code, false);
         check_batch_against_one_cell<2>(code, true);  // (the batch has it in 2-D only)
@@ -726,7 +726,7 @@ static void check_long_landing_at_faces(BatchCode code) {
 }
 
 static void test_long_landing_at_faces(void**) {
-    for (BatchCode code : {BatchCode::best, BatchCode::baseline}) {
+    for (BatchCode code : {BatchCode::best, BatchCode::avx2, BatchCode::baseline}) {
         check_long_landing_at_faces<2>(code);
         check_long_landing_at_faces<3>(code);
     }
@@ -790,19 +790,19 @@ static void check_lanes_against_one_cell(BatchCode code) {
         }
     }
     print_message("%d-D, %s code: %d lanes the same bits, %d first pieces\n", D,
-                  code == BatchCode::best ? (has_avx2() ? "AVX2" : "baseline") : "baseline", compared, first_pieces);
+                  batch_build_name(code), compared, first_pieces);
     assert_true(first_pieces > 50);
 }
 
 static void test_lane_sums_keep_the_bits(void**) {
-    for (BatchCode code : {BatchCode::best, BatchCode::baseline}) {
+    for (BatchCode code : {BatchCode::best, BatchCode::avx2, BatchCode::baseline}) {
         check_lanes_against_one_cell<2>(code);
         check_lanes_against_one_cell<3>(code);
     }
 }
 
 static void test_kick_batch_keeps_the_bits(void**) {
-    for (BatchCode code : {BatchCode::best, BatchCode::baseline})
+    for (BatchCode code : {BatchCode::best, BatchCode::avx2, BatchCode::baseline})
         for (Integrator integrator : {Integrator::Euler, Integrator::Verlet, Integrator::Exponential})
             for (int options = 0; options < 5; ++options) {  // drag off, then the bases and work displacements
                 const bool drag = options > 0, quasi_basis = options == 2 || options == 4, part = options >= 3;

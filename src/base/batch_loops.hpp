@@ -14,15 +14,22 @@
 #define LPM_UNROLL
 #endif
 
-// A loop over a batch compiled twice: for the baseline x86-64 (SSE2, 2 doubles a vector) and for
-// AVX2 (4), which runs where the processor has it. AVX2 without FMA: every operation is the same
-// IEEE operation in either, in the same order, so the same bits (tests/unit_core.cpp runs both).
+// A loop over a batch compiled three times: for the baseline x86-64 (SSE2, 2 doubles a vector),
+// for AVX2 (4) and for AVX-512 (8), and the best the processor has runs. Without FMA: every
+// operation is the same IEEE operation in each, in the same order, so the same bits
+// (tests/unit_core.cpp and unit_collision_batch.cpp run all three).
 #if defined(__x86_64__) && defined(__GNUC__)
 #define LPM_HAVE_AVX2_CODE 1
 #define LPM_TARGET_AVX2 __attribute__((target("avx2")))
+#if defined(__clang__)
+#define LPM_TARGET_AVX512 __attribute__((target("avx2,avx512f,avx512dq,avx512vl")))
+#else  // (GCC would use 256-bit vectors unless told)
+#define LPM_TARGET_AVX512 __attribute__((target("avx2,avx512f,avx512dq,avx512vl,prefer-vector-width=512")))
+#endif
 #else
 #define LPM_HAVE_AVX2_CODE 0
 #define LPM_TARGET_AVX2
+#define LPM_TARGET_AVX512
 #endif
 
 // a loop over the cells of a batch, whose iterations are independent (GCC; clang vectorises
@@ -59,8 +66,11 @@ LPM_HOT_INLINE double floor_below_2_52(double x) {
     return nearest > x ? nearest - 1.0 : nearest;
 }
 
-// Which compilation of a batch loop runs: the best the processor has, or the baseline (tests).
-enum class BatchCode { best, baseline };
+// Which compilation of a batch loop runs: the best the processor has, or at most AVX2, or the
+// baseline (tests, which compare them).
+enum class BatchCode { best, avx2, baseline };
+// A batch loop's compilations.
+enum class BatchBuild { baseline, avx2, avx512 };
 
 inline bool has_avx2() {
 #if LPM_HAVE_AVX2_CODE
@@ -69,6 +79,32 @@ inline bool has_avx2() {
 #else
     return false;
 #endif
+}
+
+inline bool has_avx512() {
+#if LPM_HAVE_AVX2_CODE
+    static const bool avx512 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("avx512f") &&
+                               __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
+    return avx512;
+#else
+    return false;
+#endif
+}
+
+// The compilation that `code` runs on this processor.
+inline BatchBuild batch_build(BatchCode code) {
+    if (code == BatchCode::baseline || !has_avx2()) return BatchBuild::baseline;
+    if (code == BatchCode::best && has_avx512()) return BatchBuild::avx512;
+    return BatchBuild::avx2;
+}
+
+// Its name, for the tests' messages.
+inline const char* batch_build_name(BatchCode code) {
+    switch (batch_build(code)) {
+        case BatchBuild::avx512: return "AVX-512";
+        case BatchBuild::avx2: return "AVX2";
+        default: return "baseline";
+    }
 }
 
 }  // namespace lpm

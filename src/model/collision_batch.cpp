@@ -90,6 +90,12 @@ LPM_HOT_INLINE void kinetic_cells(KickBatch<D>& b, const double* radial, const K
 }
 
 template <int D>
+LPM_TARGET_AVX512 void kinetic_cells_avx512(KickBatch<D>& b, const double* radial, const KineticCollisionParameters& p,
+                                            double* work, double* colliding) {
+    kinetic_cells<D>(b, radial, p, work, colliding);
+}
+
+template <int D>
 LPM_TARGET_AVX2 void kinetic_cells_avx2(KickBatch<D>& b, const double* radial, const KineticCollisionParameters& p,
                                         double* work, double* colliding) {
     kinetic_cells<D>(b, radial, p, work, colliding);
@@ -106,8 +112,11 @@ void kinetic_cells_baseline(KickBatch<D>& b, const double* radial, const Kinetic
 template <int D>
 void collide_kinetic_batch(KickBatch<D>& batch, const double* radial, const KineticCollisionParameters& parameters,
                            double* work, double* colliding, BatchCode code) {
-    if (code == BatchCode::best && has_avx2()) return kinetic_cells_avx2<D>(batch, radial, parameters, work, colliding);
-    kinetic_cells_baseline<D>(batch, radial, parameters, work, colliding);
+    switch (batch_build(code)) {
+        case BatchBuild::avx512: return kinetic_cells_avx512<D>(batch, radial, parameters, work, colliding);
+        case BatchBuild::avx2: return kinetic_cells_avx2<D>(batch, radial, parameters, work, colliding);
+        default: return kinetic_cells_baseline<D>(batch, radial, parameters, work, colliding);
+    }
 }
 
 template void collide_kinetic_batch<2>(KickBatch<2>&, const double*, const KineticCollisionParameters&, double*,

@@ -22,7 +22,7 @@ constexpr double kLongestJumpCells = 1073741824.0;  // 2^30
 
 template <int D>
 void KickBatch<D>::kick_and_land(const KickParameters<D>& parameters, BatchCode code) {
-    const bool avx2 = code == BatchCode::best && has_avx2();
+    const BatchBuild build = batch_build(code);
     int law = kExponential;
     if (!std::isfinite(parameters.drag.tau)) law = kNoDrag;
     else if (parameters.integrator == Integrator::Euler) law = kEuler;
@@ -31,18 +31,34 @@ void KickBatch<D>::kick_and_land(const KickParameters<D>& parameters, BatchCode 
     // and s - c dt, with the others, stops the vectoriser
     const bool part = parameters.work_of_drag_part;
     switch (law) {
-        case kNoDrag: return run<kNoDrag, false>(parameters, avx2);
-        case kEuler: return part ? run<kEuler, true>(parameters, avx2) : run<kEuler, false>(parameters, avx2);
-        case kVerlet: return part ? run<kVerlet, true>(parameters, avx2) : run<kVerlet, false>(parameters, avx2);
-        default: return part ? run<kExponential, true>(parameters, avx2) : run<kExponential, false>(parameters, avx2);
+        case kNoDrag: return run<kNoDrag, false>(parameters, build);
+        case kEuler: return part ? run<kEuler, true>(parameters, build) : run<kEuler, false>(parameters, build);
+        case kVerlet: return part ? run<kVerlet, true>(parameters, build) : run<kVerlet, false>(parameters, build);
+        default: return part ? run<kExponential, true>(parameters, build) : run<kExponential, false>(parameters, build);
     }
 }
 
 template <int D>
 template <int Law, bool DragPart>
-void KickBatch<D>::run(const KickParameters<D>& parameters, bool avx2) {
-    if (long_jumps) return avx2 ? cells_avx2<Law, DragPart, true>(parameters) : cells_baseline<Law, DragPart, true>(parameters);
-    avx2 ? cells_avx2<Law, DragPart, false>(parameters) : cells_baseline<Law, DragPart, false>(parameters);
+void KickBatch<D>::run(const KickParameters<D>& parameters, BatchBuild build) {
+    if (long_jumps) return run_build<Law, DragPart, true>(parameters, build);
+    run_build<Law, DragPart, false>(parameters, build);
+}
+
+template <int D>
+template <int Law, bool DragPart, bool Long>
+void KickBatch<D>::run_build(const KickParameters<D>& parameters, BatchBuild build) {
+    switch (build) {
+        case BatchBuild::avx512: return cells_avx512<Law, DragPart, Long>(parameters);
+        case BatchBuild::avx2: return cells_avx2<Law, DragPart, Long>(parameters);
+        default: return cells_baseline<Law, DragPart, Long>(parameters);
+    }
+}
+
+template <int D>
+template <int Law, bool DragPart, bool Long>
+LPM_TARGET_AVX512 void KickBatch<D>::cells_avx512(const KickParameters<D>& parameters) {
+    cells<Law, DragPart, Long>(parameters);
 }
 
 template <int D>

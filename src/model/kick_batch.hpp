@@ -130,7 +130,11 @@ struct KickBatch {
 
 private:
     template <int Law, bool DragPart>
-    void run(const KickParameters<D>& parameters, bool avx2);
+    void run(const KickParameters<D>& parameters, BatchBuild build);
+    template <int Law, bool DragPart, bool Long>
+    void run_build(const KickParameters<D>& parameters, BatchBuild build);
+    template <int Law, bool DragPart, bool Long>
+    void cells_avx512(const KickParameters<D>& parameters);
     template <int Law, bool DragPart, bool Long>
     void cells_avx2(const KickParameters<D>& parameters);
     template <int Law, bool DragPart, bool Long>

@@ -27,6 +27,11 @@ LPM_HOT_INLINE void add_lanes_loop(SumsBlock<D>& block, int lane, int count, con
 }
 
 template <int D>
+LPM_TARGET_AVX512 void add_lanes_avx512(SumsBlock<D>& block, int lane, int count, const PieceLanes& pieces) {
+    add_lanes_loop(block, lane, count, pieces);
+}
+
+template <int D>
 LPM_TARGET_AVX2 void add_lanes_avx2(SumsBlock<D>& block, int lane, int count, const PieceLanes& pieces) {
     add_lanes_loop(block, lane, count, pieces);
 }
@@ -39,8 +44,11 @@ void add_lanes_baseline(SumsBlock<D>& block, int lane, int count, const PieceLan
 
 template <int D>
 void add_lanes(SumsBlock<D>& block, int lane, int count, const PieceLanes& pieces, BatchCode code) {
-    if (code == BatchCode::best && has_avx2()) return add_lanes_avx2(block, lane, count, pieces);
-    add_lanes_baseline(block, lane, count, pieces);
+    switch (batch_build(code)) {
+        case BatchBuild::avx512: return add_lanes_avx512(block, lane, count, pieces);
+        case BatchBuild::avx2: return add_lanes_avx2(block, lane, count, pieces);
+        default: return add_lanes_baseline(block, lane, count, pieces);
+    }
 }
 
 template void add_lanes<2>(SumsBlock<2>&, int, int, const PieceLanes&, BatchCode);

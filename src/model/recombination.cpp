@@ -15,11 +15,26 @@ template <int D>
 void LumpBatch<D>::finish(const SumsBlock<D>& in, const Vec<D>& half_spacing, bool conservative, BatchCode code) {
     static_assert(SumsBlock<D>::kLanes == kSize, "a batch is a block of sums");
     quasi = conservative ? 2 * D + 1 : 3;
-    const bool avx2 = code == BatchCode::best && has_avx2();
     if constexpr (D == 2) {
-        if (conservative) return avx2 ? cells_avx2<true>(in, half_spacing) : cells_baseline<true>(in, half_spacing);
+        if (conservative) return run<true>(in, half_spacing, batch_build(code));
     }
-    avx2 ? cells_avx2<false>(in, half_spacing) : cells_baseline<false>(in, half_spacing);
+    run<false>(in, half_spacing, batch_build(code));
+}
+
+template <int D>
+template <bool Conservative>
+void LumpBatch<D>::run(const SumsBlock<D>& in, const Vec<D>& half_spacing, BatchBuild build) {
+    switch (build) {
+        case BatchBuild::avx512: return cells_avx512<Conservative>(in, half_spacing);
+        case BatchBuild::avx2: return cells_avx2<Conservative>(in, half_spacing);
+        default: return cells_baseline<Conservative>(in, half_spacing);
+    }
+}
+
+template <int D>
+template <bool Conservative>
+LPM_TARGET_AVX512 void LumpBatch<D>::cells_avx512(const SumsBlock<D>& in, const Vec<D>& half_spacing) {
+    cells<Conservative>(in, half_spacing);
 }
 
 template <int D>

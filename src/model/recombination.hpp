@@ -122,6 +122,10 @@ struct LumpBatch {
 
 private:
     template <bool Conservative>
+    void run(const SumsBlock<D>& in, const Vec<D>& half_spacing, BatchBuild build);
+    template <bool Conservative>
+    void cells_avx512(const SumsBlock<D>& in, const Vec<D>& half_spacing);
+    template <bool Conservative>
     void cells_avx2(const SumsBlock<D>& in, const Vec<D>& half_spacing);
     template <bool Conservative>
     void cells_baseline(const SumsBlock<D>& in, const Vec<D>& half_spacing);
