@@ -119,20 +119,8 @@ public:
         for (long word = begin >> 6; (word << 6) < end; ++word) {
             std::uint64_t bits = 0;
             const long last = std::min(end, (word + 1) << 6);
-            for (long cell = word << 6; cell < last; ++cell) {
-                PieceSums<D> sums;
-                NormalSums<D> normal;
-                const long x = at[axis];
-                if (plain && x - reach >= 0 && x + reach < n && (box_.whole || (x - reach >= line.lo && x + reach < line.hi))) {
-                    own_line(in, line, cell, stencil, sums, normal);  // the common case: all in the box
-                } else if (plain && x - reach >= 0 && x + reach < n) {  // nothing to meet: the plain stencil
-                    for (int m = -reach; m <= reach; ++m) {
-                        const Held held = source(in, line, cell, global, x, x + m);
-                        if (held.sums) add(sums, normal, held.load(), held.normal, stencil.weight[m + reach]);
-                    }
-                } else if (plain || !host_.solid[static_cast<std::size_t>(global)]) {
-                    walked(axis, in, line, cell, global, x, entries, sums, normal, totals);
-                }
+            // a target's sums into the pass's output, and its mark
+            const auto store = [&](long cell, const PieceSums<D>& sums, const NormalSums<D>& normal) {
                 const bool reached = sums.count > 0;
                 if (reached || is_marked(reached_, cell)) {
                     sums_.set(cell, sums);
@@ -140,6 +128,33 @@ public:
                 }
                 if (reached) bits |= std::uint64_t{1} << (cell & 63);
                 advance(at, global);
+            };
+            for (long cell = word << 6; cell < last;) {
+                const long x = at[axis];
+                if (plain && x - reach >= 0 && x + reach < n && (box_.whole || (x - reach >= line.lo && x + reach < line.hi))) {
+                    // the common case, all in the box: across x (axis > 0) a run of targets at once,
+                    // so that a source row's entries serve all of them while they are in L1
+                    const long row_left = box_.lo[0] + box_.extent[0] - at[0];
+                    const int run = axis == 0 ? 1 : static_cast<int>(std::min<long>({kRun, last - cell, row_left}));
+                    PieceSums<D> sums[kRun];
+                    NormalSums<D> normal[kRun];
+                    own_lines(in, line, cell, run, stencil, sums, normal);
+                    for (int i = 0; i < run; ++i) store(cell + i, sums[i], normal[i]);
+                    cell += run;
+                    continue;
+                }
+                PieceSums<D> sums;
+                NormalSums<D> normal;
+                if (plain && x - reach >= 0 && x + reach < n) {  // nothing to meet: the plain stencil
+                    for (int m = -reach; m <= reach; ++m) {
+                        const Held held = source(in, line, cell, global, x, x + m);
+                        if (held.sums) add(sums, normal, held.load(), held.normal, stencil.weight[m + reach]);
+                    }
+                } else if (plain || !host_.solid[static_cast<std::size_t>(global)]) {
+                    walked(axis, in, line, cell, global, x, entries, sums, normal, totals);
+                }
+                store(cell, sums, normal);
+                ++cell;
             }
             reached_[static_cast<std::size_t>(word)] = bits;
         }
@@ -162,6 +177,7 @@ public:
     }
 
 private:
+    static constexpr long kRun = 8;  // targets gathered at once across x (a cache line of a sum's entry)
     struct Entry {  // a source of the walked gather
         long x;
         int reflections;
@@ -234,20 +250,23 @@ private:
         return held;
     }
 
-    // The plain stencil over this box's own cells, sources ascending.
+    // The plain stencil over this box's own cells, sources ascending, for the `run` consecutive
+    // targets from `first` (each its sources in the same order as alone).
     template <class In>
-    LPM_HOT_INLINE void own_line(const In& in, const Line& line, long cell, const DiffusionStencil& stencil,
-                                 PieceSums<D>& sums, NormalSums<D>& normal) const {
+    LPM_HOT_INLINE void own_lines(const In& in, const Line& line, long first, int run, const DiffusionStencil& stencil,
+                                  PieceSums<D>* sums, NormalSums<D>* normal) const {
         const int reach = stencil.reach;
         const double* weight = stencil.weight.data();
-        long source = cell - reach * line.local_stride;
-        for (int k = 0; k <= 2 * reach; ++k, source += line.local_stride) {
-            if (!is_marked(in.reached, source)) continue;
-            const std::size_t s = static_cast<std::size_t>(source);
-            sums.merge(in.sums.get(source), weight[k]);
-            if (track_normal_ && weight[k] > 0)
-                normal.add(weight[k] * in.normal_sums[s].largest, in.normal_sums[s].largest_offset);
-        }
+        long source = first - reach * line.local_stride;
+        for (int k = 0; k <= 2 * reach; ++k, source += line.local_stride)
+            for (int i = 0; i < run; ++i) {
+                const long from = source + i;
+                if (!is_marked(in.reached, from)) continue;
+                const std::size_t s = static_cast<std::size_t>(from);
+                sums[i].merge(in.sums.get(from), weight[k]);
+                if (track_normal_ && weight[k] > 0)
+                    normal[i].add(weight[k] * in.normal_sums[s].largest, in.normal_sums[s].largest_offset);
+            }
     }
 
     // [3.19] the reference piece: the contributor with the largest weighted `largest` (the
