@@ -17,6 +17,7 @@
 #include "engine/box.hpp"
 #include "engine/host_fields.hpp"
 #include "engine/recombiner.hpp"
+#include "engine/sums_record.hpp"
 #include "engine/totals.hpp"
 #include "engine/transport.hpp"
 #include "model/diffusion.hpp"
@@ -88,8 +89,9 @@ public:
                     const long local = box_.local_index(take<long>(request));
                     if (local < 0) fail(Errc::internal, "diffusion: asked for a cell this box does not hold");
                     const bool held = is_marked(in.reached, local);
-                    pack(replies[r], held ? in.sums.get(local) : PieceSums<D>{},
-                         held && track_normal_ ? in.normal_sums[static_cast<std::size_t>(local)] : NormalSums<D>{});
+                    pack_sums(replies[r], held ? in.sums.get(local) : PieceSums<D>{},
+                              held && track_normal_ ? in.normal_sums[static_cast<std::size_t>(local)] : NormalSums<D>{},
+                              track_normal_);
                 }
             }
         });
@@ -357,40 +359,14 @@ private:
         }
     }
 
-    // A cell's sums as doubles: count, reference velocity and offset, the three sums (and the
-    // impact normal's data where it is kept).
-    std::size_t record_doubles() const {
-        return 1 + 4 * D + D * D + (track_normal_ ? 1 + D : 0);
-    }
-    void pack(std::vector<std::uint8_t>& bytes, const PieceSums<D>& sums, const NormalSums<D>& normal) const {
-        put(bytes, sums.count);
-        for (int a = 0; a < D; ++a) {
-            put(bytes, sums.reference_velocity[a]);
-            put(bytes, sums.reference_offset[a]);
-            put(bytes, sums.velocity[a]);
-            put(bytes, sums.offset[a]);
-            for (int b = 0; b < D; ++b) put(bytes, sums.velocity_square(a, b));
-        }
-        if (!track_normal_) return;
-        put(bytes, normal.largest);
-        for (int a = 0; a < D; ++a) put(bytes, normal.largest_offset[a]);
-    }
+    std::size_t record_doubles() const { return sums_record_doubles<D>(track_normal_); }
     void unpack(const std::vector<std::uint8_t>& bytes, std::size_t record, std::size_t into) {
         const std::uint8_t* in = bytes.data() + record * record_doubles() * sizeof(double);
         PieceSums<D> sums;
-        sums.count = take<double>(in);
-        for (int a = 0; a < D; ++a) {
-            sums.reference_velocity[a] = take<double>(in);
-            sums.reference_offset[a] = take<double>(in);
-            sums.velocity[a] = take<double>(in);
-            sums.offset[a] = take<double>(in);
-            for (int b = 0; b < D; ++b) sums.velocity_square(a, b) = take<double>(in);
-        }
+        NormalSums<D> normal;
+        unpack_sums(in, sums, normal, track_normal_);
         fetched_.set(static_cast<long>(into), sums);
-        if (!track_normal_) return;
-        NormalSums<D>& normal = fetched_normal_[into];
-        normal.largest = take<double>(in);
-        for (int a = 0; a < D; ++a) normal.largest_offset[a] = take<double>(in);
+        if (track_normal_) fetched_normal_[into] = normal;
     }
 
     bool on_;
