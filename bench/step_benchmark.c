@@ -737,7 +737,7 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
                      "a batch of up to 32 source "
                      "cells where the drag relaxation time is constant "
                      "(model/kick_batch.hpp, KickBatch: every quasi-particle's kick, drag work and landing in one loop "
-                     "the compiler vectorises, built for SSE2 and for AVX2 and chosen at run time; jumps of any length "
+                     "the compiler vectorises, built for SSE2, AVX2 and AVX-512 and chosen at run time; jumps of any length "
                      "once a batch finds them), with the kinetic collisions of the same cells before them "
                      "(model/collision_batch.hpp; the paper's procedure stays per cell, and so does the radial "
                      "function's cube root), and the recombination's moments and dispersion as a batch of up to 64 "
@@ -745,12 +745,13 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
                      "2-D). The sums the pieces enter are kept entry by entry in blocks of 64 cells "
                      "(model/piece_sums.hpp): where each quasi-particle slot of a batch lands at one shift (a smooth "
                      "flow, as here), a slot's pieces are added as one vectorised loop per block, and a word of 64 "
-                     "reached cells is recombined from its block where it lies. What is left per update (the profile, "
-                     "by function): the kick loop itself, the recombination's loop, the copies of the state's arrays "
-                     "into the kick batch (engine/batch_gather.hpp) and of the recombined batch back "
-                     "(LumpState::store_run), and the per-batch bookkeeping. What would reach it: the batches reading "
-                     "and writing the state's arrays in place instead of copying them, and fewer streams (the "
-                     "quasi-particles' velocities recomputed from the lump instead of stored).\n",
+                     "reached cells is recombined from its block where it lies, straight into the next state's arrays. A "
+                     "batch of consecutive source cells reads the state's arrays where they lie "
+                     "(engine/batch_gather.hpp). What is left per update (the profile, by function): the kick loop "
+                     "itself, the recombination's loop, the slot sums, and the per-batch bookkeeping (locating the "
+                     "cells, the lists of occupied cells). What would reach it: fewer streams (the quasi-particles' "
+                     "velocities recomputed from the lump instead of stored), and a kick loop for the slots a scene "
+                     "uses rather than one pass per slot.\n",
                 per_update, advection_rate / 1e6, per_ns, moved, moved * advection_rate / 1e9,
                 bandwidth > 0 ? 100 * moved * advection_rate / bandwidth : 0, per_ns * 1e9 / 30e6);
     }

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cerrno>
 #include <cstring>
+#include <memory>
 #include <vector>
 
 #include <sys/mman.h>
@@ -550,6 +551,76 @@ static void test_batch_recombination_keeps_the_bits(void**) {
 // with the lattice's range, bit for bit, for every drag law, basis and work displacement, in both
 // compilations. Cells whose pieces stay within a cell of the source must not be marked special;
 // marked ones must hold a piece that leaves that case (a long jump, a side, a non-finite value).
+// The kicks of `batch` read from arrays elsewhere (KickBatch::Sources, as for a run of a
+// state's cells) against the batch's own arrays: the same outputs, bit for bit. The copy's own
+// inputs are NaN, so that a field still read from them shows.
+template <int D>
+static void check_sources_read_in_place(const KickBatch<D>& batch, const KickParameters<D>& p, BatchCode code) {
+    using Batch = KickBatch<D>;
+    constexpr int n = Batch::kSize;
+    std::vector<double> elsewhere;  // every input field, n lanes each, in Sources' order
+    const typename Batch::Sources own = batch.own_sources();
+    const auto fields = [&](const typename Batch::Sources& in, auto&& visit) {
+        visit(in.count);
+        for (int a = 0; a < D; ++a) {
+            visit(in.offset[a]);
+            visit(in.lump_velocity[a]);
+            visit(in.fluid[a]);
+        }
+        for (int k = 0; k < batch.quasi; ++k) {
+            visit(in.fraction[k]);
+            for (int a = 0; a < D; ++a) visit(in.velocity[k][a]);
+        }
+    };
+    fields(own, [&](const double* lanes) { elsewhere.insert(elsewhere.end(), lanes, lanes + n); });
+    auto moved = std::make_unique<Batch>(batch);
+    std::fill_n(moved->count, n, NAN);
+    for (int a = 0; a < D; ++a)
+        for (double* lanes : {moved->offset[a], moved->lump_velocity[a], moved->fluid[a]}) std::fill_n(lanes, n, NAN);
+    for (int k = 0; k < batch.quasi; ++k) {
+        std::fill_n(moved->fraction[k], n, NAN);
+        for (int a = 0; a < D; ++a) std::fill_n(moved->velocity[k][a], n, NAN);
+    }
+    typename Batch::Sources in = moved->own_sources();
+    std::size_t at = 0;
+    const auto point = [&](const double*& source) {
+        source = elsewhere.data() + at;
+        at += n;
+    };
+    point(in.count);
+    for (int a = 0; a < D; ++a) {
+        point(in.offset[a]);
+        point(in.lump_velocity[a]);
+        point(in.fluid[a]);
+    }
+    for (int k = 0; k < batch.quasi; ++k) {
+        point(in.fraction[k]);
+        for (int a = 0; a < D; ++a) point(in.velocity[k][a]);
+    }
+    auto reference = std::make_unique<Batch>(batch);
+    reference->kick_and_land(p, code);
+    moved->kick_and_land(p, in, code);
+    const auto same = [](const double* x, const double* y, int count, const char* what) {
+        if (std::memcmp(x, y, static_cast<std::size_t>(count) * sizeof(double)) != 0)
+            fail_msg("%s differs when the inputs are read elsewhere", what);
+    };
+    const int size = batch.size;
+    for (int k = 0; k < batch.quasi; ++k) {
+        same(moved->particles[k], reference->particles[k], size, "N");
+        same(moved->target_shift[k], reference->target_shift[k], size, "target");
+        for (int a = 0; a < D; ++a) {
+            same(moved->landed_velocity[k][a], reference->landed_velocity[k][a], size, "velocity");
+            same(moved->landed_offset[k][a], reference->landed_offset[k][a], size, "offset");
+        }
+    }
+    same(moved->lowest_shift, reference->lowest_shift, batch.quasi, "lowest shift");
+    same(moved->highest_shift, reference->highest_shift, batch.quasi, "highest shift");
+    same(moved->gaps, reference->gaps, batch.quasi, "gaps");
+    same(moved->special, reference->special, size, "special");
+    same(moved->drag_work, reference->drag_work, size, "drag work");
+    for (int a = 0; a < D; ++a) same(moved->fluid_force[a], reference->fluid_force[a], size, "force on the fluid");
+}
+
 template <int D>
 static void check_kick_batch(BatchCode code, Integrator integrator, bool drag, bool quasi_basis, bool drag_part,
                              bool long_jumps) {
@@ -601,6 +672,7 @@ static void check_kick_batch(BatchCode code, Integrator integrator, bool drag, b
             if (kind == 6) batch.velocity[1][D - 1][i] = INFINITY;
             if (kind == 7) batch.fraction[0][i] = -0.0;
         }
+        check_sources_read_in_place(batch, p, code);
         batch.kick_and_land(p, code);
         for (int i = 0; i < batch.size; ++i) {
             double work = 0;

@@ -114,14 +114,17 @@ public:
         batch.quasi = from.slots;  // (at most QuasiParticles::kMax: slots_for)
         const int requested = size;
         const bool quasi_gathered = !config_.collisions || collide_as_batch;  // else collide_cell's below
+        const QuasiInputs quasi_inputs = !config_.collisions ? QuasiInputs::in_place
+                                         : collide_as_batch  ? QuasiInputs::copied
+                                                             : QuasiInputs::by_caller;
         const bool run_of_cells = consecutive(cells, size);  // (engine/batch_gather.hpp, as the next two)
-        gather_cells<D>(cells, size, run_of_cells, from, host_, quasi_gathered, batch);
+        const typename KickBatch<D>::Sources sources =
+            gather_cells<D>(cells, size, run_of_cells, from, host_, quasi_inputs, batch);
         locate_cells<D>(cells, size, run_of_cells, box_, lattice_, batch, global);
-        for (int i = 0; i < size; ++i) {
+        std::fill_n(collision_work, size, 0.0);
+        for (int i = 0; collide_as_batch && i < size; ++i) radial[i] = radial_at(batch.count[i]);
+        for (int i = 0; !quasi_gathered && i < size; ++i) {
             const long cell = cells[i];
-            collision_work[i] = 0;
-            if (collide_as_batch) radial[i] = radial_at(batch.count[i]);
-            if (quasi_gathered) continue;
             QuasiParticles<D> quasi;
             from.load_quasi(cell, quasi);
             CellTotals<D> collided;
@@ -149,14 +152,14 @@ public:
                 diagnostics.collision_count[cells[i]] = colliding[i];
             }
         }
-        batch.kick_and_land(kick_parameters_);  // 2. and 3.
+        batch.kick_and_land(kick_parameters_, sources);  // 2. and 3.
         long shift[KickBatch<D>::kMaxQuasi];
         int order[KickBatch<D>::kMaxQuasi];
         const bool run = size == requested && run_of_cells && !batch.any_special() &&
                          batch.uniform_shifts(shift, order) && collect_run(cells[0], batch, shift, order);
         int left = 0;
         const bool dragged = config_.drag != Drag::Off, worked = dragged || config_.collisions;
-        for (int i = 0; i < size; ++i) {
+        for (int i = 0; (worked || !run) && i < size; ++i) {  // (a run without work: nothing per cell)
             const long cell = cells[i];
             if (!run) {
                 enter(cell);

@@ -140,14 +140,51 @@ struct LumpState {
             for (int a = 0; a < D; ++a) quasi_velocity[a][slot(cell, k)] = used ? quasi.velocity[k][a] : 0.0;
         }
     }
-    // The same for lane i of a recombined batch (model/recombination.hpp).
-    void store(long cell, const LumpBatch<D>& batch, int i, const Vec<D>& normal) {
+    // The same for lane i of a recombined batch (model/recombination.hpp) whose lanes lie at
+    // `lanes` (for a batch recombined into its own cells, there: then only the impact normal and
+    // the slots beyond its quasi-particles change).
+    void store(long cell, const typename LumpBatch<D>::Outputs& lanes, int quasi, int i, const Vec<D>& normal) {
         if (has_normal()) put(impact_normal, cell, normal);
-        store_lanes<1>(cell, batch, i);
+        count[cell] = lanes.count[i];
+        for (int a = 0; a < D; ++a) {
+            offset[a][cell] = lanes.offset[a][i];
+            mean_velocity[a][cell] = lanes.mean[a][i];
+            velocity[a][cell] = lanes.lump_velocity[a][i];
+            for (int b = a; b < D; ++b) covariance[packed_index<D>(a, b)][cell] = lanes.covariance[a][b][i];
+        }
+        for (int k = 0; k < slots; ++k) {
+            const bool used = k < quasi;
+            fraction[slot(cell, k)] = used ? lanes.fraction[k][i] : 0.0;
+            for (int a = 0; a < D; ++a) quasi_velocity[a][slot(cell, k)] = used ? lanes.quasi_velocity[k][a][i] : 0.0;
+        }
     }
-    // Every lane of a full recombined batch into the cells [first, first + kSize), array by array:
-    // the same values as store() lane by lane, but the impact normal, which the caller puts.
-    void store_run(long first, const LumpBatch<D>& batch) { store_lanes<LumpBatch<D>::kSize>(first, batch, 0); }
+    // Where a batch recombines the cells [first, first + LumpBatch::kSize) straight into this
+    // state: their stretches of its arrays, but Sigma's lower triangle (the state keeps the upper
+    // one) and the quasi-particles beyond its slots, which stay in the batch.
+    typename LumpBatch<D>::Outputs run_outputs(long first, LumpBatch<D>& batch) {
+        typename LumpBatch<D>::Outputs out = batch.own_outputs();
+        const auto at = [&](CellValues& values, std::size_t base) { return &values[base + static_cast<std::size_t>(first)]; };
+        out.count = at(count, 0);
+        for (int a = 0; a < D; ++a) {
+            out.offset[a] = at(offset[a], 0);
+            out.mean[a] = at(mean_velocity[a], 0);
+            out.lump_velocity[a] = at(velocity[a], 0);
+            for (int b = a; b < D; ++b) out.covariance[a][b] = at(covariance[packed_index<D>(a, b)], 0);
+        }
+        for (int k = 0; k < slots && k < LumpBatch<D>::kMaxQuasi; ++k) {
+            out.fraction[k] = at(fraction, slot(0, k));
+            for (int a = 0; a < D; ++a) out.quasi_velocity[k][a] = at(quasi_velocity[a], slot(0, k));
+        }
+        return out;
+    }
+    // After a batch recombined into [first, first + LumpBatch::kSize) with `quasi`
+    // quasi-particles: the slots beyond them zero, as store() leaves them.
+    void clear_slots_of_run(long first, int quasi) {
+        for (int k = quasi; k < slots; ++k) {
+            std::fill_n(&fraction[slot(first, k)], LumpBatch<D>::kSize, 0.0);
+            for (int a = 0; a < D; ++a) std::fill_n(&quasi_velocity[a][slot(first, k)], LumpBatch<D>::kSize, 0.0);
+        }
+    }
     void clear_cell(long cell) {
         count[cell] = 0;
         for (int a = 0; a < D; ++a) {
@@ -157,31 +194,6 @@ struct LumpState {
         }
         for (auto& entry : covariance) entry[cell] = 0;
         for (int k = 0; k < slots; ++k) fraction[slot(cell, k)] = 0;
-    }
-
-private:
-    // Lanes [lane, lane + N) of `batch` into the cells [first, first + N), but the impact normal;
-    // the slots beyond the batch's quasi-particles get zeros. N is a constant, so that one lane
-    // (N = 1) is one move per field.
-    template <int N>
-    void store_lanes(long first, const LumpBatch<D>& batch, int lane) {
-        const std::size_t at = static_cast<std::size_t>(first);
-        const auto move = [&](const double* lanes, CellValues& values, std::size_t base) {
-            if (lanes) std::copy_n(lanes + lane, N, &values[base + at]);
-            else std::fill_n(&values[base + at], N, 0.0);
-        };
-        move(batch.count, count, 0);
-        for (int a = 0; a < D; ++a) {
-            move(batch.offset[a], offset[a], 0);
-            move(batch.mean[a], mean_velocity[a], 0);
-            move(batch.lump_velocity[a], velocity[a], 0);
-            for (int b = a; b < D; ++b) move(batch.covariance[a][b], covariance[packed_index<D>(a, b)], 0);
-        }
-        for (int k = 0; k < slots; ++k) {
-            const bool used = k < batch.quasi;
-            move(used ? batch.fraction[k] : nullptr, fraction, slot(0, k));
-            for (int a = 0; a < D; ++a) move(used ? batch.quasi_velocity[k][a] : nullptr, quasi_velocity[a], slot(0, k));
-        }
     }
 };
 

@@ -152,11 +152,13 @@ private:
             cells[batch.size] = cell;
             batch.load(batch.size++, sums_.get(cell));
         }
-        batch.finish(full ? sums_.block(w) : batch.gathered, half_spacing_, dispersion_ == Dispersion::Conservative);
+        // a full word straight into its cells (a lane left to the one-cell code is rewritten below)
+        const typename LumpBatch<D>::Outputs out = full ? next.run_outputs(cells[0], batch) : batch.own_outputs();
+        batch.finish(full ? sums_.block(w) : batch.gathered, out, half_spacing_, dispersion_ == Dispersion::Conservative);
         if (full && batch.ordinary()) {  // 64 consecutive cells
             const long first = cells[0];
             at = first;
-            next.store_run(first, batch);
+            next.clear_slots_of_run(first, batch.quasi);
             if (track_normal_)
                 for (long cell = first; cell < first + LumpBatch<D>::kSize; ++cell)
                     next.put(next.impact_normal, cell, normal_sums_[cell].normal(sums_.get(cell)));
@@ -171,7 +173,7 @@ private:
             const long cell = cells[i];
             at = cell;
             if (batch.special[i] != 0 || batch.nonfinite[i] != 0) recombine_cell(cell, next, step_number);
-            else next.store(cell, batch, i, track_normal_ ? normal_sums_[cell].normal(sums_.get(cell)) : Vec<D>::Zero());
+            else next.store(cell, out, batch.quasi, i, track_normal_ ? normal_sums_[cell].normal(sums_.get(cell)) : Vec<D>::Zero());
             recombined(cell, occupied);
         }
     }

@@ -21,7 +21,7 @@ constexpr double kLongestJumpCells = 1073741824.0;  // 2^30
 }  // namespace
 
 template <int D>
-void KickBatch<D>::kick_and_land(const KickParameters<D>& parameters, BatchCode code) {
+void KickBatch<D>::kick_and_land(const KickParameters<D>& parameters, const Sources& in, BatchCode code) {
     const BatchBuild build = batch_build(code);
     int law = kExponential;
     if (!std::isfinite(parameters.drag.tau)) law = kNoDrag;
@@ -31,53 +31,53 @@ void KickBatch<D>::kick_and_land(const KickParameters<D>& parameters, BatchCode 
     // and s - c dt, with the others, stops the vectoriser
     const bool part = parameters.work_of_drag_part;
     switch (law) {
-        case kNoDrag: return run<kNoDrag, false>(parameters, build);
-        case kEuler: return part ? run<kEuler, true>(parameters, build) : run<kEuler, false>(parameters, build);
-        case kVerlet: return part ? run<kVerlet, true>(parameters, build) : run<kVerlet, false>(parameters, build);
-        default: return part ? run<kExponential, true>(parameters, build) : run<kExponential, false>(parameters, build);
+        case kNoDrag: return run<kNoDrag, false>(parameters, in, build);
+        case kEuler: return part ? run<kEuler, true>(parameters, in, build) : run<kEuler, false>(parameters, in, build);
+        case kVerlet: return part ? run<kVerlet, true>(parameters, in, build) : run<kVerlet, false>(parameters, in, build);
+        default: return part ? run<kExponential, true>(parameters, in, build) : run<kExponential, false>(parameters, in, build);
     }
 }
 
 template <int D>
 template <int Law, bool DragPart>
-void KickBatch<D>::run(const KickParameters<D>& parameters, BatchBuild build) {
-    if (long_jumps) return run_build<Law, DragPart, true>(parameters, build);
-    run_build<Law, DragPart, false>(parameters, build);
+void KickBatch<D>::run(const KickParameters<D>& parameters, const Sources& in, BatchBuild build) {
+    if (long_jumps) return run_build<Law, DragPart, true>(parameters, in, build);
+    run_build<Law, DragPart, false>(parameters, in, build);
 }
 
 template <int D>
 template <int Law, bool DragPart, bool Long>
-void KickBatch<D>::run_build(const KickParameters<D>& parameters, BatchBuild build) {
+void KickBatch<D>::run_build(const KickParameters<D>& parameters, const Sources& in, BatchBuild build) {
     switch (build) {
-        case BatchBuild::avx512: return cells_avx512<Law, DragPart, Long>(parameters);
-        case BatchBuild::avx2: return cells_avx2<Law, DragPart, Long>(parameters);
-        default: return cells_baseline<Law, DragPart, Long>(parameters);
+        case BatchBuild::avx512: return cells_avx512<Law, DragPart, Long>(parameters, in);
+        case BatchBuild::avx2: return cells_avx2<Law, DragPart, Long>(parameters, in);
+        default: return cells_baseline<Law, DragPart, Long>(parameters, in);
     }
 }
 
 template <int D>
 template <int Law, bool DragPart, bool Long>
-LPM_TARGET_AVX512 void KickBatch<D>::cells_avx512(const KickParameters<D>& parameters) {
-    cells<Law, DragPart, Long>(parameters);
+LPM_TARGET_AVX512 void KickBatch<D>::cells_avx512(const KickParameters<D>& parameters, const Sources& in) {
+    cells<Law, DragPart, Long>(parameters, in);
 }
 
 template <int D>
 template <int Law, bool DragPart, bool Long>
-LPM_TARGET_AVX2 void KickBatch<D>::cells_avx2(const KickParameters<D>& parameters) {
-    cells<Law, DragPart, Long>(parameters);
+LPM_TARGET_AVX2 void KickBatch<D>::cells_avx2(const KickParameters<D>& parameters, const Sources& in) {
+    cells<Law, DragPart, Long>(parameters, in);
 }
 
 template <int D>
 template <int Law, bool DragPart, bool Long>
-void KickBatch<D>::cells_baseline(const KickParameters<D>& parameters) {
-    cells<Law, DragPart, Long>(parameters);
+void KickBatch<D>::cells_baseline(const KickParameters<D>& parameters, const Sources& in) {
+    cells<Law, DragPart, Long>(parameters, in);
 }
 
 // Every value is computed first and then selected, as in model/recombination.cpp: an operation
 // in one arm of a ?: would not be done speculatively, which stops the vectoriser.
 template <int D>
 template <int Law, bool DragPart, bool Long>
-LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p) {
+LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p, const Sources& in) {
     const double dt = p.dt, tau = p.drag.tau, mass = p.particle_mass;
     const double decay = p.drag.factors.decay, lag_length = tau * p.drag.factors.lag;  // exponential
     const double trapezoid = p.drag.trapezoid;                                        // verlet
@@ -109,18 +109,27 @@ LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p) {
         // what drives the force: c itself (drag.basis = quasi) or the lump's V (chosen here: a
         // selection per piece, with the other selections, stops the vectoriser)
         const double* drives[D];
-        for (int a = 0; a < D; ++a) drives[a] = quasi_basis ? velocity[k][a] : lump_velocity[a];
+        // the inputs' pointers as locals: the stores below cannot change them
+        const double* const counts = in.count;
+        const double* const fractions = in.fraction[k];
+        const double *velocities[D], *fluids[D], *offsets[D];
+        for (int a = 0; a < D; ++a) {
+            drives[a] = quasi_basis ? in.velocity[k][a] : in.lump_velocity[a];
+            velocities[a] = in.velocity[k][a];
+            fluids[a] = in.fluid[a];
+            offsets[a] = in.offset[a];
+        }
         LPM_SIMD
         for (int i = 0; i < size; ++i) {
-            const double n = count[i] * fraction[k][i];
+            const double n = counts[i] * fractions[i];
             particles[k][i] = n;
             double c[D], u[D], change[D], s[D], impulse[D], terms[D];
             double misfit = 0;  // > 0 where the piece leaves the batch's case
             double shift_index = 0;
             LPM_UNROLL
             for (int a = 0; a < D; ++a) {
-                c[a] = velocity[k][a][i];
-                u[a] = fluid[a][i];
+                c[a] = velocities[a][i];
+                u[a] = fluids[a][i];
                 const double drive = drives[a][i];
                 // [2.1-2.9] kick: the one of model/forces.hpp for this law
                 if constexpr (Law == kNoDrag) {
@@ -151,7 +160,7 @@ LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p) {
                 bool short_enough;
                 if constexpr (!Long) {
                     // displace_axis's common case: the end point within a cell of the source's centre
-                    const double position = offset[a][i] + s[a];
+                    const double position = offsets[a][i] + s[a];
                     const bool centre = std::fabs(position) < near[a];
                     const bool up = (position >= beyond[a]) & (position < within[a]);
                     const bool down = (position <= -beyond[a]) & (position > -within[a]);
@@ -163,7 +172,7 @@ LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p) {
                 } else {
                     // displace_axis_general, the formula for a jump of any length, to the same bits
                     const double whole = floor_below_2_52(s[a] / spacing[a] + 0.5);  // [s/h] = nearest_integer
-                    const double moved = offset[a][i] + (s[a] - whole * spacing[a]);  // ds + ds~
+                    const double moved = offsets[a][i] + (s[a] - whole * spacing[a]);  // ds + ds~
                     const double carry = floor_below_2_52(moved / spacing[a] + 0.5);
                     const double across = moved - carry * spacing[a];
                     const bool over = across >= half[a], under = across < -half[a];  // round-off at a face

@@ -83,9 +83,36 @@ struct KickBatch {
     // and -inf where it has none), and 1 where a lane has no piece of it (0: a piece in every lane)
     double lowest_shift[kMaxQuasi], highest_shift[kMaxQuasi], gaps[kMaxQuasi];
 
-    // The kicks and landings of cells [0, size). Out of line (model/kick_batch.cpp), compiled
-    // there with the flags its vectorised loops need.
-    void kick_and_land(const KickParameters<D>& parameters, BatchCode code = BatchCode::best);
+    // Where the kicks read the inputs above, lanes [0, size) from each pointer: the batch's own
+    // arrays (own_sources), or, for a run of consecutive cells, the state's arrays where they lie
+    // (engine/batch_gather.hpp), which saves copying them.
+    struct Sources {
+        const double* count;
+        const double *offset[D], *lump_velocity[D], *fluid[D];
+        const double* fraction[kMaxQuasi];
+        const double* velocity[kMaxQuasi][D];
+    };
+    Sources own_sources() const {
+        Sources in;
+        in.count = count;
+        for (int a = 0; a < D; ++a) {
+            in.offset[a] = offset[a];
+            in.lump_velocity[a] = lump_velocity[a];
+            in.fluid[a] = fluid[a];
+        }
+        for (int k = 0; k < kMaxQuasi; ++k) {
+            in.fraction[k] = fraction[k];
+            for (int a = 0; a < D; ++a) in.velocity[k][a] = velocity[k][a];
+        }
+        return in;
+    }
+
+    // The kicks and landings of cells [0, size), from the batch's own inputs or from `in`. Out of
+    // line (model/kick_batch.cpp), compiled there with the flags its vectorised loops need.
+    void kick_and_land(const KickParameters<D>& parameters, BatchCode code = BatchCode::best) {
+        kick_and_land(parameters, own_sources(), code);
+    }
+    void kick_and_land(const KickParameters<D>& parameters, const Sources& in, BatchCode code = BatchCode::best);
 
     // Cell i's landed pieces, in the order of its quasi-particles, to emit(landing, particles);
     // `source` is the cell's global index.
@@ -130,17 +157,17 @@ struct KickBatch {
 
 private:
     template <int Law, bool DragPart>
-    void run(const KickParameters<D>& parameters, BatchBuild build);
+    void run(const KickParameters<D>& parameters, const Sources& in, BatchBuild build);
     template <int Law, bool DragPart, bool Long>
-    void run_build(const KickParameters<D>& parameters, BatchBuild build);
+    void run_build(const KickParameters<D>& parameters, const Sources& in, BatchBuild build);
     template <int Law, bool DragPart, bool Long>
-    void cells_avx512(const KickParameters<D>& parameters);
+    void cells_avx512(const KickParameters<D>& parameters, const Sources& in);
     template <int Law, bool DragPart, bool Long>
-    void cells_avx2(const KickParameters<D>& parameters);
+    void cells_avx2(const KickParameters<D>& parameters, const Sources& in);
     template <int Law, bool DragPart, bool Long>
-    void cells_baseline(const KickParameters<D>& parameters);
+    void cells_baseline(const KickParameters<D>& parameters, const Sources& in);
     template <int Law, bool DragPart, bool Long>
-    void cells(const KickParameters<D>& parameters);
+    void cells(const KickParameters<D>& parameters, const Sources& in);
 };
 
 }  // namespace lpm

@@ -12,41 +12,42 @@ namespace lpm {
 // (`conservative`, 2-D only) the conservative one on the principal axes; `half_spacing` keeps
 // the offsets inside their cells
 template <int D>
-void LumpBatch<D>::finish(const SumsBlock<D>& in, const Vec<D>& half_spacing, bool conservative, BatchCode code) {
+void LumpBatch<D>::finish(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing, bool conservative,
+                          BatchCode code) {
     static_assert(SumsBlock<D>::kLanes == kSize, "a batch is a block of sums");
     quasi = conservative ? 2 * D + 1 : 3;
     if constexpr (D == 2) {
-        if (conservative) return run<true>(in, half_spacing, batch_build(code));
+        if (conservative) return run<true>(in, out, half_spacing, batch_build(code));
     }
-    run<false>(in, half_spacing, batch_build(code));
+    run<false>(in, out, half_spacing, batch_build(code));
 }
 
 template <int D>
 template <bool Conservative>
-void LumpBatch<D>::run(const SumsBlock<D>& in, const Vec<D>& half_spacing, BatchBuild build) {
+void LumpBatch<D>::run(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing, BatchBuild build) {
     switch (build) {
-        case BatchBuild::avx512: return cells_avx512<Conservative>(in, half_spacing);
-        case BatchBuild::avx2: return cells_avx2<Conservative>(in, half_spacing);
-        default: return cells_baseline<Conservative>(in, half_spacing);
+        case BatchBuild::avx512: return cells_avx512<Conservative>(in, out, half_spacing);
+        case BatchBuild::avx2: return cells_avx2<Conservative>(in, out, half_spacing);
+        default: return cells_baseline<Conservative>(in, out, half_spacing);
     }
 }
 
 template <int D>
 template <bool Conservative>
-LPM_TARGET_AVX512 void LumpBatch<D>::cells_avx512(const SumsBlock<D>& in, const Vec<D>& half_spacing) {
-    cells<Conservative>(in, half_spacing);
+LPM_TARGET_AVX512 void LumpBatch<D>::cells_avx512(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing) {
+    cells<Conservative>(in, out, half_spacing);
 }
 
 template <int D>
 template <bool Conservative>
-LPM_TARGET_AVX2 void LumpBatch<D>::cells_avx2(const SumsBlock<D>& in, const Vec<D>& half_spacing) {
-    cells<Conservative>(in, half_spacing);
+LPM_TARGET_AVX2 void LumpBatch<D>::cells_avx2(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing) {
+    cells<Conservative>(in, out, half_spacing);
 }
 
 template <int D>
 template <bool Conservative>
-void LumpBatch<D>::cells_baseline(const SumsBlock<D>& in, const Vec<D>& half_spacing) {
-    cells<Conservative>(in, half_spacing);
+void LumpBatch<D>::cells_baseline(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing) {
+    cells<Conservative>(in, out, half_spacing);
 }
 
 // Every value is computed first and then selected (x < 0 ? 0 : x between two computed
@@ -55,7 +56,8 @@ void LumpBatch<D>::cells_baseline(const SumsBlock<D>& in, const Vec<D>& half_spa
 // that a host that traps floating-point exceptions sees none from a finite cell.
 template <int D>
 template <bool Conservative>
-LPM_HOT_INLINE void LumpBatch<D>::cells(const SumsBlock<D>& in, const Vec<D>& half_spacing) {
+LPM_HOT_INLINE void LumpBatch<D>::cells(const SumsBlock<D>& in, const Outputs& to, const Vec<D>& half_spacing) {
+    const Outputs out = to;  // (a local: the stores below cannot change its pointers)
     double half[D], below_half[D];  // locals: a load through a pointer in one arm of a ?: is a branch
     for (int a = 0; a < D; ++a) {
         half[a] = half_spacing[a];
@@ -64,19 +66,20 @@ LPM_HOT_INLINE void LumpBatch<D>::cells(const SumsBlock<D>& in, const Vec<D>& ha
     LPM_SIMD
     for (int i = 0; i < size; ++i) {
         const double n = in.count[i];
-        count[i] = n;
+        out.count[i] = n;
         const double by = n > 0 ? n : 1.0;  // N (a cell without particles is left to the one-cell code)
         double shift[D], reference_square[D], reference_dot[D], trace_terms[D], mean_square_terms[D];
         double finite = n - n;  // x - x: 0 where x is finite, else NaN
+        double lane_mean[D];
         LPM_UNROLL
         for (int a = 0; a < D; ++a) {
             shift[a] = in.velocity[a][i] / by;
-            mean[a][i] = in.reference_velocity[a][i] + shift[a];
+            out.mean[a][i] = lane_mean[a] = in.reference_velocity[a][i] + shift[a];
             reference_square[a] = in.reference_velocity[a][i] * in.reference_velocity[a][i];
             reference_dot[a] = in.reference_velocity[a][i] * shift[a];
             trace_terms[a] = in.velocity_square[a][a][i];
-            mean_square_terms[a] = mean[a][i] * mean[a][i];
-            finite += mean[a][i] - mean[a][i];
+            mean_square_terms[a] = lane_mean[a] * lane_mean[a];
+            finite += lane_mean[a] - lane_mean[a];
         }
         // Sigma = <dv dv^T> - <dv><dv>^T, the diagonal clamped at 0 (std::max(x, 0.0))
         LPM_UNROLL
@@ -86,7 +89,7 @@ LPM_HOT_INLINE void LumpBatch<D>::cells(const SumsBlock<D>& in, const Vec<D>& ha
                 double entry = in.velocity_square[a][b][i] / by - shift[a] * shift[b];
                 if (a == b) entry = entry < 0.0 ? 0.0 : entry;
                 finite += entry - entry;
-                covariance[a][b][i] = entry;
+                out.covariance[a][b][i] = entry;
             }
         // [2.11] |V|^2 = |v_ref|^2 + 2 v_ref . <dv> + <|dv|^2>, at least |v-bar|^2
         const double reference_norm2 = eigen_order_sum<D>(reference_square);
@@ -101,18 +104,19 @@ LPM_HOT_INLINE void LumpBatch<D>::cells(const SumsBlock<D>& in, const Vec<D>& ha
         for (int a = 0; a < D; ++a) {
             const double o = in.reference_offset[a][i] + in.offset[a][i] / by;
             const double below = o >= half[a] ? below_half[a] : o;
-            offset[a][i] = below < -half[a] ? -half[a] : below;
-            finite += offset[a][i] - offset[a][i];
+            const double offset_in_cell = below < -half[a] ? -half[a] : below;
+            out.offset[a][i] = offset_in_cell;
+            finite += offset_in_cell - offset_in_cell;
         }
         nonfinite[i] = finite;
-        if constexpr (Conservative) disperse_conservative(i, n);
-        else disperse_paper(i, n, speed, mean_norm2);
+        if constexpr (Conservative) disperse_conservative(out, i, n);
+        else disperse_paper(out, i, n, speed, mean_norm2);
     }
 }
 
 // paper_dispersion: V = |V| v-bar / |v-bar| [2.13], c_k rescaled to |V| [2.18]
 template <int D>
-LPM_HOT_INLINE void LumpBatch<D>::disperse_paper(int i, double n, double speed, double mean_norm2) {
+LPM_HOT_INLINE void LumpBatch<D>::disperse_paper(const Outputs& out, int i, double n, double speed, double mean_norm2) {
     const double mean_speed = std::sqrt(mean_norm2);
     const bool odd = !(n > 0) | (speed == 0) | (mean_speed <= 1e-12 * speed);  // (no branch)
     special[i] = odd ? 1.0 : 0.0;
@@ -120,8 +124,8 @@ LPM_HOT_INLINE void LumpBatch<D>::disperse_paper(int i, double n, double speed, 
     double direction[3][D], norm2[3];
     LPM_UNROLL
     for (int a = 0; a < D; ++a) {
-        const double sigma = std::sqrt(covariance[a][a][i]);  // [2.15]
-        lump_velocity[a][i] = direction[0][a] = mean[a][i] * ratio;
+        const double sigma = std::sqrt(out.covariance[a][a][i]);  // [2.15]
+        out.lump_velocity[a][i] = direction[0][a] = out.mean[a][i] * ratio;
         direction[1][a] = direction[0][a] + sigma;
         direction[2][a] = direction[0][a] - sigma;
     }
@@ -136,14 +140,14 @@ LPM_HOT_INLINE void LumpBatch<D>::disperse_paper(int i, double n, double speed, 
     const double divisor = odd ? 1.0 : total;
     LPM_UNROLL
     for (int k = 0; k < 3; ++k) {
-        fraction[k][i] = norm2[k] / divisor;
+        out.fraction[k][i] = norm2[k] / divisor;
         const double length = std::sqrt(norm2[k]);
         const double scale = speed / (norm2[k] > 0 ? length : 1.0);
         LPM_UNROLL
         for (int a = 0; a < D; ++a) {
             const double scaled = direction[k][a] * scale;
             const double c = length == speed ? direction[k][a] : scaled;
-            quasi_velocity[k][a][i] = norm2[k] > 0 ? c : 0.0;
+            out.quasi_velocity[k][a][i] = norm2[k] > 0 ? c : 0.0;
         }
     }
 }
@@ -151,10 +155,10 @@ LPM_HOT_INLINE void LumpBatch<D>::disperse_paper(int i, double n, double speed, 
 // conservative_dispersion in 2-D on the principal axes: symmetric_eigen's one Jacobi rotation,
 // then v-bar and v-bar +- sqrt(5 lambda_i / 2) e_i, each with weight 1/5
 template <int D>
-LPM_HOT_INLINE void LumpBatch<D>::disperse_conservative(int i, double n) {
+LPM_HOT_INLINE void LumpBatch<D>::disperse_conservative(const Outputs& out, int i, double n) {
     if constexpr (D == 2) {  // (the batch has it in 2-D only: a 3-D Sigma takes the one-cell code)
-        const double a = covariance[0][0][i], b = 0.5 * (covariance[0][1][i] + covariance[1][0][i]),
-                     c = covariance[1][1][i];
+        const double a = out.covariance[0][0][i], b = 0.5 * (out.covariance[0][1][i] + out.covariance[1][0][i]),
+                     c = out.covariance[1][1][i];
         special[i] = (!(n > 0) | (a + c == 0)) ? 1.0 : 0.0;  // Sigma = 0: identical points
         const bool rotate = b != 0;
         // t = tan(theta), the smaller root of t^2 + 2 tau t - 1 = 0 (|theta| <= pi/4)
@@ -172,21 +176,21 @@ LPM_HOT_INLINE void LumpBatch<D>::disperse_conservative(int i, double n) {
         const double vectors[2][2] = {{swap ? sine : cosine, swap ? cosine : minus_sine},
                                       {swap ? cosine : sine, swap ? minus_sine : cosine}};
         constexpr double weight = 1.0 / (2 * D + 1);
-        fraction[0][i] = weight;
+        out.fraction[0][i] = weight;
         LPM_UNROLL
         for (int e = 0; e < D; ++e) {
-            lump_velocity[e][i] = quasi_velocity[0][e][i] = mean[e][i];
+            out.lump_velocity[e][i] = out.quasi_velocity[0][e][i] = out.mean[e][i];
             lambda[e] = lambda[e] < 0.0 ? 0.0 : lambda[e];
         }
         LPM_UNROLL
         for (int k = 0; k < D; ++k) {
             const double step = std::sqrt((2 * D + 1) * lambda[k] / 2.0);
-            fraction[1 + 2 * k][i] = fraction[2 + 2 * k][i] = weight;
+            out.fraction[1 + 2 * k][i] = out.fraction[2 + 2 * k][i] = weight;
             LPM_UNROLL
             for (int e = 0; e < D; ++e) {
                 const double along = step * vectors[k][e];
-                quasi_velocity[1 + 2 * k][e][i] = mean[e][i] + along;
-                quasi_velocity[2 + 2 * k][e][i] = mean[e][i] - along;
+                out.quasi_velocity[1 + 2 * k][e][i] = out.mean[e][i] + along;
+                out.quasi_velocity[2 + 2 * k][e][i] = out.mean[e][i] - along;
             }
         }
     }

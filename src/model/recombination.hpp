@@ -104,6 +104,31 @@ struct LumpBatch {
 
     void load(int i, const PieceSums<D>& sums) { gathered.set(i, sums); }
 
+    // Where finish writes the lump and its quasi-particles, lanes [0, size) from each pointer: the
+    // batch's own arrays above (own_outputs), or, for a word of consecutive cells, the next
+    // state's arrays where those cells lie (LumpState::run_outputs), which saves copying them.
+    struct Outputs {
+        double* count;
+        double *mean[D], *covariance[D][D], *offset[D], *lump_velocity[D];
+        double* fraction[kMaxQuasi];
+        double* quasi_velocity[kMaxQuasi][D];
+    };
+    Outputs own_outputs() {
+        Outputs out;
+        out.count = count;
+        for (int a = 0; a < D; ++a) {
+            out.mean[a] = mean[a];
+            out.offset[a] = offset[a];
+            out.lump_velocity[a] = lump_velocity[a];
+            for (int b = 0; b < D; ++b) out.covariance[a][b] = covariance[a][b];
+        }
+        for (int k = 0; k < kMaxQuasi; ++k) {
+            out.fraction[k] = fraction[k];
+            for (int a = 0; a < D; ++a) out.quasi_velocity[k][a] = quasi_velocity[k][a];
+        }
+        return out;
+    }
+
     // finish [2.11-2.15] and the dispersion [2.16-2.18] for cells [0, size): the paper's, or
     // (`conservative`, 2-D only) the conservative one on the principal axes; `half_spacing` keeps
     // the offsets inside their cells. Out of line (model/recombination.cpp), compiled there with
@@ -112,7 +137,12 @@ struct LumpBatch {
         finish(gathered, half_spacing, conservative, code);
     }
     // The same for the sums `in` (lanes [0, size)), read where they are.
-    void finish(const SumsBlock<D>& in, const Vec<D>& half_spacing, bool conservative, BatchCode code = BatchCode::best);
+    void finish(const SumsBlock<D>& in, const Vec<D>& half_spacing, bool conservative, BatchCode code = BatchCode::best) {
+        finish(in, own_outputs(), half_spacing, conservative, code);
+    }
+    // The same into `out`.
+    void finish(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing, bool conservative,
+                BatchCode code = BatchCode::best);
     // After finish(): whether no lane is left to the one-cell code (special or not finite).
     bool ordinary() const {
         double any = 0;
@@ -122,17 +152,17 @@ struct LumpBatch {
 
 private:
     template <bool Conservative>
-    void run(const SumsBlock<D>& in, const Vec<D>& half_spacing, BatchBuild build);
+    void run(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing, BatchBuild build);
     template <bool Conservative>
-    void cells_avx512(const SumsBlock<D>& in, const Vec<D>& half_spacing);
+    void cells_avx512(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing);
     template <bool Conservative>
-    void cells_avx2(const SumsBlock<D>& in, const Vec<D>& half_spacing);
+    void cells_avx2(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing);
     template <bool Conservative>
-    void cells_baseline(const SumsBlock<D>& in, const Vec<D>& half_spacing);
+    void cells_baseline(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing);
     template <bool Conservative>
-    void cells(const SumsBlock<D>& in, const Vec<D>& half_spacing);
-    void disperse_paper(int i, double n, double speed, double mean_norm2);
-    void disperse_conservative(int i, double n);
+    void cells(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing);
+    void disperse_paper(const Outputs& out, int i, double n, double speed, double mean_norm2);
+    void disperse_conservative(const Outputs& out, int i, double n);
 };
 
 }  // namespace lpm
