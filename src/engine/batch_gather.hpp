@@ -84,12 +84,12 @@ void locate_cells(const long* cells, int size, bool run, const Box<D>& box, cons
                   KickBatch<D>& batch, long* global) {
     run = run && box.whole;
     const std::array<long, D> first = run ? lattice.coordinates(cells[0]) : std::array<long, D>{};
-    if (run && first[0] + size <= lattice.cells[0]) {
-        for (int i = 0; i < size; ++i) {
-            global[i] = cells[0] + i;
-            batch.coordinate[0][i] = static_cast<double>(first[0] + i);
-            for (int a = 1; a < D; ++a) batch.coordinate[a][i] = static_cast<double>(first[a]);
-        }
+    if (run && first[0] + size <= lattice.cells[0]) {  // (a loop per array, without conversions per cell)
+        const long first_cell = cells[0];
+        for (int i = 0; i < size; ++i) global[i] = first_cell + i;
+        const double first_x = static_cast<double>(first[0]);
+        for (int i = 0; i < size; ++i) batch.coordinate[0][i] = first_x + static_cast<double>(i);  // (exact)
+        for (int a = 1; a < D; ++a) std::fill_n(batch.coordinate[a], size, static_cast<double>(first[a]));
         return;
     }
     std::array<long, D> coordinates{};

@@ -166,7 +166,8 @@ private:
             if (track_normal_) std::fill_n(&normal_sums_[first], LumpBatch<D>::kSize, NormalSums<D>{});
             const std::size_t held = occupied.size();
             occupied.resize(held + LumpBatch<D>::kSize);
-            std::iota(occupied.begin() + static_cast<std::ptrdiff_t>(held), occupied.end(), first);
+            long* listed = occupied.data() + held;  // (a loop the compiler vectorises; std::iota is not)
+            for (int i = 0; i < LumpBatch<D>::kSize; ++i) listed[i] = first + i;
             return;
         }
         for (int i = 0; i < batch.size; ++i) {

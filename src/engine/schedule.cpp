@@ -275,6 +275,8 @@ void Schedule<D>::run(const LumpState<D>& from, double step_number, const CellSt
                       StepDiagnostics<D>& diagnostics, Transport<D>& transport) {
     const int threads = threads_;
     for (auto& f : failure_) f.value.reset();
+    // each band's next list as long as its list now: a steady flow's lists do not regrow
+    for (int t = 0; t < bands_; ++t) band_occupied_[t].value.reserve(slice(from.occupied, t + 1) - slice(from.occupied, t));
     auto advance = [&](int band) {
         if (distributed_) advance_band<true>(band, from, step_number, cell_step, recombiner, diagnostics);
         else advance_band<false>(band, from, step_number, cell_step, recombiner, diagnostics);
@@ -330,13 +332,11 @@ void Schedule<D>::run(const LumpState<D>& from, double step_number, const CellSt
         }
         if (!failed) recombine_band(0, step_number, recombiner, next);
     } else {
-        // The bands (bands_for_threads: more than the threads) are handed out as the threads come
-        // free (OpenMP's dynamic schedule): a thread that runs slower, or whose bands hold more of
-        // the occupied cells, takes fewer of them, and any grant of threads (OpenMP may give fewer
-        // than asked: OMP_THREAD_LIMIT, OMP_DYNAMIC, a call from inside the host's own parallel
-        // region) runs every band. The bits are those of the band order whoever runs a band. A
-        // small step takes no team at all: a second thread, even one that waits, slows the host's
-        // own work between steps (bench/step_benchmark times the reference realisation both ways).
+        // The bands (bands_for_threads: more than the threads) go to threads as they come free (OpenMP's
+        // dynamic schedule): a slower thread, or one whose bands hold more occupied cells, takes fewer, and
+        // any grant of threads (OMP_THREAD_LIMIT, OMP_DYNAMIC, a call from the host's parallel region) runs
+        // every band, with the band order's bits. A small step takes no team: a second thread, even one that
+        // waits, slows the host's work between steps (bench/step_benchmark times the reference both ways).
         const int bands = bands_;
         const bool with_team = static_cast<long>(from.occupied.size()) >= serial_below_;
         #pragma omp parallel num_threads(threads) if (with_team)

@@ -119,7 +119,9 @@ LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p, const Source
             fluids[a] = in.fluid[a];
             offsets[a] = in.offset[a];
         }
-        LPM_SIMD
+        double lowest = INFINITY, highest = -INFINITY;  // the target shifts of the slot's pieces
+        double gap = 0;                                  // 1 where a lane has no piece
+        LPM_SIMD_MIN_MAX(lowest, highest, gap)
         for (int i = 0; i < size; ++i) {
             const double n = counts[i] * fractions[i];
             particles[k][i] = n;
@@ -161,14 +163,16 @@ LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p, const Source
                 if constexpr (!Long) {
                     // displace_axis's common case: the end point within a cell of the source's centre
                     const double position = offsets[a][i] + s[a];
-                    const bool centre = std::fabs(position) < near[a];
-                    const bool up = (position >= beyond[a]) & (position < within[a]);
-                    const bool down = (position <= -beyond[a]) & (position > -within[a]);
-                    shift = (up ? 1.0 : 0.0) - (down ? 1.0 : 0.0);  // -1, 0 or 1
+                    const double distance = std::fabs(position);
+                    const bool centre = distance < near[a];
+                    // into the next cell up or down (position >= h/2 + margin and < h - margin, or
+                    // the same below 0): the test on |position|, then its sign
+                    const bool moved = (distance >= beyond[a]) & (distance < within[a]);
+                    shift = moved ? std::copysign(1.0, position) : 0.0;  // -1, +0 or 1
                     // position - h, position + h or position itself (x - (-h) is x + h, x - 0 is x, -0 included)
                     landed = position - shift * spacing[a];
                     // (& and |, not && and ||: a branch stops the vectoriser)
-                    short_enough = (std::fabs(s[a]) < near[a]) & (centre | up | down);
+                    short_enough = (std::fabs(s[a]) < near[a]) & (centre | moved);
                 } else {
                     // displace_axis_general, the formula for a jump of any length, to the same bits
                     const double whole = floor_below_2_52(s[a] / spacing[a] + 0.5);  // [s/h] = nearest_integer
@@ -190,31 +194,23 @@ LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p, const Source
                 shift_index += shift * stride[a];
             }
             target_shift[k][i] = shift_index;
-            if constexpr (Law != kNoDrag) {  // drag on (CellStep::batched: drag off has no finite tau)
-                // [4.3] W = -(m_p N / tau_p) (c - u) . s, and the force on the fluid
-                piece_work[k][i] = -(mass * n / tau) * eigen_order_sum<D>(terms);
-                LPM_UNROLL
-                for (int a = 0; a < D; ++a) piece_force[k][a][i] = mass * n * impulse[a] / dt;
-            }
-            piece_misfit[k][i] = misfit;
-        }
-        // each cell's marks and sums over its pieces, in a loop of their own (in the loop above,
-        // these selections on whether the piece has particles stop the vectoriser)
-        double lowest = INFINITY, highest = -INFINITY;  // the target shifts of the slot's pieces
-        double gap = 0;                                  // 1 where a lane has no piece
-        LPM_SIMD_MIN_MAX(lowest, highest, gap)
-        for (int i = 0; i < size; ++i) {
-            const bool used = particles[k][i] > 0;
+            // the cell's marks and sums over its pieces: only a piece with particles counts
+            const bool used = n > 0;
             const double missing = used ? 0.0 : 1.0;
             gap = missing > gap ? missing : gap;
-            special[i] = (used & (piece_misfit[k][i] != 0)) ? 1.0 : special[i];
-            const double low = used ? target_shift[k][i] : INFINITY, high = used ? target_shift[k][i] : -INFINITY;
+            special[i] = (used & (misfit != 0)) ? 1.0 : special[i];
+            const double low = used ? shift_index : INFINITY, high = used ? shift_index : -INFINITY;
             lowest = low < lowest ? low : lowest;
             highest = high > highest ? high : highest;
-            if constexpr (Law != kNoDrag) {
-                drag_work[i] += used ? piece_work[k][i] : 0.0;
+            if constexpr (Law != kNoDrag) {  // drag on (CellStep::batched: drag off has no finite tau)
+                // [4.3] W = -(m_p N / tau_p) (c - u) . s, and the force on the fluid
+                const double work = -(mass * n / tau) * eigen_order_sum<D>(terms);
+                drag_work[i] += used ? work : 0.0;
                 LPM_UNROLL
-                for (int a = 0; a < D; ++a) fluid_force[a][i] -= used ? piece_force[k][a][i] : 0.0;
+                for (int a = 0; a < D; ++a) {
+                    const double force = mass * n * impulse[a] / dt;
+                    fluid_force[a][i] -= used ? force : 0.0;
+                }
             }
         }
         lowest_shift[k] = lowest;

@@ -72,9 +72,6 @@ struct KickBatch {
     double particles[kMaxQuasi][kSize];
     double landed_velocity[kMaxQuasi][D][kSize], landed_offset[kMaxQuasi][D][kSize];
     double target_shift[kMaxQuasi][kSize];
-    // (the loop's own: each piece's drag work, force on the fluid, and 1 where it leaves the
-    // batch's case, before the cells' sums and marks)
-    double piece_work[kMaxQuasi][kSize], piece_force[kMaxQuasi][D][kSize], piece_misfit[kMaxQuasi][kSize];
     // out, per cell: the drag work and the force on the fluid (summed over its quasi-particles in
     // order, as the one-cell code does), and 1 where the cell is left to the one-cell code, else 0
     double drag_work[kSize], fluid_force[D][kSize];
