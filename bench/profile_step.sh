@@ -43,7 +43,9 @@ echo "thread, and the functions with the largest shares (inlined code counts in 
 echo "inlined into); then the reference experiment's realisation by library call. docs/performance.md"
 echo "reads the advection line and says where the targets are missed. Valgrind's processor has no AVX-512, so"
 echo "these are the instructions of the batch loops' AVX2 build; where the processor has AVX-512 the library"
-echo "runs that build instead (fewer, wider instructions; base/batch_loops.hpp)."
+echo "runs that build instead (fewer, wider instructions; base/batch_loops.hpp). Valgrind also counts every"
+echo "iteration of a \`rep stos\` or \`rep movs\` (glibc's memset and memcpy of a few kB and more: the recombiner's"
+echo "reset of a block of sums, the copy of the occupied list) as an instruction, where the processor runs a single (microcoded) instruction."
 echo
 # indexed by step_benchmark's set numbers (its set_names)
 names=("advection" "+drag+gravity" "+collisions" "+diffusion" "+drag+gravity+packing"

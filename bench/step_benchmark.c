@@ -728,8 +728,9 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
     if (per_update > 0 && advection_rate > 0) {
         const double per_ns = per_update * advection_rate / 1e9;
         fprintf(out, "- **The step's rates** are not bound by memory bandwidth. Advection runs %.0f "
-                     "instructions per cell update (the profile), so at this run's %.2f M cell-updates/s the core retires "
-                     "%.1f instructions per ns, while the %.0f bytes counted per update move %.2f GB/s, %.0f %% of the "
+                     "instructions per cell update (the profile: the AVX2 build's count; where the processor has "
+                     "AVX-512 the step runs that build, with fewer), so at this run's %.2f M cell-updates/s the core "
+                     "retires at most %.1f instructions per ns, while the %.0f bytes counted per update move %.2f GB/s, %.0f %% of the "
                      "triad bandwidth. At that instruction rate 30 M cell-updates/s needs at most %.0f instructions per "
                      "update. The step streams some fifty per-cell arrays: they start at staggered cache-line offsets "
                      "(base/cell_array.hpp), so that one cell's entries do not compete for one L1 set, and an array above "
