@@ -559,8 +559,8 @@ static void check_sources_read_in_place(const KickBatch<D>& batch, const KickPar
     using Batch = KickBatch<D>;
     constexpr int n = Batch::kSize;
     std::vector<double> elsewhere;  // every input field, n lanes each, in Sources' order
-    const typename Batch::Sources own = batch.own_sources();
-    const auto fields = [&](const typename Batch::Sources& in, auto&& visit) {
+    typename Batch::Sources own = batch.own_sources();
+    const auto fields = [&](typename Batch::Sources& in, auto&& visit) {  // visit(const double*& lanes)
         visit(in.count);
         for (int a = 0; a < D; ++a) {
             visit(in.offset[a]);
@@ -572,7 +572,7 @@ static void check_sources_read_in_place(const KickBatch<D>& batch, const KickPar
             for (int a = 0; a < D; ++a) visit(in.velocity[k][a]);
         }
     };
-    fields(own, [&](const double* lanes) { elsewhere.insert(elsewhere.end(), lanes, lanes + n); });
+    fields(own, [&](const double*& lanes) { elsewhere.insert(elsewhere.end(), lanes, lanes + n); });
     auto moved = std::make_unique<Batch>(batch);
     std::fill_n(moved->count, n, NAN);
     for (int a = 0; a < D; ++a)
@@ -583,20 +583,10 @@ static void check_sources_read_in_place(const KickBatch<D>& batch, const KickPar
     }
     typename Batch::Sources in = moved->own_sources();
     std::size_t at = 0;
-    const auto point = [&](const double*& source) {
+    fields(in, [&](const double*& source) {
         source = elsewhere.data() + at;
         at += n;
-    };
-    point(in.count);
-    for (int a = 0; a < D; ++a) {
-        point(in.offset[a]);
-        point(in.lump_velocity[a]);
-        point(in.fluid[a]);
-    }
-    for (int k = 0; k < batch.quasi; ++k) {
-        point(in.fraction[k]);
-        for (int a = 0; a < D; ++a) point(in.velocity[k][a]);
-    }
+    });
     auto reference = std::make_unique<Batch>(batch);
     reference->kick_and_land(p, code);
     moved->kick_and_land(p, in, code);
