@@ -1,5 +1,6 @@
 // Unit tests of the physics internals, stage by stage: displacement [2.10], boundaries,
 // recombination [2.11-2.15] and dispersion [2.16-2.18], forces [2.8-2.9].
+#include "base/cube_root.hpp"
 #include "model/boundaries.hpp"
 #include "model/dispersion.hpp"
 #include "model/forces.hpp"
@@ -333,6 +334,40 @@ static void test_relaxation_factors(void**) {
 // The 2-D closed form of symmetric_eigen against Eigen's solver: the same eigenvalues to
 // round-off, orthonormal eigenvectors with A v = lambda v, on random, diagonal, isotropic and
 // nearly degenerate matrices.
+// cube_root (base/cube_root.hpp) against the C library's cbrt: under glibc, whose operations it
+// repeats, bit for bit; elsewhere within 2 ulps. Uniform draws in [0, 1) (the radial function's
+// arguments), random bit patterns (every exponent, both signs, inf and NaN), subnormals, zeros.
+static void test_cube_root_is_cbrt(void**) {
+    std::mt19937_64 random(11);
+    std::uniform_real_distribution<double> unit_interval(0.0, 1.0);
+    long differing = 0, checked = 0;
+    const auto check = [&](double x) {
+        const double ours = cube_root(x), theirs = std::cbrt(x);
+        ++checked;
+        if (std::isnan(ours) && std::isnan(theirs)) return;
+#ifdef __GLIBC__
+        const bool same = std::memcmp(&ours, &theirs, sizeof ours) == 0;
+#else
+        const bool same = std::fabs(ours - theirs) <= 2 * std::fabs(std::nextafter(theirs, 0.0) - theirs);
+#endif
+        if (!same && differing++ < 3) print_error("cbrt(%a): %a (cube_root) vs %a\n", x, ours, theirs);
+    };
+    for (int i = 0; i < 200000; ++i) {
+        check(unit_interval(random));
+        const std::uint64_t bits = random();
+        double x;
+        std::memcpy(&x, &bits, sizeof x);
+        check(x);
+        const std::uint64_t subnormal_bits = bits & ((std::uint64_t{1} << 52) - 1);
+        std::memcpy(&x, &subnormal_bits, sizeof x);
+        check(-x);
+    }
+    for (const double x : {0.0, -0.0, 1.0, 8.0, -27.0, 0x1p-1074, 0x1p-1022, 0x1.fffffffffffffp1023, double(INFINITY),
+                           -double(INFINITY), double(NAN)})
+        check(x);
+    if (differing) fail_msg("%ld of %ld cube roots differ from cbrt's", differing, checked);
+}
+
 static void test_symmetric_eigen_2d(void**) {
     std::mt19937_64 random(7);
     std::uniform_real_distribution<double> entry(-1, 1);
@@ -889,6 +924,7 @@ int main(void) {
         cmocka_unit_test(test_paper_dispersion_keeps_energy),
         cmocka_unit_test(test_conservative_dispersion_moments),
         cmocka_unit_test(test_symmetric_sigma_points),
+        cmocka_unit_test(test_cube_root_is_cbrt),
         cmocka_unit_test(test_symmetric_eigen_2d),
         cmocka_unit_test(test_relaxation_factors),
         cmocka_unit_test(test_cell_arrays_staggered),

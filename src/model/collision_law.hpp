@@ -3,8 +3,9 @@
 // or 3-D gas. Spheres, angular velocity neglected.
 #pragma once
 
-#include "scene/config.hpp"
+#include "base/cube_root.hpp"
 #include "base/vec.hpp"
+#include "scene/config.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -19,7 +20,7 @@ inline double radial_distribution(Radial radial, double phi, double max_packing)
         case Radial::A:
         case Radial::B: {
             const double p = std::min(phi, (1.0 - 1e-6) * max_packing);
-            const double g = 1.0 / (1.0 - std::cbrt(p / max_packing));  // [3.5]
+            const double g = 1.0 / (1.0 - cube_root(p / max_packing));  // [3.5] (std::cbrt's bits)
             return radial == Radial::A ? g : 0.6 * g;                   // [3.6]
         }
         case Radial::C: {  // [3.7] as printed: 1 + 4 phi g0,Ma-Ahmadi (a compressibility factor)
