@@ -255,20 +255,24 @@ static void test_thread_allocation_failure(void **state) {
 
     struct rlimit before;
     assert_int_equal(getrlimit(RLIMIT_AS, &before), 0);
-    /* 16 MiB more: less than the step's filed pieces */
-    struct rlimit capped = before;
-    capped.rlim_cur = address_space_in_use() + ((rlim_t)16 << 20);
-    assert_int_equal(setrlimit(RLIMIT_AS, &capped), 0);
-    const lpm_status status = lpm_sim_step(sim, 1);
-    assert_int_equal(setrlimit(RLIMIT_AS, &before), 0);
-    if (status != LPM_ERROR_OUT_OF_MEMORY)
-        fail_msg("a step under a capped address space -> %s: %s", lpm_status_name(status),
-                 status == LPM_OK ? "" : lpm_last_error());
-    if (!strstr(lpm_last_error(), "allocation failed")) fail_msg("not the allocation's failure: %s", lpm_last_error());
-    assert_true(get_real(sim, "steps") == steps);
-    double *after = get_field(sim, "count");
-    assert_memory_equal(count, after, cells * sizeof *after);
-    free(after);
+    /* 16 MiB more: less than the step's filed pieces; then 64 KiB more, a tighter cap under which
+     * a thread's failure may find no room even for its message (Schedule::keep_failure's spare) */
+    const rlim_t headrooms[] = {(rlim_t)16 << 20, (rlim_t)64 << 10};
+    for (int h = 0; h < 2; ++h) {
+        struct rlimit capped = before;
+        capped.rlim_cur = address_space_in_use() + headrooms[h];
+        assert_int_equal(setrlimit(RLIMIT_AS, &capped), 0);
+        const lpm_status status = lpm_sim_step(sim, 1);
+        assert_int_equal(setrlimit(RLIMIT_AS, &before), 0);
+        if (status != LPM_ERROR_OUT_OF_MEMORY)
+            fail_msg("a step under %lu more bytes of address space -> %s: %s", (unsigned long)headrooms[h],
+                     lpm_status_name(status), status == LPM_OK ? "" : lpm_last_error());
+        if (!strstr(lpm_last_error(), "allocation failed")) fail_msg("not the allocation's failure: %s", lpm_last_error());
+        assert_true(get_real(sim, "steps") == steps);
+        double *after = get_field(sim, "count");
+        assert_memory_equal(count, after, cells * sizeof *after);
+        free(after);
+    }
     OK(lpm_sim_step(sim, 1)); /* and with the cap lifted, it steps */
     free(count);
     free(x); free(y); free(vx); free(vy);

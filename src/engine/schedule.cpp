@@ -30,6 +30,7 @@ Schedule<D>::Schedule(const Box<D>& box, long lattice_cells, int threads, long s
     band_sums_.resize(bands);
     band_occupied_.resize(bands);
     failure_.resize(bands);
+    spare_failure_.resize(bands);
     failure_key_.resize(bands);
     leaving_.resize(bands);
     order_.resize(bands);
@@ -84,12 +85,6 @@ double Schedule<D>::retained_bytes() const {
     double keyed = 0;
     for (const auto& file : order_) keyed += static_cast<double>(file.value.capacity());
     return pieces * static_cast<double>(sizeof(Piece<D>)) + keyed * static_cast<double>(sizeof(Keyed));  // (the cell lists: a fixed term)
-}
-
-template <int D>
-void Schedule<D>::keep_failure(std::size_t band, long key) {
-    failure_[band].value = current_failure();
-    failure_key_[band].value = key;
 }
 
 // Stages 1-4 of the occupied cells of band t.
@@ -275,6 +270,8 @@ void Schedule<D>::run(const LumpState<D>& from, double step_number, const CellSt
                       StepDiagnostics<D>& diagnostics, Transport<D>& transport) {
     const int threads = threads_;
     for (auto& f : failure_) f.value.reset();
+    for (auto& spare : spare_failure_)
+        if (!spare.value) spare.value = std::make_unique<Error>(Errc::out_of_memory, "an allocation failed");
     // each band's next list as long as its list now: a steady flow's lists do not regrow
     for (int t = 0; t < bands_; ++t) band_occupied_[t].value.reserve(slice(from.occupied, t + 1) - slice(from.occupied, t));
     auto advance = [&](int band) {

@@ -76,7 +76,7 @@ public:
     // lists below and its start.
     static constexpr std::size_t band_bytes() {
         return sizeof(Padded<StepSums<D>>) + sizeof(Padded<std::vector<Piece<D>>>) +
-               sizeof(Padded<std::vector<long>>) + sizeof(Padded<std::unique_ptr<Error>>) + sizeof(Padded<long>) +
+               sizeof(Padded<std::vector<long>>) + 2 * sizeof(Padded<std::unique_ptr<Error>>) + sizeof(Padded<long>) +
                sizeof(Padded<std::vector<Keyed>>) + sizeof(Padded<std::vector<std::size_t>>) +
                sizeof(Padded<std::vector<const Keyed*>>) + sizeof(long);
     }
@@ -100,7 +100,17 @@ private:
                       Recombiner<D>& recombiner, StepDiagnostics<D>& diagnostics);
     void collect_band(int t, Recombiner<D>& recombiner);
     void recombine_band(int t, double step_number, Recombiner<D>& recombiner, LumpState<D>& next);
-    void keep_failure(std::size_t band, long key);
+    // The exception being handled as band `band`'s failure. Where the address space is exhausted
+    // even its message may not be allocated: then the band's spare out-of-memory failure, made
+    // before the step (an exception must not leave a thread of the team: the host would abort).
+    void keep_failure(std::size_t band, long key) {
+        try {
+            failure_[band].value = current_failure();
+        } catch (const std::bad_alloc&) {
+            failure_[band].value = std::move(spare_failure_[band].value);
+        }
+        failure_key_[band].value = key;
+    }
     struct Keyed;
     const std::vector<const Keyed*>& sort_filed(int t, const std::vector<Keyed>& order);
 
@@ -133,6 +143,7 @@ private:
     std::vector<Padded<StepSums<D>>> band_sums_;            // [band]: its source cells' totals
     std::vector<Padded<std::vector<long>>> band_occupied_;  // [band]: the next occupied cells
     std::vector<Padded<std::unique_ptr<Error>>> failure_;   // [band]: the first failure of its thread
+    std::vector<Padded<std::unique_ptr<Error>>> spare_failure_;  // [band]: keep_failure's, made at each step's start
     std::vector<Padded<long>> failure_key_;                 // [band]: the global cell it failed at
     std::vector<Padded<std::vector<Piece<D>>>> leaving_;    // [band]: pieces for other boxes
     std::vector<Padded<std::vector<Keyed>>> order_;         // [band]: distributed: what it adds
