@@ -703,6 +703,7 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
                  "buffers and class fit, `hs_realisation`: %.2f ms) | ≤ 1 ms | %s |\n",
             1e3 * reference, REALISATIONS, 1e3 * ref.with_team, 1e3 * ref.whole, met(1, reference <= 1e-3, ""));
     /* 3-D against 2-D, per quasi-particle piece */
+    double piece_ratio[2] = {0, 0}; /* kinetic, paper; 0: not run */
     for (int p = 0; p < 2; ++p) {
         const int set = p ? COLLISIONS : KINETIC;
         const char *name = p ? "3-D, the paper's collisions (set 2)" : "3-D 128³, with collisions (kinetic, set 7)";
@@ -712,6 +713,7 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
         }
         const double ns_2d = 1e9 * t[set] / (occupied[set] * slots_of(set, 2));
         const double ratio = pieces[p].ns / ns_2d;
+        piece_ratio[p] = ratio;
         char why[64];
         snprintf(why, sizeof why, "%d³ and %d², not 128³ and 1024²", pieces[p].n, tn);
         fprintf(out, "| %s | %.1f ns per piece at %d³ (%d slots) vs %.1f at %d² (%d slots): %.2f× | %s | %s |\n", name,
@@ -764,6 +766,16 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
     if (!(sn == 2048 && speedup[0] >= 1.9))
         fprintf(out, "- **Two threads** share one memory bus and the pieces that cross a band's end are filed and "
                      "added after a barrier; the speed-up is the ratio measured above.\n");
+    if (piece_ratio[0] > 1.25)
+        fprintf(out, "- **3-D per piece** (%.2f× 2-D's with the kinetic collisions, %.2f× with the paper's): in 2-D the "
+                     "conservative dispersion runs in the recombination's batch (model/recombination.hpp, LumpBatch: "
+                     "one Jacobi rotation onto the principal axes), while in 3-D every cell goes through the one-cell "
+                     "code (Recombiner::recombine_cell, with Eigen's SelfAdjointEigenSolver for Σ), the largest part of "
+                     "the 3-D kinetic step in callgrind (`valgrind --tool=callgrind --toggle-collect=lpm_sim_step "
+                     "bench/step_benchmark --case 32,7,1,1,3 --steps 2`); the paper's dispersion is a batch in both. "
+                     "What would reach it: the 3-D conservative dispersion as a batch, Eigen's Jacobi sweeps of a 3×3 "
+                     "Σ written out in the batch loop in Eigen's order, so that the bits stay the same.\n",
+                piece_ratio[0], piece_ratio[1]);
     fprintf(out, "- **The reference experiment**'s library calls run about as many instructions as "
                  "performance-profile.md's reference section gives per realisation (binning 28 900 particles, located "
                  "64 at a time and then added one by one into their cells' sums, the paper's collision step of the "
