@@ -113,17 +113,16 @@ public:
         enter(cells[0]);  // (a failure before the first piece is the first cell's)
         batch.quasi = from.slots;  // (at most QuasiParticles::kMax: slots_for)
         const int requested = size;
-        const bool quasi_gathered = !config_.collisions || collide_as_batch;  // else collide_cell's below
         const QuasiInputs quasi_inputs = !config_.collisions ? QuasiInputs::in_place
                                          : collide_as_batch  ? QuasiInputs::copied
-                                                             : QuasiInputs::by_caller;
+                                                             : QuasiInputs::by_caller;  // collide_cell's below
         const bool run_of_cells = consecutive(cells, size);  // (engine/batch_gather.hpp, as the next two)
         const typename KickBatch<D>::Sources sources =
             gather_cells<D>(cells, size, run_of_cells, from, host_, quasi_inputs, batch);
         locate_cells<D>(cells, size, run_of_cells, box_, lattice_, batch, global);
         std::fill_n(collision_work, size, 0.0);
         for (int i = 0; collide_as_batch && i < size; ++i) radial[i] = radial_at(batch.count[i]);
-        for (int i = 0; !quasi_gathered && i < size; ++i) {
+        for (int i = 0; quasi_inputs == QuasiInputs::by_caller && i < size; ++i) {
             const long cell = cells[i];
             QuasiParticles<D> quasi;
             from.load_quasi(cell, quasi);
