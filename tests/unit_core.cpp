@@ -498,11 +498,12 @@ static void test_freed_mappings_kept_zeroed(void**) {
 }
 
 // Bit for bit: a batch of cells (model/recombination.hpp, LumpBatch) against finish and
-// paper_dispersion one cell at a time, in both compilations of the batch loop, over sums of
+// paper_dispersion or conservative_dispersion (on the sigma axes `axes`) one cell at a time, in
+// every compilation of the batch loop, over sums of
 // random pieces and the edge cases (one piece, identical pieces, resting pieces, v-bar ~ 0 with a
 // spread, offsets on a cell face, velocities whose squares overflow).
 template <int D>
-static void check_batch_against_one_cell(BatchCode code, bool conservative) {
+static void check_batch_against_one_cell(BatchCode code, bool conservative, SigmaAxes axes = SigmaAxes::Principal) {
     std::mt19937_64 random(29 + D);
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
     Vec<D> spacing;
@@ -534,7 +535,7 @@ static void check_batch_against_one_cell(BatchCode code, bool conservative) {
         LumpBatch<D> batch;
         batch.size = static_cast<int>(std::min<std::size_t>(LumpBatch<D>::kSize, cases.size() - first));
         for (int i = 0; i < batch.size; ++i) batch.load(i, cases[first + i]);
-        batch.finish(half, conservative, code);
+        batch.finish(half, conservative, axes, code);
         for (int i = 0; i < batch.size; ++i) {
             const LumpMoments<D> lump = finish(cases[first + i], half);
             const bool finite = std::isfinite(lump.count) && std::isfinite(lump.rms_speed) && lump.mean.allFinite() &&
@@ -548,7 +549,7 @@ static void check_batch_against_one_cell(BatchCode code, bool conservative) {
             unusable += !finite;
             if (!finite || is_special) continue;  // the one-cell code recombines these
             const QuasiParticles<D> quasi =
-                conservative ? conservative_dispersion(lump, SigmaAxes::Principal) : paper_dispersion(lump);
+                conservative ? conservative_dispersion(lump, axes) : paper_dispersion(lump);
             assert_int_equal(batch.quasi, quasi.size);
             const auto same = [&](double x, double y, const char* what) {
                 if (std::memcmp(&x, &y, sizeof x) != 0) fail_msg("case %zu, %s: %.17g (batch) vs %.17g", first + i, what, x, y);
@@ -567,8 +568,8 @@ static void check_batch_against_one_cell(BatchCode code, bool conservative) {
             ++compared;
         }
     }
-    print_message("%d-D, %s dispersion, %s code: %d lumps the same bits, %d special, %d not finite\n", D,
-                  conservative ? "conservative" : "paper's",
+    print_message("%d-D, %s dispersion%s, %s code: %d lumps the same bits, %d special, %d not finite\n", D,
+                  conservative ? "conservative" : "paper's", axes == SigmaAxes::Symmetric ? " (symmetric root)" : "",
                   batch_build_name(code), compared, special, unusable);
     assert_true(compared > 150 && special > (conservative ? 10 : 20) && unusable > 5);
 }
@@ -577,7 +578,10 @@ static void test_batch_recombination_keeps_the_bits(void**) {
     for (BatchCode code : {BatchCode::best, BatchCode::avx2, BatchCode::baseline}) {
         check_batch_against_one_cell<2>(code, false);
         check_batch_against_one_cell<3>(code, false);
-        check_batch_against_one_cell<2>(code, true);  // (the batch has it in 2-D only)
+        check_batch_against_one_cell<2>(code, true);  // one Jacobi rotation, vectorised
+        check_batch_against_one_cell<3>(code, true);  // the moments vectorised, then Eigen's solver lane by lane
+        check_batch_against_one_cell<2>(code, true, SigmaAxes::Symmetric);
+        check_batch_against_one_cell<3>(code, true, SigmaAxes::Symmetric);
     }
 }
 

@@ -61,22 +61,10 @@ public:
         occupied.clear();
         const std::size_t first_word = static_cast<std::size_t>(begin) >> 6;
         const std::size_t last_word = (static_cast<std::size_t>(end) + 63) >> 6;
-        if (batched_) {
-            LumpBatch<D> batch;  // a word's reached cells at once (model/recombination.hpp)
-            for (std::size_t w = first_word; w < last_word; ++w) {
-                if (reached_[w] == 0) continue;
-                recombine_word(w, batch, next, occupied, step_number, at);
-                reached_[w] = 0;
-            }
-            return;
-        }
+        LumpBatch<D> batch;  // a word's reached cells at once (model/recombination.hpp)
         for (std::size_t w = first_word; w < last_word; ++w) {
-            for (std::uint64_t bits = reached_[w]; bits != 0; bits &= bits - 1) {
-                const long cell = static_cast<long>(w * 64 + static_cast<std::size_t>(__builtin_ctzll(bits)));
-                at = cell;
-                recombine_cell(cell, next, step_number);
-                recombined(cell, occupied);
-            }
+            if (reached_[w] == 0) continue;
+            recombine_word(w, batch, next, occupied, step_number, at);
             reached_[w] = 0;
         }
     }
@@ -153,7 +141,8 @@ private:
         }
         // a full word straight into its cells (a lane left to the one-cell code is rewritten below)
         const typename LumpBatch<D>::Outputs out = full ? next.run_outputs(cells[0], batch) : batch.own_outputs();
-        batch.finish(full ? sums_.block(w) : batch.gathered, out, half_spacing_, dispersion_ == Dispersion::Conservative);
+        batch.finish(full ? sums_.block(w) : batch.gathered, out, half_spacing_, dispersion_ == Dispersion::Conservative,
+                     sigma_axes_);
         if (full && batch.ordinary()) {  // 64 consecutive cells
             const long first = cells[0];
             at = first;
@@ -252,8 +241,6 @@ private:
     Vec<D> half_spacing_;
     Dispersion dispersion_;
     SigmaAxes sigma_axes_;
-    // the batch has the paper's dispersion, and the conservative one on the principal axes in 2-D
-    bool batched_ = dispersion_ == Dispersion::Paper || (D == 2 && sigma_axes_ == SigmaAxes::Principal);
 };
 
 }  // namespace lpm

@@ -4,50 +4,53 @@
 // between two computed values a vector blend; neither changes a value.
 #include "model/recombination.hpp"
 
+#include "model/dispersion.hpp"
+
 #include <cmath>
 
 namespace lpm {
 
 // finish [2.11-2.15] and the dispersion [2.16-2.18] for cells [0, size): the paper's, or
-// (`conservative`, 2-D only) the conservative one on the principal axes; `half_spacing` keeps
-// the offsets inside their cells
+// (`conservative`) the conservative one on the sigma axes `axes`; `half_spacing` keeps the
+// offsets inside their cells
 template <int D>
 void LumpBatch<D>::finish(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing, bool conservative,
-                          BatchCode code) {
+                          SigmaAxes axes, BatchCode code) {
     static_assert(SumsBlock<D>::kLanes == kSize, "a batch is a block of sums");
     quasi = conservative ? 2 * D + 1 : 3;
-    if constexpr (D == 2) {
-        if (conservative) return run<true>(in, out, half_spacing, batch_build(code));
-    }
-    run<false>(in, out, half_spacing, batch_build(code));
+    const BatchBuild build = batch_build(code);
+    if (!conservative) return run<Form::paper>(in, out, half_spacing, build);
+    if (D == 2 && axes == SigmaAxes::Principal) return run<Form::rotation>(in, out, half_spacing, build);
+    run<Form::moments>(in, out, half_spacing, build);
+    disperse_each(out, axes);
 }
 
 template <int D>
-template <bool Conservative>
+template <typename LumpBatch<D>::Form F>
 void LumpBatch<D>::run(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing, BatchBuild build) {
     switch (build) {
-        case BatchBuild::avx512: return cells_avx512<Conservative>(in, out, half_spacing);
-        case BatchBuild::avx2: return cells_avx2<Conservative>(in, out, half_spacing);
-        default: return cells_baseline<Conservative>(in, out, half_spacing);
+        case BatchBuild::avx512: return cells_avx512<F>(in, out, half_spacing);
+        case BatchBuild::avx2: return cells_avx2<F>(in, out, half_spacing);
+        default: return cells_baseline<F>(in, out, half_spacing);
     }
 }
 
 template <int D>
-template <bool Conservative>
+template <typename LumpBatch<D>::Form F>
 LPM_TARGET_AVX512 void LumpBatch<D>::cells_avx512(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing) {
-    cells<Conservative>(in, out, half_spacing);
+    cells<F>(in, out, half_spacing);
 }
 
 template <int D>
-template <bool Conservative>
+template <typename LumpBatch<D>::Form F>
 LPM_TARGET_AVX2 void LumpBatch<D>::cells_avx2(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing) {
-    cells<Conservative>(in, out, half_spacing);
+    cells<F>(in, out, half_spacing);
 }
 
 template <int D>
-template <bool Conservative>
+template <typename LumpBatch<D>::Form F>
 void LumpBatch<D>::cells_baseline(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing) {
-    cells<Conservative>(in, out, half_spacing);
+    cells<F>(in, out, half_spacing);
 }
 
 // Every value is computed first and then selected (x < 0 ? 0 : x between two computed
@@ -55,7 +58,7 @@ void LumpBatch<D>::cells_baseline(const SumsBlock<D>& in, const Outputs& out, co
 // vectoriser. A divisor a cell does not need (N = 0, |v-bar| = 0, ...) is replaced by 1, so
 // that a host that traps floating-point exceptions sees none from a finite cell.
 template <int D>
-template <bool Conservative>
+template <typename LumpBatch<D>::Form F>
 LPM_HOT_INLINE void LumpBatch<D>::cells(const SumsBlock<D>& in, const Outputs& to, const Vec<D>& half_spacing) {
     const Outputs out = to;  // (a local: the stores below cannot change its pointers)
     double half[D], below_half[D];  // locals: a load through a pointer in one arm of a ?: is a branch
@@ -109,8 +112,14 @@ LPM_HOT_INLINE void LumpBatch<D>::cells(const SumsBlock<D>& in, const Outputs& t
             finite += offset_in_cell - offset_in_cell;
         }
         nonfinite[i] = finite;
-        if constexpr (Conservative) disperse_conservative(out, i, n);
-        else disperse_paper(out, i, n, speed, mean_norm2);
+        if constexpr (F == Form::paper) disperse_paper(out, i, n, speed, mean_norm2);
+        if constexpr (F == Form::rotation) disperse_conservative(out, i, n);
+        if constexpr (F == Form::moments) {  // conservative_dispersion's special case: Sigma = 0
+            double diagonal[D];
+            LPM_UNROLL
+            for (int a = 0; a < D; ++a) diagonal[a] = out.covariance[a][a][i];
+            special[i] = (!(n > 0) | (eigen_order_sum<D>(diagonal) == 0)) ? 1.0 : 0.0;
+        }
     }
 }
 
@@ -156,7 +165,7 @@ LPM_HOT_INLINE void LumpBatch<D>::disperse_paper(const Outputs& out, int i, doub
 // then v-bar and v-bar +- sqrt(5 lambda_i / 2) e_i, each with weight 1/5
 template <int D>
 LPM_HOT_INLINE void LumpBatch<D>::disperse_conservative(const Outputs& out, int i, double n) {
-    if constexpr (D == 2) {  // (the batch has it in 2-D only: a 3-D Sigma takes the one-cell code)
+    if constexpr (D == 2) {  // (Form::rotation is 2-D only: a 3-D Sigma takes disperse_each)
         const double a = out.covariance[0][0][i], b = 0.5 * (out.covariance[0][1][i] + out.covariance[1][0][i]),
                      c = out.covariance[1][1][i];
         special[i] = (!(n > 0) | (a + c == 0)) ? 1.0 : 0.0;  // Sigma = 0: identical points
@@ -192,6 +201,28 @@ LPM_HOT_INLINE void LumpBatch<D>::disperse_conservative(const Outputs& out, int 
                 out.quasi_velocity[1 + 2 * k][e][i] = out.mean[e][i] + along;
                 out.quasi_velocity[2 + 2 * k][e][i] = out.mean[e][i] - along;
             }
+        }
+    }
+}
+
+// conservative_dispersion [MODEL §3] itself for each lane the one-cell code does not take, from
+// the moments the loop wrote (it reads N, v-bar and Sigma only): the eigen-solver of a 3-D Sigma,
+// and the symmetric root, have no batch form.
+template <int D>
+void LumpBatch<D>::disperse_each(const Outputs& out, SigmaAxes axes) {
+    for (int i = 0; i < size; ++i) {
+        if (special[i] != 0 || nonfinite[i] != 0) continue;
+        LumpMoments<D> lump;
+        lump.count = out.count[i];
+        for (int a = 0; a < D; ++a) {
+            lump.mean[a] = out.mean[a][i];
+            for (int b = 0; b < D; ++b) lump.covariance(a, b) = out.covariance[a][b][i];
+        }
+        const QuasiParticles<D> points = conservative_dispersion(lump, axes);
+        for (int a = 0; a < D; ++a) out.lump_velocity[a][i] = points.lump_velocity[a];
+        for (int k = 0; k < points.size; ++k) {
+            out.fraction[k][i] = points.fraction[k];
+            for (int a = 0; a < D; ++a) out.quasi_velocity[k][a][i] = points.velocity[k][a];
         }
     }
 }

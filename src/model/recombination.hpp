@@ -6,6 +6,7 @@
 #include "base/cell_array.hpp"
 #include "base/vec.hpp"
 #include "model/piece_sums.hpp"
+#include "scene/config.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -82,7 +83,9 @@ LPM_HOT_INLINE LumpMoments<D> finish(const PieceSums<D>& sums, const Vec<D>& hal
 // batch (structure of arrays), so that the loop over its cells has no calls and no branches and
 // the compiler can vectorise it. The operations are those of finish and paper_dispersion, or of
 // conservative_dispersion with the principal axes in 2-D (model/dispersion.hpp), in the same
-// order, so the same bits (tests/unit_core.cpp compares them). A cell that needs one of their
+// order, so the same bits (tests/unit_core.cpp compares them). The conservative dispersion in
+// 3-D, or on the symmetric root, takes the batch's moments and then conservative_dispersion
+// itself lane by lane (its eigen-solver has no batch form). A cell that needs one of their
 // special cases (paper: |V| = 0 or v-bar ~ 0; conservative: Sigma = 0) is marked `special` and
 // left to the one-cell code.
 template <int D>
@@ -130,19 +133,16 @@ struct LumpBatch {
     }
 
     // finish [2.11-2.15] and the dispersion [2.16-2.18] for cells [0, size): the paper's, or
-    // (`conservative`, 2-D only) the conservative one on the principal axes; `half_spacing` keeps
-    // the offsets inside their cells. Out of line (model/recombination.cpp), compiled there with
-    // the flags its vectorised loops need.
-    void finish(const Vec<D>& half_spacing, bool conservative, BatchCode code = BatchCode::best) {
-        finish(gathered, half_spacing, conservative, code);
+    // (`conservative`) the conservative one on the sigma axes `axes`; `half_spacing` keeps the
+    // offsets inside their cells. Out of line (model/recombination.cpp), compiled there with the
+    // flags its vectorised loops need.
+    void finish(const Vec<D>& half_spacing, bool conservative, SigmaAxes axes = SigmaAxes::Principal,
+                BatchCode code = BatchCode::best) {
+        finish(gathered, own_outputs(), half_spacing, conservative, axes, code);
     }
-    // The same for the sums `in` (lanes [0, size)), read where they are.
-    void finish(const SumsBlock<D>& in, const Vec<D>& half_spacing, bool conservative, BatchCode code = BatchCode::best) {
-        finish(in, own_outputs(), half_spacing, conservative, code);
-    }
-    // The same into `out`.
+    // The same for the sums `in` (lanes [0, size)), read where they are, into `out`.
     void finish(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing, bool conservative,
-                BatchCode code = BatchCode::best);
+                SigmaAxes axes, BatchCode code = BatchCode::best);
     // After finish(): whether no lane is left to the one-cell code (special or not finite).
     bool ordinary() const {
         double any = 0;
@@ -151,18 +151,23 @@ struct LumpBatch {
     }
 
 private:
-    template <bool Conservative>
+    // What the vectorised loop does after the moments: the paper's dispersion, the conservative one
+    // by one Jacobi rotation (2-D, principal axes), or only the conservative special case (the
+    // points then come from conservative_dispersion lane by lane).
+    enum class Form { paper, rotation, moments };
+    template <Form F>
     void run(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing, BatchBuild build);
-    template <bool Conservative>
+    template <Form F>
     void cells_avx512(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing);
-    template <bool Conservative>
+    template <Form F>
     void cells_avx2(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing);
-    template <bool Conservative>
+    template <Form F>
     void cells_baseline(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing);
-    template <bool Conservative>
+    template <Form F>
     void cells(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing);
     void disperse_paper(const Outputs& out, int i, double n, double speed, double mean_norm2);
     void disperse_conservative(const Outputs& out, int i, double n);
+    void disperse_each(const Outputs& out, SigmaAxes axes);
 };
 
 }  // namespace lpm
