@@ -5,6 +5,8 @@
 #include "model/collisions.hpp"
 #include "unit_collisions_support.hpp"
 
+#include <Eigen/Geometry>  // cross()
+
 #include <cmath>
 #include <random>
 

@@ -8,6 +8,8 @@
 #include "model/piece_sums.hpp"
 #include "model/recombination.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <cmath>
 #include <cerrno>
 #include <cstring>
@@ -393,6 +395,49 @@ static void test_symmetric_eigen_2d(void**) {
     }
 }
 
+// The cyclic Jacobi method of symmetric_eigen<3> against Eigen's solver, over random covariances
+// and the hard kinds: nearly equal eigenvalues, rank 1, eigenvalues 30 orders of magnitude apart,
+// a diagonal matrix: the same eigenvalues to round-off, residuals and orthonormality at round-off,
+// ascending; and a sixth sweep changes no bit (kJacobiSweeps is enough).
+static void test_symmetric_eigen_3d(void**) {
+    std::mt19937_64 random(11);
+    std::normal_distribution<double> normal(0, 1);
+    int unchanged = 0;
+    for (int i = 0; i < 50000; ++i) {
+        Mat<3> x, a;
+        for (int k = 0; k < 9; ++k) x(k) = normal(random);
+        const int kind = i % 5;
+        if (kind == 0) a = x * x.transpose();
+        else {
+            const Mat<3> q = Eigen::HouseholderQR<Mat<3>>(x).householderQ();
+            Vec<3> l(std::exp(3 * normal(random)), 1, 1);
+            if (kind == 1) l << 1, 1 + 1e-9 * normal(random), 1 + 1e-12 * normal(random);
+            if (kind == 2) l << 0, 0, 1;
+            if (kind == 3) l << 1e-20, 1, 1e10;
+            a = q * l.asDiagonal() * q.transpose();
+            a = (0.5 * (a + a.transpose())).eval();
+        }
+        if (i % 101 == 0) a = a.diagonal().asDiagonal();
+        Vec<3> values;
+        Mat<3> vectors;
+        symmetric_eigen<3>(a, values, vectors);
+        const Eigen::SelfAdjointEigenSolver<Mat<3>> reference(a);
+        const double scale = a.norm();
+        assert_true(values[0] <= values[1] && values[1] <= values[2]);
+        for (int k = 0; k < 3; ++k) {
+            if (!(std::fabs(values[k] - reference.eigenvalues()[k]) <= 4e-15 * scale))
+                fail_msg("matrix %d: eigenvalue %d %.17g vs Eigen's %.17g", i, k, values[k], reference.eigenvalues()[k]);
+            assert_true((a * vectors.col(k) - values[k] * vectors.col(k)).norm() <= 4e-15 * scale);
+        }
+        assert_true((vectors.transpose() * vectors - Mat<3>::Identity()).norm() <= 4e-15);
+        double l5[3], v5[3][3], l6[3], v6[3][3];
+        jacobi_eigen_3<kJacobiSweeps>(a(0, 0), a(1, 0), a(1, 1), a(2, 0), a(2, 1), a(2, 2), l5, v5);
+        jacobi_eigen_3<kJacobiSweeps + 1>(a(0, 0), a(1, 0), a(1, 1), a(2, 0), a(2, 1), a(2, 2), l6, v6);
+        unchanged += std::memcmp(l5, l6, sizeof l5) == 0 && std::memcmp(v5, v6, sizeof v5) == 0;
+    }
+    assert_int_equal(unchanged, 50000);
+}
+
 // ---- per-cell arrays (base/cell_array.hpp) ---------------------------------------------------
 
 // Large arrays start zeroed, each at its own cache-line offset in its first page (so that one
@@ -578,8 +623,8 @@ static void test_batch_recombination_keeps_the_bits(void**) {
     for (BatchCode code : {BatchCode::best, BatchCode::avx2, BatchCode::baseline}) {
         check_batch_against_one_cell<2>(code, false);
         check_batch_against_one_cell<3>(code, false);
-        check_batch_against_one_cell<2>(code, true);  // one Jacobi rotation, vectorised
-        check_batch_against_one_cell<3>(code, true);  // the moments vectorised, then Eigen's solver lane by lane
+        check_batch_against_one_cell<2>(code, true);  // one Jacobi rotation
+        check_batch_against_one_cell<3>(code, true);  // the cyclic Jacobi method
         check_batch_against_one_cell<2>(code, true, SigmaAxes::Symmetric);
         check_batch_against_one_cell<3>(code, true, SigmaAxes::Symmetric);
     }
@@ -930,6 +975,7 @@ int main(void) {
         cmocka_unit_test(test_symmetric_sigma_points),
         cmocka_unit_test(test_cube_root_is_cbrt),
         cmocka_unit_test(test_symmetric_eigen_2d),
+        cmocka_unit_test(test_symmetric_eigen_3d),
         cmocka_unit_test(test_relaxation_factors),
         cmocka_unit_test(test_cell_arrays_staggered),
         cmocka_unit_test(test_freed_mappings_kept_zeroed),

@@ -2,10 +2,9 @@
 #pragma once
 
 #include "model/recombination.hpp"
+#include "model/symmetric_eigen.hpp"
 #include "scene/config.hpp"
 #include "base/vec.hpp"
-
-#include <Eigen/Eigenvalues>
 
 #include <array>
 #include <cmath>
@@ -70,40 +69,6 @@ LPM_HOT_INLINE QuasiParticles<D> paper_dispersion(const LumpMoments<D>& lump) {
         }
     }
     return quasi;
-}
-
-// The eigenpairs of a symmetric matrix, eigenvalues ascending, eigenvectors orthonormal columns.
-// In 2-D one Jacobi rotation diagonalises it exactly (the iterative solver spent ~650
-// instructions a cell on it); in 3-D Eigen's QR iteration, which stays accurate where
-// eigenvalues nearly coincide.
-template <int D>
-void symmetric_eigen(const Mat<D>& matrix, Vec<D>& values, Mat<D>& vectors) {
-    if constexpr (D == 2) {
-        const double a = matrix(0, 0), b = 0.5 * (matrix(0, 1) + matrix(1, 0)), c = matrix(1, 1);
-        double cosine = 1, sine = 0, low = a, high = c;
-        if (b != 0) {
-            // t = tan(theta), the smaller root of t^2 + 2 tau t - 1 = 0 (|theta| <= pi/4)
-            const double tau = (c - a) / (2 * b);
-            const double t = (tau >= 0 ? 1.0 : -1.0) / (std::fabs(tau) + std::sqrt(1 + tau * tau));
-            cosine = 1 / std::sqrt(1 + t * t);
-            sine = t * cosine;
-            low = a - t * b;
-            high = c + t * b;
-        }
-        // columns (cos, -sin) for a - t b and (sin, cos) for c + t b, ascending
-        Vec<D> first(cosine, -sine), second(sine, cosine);
-        if (low > high) {
-            std::swap(low, high);
-            std::swap(first, second);
-        }
-        values << low, high;
-        vectors.col(0) = first;
-        vectors.col(1) = second;
-    } else {
-        Eigen::SelfAdjointEigenSolver<Mat<D>> eigen(matrix);
-        values = eigen.eigenvalues();
-        vectors = eigen.eigenvectors();
-    }
 }
 
 // `conservative`: 2D+1 sigma points with equal weights that keep mass, momentum, kinetic energy

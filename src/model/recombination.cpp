@@ -20,7 +20,7 @@ void LumpBatch<D>::finish(const SumsBlock<D>& in, const Outputs& out, const Vec<
     quasi = conservative ? 2 * D + 1 : 3;
     const BatchBuild build = batch_build(code);
     if (!conservative) return run<Form::paper>(in, out, half_spacing, build);
-    if (D == 2 && axes == SigmaAxes::Principal) return run<Form::rotation>(in, out, half_spacing, build);
+    if (axes == SigmaAxes::Principal) return run<Form::principal>(in, out, half_spacing, build);
     run<Form::moments>(in, out, half_spacing, build);
     disperse_each(out, axes);
 }
@@ -113,8 +113,8 @@ LPM_HOT_INLINE void LumpBatch<D>::cells(const SumsBlock<D>& in, const Outputs& t
         }
         nonfinite[i] = finite;
         if constexpr (F == Form::paper) disperse_paper(out, i, n, speed, mean_norm2);
-        if constexpr (F == Form::rotation) disperse_conservative(out, i, n);
-        if constexpr (F == Form::moments) {  // conservative_dispersion's special case: Sigma = 0
+        if constexpr (F == Form::principal) disperse_conservative(out, i, n);
+        if constexpr (F == Form::moments) {  // conservative_dispersion's special case: Sigma = 0 (the rest: disperse_each)
             double diagonal[D];
             LPM_UNROLL
             for (int a = 0; a < D; ++a) diagonal[a] = out.covariance[a][a][i];
@@ -161,14 +161,19 @@ LPM_HOT_INLINE void LumpBatch<D>::disperse_paper(const Outputs& out, int i, doub
     }
 }
 
-// conservative_dispersion in 2-D on the principal axes: symmetric_eigen's one Jacobi rotation,
-// then v-bar and v-bar +- sqrt(5 lambda_i / 2) e_i, each with weight 1/5
+// conservative_dispersion on the principal axes: symmetric_eigen's eigenpairs of Sigma (one Jacobi
+// rotation in 2-D, the cyclic Jacobi method in 3-D: model/symmetric_eigen.hpp), then v-bar and
+// v-bar +- sqrt((2D+1) lambda_i / 2) e_i, each with weight 1/(2D+1)
 template <int D>
 LPM_HOT_INLINE void LumpBatch<D>::disperse_conservative(const Outputs& out, int i, double n) {
-    if constexpr (D == 2) {  // (Form::rotation is 2-D only: a 3-D Sigma takes disperse_each)
+    double diagonal[D];
+    LPM_UNROLL
+    for (int a = 0; a < D; ++a) diagonal[a] = out.covariance[a][a][i];
+    special[i] = (!(n > 0) | (eigen_order_sum<D>(diagonal) == 0)) ? 1.0 : 0.0;  // Sigma = 0: identical points
+    double lambda[D], vectors[D][D];  // vector k: vectors[k][0..D)
+    if constexpr (D == 2) {
         const double a = out.covariance[0][0][i], b = 0.5 * (out.covariance[0][1][i] + out.covariance[1][0][i]),
                      c = out.covariance[1][1][i];
-        special[i] = (!(n > 0) | (a + c == 0)) ? 1.0 : 0.0;  // Sigma = 0: identical points
         const bool rotate = b != 0;
         // t = tan(theta), the smaller root of t^2 + 2 tau t - 1 = 0 (|theta| <= pi/4)
         const double tau = (c - a) / (2 * (rotate ? b : 1.0));
@@ -181,33 +186,44 @@ LPM_HOT_INLINE void LumpBatch<D>::disperse_conservative(const Outputs& out, int 
         // columns (cos, -sin) for low and (sin, cos) for high, ascending
         const bool swap = low > high;
         const double minus_sine = -sine;
-        double lambda[2] = {swap ? high : low, swap ? low : high};
-        const double vectors[2][2] = {{swap ? sine : cosine, swap ? cosine : minus_sine},
-                                      {swap ? cosine : sine, swap ? minus_sine : cosine}};
-        constexpr double weight = 1.0 / (2 * D + 1);
-        out.fraction[0][i] = weight;
+        lambda[0] = swap ? high : low;
+        lambda[1] = swap ? low : high;
+        vectors[0][0] = swap ? sine : cosine;
+        vectors[0][1] = swap ? cosine : minus_sine;
+        vectors[1][0] = swap ? cosine : sine;
+        vectors[1][1] = swap ? minus_sine : cosine;
+    } else {
+        double columns[3][3];  // columns[r][k]: entry r of vector k
+        jacobi_eigen_3(out.covariance[0][0][i], out.covariance[1][0][i], out.covariance[1][1][i],
+                       out.covariance[2][0][i], out.covariance[2][1][i], out.covariance[2][2][i], lambda, columns);
+        LPM_UNROLL
+        for (int k = 0; k < 3; ++k)
+            LPM_UNROLL
+            for (int r = 0; r < 3; ++r) vectors[k][r] = columns[r][k];
+    }
+    constexpr double weight = 1.0 / (2 * D + 1);
+    out.fraction[0][i] = weight;
+    LPM_UNROLL
+    for (int e = 0; e < D; ++e) {
+        out.lump_velocity[e][i] = out.quasi_velocity[0][e][i] = out.mean[e][i];
+        lambda[e] = lambda[e] < 0.0 ? 0.0 : lambda[e];
+    }
+    LPM_UNROLL
+    for (int k = 0; k < D; ++k) {
+        const double step = std::sqrt((2 * D + 1) * lambda[k] / 2.0);
+        out.fraction[1 + 2 * k][i] = out.fraction[2 + 2 * k][i] = weight;
         LPM_UNROLL
         for (int e = 0; e < D; ++e) {
-            out.lump_velocity[e][i] = out.quasi_velocity[0][e][i] = out.mean[e][i];
-            lambda[e] = lambda[e] < 0.0 ? 0.0 : lambda[e];
-        }
-        LPM_UNROLL
-        for (int k = 0; k < D; ++k) {
-            const double step = std::sqrt((2 * D + 1) * lambda[k] / 2.0);
-            out.fraction[1 + 2 * k][i] = out.fraction[2 + 2 * k][i] = weight;
-            LPM_UNROLL
-            for (int e = 0; e < D; ++e) {
-                const double along = step * vectors[k][e];
-                out.quasi_velocity[1 + 2 * k][e][i] = out.mean[e][i] + along;
-                out.quasi_velocity[2 + 2 * k][e][i] = out.mean[e][i] - along;
-            }
+            const double along = step * vectors[k][e];
+            out.quasi_velocity[1 + 2 * k][e][i] = out.mean[e][i] + along;
+            out.quasi_velocity[2 + 2 * k][e][i] = out.mean[e][i] - along;
         }
     }
 }
 
 // conservative_dispersion [MODEL §3] itself for each lane the one-cell code does not take, from
-// the moments the loop wrote (it reads N, v-bar and Sigma only): the eigen-solver of a 3-D Sigma,
-// and the symmetric root, have no batch form.
+// the moments the loop wrote (it reads N, v-bar and Sigma only): the symmetric root has no batch
+// form here (its products go in Eigen's order).
 template <int D>
 void LumpBatch<D>::disperse_each(const Outputs& out, SigmaAxes axes) {
     for (int i = 0; i < size; ++i) {

@@ -82,10 +82,10 @@ LPM_HOT_INLINE LumpMoments<D> finish(const PieceSums<D>& sums, const Vec<D>& hal
 // Recombination and dispersion for a batch of cells at once, entry by entry in arrays over the
 // batch (structure of arrays), so that the loop over its cells has no calls and no branches and
 // the compiler can vectorise it. The operations are those of finish and paper_dispersion, or of
-// conservative_dispersion with the principal axes in 2-D (model/dispersion.hpp), in the same
-// order, so the same bits (tests/unit_core.cpp compares them). The conservative dispersion in
-// 3-D, or on the symmetric root, takes the batch's moments and then conservative_dispersion
-// itself lane by lane (its eigen-solver has no batch form). A cell that needs one of their
+// conservative_dispersion on the principal axes (model/dispersion.hpp), in the same
+// order, so the same bits (tests/unit_core.cpp compares them). The conservative dispersion on the
+// symmetric root takes the batch's moments and then conservative_dispersion itself lane by lane.
+// A cell that needs one of their
 // special cases (paper: |V| = 0 or v-bar ~ 0; conservative: Sigma = 0) is marked `special` and
 // left to the one-cell code.
 template <int D>
@@ -152,9 +152,9 @@ struct LumpBatch {
 
 private:
     // What the vectorised loop does after the moments: the paper's dispersion, the conservative one
-    // by one Jacobi rotation (2-D, principal axes), or only the conservative special case (the
+    // on the principal axes, or only the conservative special case (on the symmetric root: the
     // points then come from conservative_dispersion lane by lane).
-    enum class Form { paper, rotation, moments };
+    enum class Form { paper, principal, moments };
     template <Form F>
     void run(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing, BatchBuild build);
     template <Form F>
