@@ -49,6 +49,7 @@ set(LPM_SOURCES
   src/api/capi.cpp
   src/api/distributed_hook.cpp
   src/api/status.cpp
+  src/base/exact_sum.cpp
   src/base/kept_mappings.cpp
   src/base/names.cpp
   src/engine/distributed_transport.cpp

@@ -88,12 +88,52 @@ static void test_infinities_and_nan(void**) {
     assert_true(std::isnan(sum_of({1.0, NAN})));
 }
 
+// add_terms (the digits of many terms extracted at once, in every compilation of its loop) gives
+// the words of add() one by one: over random magnitudes of both signs, zeros, subnormals, the
+// largest doubles, runs of zeros, and chunks with an inf or a NaN among them; and a sum of 2^26
+// terms (its words far above 2^32 until the carries are made when read) reads the exact value.
+static void test_terms_at_once_as_one_by_one(void**) {
+    std::mt19937_64 random(17);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    std::uniform_int_distribution<int> exponent(-1074, 1023);
+    for (lpm::BatchCode code : {lpm::BatchCode::best, lpm::BatchCode::avx2, lpm::BatchCode::baseline}) {
+        for (int trial = 0; trial < 400; ++trial) {
+            const int n = 1 + trial % 150;  // across the chunks of 64
+            std::vector<double> terms(static_cast<std::size_t>(n));
+            for (double& t : terms) {
+                const int kind = static_cast<int>(random() % 8);
+                t = kind == 0   ? 0.0
+                    : kind == 1 ? std::ldexp(unit(random), exponent(random))  // any scale, subnormals too
+                    : kind == 2 ? (unit(random) < 0 ? -1 : 1) * DBL_MAX
+                    : kind == 3 ? std::ldexp(unit(random), -1074 + static_cast<int>(random() % 60))
+                                : unit(random) * 1e3;
+            }
+            if (trial % 50 == 7) std::fill(terms.begin(), terms.end(), 0.0);
+            if (trial % 37 == 5) terms[static_cast<std::size_t>(n / 2)] = trial % 2 ? INFINITY : NAN;
+            if (trial % 41 == 3) terms[0] = -INFINITY;
+            ExactSum one_by_one, at_once;
+            for (double t : terms) one_by_one.add(t);
+            at_once.add_terms(terms.data(), n, code);
+            const auto a = one_by_one.words(), b = at_once.words();
+            if (a != b) fail_msg("%s code, trial %d: the words differ", lpm::batch_build_name(code), trial);
+            const double va = one_by_one.value(), vb = at_once.value();
+            assert_true(std::memcmp(&va, &vb, sizeof va) == 0);
+        }
+    }
+    // 2^20 chunks of 64 equal terms: 2^26 terms, each 1 + 2^-52 (every digit of the mantissa)
+    ExactSum many;
+    std::vector<double> chunk(64, 1.0 + DBL_EPSILON);
+    for (int k = 0; k < (1 << 20); ++k) many.add_terms(chunk.data(), 64);
+    assert_true(many.value() == std::ldexp(1.0 + DBL_EPSILON, 26));
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exact_where_plain_summation_cancels),
         cmocka_unit_test(test_rounds_to_nearest_ties_to_even),
         cmocka_unit_test(test_same_bits_in_any_order_and_grouping),
         cmocka_unit_test(test_infinities_and_nan),
+        cmocka_unit_test(test_terms_at_once_as_one_by_one),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

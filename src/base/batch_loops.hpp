@@ -40,9 +40,12 @@
 // the same with a running minimum `lo` and maxima `hi`, `hi2` (exact in any order)
 #define LPM_PRAGMA(text) _Pragma(#text)
 #define LPM_SIMD_MIN_MAX(lo, hi, hi2) LPM_PRAGMA(omp simd reduction(min : lo) reduction(max : hi, hi2))
+// the same with a running bitwise or `any`
+#define LPM_SIMD_OR(any) LPM_PRAGMA(omp simd reduction(| : any))
 #else
 #define LPM_SIMD
 #define LPM_SIMD_MIN_MAX(lo, hi, hi2)
+#define LPM_SIMD_OR(any)
 #endif
 
 namespace lpm {

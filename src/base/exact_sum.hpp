@@ -6,6 +6,7 @@
 // of two sums add digit by digit, so a distributed sum is an integer MPI_SUM of the words.
 #pragma once
 
+#include "base/batch_loops.hpp"
 #include "base/vec.hpp"
 
 #include <array>
@@ -56,6 +57,11 @@ public:
         if (++pending_ >= kPendingLimit) normalise();
     }
 
+    // The terms x[0, n) (any n), as add() one by one would (the same integer: the sum has no
+    // order). Their digits are extracted in a loop the compiler vectorises and then added one term
+    // after another (base/exact_sum.cpp): about a third of add()'s instructions a term.
+    void add_terms(const double* x, int n, BatchCode code = BatchCode::best);
+
     void add(const ExactSum& other) {
         ExactSum copy = other;
         copy.normalise();
@@ -99,6 +105,8 @@ public:
 
 private:
     static constexpr int kBias = 1074;
+    static constexpr int kChunk = 64;  // terms whose digits are extracted at once
+    void add_chunk(const double* x, int n, BatchBuild build);
     static constexpr int kPendingLimit = 1 << 30;  // each add moves a word by < 2^32
 
     // Carries every digit into [0, 2^32), the top one keeping the sign.

@@ -173,8 +173,10 @@ public:
                 diagnostics.drag_work[cell] = batch.drag_work[i];
                 for (int a = 0; a < D; ++a) diagnostics.fluid_force[a][cell] = batch.fluid_force[a][i];
             }
-            if (worked) sums.add_work(batch.drag_work[i], collision_work[i]);  // (no piece of it left the lattice)
         }
+        // the work of the cells stepped here (no piece of them left the lattice; a special cell's
+        // came with advance())
+        if (worked) sums.add_work(batch.drag_work, collision_work, run ? nullptr : batch.special, size);
         for (int i = size; i < requested; ++i) {  // the cells from one the gathering left
             enter(cells[i]);
             sums.add(advance(cells[i], from, step_number, diagnostics, emit));

@@ -50,6 +50,25 @@ struct StepSums {
         sum[0].add(drag_work);
         sum[1].add(collision_work);
     }
+    // The same for the cells [0, n) of a batch at once, but those with skip[i] != 0 (no skip: none).
+    void add_work(const double* drag_work, const double* collision_work, const double* skip, int n) {
+        if (skip == nullptr) {
+            sum[0].add_terms(drag_work, n);
+            sum[1].add_terms(collision_work, n);
+            return;
+        }
+        double drag[64], collision[64];
+        for (int begin = 0; begin < n; begin += 64) {
+            const int size = n - begin < 64 ? n - begin : 64;
+            for (int i = 0; i < size; ++i) {  // (a skipped cell adds 0, which changes no sum)
+                const bool kept = skip[begin + i] == 0;
+                drag[i] = kept ? drag_work[begin + i] : 0.0;
+                collision[i] = kept ? collision_work[begin + i] : 0.0;
+            }
+            sum[0].add_terms(drag, size);
+            sum[1].add_terms(collision, size);
+        }
+    }
     void add(const StepSums& other) {
         for (int k = 0; k < kSums; ++k) sum[k].add(other.sum[k]);
     }
