@@ -767,14 +767,16 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
         fprintf(out, "- **Two threads** share one memory bus and the pieces that cross a band's end are filed and "
                      "added after a barrier; the speed-up is the ratio measured above.\n");
     if (piece_ratio[0] > 1.25)
-        fprintf(out, "- **3-D per piece** (%.2f× 2-D's with the kinetic collisions, %.2f× with the paper's): in 2-D the "
-                     "conservative dispersion runs in the recombination's batch (model/recombination.hpp, LumpBatch: "
-                     "one Jacobi rotation onto the principal axes), while in 3-D every cell goes through the one-cell "
-                     "code (Recombiner::recombine_cell, with Eigen's SelfAdjointEigenSolver for Σ), the largest part of "
-                     "the 3-D kinetic step in callgrind (`valgrind --tool=callgrind --toggle-collect=lpm_sim_step "
-                     "bench/step_benchmark --case 32,7,1,1,3 --steps 2`); the paper's dispersion is a batch in both. "
-                     "What would reach it: the 3-D conservative dispersion as a batch, Eigen's Jacobi sweeps of a 3×3 "
-                     "Σ written out in the batch loop in Eigen's order, so that the bits stay the same.\n",
+        fprintf(out, "- **3-D per piece** (%.2f× 2-D's with the kinetic collisions, %.2f× with the paper's): both "
+                     "dispersions run in the recombination's batch in 3-D as in 2-D (model/recombination.hpp, LumpBatch; "
+                     "the conservative one's eigenpairs of Σ by five sweeps of the cyclic Jacobi method, "
+                     "model/symmetric_eigen.hpp), but a 3-D piece costs more instructions: its kick and landing have "
+                     "three components, its cell's Σ six entries instead of three and its sums 22 doubles instead of 13. "
+                     "performance-profile.md's 3-D section gives the instructions per piece of both (callgrind, set 7); "
+                     "where the ratio of times here is larger than that ratio, the rest is memory traffic (a 3-D cell's "
+                     "state and sums are larger, and its pieces land in three planes of cells). What would reach it: "
+                     "fewer instructions per piece in the kick loop, and recombining a plane of cells as soon as no "
+                     "piece can reach it any more, so that its sums are still in cache.\n",
                 piece_ratio[0], piece_ratio[1]);
     fprintf(out, "- **The reference experiment**'s library calls run about as many instructions as "
                  "performance-profile.md's reference section gives per realisation (binning 28 900 particles, located "

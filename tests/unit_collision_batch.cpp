@@ -11,9 +11,11 @@
 #include "model/collisions.hpp"
 #include "scene/config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <vector>
 
 #include <csetjmp>
 #include <cstdarg>
@@ -140,9 +142,47 @@ void test_kinetic_batch_keeps_the_bits(void**) {
 
 }  // namespace
 
+// radial_distribution_batch against radial_distribution, bit for bit, in every compilation, for
+// every radial function: volume fractions across (0, 1), near and above the clamp at the packing
+// limit, tiny and subnormal ones (the root's argument subnormal), zeros of both signs, negative,
+// infinite and NaN values, in batches of every length up to 64 and beyond.
+static void test_radial_batch_keeps_the_bits(void**) {
+    std::mt19937_64 random(23);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const double max_packing = 0.64;
+    std::vector<double> phi;
+    for (int i = 0; i < 20000; ++i) {
+        const int kind = i % 10;
+        phi.push_back(kind == 0   ? unit(random) * 1e-300 * 1e-10  // subnormal
+                      : kind == 1 ? std::ldexp(unit(random), -static_cast<int>(random() % 1000))
+                      : kind == 2 ? max_packing * (1.0 - 1e-6 * unit(random) * 2.0)
+                      : kind == 3 ? max_packing * (1.0 + unit(random))
+                                  : unit(random) * max_packing);
+    }
+    for (double x : {0.0, -0.0, -1e-3, double(INFINITY), -double(INFINITY), double(NAN), 0x1p-1074, 1.0}) phi.push_back(x);
+    int compared = 0;
+    for (BatchCode code : {BatchCode::best, BatchCode::avx2, BatchCode::baseline})
+        for (Radial radial : {Radial::A, Radial::B, Radial::C, Radial::H, Radial::CS})
+            for (std::size_t first = 0; first < phi.size();) {
+                const int n = static_cast<int>(std::min<std::size_t>(1 + (first * 7) % 90, phi.size() - first));
+                std::vector<double> g(static_cast<std::size_t>(n));
+                radial_distribution_batch(radial, phi.data() + first, n, max_packing, g.data(), code);
+                for (int i = 0; i < n; ++i) {
+                    const double one = radial_distribution(radial, phi[first + static_cast<std::size_t>(i)], max_packing);
+                    if (std::memcmp(&one, &g[static_cast<std::size_t>(i)], sizeof one) != 0)
+                        fail_msg("%s code, phi %.17g: %.17g (batch) vs %.17g", batch_build_name(code),
+                                 phi[first + static_cast<std::size_t>(i)], g[static_cast<std::size_t>(i)], one);
+                    ++compared;
+                }
+                first += static_cast<std::size_t>(n);
+            }
+    assert_true(compared == 15 * static_cast<int>(phi.size()));
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_kinetic_batch_keeps_the_bits),
+        cmocka_unit_test(test_radial_batch_keeps_the_bits),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -121,7 +121,11 @@ public:
             gather_cells<D>(cells, size, run_of_cells, from, host_, quasi_inputs, batch);
         locate_cells<D>(cells, size, run_of_cells, box_, lattice_, batch, global);
         std::fill_n(collision_work, size, 0.0);
-        for (int i = 0; collide_as_batch && i < size; ++i) radial[i] = radial_at(batch.count[i]);
+        if (collide_as_batch) {  // g0 at each cell's phi (radial_at's, in a batch)
+            double phi[KickBatch<D>::kSize];
+            for (int i = 0; i < size; ++i) phi[i] = fraction_of(batch.count[i]);
+            radial_distribution_batch(config_.radial, phi, size, config_.max_packing, radial);
+        }
         for (int i = 0; quasi_inputs == QuasiInputs::by_caller && i < size; ++i) {
             const long cell = cells[i];
             QuasiParticles<D> quasi;

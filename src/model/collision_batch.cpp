@@ -6,6 +6,9 @@
 #include "model/collisions.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace lpm {
 
@@ -107,7 +110,98 @@ void kinetic_cells_baseline(KickBatch<D>& b, const double* radial, const Kinetic
     kinetic_cells<D>(b, radial, p, work, colliding);
 }
 
+// g0_a (scale 1) or g0_b (0.6) [3.5-3.6] for each phi: radial_distribution's clamps, then
+// cube_root's operations with its two integer steps done in doubles, which the AVX2 build has in
+// vectors: the exponent's division by 3 (truncated, exact for an integer below 2^52 over 3) and
+// the power 2^(xe/3) built from its bits. Marks in `odd` the lanes whose root argument is zero,
+// subnormal or not finite (cube_root's branches), which the caller redoes one by one.
+LPM_HOT_INLINE void root_radial_cells(const double* phi, int n, double max_packing, double scale, double* g,
+                                      double* odd) {
+    constexpr double kTwo52 = 0x1p52;
+    constexpr std::uint64_t kTwo52Bits = 0x4330000000000000u;  // the bits of 2^52
+    constexpr double kCubeRootOf2 = 1.2599210498948731648, kCubeRootOf4 = 1.5874010519681994748;
+    const double cap = (1.0 - 1e-6) * max_packing;
+    LPM_SIMD
+    for (int i = 0; i < n; ++i) {
+        const double positive = phi[i] < 0.0 ? 0.0 : phi[i];  // std::max(phi, 0.0)
+        const double p = cap < positive ? cap : positive;      // std::min(phi, cap)
+        const double x = p / max_packing;
+        std::uint64_t bits;
+        std::memcpy(&bits, &x, sizeof bits);
+        const std::uint64_t biased = (bits >> 52) & 0x7ff;  // (x >= 0 but for -0, NaN: odd)
+        odd[i] = (biased == 0) | (biased == 0x7ff) | (bits >> 63 != 0) ? 1.0 : 0.0;
+        // frexp: x = xm 2^xe, xm in [0.5, 1); xe as a double from biased's bits
+        const std::uint64_t biased_bits = biased | kTwo52Bits;
+        double biased_value;
+        std::memcpy(&biased_value, &biased_bits, sizeof biased_value);
+        const double xe = (biased_value - kTwo52) - 1022.0;
+        const std::uint64_t mantissa_bits = (bits & ((std::uint64_t{1} << 52) - 1)) | (std::uint64_t{1022} << 52);
+        double xm;
+        std::memcpy(&xm, &mantissa_bits, sizeof xm);
+        const double u = 0.354895765043919860 +
+                         (1.50819193781584896 +
+                          (-2.11499494167371287 +
+                           (2.44693122563534430 +
+                            (-1.83469277483613086 + (0.784932344976639262 - 0.145263899385486377 * xm) * xm) * xm) *
+                               xm) *
+                              xm) *
+                             xm;
+        const double t2 = u * u * u;
+        const double third = std::trunc(xe / 3.0);  // xe / 3 in C++'s integer division
+        const double rest = xe - 3.0 * third;       // xe % 3, in [-2, 2]
+        const double factor = rest == -2.0   ? 1.0 / kCubeRootOf4
+                              : rest == -1.0 ? 1.0 / kCubeRootOf2
+                              : rest == 0.0  ? 1.0
+                              : rest == 1.0  ? kCubeRootOf2
+                                             : kCubeRootOf4;
+        const double ym = u * (t2 + 2.0 * xm) / (2.0 * t2 + xm) * factor;
+        // ldexp(ym, xe / 3): the biased exponent 1023 + xe / 3 (in [665, 1365]) read from the bits of
+        // 2^52 + it, then shifted into place
+        const double biased_power = (1023.0 + third) + kTwo52;
+        std::uint64_t power_bits;
+        std::memcpy(&power_bits, &biased_power, sizeof power_bits);
+        power_bits = (power_bits - kTwo52Bits) << 52;
+        double power;
+        std::memcpy(&power, &power_bits, sizeof power);
+        const double root = ym * power;
+        const double radial = 1.0 / (1.0 - root);  // [3.5]
+        g[i] = scale == 1.0 ? radial : scale * radial;  // [3.6]
+    }
+}
+
+LPM_TARGET_AVX512 void root_radial_avx512(const double* phi, int n, double max_packing, double scale, double* g,
+                                          double* odd) {
+    root_radial_cells(phi, n, max_packing, scale, g, odd);
+}
+LPM_TARGET_AVX2 void root_radial_avx2(const double* phi, int n, double max_packing, double scale, double* g,
+                                      double* odd) {
+    root_radial_cells(phi, n, max_packing, scale, g, odd);
+}
+void root_radial_baseline(const double* phi, int n, double max_packing, double scale, double* g, double* odd) {
+    root_radial_cells(phi, n, max_packing, scale, g, odd);
+}
+
 }  // namespace
+
+void radial_distribution_batch(Radial radial, const double* phi, int n, double max_packing, double* g,
+                               BatchCode code) {
+    if (radial != Radial::A && radial != Radial::B) {
+        for (int i = 0; i < n; ++i) g[i] = radial_distribution(radial, phi[i], max_packing);
+        return;
+    }
+    const double scale = radial == Radial::A ? 1.0 : 0.6;
+    for (int begin = 0; begin < n; begin += 64) {
+        const int size = n - begin < 64 ? n - begin : 64;
+        double odd[64];
+        switch (batch_build(code)) {
+            case BatchBuild::avx512: root_radial_avx512(phi + begin, size, max_packing, scale, g + begin, odd); break;
+            case BatchBuild::avx2: root_radial_avx2(phi + begin, size, max_packing, scale, g + begin, odd); break;
+            default: root_radial_baseline(phi + begin, size, max_packing, scale, g + begin, odd);
+        }
+        for (int i = 0; i < size; ++i)
+            if (odd[i] != 0) g[begin + i] = radial_distribution(radial, phi[begin + i], max_packing);
+    }
+}
 
 template <int D>
 void collide_kinetic_batch(KickBatch<D>& batch, const double* radial, const KineticCollisionParameters& parameters,

@@ -3,7 +3,7 @@
 // then kicks the cells' rewritten quasi-particles. The operations are kinetic_collisions', in the
 // same order, and each of its early returns is a selection at the end, so the same bits
 // (tests/unit_collision_batch.cpp compares them, special values included). The radial function
-// g0 stays per cell (its cube root is a library call).
+// g0 of the batch's cells comes first, from radial_distribution_batch.
 #pragma once
 
 #include "base/batch_loops.hpp"
@@ -37,6 +37,13 @@ inline bool collides_as_batch(const Config& config) {
 // batch.velocity; `radial` is each cell's g0; writes each cell's work W_c and colliding
 // particles N_c (0 where kinetic_collisions returns early). Out of line (model/collision_batch.cpp),
 // compiled there with the flags its vectorised loops need.
+// radial_distribution (model/collision_law.hpp) at the volume fractions phi[0, n) into g, the
+// same bits: for g0_a and g0_b [3.5-3.6] in a vectorised loop with cube_root's operations
+// (base/cube_root.hpp), a zero, subnormal or non-finite argument of the root one by one; the other
+// radial functions one by one.
+void radial_distribution_batch(Radial radial, const double* phi, int n, double max_packing, double* g,
+                               BatchCode code = BatchCode::best);
+
 template <int D>
 void collide_kinetic_batch(KickBatch<D>& batch, const double* radial, const KineticCollisionParameters& parameters,
                            double* work, double* colliding, BatchCode code = BatchCode::best);
