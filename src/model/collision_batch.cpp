@@ -129,7 +129,7 @@ LPM_HOT_INLINE void root_radial_cells(const double* phi, int n, double max_packi
         std::uint64_t bits;
         std::memcpy(&bits, &x, sizeof bits);
         const std::uint64_t biased = (bits >> 52) & 0x7ff;  // (x >= 0 but for -0, NaN: odd)
-        odd[i] = (biased == 0) | (biased == 0x7ff) | (bits >> 63 != 0) ? 1.0 : 0.0;
+        odd[i] = ((biased == 0) | (biased == 0x7ff) | (bits >> 63 != 0)) ? 1.0 : 0.0;
         // frexp: x = xm 2^xe, xm in [0.5, 1); xe as a double from biased's bits
         const std::uint64_t biased_bits = biased | kTwo52Bits;
         double biased_value;
@@ -155,8 +155,8 @@ LPM_HOT_INLINE void root_radial_cells(const double* phi, int n, double max_packi
                               : rest == 1.0  ? kCubeRootOf2
                                              : kCubeRootOf4;
         const double ym = u * (t2 + 2.0 * xm) / (2.0 * t2 + xm) * factor;
-        // ldexp(ym, xe / 3): the biased exponent 1023 + xe / 3 (in [665, 1365]) read from the bits of
-        // 2^52 + it, then shifted into place
+        // ldexp(ym, xe / 3): the biased exponent 1023 + xe / 3 (in [683, 1364] for a normal x) read from
+        // the bits of 2^52 + it, then shifted into place
         const double biased_power = (1023.0 + third) + kTwo52;
         std::uint64_t power_bits;
         std::memcpy(&power_bits, &biased_power, sizeof power_bits);

@@ -33,10 +33,6 @@ inline bool collides_as_batch(const Config& config) {
     return config.collisions && config.collision_model == CollisionModel::Kinetic && !config.tracks_work_excess();
 }
 
-// kinetic_collisions for cells [0, batch.size), each with its batch.quasi slots held: rewrites
-// batch.velocity; `radial` is each cell's g0; writes each cell's work W_c and colliding
-// particles N_c (0 where kinetic_collisions returns early). Out of line (model/collision_batch.cpp),
-// compiled there with the flags its vectorised loops need.
 // radial_distribution (model/collision_law.hpp) at the volume fractions phi[0, n) into g, the
 // same bits: for g0_a and g0_b [3.5-3.6] in a vectorised loop with cube_root's operations
 // (base/cube_root.hpp), a zero, subnormal or non-finite argument of the root one by one; the other
@@ -44,6 +40,10 @@ inline bool collides_as_batch(const Config& config) {
 void radial_distribution_batch(Radial radial, const double* phi, int n, double max_packing, double* g,
                                BatchCode code = BatchCode::best);
 
+// kinetic_collisions for cells [0, batch.size), each with its batch.quasi slots held: rewrites
+// batch.velocity; `radial` is each cell's g0; writes each cell's work W_c and colliding
+// particles N_c (0 where kinetic_collisions returns early). Out of line (model/collision_batch.cpp),
+// compiled there with the flags its vectorised loops need.
 template <int D>
 void collide_kinetic_batch(KickBatch<D>& batch, const double* radial, const KineticCollisionParameters& parameters,
                            double* work, double* colliding, BatchCode code = BatchCode::best);

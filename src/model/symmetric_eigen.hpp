@@ -4,6 +4,7 @@
 // vectorised over a batch of cells (model/recombination.cpp, LumpBatch), with the same bits.
 #pragma once
 
+#include "base/batch_loops.hpp"
 #include "base/vec.hpp"
 
 #include <cmath>
