@@ -13,6 +13,24 @@
 
 namespace lpm {
 
+constexpr double kCubeRootOf2 = 1.2599210498948731648, kCubeRootOf4 = 1.5874010519681994748;
+
+// The root of xm in [0.5, 1) times `factor` (2^((xe mod 3)/3) or its inverse): glibc's degree-6
+// polynomial, then its rational correction step. Inline, so that a vectorised loop can take it
+// (model/collision_batch.cpp's radial function).
+inline __attribute__((always_inline)) double cube_root_of_mantissa(double xm, double factor) {
+    const double u = 0.354895765043919860 +
+                     (1.50819193781584896 +
+                      (-2.11499494167371287 +
+                       (2.44693122563534430 +
+                        (-1.83469277483613086 + (0.784932344976639262 - 0.145263899385486377 * xm) * xm) * xm) *
+                           xm) *
+                          xm) *
+                         xm;
+    const double t2 = u * u * u;
+    return u * (t2 + 2.0 * xm) / (2.0 * t2 + xm) * factor;
+}
+
 inline double cube_root(double x) {
     std::uint64_t bits;
     std::memcpy(&bits, &x, sizeof bits);
@@ -32,18 +50,8 @@ inline double cube_root(double x) {
     const std::uint64_t mantissa_bits = (scaled & ((std::uint64_t{1} << 52) - 1)) | (std::uint64_t{1022} << 52);
     double xm;
     std::memcpy(&xm, &mantissa_bits, sizeof xm);
-    const double u = 0.354895765043919860 +
-                     (1.50819193781584896 +
-                      (-2.11499494167371287 +
-                       (2.44693122563534430 +
-                        (-1.83469277483613086 + (0.784932344976639262 - 0.145263899385486377 * xm) * xm) * xm) *
-                           xm) *
-                          xm) *
-                         xm;
-    const double t2 = u * u * u;
-    constexpr double kCubeRootOf2 = 1.2599210498948731648, kCubeRootOf4 = 1.5874010519681994748;
     constexpr double kFactor[5] = {1.0 / kCubeRootOf4, 1.0 / kCubeRootOf2, 1.0, kCubeRootOf2, kCubeRootOf4};
-    const double ym = u * (t2 + 2.0 * xm) / (2.0 * t2 + xm) * kFactor[2 + xe % 3];
+    const double ym = cube_root_of_mantissa(xm, kFactor[2 + xe % 3]);
     // ldexp(ym, xe / 3): a power of two between 2^-358 and 2^342 (a cube root is never subnormal),
     // so one exact multiplication
     const std::uint64_t power_bits = static_cast<std::uint64_t>(1023 + xe / 3) << 52;

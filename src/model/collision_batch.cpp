@@ -119,7 +119,6 @@ LPM_HOT_INLINE void root_radial_cells(const double* phi, int n, double max_packi
                                       double* odd) {
     constexpr double kTwo52 = 0x1p52;
     constexpr std::uint64_t kTwo52Bits = 0x4330000000000000u;  // the bits of 2^52
-    constexpr double kCubeRootOf2 = 1.2599210498948731648, kCubeRootOf4 = 1.5874010519681994748;
     const double cap = (1.0 - 1e-6) * max_packing;
     LPM_SIMD
     for (int i = 0; i < n; ++i) {
@@ -138,15 +137,6 @@ LPM_HOT_INLINE void root_radial_cells(const double* phi, int n, double max_packi
         const std::uint64_t mantissa_bits = (bits & ((std::uint64_t{1} << 52) - 1)) | (std::uint64_t{1022} << 52);
         double xm;
         std::memcpy(&xm, &mantissa_bits, sizeof xm);
-        const double u = 0.354895765043919860 +
-                         (1.50819193781584896 +
-                          (-2.11499494167371287 +
-                           (2.44693122563534430 +
-                            (-1.83469277483613086 + (0.784932344976639262 - 0.145263899385486377 * xm) * xm) * xm) *
-                               xm) *
-                              xm) *
-                             xm;
-        const double t2 = u * u * u;
         const double third = std::trunc(xe / 3.0);  // xe / 3 in C++'s integer division
         const double rest = xe - 3.0 * third;       // xe % 3, in [-2, 2]
         const double factor = rest == -2.0   ? 1.0 / kCubeRootOf4
@@ -154,7 +144,7 @@ LPM_HOT_INLINE void root_radial_cells(const double* phi, int n, double max_packi
                               : rest == 0.0  ? 1.0
                               : rest == 1.0  ? kCubeRootOf2
                                              : kCubeRootOf4;
-        const double ym = u * (t2 + 2.0 * xm) / (2.0 * t2 + xm) * factor;
+        const double ym = cube_root_of_mantissa(xm, factor);
         // ldexp(ym, xe / 3): the biased exponent 1023 + xe / 3 (in [683, 1364] for a normal x) read from
         // the bits of 2^52 + it, then shifted into place
         const double biased_power = (1023.0 + third) + kTwo52;
