@@ -107,7 +107,8 @@ public:
     int advance_batch(const long* cells, int size, const LumpState<D>& from, double step_number,
                        StepDiagnostics<D>& diagnostics, KickBatch<D>& batch, Enter&& enter, Emit&& emit,
                        CollectRun&& collect_run, StepSums<D>& sums) const {
-        double collision_work[KickBatch<D>::kSize], colliding[KickBatch<D>::kSize], radial[KickBatch<D>::kSize];
+        double collision_work[KickBatch<D>::kSize], colliding[KickBatch<D>::kSize], radial[KickBatch<D>::kSize],
+            phi[KickBatch<D>::kSize];
         long global[KickBatch<D>::kSize];
         const bool collide_as_batch = collides_as_batch(config_);  // (model/collision_batch.hpp)
         enter(cells[0]);  // (a failure before the first piece is the first cell's)
@@ -121,11 +122,8 @@ public:
             gather_cells<D>(cells, size, run_of_cells, from, host_, quasi_inputs, batch);
         locate_cells<D>(cells, size, run_of_cells, box_, lattice_, batch, global);
         std::fill_n(collision_work, size, 0.0);
-        if (collide_as_batch) {  // g0 at each cell's phi (radial_at's, in a batch)
-            double phi[KickBatch<D>::kSize];
-            for (int i = 0; i < size; ++i) phi[i] = fraction_of(batch.count[i]);
-            radial_distribution_batch(config_.radial, phi, size, config_.max_packing, radial);
-        }
+        for (int i = 0; collide_as_batch && i < size; ++i) phi[i] = fraction_of(batch.count[i]);
+        if (collide_as_batch) radial_distribution_batch(config_.radial, phi, size, config_.max_packing, radial);  // radial_at's
         for (int i = 0; quasi_inputs == QuasiInputs::by_caller && i < size; ++i) {
             const long cell = cells[i];
             QuasiParticles<D> quasi;
@@ -178,8 +176,7 @@ public:
                 for (int a = 0; a < D; ++a) diagnostics.fluid_force[a][cell] = batch.fluid_force[a][i];
             }
         }
-        // the work of the cells stepped here (no piece of them left the lattice; a special cell's
-        // came with advance())
+        // the work of the cells stepped here, none of whose pieces left (a special cell's came with advance())
         if (worked) sums.add_work(batch.drag_work, collision_work, run ? nullptr : batch.special, size);
         for (int i = size; i < requested; ++i) {  // the cells from one the gathering left
             enter(cells[i]);
