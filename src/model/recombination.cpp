@@ -112,13 +112,14 @@ LPM_HOT_INLINE void LumpBatch<D>::cells(const SumsBlock<D>& in, const Outputs& t
             finite += offset_in_cell - offset_in_cell;
         }
         nonfinite[i] = finite;
-        if constexpr (F == Form::paper) disperse_paper(out, i, n, speed, mean_norm2);
-        if constexpr (F == Form::principal) disperse_conservative(out, i, n);
-        if constexpr (F == Form::moments) {  // conservative_dispersion's special case: Sigma = 0 (the rest: disperse_each)
+        if constexpr (F == Form::paper) {
+            disperse_paper(out, i, n, speed, mean_norm2);
+        } else {  // conservative_dispersion's special case: Sigma = 0, identical points
             double diagonal[D];
             LPM_UNROLL
             for (int a = 0; a < D; ++a) diagonal[a] = out.covariance[a][a][i];
             special[i] = (!(n > 0) | (eigen_order_sum<D>(diagonal) == 0)) ? 1.0 : 0.0;
+            if constexpr (F == Form::principal) disperse_conservative(out, i);  // (Form::moments: disperse_each)
         }
     }
 }
@@ -165,42 +166,14 @@ LPM_HOT_INLINE void LumpBatch<D>::disperse_paper(const Outputs& out, int i, doub
 // rotation in 2-D, the cyclic Jacobi method in 3-D: model/symmetric_eigen.hpp), then v-bar and
 // v-bar +- sqrt((2D+1) lambda_i / 2) e_i, each with weight 1/(2D+1)
 template <int D>
-LPM_HOT_INLINE void LumpBatch<D>::disperse_conservative(const Outputs& out, int i, double n) {
-    double diagonal[D];
-    LPM_UNROLL
-    for (int a = 0; a < D; ++a) diagonal[a] = out.covariance[a][a][i];
-    special[i] = (!(n > 0) | (eigen_order_sum<D>(diagonal) == 0)) ? 1.0 : 0.0;  // Sigma = 0: identical points
-    double lambda[D], vectors[D][D];  // vector k: vectors[k][0..D)
-    if constexpr (D == 2) {
-        const double a = out.covariance[0][0][i], b = 0.5 * (out.covariance[0][1][i] + out.covariance[1][0][i]),
-                     c = out.covariance[1][1][i];
-        const bool rotate = b != 0;
-        // t = tan(theta), the smaller root of t^2 + 2 tau t - 1 = 0 (|theta| <= pi/4)
-        const double tau = (c - a) / (2 * (rotate ? b : 1.0));
-        const double t = (tau >= 0 ? 1.0 : -1.0) / (std::fabs(tau) + std::sqrt(1 + tau * tau));
-        const double rotated_cosine = 1 / std::sqrt(1 + t * t);
-        const double rotated_sine = t * rotated_cosine;
-        const double rotated_low = a - t * b, rotated_high = c + t * b;
-        const double cosine = rotate ? rotated_cosine : 1.0, sine = rotate ? rotated_sine : 0.0;
-        const double low = rotate ? rotated_low : a, high = rotate ? rotated_high : c;
-        // columns (cos, -sin) for low and (sin, cos) for high, ascending
-        const bool swap = low > high;
-        const double minus_sine = -sine;
-        lambda[0] = swap ? high : low;
-        lambda[1] = swap ? low : high;
-        vectors[0][0] = swap ? sine : cosine;
-        vectors[0][1] = swap ? cosine : minus_sine;
-        vectors[1][0] = swap ? cosine : sine;
-        vectors[1][1] = swap ? minus_sine : cosine;
-    } else {
-        double columns[3][3];  // columns[r][k]: entry r of vector k
+LPM_HOT_INLINE void LumpBatch<D>::disperse_conservative(const Outputs& out, int i) {
+    double lambda[D], vectors[D][D];  // vectors[e][k]: entry e of vector k
+    if constexpr (D == 2)
+        jacobi_eigen_2(out.covariance[0][0][i], 0.5 * (out.covariance[0][1][i] + out.covariance[1][0][i]),
+                       out.covariance[1][1][i], lambda, vectors);
+    else
         jacobi_eigen_3(out.covariance[0][0][i], out.covariance[1][0][i], out.covariance[1][1][i],
-                       out.covariance[2][0][i], out.covariance[2][1][i], out.covariance[2][2][i], lambda, columns);
-        LPM_UNROLL
-        for (int k = 0; k < 3; ++k)
-            LPM_UNROLL
-            for (int r = 0; r < 3; ++r) vectors[k][r] = columns[r][k];
-    }
+                       out.covariance[2][0][i], out.covariance[2][1][i], out.covariance[2][2][i], lambda, vectors);
     constexpr double weight = 1.0 / (2 * D + 1);
     out.fraction[0][i] = weight;
     LPM_UNROLL
@@ -214,7 +187,7 @@ LPM_HOT_INLINE void LumpBatch<D>::disperse_conservative(const Outputs& out, int 
         out.fraction[1 + 2 * k][i] = out.fraction[2 + 2 * k][i] = weight;
         LPM_UNROLL
         for (int e = 0; e < D; ++e) {
-            const double along = step * vectors[k][e];
+            const double along = step * vectors[e][k];
             out.quasi_velocity[1 + 2 * k][e][i] = out.mean[e][i] + along;
             out.quasi_velocity[2 + 2 * k][e][i] = out.mean[e][i] - along;
         }

@@ -166,7 +166,7 @@ private:
     template <Form F>
     void cells(const SumsBlock<D>& in, const Outputs& out, const Vec<D>& half_spacing);
     void disperse_paper(const Outputs& out, int i, double n, double speed, double mean_norm2);
-    void disperse_conservative(const Outputs& out, int i, double n);
+    void disperse_conservative(const Outputs& out, int i);
     void disperse_each(const Outputs& out, SigmaAxes axes);
 };
 

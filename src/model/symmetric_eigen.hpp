@@ -8,7 +8,6 @@
 #include "base/vec.hpp"
 
 #include <cmath>
-#include <utility>
 
 namespace lpm {
 
@@ -21,7 +20,7 @@ namespace lpm {
 constexpr int kJacobiSweeps = 5;
 
 // One Jacobi rotation in the plane (P, Q) of the symmetric matrix `a` (upper triangle: a[i][j],
-// i < j, holds both entries), accumulated into the columns of `v`. The rotation is symmetric_eigen<2>'s:
+// i < j, holds both entries), accumulated into the columns of `v`. The rotation is jacobi_eigen_2's:
 // t = tan(theta), the smaller root of t^2 + 2 tau t - 1 = 0 (|theta| <= pi/4).
 template <int P, int Q>
 LPM_HOT_INLINE void jacobi_rotation(double (&a)[3][3], double (&v)[3][3]) {
@@ -91,6 +90,29 @@ LPM_HOT_INLINE void jacobi_eigen_3(double m00, double m10, double m11, double m2
     }
 }
 
+// The eigenpairs of the symmetric 2 x 2 matrix (a, b; b, c) by one Jacobi rotation, which
+// diagonalises it exactly, in jacobi_eigen_3's form: eigenvalues ascending, vector k in column k.
+LPM_HOT_INLINE void jacobi_eigen_2(double a, double b, double c, double (&values)[2], double (&vectors)[2][2]) {
+    const bool rotate = b != 0;
+    // t = tan(theta), the smaller root of t^2 + 2 tau t - 1 = 0 (|theta| <= pi/4)
+    const double tau = (c - a) / (2 * (rotate ? b : 1.0));
+    const double t = (tau >= 0 ? 1.0 : -1.0) / (std::fabs(tau) + std::sqrt(1 + tau * tau));
+    const double rotated_cosine = 1 / std::sqrt(1 + t * t);
+    const double rotated_sine = t * rotated_cosine;
+    const double rotated_low = a - t * b, rotated_high = c + t * b;
+    const double cosine = rotate ? rotated_cosine : 1.0, sine = rotate ? rotated_sine : 0.0;
+    const double low = rotate ? rotated_low : a, high = rotate ? rotated_high : c;
+    // columns (cos, -sin) for low and (sin, cos) for high, ascending
+    const bool swap = low > high;
+    const double minus_sine = -sine;
+    values[0] = swap ? high : low;
+    values[1] = swap ? low : high;
+    vectors[0][0] = swap ? sine : cosine;
+    vectors[1][0] = swap ? cosine : minus_sine;
+    vectors[0][1] = swap ? cosine : sine;
+    vectors[1][1] = swap ? minus_sine : cosine;
+}
+
 // The eigenpairs of a symmetric matrix, eigenvalues ascending, eigenvectors orthonormal columns.
 // In 2-D one Jacobi rotation diagonalises it exactly (the iterative solver spent ~650
 // instructions a cell on it); in 3-D the cyclic Jacobi method above (Eigen's tridiagonal QR
@@ -98,34 +120,12 @@ LPM_HOT_INLINE void jacobi_eigen_3(double m00, double m10, double m11, double m2
 // accurate as the QR iteration where eigenvalues nearly coincide (tests/unit_core.cpp).
 template <int D>
 void symmetric_eigen(const Mat<D>& matrix, Vec<D>& values, Mat<D>& vectors) {
-    if constexpr (D == 2) {
-        const double a = matrix(0, 0), b = 0.5 * (matrix(0, 1) + matrix(1, 0)), c = matrix(1, 1);
-        double cosine = 1, sine = 0, low = a, high = c;
-        if (b != 0) {
-            // t = tan(theta), the smaller root of t^2 + 2 tau t - 1 = 0 (|theta| <= pi/4)
-            const double tau = (c - a) / (2 * b);
-            const double t = (tau >= 0 ? 1.0 : -1.0) / (std::fabs(tau) + std::sqrt(1 + tau * tau));
-            cosine = 1 / std::sqrt(1 + t * t);
-            sine = t * cosine;
-            low = a - t * b;
-            high = c + t * b;
-        }
-        // columns (cos, -sin) for a - t b and (sin, cos) for c + t b, ascending
-        Vec<D> first(cosine, -sine), second(sine, cosine);
-        if (low > high) {
-            std::swap(low, high);
-            std::swap(first, second);
-        }
-        values << low, high;
-        vectors.col(0) = first;
-        vectors.col(1) = second;
-    } else {
-        double l[3], v[3][3];
-        jacobi_eigen_3(matrix(0, 0), matrix(1, 0), matrix(1, 1), matrix(2, 0), matrix(2, 1), matrix(2, 2), l, v);
-        for (int k = 0; k < 3; ++k) {
-            values[k] = l[k];
-            for (int r = 0; r < 3; ++r) vectors(r, k) = v[r][k];
-        }
+    double l[D], v[D][D];
+    if constexpr (D == 2) jacobi_eigen_2(matrix(0, 0), 0.5 * (matrix(0, 1) + matrix(1, 0)), matrix(1, 1), l, v);
+    else jacobi_eigen_3(matrix(0, 0), matrix(1, 0), matrix(1, 1), matrix(2, 0), matrix(2, 1), matrix(2, 2), l, v);
+    for (int k = 0; k < D; ++k) {
+        values[k] = l[k];
+        for (int r = 0; r < D; ++r) vectors(r, k) = v[r][k];
     }
 }
 
