@@ -68,26 +68,32 @@ top_functions() { # the functions of callgrind file $1 (total $2) with at least 
              }' | head -8
     echo
 }
+# One --case under callgrind (every lpm_sim_step call counted, the warm-up's too); prints the
+# steps it ran in all, from the case's own report.
+steps_run() {
+    valgrind --tool=callgrind --toggle-collect=lpm_sim_step --callgrind-out-file="$1" \
+        "$bench" --case "$2" --steps "$steps" 2>/dev/null | sed -n 's/.*; \([0-9]*\) steps in all.*/\1/p'
+}
 total_of() { callgrind_annotate "$1" 2>/dev/null | awk '/PROGRAM TOTALS/ {gsub(",", "", $1); print $1}'; }
 for set in 0 1 2 3 4 5 7 8 9; do
     size=$n
     [ "$set" -ne 9 ] || size=$wide_n
-    valgrind --tool=callgrind --toggle-collect=lpm_sim_step --callgrind-out-file="$out/cg.$set" \
-        "$bench" --case "$size,$set,1,1" --steps "$steps" >/dev/null 2>&1
+    ran=$(steps_run "$out/cg.$set" "$size,$set,1,1")
     total=$(total_of "$out/cg.$set")
-    updates=$(( size * size * (steps + 1) ))
-    echo "## ${names[$set]}: $(( total / updates )) instructions per cell update ($total for $((steps + 1)) steps of ${size}²)"
+    updates=$(( size * size * ran ))
+    [ "$set" -ne 7 ] || ran_kinetic=$ran
+    echo "## ${names[$set]}: $(( total / updates )) instructions per cell update ($total for $ran steps of ${size}²)"
     echo
     top_functions "$out/cg.$set" "$total"
 done
 # 3-D against 2-D per quasi-particle piece (set 7: 2D + 1 slots a cell, 5 in 2-D and 7 in 3-D)
-valgrind --tool=callgrind --toggle-collect=lpm_sim_step --callgrind-out-file="$out/cg.3d" \
-    "$bench" --case "$n3,7,1,1,3" --steps "$steps" >/dev/null 2>&1
+ran_2d=$ran_kinetic
+ran=$(steps_run "$out/cg.3d" "$n3,7,1,1,3")
 total=$(total_of "$out/cg.3d")
 total_2d=$(total_of "$out/cg.7")
-per_piece=$(( total / (n3 * n3 * n3 * (steps + 1) * 7) ))
-per_piece_2d=$(( total_2d / (n * n * (steps + 1) * 5) ))
-echo "## 3-D, ${names[7]}: $(( total / (n3 * n3 * n3 * (steps + 1)) )) instructions per cell update ($total for $((steps + 1)) steps of ${n3}³)"
+per_piece=$(( total / (n3 * n3 * n3 * ran * 7) ))
+per_piece_2d=$(( total_2d / (n * n * ran_2d * 5) ))
+echo "## 3-D, ${names[7]}: $(( total / (n3 * n3 * n3 * ran) )) instructions per cell update ($total for $ran steps of ${n3}³)"
 echo
 echo "Per quasi-particle piece: $per_piece instructions in 3-D (7 slots a cell), $per_piece_2d in 2-D (the set above, 5 slots): $(awk -v a="$per_piece" -v b="$per_piece_2d" 'BEGIN { printf "%.2f", a / b }')×."
 echo

@@ -1,7 +1,7 @@
 /* The step benchmark behind docs/performance.md.
  *
  *   step_benchmark [--sizes 256,1024,2048] [--repeats R] [--steps S] [--docs FILE] [--smoke]
- *   step_benchmark --case N,SET,THREADS,OCCUPANCY[,DIM] [--steps S]   (one case, for a profiler;
+ *   step_benchmark --case N,SET,THREADS,OCCUPANCY[,DIM] [--steps S] [--repeats R]  (one case, for a profiler;
  *                  SET 0 advection, 1 +drag+gravity, 2 +collisions (paper form),
  *                  3 +diffusion (on 2, D_B dt/dx^2 = 0.2: the 3-point stencil),
  *                  4 +drag+gravity+packing, 5 +hindered drag+gravity+packing,
@@ -14,7 +14,9 @@
  * every measured value from this run (the instructions per cell update excepted: callgrind's,
  * read from docs/performance-profile.md, which bench/profile_step.sh makes). Then, for each
  * lattice size, occupancy (100 % and 1 %) and effect set 0-8, with 1 thread and with all cores:
- * cell updates per second (median of R repeats of S steps), the stage costs as differences
+ * cell updates per second (median of R repeats of S steps, after warm-up steps until one takes no
+ * page fault: the steady state's rate; the first steps of a fresh simulation are reported apart),
+ * the stage costs as differences
  * between effect sets, and the cost of effects that are switched off (set 6 against a bare
  * scene). In the same run: the memory per cell; set 9 (wide diffusion) on the largest of 128²,
  * 256², 512², 1024² that runs (at most ~60 s a step, within the memory and the library's
@@ -257,13 +259,38 @@ static double occupied_cells(lpm_sim *sim) {
     return occupied;
 }
 
+static double minor_faults(void) {
+    struct rusage usage;
+    return getrusage(RUSAGE_SELF, &usage) == 0 ? (double)usage.ru_minflt : NAN;
+}
+
+/* The most warm-up steps a timing takes (warm_up). */
+enum { MOST_WARM_UP_STEPS = 12 };
+
+/* Steps a simulation until one step takes no minor page fault (at most MOST_WARM_UP_STEPS), so that
+ * the steps timed after it are the steady state's. A simulation's first steps write its state
+ * buffers, scratch and sums for the first time, and the kernel zeroes every page they touch: on
+ * this machine that zeroing costs more than the step itself and lasts several steps (a first call
+ * of 2 steps also writes the buffer that parks a call's start, engine/rollback.hpp). The faults are
+ * the process's, so no other simulation may step meanwhile. Returns the steps taken. */
+static int warm_up(lpm_sim *sim) {
+    CHECK(lpm_sim_step(sim, 2));
+    int taken = 2;
+    for (double faults = 1; faults > 0 && taken < MOST_WARM_UP_STEPS; ++taken) {
+        const double before = minor_faults();
+        CHECK(lpm_sim_step(sim, 1));
+        faults = minor_faults() - before;
+    }
+    return taken;
+}
+
 /* Median seconds per step of two simulations, their repeats interleaved (a then b, R times), so
  * that the machine's drifts reach both alike; *ratio is the median of the R ratios a/b of
  * neighbouring repeats (steadier than the ratio of the medians on a shared machine). */
 static void time_pair(lpm_sim *a, lpm_sim *b, int repeats, int steps, double *ta, double *tb, double *ratio) {
     double t[2][32], r_ab[32];
     lpm_sim *sims[2] = {a, b};
-    for (int k = 0; k < 2; ++k) CHECK(lpm_sim_step(sims[k], 1)); /* warm up */
+    for (int k = 0; k < 2; ++k) warm_up(sims[k]);
     for (int r = 0; r < repeats; ++r)
         for (int k = 0; k < 2; ++k) {
             const double t0 = now();
@@ -277,15 +304,40 @@ static void time_pair(lpm_sim *a, lpm_sim *b, int repeats, int steps, double *ta
 }
 
 /* Median seconds per step. */
-static double time_steps(lpm_sim *sim, int repeats, int steps) {
+static double time_steps(lpm_sim *sim, int repeats, int steps, int *warm_up_steps) {
     double t[16];
-    CHECK(lpm_sim_step(sim, 1)); /* warm up: scratch allocated, pages touched */
+    *warm_up_steps = warm_up(sim);
     for (int r = 0; r < repeats; ++r) {
         const double t0 = now();
         CHECK(lpm_sim_step(sim, steps));
         t[r] = (now() - t0) / steps;
     }
     return median(t, repeats);
+}
+
+/* A fresh simulation's first steps, one at a time (n², advection, every cell, 1 thread), with the
+ * minor page faults each takes: what the warm-up (warm_up) leaves out of the rates. */
+static void write_first_steps(FILE *md, int n) {
+    enum { FIRST_STEPS = 8 };
+    double seconds[FIRST_STEPS], faults[FIRST_STEPS];
+    const double f0 = minor_faults(), t0 = now();
+    lpm_sim *sim = make(n, ADVECTION, 1, 1.0);
+    const double created = now() - t0, created_faults = minor_faults() - f0;
+    for (int s = 0; s < FIRST_STEPS; ++s) {
+        const double f = minor_faults(), t = now();
+        CHECK(lpm_sim_step(sim, s == 1 ? 2 : 1)); /* the second call is of 2 steps: it parks its start */
+        seconds[s] = (now() - t) / (s == 1 ? 2 : 1);
+        faults[s] = minor_faults() - f;
+    }
+    lpm_sim_destroy(sim);
+    fprintf(md, "\n## First steps\n\nA fresh %d² advection simulation (every cell occupied, 1 thread): created and "
+                "filled in %.3g s (%.0f minor page faults), then its first calls, one step each but the second (2 "
+                "steps, per step; it writes the buffer that parks a call's start). The rates above leave these out: "
+                "each timing starts after warm-up steps until one takes no page fault (at most %d). A step's first "
+                "touch of a buffer's pages costs the kernel's zeroing of them.\n\n| call | s/step | minor faults |\n"
+                "|---|---|---|\n",
+            n, created, created_faults, MOST_WARM_UP_STEPS);
+    for (int s = 0; s < FIRST_STEPS; ++s) fprintf(md, "| %d | %.4g | %.0f |\n", s + 1, seconds[s], faults[s]);
 }
 
 /* 3-D lattices of n^3 cells, every cell occupied: each effect set on 1 thread and all cores
@@ -447,9 +499,9 @@ static void write_wide(FILE *md, int smoke, int repeats, int steps, wide_result 
         lpm_status failed = LPM_OK;
         const double t0 = now();
         failed = lpm_sim_step(sim, 1); /* warm-up */
-        const double warm_up = now() - t0;
-        const int nsteps = smoke || warm_up > 10 ? 1 : steps < 2 ? steps : 2;
-        const int nrepeats = smoke || warm_up > 2 ? 1 : repeats < 3 ? repeats : 3;
+        const double warm_up_seconds = now() - t0;
+        const int nsteps = smoke || warm_up_seconds > 10 ? 1 : steps < 2 ? steps : 2;
+        const int nrepeats = smoke || warm_up_seconds > 2 ? 1 : repeats < 3 ? repeats : 3;
         for (; failed == LPM_OK && timed < nrepeats; ++timed) {
             const double t1 = now();
             failed = lpm_sim_step(sim, nsteps);
@@ -494,7 +546,7 @@ static void write_wide(FILE *md, int smoke, int repeats, int steps, wide_result 
         out->bound = bound;
         out->footprint = footprint;
         /* the next lattice's predictions, from this one's (warm-up included: the first step may cost more) */
-        seconds_per_cell = (seconds > warm_up ? seconds : warm_up) / cells;
+        seconds_per_cell = (seconds > warm_up_seconds ? seconds : warm_up_seconds) / cells;
         bytes_per_cell = (isnan(footprint) ? held : footprint) / cells;
     }
     if (out->note[0]) fprintf(md, "\n%s.\n", out->note);
@@ -554,11 +606,6 @@ static const char *met(int measured_as_stated, int ok, const char *why) {
 }
 
 /* Minor page faults of this process so far. */
-static double minor_faults(void) {
-    struct rusage usage;
-    return getrusage(RUSAGE_SELF, &usage) == 0 ? (double)usage.ru_minflt : NAN;
-}
-
 /* What the first touch of a page costs here: 2048 fresh pages mapped, one byte of each written,
  * unmapped; seconds per page, the median of 5. */
 static double page_touch_seconds(void) {
@@ -801,7 +848,7 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
 
 static const char usage[] =
     "usage: step_benchmark [--sizes N,N,N] [--sizes-3d N,N] [--repeats R] [--steps S] [--docs FILE] [--smoke]\n"
-    "       step_benchmark --case N,SET,THREADS,OCCUPANCY[,DIM] [--steps S]\n"
+    "       step_benchmark --case N,SET,THREADS,OCCUPANCY[,DIM] [--steps S] [--repeats R]\n"
     "\n"
     "The step benchmark: the performance issue's target table (measured in this run; the instructions\n"
     "per cell update read from performance-profile.md beside FILE, made by bench/profile_step.sh),\n"
@@ -829,10 +876,12 @@ static const char usage[] =
     "           9 advection+diffusion only, D_B dt/dx^2 = 10 (the wide stencil, 47 points an axis)\n"
     "           THREADS 0 all cores; OCCUPANCY in (0, 1] (that share of the cells, at random) or in\n"
     "           [-1, 0) (every cell of the lowest -OCCUPANCY of the rows); DIM 2 (default) or 3 (N^3 cells)\n"
+    "           (after warm-up steps; with --repeats R, then R more timings of S steps, one line\n"
+    "           each, with their minor page faults)\n"
     "  --realisations R  only the reference experiment, R realisations, for a profiler\n";
 
 int main(int argc, char **argv) {
-    int sizes[3] = {256, 1024, 2048}, nsizes = 3, repeats = 5, steps = 5, smoke = 0;
+    int sizes[3] = {256, 1024, 2048}, nsizes = 3, repeats = 5, steps = 5, smoke = 0, repeats_given = 0;
     int sizes_3d[5] = {64, 128, 0, 0, 0};
     const char *docs = NULL, *one_case = NULL;
     int realisations = 0;
@@ -840,7 +889,7 @@ int main(int argc, char **argv) {
     for (const char *arg; (arg = options_next(&o));) {
         if (!strcmp(arg, "--smoke")) smoke = 1;
         else if (!strcmp(arg, "--case")) one_case = options_value(&o);
-        else if (!strcmp(arg, "--repeats")) repeats = (int)options_long(&o, 1, 16);
+        else if (!strcmp(arg, "--repeats")) repeats = (int)options_long(&o, 1, 16), repeats_given = 1;
         else if (!strcmp(arg, "--steps")) steps = (int)options_long(&o, 1, 1000000);
         else if (!strcmp(arg, "--docs")) docs = options_value(&o);
         else if (!strcmp(arg, "--sizes-3d")) {
@@ -890,8 +939,19 @@ int main(int argc, char **argv) {
         if (fields < 4 || n < 1 || set < 0 || set >= SETS || (dim != 2 && dim != 3))
             options_fail(&o, "--case takes N,SET,THREADS,OCCUPANCY[,DIM], e.g. 256,2,1,1 or 64,7,1,1,3, not '%s'", one_case);
         lpm_sim *sim = make_lattice(n, set, threads, occupancy, dim);
-        printf("%d^%d %g %%%s %s, threads %d: %.4g s/step\n", n, dim, 100 * fabs(occupancy),
-               occupancy < 0 ? " (the lowest rows)" : "", set_names[set], threads, time_steps(sim, 1, steps));
+        int warm_up_steps = 0;
+        const double seconds = time_steps(sim, 1, steps, &warm_up_steps);
+        /* bench/profile_step.sh reads the steps in all (callgrind counts every lpm_sim_step call) */
+        printf("%d^%d %g %%%s %s, threads %d: %.4g s/step (after %d warm-up steps; %d steps in all)\n", n, dim,
+               100 * fabs(occupancy), occupancy < 0 ? " (the lowest rows)" : "", set_names[set], threads, seconds,
+               warm_up_steps, warm_up_steps + steps);
+        /* with --repeats: R more timings of S steps each, one line each, with the minor page
+         * faults they took (whether later steps still touch fresh pages) */
+        for (int r = 0; repeats_given && r < repeats; ++r) {
+            const double f0 = minor_faults(), t0 = now();
+            CHECK(lpm_sim_step(sim, steps));
+            printf("  repeat %d: %.4g s/step, %.0f minor faults\n", r + 1, (now() - t0) / steps, minor_faults() - f0);
+        }
         lpm_sim_destroy(sim);
         return 0;
     }
@@ -1037,6 +1097,7 @@ int main(int argc, char **argv) {
                 fprintf(md, "| %s | %s | %.0f |\n", set_names[sets[i]], th ? "all" : "1", grown / ((double)n * n));
             }
     }
+    write_first_steps(md, smoke ? sizes[0] : 1024);
     wide_result wide;
     write_wide(md, smoke, repeats, steps, &wide);
     piece_time pieces[2] = {{0, 0}, {0, 0}};
@@ -1102,10 +1163,11 @@ int main(int argc, char **argv) {
     const time_t clock_now = time(NULL);
     strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", gmtime(&clock_now));
     fprintf(out, "# Performance\n\nGenerated by `step_benchmark %s%s%s` (bench/step_benchmark.c) "
-                 "on this project's %ld-core machine, %s; do not edit. Medians of %d repeats of %d steps, after one "
-                 "warm-up step; the 1-thread and all-core runs of a row pair are interleaved repeat by repeat.\n\n",
+                 "on this project's %ld-core machine, %s; do not edit. Medians of %d repeats of %d steps, after "
+                 "warm-up steps until one takes no page fault (at most %d; see First steps); the 1-thread and all-core "
+                 "runs of a row pair are interleaved repeat by repeat.\n\n",
             command, docs && !smoke ? " --docs " : "", docs && !smoke ? docs : "", sysconf(_SC_NPROCESSORS_ONLN), date,
-            repeats, steps);
+            repeats, steps, MOST_WARM_UP_STEPS);
     if (!smoke)
         fprintf(out, "Memory bandwidth (STREAM triad, best of 5, one thread): **%.2f GB/s**.\n\n", bandwidth / 1e9);
     write_targets(out, docs, tn, t_full[ti], occupied_full[ti], sn, speedup_pairs, speedup, &wide, pieces, minimum,
