@@ -1,7 +1,7 @@
-// Unit tests of diffusion's parts (model/diffusion.hpp, PieceSums::merge in
-// model/recombination.hpp): merging a cell's sums with a weight gives what adding its pieces one
+// Unit tests of diffusion's parts (model/diffusion.hpp, PieceSums::merge and merge_lanes in
+// model/piece_sums.hpp): merging a cell's sums with a weight gives what adding its pieces one
 // by one gives (to round-off), exactly for identical pieces, and an empty target takes the
-// other's reference; a mirror is the sums of the mirrored pieces; the impact normal's reference
+// other's reference; a run of targets merged as one loop keeps the bits of the one-cell merge; a mirror is the sums of the mirrored pieces; the impact normal's reference
 // piece is the largest weighted one, the first of equals; and the walks from every target of a
 // line (walls, open and periodic sides, solid cells) send each source's mass, with what leaves
 // by open sides, to exactly 1.
@@ -17,6 +17,7 @@
 #include <cstdarg>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 extern "C" {
 #include <cmocka.h>
 }
@@ -97,6 +98,147 @@ static void test_merge_into_empty_takes_the_reference(void**) {
     assert_true(merged.count == 1.5 && merged.velocity == 0.5 * a.velocity);
 }
 
+// The merge as the Eigen expressions of the version before merge_entries computed it (Eigen
+// splits `Q += A + P1 + P2`, P products, into one addition per term): PieceSums::merge keeps these bits.
+template <int D>
+static void merge_as_eigen(PieceSums<D>& sums, const PieceSums<D>& other, double weight) {
+    const double n = weight * other.count;
+    if (!(n > 0)) return;
+    if (sums.count == 0) {
+        sums.reference_velocity = other.reference_velocity;
+        sums.reference_offset = other.reference_offset;
+        sums.count = n;
+        sums.velocity = weight * other.velocity;
+        sums.offset = weight * other.offset;
+        sums.velocity_square = weight * other.velocity_square;
+        return;
+    }
+    const Vec<D> dv = other.reference_velocity - sums.reference_velocity;
+    const Vec<D> weighted = weight * other.velocity;
+    const Vec<D> half = weighted + (0.5 * n) * dv;
+    sums.count += n;
+    sums.velocity += weighted + n * dv;
+    sums.offset += weight * other.offset + n * (other.reference_offset - sums.reference_offset);
+    sums.velocity_square.noalias() += weight * other.velocity_square + dv * half.transpose() + half * dv.transpose();
+}
+
+template <int D>
+static void assert_same_bits(const PieceSums<D>& got, const PieceSums<D>& want, const char* where, int at) {
+    const auto same = [&](double x, double y, const char* what) {
+        if (std::memcmp(&x, &y, sizeof x) != 0) fail_msg("%s %d, %s: %.17g vs %.17g", where, at, what, x, y);
+    };
+    same(got.count, want.count, "N");
+    for (int a = 0; a < D; ++a) {
+        same(got.reference_velocity[a], want.reference_velocity[a], "reference velocity");
+        same(got.reference_offset[a], want.reference_offset[a], "reference offset");
+        same(got.velocity[a], want.velocity[a], "velocity sum");
+        same(got.offset[a], want.offset[a], "offset sum");
+        for (int b = 0; b < D; ++b) same(got.velocity_square(a, b), want.velocity_square(a, b), "square sum");
+    }
+}
+
+// Random sums of a few pieces (none for some cells).
+template <int D>
+static PieceSums<D> random_sums(std::mt19937_64& random, int pieces) {
+    std::uniform_real_distribution<double> unit(-1, 1);
+    PieceSums<D> sums;
+    for (int p = 0; p < pieces; ++p) {
+        Vec<D> v, ds;
+        for (int a = 0; a < D; ++a) {
+            v[a] = 3 * unit(random);
+            ds[a] = 0.4 * unit(random);
+        }
+        sums.add(std::ldexp(1.5 + unit(random), p - 2), v, ds);
+    }
+    return sums;
+}
+
+// Bit for bit: diffusion's merge of a run of targets (merge_lanes, model/piece_sums.cpp) against
+// PieceSums::merge target by target, sources in order (as the pass's one-cell path), and that
+// against the Eigen expressions of the version before, in each compilation of its loop: runs
+// from any lane, sources whose runs straddle two blocks, unmarked sources holding old sums (NaN
+// among them: never read as sums), empty sources, zero weights, targets holding old sums; a run
+// that no source reaches and that holds no sums is left untouched.
+template <int D>
+static void check_merge_lanes(BatchCode code) {
+    std::mt19937_64 random(29 + D);
+    std::uniform_real_distribution<double> unit(0, 1);
+    constexpr long kCells = 256;
+    SumsArray<D> from(kCells);
+    std::vector<std::uint64_t> marks(kCells / 64, 0);
+    for (long c = 0; c < kCells; ++c) {
+        const bool marked = random() % 5 != 0;
+        PieceSums<D> sums = random_sums<D>(random, marked ? static_cast<int>(random() % 4) : 2);
+        if (!marked && c % 7 == 0) sums.velocity[0] = std::nan("");  // old sums are not read
+        from.set(c, sums);
+        if (marked) marks[static_cast<std::size_t>(c / 64)] |= std::uint64_t{1} << (c % 64);
+    }
+    int runs = 0, untouched = 0, straddling = 0;
+    for (int trial = 0; trial < 400; ++trial) {
+        SumsArray<D> out(kCells);
+        std::vector<PieceSums<D>> before(kCells);
+        for (long c = 0; c < kCells; ++c) {
+            before[static_cast<std::size_t>(c)] = random_sums<D>(random, 1);  // old sums everywhere
+            out.set(c, before[static_cast<std::size_t>(c)]);
+        }
+        const long word = static_cast<long>(random() % (kCells / 64));
+        const int lane = static_cast<int>(random() % 64), count = 1 + static_cast<int>(random() % (64 - lane));
+        const long first = 64 * word + lane;
+        const int nsources = 1 + static_cast<int>(random() % 5);
+        std::vector<MergeSource> sources;
+        for (int k = 0; k < nsources; ++k) {
+            const long offset = static_cast<long>(random() % static_cast<unsigned long>(kCells - count + 1)) - first;
+            const double weight = random() % 6 == 0 ? 0.0 : unit(random);
+            sources.push_back({offset, weight});
+            straddling += ((first + offset) % 64) + count > 64;
+        }
+        if (trial % 50 == 0) {  // no source holds sums
+            for (MergeSource& source : sources) source.offset = 0;
+            for (int i = 0; i < count; ++i) marks[static_cast<std::size_t>(word)] &= ~(std::uint64_t{1} << (lane + i));
+        }
+        const std::uint64_t marked = trial % 100 == 0 ? 0 : ~std::uint64_t{0} >> (64 - count);
+        std::vector<PieceSums<D>> want(static_cast<std::size_t>(count)), want_eigen(static_cast<std::size_t>(count));
+        bool any = marked != 0;
+        for (int i = 0; i < count; ++i)
+            for (const MergeSource& source : sources) {
+                const long s = first + i + source.offset;
+                if (!((marks[static_cast<std::size_t>(s / 64)] >> (s % 64)) & 1)) continue;
+                any = true;
+                want[static_cast<std::size_t>(i)].merge(from.get(s), source.weight);
+                merge_as_eigen(want_eigen[static_cast<std::size_t>(i)], from.get(s), source.weight);
+            }
+        const std::uint64_t reached = merge_lanes(out.block(static_cast<std::size_t>(word)), lane, count, first, marked,
+                                                  from, marks.data(), sources.data(), nsources, code);
+        for (long c = 0; c < kCells; ++c) {
+            const long i = c - first;
+            if (!any || i < 0 || i >= count) {  // outside the run, or a run with nothing to write
+                assert_same_bits(out.get(c), before[static_cast<std::size_t>(c)], "untouched cell", static_cast<int>(c));
+                continue;
+            }
+            assert_same_bits(out.get(c), want[static_cast<std::size_t>(i)], "target", static_cast<int>(i));
+            assert_same_bits(want[static_cast<std::size_t>(i)], want_eigen[static_cast<std::size_t>(i)], "Eigen's", static_cast<int>(i));
+            assert_true(((reached >> i) & 1) == (want[static_cast<std::size_t>(i)].count > 0));
+        }
+        if (!any) assert_true(reached == 0);
+        runs += any;
+        untouched += !any;
+        if (trial % 50 == 0) {  // the marks back
+            for (long c = 64 * word; c < 64 * word + 64; ++c)
+                if (!(random() % 5 == 0)) marks[static_cast<std::size_t>(word)] |= std::uint64_t{1} << (c % 64);
+        }
+    }
+    print_message("%d-D, %s code: %d runs the same bits, %d untouched, %d sources straddling blocks\n", D,
+                  batch_build_name(code), runs, untouched, straddling);
+    assert_true(untouched >= 2 && straddling > 100);
+}
+
+static void test_merge_lanes_keep_the_bits(void**) {
+    for (BatchCode code : {BatchCode::best, BatchCode::avx2, BatchCode::baseline}) {
+        check_merge_lanes<2>(code);
+        check_merge_lanes<3>(code);
+    }
+}
+
 // The mirror of a cell's sums is the sums of its mirrored pieces (offset and velocity component
 // reversed, the velocity times r per face).
 static void test_mirror_is_the_mirrored_pieces(void**) {
@@ -175,6 +317,7 @@ int main(void) {
         cmocka_unit_test(test_merge_is_adding_the_pieces),
         cmocka_unit_test(test_merge_of_identical_pieces_is_exact),
         cmocka_unit_test(test_merge_into_empty_takes_the_reference),
+        cmocka_unit_test(test_merge_lanes_keep_the_bits),
         cmocka_unit_test(test_mirror_is_the_mirrored_pieces),
         cmocka_unit_test(test_reference_piece_is_the_largest_weighted),
         cmocka_unit_test(test_walks_keep_mass),

@@ -48,6 +48,15 @@
 #define LPM_SIMD_OR(any)
 #endif
 
+// a loop over cells with no dependence between iterations whose body calls lambdas that capture
+// by reference: GCC's `omp simd` would privatise their closures into per-lane arrays and give up,
+// so GCC is told only that the iterations are independent (diffusion's merge_lanes)
+#if defined(__GNUC__) && !defined(__clang__)
+#define LPM_IVDEP _Pragma("GCC ivdep")
+#else
+#define LPM_IVDEP
+#endif
+
 namespace lpm {
 
 // Eigen's order for the sum of D terms (its unrolled reduction halves the range), so that a

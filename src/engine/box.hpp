@@ -68,6 +68,33 @@ struct Box {
         }
         return index;
     }
+    // One axis's geometry: the box's cells along it, and the strides of a step along it in the
+    // box's and in the lattice's numbering.
+    struct Line {
+        int axis;
+        long lo, hi;
+        long local_stride, global_stride;
+    };
+    Line line(int axis) const {
+        Line line{axis, lo[axis], lo[axis] + extent[axis], 1, 1};
+        for (int b = 0; b < axis; ++b) {
+            line.local_stride *= extent[b];
+            line.global_stride *= lattice[b];
+        }
+        return line;
+    }
+    // From global cell `at` of the box (global index `global`) to the next cell of the box, x fastest.
+    void advance(std::array<long, D>& at, long& global) const {
+        ++global;
+        if (++at[0] < lo[0] + extent[0]) return;
+        at[0] = lo[0];
+        for (int a = 1; a < D; ++a) {
+            if (++at[a] < lo[a] + extent[a]) break;
+            at[a] = lo[a];
+        }
+        global = 0;
+        for (int a = D - 1; a >= 0; --a) global = global * lattice[a] + at[a];
+    }
     // How many of the box's cells have a global index below `global` (0 <= global <= cells).
     long count_below(long global) const {
         long total_cells = 1;

@@ -44,7 +44,13 @@ public:
                     bool track_normal, int bands)
         : on_(config.diffusion), lattice_(lattice), box_(box), host_(host), track_normal_(track_normal) {
         if (!on_) return;
-        for (int a = 0; a < D; ++a) stencil_[a] = axis_stencil(config, lattice.spacing[a]);
+        for (int a = 0; a < D; ++a) {
+            stencil_[a] = axis_stencil(config, lattice.spacing[a]);
+            const Line line = box_.line(a);
+            const int reach = stencil_[a].reach;
+            for (int k = 0; k <= 2 * reach; ++k)
+                sources_[a].push_back({(k - reach) * line.local_stride, stencil_[a].weight[static_cast<std::size_t>(k)]});
+        }
         const std::size_t cells = static_cast<std::size_t>(box.size());
         // zero pages (base/cell_array.hpp): a pass touches only the cells that receive sums
         sums_ = SumsArray<D>(cells);
@@ -114,7 +120,7 @@ public:
         const int reach = stencil.reach;
         const long n = lattice_.cells[axis];
         const bool plain = host_.solid_cells == 0;
-        const Line line = line_of(axis);
+        const Line line = box_.line(axis);
         std::vector<Entry>& entries = scratch_[static_cast<std::size_t>(band)].value;
         std::array<long, D> at = box_.global_coordinates(begin);
         long global = box_.global_index(begin);
@@ -129,10 +135,29 @@ public:
                     if (track_normal_) normal_sums_[static_cast<std::size_t>(cell)] = normal;
                 }
                 if (reached) bits |= std::uint64_t{1} << (cell & 63);
-                advance(at, global);
+                box_.advance(at, global);
             };
             for (long cell = word << 6; cell < last;) {
                 const long x = at[axis];
+                if (!track_normal_ && plain && x - reach >= 0 && x + reach < n &&
+                    (box_.whole || (x - reach >= line.lo && x + reach < line.hi))) {
+                    // the common case without [3.19]'s reference piece: the run of targets along
+                    // the row whose sources are all in the box, merged as one vectorised loop
+                    long run = std::min(last - cell, box_.lo[0] + box_.extent[0] - at[0]);
+                    if (axis == 0) run = std::min(run, (box_.whole ? n : line.hi) - reach - x);
+                    const int lane = static_cast<int>(cell & 63), count = static_cast<int>(run);
+                    const std::uint64_t wanted = count == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << count) - 1;
+                    const std::uint64_t marked = (reached_[static_cast<std::size_t>(word)] >> lane) & wanted;
+                    bits |= merge_lanes(sums_.block(static_cast<std::size_t>(word)), lane, count, cell, marked, in.sums,
+                                        in.reached.data(), sources_[axis].data(),
+                                        static_cast<int>(sources_[axis].size()))
+                            << lane;
+                    at[0] += run - 1;  // the run stays in its row
+                    global += run - 1;
+                    box_.advance(at, global);
+                    cell += run;
+                    continue;
+                }
                 if (plain && x - reach >= 0 && x + reach < n && (box_.whole || (x - reach >= line.lo && x + reach < line.hi))) {
                     // the common case, all in the box: across x (axis > 0) a run of targets at once,
                     // so that a source row's entries serve all of them while they are in L1
@@ -190,11 +215,7 @@ private:
             return shift < o.shift;
         }
     };
-    struct Line {  // one axis's geometry
-        int axis;
-        long lo, hi;  // the box's cells along it
-        long local_stride, global_stride;
-    };
+    using Line = typename Box<D>::Line;
     struct Held {  // where a source's sums are, if it holds any
         const SumsArray<D>* sums = nullptr;
         long at = 0;
@@ -205,28 +226,6 @@ private:
     struct alignas(64) Padded {
         T value;
     };
-
-    Line line_of(int axis) const {
-        Line line{axis, box_.lo[axis], box_.lo[axis] + box_.extent[axis], 1, 1};
-        for (int b = 0; b < axis; ++b) {
-            line.local_stride *= box_.extent[b];
-            line.global_stride *= lattice_.cells[b];
-        }
-        return line;
-    }
-
-    // The next cell of the box, x fastest, and its global index.
-    void advance(std::array<long, D>& at, long& global) const {
-        ++global;
-        if (++at[0] < box_.lo[0] + box_.extent[0]) return;
-        at[0] = box_.lo[0];
-        for (int a = 1; a < D; ++a) {
-            if (++at[a] < box_.lo[a] + box_.extent[a]) break;
-            at[a] = box_.lo[a];
-        }
-        global = 0;
-        for (int a = D - 1; a >= 0; --a) global = global * lattice_.cells[a] + at[a];
-    }
 
     // The sums of cell xs on the line of `cell` (at x, global index `global`): this box's own or
     // a fetched one; none where it holds nothing.
@@ -333,10 +332,10 @@ private:
         const int reach = stencil_[axis].reach;
         const long n = lattice_.cells[axis];
         const bool plain = host_.solid_cells == 0;
-        const Line line = line_of(axis);
+        const Line line = box_.line(axis);
         std::array<long, D> at = box_.global_coordinates(0);
         long global = box_.global_index(0);
-        for (long cell = 0; cell < box_.size(); ++cell, advance(at, global)) {
+        for (long cell = 0; cell < box_.size(); ++cell, box_.advance(at, global)) {
             const long x = at[axis];
             if (plain && x - reach >= line.lo && x + reach < line.hi) continue;  // all in the box
             if (plain && x - reach >= 0 && x + reach < n) {
@@ -375,6 +374,7 @@ private:
     const HostFields<D>& host_;
     bool track_normal_;
     std::array<DiffusionStencil, D> stencil_;
+    std::array<std::vector<MergeSource>, D> sources_;  // [axis]: the stencil's sources of a target
     // the pass's output (then, after the swap, the input it replaced, overwritten next pass)
     SumsArray<D> sums_;
     CellArray<NormalSums<D>> normal_sums_;

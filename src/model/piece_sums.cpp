@@ -1,8 +1,10 @@
-// A run of pieces into consecutive cells' sums (model/piece_sums.hpp, add_lanes): the loop the
-// compiler vectorises. Compiled, like model/recombination.cpp, with -fno-math-errno
+// A run of pieces into consecutive cells' sums (model/piece_sums.hpp, add_lanes), and diffusion's
+// merge of a run of cells' sources (merge_lanes): the loops the compiler vectorises. Compiled, like model/recombination.cpp, with -fno-math-errno
 // -fno-trapping-math (CMakeLists.txt): the first piece's reference, a selection, is then a vector
 // blend; no value changes.
 #include "model/piece_sums.hpp"
+
+#include <algorithm>
 
 namespace lpm {
 
@@ -24,6 +26,96 @@ LPM_HOT_INLINE void add_lanes_loop(SumsBlock<D>& block, int lane, int count, con
         }
         block.add_piece(lane + i, particles[i], velocity, offset);
     }
+}
+
+// Lanes [start, end) of the run into `into` from `lane`: the source run's cells from lane
+// `from_lane` of block `from`, held where bit (held_base + i - start) of `held` is set. (The bit's
+// position has a base the compiler does not know: a shift by the loop's own counter from a known 0
+// is strength-reduced into a serial shift, and the loop would not vectorise.)
+template <int D>
+LPM_HOT_INLINE void merge_part(SumsBlock<D>& into, int lane, int start, int end, const SumsBlock<D>& from,
+                               int from_lane, std::uint64_t held, int held_base, double weight) {
+    LPM_IVDEP
+    for (int i = start; i < end; ++i) {
+        const int t = lane + i, s = from_lane + (i - start);
+        // a source without the mark counts no particles (its entries may be old)
+        const bool is_held = (held >> (held_base + (i - start))) & 1;
+        const double other_count = is_held ? from.count[s] : 0.0;
+        merge_entries<D>(
+            into.count[t], [&](SumsEntry kind, int a) -> double& { return into.entry(kind, a, t); },
+            [&](int a, int b) -> double& { return into.velocity_square[a][b][t]; }, other_count,
+            [&](SumsEntry kind, int a) { return from.entry(kind, a, s); },
+            [&](int a, int b) { return from.velocity_square[a][b][s]; }, weight);
+    }
+}
+
+// The marks of cells [first, first + count) (count <= 64), bit i for cell first + i.
+inline std::uint64_t marks_from(const std::uint64_t* marks, long first, int count) {
+    const std::size_t word = static_cast<std::size_t>(first) >> 6;
+    const int shift = static_cast<int>(first & 63);
+    std::uint64_t bits = marks[word] >> shift;
+    if (shift > 0 && shift + count > 64) bits |= marks[word + 1] << (64 - shift);
+    return count == 64 ? bits : bits & ((std::uint64_t{1} << count) - 1);
+}
+
+template <int D>
+LPM_HOT_INLINE std::uint64_t merge_lanes_loop(SumsBlock<D>& block, int lane, int count, long first,
+                                              std::uint64_t marked, const SumsArray<D>& from,
+                                              const std::uint64_t* from_marks, const MergeSource* sources,
+                                              int nsources) {
+    std::uint64_t any = marked;
+    for (int k = 0; k < nsources; ++k) any |= marks_from(from_marks, first + sources[k].offset, count);
+    if (!any) return 0;  // the scalar pass writes nothing here either
+    LPM_SIMD
+    for (int i = lane; i < lane + count; ++i) {
+        block.count[i] = 0;
+        LPM_UNROLL
+        for (int a = 0; a < D; ++a) {
+            block.reference_velocity[a][i] = 0;
+            block.reference_offset[a][i] = 0;
+            block.velocity[a][i] = 0;
+            block.offset[a][i] = 0;
+            LPM_UNROLL
+            for (int b = 0; b < D; ++b) block.velocity_square[a][b][i] = 0;
+        }
+    }
+    for (int k = 0; k < nsources; ++k) {
+        // the source run lies in one block or straddles two
+        const long source = first + sources[k].offset;
+        const std::size_t word = static_cast<std::size_t>(source) >> 6;
+        const int from_lane = static_cast<int>(source & 63);
+        const int split = std::min(count, 64 - from_lane);
+        merge_part(block, lane, 0, split, from.block(word), from_lane, from_marks[word], from_lane, sources[k].weight);
+        if (split < count)
+            merge_part(block, lane, split, count, from.block(word + 1), 0, from_marks[word + 1], 0, sources[k].weight);
+    }
+    std::uint64_t reached = 0;
+    LPM_SIMD_OR(reached)
+    for (int i = 0; i < count; ++i) reached |= static_cast<std::uint64_t>(block.count[lane + i] > 0) << i;
+    return reached;
+}
+
+template <int D>
+LPM_TARGET_AVX512 std::uint64_t merge_lanes_avx512(SumsBlock<D>& block, int lane, int count, long first,
+                                                   std::uint64_t marked, const SumsArray<D>& from,
+                                                   const std::uint64_t* from_marks, const MergeSource* sources,
+                                                   int nsources) {
+    return merge_lanes_loop(block, lane, count, first, marked, from, from_marks, sources, nsources);
+}
+
+template <int D>
+LPM_TARGET_AVX2 std::uint64_t merge_lanes_avx2(SumsBlock<D>& block, int lane, int count, long first,
+                                               std::uint64_t marked, const SumsArray<D>& from,
+                                               const std::uint64_t* from_marks, const MergeSource* sources,
+                                               int nsources) {
+    return merge_lanes_loop(block, lane, count, first, marked, from, from_marks, sources, nsources);
+}
+
+template <int D>
+std::uint64_t merge_lanes_baseline(SumsBlock<D>& block, int lane, int count, long first, std::uint64_t marked,
+                                   const SumsArray<D>& from, const std::uint64_t* from_marks,
+                                   const MergeSource* sources, int nsources) {
+    return merge_lanes_loop(block, lane, count, first, marked, from, from_marks, sources, nsources);
 }
 
 template <int D>
@@ -51,6 +143,23 @@ void add_lanes(SumsBlock<D>& block, int lane, int count, const PieceLanes& piece
     }
 }
 
+template <int D>
+std::uint64_t merge_lanes(SumsBlock<D>& block, int lane, int count, long first, std::uint64_t marked,
+                          const SumsArray<D>& from, const std::uint64_t* from_marks, const MergeSource* sources,
+                          int nsources, BatchCode code) {
+    switch (batch_build(code)) {
+        case BatchBuild::avx512:
+            return merge_lanes_avx512(block, lane, count, first, marked, from, from_marks, sources, nsources);
+        case BatchBuild::avx2:
+            return merge_lanes_avx2(block, lane, count, first, marked, from, from_marks, sources, nsources);
+        default: return merge_lanes_baseline(block, lane, count, first, marked, from, from_marks, sources, nsources);
+    }
+}
+
+template std::uint64_t merge_lanes<2>(SumsBlock<2>&, int, int, long, std::uint64_t, const SumsArray<2>&,
+                                      const std::uint64_t*, const MergeSource*, int, BatchCode);
+template std::uint64_t merge_lanes<3>(SumsBlock<3>&, int, int, long, std::uint64_t, const SumsArray<3>&,
+                                      const std::uint64_t*, const MergeSource*, int, BatchCode);
 template void add_lanes<2>(SumsBlock<2>&, int, int, const PieceLanes&, BatchCode);
 template void add_lanes<3>(SumsBlock<3>&, int, int, const PieceLanes&, BatchCode);
 

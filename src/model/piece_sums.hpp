@@ -11,6 +11,7 @@
 #include "base/vec.hpp"
 
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
 
 namespace lpm {
@@ -45,6 +46,49 @@ LPM_HOT_INLINE void add_piece_entries(double& count, Entry&& entry, Square&& squ
         for (int a = 0; a < D; ++a) square(a, b) += (n * dv[a]) * dv[b];
 }
 
+// `weight` times another cell's sums (count `other_count`, entries `other(kind, a)` and
+// `other_square(a, b)`) merged into a cell's sums (as add_piece_entries), taken about this cell's
+// reference; an empty cell takes the other's. With d = v_ref' - v_ref: V += w (V' + N' d),
+// Q += w (Q' + d V'^T + V' d^T + N' d d^T), likewise the offsets' V. The one formula of
+// PieceSums::merge and of merge_lanes (diffusion's passes, engine/diffusion_passes.hpp); a source
+// with no particles (w N' not > 0) changes nothing. Both cases are selections, not branches, so that
+// a loop of it over lanes vectorises; each entry gets the operations, in the order, of the Eigen
+// expressions that computed it before (tests/unit_core.cpp keeps them).
+template <int D, class Entry, class Square, class Other, class OtherSquare>
+LPM_HOT_INLINE void merge_entries(double& count, Entry&& entry, Square&& square, double other_count, Other&& other,
+                                  OtherSquare&& other_square, double weight) {
+    const double n = weight * other_count;
+    const bool take = n > 0, first = count == 0, takes_reference = take & first;
+    double dv[D], half[D];
+    for (int a = 0; a < D; ++a) {
+        double& reference_velocity = entry(SumsEntry::reference_velocity, a);
+        double& reference_offset = entry(SumsEntry::reference_offset, a);
+        double& velocity = entry(SumsEntry::velocity, a);
+        double& offset = entry(SumsEntry::offset, a);
+        const double other_reference_velocity = other(SumsEntry::reference_velocity, a);
+        const double other_reference_offset = other(SumsEntry::reference_offset, a);
+        dv[a] = other_reference_velocity - reference_velocity;
+        const double weighted = weight * other(SumsEntry::velocity, a);
+        const double weighted_offset = weight * other(SumsEntry::offset, a);
+        half[a] = weighted + (0.5 * n) * dv[a];  // d V'^T + V' d^T + N' d d^T = d h^T + h d^T
+        const double merged_velocity = velocity + (weighted + n * dv[a]);
+        const double merged_offset = offset + (weighted_offset + n * (other_reference_offset - reference_offset));
+        velocity = take ? (first ? weighted : merged_velocity) : velocity;
+        offset = take ? (first ? weighted_offset : merged_offset) : offset;
+        reference_velocity = takes_reference ? other_reference_velocity : reference_velocity;
+        reference_offset = takes_reference ? other_reference_offset : reference_offset;
+    }
+    for (int b = 0; b < D; ++b)
+        for (int a = 0; a < D; ++a) {
+            const double weighted = weight * other_square(a, b);
+            // Eigen's `Q += w Q' + d h^T + h d^T` adds its terms one by one (an assignment of a sum
+            // with a product is split into one per term)
+            const double merged = ((square(a, b) + weighted) + dv[a] * half[b]) + half[a] * dv[b];
+            square(a, b) = take ? (first ? weighted : merged) : square(a, b);
+        }
+    count = take ? (first ? n : count + n) : count;
+}
+
 template <int D>
 struct PieceSums {
     double count = 0;           // N = sum N^i
@@ -67,15 +111,7 @@ struct PieceSums {
             offset_of[a] = ds[a];
         }
         add_piece_entries<D>(
-            count,
-            [&](SumsEntry entry, int a) -> double& {
-                switch (entry) {
-                    case SumsEntry::reference_velocity: return reference_velocity[a];
-                    case SumsEntry::reference_offset: return reference_offset[a];
-                    case SumsEntry::velocity: return velocity[a];
-                    default: return offset[a];
-                }
-            },
+            count, [&](SumsEntry entry, int a) -> double& { return this->entry(entry, a); },
             [&](int a, int b) -> double& { return velocity_square(a, b); }, n, velocity_of, offset_of);
     }
     // A whole lump of n particles with mean v, covariance `spread` and offset ds: the same sums
@@ -89,25 +125,24 @@ struct PieceSums {
     // about this reference (an empty one takes the other's): with d = v_ref' - v_ref,
     // V += w (V' + N' d), Q += w (Q' + d V'^T + V' d^T + N' d d^T), likewise the offsets' V.
     LPM_HOT_INLINE void merge(const PieceSums& other, double weight) {
-        const double n = weight * other.count;
-        if (!(n > 0)) return;
-        if (count == 0) {
-            reference_velocity = other.reference_velocity;
-            reference_offset = other.reference_offset;
-            count = n;
-            velocity = weight * other.velocity;
-            offset = weight * other.offset;
-            velocity_square = weight * other.velocity_square;
-            return;
-        }
-        const Vec<D> dv = other.reference_velocity - reference_velocity;
-        const Vec<D> weighted = weight * other.velocity;
-        const Vec<D> half = weighted + (0.5 * n) * dv;  // d V'^T + V' d^T + N' d d^T = d h^T + h d^T
-        count += n;
-        velocity += weighted + n * dv;
-        offset += weight * other.offset + n * (other.reference_offset - reference_offset);
-        velocity_square.noalias() += weight * other.velocity_square + dv * half.transpose() + half * dv.transpose();
+        if (!(weight * other.count > 0)) return;
+        merge_entries<D>(
+            count, [&](SumsEntry entry, int a) -> double& { return this->entry(entry, a); },
+            [&](int a, int b) -> double& { return velocity_square(a, b); }, other.count,
+            [&](SumsEntry entry, int a) { return other.entry(entry, a); },
+            [&](int a, int b) { return other.velocity_square(a, b); }, weight);
     }
+
+private:
+    LPM_HOT_INLINE double& entry(SumsEntry entry, int a) {
+        switch (entry) {
+            case SumsEntry::reference_velocity: return reference_velocity[a];
+            case SumsEntry::reference_offset: return reference_offset[a];
+            case SumsEntry::velocity: return velocity[a];
+            default: return offset[a];
+        }
+    }
+    LPM_HOT_INLINE double entry(SumsEntry entry, int a) const { return const_cast<PieceSums*>(this)->entry(entry, a); }
 };
 
 // A PieceSums of zero bytes is the empty one.
@@ -148,16 +183,19 @@ struct SumsBlock {
     // PieceSums::add_piece on lane `lane`.
     LPM_HOT_INLINE void add_piece(int lane, double n, const double (&v)[D], const double (&ds)[D]) {
         add_piece_entries<D>(
-            count[lane],
-            [&](SumsEntry entry, int a) -> double& {
-                switch (entry) {
-                    case SumsEntry::reference_velocity: return reference_velocity[a][lane];
-                    case SumsEntry::reference_offset: return reference_offset[a][lane];
-                    case SumsEntry::velocity: return velocity[a][lane];
-                    default: return offset[a][lane];
-                }
-            },
+            count[lane], [&](SumsEntry kind, int a) -> double& { return entry(kind, a, lane); },
             [&](int a, int b) -> double& { return velocity_square[a][b][lane]; }, n, v, ds);
+    }
+    LPM_HOT_INLINE double& entry(SumsEntry kind, int a, int lane) {
+        switch (kind) {
+            case SumsEntry::reference_velocity: return reference_velocity[a][lane];
+            case SumsEntry::reference_offset: return reference_offset[a][lane];
+            case SumsEntry::velocity: return velocity[a][lane];
+            default: return offset[a][lane];
+        }
+    }
+    LPM_HOT_INLINE double entry(SumsEntry kind, int a, int lane) const {
+        return const_cast<SumsBlock*>(this)->entry(kind, a, lane);
     }
 };
 
@@ -178,6 +216,26 @@ struct PieceLanes {
 // compiled there with the flags its vectorised loop needs.
 template <int D>
 void add_lanes(SumsBlock<D>& block, int lane, int count, const PieceLanes& pieces, BatchCode code = BatchCode::best);
+
+// Diffusion's merge (engine/diffusion_passes.hpp) for a run of consecutive target cells: source
+// k of target cell c is cell c + offset of another set of sums, taken `weight` times.
+struct MergeSource {
+    long offset;
+    double weight;
+};
+
+// Lanes [lane, lane + count) of `block` (lane + count <= 64; its cells from `first`) set to the
+// merge of their sources in order (bit c of `from_marks` set where cell c of `from` holds sums;
+// the others are not read), each as PieceSums::merge into empty sums, so the same bits. Where no
+// source holds sums and `marked` (bit i for lane + i: the lane holds old sums) is zero, nothing
+// is written. Returns bit i set for each lane + i that now holds particles. Out of line
+// (model/piece_sums.cpp), like add_lanes.
+template <int D>
+class SumsArray;
+template <int D>
+std::uint64_t merge_lanes(SumsBlock<D>& block, int lane, int count, long first, std::uint64_t marked,
+                          const SumsArray<D>& from, const std::uint64_t* from_marks, const MergeSource* sources,
+                          int nsources, BatchCode code = BatchCode::best);
 
 // Every cell's sums of a lattice (or box): zero pages until a piece lands (base/cell_array.hpp).
 template <int D>
