@@ -29,10 +29,10 @@ LPM_HOT_INLINE void add_lanes_loop(SumsBlock<D>& block, int lane, int count, con
 }
 
 // Lanes [start, end) of the run into `into` from `lane`: the source run's cells from lane
-// `from_lane` of block `from`, held where bit (held_base + i - start) of `held` is set. (The bit's
-// position has a base the compiler does not know: a shift by the loop's own counter from a known 0
-// is strength-reduced into a serial shift, and the loop would not vectorise.)
-template <int D>
+// `from_lane` of block `from`, held where bit (held_base + i - start) of `held` is set. The run's
+// first source (kIntoEmpty) is merged into empty sums and writes every entry, so the run needs no
+// clearing first and its old entries are not read.
+template <int D, bool kIntoEmpty>
 LPM_HOT_INLINE void merge_part(SumsBlock<D>& into, int lane, int start, int end, const SumsBlock<D>& from,
                                int from_lane, std::uint64_t held, int held_base, double weight) {
     LPM_IVDEP
@@ -41,11 +41,26 @@ LPM_HOT_INLINE void merge_part(SumsBlock<D>& into, int lane, int start, int end,
         // a source without the mark counts no particles (its entries may be old)
         const bool is_held = (held >> (held_base + (i - start))) & 1;
         const double other_count = is_held ? from.count[s] : 0.0;
-        merge_entries<D>(
-            into.count[t], [&](SumsEntry kind, int a) -> double& { return into.entry(kind, a, t); },
-            [&](int a, int b) -> double& { return into.velocity_square[a][b][t]; }, other_count,
-            [&](SumsEntry kind, int a) { return from.entry(kind, a, s); },
-            [&](int a, int b) { return from.velocity_square[a][b][s]; }, weight);
+        const auto other = [&](SumsEntry kind, int a) { return from.entry(kind, a, s); };
+        const auto other_square = [&](int a, int b) { return from.velocity_square[a][b][s]; };
+        if constexpr (kIntoEmpty) {
+            double count = 0, entries[4][D] = {}, square[D][D] = {};  // [SumsEntry][axis]
+            merge_entries<D>(
+                count, [&](SumsEntry kind, int a) -> double& { return entries[static_cast<int>(kind)][a]; },
+                [&](int a, int b) -> double& { return square[a][b]; }, other_count, other, other_square, weight);
+            into.count[t] = count;
+            for (int a = 0; a < D; ++a) {
+                for (SumsEntry kind : {SumsEntry::reference_velocity, SumsEntry::reference_offset, SumsEntry::velocity,
+                                       SumsEntry::offset})
+                    into.entry(kind, a, t) = entries[static_cast<int>(kind)][a];
+                for (int b = 0; b < D; ++b) into.velocity_square[a][b][t] = square[a][b];
+            }
+        } else {
+            merge_entries<D>(
+                into.count[t], [&](SumsEntry kind, int a) -> double& { return into.entry(kind, a, t); },
+                [&](int a, int b) -> double& { return into.velocity_square[a][b][t]; }, other_count, other,
+                other_square, weight);
+        }
     }
 }
 
@@ -66,28 +81,20 @@ LPM_HOT_INLINE std::uint64_t merge_lanes_loop(SumsBlock<D>& block, int lane, int
     std::uint64_t any = marked;
     for (int k = 0; k < nsources; ++k) any |= marks_from(from_marks, first + sources[k].offset, count);
     if (!any) return 0;  // the scalar pass writes nothing here either
-    LPM_SIMD
-    for (int i = lane; i < lane + count; ++i) {
-        block.count[i] = 0;
-        LPM_UNROLL
-        for (int a = 0; a < D; ++a) {
-            block.reference_velocity[a][i] = 0;
-            block.reference_offset[a][i] = 0;
-            block.velocity[a][i] = 0;
-            block.offset[a][i] = 0;
-            LPM_UNROLL
-            for (int b = 0; b < D; ++b) block.velocity_square[a][b][i] = 0;
-        }
-    }
     for (int k = 0; k < nsources; ++k) {
         // the source run lies in one block or straddles two
         const long source = first + sources[k].offset;
         const std::size_t word = static_cast<std::size_t>(source) >> 6;
         const int from_lane = static_cast<int>(source & 63);
         const int split = std::min(count, 64 - from_lane);
-        merge_part(block, lane, 0, split, from.block(word), from_lane, from_marks[word], from_lane, sources[k].weight);
-        if (split < count)
-            merge_part(block, lane, split, count, from.block(word + 1), 0, from_marks[word + 1], 0, sources[k].weight);
+        const SumsBlock<D>& here = from.block(word);
+        const double weight = sources[k].weight;
+        if (k == 0) merge_part<D, true>(block, lane, 0, split, here, from_lane, from_marks[word], from_lane, weight);
+        else merge_part<D, false>(block, lane, 0, split, here, from_lane, from_marks[word], from_lane, weight);
+        if (split == count) continue;
+        const SumsBlock<D>& next = from.block(word + 1);
+        if (k == 0) merge_part<D, true>(block, lane, split, count, next, 0, from_marks[word + 1], 0, weight);
+        else merge_part<D, false>(block, lane, split, count, next, 0, from_marks[word + 1], 0, weight);
     }
     std::uint64_t reached = 0;
     LPM_SIMD_OR(reached)
