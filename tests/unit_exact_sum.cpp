@@ -90,9 +90,25 @@ static void test_infinities_and_nan(void**) {
 
 // add_terms (the digits of many terms extracted at once, in every compilation of its loop) gives
 // the words of add() one by one: over random magnitudes of both signs, zeros, subnormals, the
-// largest doubles, runs of zeros, and chunks with an inf or a NaN among them; and a sum of 2^26
+// largest doubles, runs of zeros, chunks with an inf or a NaN among them, and terms of like sizes
+// (whose digits are totalled at two positions); and a sum of 2^26
 // terms (its words far above 2^32 until the carries are made when read) reads the exact value.
+// The positions of the lowest digits of nonzero terms (ExactSum's words of 32 bits), first to last.
+static int digit_span(const std::vector<double>& terms) {
+    int lowest = 1 << 20, highest = -1;
+    for (double t : terms) {
+        if (t == 0) continue;
+        int e = 0;
+        std::frexp(t, &e);
+        const int lsb = std::max(e - 53 + 1074, 0);  // the exponent of the mantissa's last bit, from 2^-1074
+        lowest = std::min(lowest, lsb >> 5);
+        highest = std::max(highest, lsb >> 5);
+    }
+    return highest - lowest;
+}
+
 static void test_terms_at_once_as_one_by_one(void**) {
+    int like_sizes = 0;  // trials whose terms' digits lie at two positions or one
     std::mt19937_64 random(17);
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
     std::uniform_int_distribution<int> exponent(-1074, 1023);
@@ -108,6 +124,14 @@ static void test_terms_at_once_as_one_by_one(void**) {
                     : kind == 3 ? std::ldexp(unit(random), -1074 + static_cast<int>(random() % 60))
                                 : unit(random) * 1e3;
             }
+            if (trial % 4 == 1) {  // terms of like sizes (with zeros, -0 among them): a chunk's digits at two positions
+                const int base = -1000 + static_cast<int>(random() % 2000);
+                for (double& t : terms) {
+                    const int kind = static_cast<int>(random() % 8);
+                    t = kind == 0 ? (random() % 2 ? 0.0 : -0.0) : std::ldexp(unit(random), base + static_cast<int>(random() % 24));
+                }
+                like_sizes += digit_span(terms) <= 1;
+            }
             if (trial % 50 == 7) std::fill(terms.begin(), terms.end(), 0.0);
             if (trial % 37 == 5) terms[static_cast<std::size_t>(n / 2)] = trial % 2 ? INFINITY : NAN;
             if (trial % 41 == 3) terms[0] = -INFINITY;
@@ -120,6 +144,8 @@ static void test_terms_at_once_as_one_by_one(void**) {
             assert_true(std::memcmp(&va, &vb, sizeof va) == 0);
         }
     }
+    print_message("%d trials of terms at two digit positions or one\n", like_sizes);
+    assert_true(like_sizes > 100);
     // 2^20 chunks of 64 equal terms: 2^26 terms, each 1 + 2^-52 (every digit of the mantissa)
     ExactSum many;
     std::vector<double> chunk(64, 1.0 + DBL_EPSILON);

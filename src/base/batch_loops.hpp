@@ -42,10 +42,16 @@
 #define LPM_SIMD_MIN_MAX(lo, hi, hi2) LPM_PRAGMA(omp simd reduction(min : lo) reduction(max : hi, hi2))
 // the same with a running bitwise or `any`
 #define LPM_SIMD_OR(any) LPM_PRAGMA(omp simd reduction(| : any))
+// the same with two running bitwise ors
+#define LPM_SIMD_OR2(a, b) LPM_PRAGMA(omp simd reduction(| : a, b))
+// the same with running integer sums (exact in any order)
+#define LPM_SIMD_SUMS(...) LPM_PRAGMA(omp simd reduction(+ : __VA_ARGS__))
 #else
 #define LPM_SIMD
 #define LPM_SIMD_MIN_MAX(lo, hi, hi2)
 #define LPM_SIMD_OR(any)
+#define LPM_SIMD_OR2(a, b)
+#define LPM_SIMD_SUMS(...)
 #endif
 
 // a loop over cells with no dependence between iterations whose body calls lambdas that capture

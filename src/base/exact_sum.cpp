@@ -12,18 +12,31 @@ namespace {
 // of its lowest digit; 0 (no digits) for a zero.
 struct Digits {
     std::int64_t low[64], middle[64], high[64], first[64];
+    std::int64_t base;   // the first nonzero term's `first`
+    bool two_positions;  // every nonzero term's `first` is base or base + 1
 };
 enum class Terms { zero, finite, special };  // all zero; finite, some not zero; an inf or a NaN
 
-LPM_HOT_INLINE Terms extract(const std::uint64_t* bits, int n, Digits& d) {
+LPM_HOT_INLINE std::uint64_t bits_of(double x) {
+    std::uint64_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b;
+}
+
+LPM_HOT_INLINE Terms extract(const double* x, int n, Digits& d) {
     std::uint64_t nonzero = 0;  // (a step adds many zeros: no drag work, no collisions)
     LPM_SIMD_OR(nonzero)
-    for (int i = 0; i < n; ++i) nonzero |= bits[i] << 1;  // (the sign bit left out: -0)
+    for (int i = 0; i < n; ++i) nonzero |= bits_of(x[i]) << 1;  // (the sign bit left out: -0)
     if (nonzero == 0) return Terms::zero;
-    std::uint64_t special = 0;
-    LPM_SIMD_OR(special)
+    // the position of the first nonzero term's lowest digit, against which the others are told
+    int j = 0;
+    while ((bits_of(x[j]) << 1) == 0) ++j;
+    const std::uint64_t base_biased = (bits_of(x[j]) >> 52) & 0x7ff;
+    const std::int64_t base = static_cast<std::int64_t>((base_biased - (base_biased != 0 ? 1 : 0)) >> 5);
+    std::uint64_t special = 0, deviation = 0;
+    LPM_SIMD_OR2(special, deviation)
     for (int i = 0; i < n; ++i) {
-        const std::uint64_t b = bits[i];
+        const std::uint64_t b = bits_of(x[i]);
         const std::uint64_t biased = (b >> 52) & 0x7ff;
         special |= biased == 0x7ff ? 1 : 0;
         // |x| = mantissa 2^(lsb - 1074): a normal number has its hidden bit and lsb = biased - 1; a
@@ -40,14 +53,41 @@ LPM_HOT_INLINE Terms extract(const std::uint64_t* bits, int n, Digits& d) {
         d.low[i] = static_cast<std::int64_t>(((low & mask) ^ sign) - sign);
         d.middle[i] = static_cast<std::int64_t>(((middle & mask) ^ sign) - sign);
         d.high[i] = static_cast<std::int64_t>(((middle >> 32) ^ sign) - sign);
-        d.first[i] = static_cast<std::int64_t>(lsb >> 5);
+        const std::int64_t first = static_cast<std::int64_t>(lsb >> 5);
+        d.first[i] = first;
+        // 0 or 1 where the term's digits start at base or base + 1 (a zero has none: 0)
+        deviation |= mantissa != 0 ? static_cast<std::uint64_t>(first - base) : 0;
     }
+    d.base = base;
+    d.two_positions = deviation <= 1;
     return special != 0 ? Terms::special : Terms::finite;
 }
 
-LPM_TARGET_AVX512 Terms extract_avx512(const std::uint64_t* bits, int n, Digits& d) { return extract(bits, n, d); }
-LPM_TARGET_AVX2 Terms extract_avx2(const std::uint64_t* bits, int n, Digits& d) { return extract(bits, n, d); }
-Terms extract_baseline(const std::uint64_t* bits, int n, Digits& d) { return extract(bits, n, d); }
+// The digits of terms that start at the two positions `base` and `base` + 1 (or one), as four
+// word totals, in one loop (integer sums: any order gives the same words). Each term's digits
+// are < 2^32 in magnitude, so 64 of them stay far inside 63 bits.
+LPM_HOT_INLINE void total_two_positions(const Digits& d, int n, std::int64_t (&total)[4]) {
+    std::int64_t t0 = 0, t1 = 0, t2 = 0, t3 = 0;
+    LPM_SIMD_SUMS(t0, t1, t2, t3)
+    for (int i = 0; i < n; ++i) {
+        const bool up = d.first[i] != d.base;  // at base + 1 (a zero's digits are 0 either way)
+        t0 += up ? 0 : d.low[i];
+        t1 += up ? d.low[i] : d.middle[i];
+        t2 += up ? d.middle[i] : d.high[i];
+        t3 += up ? d.high[i] : 0;
+    }
+    total[0] = t0;
+    total[1] = t1;
+    total[2] = t2;
+    total[3] = t3;
+}
+
+LPM_TARGET_AVX512 Terms extract_avx512(const double* x, int n, Digits& d) { return extract(x, n, d); }
+LPM_TARGET_AVX2 Terms extract_avx2(const double* x, int n, Digits& d) { return extract(x, n, d); }
+Terms extract_baseline(const double* x, int n, Digits& d) { return extract(x, n, d); }
+LPM_TARGET_AVX512 void total_avx512(const Digits& d, int n, std::int64_t (&t)[4]) { total_two_positions(d, n, t); }
+LPM_TARGET_AVX2 void total_avx2(const Digits& d, int n, std::int64_t (&t)[4]) { total_two_positions(d, n, t); }
+void total_baseline(const Digits& d, int n, std::int64_t (&t)[4]) { total_two_positions(d, n, t); }
 
 }  // namespace
 
@@ -57,22 +97,29 @@ void ExactSum::add_terms(const double* x, int n, BatchCode code) {
 }
 
 void ExactSum::add_chunk(const double* x, int n, BatchBuild build) {
-    std::uint64_t bits[kChunk];
-    std::memcpy(bits, x, sizeof(double) * static_cast<std::size_t>(n));
     Digits d;
-    const Terms terms = build == BatchBuild::avx512 ? extract_avx512(bits, n, d)
-                        : build == BatchBuild::avx2 ? extract_avx2(bits, n, d)
-                                                    : extract_baseline(bits, n, d);
+    const Terms terms = build == BatchBuild::avx512 ? extract_avx512(x, n, d)
+                        : build == BatchBuild::avx2 ? extract_avx2(x, n, d)
+                                                    : extract_baseline(x, n, d);
     if (terms == Terms::zero) return;
     if (terms == Terms::special) {  // an inf or a NaN among them: counted apart, by add()
         for (int i = 0; i < n; ++i) add(x[i]);
         return;
     }
-    for (int i = 0; i < n; ++i) {
-        std::int64_t* digit = &word_[d.first[i]];
-        digit[0] += d.low[i];
-        digit[1] += d.middle[i];
-        digit[2] += d.high[i];
+    if (d.two_positions) {  // (terms of like sizes, the common case) four word totals
+        std::int64_t total[4];
+        if (build == BatchBuild::avx512) total_avx512(d, n, total);
+        else if (build == BatchBuild::avx2) total_avx2(d, n, total);
+        else total_baseline(d, n, total);
+        std::int64_t* digit = &word_[d.base];
+        for (int w = 0; w < 4; ++w) digit[w] += total[w];  // (base + 3 <= 66: a digit's word, not a count's)
+    } else {
+        for (int i = 0; i < n; ++i) {
+            std::int64_t* digit = &word_[d.first[i]];
+            digit[0] += d.low[i];
+            digit[1] += d.middle[i];
+            digit[2] += d.high[i];
+        }
     }
     // each term moved a word by < 2^32; n < 64 past the limit still leaves room in 63 bits
     pending_ += n;
