@@ -4,7 +4,7 @@ set logscale xy
 set format x '10^{%L}'
 set format y '10^{%L}'
 set grid
-set xrange [0.00104179:122.376]
+set xrange [0.000401791:147.577]
 set yrange [0.0101175:2.21317]
 colour(n) = n == 16 ? 0xe6ab02 : n == 32 ? 0xd95f02 : n == 64 ? 0x7570b3 : n == 128 ? 0x1b9e77 : 0xe7298a
 shape(i, d) = (i == 0 ? 6 : i == 1 ? 4 : 8) + d
