@@ -68,11 +68,12 @@ top_functions() { # the functions of callgrind file $1 (total $2) with at least 
              }' | head -8
     echo
 }
-# One --case under callgrind (every lpm_sim_step call counted, the warm-up's too); prints the
-# steps it ran in all, from the case's own report.
+# One --case under callgrind (every lpm_sim_step call counted, the warm-up's too), one warm-up
+# step and then $steps: a fixed count, since the scene (and a step's work) changes from step to
+# step; prints the steps it ran in all, from the case's own report.
 steps_run() {
     valgrind --tool=callgrind --toggle-collect=lpm_sim_step --callgrind-out-file="$1" \
-        "$bench" --case "$2" --steps "$steps" 2>/dev/null | sed -n 's/.*; \([0-9]*\) steps in all.*/\1/p'
+        "$bench" --case "$2" --steps "$steps" --warm-up 1 2>/dev/null | sed -n 's/.*; \([0-9]*\) steps in all.*/\1/p'
 }
 total_of() { callgrind_annotate "$1" 2>/dev/null | awk '/PROGRAM TOTALS/ {gsub(",", "", $1); print $1}'; }
 for set in 0 1 2 3 4 5 7 8 9; do

@@ -1,7 +1,8 @@
 /* The step benchmark behind docs/performance.md.
  *
  *   step_benchmark [--sizes 256,1024,2048] [--repeats R] [--steps S] [--docs FILE] [--smoke]
- *   step_benchmark --case N,SET,THREADS,OCCUPANCY[,DIM] [--steps S] [--repeats R]  (one case, for a profiler;
+ *   step_benchmark --case N,SET,THREADS,OCCUPANCY[,DIM] [--steps S] [--repeats R] [--warm-up W]
+ *                  (one case, for a profiler;
  *                  SET 0 advection, 1 +drag+gravity, 2 +collisions (paper form),
  *                  3 +diffusion (on 2, D_B dt/dx^2 = 0.2: the 3-point stencil),
  *                  4 +drag+gravity+packing, 5 +hindered drag+gravity+packing,
@@ -273,7 +274,12 @@ enum { MOST_WARM_UP_STEPS = 12 };
  * this machine that zeroing costs more than the step itself and lasts several steps (a first call
  * of 2 steps also writes the buffer that parks a call's start, engine/rollback.hpp). The faults are
  * the process's, so no other simulation may step meanwhile. Returns the steps taken. */
+static int fixed_warm_up = 0; /* --warm-up W: exactly W steps instead (a profiler's fixed count) */
 static int warm_up(lpm_sim *sim) {
+    if (fixed_warm_up > 0) {
+        CHECK(lpm_sim_step(sim, fixed_warm_up));
+        return fixed_warm_up;
+    }
     CHECK(lpm_sim_step(sim, 2));
     int taken = 2;
     for (double faults = 1; faults > 0 && taken < MOST_WARM_UP_STEPS; ++taken) {
@@ -848,7 +854,7 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
 
 static const char usage[] =
     "usage: step_benchmark [--sizes N,N,N] [--sizes-3d N,N] [--repeats R] [--steps S] [--docs FILE] [--smoke]\n"
-    "       step_benchmark --case N,SET,THREADS,OCCUPANCY[,DIM] [--steps S] [--repeats R]\n"
+    "       step_benchmark --case N,SET,THREADS,OCCUPANCY[,DIM] [--steps S] [--repeats R] [--warm-up W]\n"
     "\n"
     "The step benchmark: the performance issue's target table (measured in this run; the instructions\n"
     "per cell update read from performance-profile.md beside FILE, made by bench/profile_step.sh),\n"
@@ -878,6 +884,8 @@ static const char usage[] =
     "           [-1, 0) (every cell of the lowest -OCCUPANCY of the rows); DIM 2 (default) or 3 (N^3 cells)\n"
     "           (after warm-up steps; with --repeats R, then R more timings of S steps, one line\n"
     "           each, with their minor page faults)\n"
+    "  --warm-up W  exactly W warm-up steps before each timing, not until a step takes no page\n"
+    "           fault (bench/profile_step.sh: a fixed step count, as the scene changes from step to step)\n"
     "  --realisations R  only the reference experiment, R realisations, for a profiler\n";
 
 int main(int argc, char **argv) {
@@ -890,6 +898,7 @@ int main(int argc, char **argv) {
         if (!strcmp(arg, "--smoke")) smoke = 1;
         else if (!strcmp(arg, "--case")) one_case = options_value(&o);
         else if (!strcmp(arg, "--repeats")) repeats = (int)options_long(&o, 1, 16), repeats_given = 1;
+        else if (!strcmp(arg, "--warm-up")) fixed_warm_up = (int)options_long(&o, 1, 1000);
         else if (!strcmp(arg, "--steps")) steps = (int)options_long(&o, 1, 1000000);
         else if (!strcmp(arg, "--docs")) docs = options_value(&o);
         else if (!strcmp(arg, "--sizes-3d")) {
@@ -942,7 +951,7 @@ int main(int argc, char **argv) {
         int warm_up_steps = 0;
         const double seconds = time_steps(sim, 1, steps, &warm_up_steps);
         /* bench/profile_step.sh reads the steps in all (callgrind counts every lpm_sim_step call) */
-        printf("%d^%d %g %%%s %s, threads %d: %.4g s/step (after %d warm-up steps; %d steps in all)\n", n, dim,
+        printf("%d^%d %g %%%s %s, threads %d: %.4g s/step (warm-up: %d steps; %d steps in all)\n", n, dim,
                100 * fabs(occupancy), occupancy < 0 ? " (the lowest rows)" : "", set_names[set], threads, seconds,
                warm_up_steps, warm_up_steps + steps);
         /* with --repeats: R more timings of S steps each, one line each, with the minor page
