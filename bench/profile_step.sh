@@ -9,7 +9,7 @@
 # stencil), 9 diffusion only at D_B dt/dx^2 = 10; set 6, the disabled effects, is not profiled)
 # on an N x N lattice (default 256; set 9 on WIDE_N x WIDE_N, default 16: its wide stencil makes
 # 47 x 47 pieces of every quasi-particle), every cell occupied, one thread: the instructions of all
-# lpm_sim_step calls (one warm-up step and STEPS timed ones, default 5) per cell update, and the
+# lpm_sim_step calls (one warm-up step, --warm-up 1, and STEPS timed ones, default 5) per cell update, and the
 # functions with the largest shares (inlined code counts in the function it was inlined into).
 # Then set 7 on an N3 x N3 x N3 lattice (default 32), with its instructions per quasi-particle
 # piece against 2-D's, and the reference experiment's realisation, by library call. Instruction counts do not depend

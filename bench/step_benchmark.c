@@ -260,6 +260,7 @@ static double occupied_cells(lpm_sim *sim) {
     return occupied;
 }
 
+/* Minor page faults of this process so far. */
 static double minor_faults(void) {
     struct rusage usage;
     return getrusage(RUSAGE_SELF, &usage) == 0 ? (double)usage.ru_minflt : NAN;
@@ -611,7 +612,6 @@ static const char *met(int measured_as_stated, int ok, const char *why) {
     return t;
 }
 
-/* Minor page faults of this process so far. */
 /* What the first touch of a page costs here: 2048 fresh pages mapped, one byte of each written,
  * unmapped; seconds per page, the median of 5. */
 static double page_touch_seconds(void) {
@@ -1106,7 +1106,10 @@ int main(int argc, char **argv) {
                 fprintf(md, "| %s | %s | %.0f |\n", set_names[sets[i]], th ? "all" : "1", grown / ((double)n * n));
             }
     }
-    write_first_steps(md, smoke ? sizes[0] : 1024);
+    int first_size = sizes[0]; /* the targets' size: 1024², else the largest run */
+    for (int si = 0; si < nsizes; ++si)
+        if (sizes[si] == 1024 || (first_size != 1024 && sizes[si] > first_size)) first_size = sizes[si];
+    write_first_steps(md, first_size);
     wide_result wide;
     write_wide(md, smoke, repeats, steps, &wide);
     piece_time pieces[2] = {{0, 0}, {0, 0}};

@@ -196,7 +196,9 @@ static void check_merge_lanes(BatchCode code) {
             for (MergeSource& source : sources) source.offset = 0;
             for (int i = 0; i < count; ++i) marks[static_cast<std::size_t>(word)] &= ~(std::uint64_t{1} << (lane + i));
         }
-        const std::uint64_t marked = trial % 100 == 0 ? 0 : ~std::uint64_t{0} >> (64 - count);
+        // the run's lanes that hold old sums: none, all, or some
+        const std::uint64_t all = ~std::uint64_t{0} >> (64 - count);
+        const std::uint64_t marked = trial % 100 == 0 ? 0 : trial % 3 == 0 ? all & random() : all;
         std::vector<PieceSums<D>> want(static_cast<std::size_t>(count)), want_eigen(static_cast<std::size_t>(count));
         bool any = marked != 0;
         for (int i = 0; i < count; ++i)

@@ -144,6 +144,22 @@ static void test_terms_at_once_as_one_by_one(void**) {
             assert_true(std::memcmp(&va, &vb, sizeof va) == 0);
         }
     }
+    // chunks at the edges of the two-position totals: subnormals (positions 0 and 1), terms near
+    // 2^1022 (position 63, whose digits reach the last digit words), a chunk that opens with -0
+    // and zeros, and one whose first term sits above another (the term-by-term way)
+    const std::vector<std::vector<double>> edges = {
+        {std::ldexp(1.0, -1074), -std::ldexp(3.0, -1060), std::ldexp(5.0, -1045), std::ldexp(1.0, -1040)},
+        {std::ldexp(1.5, 1022), -std::ldexp(1.25, 1021), std::ldexp(1.0, 1000), DBL_MAX},
+        {-0.0, 0.0, -0.0, 3.5, -2.25, 0.0, 1e-3},
+        {std::ldexp(1.0, 40), std::ldexp(1.0, 10), 7.0, -std::ldexp(1.0, 33)},
+    };
+    for (lpm::BatchCode code : {lpm::BatchCode::best, lpm::BatchCode::avx2, lpm::BatchCode::baseline})
+        for (const std::vector<double>& chunk : edges) {
+            ExactSum one_by_one, at_once;
+            for (double t : chunk) one_by_one.add(t);
+            at_once.add_terms(chunk.data(), static_cast<int>(chunk.size()), code);
+            assert_true(one_by_one.words() == at_once.words());
+        }
     print_message("%d trials of terms at two digit positions or one\n", like_sizes);
     assert_true(like_sizes > 100);
     // 2^20 chunks of 64 equal terms: 2^26 terms, each 1 + 2^-52 (every digit of the mantissa)

@@ -1,6 +1,9 @@
 // ExactSum::add_terms (base/exact_sum.hpp): the digits of many terms at once. The first loop
-// has no branches and vectorises (AVX2 has the variable shifts of 64-bit lanes it needs); the
-// second adds each term's three digits, which cannot be vectorised (two terms may share a digit).
+// has no branches and vectorises (AVX2 has the variable shifts of 64-bit lanes it needs). Where
+// every term's digits start at the first nonzero term's position or the next (terms of like
+// sizes), a second vectorised loop totals them into four words; otherwise each term's three
+// digits are added one term after another (two terms may share a word). Terms of like sizes whose
+// first is at the upper of two positions and another at the lower go that slower way.
 #include "base/exact_sum.hpp"
 
 #include <cstring>

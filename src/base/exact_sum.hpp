@@ -58,8 +58,8 @@ public:
     }
 
     // The terms x[0, n) (any n), as add() one by one would (the same integer: the sum has no
-    // order). Their digits are extracted in a loop the compiler vectorises and then added one term
-    // after another (base/exact_sum.cpp): about a third of add()'s instructions a term.
+    // order). Their digits are extracted in a loop the compiler vectorises and then, for terms of
+    // like sizes, totalled in another, else added one term after another (base/exact_sum.cpp).
     void add_terms(const double* x, int n, BatchCode code = BatchCode::best);
 
     void add(const ExactSum& other) {

@@ -159,8 +159,8 @@ public:
                     continue;
                 }
                 if (plain && x - reach >= 0 && x + reach < n && (box_.whole || (x - reach >= line.lo && x + reach < line.hi))) {
-                    // the common case, all in the box: across x (axis > 0) a run of targets at once,
-                    // so that a source row's entries serve all of them while they are in L1
+                    // all in the box, with [3.19]'s reference piece: across x (axis > 0) a run of
+                    // targets at once, so that a source row's entries serve all of them in L1
                     const long row_left = box_.lo[0] + box_.extent[0] - at[0];
                     const int run = axis == 0 ? 1 : static_cast<int>(std::min<long>({kRun, last - cell, row_left}));
                     PieceSums<D> sums[kRun];

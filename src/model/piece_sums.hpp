@@ -53,7 +53,7 @@ LPM_HOT_INLINE void add_piece_entries(double& count, Entry&& entry, Square&& squ
 // PieceSums::merge and of merge_lanes (diffusion's passes, engine/diffusion_passes.hpp); a source
 // with no particles (w N' not > 0) changes nothing. Both cases are selections, not branches, so that
 // a loop of it over lanes vectorises; each entry gets the operations, in the order, of the Eigen
-// expressions that computed it before (tests/unit_core.cpp keeps them).
+// expressions that computed it before (tests/unit_diffusion.cpp keeps them: merge_as_eigen).
 template <int D, class Entry, class Square, class Other, class OtherSquare>
 LPM_HOT_INLINE void merge_entries(double& count, Entry&& entry, Square&& square, double other_count, Other&& other,
                                   OtherSquare&& other_square, double weight) {

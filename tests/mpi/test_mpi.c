@@ -66,6 +66,12 @@ static const scene_case cases[] = {
      "diffusion=on;diffusion.coefficient=0.375;collisions=on;collision.model=paper;drag=stokes;gravity=on;"
      "boundary.ylo=wall;boundary.yhi=open;boundary.xlo=periodic;boundary.xhi=periodic;"
      "boundary.restitution=0.8;threads=2;threads.serial_below=0", 1, 1, 0},
+    /* no solid cells and no impact normal: the passes' vectorised runs (merge_lanes), whose
+     * sources reach across the boxes (D_B dt / dx^2 = 3) */
+    {"2-D wide diffusion, kinetic collisions, conservative dispersion, walls, periodic x, 2 threads", 29, 21, 0,
+     "diffusion=on;diffusion.coefficient=0.375;collisions=on;collision.model=kinetic;dispersion=conservative;"
+     "drag=stokes;gravity=on;boundary.ylo=wall;boundary.yhi=wall;boundary.xlo=periodic;boundary.xhi=periodic;"
+     "threads=2;threads.serial_below=0", 0, 1, 0},
     {"2-D free flight, jumps of 100-130 cells across the ranks, periodic x, open y", 240, 6, 0,
      "boundary.xlo=periodic;boundary.xhi=periodic;boundary.ylo=open;boundary.yhi=open", 0, 0, 1},
     {"3-D kinetic collisions, conservative dispersion, diffusion, Stokes drag, walls, 2 threads", 10, 8, 6,
