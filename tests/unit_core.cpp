@@ -7,6 +7,7 @@
 #include "model/kick_batch.hpp"
 #include "model/piece_sums.hpp"
 #include "model/recombination.hpp"
+#include "unit_sums_support.hpp"
 
 #include <Eigen/Eigenvalues>
 
@@ -920,18 +921,9 @@ static void check_lanes_against_one_cell(BatchCode code) {
         add_lanes(block, first, count, PieceLanes{particles.data(), velocity.data(), offset.data(), kStride}, code);
         for (int lane = 0; lane < kLanes; ++lane) {
             const PieceSums<D> got = block.get(lane), want = expected[static_cast<std::size_t>(lane)];
-            const auto same = [&](double x, double y, const char* what) {
-                if (std::memcmp(&x, &y, sizeof x) != 0)
-                    fail_msg("trial %d, lane %d, %s: %.17g (lanes) vs %.17g", trial, lane, what, x, y);
-            };
-            same(got.count, want.count, "N");
-            for (int a = 0; a < D; ++a) {
-                same(got.reference_velocity[a], want.reference_velocity[a], "reference velocity");
-                same(got.reference_offset[a], want.reference_offset[a], "reference offset");
-                same(got.velocity[a], want.velocity[a], "velocity sum");
-                same(got.offset[a], want.offset[a], "offset sum");
-                for (int b = 0; b < D; ++b) same(got.velocity_square(a, b), want.velocity_square(a, b), "square sum");
-            }
+            double x = 0, y = 0;
+            if (const char* what = first_differing_entry(got, want, x, y))
+                fail_msg("trial %d, lane %d, %s: %.17g (lanes) vs %.17g", trial, lane, what, x, y);
             ++compared;
         }
     }

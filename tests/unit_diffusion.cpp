@@ -7,6 +7,7 @@
 // by open sides, to exactly 1.
 #include "model/diffusion.hpp"
 #include "model/recombination.hpp"
+#include "unit_sums_support.hpp"
 
 #include <array>
 #include <cmath>
@@ -124,17 +125,9 @@ static void merge_as_eigen(PieceSums<D>& sums, const PieceSums<D>& other, double
 
 template <int D>
 static void assert_same_bits(const PieceSums<D>& got, const PieceSums<D>& want, const char* where, int at) {
-    const auto same = [&](double x, double y, const char* what) {
-        if (std::memcmp(&x, &y, sizeof x) != 0) fail_msg("%s %d, %s: %.17g vs %.17g", where, at, what, x, y);
-    };
-    same(got.count, want.count, "N");
-    for (int a = 0; a < D; ++a) {
-        same(got.reference_velocity[a], want.reference_velocity[a], "reference velocity");
-        same(got.reference_offset[a], want.reference_offset[a], "reference offset");
-        same(got.velocity[a], want.velocity[a], "velocity sum");
-        same(got.offset[a], want.offset[a], "offset sum");
-        for (int b = 0; b < D; ++b) same(got.velocity_square(a, b), want.velocity_square(a, b), "square sum");
-    }
+    double x = 0, y = 0;
+    if (const char* what = first_differing_entry(got, want, x, y))
+        fail_msg("%s %d, %s: %.17g vs %.17g", where, at, what, x, y);
 }
 
 // Random sums of a few pieces (none for some cells).
