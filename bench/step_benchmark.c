@@ -782,7 +782,8 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
     fprintf(out, "### Where the targets are missed, and what would reach them\n\n");
     if (per_update > 0 && advection_rate > 0) {
         const double per_ns = per_update * advection_rate / 1e9;
-        fprintf(out, "- **The step's rates** are not bound by memory bandwidth. Advection runs %.0f "
+        const double share = bandwidth > 1 ? moved * advection_rate / bandwidth : 0; /* (--smoke: none measured) */
+        fprintf(out, "- **The step's rates** are %s. Advection runs %.0f "
                      "instructions per cell update (the profile: the AVX2 build's count; where the processor has "
                      "AVX-512 the step runs that build, with fewer), so at this run's %.2f M cell-updates/s the core "
                      "retires at most %.1f instructions per ns, while the %.0f bytes counted per update move %.2f GB/s, %.0f %% of the "
@@ -807,8 +808,29 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
                      "cells, the lists of occupied cells). What would reach it: fewer streams (the quasi-particles' "
                      "velocities recomputed from the lump instead of stored), and a kick loop for the slots a scene "
                      "uses rather than one pass per slot.\n",
-                per_update, advection_rate / 1e6, per_ns, moved, moved * advection_rate / 1e9,
-                bandwidth > 0 ? 100 * moved * advection_rate / bandwidth : 0, per_ns * 1e9 / 30e6);
+                bandwidth <= 1   ? "not compared with the memory bandwidth here (a smoke run measures none)"
+                : share < 0.5 ? "not bound by memory bandwidth"
+                              : "near the memory bandwidth one core reaches here",
+                per_update, advection_rate / 1e6, per_ns, moved, moved * advection_rate / 1e9, 100 * share,
+                per_ns * 1e9 / 30e6);
+    }
+    if (t[OFF_NAMED] > 0 && t[ADVECTION] > 0)
+        fprintf(out, "- **This machine's speed drifts** within a run: advection at %d², one thread, measured twice "
+                     "in this run, took %.4g s/step in its row and %.4g s/step later (the bare run beside set 6): "
+                     "%.0f %% apart, with nothing changed. The rates above carry that uncertainty; a target missed "
+                     "by less is not told apart from one met.\n",
+                tn, t[ADVECTION], t[OFF_NAMED], 100 * fabs(t[ADVECTION] - t[OFF_NAMED]) / fmin(t[ADVECTION], t[OFF_NAMED]));
+    if (t[KINETIC_DIFFUSION] > t[KINETIC] && t[KINETIC] > 0) {
+        const double stage = t[KINETIC_DIFFUSION] - t[KINETIC];
+        const double bytes = 2 * 3 * 13 * sizeof(double); /* two passes: a cell's sums read, written, allocated */
+        fprintf(out, "- **Diffusion** (set 8 against set 7): %.3g s a step, %.1f ns per cell update, for two passes "
+                     "that each read a cell's sums (13 doubles) and write its new ones (13, and the write's "
+                     "allocation read): %.0f bytes per update, %.2f GB/s (%.0f %% of the triad bandwidth). A run of "
+                     "cells whose sources are all in the box is merged as one vectorised loop (model/piece_sums.cpp, "
+                     "merge_lanes). What would reach it: the x pass fused into the y pass through a buffer of 2R+1 "
+                     "rows of sums, which saves one write and one read of the whole array.\n",
+                stage, 1e9 * stage / cells, bytes, bytes * cells / stage / 1e9,
+                bandwidth > 1 ? 100 * bytes * cells / stage / bandwidth : 0);
     }
     fprintf(out, "- **The bytes per update** (%.0f counted against the minimum %.0f): the recombination keeps a sum per "
                  "cell (13 doubles in 2-D) that is written as pieces land, read when the cell is recombined and then "
@@ -1038,6 +1060,8 @@ int main(int argc, char **argv) {
                     t_full[si][set] = t_first;
                     occupied_full[si][set] = occupied[0];
                 }
+                /* advection again, minutes after its own row: the machine's drift (write_targets) */
+                if (occ == 0 && set == OFF_NAMED) t_full[si][OFF_NAMED] = t_bare;
             }
             fprintf(md, "| %d² | %g %% | stage costs, 1 thread: drag+gravity %.3g s, collisions %.3g s (kinetic, "
                         "conservative dispersion: %.3g s), diffusion on them %.3g s (on the kinetic: %.3g s), "
