@@ -121,5 +121,13 @@ using CellValues = CellArray<double>;
 inline bool is_marked(const CellArray<std::uint64_t>& marks, long cell) {
     return (marks[static_cast<std::size_t>(cell) >> 6] >> (cell & 63)) & 1;
 }
+// The marks of cells [first, first + count) (count <= 64), bit i for cell first + i.
+inline std::uint64_t marks_of(const std::uint64_t* marks, long first, int count) {
+    const std::size_t word = static_cast<std::size_t>(first) >> 6;
+    const int shift = static_cast<int>(first & 63);
+    std::uint64_t bits = marks[word] >> shift;
+    if (shift > 0 && shift + count > 64) bits |= marks[word + 1] << (64 - shift);
+    return count == 64 ? bits : bits & ((std::uint64_t{1} << count) - 1);
+}
 
 }  // namespace lpm

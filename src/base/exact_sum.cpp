@@ -26,6 +26,10 @@ LPM_HOT_INLINE std::uint64_t bits_of(double x) {
     return b;
 }
 
+// |x| = mantissa 2^(lsb - 1074): a normal number (biased exponent > 0) has its hidden bit and
+// lsb = biased - 1; a subnormal one is mantissa 2^-1074 (lsb = 0)
+LPM_HOT_INLINE std::uint64_t lowest_bit(std::uint64_t biased) { return biased - (biased != 0 ? 1 : 0); }
+
 LPM_HOT_INLINE Terms extract(const double* x, int n, Digits& d) {
     std::uint64_t nonzero = 0;  // (a step adds many zeros: no drag work, no collisions)
     LPM_SIMD_OR(nonzero)
@@ -34,19 +38,16 @@ LPM_HOT_INLINE Terms extract(const double* x, int n, Digits& d) {
     // the position of the first nonzero term's lowest digit, against which the others are told
     int j = 0;
     while ((bits_of(x[j]) << 1) == 0) ++j;
-    const std::uint64_t base_biased = (bits_of(x[j]) >> 52) & 0x7ff;
-    const std::int64_t base = static_cast<std::int64_t>((base_biased - (base_biased != 0 ? 1 : 0)) >> 5);
+    const std::int64_t base = static_cast<std::int64_t>(lowest_bit((bits_of(x[j]) >> 52) & 0x7ff) >> 5);
     std::uint64_t special = 0, deviation = 0;
     LPM_SIMD_OR2(special, deviation)
     for (int i = 0; i < n; ++i) {
         const std::uint64_t b = bits_of(x[i]);
         const std::uint64_t biased = (b >> 52) & 0x7ff;
         special |= biased == 0x7ff ? 1 : 0;
-        // |x| = mantissa 2^(lsb - 1074): a normal number has its hidden bit and lsb = biased - 1; a
-        // subnormal one is mantissa 2^-1074 (lsb = 0)
-        const std::uint64_t normal = biased != 0 ? 1 : 0;
+        const std::uint64_t normal = biased != 0 ? 1 : 0;  // its hidden bit
         const std::uint64_t mantissa = (b & ((std::uint64_t{1} << 52) - 1)) | normal << 52;
-        const std::uint64_t lsb = biased - normal;
+        const std::uint64_t lsb = lowest_bit(biased);
         const std::uint64_t shift = lsb & 31, mask = 0xffffffffu;
         // the mantissa shifted by lsb % 32 spans three digits (53 + 31 bits)
         const std::uint64_t low = (mantissa & mask) << shift;                    // < 2^63

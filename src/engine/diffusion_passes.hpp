@@ -139,15 +139,16 @@ public:
             };
             for (long cell = word << 6; cell < last;) {
                 const long x = at[axis];
-                if (!track_normal_ && plain && x - reach >= 0 && x + reach < n &&
-                    (box_.whole || (x - reach >= line.lo && x + reach < line.hi))) {
+                // every source in the box and the lattice, no solid cell to meet
+                const bool inside = plain && x - reach >= 0 && x + reach < n &&
+                                    (box_.whole || (x - reach >= line.lo && x + reach < line.hi));
+                if (inside && !track_normal_) {
                     // the common case without [3.19]'s reference piece: the run of targets along
                     // the row whose sources are all in the box, merged as one vectorised loop
                     long run = std::min(last - cell, box_.lo[0] + box_.extent[0] - at[0]);
                     if (axis == 0) run = std::min(run, (box_.whole ? n : line.hi) - reach - x);
                     const int lane = static_cast<int>(cell & 63), count = static_cast<int>(run);
-                    const std::uint64_t wanted = count == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << count) - 1;
-                    const std::uint64_t marked = (reached_[static_cast<std::size_t>(word)] >> lane) & wanted;
+                    const std::uint64_t marked = marks_of(reached_.data(), cell, count);
                     bits |= merge_lanes(sums_.block(static_cast<std::size_t>(word)), lane, count, cell, marked, in.sums,
                                         in.reached.data(), sources_[axis].data(),
                                         static_cast<int>(sources_[axis].size()))
@@ -158,7 +159,7 @@ public:
                     cell += run;
                     continue;
                 }
-                if (plain && x - reach >= 0 && x + reach < n && (box_.whole || (x - reach >= line.lo && x + reach < line.hi))) {
+                if (inside) {
                     // all in the box, with [3.19]'s reference piece: across x (axis > 0) a run of
                     // targets at once, so that a source row's entries serve all of them in L1
                     const long row_left = box_.lo[0] + box_.extent[0] - at[0];

@@ -29,17 +29,17 @@ LPM_HOT_INLINE void add_lanes_loop(SumsBlock<D>& block, int lane, int count, con
 }
 
 // Lanes [start, end) of the run into `into` from `lane`: the source run's cells from lane
-// `from_lane` of block `from`, held where bit (held_base + i - start) of `held` is set. The run's
+// `from_lane` of block `from`, held where their bit of the block's marks `held` is set. The run's
 // first source (kIntoEmpty) is merged into empty sums and writes every entry, so the run needs no
 // clearing first and its old entries are not read.
 template <int D, bool kIntoEmpty>
 LPM_HOT_INLINE void merge_part(SumsBlock<D>& into, int lane, int start, int end, const SumsBlock<D>& from,
-                               int from_lane, std::uint64_t held, int held_base, double weight) {
+                               int from_lane, std::uint64_t held, double weight) {
     LPM_IVDEP
     for (int i = start; i < end; ++i) {
         const int t = lane + i, s = from_lane + (i - start);
         // a source without the mark counts no particles (its entries may be old)
-        const bool is_held = (held >> (held_base + (i - start))) & 1;
+        const bool is_held = (held >> s) & 1;
         const double other_count = is_held ? from.count[s] : 0.0;
         const auto other = [&](SumsEntry kind, int a) { return from.entry(kind, a, s); };
         const auto other_square = [&](int a, int b) { return from.velocity_square[a][b][s]; };
@@ -64,22 +64,13 @@ LPM_HOT_INLINE void merge_part(SumsBlock<D>& into, int lane, int start, int end,
     }
 }
 
-// The marks of cells [first, first + count) (count <= 64), bit i for cell first + i.
-inline std::uint64_t marks_from(const std::uint64_t* marks, long first, int count) {
-    const std::size_t word = static_cast<std::size_t>(first) >> 6;
-    const int shift = static_cast<int>(first & 63);
-    std::uint64_t bits = marks[word] >> shift;
-    if (shift > 0 && shift + count > 64) bits |= marks[word + 1] << (64 - shift);
-    return count == 64 ? bits : bits & ((std::uint64_t{1} << count) - 1);
-}
-
 template <int D>
 LPM_HOT_INLINE std::uint64_t merge_lanes_loop(SumsBlock<D>& block, int lane, int count, long first,
                                               std::uint64_t marked, const SumsArray<D>& from,
                                               const std::uint64_t* from_marks, const MergeSource* sources,
                                               int nsources) {
     std::uint64_t any = marked;
-    for (int k = 0; k < nsources; ++k) any |= marks_from(from_marks, first + sources[k].offset, count);
+    for (int k = 0; k < nsources; ++k) any |= marks_of(from_marks, first + sources[k].offset, count);
     if (!any) return 0;  // the scalar pass writes nothing here either
     for (int k = 0; k < nsources; ++k) {
         // the source run lies in one block or straddles two
@@ -89,12 +80,12 @@ LPM_HOT_INLINE std::uint64_t merge_lanes_loop(SumsBlock<D>& block, int lane, int
         const int split = std::min(count, 64 - from_lane);
         const SumsBlock<D>& here = from.block(word);
         const double weight = sources[k].weight;
-        if (k == 0) merge_part<D, true>(block, lane, 0, split, here, from_lane, from_marks[word], from_lane, weight);
-        else merge_part<D, false>(block, lane, 0, split, here, from_lane, from_marks[word], from_lane, weight);
+        if (k == 0) merge_part<D, true>(block, lane, 0, split, here, from_lane, from_marks[word], weight);
+        else merge_part<D, false>(block, lane, 0, split, here, from_lane, from_marks[word], weight);
         if (split == count) continue;
         const SumsBlock<D>& next = from.block(word + 1);
-        if (k == 0) merge_part<D, true>(block, lane, split, count, next, 0, from_marks[word + 1], 0, weight);
-        else merge_part<D, false>(block, lane, split, count, next, 0, from_marks[word + 1], 0, weight);
+        if (k == 0) merge_part<D, true>(block, lane, split, count, next, 0, from_marks[word + 1], weight);
+        else merge_part<D, false>(block, lane, split, count, next, 0, from_marks[word + 1], weight);
     }
     std::uint64_t reached = 0;
     LPM_SIMD_OR(reached)
