@@ -55,6 +55,7 @@ set(LPM_SOURCES
   src/engine/distributed_transport.cpp
   src/engine/memory_bound.cpp
   src/engine/schedule.cpp
+  src/engine/filed_pieces.cpp
   src/engine/simulation.cpp
   src/io/binning.cpp
   src/io/checkpoint_format.cpp

@@ -561,23 +561,39 @@ static void write_wide(FILE *md, int smoke, int repeats, int steps, wide_result 
 
 /* Bytes per cell update, counted from the state's layout (src/engine/lump_state.hpp and
  * recombiner.hpp, doubles and longs of 8 bytes), each read or write of an entry counted once (no
- * write-allocate reads, no reuse between cells): a count, not a measurement. */
+ * write-allocate reads, no reuse between cells but in the window of sums below): a count, not a
+ * measurement. */
 typedef struct traffic {
     double state;      /* one cell's state: N, ds, v-bar, V, Sigma (packed), q_k, c_k */
     double state_read; /* what advancing a cell reads: N, ds, V, q_k, c_k */
     double minimum;    /* that, the fluid velocity, the next state and the drag work and force written */
     double sums;       /* one cell's recombination sums (PieceSums) */
-    double moved;      /* the minimum, the diagnostics of the step before last cleared, the sums 4 times,
-                          the cell lists (sources, next occupied, diagnostics written) */
+    double window;     /* one thread: the bytes of the window the sums live in (engine/early_recombination.hpp,
+                          for pieces that move less than a block a step, as here), reused as the sources
+                          advance and not counted */
+    double moved;      /* one thread: the minimum, the diagnostics of the step before last cleared, the cell
+                          lists (sources, next occupied, diagnostics written) */
+    double moved_threads; /* more threads: that and the sums 4 times (read and written back around the
+                             pieces' adds, read and reset by the recombination) */
 } traffic;
-static traffic traffic_of(int dim, int slots) {
+static traffic traffic_of(int dim, int slots, int n) {
     traffic t;
     const double symmetric = dim * (dim + 1) / 2;
     t.state = 8.0 * (1 + 3 * dim + symmetric + slots + dim * slots);
     t.state_read = 8.0 * (1 + 2 * dim + slots + dim * slots);
     t.minimum = t.state_read + 8.0 * dim + t.state + 8.0 * (1 + dim);
     t.sums = 8.0 * (1 + 4 * dim + dim * dim);
-    t.moved = t.minimum + 8.0 * (1 + dim) + 4 * t.sums + 8.0 * 3;
+    /* the canonical order's block (src/engine/schedule.cpp) in 64-cell words, and the window's ring of
+     * them: a power of two holding the block being advanced and the one below it */
+    long cells = 1;
+    for (int a = 0; a < dim; ++a) cells *= n;
+    long block = (cells / 128) & ~63L;
+    block = block < 64 ? 64 : block > 32768 ? 32768 : block;
+    long ring = 1;
+    while (ring < 2 * (block / 64)) ring *= 2;
+    t.window = (double)ring * 64 * t.sums;
+    t.moved = t.minimum + 8.0 * (1 + dim) + 8.0 * 3;
+    t.moved_threads = t.moved + 4 * t.sums;
     return t;
 }
 
@@ -673,7 +689,8 @@ static int realisation_times(const hs_settings *settings, double *library, doubl
  * time per step and the occupied cells of each set at tn², every cell occupied. */
 static void write_targets(FILE *out, const char *docs, int tn, const double *t, const double *occupied, int sn,
                           int pairs, const double speedup[2], const wide_result *wide, const piece_time pieces[2],
-                          double minimum, double moved, reference_cost ref, double bandwidth) {
+                          const traffic *bytes, reference_cost ref, double bandwidth) {
+    const double minimum = bytes->minimum, moved = bytes->moved, moved_threads = bytes->moved_threads;
     const double reference = ref.seconds;
     const double cells = (double)tn * tn;
     char size_why[64], speedup_why[64], wide_why[64];
@@ -741,9 +758,11 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
         fprintf(out, "| instructions per cell update, advection | n/a (%s %s; `bench/profile_step.sh` measures it) | "
                      "≤ 300 | n/a |\n", have_profile ? "no advection line in" : "no", profile);
     /* the bytes, counted */
-    fprintf(out, "| bytes moved per cell update vs the minimum | %.0f vs %.0f bytes: %.2f× (advection, 2-D, 3 slots; "
-                 "counted from the state's layout, not measured: see Roofline below) | ≤ 1.5× the minimum | %s |\n",
-            moved, minimum, moved / minimum, met(1, moved <= 1.5 * minimum, ""));
+    fprintf(out, "| bytes moved per cell update vs the minimum | %.0f vs %.0f bytes: %.2f× (advection, 2-D, 3 slots, one "
+                 "thread; %.0f bytes, %.2f×, with more threads; counted from the state's layout, not measured: see "
+                 "Roofline below) | ≤ 1.5× the minimum | %s |\n",
+            moved, minimum, moved / minimum, moved_threads, moved_threads / minimum,
+            met(1, moved <= 1.5 * minimum, ""));
     /* the speed-up */
     fprintf(out, "| 2 threads at 2048² with collisions (kinetic, set 7) | %.2f× at %d² (median of the ratios of %d "
                  "interleaved pairs) | ≥ 1.9× | %s |\n",
@@ -801,7 +820,9 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
                      "batch of up to 64 cells (model/recombination.hpp, LumpBatch: both dispersions, in 2-D and 3-D). The sums the pieces enter are kept entry by entry in blocks of 64 cells "
                      "(model/piece_sums.hpp): where each quasi-particle slot of a batch lands at one shift (a smooth "
                      "flow, as here), a slot's pieces are added as one vectorised loop per block, and a word of 64 "
-                     "reached cells is recombined from its block where it lies, straight into the next state's arrays. A "
+                     "reached cells is recombined from its block where it lies, straight into the next state's arrays. On one "
+                     "thread a block of the canonical order is recombined as soon as no piece can reach it any more, "
+                     "while its sums are still in cache (engine/early_recombination.hpp). A "
                      "batch of consecutive source cells reads the state's arrays where they lie "
                      "(engine/batch_gather.hpp). What is left per update (the profile, by function): the kick loop "
                      "itself, the recombination's loop, the slot sums, and the per-batch bookkeeping (locating the "
@@ -832,11 +853,13 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
                 stage, 1e9 * stage / cells, bytes, bytes * cells / stage / 1e9,
                 bandwidth > 1 ? 100 * bytes * cells / stage / bandwidth : 0);
     }
-    fprintf(out, "- **The bytes per update** (%.0f counted against the minimum %.0f): the recombination keeps a sum per "
-                 "cell (13 doubles in 2-D) that is written as pieces land, read when the cell is recombined and then "
-                 "zeroed, and the diagnostics are written and cleared each step. Recombining a band of rows as soon "
-                 "as no piece can reach it any more (its sources and their neighbours' are done) would keep those sums "
-                 "in cache, leaving the state's own read and write.\n", moved, minimum);
+    if (moved > 1.5 * minimum)
+        fprintf(out, "- **The bytes per update** (%.0f counted against the minimum %.0f on one thread, %.0f with more "
+                     "threads): on one thread a block is recombined as soon as no piece can reach it, its sums in a "
+                     "window the blocks reuse (engine/early_recombination.hpp); with more threads each band's sums "
+                     "span the band, written as pieces land, read when the cells are recombined and then zeroed. What "
+                     "would reach it there: the same window per band, its blocks recombined early once the pieces "
+                     "filed across the band's ends are in.\n", moved, minimum, moved_threads);
     if (!(sn == 2048 && speedup[0] >= 1.9))
         fprintf(out, "- **Two threads** share one memory bus and the pieces that cross a band's end are filed and "
                      "added after a barrier; the speed-up is the ratio measured above.\n");
@@ -1140,21 +1163,29 @@ int main(int argc, char **argv) {
     if (!smoke || sizes_3d[0] > 0) write_3d(md, sizes_3d, repeats, steps, smoke, pieces);
     /* the roofline: bytes per cell update of advection (2-D, 3 quasi-particle slots), counted from
      * the state's layout */
-    const traffic advection_bytes = traffic_of(2, slots_of(ADVECTION, 2));
+    const traffic advection_bytes = traffic_of(2, slots_of(ADVECTION, 2), tn);
     const double minimum = advection_bytes.minimum, moved = advection_bytes.moved;
     if (!smoke) {
         fprintf(md, "\n## Roofline\n\nPer cell update of advection (2-D, 3 quasi-particle slots), counted from the state's "
                     "layout (src/engine/lump_state.hpp, recombiner.hpp; doubles and longs, each read or write of an "
-                    "entry counted once: no write-allocate reads, no cache reuse between cells; not measured): the "
+                    "entry counted once: no write-allocate reads, no cache reuse between cells but in the window "
+                    "of sums below; not measured): the "
                     "least any implementation must move is the part of the state a step reads (N, ds, V, q_k, c_k: "
                     "%.0f bytes), the fluid velocity, the next state (%.0f bytes) and the diagnostics it writes: "
-                    "**%.0f bytes** (roofline %.1f Mcell-updates/s per core at %.2f GB/s). This implementation also "
-                    "moves its recombination sums (%.0f bytes per cell, not cache-resident at these sizes: read and "
-                    "written back around the pieces' adds, read and reset by the recombination), clears the "
-                    "diagnostics of the step before last and reads and writes its cell lists: **%.0f bytes** "
-                    "(roofline %.1f Mcell-updates/s), %.2f× the minimum.\n\n",
+                    "**%.0f bytes** (roofline %.1f Mcell-updates/s per core at %.2f GB/s). On one thread this "
+                    "implementation also clears the diagnostics of the step before last and reads and writes its cell "
+                    "lists: **%.0f bytes** (roofline %.1f Mcell-updates/s), %.2f× the minimum. Its recombination sums "
+                    "(%.0f bytes per cell) are not counted there: a block of the canonical order is recombined as soon "
+                    "as no piece can reach it any more, and the sums live in a window of %.2f MB at %d² that the "
+                    "blocks reuse as the sources advance (engine/early_recombination.hpp; this machine's caches, by "
+                    "sysconf: L2 %.2f MB, L3 %.0f MB). With more threads the sums span each band and stream, read "
+                    "and written back around the pieces' adds, read and reset by the recombination: %.0f bytes, "
+                    "%.2f× the minimum.\n\n",
                 advection_bytes.state_read, advection_bytes.state, minimum, bandwidth / minimum / 1e6,
-                bandwidth / 1e9, advection_bytes.sums, moved, bandwidth / moved / 1e6, moved / minimum);
+                bandwidth / 1e9, moved, bandwidth / moved / 1e6, moved / minimum, advection_bytes.sums,
+                advection_bytes.window / 1e6, tn, (double)sysconf(_SC_LEVEL2_CACHE_SIZE) / 1e6,
+                (double)sysconf(_SC_LEVEL3_CACHE_SIZE) / 1e6, advection_bytes.moved_threads,
+                advection_bytes.moved_threads / minimum);
         if (t_full[ti][ADVECTION] > 0) {
             const double cells = (double)tn * tn;
             const double rate_a = cells / t_full[ti][ADVECTION], rate_d = cells / t_full[ti][DRAG];
@@ -1206,8 +1237,8 @@ int main(int argc, char **argv) {
             repeats, steps, MOST_WARM_UP_STEPS);
     if (!smoke)
         fprintf(out, "Memory bandwidth (STREAM triad, best of 5, one thread): **%.2f GB/s**.\n\n", bandwidth / 1e9);
-    write_targets(out, docs, tn, t_full[ti], occupied_full[ti], sn, speedup_pairs, speedup, &wide, pieces, minimum,
-                  moved, ref, bandwidth);
+    write_targets(out, docs, tn, t_full[ti], occupied_full[ti], sn, speedup_pairs, speedup, &wide, pieces,
+                  &advection_bytes, ref, bandwidth);
     rewind(md);
     char buffer[8192];
     for (size_t got; (got = fread(buffer, 1, sizeof buffer, md)) > 0;) fwrite(buffer, 1, got, out);

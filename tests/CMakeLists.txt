@@ -88,7 +88,7 @@ endif()
 
 # Unit tests of the internals (C++, CMocka), built from the library's own objects.
 foreach(unit unit_core unit_box unit_exact_sum unit_names unit_steady_state unit_settling_flux unit_diffusion
-             unit_kick_batch unit_collision_batch)
+             unit_kick_batch unit_collision_batch unit_early_recombination)
   add_executable(${unit} ${unit}.cpp)
   target_link_libraries(${unit} PRIVATE lpm_objects PkgConfig::CMOCKA lpm_warnings)
   add_test(NAME ${unit} COMMAND ${unit})

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <limits>
 #include <mutex>
+#include <vector>
 
 namespace lpm {
 namespace {
@@ -24,6 +25,7 @@ constexpr double kLong = sizeof(long);
 constexpr double kGrowth = 3;
 // The schedule's per-thread entries are padded to a cache line; a vector's header fits in one.
 constexpr double kCacheLine = 64;
+constexpr double kVectorHeader = sizeof(std::vector<long>);
 
 // A number from a cgroup file ("max" and anything unreadable: no limit). POSIX calls, not a
 // stream: a stream's locale set-up cost more than the read.
@@ -72,16 +74,20 @@ MemoryBound memory_bound_of(const MemoryInputs& in) {
     // drag work, collision work and count, fluid force (and the estimate's excess)
     bound.diagnostics = 3 * box * (3 + d + (in.work_excess ? 1 : 0)) * kDouble;
     // three occupied lists (up to twice the box once grown), three written lists, the bands'
-    // next lists grown by doubling, place_lumps' merge, and the old buffers while they move
-    bound.cell_lists = 16 * box * kLong;
+    // next lists grown by doubling, place_lumps' merge, the old buffers while they move, and the
+    // deferred blocks' list of an early recombination (at most half the box:
+    // engine/early_recombination.hpp)
+    bound.cell_lists = 17 * box * kLong;
     bound.host = box * d * kDouble + lattice;
     // the sums in whole blocks of 64 cells (model/piece_sums.hpp)
     const double sums_cells = std::ceil(box / 64) * 64;
     bound.recombiner = sums_cells * in.sums_bytes + box * (in.track_normal ? in.normal_sums_bytes : 0) + box / 8 + 8;
     const double bands = in.bands;
     // [source band][target band] files and the per-band entries (the band's exact step sums
-    // among them); distributed: a flag per block
-    bound.schedule = bands * bands * kCacheLine + bands * in.band_bytes + (in.distributed ? lattice / 16 : 0);
+    // among them); an early recombination's file per block (at most a block per 64 cells);
+    // distributed: a flag per block
+    bound.schedule = bands * bands * kCacheLine + bands * in.band_bytes + std::ceil(box / 64) * kVectorHeader +
+                     (in.distributed ? lattice / 16 : 0);
     if (in.packing) {
         // packer (engine/packer.hpp): a pass files at most 4 D transfers per overfull cell (2 D into
         // room next to it, 2 D towards the nearest room), for this box's occupied cells (only they

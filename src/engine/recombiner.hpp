@@ -51,14 +51,13 @@ public:
 
     // Recombines the cells [begin, end) of `next` (begin a multiple of 64): the cells that held a
     // lump and that no piece reaches are emptied; each reached cell gets its new lump, its sums
-    // are reset, and it joins `occupied` (ascending). `stale` lists the cells of `next` that still
+    // are reset, and it is appended to `occupied` (ascending). `stale` lists the cells of `next` that still
     // hold a lump from two steps ago, ascending, within [begin, end). `at`: the cell it is at
     // (where it failed, when it throws).
     void recombine_range(long begin, long end, const long* stale, const long* stale_end, LumpState<D>& next,
                          std::vector<long>& occupied, double step_number, long& at) {
         for (; stale != stale_end; ++stale)
             if (!is_reached(*stale)) next.clear_cell(*stale);
-        occupied.clear();
         const std::size_t first_word = static_cast<std::size_t>(begin) >> 6;
         const std::size_t last_word = (static_cast<std::size_t>(end) + 63) >> 6;
         LumpBatch<D> batch;  // a word's reached cells at once (model/recombination.hpp)
@@ -99,6 +98,11 @@ public:
     void forget() {
         drain([](long, const PieceSums<D>&, const NormalSums<D>&) {});
     }
+
+    // The sums' window (model/piece_sums.hpp, SumsArray), for engine/early_recombination.hpp.
+    std::size_t sums_words() const { return sums_.words(); }
+    void open_window(std::size_t fixed, std::size_t ring) { sums_.open_window(fixed, ring); }
+    void close_window() { sums_.close_window(); }
 
     bool is_reached(long cell) const { return is_marked(reached_, cell); }
     // How many cells are reached.

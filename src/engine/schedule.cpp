@@ -18,12 +18,12 @@ int resolve_threads(int requested) {
 }
 
 template <int D>
-Schedule<D>::Schedule(const Box<D>& box, long lattice_cells, int threads, long serial_below)
+Schedule<D>::Schedule(const Box<D>& box, long lattice_cells, int threads, long serial_below, bool early)
     : box_(box), distributed_(!box.whole), cells_(box.size()), threads_(resolve_threads(threads)),
       bands_(bands_for_threads(threads_)), serial_below_(serial_below),
       // fixed by the lattice alone: multiples of 64 cells, about 128 of them on a large lattice
       block_(std::min(32768L, std::max(64L, (lattice_cells / 128) & ~63L))),
-      blocks_((cells_ + block_ - 1) / block_) {
+      blocks_((cells_ + block_ - 1) / block_), early_allowed_(early) {
     for (long band = 0; band <= bands_; ++band) band_starts_.push_back(first_cell_of_band(band));
     const std::size_t bands = static_cast<std::size_t>(bands_);  // allocated once; the files grow to their need
     pieces_.resize(bands * bands);
@@ -79,7 +79,7 @@ StepSums<D> Schedule<D>::step_sums() const {
 
 template <int D>
 double Schedule<D>::retained_bytes() const {
-    double pieces = static_cast<double>(all_leaving_.capacity() + arriving_.capacity());
+    double pieces = static_cast<double>(all_leaving_.capacity() + arriving_.capacity()) + early_.retained_pieces();
     for (const auto& file : pieces_) pieces += static_cast<double>(file.value.capacity());
     for (const auto& file : leaving_) pieces += static_cast<double>(file.value.capacity());
     double keyed = 0;
@@ -91,8 +91,9 @@ double Schedule<D>::retained_bytes() const {
 template <int D>
 template <bool Distributed>
 void Schedule<D>::advance_band(int t, const LumpState<D>& from, double step_number, const CellStep<D>& cell_step,
-                               Recombiner<D>& recombiner, StepDiagnostics<D>& diagnostics) {
+                               Recombiner<D>& recombiner, StepDiagnostics<D>& diagnostics, LumpState<D>& next) {
     const std::size_t mine = static_cast<std::size_t>(t);
+    const bool early = !Distributed && early_.early(), single = bands_ == 1;
     const std::size_t bands = static_cast<std::size_t>(bands_);
     for (std::size_t u = 0; u < bands; ++u) pieces_[mine * bands + u].value.clear();
     leaving_[mine].value.clear();
@@ -105,10 +106,16 @@ void Schedule<D>::advance_band(int t, const LumpState<D>& from, double step_numb
         diagnostics.clear(written.begin() + slice(written, t), written.begin() + slice(written, t + 1));
         long block_first = -1, block_end = -1;  // whole box: the source's block
         long source = -1, source_block = -1;    // the source's global cell and block
+        long recombined_at = 0;                  // (early recombination: a failure steps again)
         auto emit = [&](const Landing<D>& landing, double particles) LPM_HOT_LAMBDA {
             if (!Distributed) {
-                if (landing.cell >= block_first && landing.cell < block_end)
+                if (landing.cell >= block_first && landing.cell < block_end) {
                     recombiner.collect(landing.cell, particles, landing.velocity, landing.offset);
+                    return;
+                }
+                const long target_block = landing.cell / block_;
+                if (single) reach_.note(source_block, target_block);
+                if (early) early_.file(target_block, {landing.cell, particles, landing.velocity, landing.offset, source});
                 else
                     pieces_[mine * bands + band_of(landing.cell)].value.push_back(
                         {landing.cell, particles, landing.velocity, landing.offset, source});
@@ -132,9 +139,12 @@ void Schedule<D>::advance_band(int t, const LumpState<D>& from, double step_numb
                 source_block = source / block_;
             } else {
                 source = cell;
-                if (cell >= block_end) {
-                    block_first = cell / block_ * block_;
+                if (cell >= block_end) {  // the sources of the blocks below have moved
+                    source_block = cell / block_;
+                    block_first = source_block * block_;
                     block_end = block_first + block_;
+                    if (early) early_.sources_done_below(source_block, recombiner, next, band_occupied_[mine].value,
+                                                         step_number, recombined_at);
                 }
             }
         };
@@ -190,64 +200,6 @@ void Schedule<D>::advance_band(int t, const LumpState<D>& from, double step_numb
     }
 }
 
-// The filed pieces of band t in the canonical order: a counting sort by target (linear; the
-// comparison sort of every piece made a box cut across x 2.3 times slower per cell), then each
-// target's few pieces by (own block first, source, sequence). They were filed by source within
-// each band and each sending box, so a target's group is nearly in order already.
-template <int D>
-const std::vector<const typename Schedule<D>::Keyed*>& Schedule<D>::sort_filed(int t, const std::vector<Keyed>& order) {
-    const std::size_t mine = static_cast<std::size_t>(t);
-    const long first = band_begin(t), cells = band_begin(t + 1) - first;
-    std::vector<std::size_t>& start = group_start_[mine].value;
-    std::vector<const Keyed*>& sorted = sorted_[mine].value;
-    start.assign(static_cast<std::size_t>(cells) + 1, 0);
-    for (const Keyed& keyed : order) ++start[static_cast<std::size_t>(keyed.target - first) + 1];
-    for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
-    sorted.resize(order.size());
-    for (const Keyed& keyed : order) sorted[start[static_cast<std::size_t>(keyed.target - first)]++] = &keyed;
-    const auto by_key = [](const Keyed* a, const Keyed* b) { return *a < *b; };
-    for (std::size_t begin = 0, end = 0; begin < sorted.size(); begin = end) {
-        for (end = begin + 1; end < sorted.size() && sorted[end]->target == sorted[begin]->target;) ++end;
-        if (end - begin > 32) {
-            std::sort(sorted.begin() + static_cast<std::ptrdiff_t>(begin), sorted.begin() + static_cast<std::ptrdiff_t>(end), by_key);
-            continue;
-        }
-        for (std::size_t i = begin + 1; i < end; ++i)  // insertion: the group is short and nearly sorted
-            for (std::size_t j = i; j > begin && by_key(sorted[j], sorted[j - 1]); --j) std::swap(sorted[j], sorted[j - 1]);
-    }
-    return sorted;
-}
-
-// The filed pieces of band t added to its sums in the canonical order.
-template <int D>
-void Schedule<D>::collect_band(int t, Recombiner<D>& recombiner) {
-    const std::size_t mine = static_cast<std::size_t>(t);
-    const std::size_t bands = static_cast<std::size_t>(bands_);
-    try {
-        if (!distributed_) {
-            for (std::size_t source = 0; source < bands; ++source)
-                for (const Piece<D>& piece : pieces_[source * bands + mine].value)
-                    recombiner.collect(piece.cell, piece.particles, piece.velocity, piece.offset);
-        } else {
-            std::vector<Keyed>& order = order_[mine].value;
-            order.clear();
-            std::size_t sequence = 0;
-            auto file = [&](const Piece<D>& piece) {
-                const long target = box_.global_index(piece.cell);
-                order.push_back({piece.cell, target / block_ != piece.source / block_, piece.source, sequence++, &piece});
-            };
-            for (std::size_t source = 0; source < bands; ++source)
-                for (const Piece<D>& piece : pieces_[source * bands + mine].value) file(piece);
-            for (const Piece<D>& piece : arriving_)
-                if (band_of(piece.cell) == mine) file(piece);
-            for (const Keyed* keyed : sort_filed(t, order))
-                recombiner.collect(keyed->target, keyed->piece->particles, keyed->piece->velocity, keyed->piece->offset);
-        }
-    } catch (...) {
-        keep_failure(mine, box_.global_index(band_begin(t)));
-    }
-}
-
 // Stage 5 of band t: the band recombined.
 template <int D>
 void Schedule<D>::recombine_band(int t, double step_number, Recombiner<D>& recombiner, LumpState<D>& next) {
@@ -256,12 +208,51 @@ void Schedule<D>::recombine_band(int t, double step_number, Recombiner<D>& recom
     long at = band_begin(t);
     try {
         const long* stale = next.occupied.data();
+        band_occupied_[mine].value.clear();
         recombiner.recombine_range(band_begin(t), band_begin(t + 1), stale + slice(next.occupied, t),
                                    stale + slice(next.occupied, t + 1), next, band_occupied_[mine].value,
                                    step_number, at);
     } catch (...) {
         keep_failure(mine, box_.global_index(at));
     }
+}
+
+// One thread: band 0 advanced, its blocks recombined early where the last step's reach allows
+// it (engine/early_recombination.hpp). A late piece or a failure there discards that attempt and
+// advances the band again the usual way (the same bits, or the failure in cell order). Returns
+// whether the band was recombined.
+template <int D>
+bool Schedule<D>::advance_alone(const LumpState<D>& from, double step_number, const CellStep<D>& cell_step,
+                                Recombiner<D>& recombiner, DiffusionPasses<D>& passes, LumpState<D>& next,
+                                StepDiagnostics<D>& diagnostics) {
+    const bool early =
+        early_.plan(early_allowed_ && !distributed_ && !passes.on(), blocks_, block_, reach_known_, reach_, recombiner);
+    reach_.reset(blocks_);
+    band_occupied_[0].value.clear();
+    if (distributed_) advance_band<true>(0, from, step_number, cell_step, recombiner, diagnostics, next);
+    else advance_band<false>(0, from, step_number, cell_step, recombiner, diagnostics, next);
+    reach_known_ = !distributed_;
+    if (!early) return false;
+    long at = 0;
+    try {
+        if (!failure_[0].value) early_.finish(recombiner, next, band_occupied_[0].value, step_number, at);
+    } catch (...) {
+        keep_failure(0, -1);
+    }
+    if (!failure_[0].value && !early_.late()) {
+        ++early_steps_;
+        return true;
+    }
+    if (!failure_[0].value) ++late_steps_;
+    early_.discard(recombiner);  // (its sums and marks reset)
+    next.clear_all();
+    diagnostics.clear_all();
+    failure_[0].value.reset();
+    if (!spare_failure_[0].value) spare_failure_[0].value = std::make_unique<Error>(Errc::out_of_memory, "an allocation failed");
+    band_occupied_[0].value.clear();
+    reach_.reset(blocks_);
+    advance_band<false>(0, from, step_number, cell_step, recombiner, diagnostics, next);
+    return false;
 }
 
 template <int D>
@@ -275,8 +266,8 @@ void Schedule<D>::run(const LumpState<D>& from, double step_number, const CellSt
     // each band's next list as long as its list now: a steady flow's lists do not regrow
     for (int t = 0; t < bands_; ++t) band_occupied_[t].value.reserve(slice(from.occupied, t + 1) - slice(from.occupied, t));
     auto advance = [&](int band) {
-        if (distributed_) advance_band<true>(band, from, step_number, cell_step, recombiner, diagnostics);
-        else advance_band<false>(band, from, step_number, cell_step, recombiner, diagnostics);
+        if (distributed_) advance_band<true>(band, from, step_number, cell_step, recombiner, diagnostics, next);
+        else advance_band<false>(band, from, step_number, cell_step, recombiner, diagnostics, next);
     };
     // the first failure in cell order: bands are in cell order
     auto first_failure = [&](long& key) -> const Error* {
@@ -313,21 +304,21 @@ void Schedule<D>::run(const LumpState<D>& from, double step_number, const CellSt
                       band_sums_[static_cast<std::size_t>(band)].value);
     };
     if (threads == 1) {
-        advance(0);
+        const bool early = advance_alone(from, step_number, cell_step, recombiner, passes, next, diagnostics);
         try {
             hand_over();
         } catch (...) {
             keep_failure(0, -1);
             failed = true;
         }
-        if (!failed) collect_band(0, recombiner);
+        if (!failed && !early) collect_band(0, recombiner);
         for (int axis = 0; passes.on() && axis < D; ++axis) {
             fetch(axis);
             if (failed) break;
             pass(axis, 0);
             passes.swap(recombiner);
         }
-        if (!failed) recombine_band(0, step_number, recombiner, next);
+        if (!failed && !early) recombine_band(0, step_number, recombiner, next);
     } else {
         // The bands (bands_for_threads: more than the threads) go to threads as they come free (OpenMP's
         // dynamic schedule): a slower thread, or one whose bands hold more occupied cells, takes fewer, and

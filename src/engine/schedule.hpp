@@ -30,6 +30,7 @@
 #include "engine/cell_step.hpp"
 #include "engine/diagnostics.hpp"
 #include "engine/diffusion_passes.hpp"
+#include "engine/early_recombination.hpp"
 #include "engine/lump_state.hpp"
 #include "engine/piece.hpp"
 #include "engine/recombiner.hpp"
@@ -55,7 +56,8 @@ class Schedule {
 public:
     // `box`: the cells this schedule steps, of a lattice of `lattice_cells` cells.
     // `serial_below`: a step with fewer occupied cells runs every band on the calling thread.
-    Schedule(const Box<D>& box, long lattice_cells, int threads, long serial_below);
+    // `early`: a step on one thread may recombine blocks early (engine/early_recombination.hpp).
+    Schedule(const Box<D>& box, long lattice_cells, int threads, long serial_below, bool early);
 
     // Stages 1-3 for every occupied cell of `from`, the pieces that leave the box handed to
     // `transport`, stage 4 (diffusion's passes, where on) and stage 5 into `next`; the
@@ -68,6 +70,8 @@ public:
     // The last run's exact sums of its source cells' totals (this box's part).
     StepSums<D> step_sums() const;
     int threads() const { return threads_; }
+    long early_steps() const { return early_steps_; }
+    long late_steps() const { return late_steps_; }
     int bands() const { return bands_; }
     // The storage its files keep from earlier steps (they are cleared, not freed), in bytes.
     double retained_bytes() const;
@@ -97,7 +101,10 @@ private:
     std::ptrdiff_t slice(const std::vector<long>& list, long band) const;
     template <bool Distributed>
     void advance_band(int t, const LumpState<D>& from, double step_number, const CellStep<D>& cell_step,
-                      Recombiner<D>& recombiner, StepDiagnostics<D>& diagnostics);
+                      Recombiner<D>& recombiner, StepDiagnostics<D>& diagnostics, LumpState<D>& next);
+    bool advance_alone(const LumpState<D>& from, double step_number, const CellStep<D>& cell_step,
+                       Recombiner<D>& recombiner, DiffusionPasses<D>& passes, LumpState<D>& next,
+                       StepDiagnostics<D>& diagnostics);
     void collect_band(int t, Recombiner<D>& recombiner);
     void recombine_band(int t, double step_number, Recombiner<D>& recombiner, LumpState<D>& next);
     // The exception being handled as band `band`'s failure. Where the address space is exhausted
@@ -151,6 +158,12 @@ private:
     std::vector<Padded<std::vector<const Keyed*>>> sorted_;      // [band]: distributed: order_ sorted
     std::vector<Piece<D>> all_leaving_;                     // every band's, in band order
     std::vector<Piece<D>> arriving_;                        // pieces from other boxes
+    // one thread: how deep the last step's pieces reached back, and its blocks recombined early
+    BackwardReach reach_;
+    bool reach_known_ = false;
+    bool early_allowed_;
+    long early_steps_ = 0, late_steps_ = 0;
+    EarlyRecombination<D> early_;
 };
 
 }  // namespace lpm

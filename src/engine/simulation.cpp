@@ -42,7 +42,7 @@ Simulation<D>::Simulation(const Scene& scene, const Config& config, std::unique_
       memory_limit_(checked_memory_limit(transport->ranks())), boundaries_(lattice_, host_.solid, host_.solid_cells),
       cell_step_(config_, lattice_, box_, halo_, host_, boundaries_),
       recombiner_(box_, track_normal_, 0.5 * lattice_.spacing, config.dispersion, config.sigma_axes),
-      packer_(config_, lattice_, box_, halo_, host_), schedule_(box_, lattice_.size(), config.threads, config.serial_below),
+      packer_(config_, lattice_, box_, halo_, host_), schedule_(box_, lattice_.size(), config.threads, config.serial_below, config.early_recombination),
       passes_(config_, lattice_, box_, host_, track_normal_, schedule_.bands()), transport_(std::move(transport)) {
     host_.resize(box_.size(), lattice_.size());
     if (!box_.whole && config_.packing) halo_.setup(lattice_, box_, *transport_);

@@ -68,6 +68,10 @@ public:
     bool tracks_normal() const { return track_normal_; }
     // Whether a step runs stages 2-3 as batches (CellStep::batched).
     bool batches_kicks() const { return cell_step_.batched(); }
+    // The steps that recombined their blocks early, and the attempts a late piece discarded
+    // (engine/early_recombination.hpp).
+    long early_steps() const { return schedule_.early_steps(); }
+    long late_steps() const { return schedule_.late_steps(); }
     Transport<D>& transport() const { return *transport_; }
     // memory.limit resolved (0 in the scene: automatic), in bytes
     double memory_limit() const { return memory_limit_; }

@@ -238,6 +238,11 @@ std::uint64_t merge_lanes(SumsBlock<D>& block, int lane, int count, long first, 
                           int nsources, BatchCode code = BatchCode::best);
 
 // Every cell's sums of a lattice (or box): zero pages until a piece lands (base/cell_array.hpp).
+// While a window is open (engine/early_recombination.hpp) the sums of word w (cells 64 w to
+// 64 w + 63) lie in the array's first words instead: those of the first `fixed` words after a ring
+// of `ring` words (a power of two), every other word at w mod ring. A word's sums must be zero
+// again (recombined) before a word `ring` further on is written; the rest of the array is not
+// touched, and every sum is zero when the window closes.
 template <int D>
 class SumsArray {
 public:
@@ -248,9 +253,9 @@ public:
     SumsArray() = default;
     explicit SumsArray(std::size_t cells) : blocks_((cells + kLanes - 1) / kLanes) {}
 
-    PieceSums<D> get(long cell) const { return blocks_[block_of(cell)].get(lane_of(cell)); }
-    double count(long cell) const { return blocks_[block_of(cell)].count[lane_of(cell)]; }
-    void set(long cell, const PieceSums<D>& sums) { blocks_[block_of(cell)].set(lane_of(cell), sums); }
+    PieceSums<D> get(long cell) const { return block(word_of(cell)).get(lane_of(cell)); }
+    double count(long cell) const { return block(word_of(cell)).count[lane_of(cell)]; }
+    void set(long cell, const PieceSums<D>& sums) { block(word_of(cell)).set(lane_of(cell), sums); }
     void clear(long cell) { set(cell, PieceSums<D>{}); }
     LPM_HOT_INLINE void add(long cell, double n, const Vec<D>& v, const Vec<D>& ds) {
         if (!(n > 0)) return;
@@ -259,25 +264,39 @@ public:
             velocity[a] = v[a];
             offset[a] = ds[a];
         }
-        blocks_[block_of(cell)].add_piece(lane_of(cell), n, velocity, offset);
+        block(word_of(cell)).add_piece(lane_of(cell), n, velocity, offset);
     }
     // block w holds cells [64 w, 64 w + 64): the recombiner's word w
-    SumsBlock<D>& block(std::size_t w) { return blocks_[w]; }
-    const SumsBlock<D>& block(std::size_t w) const { return blocks_[w]; }
-    void clear_block(std::size_t w) { std::memset(static_cast<void*>(&blocks_[w]), 0, sizeof(SumsBlock<D>)); }
+    SumsBlock<D>& block(std::size_t w) { return blocks_[slot(w)]; }
+    const SumsBlock<D>& block(std::size_t w) const { return blocks_[slot(w)]; }
+    void clear_block(std::size_t w) { std::memset(static_cast<void*>(&block(w)), 0, sizeof(SumsBlock<D>)); }
     // every sum back to zero (a full pass: after a failed step)
     void reset() {
-        for (std::size_t w = 0; w < blocks_.size(); ++w) clear_block(w);
+        for (SumsBlock<D>& stored : blocks_) std::memset(static_cast<void*>(&stored), 0, sizeof(SumsBlock<D>));
     }
-    void swap(SumsArray& other) noexcept { blocks_.swap(other.blocks_); }
+    // The window above; `fixed + ring` must not exceed words().
+    void open_window(std::size_t fixed, std::size_t ring) {
+        fixed_ = fixed;
+        fixed_base_ = ring;
+        ring_mask_ = ring - 1;
+    }
+    void close_window() {
+        fixed_ = ~std::size_t{0};
+        fixed_base_ = 0;
+    }
+    std::size_t words() const { return blocks_.size(); }
+    void swap(SumsArray& other) noexcept { blocks_.swap(other.blocks_); }  // (no window open)
     // freed without being read: the caller knows every sum is zero (base/cell_array.hpp)
     void release_zeroed() noexcept { free_zeroed(blocks_); }
 
 private:
-    static std::size_t block_of(long cell) { return static_cast<std::size_t>(cell) / kLanes; }
+    static std::size_t word_of(long cell) { return static_cast<std::size_t>(cell) / kLanes; }
     static int lane_of(long cell) { return static_cast<int>(static_cast<std::size_t>(cell) % kLanes); }
+    // where word w's sums lie (w itself while no window is open)
+    std::size_t slot(std::size_t w) const { return w < fixed_ ? w + fixed_base_ : (w & ring_mask_); }
 
     CellArray<SumsBlock<D>> blocks_;
+    std::size_t fixed_ = ~std::size_t{0}, fixed_base_ = 0, ring_mask_ = 0;
 };
 
 }  // namespace lpm

@@ -96,6 +96,9 @@ struct Config {
     // Not a scene parameter: off, every cell goes through the one-cell stages 2-3 (engine/cell_step.hpp),
     // which tests/unit_kick_batch.cpp compares with the batch.
     bool batch_kicks = true;
+    // Not a scene parameter: off, a step on one thread recombines after every source has moved
+    // (engine/early_recombination.hpp), which tests/unit_early_recombination.cpp compares with it.
+    bool early_recombination = true;
 
     // tau_p depends on the velocity (Schiller-Naumann) or on the cell (hindered).
     bool tau_varies() const { return drag == Drag::SchillerNaumann || drag == Drag::Hindered; }

@@ -1,0 +1,167 @@
+// Early recombination (engine/early_recombination.hpp) against the recombination after every
+// source has moved, through whole steps on one thread: the same scene, particles and fluid,
+// stepped with Config::early_recombination on and off, must give the same bits in every field and
+// every scalar after every step. The scenes make pieces leave their block both ways, wrap around
+// periodic sides (the deferred blocks), cross open sides and walls, and land as slabs; fast
+// particles added mid-run make a step late (a piece lands in a block already recombined), which
+// is stepped again the usual way. The counters say that each path was taken.
+#include "engine/simulation.hpp"
+#include "io/binning.hpp"
+#include "io/fields.hpp"
+#include "scene/config.hpp"
+#include "scene/scene.hpp"
+
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <csetjmp>
+#include <cstdarg>
+#include <cstddef>
+#include <cstdint>
+extern "C" {
+#include <cmocka.h>  // Debian's cmocka 1.1 header has no extern "C" of its own
+}
+
+using namespace lpm;
+
+namespace {
+
+struct Case {
+    const char* name;
+    std::vector<std::pair<const char*, const char*>> settings;
+};
+
+// Every field and scalar of `a` and `b` compared bit for bit (but the memory bound).
+template <int D>
+void compare(const Simulation<D>& a, const Simulation<D>& b, const char* name, int step) {
+    const std::size_t cells = static_cast<std::size_t>(a.lattice().size());
+    std::vector<double> x(cells), y(cells);
+    for (const std::string& field : field_names<D>()) {
+        get_field(a, field, x.data());
+        get_field(b, field, y.data());
+        for (std::size_t c = 0; c < cells; ++c)
+            if (std::memcmp(&x[c], &y[c], sizeof(double)) != 0)
+                fail_msg("%s, step %d: %s in cell %zu: %.17g (early) vs %.17g (after every source)", name, step,
+                         field.c_str(), c, x[c], y[c]);
+    }
+    for (const std::string& scalar : scalar_names<D>()) {
+        if (scalar == "memory_bound") continue;  // (it counts the storage the files keep, which differs)
+        const double u = get_real(a, scalar), v = get_real(b, scalar);
+        if (std::memcmp(&u, &v, sizeof u) != 0)
+            fail_msg("%s, step %d: %s: %.17g (early) vs %.17g", name, step, scalar.c_str(), u, v);
+    }
+}
+
+// `count` particles spread over the lattice with velocities up to `speed` (m/s) each way.
+template <int D>
+void add_random(Simulation<D>& a, Simulation<D>& b, std::size_t count, double speed, std::uint64_t seed) {
+    std::mt19937_64 random(seed);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    std::vector<double> position[D], velocity[D];
+    const double* positions[D];
+    const double* velocities[D];
+    for (int axis = 0; axis < D; ++axis) {
+        position[axis].resize(count);
+        velocity[axis].resize(count);
+        const double length = 0.01 * static_cast<double>(a.lattice().cells[axis]);
+        for (std::size_t p = 0; p < count; ++p) {
+            position[axis][p] = length * unit(random);
+            velocity[axis][p] = (p % 13 == 0 ? 4 * speed : speed) * (2 * unit(random) - 1);
+        }
+        positions[axis] = position[axis].data();
+        velocities[axis] = velocity[axis].data();
+    }
+    add_particles(a, count, positions, velocities, nullptr);
+    add_particles(b, count, positions, velocities, nullptr);
+}
+
+// Steps the case with early recombination on and off; returns the early steps and late attempts.
+template <int D>
+void check_case(const Case& c, const int (&cells)[3], long& early, long& late) {
+    Scene scene;
+    const char* axes[] = {"x", "y", "z"};
+    for (int a = 0; a < D; ++a) {
+        scene.set(std::string("lattice.n") + axes[a], std::to_string(cells[a]));
+        scene.set(std::string("lattice.d") + axes[a], "0.01");
+        scene.set(std::string("boundary.") + axes[a] + "lo", "periodic");
+        scene.set(std::string("boundary.") + axes[a] + "hi", "periodic");
+    }
+    scene.set("time.dt", "0.01");
+    scene.set("particle.diameter", "1e-3");
+    scene.set("particle.density", "2500");
+    scene.set("threads", "1");
+    for (const auto& [name, value] : c.settings) scene.set(name, value);
+    Config config = make_config(scene), after_every_source = config;
+    after_every_source.early_recombination = false;
+    Simulation<D> a(scene, config), b(scene, after_every_source);
+    const std::size_t lattice_cells = static_cast<std::size_t>(a.lattice().size());
+    // most cells occupied; c dt up to 1.6 cells a step (blocks of 64 cells: a row and a half)
+    add_random(a, b, 3 * lattice_cells, 0.4, 11);
+    for (int step = 1; step <= 8; ++step) {
+        if (step == 5) add_random(a, b, lattice_cells / 4, 6.0, 12);  // up to 24 cells a step: late
+        a.step(1);
+        b.step(1);
+        compare(a, b, c.name, step);
+    }
+    if (b.early_steps() != 0 || b.late_steps() != 0) fail_msg("%s: recombined early with it off", c.name);
+    early += a.early_steps();
+    late += a.late_steps();
+}
+
+const std::vector<Case>& cases() {
+    static const std::vector<Case> all = {
+        {"advection", {}},
+        {"Stokes drag and gravity", {{"drag", "stokes"}, {"gravity", "on"}, {"gravity.y", "-9.81"}}},
+        {"paper collisions", {{"collisions", "on"}, {"drag", "stokes"}, {"collision.restitution", "0.8"}}},
+        {"paper collisions, paper normal", {{"collisions", "on"}, {"collision.normal", "paper"}}},
+        {"kinetic collisions, conservative", {{"collisions", "on"}, {"collision.model", "kinetic"},
+                                              {"dispersion", "conservative"}, {"drag", "stokes"}}},
+        {"walls and open sides", {{"boundary.ylo", "wall"}, {"boundary.yhi", "open"}, {"drag", "stokes"}}},
+        {"landing on cells", {{"landing", "cell"}, {"drag", "stokes"}}},
+        {"packing", {{"packing", "on"}, {"drag", "stokes"}, {"gravity", "on"}, {"gravity.y", "-9.81"}}},
+    };
+    return all;
+}
+
+void test_early_matches_after_every_source_2d(void**) {
+    long early = 0, late = 0;
+    for (const Case& c : cases()) check_case<2>(c, {40, 30, 1}, early, late);
+    // steps 2-4 of every case recombine early; the fast particles make step 5 late (and the steps
+    // after it reach too far for a window of half the lattice)
+    if (early < 3 * static_cast<long>(cases().size())) fail_msg("only %ld steps recombined early", early);
+    if (late == 0) fail_msg("no step was late");
+}
+
+void test_early_matches_after_every_source_3d(void**) {
+    long early = 0, late = 0;
+    for (const Case& c : cases()) {
+        Case three = c;
+        for (auto& setting : three.settings)
+            if (std::string(setting.first) == "gravity.y") setting.first = "gravity.z";
+        check_case<3>(three, {16, 16, 12}, early, late);
+    }
+    if (early < 2 * static_cast<long>(cases().size())) fail_msg("only %ld steps recombined early", early);
+    if (late == 0) fail_msg("no step was late");
+}
+
+// A lattice of fewer blocks than EarlyRecombination::kLeastBlocks, and a step with diffusion,
+// recombine after every source.
+void test_small_lattices_and_diffusion_do_not(void**) {
+    long early = 0, late = 0;
+    check_case<2>({"small", {}}, {20, 20, 1}, early, late);  // 400 cells: 7 blocks
+    check_case<2>({"diffusion", {{"diffusion", "on"}, {"diffusion.coefficient", "1e-3"}}}, {40, 30, 1}, early, late);
+    if (early != 0) fail_msg("%ld steps recombined early", early);
+}
+
+}  // namespace
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_early_matches_after_every_source_2d),
+        cmocka_unit_test(test_early_matches_after_every_source_3d),
+        cmocka_unit_test(test_small_lattices_and_diffusion_do_not),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
