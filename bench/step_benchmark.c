@@ -861,8 +861,14 @@ static void write_targets(FILE *out, const char *docs, int tn, const double *t, 
                      "would reach it there: the same window per band, its blocks recombined early once the pieces "
                      "filed across the band's ends are in.\n", moved, minimum, moved_threads);
     if (!(sn == 2048 && speedup[0] >= 1.9))
-        fprintf(out, "- **Two threads** share one memory bus and the pieces that cross a band's end are filed and "
-                     "added after a barrier; the speed-up is the ratio measured above.\n");
+        fprintf(out, "- **Two threads** (both times are in the speed-up section below): one thread recombines each "
+                     "block as soon as no piece can reach it, its sums in a window that stays in cache "
+                     "(engine/early_recombination.hpp); two threads still recombine each band after a barrier, with "
+                     "its sums streaming through memory (%.0f bytes counted per update against %.0f), and they share "
+                     "one memory bus. What would reach it: the same window per band, its inner blocks recombined "
+                     "early and the blocks at its ends, which the neighbouring bands' pieces reach, after the barrier "
+                     "(a table from each 64-cell word to its sums' storage would put every band's window in one small "
+                     "array).\n", moved_threads, moved);
     if (piece_ratio[0] > 1.25)
         fprintf(out, "- **3-D per piece** (%.2f× 2-D's with the kinetic collisions, %.2f× with the paper's): both "
                      "dispersions run in the recombination's batch in 3-D as in 2-D (model/recombination.hpp, LumpBatch; "

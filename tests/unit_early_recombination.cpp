@@ -10,71 +10,22 @@
 #include "io/fields.hpp"
 #include "scene/config.hpp"
 #include "scene/scene.hpp"
+#include "unit_simulations_support.hpp"
 
-#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <csetjmp>
-#include <cstdarg>
-#include <cstddef>
-#include <cstdint>
-extern "C" {
-#include <cmocka.h>  // Debian's cmocka 1.1 header has no extern "C" of its own
-}
 
 using namespace lpm;
 
 namespace {
 
-struct Case {
-    const char* name;
-    std::vector<std::pair<const char*, const char*>> settings;
-};
-
-// Every field and scalar of `a` and `b` compared bit for bit (but the memory bound).
+// Every field and scalar of `a` and `b` compared bit for bit, but the memory bound (it counts the
+// storage the files keep, which differs).
 template <int D>
 void compare(const Simulation<D>& a, const Simulation<D>& b, const char* name, int step) {
-    const std::size_t cells = static_cast<std::size_t>(a.lattice().size());
-    std::vector<double> x(cells), y(cells);
-    for (const std::string& field : field_names<D>()) {
-        get_field(a, field, x.data());
-        get_field(b, field, y.data());
-        for (std::size_t c = 0; c < cells; ++c)
-            if (std::memcmp(&x[c], &y[c], sizeof(double)) != 0)
-                fail_msg("%s, step %d: %s in cell %zu: %.17g (early) vs %.17g (after every source)", name, step,
-                         field.c_str(), c, x[c], y[c]);
-    }
-    for (const std::string& scalar : scalar_names<D>()) {
-        if (scalar == "memory_bound") continue;  // (it counts the storage the files keep, which differs)
-        const double u = get_real(a, scalar), v = get_real(b, scalar);
-        if (std::memcmp(&u, &v, sizeof u) != 0)
-            fail_msg("%s, step %d: %s: %.17g (early) vs %.17g", name, step, scalar.c_str(), u, v);
-    }
-}
-
-// `count` particles spread over the lattice with velocities up to `speed` (m/s) each way.
-template <int D>
-void add_random(Simulation<D>& a, Simulation<D>& b, std::size_t count, double speed, std::uint64_t seed) {
-    std::mt19937_64 random(seed);
-    std::uniform_real_distribution<double> unit(0.0, 1.0);
-    std::vector<double> position[D], velocity[D];
-    const double* positions[D];
-    const double* velocities[D];
-    for (int axis = 0; axis < D; ++axis) {
-        position[axis].resize(count);
-        velocity[axis].resize(count);
-        const double length = 0.01 * static_cast<double>(a.lattice().cells[axis]);
-        for (std::size_t p = 0; p < count; ++p) {
-            position[axis][p] = length * unit(random);
-            velocity[axis][p] = (p % 13 == 0 ? 4 * speed : speed) * (2 * unit(random) - 1);
-        }
-        positions[axis] = position[axis].data();
-        velocities[axis] = velocity[axis].data();
-    }
-    add_particles(a, count, positions, velocities, nullptr);
-    add_particles(b, count, positions, velocities, nullptr);
+    compare_bits(a, b, std::string(name) + ", step " + std::to_string(step), "early", "after every source",
+                 "memory_bound");
 }
 
 // Steps the case with early recombination on and off; returns the early steps and late attempts.
@@ -98,9 +49,10 @@ void check_case(const Case& c, const int (&cells)[3], long& early, long& late) {
     Simulation<D> a(scene, config), b(scene, after_every_source);
     const std::size_t lattice_cells = static_cast<std::size_t>(a.lattice().size());
     // most cells occupied; c dt up to 1.6 cells a step (blocks of 64 cells: a row and a half)
-    add_random(a, b, 3 * lattice_cells, 0.4, 11);
+    std::mt19937_64 random(11);
+    add_to_both(a, b, 3 * lattice_cells, random, 0.8, 3.2, 13);
     for (int step = 1; step <= 8; ++step) {
-        if (step == 5) add_random(a, b, lattice_cells / 4, 6.0, 12);  // up to 24 cells a step: late
+        if (step == 5) add_to_both(a, b, lattice_cells / 4, random, 12.0, 48.0, 13);  // up to 24 cells a step: late
         a.step(1);
         b.step(1);
         compare(a, b, c.name, step);

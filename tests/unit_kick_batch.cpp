@@ -10,29 +10,16 @@
 #include "io/fields.hpp"
 #include "scene/config.hpp"
 #include "scene/scene.hpp"
+#include "unit_simulations_support.hpp"
 
 #include <cmath>
-#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
 
-#include <csetjmp>
-#include <cstdarg>
-#include <cstddef>
-#include <cstdint>
-extern "C" {
-#include <cmocka.h>  // Debian's cmocka 1.1 header has no extern "C" of its own
-}
-
 using namespace lpm;
 
 namespace {
-
-struct Case {
-    const char* name;
-    std::vector<std::pair<const char*, const char*>> settings;
-};
 
 template <int D>
 Scene scene_of(const Case& c) {
@@ -52,19 +39,7 @@ Scene scene_of(const Case& c) {
 // Every field and scalar of `a` and `b` compared bit for bit.
 template <int D>
 void compare(const Simulation<D>& a, const Simulation<D>& b, const char* name) {
-    const std::size_t cells = static_cast<std::size_t>(a.lattice().size());
-    std::vector<double> x(cells), y(cells);
-    for (const std::string& field : field_names<D>()) {
-        get_field(a, field, x.data());
-        get_field(b, field, y.data());
-        for (std::size_t c = 0; c < cells; ++c)
-            if (std::memcmp(&x[c], &y[c], sizeof(double)) != 0)
-                fail_msg("%s: %s in cell %zu: %.17g (batch) vs %.17g (one cell)", name, field.c_str(), c, x[c], y[c]);
-    }
-    for (const std::string& scalar : scalar_names<D>()) {
-        const double u = get_real(a, scalar), v = get_real(b, scalar);
-        if (std::memcmp(&u, &v, sizeof u) != 0) fail_msg("%s: %s: %.17g (batch) vs %.17g", name, scalar.c_str(), u, v);
-    }
+    compare_bits(a, b, name, "batch", "one cell");
 }
 
 template <int D>
@@ -75,34 +50,15 @@ void check_case(const Case& c) {
     Simulation<D> a(scene, batched), b(scene, one_cell);
     if (!a.batches_kicks() || b.batches_kicks()) fail_msg("%s: the batch is not what the case compares", c.name);
     std::mt19937_64 random(7);
-    std::uniform_real_distribution<double> unit(0.0, 1.0);
     const std::size_t cells = static_cast<std::size_t>(a.lattice().size());
-    // particles in most cells, some fast enough to jump a cell or more in a step
-    const std::size_t count = 4 * cells;
-    std::vector<double> position[D], velocity[D];
-    for (int axis = 0; axis < D; ++axis) {
-        position[axis].resize(count);
-        velocity[axis].resize(count);
-        const double length = 0.01 * static_cast<double>(a.lattice().cells[axis]);
-        for (std::size_t p = 0; p < count; ++p) {
-            position[axis][p] = length * unit(random);
-            velocity[axis][p] = (p % 17 == 0 ? 3.0 : 0.4) * (unit(random) - 0.5);
-        }
-    }
-    const double* positions[D];
-    const double* velocities[D];
-    for (int axis = 0; axis < D; ++axis) {
-        positions[axis] = position[axis].data();
-        velocities[axis] = velocity[axis].data();
-    }
     std::vector<double> fluid(cells);
     for (int axis = 0; axis < D; ++axis) {
         for (std::size_t cell = 0; cell < cells; ++cell) fluid[cell] = 0.05 * std::sin(0.3 * static_cast<double>(cell) + axis);
         a.set_fluid_velocity(axis, fluid.data());
         b.set_fluid_velocity(axis, fluid.data());
     }
-    add_particles(a, count, positions, velocities, nullptr);
-    add_particles(b, count, positions, velocities, nullptr);
+    // particles in most cells, some fast enough to jump a cell or more in a step
+    add_to_both(a, b, 4 * cells, random, 0.4, 3.0, 17);
     for (int step = 0; step < 4; ++step) {
         a.step(1);
         b.step(1);
