@@ -83,7 +83,7 @@ for set in 0 1 2 3 4 5 7 8 9; do
     total=$(total_of "$out/cg.$set")
     updates=$(( size * size * ran ))
     [ "$set" -ne 7 ] || ran_kinetic=$ran
-    echo "## ${names[$set]}: $(( total / updates )) instructions per cell update ($total for $ran steps of ${size}²)"
+    echo "## ${names[$set]}: $(( (2 * total + updates) / (2 * updates) )) instructions per cell update ($total for $ran steps of ${size}²)"
     echo
     top_functions "$out/cg.$set" "$total"
 done
@@ -94,7 +94,7 @@ total=$(total_of "$out/cg.3d")
 total_2d=$(total_of "$out/cg.7")
 per_piece=$(( total / (n3 * n3 * n3 * ran * 7) ))
 per_piece_2d=$(( total_2d / (n * n * ran_2d * 5) ))
-echo "## 3-D, ${names[7]}: $(( total / (n3 * n3 * n3 * ran) )) instructions per cell update ($total for $ran steps of ${n3}³)"
+echo "## 3-D, ${names[7]}: $(( (2 * total + n3 * n3 * n3 * ran) / (2 * n3 * n3 * n3 * ran) )) instructions per cell update ($total for $ran steps of ${n3}³)"
 echo
 echo "Per quasi-particle piece: $per_piece instructions in 3-D (7 slots a cell), $per_piece_2d in 2-D (the set above, 5 slots): $(awk -v a="$per_piece" -v b="$per_piece_2d" 'BEGIN { printf "%.2f", a / b }')×."
 echo

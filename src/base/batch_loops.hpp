@@ -4,6 +4,9 @@
 
 #include "base/vec.hpp"
 
+#include <cstdint>
+#include <cstring>
+
 // the loops over axes and quasi-particles inside a loop over a batch: unrolled before the
 // vectoriser sees the batch loop
 #if defined(__GNUC__) && !defined(__clang__)
@@ -72,6 +75,16 @@ LPM_HOT_INLINE double eigen_order_sum(const double (&x)[D]) {
     static_assert(D == 2 || D == 3, "2-D and 3-D lattices only");
     if constexpr (D == 2) return x[0] + x[1];
     else return x[0] + (x[1] + x[2]);
+}
+
+// std::nextafter(x, 0.0) for a positive finite x, the largest double below it, without a call
+// into libm (a batch loop's setup made one per batch): the bits of such a double, less one.
+inline double just_below_positive(double x) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &x, sizeof bits);
+    bits -= 1;
+    std::memcpy(&x, &bits, sizeof x);
+    return x;
 }
 
 // floor(x) for |x| < 2^52 without the integer conversion, which has no vector form for doubles

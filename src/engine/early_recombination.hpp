@@ -25,22 +25,28 @@ namespace lpm {
 
 // How deep the pieces that left their block reached back: measured on every step, early or not,
 // for the next one's plan.
+// Counted in cells, so that a piece costs no division.
 struct BackwardReach {
-    long lag = 0;           // the most blocks a piece landed below its source's (no wrap)
-    long wrapped_end = 0;   // one past the highest block a piece reached by wrapping around
-    long blocks = 0;        // the box's blocks
+    long deepest = 0;        // the most cells a piece landed below its source block's first cell (no wrap)
+    long wrapped_last = -1;  // the highest cell a piece reached by wrapping around a periodic side
+    long half = 0;           // half the box's cells: a piece that lands further back wrapped around
 
-    void reset(long box_blocks) {
-        lag = 0;
-        wrapped_end = 0;
-        blocks = box_blocks;
+    void reset(long box_cells) {
+        deepest = 0;
+        wrapped_last = -1;
+        half = box_cells / 2;
     }
-    // a piece from block `source` into block `target`
-    LPM_HOT_INLINE void note(long source, long target) {
-        const long back = source - target;
-        if (2 * back > blocks) wrapped_end = std::max(wrapped_end, target + 1);  // around a periodic side
-        else lag = std::max(lag, back);
+    // a piece into cell `target` from a source whose block begins at cell `block_first`
+    LPM_HOT_INLINE void note(long block_first, long target) {
+        const long back = block_first - target;
+        if (back > half) wrapped_last = std::max(wrapped_last, target);
+        else deepest = std::max(deepest, back);
     }
+    // in blocks of `block` cells: how many blocks below its source's a piece landed (a piece
+    // `back` cells below its block's first cell lands ceil(back / block) blocks below it), and one
+    // past the highest block reached around a periodic side
+    long lag(long block) const { return (deepest + block - 1) / block; }
+    long wrapped_end(long block) const { return wrapped_last < 0 ? 0 : wrapped_last / block + 1; }
 };
 
 template <int D>
@@ -65,8 +71,8 @@ public:
         seen_count_ = std::min(seen_count_ + 1, kHistory);
         long deepest = 0, wrapped_end = 0;
         for (int s = 0; s < seen_count_; ++s) {
-            deepest = std::max(deepest, seen_[s].lag);
-            wrapped_end = std::max(wrapped_end, seen_[s].wrapped_end);
+            deepest = std::max(deepest, seen_[s].lag(block));
+            wrapped_end = std::max(wrapped_end, seen_[s].wrapped_end(block));
         }
         lag_ = std::max(1L, deepest);
         deferred_ = wrapped_end == 0 ? 0 : wrapped_end + 1;

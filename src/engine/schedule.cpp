@@ -113,10 +113,14 @@ void Schedule<D>::advance_band(int t, const LumpState<D>& from, double step_numb
                     recombiner.collect(landing.cell, particles, landing.velocity, landing.offset);
                     return;
                 }
-                const long target_block = landing.cell / block_;
-                if (single) reach_.note(source_block, target_block);
-                if (early) early_.file(target_block, {landing.cell, particles, landing.velocity, landing.offset, source});
-                else
+                if (single) reach_.note(block_first, landing.cell);
+                if (early) {  // its target's block: most often the next one down or up (no division)
+                    const long below = block_first - block_, above = block_end + block_;
+                    const long target_block = landing.cell < block_first
+                                                  ? (landing.cell >= below ? source_block - 1 : landing.cell / block_)
+                                                  : (landing.cell < above ? source_block + 1 : landing.cell / block_);
+                    early_.file(target_block, {landing.cell, particles, landing.velocity, landing.offset, source});
+                } else
                     pieces_[mine * bands + band_of(landing.cell)].value.push_back(
                         {landing.cell, particles, landing.velocity, landing.offset, source});
                 return;
@@ -227,7 +231,7 @@ bool Schedule<D>::advance_alone(const LumpState<D>& from, double step_number, co
                                 StepDiagnostics<D>& diagnostics) {
     const bool early =
         early_.plan(early_allowed_ && !distributed_ && !passes.on(), blocks_, block_, reach_known_, reach_, recombiner);
-    reach_.reset(blocks_);
+    reach_.reset(cells_);
     band_occupied_[0].value.clear();
     if (distributed_) advance_band<true>(0, from, step_number, cell_step, recombiner, diagnostics, next);
     else advance_band<false>(0, from, step_number, cell_step, recombiner, diagnostics, next);
@@ -250,7 +254,7 @@ bool Schedule<D>::advance_alone(const LumpState<D>& from, double step_number, co
     failure_[0].value.reset();
     if (!spare_failure_[0].value) spare_failure_[0].value = std::make_unique<Error>(Errc::out_of_memory, "an allocation failed");
     band_occupied_[0].value.clear();
-    reach_.reset(blocks_);
+    reach_.reset(cells_);
     advance_band<false>(0, from, step_number, cell_step, recombiner, diagnostics, next);
     return false;
 }

@@ -94,7 +94,7 @@ LPM_HOT_INLINE void KickBatch<D>::cells(const KickParameters<D>& p, const Source
         beyond[a] = kPastFace * p.spacing[a];
         within[a] = kWithinNext * p.spacing[a];
         half[a] = 0.5 * p.spacing[a];
-        below_half[a] = std::nextafter(half[a], 0.0);
+        below_half[a] = just_below_positive(half[a]);  // (h/2 > 0)
         longest[a] = kLongestJumpCells * p.spacing[a];
         cells_along[a] = static_cast<double>(p.cells[a]);
         stride[a] = along;  // Lattice::index's, exact in a double for any lattice we allocate

@@ -253,10 +253,10 @@ public:
     SumsArray() = default;
     explicit SumsArray(std::size_t cells) : blocks_((cells + kLanes - 1) / kLanes) {}
 
-    PieceSums<D> get(long cell) const { return block(word_of(cell)).get(lane_of(cell)); }
-    double count(long cell) const { return block(word_of(cell)).count[lane_of(cell)]; }
-    void set(long cell, const PieceSums<D>& sums) { block(word_of(cell)).set(lane_of(cell), sums); }
-    void clear(long cell) { set(cell, PieceSums<D>{}); }
+    LPM_HOT_INLINE PieceSums<D> get(long cell) const { return block(word_of(cell)).get(lane_of(cell)); }
+    LPM_HOT_INLINE double count(long cell) const { return block(word_of(cell)).count[lane_of(cell)]; }
+    LPM_HOT_INLINE void set(long cell, const PieceSums<D>& sums) { block(word_of(cell)).set(lane_of(cell), sums); }
+    LPM_HOT_INLINE void clear(long cell) { set(cell, PieceSums<D>{}); }
     LPM_HOT_INLINE void add(long cell, double n, const Vec<D>& v, const Vec<D>& ds) {
         if (!(n > 0)) return;
         double velocity[D], offset[D];
@@ -267,8 +267,8 @@ public:
         block(word_of(cell)).add_piece(lane_of(cell), n, velocity, offset);
     }
     // block w holds cells [64 w, 64 w + 64): the recombiner's word w
-    SumsBlock<D>& block(std::size_t w) { return blocks_[slot(w)]; }
-    const SumsBlock<D>& block(std::size_t w) const { return blocks_[slot(w)]; }
+    LPM_HOT_INLINE SumsBlock<D>& block(std::size_t w) { return blocks_[slot(w)]; }
+    LPM_HOT_INLINE const SumsBlock<D>& block(std::size_t w) const { return blocks_[slot(w)]; }
     void clear_block(std::size_t w) { std::memset(static_cast<void*>(&block(w)), 0, sizeof(SumsBlock<D>)); }
     // every sum back to zero (a full pass: after a failed step)
     void reset() {
@@ -293,7 +293,7 @@ private:
     static std::size_t word_of(long cell) { return static_cast<std::size_t>(cell) / kLanes; }
     static int lane_of(long cell) { return static_cast<int>(static_cast<std::size_t>(cell) % kLanes); }
     // where word w's sums lie (w itself while no window is open)
-    std::size_t slot(std::size_t w) const { return w < fixed_ ? w + fixed_base_ : (w & ring_mask_); }
+    LPM_HOT_INLINE std::size_t slot(std::size_t w) const { return w < fixed_ ? w + fixed_base_ : (w & ring_mask_); }
 
     CellArray<SumsBlock<D>> blocks_;
     std::size_t fixed_ = ~std::size_t{0}, fixed_base_ = 0, ring_mask_ = 0;

@@ -64,7 +64,7 @@ LPM_HOT_INLINE void LumpBatch<D>::cells(const SumsBlock<D>& in, const Outputs& t
     double half[D], below_half[D];  // locals: a load through a pointer in one arm of a ?: is a branch
     for (int a = 0; a < D; ++a) {
         half[a] = half_spacing[a];
-        below_half[a] = std::nextafter(half_spacing[a], 0.0);
+        below_half[a] = just_below_positive(half_spacing[a]);  // (h/2 > 0)
     }
     LPM_SIMD
     for (int i = 0; i < size; ++i) {
