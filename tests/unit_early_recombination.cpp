@@ -30,7 +30,7 @@ void compare(const Simulation<D>& a, const Simulation<D>& b, const char* name, i
 
 // Steps the case with early recombination on and off; returns the early steps and late attempts.
 template <int D>
-void check_case(const Case& c, const int (&cells)[3], long& early, long& late) {
+void check_case(const Case& c, const int (&cells)[3], long& early, long& late, double per_cell = 3) {
     Scene scene;
     const char* axes[] = {"x", "y", "z"};
     for (int a = 0; a < D; ++a) {
@@ -48,9 +48,9 @@ void check_case(const Case& c, const int (&cells)[3], long& early, long& late) {
     after_every_source.early_recombination = false;
     Simulation<D> a(scene, config), b(scene, after_every_source);
     const std::size_t lattice_cells = static_cast<std::size_t>(a.lattice().size());
-    // most cells occupied; c dt up to 1.6 cells a step (blocks of 64 cells: a row and a half)
+    // per_cell particles a cell (3: most cells occupied); c dt up to 1.6 cells a step
     std::mt19937_64 random(11);
-    add_to_both(a, b, 3 * lattice_cells, random, 0.8, 3.2, 13);
+    add_to_both(a, b, static_cast<std::size_t>(per_cell * static_cast<double>(lattice_cells)), random, 0.8, 3.2, 13);
     for (int step = 1; step <= 8; ++step) {
         if (step == 5) add_to_both(a, b, lattice_cells / 4, random, 12.0, 48.0, 13);  // up to 24 cells a step: late
         a.step(1);
@@ -80,6 +80,10 @@ const std::vector<Case>& cases() {
 void test_early_matches_after_every_source_2d(void**) {
     long early = 0, late = 0;
     for (const Case& c : cases()) check_case<2>(c, {40, 30, 1}, early, late);
+    // blocks of 128 cells (two words each: the ring rounded up to a power of two of words, the
+    // deferred blocks' fixed slots two words each)
+    check_case<2>(cases()[1], {128, 130, 1}, early, late);
+    check_case<2>(cases()[2], {128, 130, 1}, early, late, 0.05);  // sparse: blocks with no source between others
     // steps 2-4 of every case recombine early; the fast particles make step 5 late (and the steps
     // after it reach too far for a window of half the lattice)
     if (early < 3 * static_cast<long>(cases().size())) fail_msg("only %ld steps recombined early", early);
