@@ -40,8 +40,13 @@ inline thread_local bool deallocating_zeroed = false;
 template <class T>
 struct ZeroPageAllocator {
     using value_type = T;
-    // below this, calloc (its small blocks come from the heap and are zeroed there)
-    static constexpr std::size_t kPages = std::size_t{64} << 10;
+    // From this size on, a mapping of its own, kept when freed (base/kept_mappings.hpp); below
+    // it, calloc (the heap's small blocks, zeroed there; a mapping's page of stagger would double
+    // such an array). Not the heap for larger ones: the blocks a simulation frees at its end leave
+    // the heap's top free beyond glibc's trim threshold (128 KiB), which hands it back to the
+    // system, so that the next short simulation first-touched those pages again (the reference
+    // experiment's step: some 40 page faults, at about 13 µs each on this project's machine).
+    static constexpr std::size_t kPages = std::size_t{16} << 10;
     // the mappings' unit (a multiple of it on every Linux target); each gets one more
     static constexpr std::size_t kPage = 4096;
 

@@ -2,7 +2,10 @@
 // where the recombination [2.11-2.18] adds it to the sums of the new lump.
 #pragma once
 
+#include "base/cell_array.hpp"
 #include "base/vec.hpp"
+
+#include <vector>
 
 namespace lpm {
 
@@ -14,5 +17,12 @@ struct Piece {
     Vec<D> offset;     // ds in the target cell [2.10]
     long source;       // the global index of the cell it left (the canonical order's key)
 };
+
+// A step's list of pieces. Its storage comes from the per-cell arrays' allocator: a large list
+// is a mapping that its simulation's end keeps for the next one (base/kept_mappings.hpp), not
+// heap memory, which glibc returns to the system as the heap's top shrinks (brk), so that every
+// short simulation (the reference experiment's realisations) first-touched its pages again.
+template <int D>
+using PieceList = std::vector<Piece<D>, ZeroPageAllocator<Piece<D>>>;
 
 }  // namespace lpm

@@ -79,7 +79,7 @@ public:
     // What a band keeps besides its files (for the memory bound): its entries in the per-band
     // lists below and its start.
     static constexpr std::size_t band_bytes() {
-        return sizeof(Padded<StepSums<D>>) + sizeof(Padded<std::vector<Piece<D>>>) +
+        return sizeof(Padded<StepSums<D>>) + sizeof(Padded<PieceList<D>>) +
                sizeof(Padded<std::vector<long>>) + 2 * sizeof(Padded<std::unique_ptr<Error>>) + sizeof(Padded<long>) +
                sizeof(Padded<std::vector<Keyed>>) + sizeof(Padded<std::vector<std::size_t>>) +
                sizeof(Padded<std::vector<const Keyed*>>) + sizeof(long);
@@ -146,7 +146,7 @@ private:
     long blocks_;       // blocks of the box (whole lattice) used for its bands
     std::vector<long> band_starts_;  // [band]: band_begin, and one more: the box's end
     std::vector<int> clean_band_;  // distributed: [global block] the band that holds all of it, or -1
-    std::vector<Padded<std::vector<Piece<D>>>> pieces_;     // [source band][target band]: pieces leaving their block
+    std::vector<Padded<PieceList<D>>> pieces_;             // [source band][target band]: pieces leaving their block
     std::vector<Padded<StepSums<D>>> band_sums_;            // [band]: its source cells' totals
     std::vector<Padded<std::vector<long>>> band_occupied_;  // [band]: the next occupied cells
     std::vector<Padded<std::unique_ptr<Error>>> failure_;   // [band]: the first failure of its thread
