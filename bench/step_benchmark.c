@@ -937,16 +937,19 @@ static const char usage[] =
     "           each, with their minor page faults)\n"
     "  --warm-up W  exactly W warm-up steps before each timing, not until a step takes no page\n"
     "           fault (bench/profile_step.sh: a fixed step count, as the scene changes from step to step)\n"
-    "  --realisations R  only the reference experiment, R realisations, for a profiler\n";
+    "  --realisations R  only the reference experiment, R realisations, for a profiler\n"
+    "  --reference  only the reference experiment's row of the target table: the medians of its\n"
+    "           realisations, the library's calls and the whole example's, and their page faults\n";
 
 int main(int argc, char **argv) {
     int sizes[3] = {256, 1024, 2048}, nsizes = 3, repeats = 5, steps = 5, smoke = 0, repeats_given = 0;
     int sizes_3d[5] = {64, 128, 0, 0, 0};
     const char *docs = NULL, *one_case = NULL;
-    int realisations = 0;
+    int realisations = 0, reference_only = 0;
     program_options o = options_start(argc, argv, "step_benchmark", usage);
     for (const char *arg; (arg = options_next(&o));) {
         if (!strcmp(arg, "--smoke")) smoke = 1;
+        else if (!strcmp(arg, "--reference")) reference_only = 1;
         else if (!strcmp(arg, "--case")) one_case = options_value(&o);
         else if (!strcmp(arg, "--repeats")) repeats = (int)options_long(&o, 1, 16), repeats_given = 1;
         else if (!strcmp(arg, "--warm-up")) fixed_warm_up = (int)options_long(&o, 1, 1000);
@@ -978,6 +981,15 @@ int main(int argc, char **argv) {
             }
             if (nsizes == 0 || *end) options_fail(&o, "--sizes takes 1 to 3 lattice sizes, e.g. 256,1024, not '%s'", list);
         } else options_unknown(&o);
+    }
+    if (reference_only) { /* the target table's reference row alone */
+        hs_settings settings = hs_default_settings();
+        double library, whole, faults;
+        if (!realisation_times(&settings, &library, &whole, &faults)) return 1;
+        printf("reference experiment: the library's calls %.3f ms, the whole realisation %.3f ms (medians of %d), "
+               "%.1f minor page faults in the library's calls per realisation\n",
+               1e3 * library, 1e3 * whole, REALISATIONS, faults);
+        return 0;
     }
     if (realisations) { /* the reference experiment alone, for a profiler */
         hs_settings settings = hs_default_settings();

@@ -543,6 +543,45 @@ static void test_freed_mappings_kept_zeroed(void**) {
     release_kept_mappings();
 }
 
+// A scratch list's mapping (ScratchAllocator: the step's filed pieces) is kept as it is, for the
+// next scratch list of its size only: a per-cell array of that mapping's size still gets zeros.
+// Below 16 KiB a list is on the heap and keeps nothing.
+static void test_scratch_mappings_kept_as_they_are(void**) {
+    release_kept_mappings();
+    using List = std::vector<double, ScratchAllocator<double>>;
+    constexpr std::size_t n = 8704;  // 69632 bytes: 17 pages, the mapped size of a CellArray of 8192 doubles
+    std::uintptr_t page = 0;
+    {
+        List written(n, 2.5);
+        page = reinterpret_cast<std::uintptr_t>(written.data());
+        assert_int_equal(page % 4096, 0);
+    }
+    assert_int_equal(kept_mapping_bytes(), 17 * 4096);
+    {
+        CellArray<double> array(8192);  // the same mapped size: not the scratch mapping
+        assert_true(reinterpret_cast<std::uintptr_t>(array.data()) / 4096 * 4096 != page);
+        for (double value : array) assert_true(value == 0.0);
+    }
+    release_kept_mappings();
+    {
+        List written(n, 2.5);
+        page = reinterpret_cast<std::uintptr_t>(written.data());
+    }
+    {
+        List reused;
+        reused.reserve(n);
+        assert_int_equal(reinterpret_cast<std::uintptr_t>(reused.data()), page);
+        assert_int_equal(kept_mapping_bytes(), 0);
+        assert_true(reinterpret_cast<const double*>(page)[n - 1] == 2.5);  // not zeroed: nothing written
+    }
+    release_kept_mappings();
+    {
+        List small(1000, 1.0);  // 8000 bytes: the heap's
+        (void)small;
+    }
+    assert_int_equal(kept_mapping_bytes(), 0);
+}
+
 // Bit for bit: a batch of cells (model/recombination.hpp, LumpBatch) against finish and
 // paper_dispersion or conservative_dispersion (on the sigma axes `axes`) one cell at a time, in
 // every compilation of the batch loop, over sums of
@@ -971,6 +1010,7 @@ int main(void) {
         cmocka_unit_test(test_relaxation_factors),
         cmocka_unit_test(test_cell_arrays_staggered),
         cmocka_unit_test(test_freed_mappings_kept_zeroed),
+        cmocka_unit_test(test_scratch_mappings_kept_as_they_are),
         cmocka_unit_test(test_batch_recombination_keeps_the_bits),
         cmocka_unit_test(test_lane_sums_keep_the_bits),
         cmocka_unit_test(test_kick_batch_keeps_the_bits),

@@ -40,13 +40,8 @@ inline thread_local bool deallocating_zeroed = false;
 template <class T>
 struct ZeroPageAllocator {
     using value_type = T;
-    // From this size on, a mapping of its own, kept when freed (base/kept_mappings.hpp); below
-    // it, calloc (the heap's small blocks, zeroed there; a mapping's page of stagger would double
-    // such an array). Not the heap for larger ones: the blocks a simulation frees at its end leave
-    // the heap's top free beyond glibc's trim threshold (128 KiB), which hands it back to the
-    // system, so that the next short simulation first-touched those pages again (the reference
-    // experiment's step: some 40 page faults, at about 13 µs each on this project's machine).
-    static constexpr std::size_t kPages = std::size_t{16} << 10;
+    // below this, calloc (its small blocks come from the heap and are zeroed there)
+    static constexpr std::size_t kPages = std::size_t{64} << 10;
     // the mappings' unit (a multiple of it on every Linux target); each gets one more
     static constexpr std::size_t kPage = 4096;
 
@@ -102,6 +97,47 @@ struct ZeroPageAllocator {
     bool operator==(const ZeroPageAllocator<U>&) const { return true; }
     template <class U>
     bool operator!=(const ZeroPageAllocator<U>&) const { return false; }
+};
+
+// An allocator for scratch lists whose contents need no zeros (the step's filed pieces): from
+// 16 KiB on, whole pages of a mapping that is kept as it is when freed (base/kept_mappings.hpp,
+// take_kept_scratch) for the next list of its size; below that, the heap. Not the heap for
+// larger lists: the ones a simulation frees at its end can leave the heap's top free beyond
+// glibc's trim threshold, which hands those pages back to the system, and the next short
+// simulation's step first-touched them again (the reference experiment's realisations, where
+// the host keeps its buffers: some 40 page faults a step at about 13 µs each on this project's
+// machine). Lower than ZeroPageAllocator's threshold: a list needs no page of stagger, and the
+// heap blocks of per-cell arrays below 64 KiB are freed once, not regrown every step.
+template <class T>
+struct ScratchAllocator {
+    using value_type = T;
+    static constexpr std::size_t kMapped = std::size_t{16} << 10;
+    static constexpr std::size_t kPage = ZeroPageAllocator<T>::kPage;
+    static constexpr std::size_t mapped_bytes(std::size_t bytes) { return (bytes + kPage - 1) / kPage * kPage; }
+
+    ScratchAllocator() = default;
+    template <class U>
+    ScratchAllocator(const ScratchAllocator<U>&) {}
+
+    T* allocate(std::size_t n) {
+        if (n > (static_cast<std::size_t>(-1) - kPage) / sizeof(T)) throw std::bad_alloc();
+        const std::size_t bytes = n * sizeof(T);
+        if (bytes < kMapped) return static_cast<T*>(::operator new(bytes));
+        const std::size_t mapped = mapped_bytes(bytes);
+        void* p = take_kept_scratch(mapped);
+        if (!p) p = mmap(nullptr, mapped, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (p == MAP_FAILED) throw std::bad_alloc();
+        return static_cast<T*>(p);
+    }
+    void deallocate(T* p, std::size_t n) noexcept {
+        const std::size_t bytes = n * sizeof(T);
+        if (bytes < kMapped) return ::operator delete(p);
+        if (!keep_scratch_mapping(p, mapped_bytes(bytes))) munmap(p, mapped_bytes(bytes));
+    }
+    template <class U>
+    bool operator==(const ScratchAllocator<U>&) const { return true; }
+    template <class U>
+    bool operator!=(const ScratchAllocator<U>&) const { return false; }
 };
 
 // A per-cell array. Build a zeroed one as CellArray<T>(n) (no writes), not with assign(n, 0),

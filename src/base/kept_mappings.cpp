@@ -19,6 +19,7 @@ namespace {
 struct Kept {
     void* base;
     std::size_t bytes;
+    bool zeros;  // all zero (for take_kept_mapping), or a scratch mapping's leftovers
 };
 
 // Oldest first. A fixed table: keeping and taking never allocate (they run in deallocate).
@@ -109,29 +110,29 @@ void zero_written_pages(void* base, std::size_t bytes) {
     }
 }
 
-// Keeps a mapping that holds zeros only, the oldest making room.
-bool keep_zeroed(void* base, std::size_t bytes) noexcept {
+// Keeps a mapping (zeros: it holds zeros only), the oldest making room.
+bool keep_entry(void* base, std::size_t bytes, bool zeros) noexcept {
     KeptTable& kept = table();
     std::lock_guard<std::mutex> hold(kept.lock);
     while (kept.size > 0 && (kept.size == kept.entries.size() || kept.bytes + bytes > kMaxKeptBytes)) {
         munmap(kept.entries[0].base, kept.entries[0].bytes);  // the oldest make room
         kept.erase(0);
     }
-    kept.entries[kept.size++] = {base, bytes};
+    kept.entries[kept.size++] = {base, bytes, zeros};
     kept.bytes += bytes;
     return true;
 }
 
 bool keepable(std::size_t bytes) { return bytes <= kMaxKeptMapping && bytes % page_size() == 0; }
 
-}  // namespace
-
-void* take_kept_mapping(std::size_t bytes) noexcept {
+// The newest kept mapping of `bytes` (its lines may still be cached), of zeros only where
+// `zeros`, or nullptr.
+void* take_entry(std::size_t bytes, bool zeros) noexcept {
     if (bytes > kMaxKeptMapping) return nullptr;
     KeptTable& kept = table();
     std::lock_guard<std::mutex> hold(kept.lock);
-    for (std::size_t i = kept.size; i-- > 0;)  // the newest of its size: its lines may still be cached
-        if (kept.entries[i].bytes == bytes) {
+    for (std::size_t i = kept.size; i-- > 0;)
+        if (kept.entries[i].bytes == bytes && (kept.entries[i].zeros || !zeros)) {
             void* base = kept.entries[i].base;
             kept.erase(i);
             return base;
@@ -139,10 +140,20 @@ void* take_kept_mapping(std::size_t bytes) noexcept {
     return nullptr;
 }
 
+}  // namespace
+
+void* take_kept_mapping(std::size_t bytes) noexcept { return take_entry(bytes, true); }
+
+void* take_kept_scratch(std::size_t bytes) noexcept { return take_entry(bytes, false); }
+
+bool keep_scratch_mapping(void* base, std::size_t bytes) noexcept {
+    return keepable(bytes) && keep_entry(base, bytes, false);
+}
+
 bool keep_mapping(void* base, std::size_t bytes) noexcept {
     if (!keepable(bytes)) return false;
     zero_written_pages(base, bytes);
-    return keep_zeroed(base, bytes);
+    return keep_entry(base, bytes, true);
 }
 
 bool keep_zero_mapping(void* base, std::size_t bytes) noexcept {
@@ -156,7 +167,7 @@ bool keep_zero_mapping(void* base, std::size_t bytes) noexcept {
             std::abort();
         }
 #endif
-    return keep_zeroed(base, bytes);
+    return keep_entry(base, bytes, true);
 }
 
 void release_kept_mappings() noexcept {

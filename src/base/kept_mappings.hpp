@@ -6,7 +6,8 @@
 // (bench/step_benchmark). So a freed mapping of at most kMaxKeptMapping bytes is not unmapped:
 // the pages that were written are zeroed again (the resident pages that hold a non-zero byte)
 // and the mapping waits for the next array of exactly its size, at most kMaxKeptBytes of them
-// in all (the oldest are unmapped first). A kept mapping is all zeros, as a fresh one is.
+// in all (the oldest are unmapped first). A kept mapping is all zeros, as a fresh one is, but for
+// the scratch lists' (below), which are kept as they are and go to scratch lists only.
 #pragma once
 
 #include <cstddef>
@@ -26,6 +27,11 @@ bool keep_mapping(void* base, std::size_t bytes) noexcept;
 // are read all the same and a nonzero byte aborts the process, so that the tests catch an owner
 // that vouches wrongly.
 bool keep_zero_mapping(void* base, std::size_t bytes) noexcept;
+// Scratch mappings, whose contents do not matter (the step's lists of pieces): a kept mapping of
+// exactly `bytes`, zeros or not, or nullptr; and keeping one as it is, without writing a byte
+// (false where it is not kept: the caller unmaps it). They share the kept mappings' room.
+void* take_kept_scratch(std::size_t bytes) noexcept;
+bool keep_scratch_mapping(void* base, std::size_t bytes) noexcept;
 // Unmaps every kept mapping (tests; a host that wants the address space back).
 void release_kept_mappings() noexcept;
 // The bytes of the mappings kept now.

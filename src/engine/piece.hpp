@@ -18,11 +18,11 @@ struct Piece {
     long source;       // the global index of the cell it left (the canonical order's key)
 };
 
-// A step's list of pieces. Its storage comes from the per-cell arrays' allocator: a large list
-// is a mapping that its simulation's end keeps for the next one (base/kept_mappings.hpp), not
-// heap memory, which glibc returns to the system as the heap's top shrinks (brk), so that every
-// short simulation (the reference experiment's realisations) first-touched its pages again.
+// A step's list of pieces. A large one is a mapping that is kept for the next list of its size
+// when freed, as it is (base/cell_array.hpp, ScratchAllocator), not heap memory, which glibc
+// hands back to the system when a simulation's end frees enough of it: every short simulation
+// (the reference experiment's realisations) then first-touched its pieces' pages again.
 template <int D>
-using PieceList = std::vector<Piece<D>, ZeroPageAllocator<Piece<D>>>;
+using PieceList = std::vector<Piece<D>, ScratchAllocator<Piece<D>>>;
 
 }  // namespace lpm
