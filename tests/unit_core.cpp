@@ -18,6 +18,7 @@
 #include <vector>
 
 #include <sys/mman.h>
+#include <unistd.h>
 #include <random>
 
 // cmocka.h last: its macros (fail, ...) would clash with the C++ headers
@@ -547,6 +548,7 @@ static void test_freed_mappings_kept_zeroed(void**) {
 // next scratch list of its size only: a per-cell array of that mapping's size still gets zeros.
 // Below 16 KiB a list is on the heap and keeps nothing.
 static void test_scratch_mappings_kept_as_they_are(void**) {
+    if (sysconf(_SC_PAGESIZE) != 4096) skip();  // (the sizes below are in 4 KiB pages)
     release_kept_mappings();
     using List = std::vector<double, ScratchAllocator<double>>;
     constexpr std::size_t n = 8704;  // 69632 bytes: 17 pages, the mapped size of a CellArray of 8192 doubles
@@ -567,12 +569,27 @@ static void test_scratch_mappings_kept_as_they_are(void**) {
         List written(n, 2.5);
         page = reinterpret_cast<std::uintptr_t>(written.data());
     }
+    assert_true(reinterpret_cast<const double*>(page)[n - 1] == 2.5);  // kept as it is: not zeroed
     {
         List reused;
         reused.reserve(n);
         assert_int_equal(reinterpret_cast<std::uintptr_t>(reused.data()), page);
         assert_int_equal(kept_mapping_bytes(), 0);
-        assert_true(reinterpret_cast<const double*>(page)[n - 1] == 2.5);  // not zeroed: nothing written
+    }
+    {  // a zeroed mapping of that size goes to a scratch list only when no scratch one is kept
+        List written(n, 1.0);
+        page = reinterpret_cast<std::uintptr_t>(written.data());
+    }
+    {
+        CellArray<double> array(8192);
+        array[0] = 3;
+    }
+    assert_int_equal(kept_mapping_bytes(), 2 * 17 * 4096);
+    {
+        List reused;
+        reused.reserve(n);
+        assert_int_equal(reinterpret_cast<std::uintptr_t>(reused.data()), page);  // the scratch one, not the newer
+        assert_int_equal(kept_mapping_bytes(), 17 * 4096);
     }
     release_kept_mappings();
     {

@@ -110,6 +110,7 @@ struct ZeroPageAllocator {
 // heap blocks of per-cell arrays below 64 KiB are freed once, not regrown every step.
 template <class T>
 struct ScratchAllocator {
+    static_assert(alignof(T) <= __STDCPP_DEFAULT_NEW_ALIGNMENT__, "operator new(bytes) aligns T");
     using value_type = T;
     static constexpr std::size_t kMapped = std::size_t{16} << 10;
     static constexpr std::size_t kPage = ZeroPageAllocator<T>::kPage;

@@ -125,14 +125,14 @@ bool keep_entry(void* base, std::size_t bytes, bool zeros) noexcept {
 
 bool keepable(std::size_t bytes) { return bytes <= kMaxKeptMapping && bytes % page_size() == 0; }
 
-// The newest kept mapping of `bytes` (its lines may still be cached), of zeros only where
-// `zeros`, or nullptr.
+// The newest kept mapping of `bytes` (its lines may still be cached) whose `zeros` is `zeros`,
+// or nullptr.
 void* take_entry(std::size_t bytes, bool zeros) noexcept {
     if (bytes > kMaxKeptMapping) return nullptr;
     KeptTable& kept = table();
     std::lock_guard<std::mutex> hold(kept.lock);
     for (std::size_t i = kept.size; i-- > 0;)
-        if (kept.entries[i].bytes == bytes && (kept.entries[i].zeros || !zeros)) {
+        if (kept.entries[i].bytes == bytes && kept.entries[i].zeros == zeros) {
             void* base = kept.entries[i].base;
             kept.erase(i);
             return base;
@@ -144,7 +144,11 @@ void* take_entry(std::size_t bytes, bool zeros) noexcept {
 
 void* take_kept_mapping(std::size_t bytes) noexcept { return take_entry(bytes, true); }
 
-void* take_kept_scratch(std::size_t bytes) noexcept { return take_entry(bytes, false); }
+// a scratch mapping first, so that the zeroed ones stay for per-cell arrays
+void* take_kept_scratch(std::size_t bytes) noexcept {
+    void* scratch = take_entry(bytes, false);
+    return scratch ? scratch : take_entry(bytes, true);
+}
 
 bool keep_scratch_mapping(void* base, std::size_t bytes) noexcept {
     return keepable(bytes) && keep_entry(base, bytes, false);
