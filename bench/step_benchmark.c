@@ -658,8 +658,9 @@ typedef struct reference_cost {
 /* REALISATIONS realisations of the reference experiment (seeds 1, 2, ...), each both ways: the
  * library's part alone (create, bin, step, read, destroy: hs_simulate, with the host's buffers
  * allocated once and its particles drawn before the clock starts), then the whole example
- * realisation (hs_realisation: the drawing, buffers and class fit as well). Medians; the page
- * faults of the library's parts, per realisation. 0 if one fails. */
+ * realisation (hs_realisation: the drawing, buffers and class fit as well; not where whole is
+ * NULL, so that the library's parts run back to back). Medians; the page faults of the library's
+ * parts, per realisation. 0 if one fails. */
 static int realisation_times(const hs_settings *settings, double *library, double *whole, double *faults) {
     double t_library[REALISATIONS], t_whole[REALISATIONS], fault_count = 0;
     hs_buffers buffers;
@@ -672,7 +673,7 @@ static int realisation_times(const hs_settings *settings, double *library, doubl
         fault_count += minor_faults() - f0;
         hs_result result;
         const double t1 = now();
-        if (status != LPM_OK || hs_realisation(settings, 1 + (uint64_t)r, &result) != LPM_OK) {
+        if (status != LPM_OK || (whole && hs_realisation(settings, 1 + (uint64_t)r, &result) != LPM_OK)) {
             hs_buffers_free(&buffers);
             return 0;
         }
@@ -680,7 +681,7 @@ static int realisation_times(const hs_settings *settings, double *library, doubl
     }
     hs_buffers_free(&buffers);
     *library = median(t_library, REALISATIONS);
-    *whole = median(t_whole, REALISATIONS);
+    if (whole) *whole = median(t_whole, REALISATIONS);
     *faults = fault_count / REALISATIONS;
     return 1;
 }
@@ -939,7 +940,9 @@ static const char usage[] =
     "           fault (bench/profile_step.sh: a fixed step count, as the scene changes from step to step)\n"
     "  --realisations R  only the reference experiment, R realisations, for a profiler\n"
     "  --reference  only the reference experiment's row of the target table: the medians of its\n"
-    "           realisations, the library's calls and the whole example's, and their page faults\n";
+    "           realisations, the library's calls and the whole example's, and their page faults\n"
+    "  --reference-alone  only the library's calls of those realisations, back to back, with no\n"
+    "           whole realisation between them (whose frees change how glibc trims the heap)\n";
 
 int main(int argc, char **argv) {
     int sizes[3] = {256, 1024, 2048}, nsizes = 3, repeats = 5, steps = 5, smoke = 0, repeats_given = 0;
@@ -950,6 +953,7 @@ int main(int argc, char **argv) {
     for (const char *arg; (arg = options_next(&o));) {
         if (!strcmp(arg, "--smoke")) smoke = 1;
         else if (!strcmp(arg, "--reference")) reference_only = 1;
+        else if (!strcmp(arg, "--reference-alone")) reference_only = 2;
         else if (!strcmp(arg, "--case")) one_case = options_value(&o);
         else if (!strcmp(arg, "--repeats")) repeats = (int)options_long(&o, 1, 16), repeats_given = 1;
         else if (!strcmp(arg, "--warm-up")) fixed_warm_up = (int)options_long(&o, 1, 1000);
@@ -982,13 +986,18 @@ int main(int argc, char **argv) {
             if (nsizes == 0 || *end) options_fail(&o, "--sizes takes 1 to 3 lattice sizes, e.g. 256,1024, not '%s'", list);
         } else options_unknown(&o);
     }
-    if (reference_only) { /* the target table's reference row alone */
+    if (reference_only) { /* the target table's reference row alone, or its library's calls back to back */
         hs_settings settings = hs_default_settings();
         double library, whole, faults;
-        if (!realisation_times(&settings, &library, &whole, &faults)) return 1;
-        printf("reference experiment: the library's calls %.3f ms, the whole realisation %.3f ms (medians of %d), "
-               "%.1f minor page faults in the library's calls per realisation\n",
-               1e3 * library, 1e3 * whole, REALISATIONS, faults);
+        if (!realisation_times(&settings, &library, reference_only == 2 ? NULL : &whole, &faults)) return 1;
+        if (reference_only == 2)
+            printf("reference experiment, the library's calls back to back (the host's buffers kept): %.3f ms "
+                   "(median of %d), %.1f minor page faults per realisation\n",
+                   1e3 * library, REALISATIONS, faults);
+        else
+            printf("reference experiment: the library's calls %.3f ms, the whole realisation %.3f ms (medians of %d), "
+                   "%.1f minor page faults in the library's calls per realisation\n",
+                   1e3 * library, 1e3 * whole, REALISATIONS, faults);
         return 0;
     }
     if (realisations) { /* the reference experiment alone, for a profiler */

@@ -37,6 +37,14 @@ inline std::size_t next_array_stagger() {
 // Set by free_zeroed (below) around the one deallocation it makes.
 inline thread_local bool deallocating_zeroed = false;
 
+// `mapped` bytes of whole pages: `kept` (a kept mapping of that size, or nullptr), or else a
+// fresh anonymous mapping; std::bad_alloc where there is none.
+inline void* kept_or_fresh_mapping(void* kept, std::size_t mapped) {
+    void* p = kept ? kept : mmap(nullptr, mapped, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) throw std::bad_alloc();
+    return p;
+}
+
 template <class T>
 struct ZeroPageAllocator {
     using value_type = T;
@@ -58,9 +66,8 @@ struct ZeroPageAllocator {
         if (bytes >= kPages) {
             if (bytes > static_cast<std::size_t>(-1) - 2 * kPage) throw std::bad_alloc();
             const std::size_t mapped = mapped_bytes(bytes);
-            void* p = take_kept_mapping(mapped);  // base/kept_mappings.hpp: zeros, as a fresh one
-            if (!p) p = mmap(nullptr, mapped, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-            if (p == MAP_FAILED) throw std::bad_alloc();
+            // a kept one holds zeros, as a fresh one (base/kept_mappings.hpp)
+            void* p = kept_or_fresh_mapping(take_kept_mapping(mapped), mapped);
 #ifdef MADV_HUGEPAGE
             // a large array (never a kept one) in 2 MiB pages where the system allows it
             // (transparent_hugepage = madvise): hundreds of times fewer faults and TLB misses
@@ -125,15 +132,13 @@ struct ScratchAllocator {
         const std::size_t bytes = n * sizeof(T);
         if (bytes < kMapped) return static_cast<T*>(::operator new(bytes));
         const std::size_t mapped = mapped_bytes(bytes);
-        void* p = take_kept_scratch(mapped);
-        if (!p) p = mmap(nullptr, mapped, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-        if (p == MAP_FAILED) throw std::bad_alloc();
-        return static_cast<T*>(p);
+        return static_cast<T*>(kept_or_fresh_mapping(take_kept_scratch(mapped), mapped));
     }
     void deallocate(T* p, std::size_t n) noexcept {
         const std::size_t bytes = n * sizeof(T);
         if (bytes < kMapped) return ::operator delete(p);
-        if (!keep_scratch_mapping(p, mapped_bytes(bytes))) munmap(p, mapped_bytes(bytes));
+        const std::size_t mapped = mapped_bytes(bytes);
+        if (!keep_scratch_mapping(p, mapped)) munmap(p, mapped);
     }
     template <class U>
     bool operator==(const ScratchAllocator<U>&) const { return true; }

@@ -18,10 +18,8 @@ struct Piece {
     long source;       // the global index of the cell it left (the canonical order's key)
 };
 
-// A step's list of pieces. A large one is a mapping that is kept for the next list of its size
-// when freed, as it is (base/cell_array.hpp, ScratchAllocator), not heap memory, which glibc
-// hands back to the system when a simulation's end frees enough of it: every short simulation
-// (the reference experiment's realisations) then first-touched its pieces' pages again.
+// A step's list of pieces: a large one in a mapping kept for the next list of its size, not on
+// the heap (base/cell_array.hpp, ScratchAllocator, says why).
 template <int D>
 using PieceList = std::vector<Piece<D>, ScratchAllocator<Piece<D>>>;
 
